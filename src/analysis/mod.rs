@@ -1,0 +1,1 @@
+//! Pitch, intensity and running statistics (under construction).

@@ -1,0 +1,2 @@
+//! The `lipsync` command line (under construction).
+fn main() {}

@@ -1,0 +1,30 @@
+//! # lipsync
+//!
+//! Real-time emotional lip sync for game characters: timestamped phonemes (from a TTS engine
+//! or a forced aligner) plus the live audio of the same speech become per-frame blendshape
+//! weights for any rig. The method is Charalambous, Yumak & van der Stappen, *Audio-driven
+//! emotional speech animation for interactive virtual characters* (CAVW 2019), with running
+//! statistics in place of the paper's whole-clip means.
+//!
+//! Modules follow the data flow:
+//!
+//! - [`analysis`]: pitch (F0), intensity and running statistics from the audio, per 10 ms hop;
+//!   no allocation per hop.
+//! - [`phoneme`]: ARPAbet, SAMPA/X-SAMPA and IPA symbols, with their classes.
+//! - [`viseme`]: the paper's viseme set and the phoneme → viseme mapping.
+//! - [`rig`]: viseme weights → a character rig's blendshape channels.
+//! - [`formats`]: phoneme timing files (TextGrid, PocketSphinx JSON, Polly marks, TSV) and WAV.
+//!
+//! Thread safety is stated on each type. Nothing in this crate spawns a thread unless a type's
+//! documentation says so.
+
+#![deny(unsafe_code)]
+
+pub mod analysis;
+pub mod formats;
+pub mod phoneme;
+pub mod rig;
+pub mod viseme;
+
+/// The crate version, as in `Cargo.toml`.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

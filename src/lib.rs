@@ -14,6 +14,7 @@
 //! - [`viseme`]: the paper's viseme set and the phoneme → viseme mapping.
 //! - [`rig`]: viseme weights → a character rig's blendshape channels.
 //! - [`formats`]: phoneme timing files (TextGrid, PocketSphinx JSON, Polly marks, TSV) and WAV.
+//! - [`synth`]: test signals with known F0, and a scorer for pitch tracks.
 //!
 //! Thread safety is stated on each type. Nothing in this crate spawns a thread unless a type's
 //! documentation says so.
@@ -24,6 +25,7 @@ pub mod analysis;
 pub mod formats;
 pub mod phoneme;
 pub mod rig;
+pub mod synth;
 pub mod viseme;
 
 /// The crate version, as in `Cargo.toml`.

@@ -1,0 +1,92 @@
+//! The real-time hot paths never allocate: the analyzer's per-hop path, the running statistics
+//! and the frame history run here under an allocation guard.
+//!
+//! The guard is `assert_no_alloc`'s allocator, installed for this test binary only (never in the
+//! shipped library), in its counting mode (debug and release) so that a failure reports the
+//! path that allocated instead of aborting the whole run.
+
+use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
+use lipsync::analysis::{Analyzer, AnalyzerConfig, FrameHistory, RunningStats, StatsConfig};
+use lipsync::synth::{accuracy_battery, render};
+
+#[global_allocator]
+static ALLOCATOR: AllocDisabler = AllocDisabler;
+
+/// Runs `f` with allocation forbidden and returns how many (de)allocations it made on this
+/// thread (the counter is thread-local, so parallel tests do not interfere).
+fn allocations_in<R>(f: impl FnOnce() -> R) -> (R, u32) {
+    reset_violation_count();
+    let r = assert_no_alloc(f);
+    (r, violation_count())
+}
+
+#[test]
+fn the_guard_sees_allocations() {
+    let (v, n) = allocations_in(|| std::hint::black_box(vec![1u8; 16]).len());
+    assert_eq!(v, 16);
+    assert!(n >= 1, "the guard missed an allocation");
+}
+
+#[test]
+fn analyzer_hop_path_does_not_allocate() {
+    for rate in [8_000, 16_000, 44_100, 48_000, 192_000] {
+        let signal = render(&accuracy_battery(), rate, 3);
+        let config = AnalyzerConfig {
+            sample_rate: rate,
+            ..AnalyzerConfig::default()
+        };
+        let mut analyzer = Analyzer::new(config).expect("valid config");
+        let mut history = FrameHistory::new(analyzer.hop_s(), 4096);
+        let mut voiced = 0usize;
+        let mut partial = 0usize;
+        let (_, n) = allocations_in(|| {
+            // Odd block sizes, a 1-sample block, an empty block, NaNs: all on the hot path.
+            let mut rest: &[f32] = &signal.samples;
+            let mut sizes = [1usize, 0, 64, 441, 256, 4096, 7].into_iter().cycle();
+            while !rest.is_empty() {
+                let take = sizes.next().unwrap_or(256).min(rest.len());
+                let (block, tail) = rest.split_at(take);
+                analyzer.process(block, |f| {
+                    voiced += usize::from(f.voiced);
+                    history.push(f);
+                    let m = history.interval(f.time_s - 0.1, f.time_s + 0.05);
+                    partial += usize::from(!m.complete);
+                    let _ = history.stats_at(f.time_s);
+                });
+                rest = tail;
+            }
+            analyzer.process(&[f32::NAN, f32::INFINITY, 0.0], |f| {
+                history.push(f);
+            });
+            analyzer.process_interleaved(&[0.1, -0.1, 0.2, -0.2], 2, |f| {
+                history.push(f);
+            });
+            analyzer.flush(|f| {
+                history.push(f);
+            });
+            analyzer.reset();
+        });
+        assert_eq!(
+            n, 0,
+            "{rate} Hz: the analyzer allocated {n} times on its hot path"
+        );
+        assert!(
+            voiced > 1000,
+            "{rate} Hz: the run did real work ({voiced} voiced frames)"
+        );
+        assert!(partial > 0);
+    }
+}
+
+#[test]
+fn running_stats_push_and_snapshot_do_not_allocate() {
+    let mut stats = RunningStats::new(StatsConfig::default(), 0.01);
+    let (_, n) = allocations_in(|| {
+        for i in 0..100_000 {
+            stats.push(100.0 + (i % 200) as f32, -30.0 + (i % 20) as f32);
+            let _ = stats.snapshot();
+        }
+        stats.reset();
+    });
+    assert_eq!(n, 0, "running statistics allocated {n} times");
+}

@@ -188,7 +188,9 @@ pub struct Frame {
 pub struct Analyzer {
     config: AnalyzerConfig,
     decimation: usize,
-    hop_samples: u64,
+    /// Hop in input samples, fractional: frame `k` is centred on sample `round(k · hop)`, so
+    /// frame times stay on the exact `hop_s` grid at rates like 22 050 Hz.
+    hop_exact: f64,
     half_window: u64,
     /// Virtual samples consumed (the zero pre-roll included).
     clock: u64,
@@ -237,11 +239,11 @@ impl Analyzer {
         );
         let segment_len = detector.segment_len();
         let half_window = (segment_len / 2 * decimation) as u64;
-        let hop_samples = (config.hop_s * f64::from(rate)).round().max(1.0) as u64;
+        let hop_exact = config.hop_s * f64::from(rate);
         let mut analyzer = Self {
             config,
             decimation,
-            hop_samples,
+            hop_exact,
             half_window,
             clock: 0,
             next_frame: 0,
@@ -305,14 +307,19 @@ impl Analyzer {
         self.half_window
     }
 
-    /// The hop in input samples (rounded from `hop_s`).
-    pub fn hop_samples(&self) -> u64 {
-        self.hop_samples
+    /// The hop in input samples (fractional when `hop_s · rate` is not whole).
+    pub fn hop_samples(&self) -> f64 {
+        self.hop_exact
     }
 
-    /// The hop in seconds, exactly as used for frame times.
+    /// The hop in seconds: frame `k` is centred at `k · hop_s` (within half a sample).
     pub fn hop_s(&self) -> f64 {
-        self.hop_samples as f64 / f64::from(self.config.sample_rate)
+        self.config.hop_s
+    }
+
+    /// Virtual sample index at which frame `k` completes.
+    fn emit_index(&self, k: u64) -> u64 {
+        (k as f64 * self.hop_exact).round() as u64 + 2 * self.half_window - 1
     }
 
     /// Input samples consumed so far (on the input clock).
@@ -409,7 +416,7 @@ impl Analyzer {
             let frame = self.analyse_frame(v);
             on_frame(&frame);
             self.next_frame += 1;
-            self.next_emit += self.hop_samples;
+            self.next_emit = self.emit_index(self.next_frame);
         }
     }
 
@@ -450,7 +457,7 @@ impl Analyzer {
         }
         Frame {
             index: self.next_frame,
-            time_s: (self.next_frame * self.hop_samples) as f64 / f64::from(self.config.sample_rate),
+            time_s: self.next_frame as f64 * self.config.hop_s,
             f0_hz,
             voiced,
             confidence,
@@ -480,7 +487,7 @@ pub fn downmix_into(interleaved: &[f32], channels: usize, out: &mut [f32]) -> us
 /// [`ConfigError`] when the configuration is invalid.
 pub fn analyze_all(samples: &[f32], config: AnalyzerConfig) -> Result<Vec<Frame>, ConfigError> {
     let mut analyzer = Analyzer::new(config)?;
-    let mut frames = Vec::with_capacity(samples.len() / analyzer.hop_samples() as usize + 2);
+    let mut frames = Vec::with_capacity((samples.len() as f64 / analyzer.hop_samples()) as usize + 2);
     analyzer.process(samples, |f| frames.push(*f));
     analyzer.flush(|f| frames.push(*f));
     Ok(frames)

@@ -1,2 +1,0 @@
-//! The `lipsync` command line (under construction).
-fn main() {}

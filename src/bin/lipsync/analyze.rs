@@ -58,7 +58,10 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
 
     match &args.output {
         None => {
-            print!("{}", summary(&args.input, audio.duration_s(), &frames, config, lookahead_s));
+            print!(
+                "{}",
+                summary(&args.input, audio.duration_s(), &frames, config, lookahead_s)
+            );
             Ok(())
         }
         Some(out) => {
@@ -73,7 +76,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
 }
 
 fn extension(path: &Path) -> Option<String> {
-    path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase)
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
 }
 
 /// CSV: the four required columns first, then confidence, validity and the running statistics.
@@ -130,7 +135,13 @@ fn to_json(frames: &[Frame], config: AnalyzerConfig, lookahead_s: f64) -> Result
 }
 
 /// Whole-file summary: statistics over every voiced frame (unbounded window, no prior).
-fn summary(path: &Path, duration_s: f64, frames: &[Frame], config: AnalyzerConfig, lookahead_s: f64) -> String {
+fn summary(
+    path: &Path,
+    duration_s: f64,
+    frames: &[Frame],
+    config: AnalyzerConfig,
+    lookahead_s: f64,
+) -> String {
     let voiced: Vec<&Frame> = frames.iter().filter(|f| f.voiced).collect();
     let mut clip = lipsync::analysis::RunningStats::new(
         StatsConfig {

@@ -1,1 +1,548 @@
-//! (module under construction in this change)
+//! Phoneme timing files and WAV audio.
+//!
+//! Readers for the timing formats a TTS engine or forced aligner writes, all producing one
+//! [`PhonemeTrack`]:
+//!
+//! | format | module | what it is |
+//! |---|---|---|
+//! | [`PhonemeFormat::TextGrid`] | [`textgrid`] | Praat TextGrid, long or short text form, UTF-8 or UTF-16 (MFA, MAUS, `pocketsphinx_to_textgrid`) |
+//! | [`PhonemeFormat::PocketSphinx`] | [`pocketsphinx`] | `pocketsphinx -phone_align yes align` JSON, one object per utterance |
+//! | [`PhonemeFormat::Polly`] | [`polly`] | Amazon Polly speech marks (JSON lines); `viseme` marks become [`Label::Viseme`] |
+//! | [`PhonemeFormat::Tsv`] | [`tsv`] | `start_s<TAB>end_s<TAB>phoneme[<TAB>stress]`, or comma-separated |
+//!
+//! and [`wav`] for 16/24/32-bit integer and 32-bit float WAV files.
+//!
+//! Phoneme symbols stay raw strings (`"AH0"`, `"ə"`, `"{"`): [`crate::phoneme`] interprets them.
+//! The one interpretation done here is *silence*: an empty label and the fillers aligners write
+//! for non-speech (see [`is_silence_marker`]) become [`Label::Silence`], kept as explicit
+//! intervals because the animation relaxes the mouth in pauses.
+//!
+//! Errors are one type, [`FormatError`], carrying the file (when known), the 1-based line
+//! (when known) and a message. No input makes these readers panic.
+//!
+//! Thread safety: everything here is plain data and free functions; any thread may use them.
+//! They allocate and may do file I/O, so keep them off the audio thread.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use crate::viseme::Viseme;
+
+pub mod pocketsphinx;
+pub mod polly;
+pub mod textgrid;
+pub mod tsv;
+pub mod wav;
+
+pub use wav::{read_wav, write_wav_mono_16, Audio};
+
+/// What a timed interval holds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Label {
+    /// A raw phoneme symbol as the file spells it (ARPAbet `AH0`, SAMPA `@`, IPA `ə`, …), with
+    /// the stress the file gave in a separate field (TSV's fourth column). Stress digits inside
+    /// the symbol (`AH0`) are left in the symbol for [`crate::phoneme`] to read.
+    Phoneme {
+        /// The symbol, trimmed of surrounding whitespace, never empty.
+        symbol: String,
+        /// Lexical stress from a separate field (ARPAbet convention: 0 none, 1 primary,
+        /// 2 secondary), if the format has one.
+        stress: Option<u8>,
+    },
+    /// A mouth shape given directly by the source (Amazon Polly `viseme` marks).
+    Viseme(Viseme),
+    /// A pause: an empty interval or a non-speech filler (see [`is_silence_marker`]).
+    Silence,
+}
+
+impl Label {
+    /// A phoneme label, or [`Label::Silence`] when `symbol` is a silence marker.
+    pub fn from_symbol(symbol: &str, stress: Option<u8>) -> Label {
+        let symbol = symbol.trim();
+        if is_silence_marker(symbol) {
+            Label::Silence
+        } else {
+            Label::Phoneme {
+                symbol: symbol.to_string(),
+                stress,
+            }
+        }
+    }
+
+    /// True for [`Label::Silence`] and for Polly's `sil` viseme ([`Viseme::Rest`]).
+    pub fn is_silence(&self) -> bool {
+        matches!(self, Label::Silence | Label::Viseme(Viseme::Rest))
+    }
+}
+
+/// True when an aligner's label means "no speech" rather than a phoneme: the empty string,
+/// `sil`, `sp`, `spn` (MFA's spoken noise), `<sil>`, `<s>`, `</s>`, `(NULL)`, and fillers in
+/// brackets or pluses (`[NOISE]`, `+BREATH+`), case-insensitively, after trimming.
+pub fn is_silence_marker(symbol: &str) -> bool {
+    let s = symbol.trim();
+    if s.is_empty() {
+        return true;
+    }
+    let lower = s.to_ascii_lowercase();
+    if matches!(
+        lower.as_str(),
+        "sil" | "sp" | "spn" | "<sil>" | "<s>" | "</s>" | "(null)" | "<p:>" | "<p>"
+    ) {
+        return true;
+    }
+    let b = s.as_bytes();
+    b.len() >= 2 && matches!((b[0], b[b.len() - 1]), (b'[', b']') | (b'+', b'+') | (b'<', b'>'))
+}
+
+/// One labelled interval, in seconds on the audio's clock.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimedLabel {
+    /// Start, seconds (finite, ≥ 0 for Polly; as written for the others).
+    pub start_s: f64,
+    /// End, seconds, never before `start_s`.
+    pub end_s: f64,
+    /// What the interval holds.
+    pub label: Label,
+}
+
+impl TimedLabel {
+    /// `end_s - start_s`.
+    pub fn duration_s(&self) -> f64 {
+        self.end_s - self.start_s
+    }
+}
+
+/// A parsed timing file: intervals sorted by start time (stable, so equal starts keep file
+/// order). Intervals may touch; the readers do not merge or trim overlaps.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PhonemeTrack {
+    /// The intervals, sorted by `start_s`.
+    pub items: Vec<TimedLabel>,
+}
+
+impl PhonemeTrack {
+    /// Sorts `items` by start time (stable) and wraps them.
+    pub fn from_items(mut items: Vec<TimedLabel>) -> PhonemeTrack {
+        items.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+        PhonemeTrack { items }
+    }
+
+    /// Number of intervals.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    /// True when there are no intervals.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// The latest end time, or 0 for an empty track.
+    pub fn end_s(&self) -> f64 {
+        self.items.iter().map(|i| i.end_s).fold(0.0, f64::max)
+    }
+}
+
+/// Which reader to use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum PhonemeFormat {
+    /// Detect from the content (see [`detect_format`]).
+    #[default]
+    Auto,
+    /// Praat TextGrid ([`textgrid`]).
+    TextGrid,
+    /// PocketSphinx alignment JSON ([`pocketsphinx`]).
+    PocketSphinx,
+    /// Amazon Polly speech marks ([`polly`]).
+    Polly,
+    /// Tab- or comma-separated values ([`tsv`]).
+    Tsv,
+}
+
+impl PhonemeFormat {
+    /// Parses a CLI spelling: `auto`, `textgrid`, `pocketsphinx` (or `sphinx`), `polly`,
+    /// `tsv` (or `csv`), case-insensitively.
+    pub fn from_name(name: &str) -> Option<PhonemeFormat> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "auto" => Some(PhonemeFormat::Auto),
+            "textgrid" => Some(PhonemeFormat::TextGrid),
+            "pocketsphinx" | "sphinx" => Some(PhonemeFormat::PocketSphinx),
+            "polly" => Some(PhonemeFormat::Polly),
+            "tsv" | "csv" => Some(PhonemeFormat::Tsv),
+            _ => None,
+        }
+    }
+
+    /// The spelling [`PhonemeFormat::from_name`] accepts.
+    pub fn name(self) -> &'static str {
+        match self {
+            PhonemeFormat::Auto => "auto",
+            PhonemeFormat::TextGrid => "textgrid",
+            PhonemeFormat::PocketSphinx => "pocketsphinx",
+            PhonemeFormat::Polly => "polly",
+            PhonemeFormat::Tsv => "tsv",
+        }
+    }
+}
+
+/// Reader options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParseOptions {
+    /// TextGrid only: the tier holding the phones, by exact name, then case-insensitive name,
+    /// then 1-based index (`"2"` or `"#2"`). `None` picks the default tier (see
+    /// [`textgrid::parse`]).
+    pub tier: Option<String>,
+    /// Polly only: duration given to the last viseme mark, which has no successor to end at.
+    /// Default [`ParseOptions::DEFAULT_POLLY_LAST_S`].
+    pub polly_last_duration_s: f64,
+}
+
+impl ParseOptions {
+    /// Default duration of the last Polly mark: 0.1 s.
+    pub const DEFAULT_POLLY_LAST_S: f64 = 0.1;
+}
+
+impl Default for ParseOptions {
+    fn default() -> Self {
+        ParseOptions {
+            tier: None,
+            polly_last_duration_s: Self::DEFAULT_POLLY_LAST_S,
+        }
+    }
+}
+
+/// The broad class of a [`FormatError`], for callers that branch on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FormatErrorKind {
+    /// The file could not be read (missing, permission, I/O failure).
+    Io,
+    /// The bytes are not UTF-8 (or BOM-marked UTF-16) text.
+    NotText,
+    /// The text does not follow the format.
+    Syntax,
+    /// A TextGrid without the requested or a default phone tier.
+    NoPhoneTier,
+    /// A WAV file that hound cannot read, or whose content is unusable.
+    Wav,
+}
+
+/// A file that could not be read or parsed: where (file, 1-based line) and what was wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FormatError {
+    kind: FormatErrorKind,
+    path: Option<PathBuf>,
+    line: Option<usize>,
+    message: String,
+}
+
+impl FormatError {
+    /// An error of `kind` at `line` (1-based) with `message`.
+    pub fn new(kind: FormatErrorKind, line: Option<usize>, message: impl Into<String>) -> Self {
+        FormatError {
+            kind,
+            path: None,
+            line,
+            message: message.into(),
+        }
+    }
+
+    /// A [`FormatErrorKind::Syntax`] error at `line`.
+    pub fn syntax(line: usize, message: impl Into<String>) -> Self {
+        Self::new(FormatErrorKind::Syntax, Some(line), message)
+    }
+
+    /// The same error, naming `path`.
+    pub fn with_path(mut self, path: impl Into<PathBuf>) -> Self {
+        self.path = Some(path.into());
+        self
+    }
+
+    /// The class of error.
+    pub fn kind(&self) -> FormatErrorKind {
+        self.kind
+    }
+
+    /// The file, if the error came from one.
+    pub fn path(&self) -> Option<&Path> {
+        self.path.as_deref()
+    }
+
+    /// The 1-based line, if the error has one.
+    pub fn line(&self) -> Option<usize> {
+        self.line
+    }
+
+    /// What was wrong, without the file and line.
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+}
+
+impl fmt::Display for FormatError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.path, self.line) {
+            (Some(p), Some(l)) => write!(f, "{}:{}: {}", p.display(), l, self.message),
+            (Some(p), None) => write!(f, "{}: {}", p.display(), self.message),
+            (None, Some(l)) => write!(f, "line {}: {}", l, self.message),
+            (None, None) => f.write_str(&self.message),
+        }
+    }
+}
+
+impl std::error::Error for FormatError {}
+
+/// Guesses the format from the content: `File type = "ooTextFile"` → TextGrid; a JSON object
+/// whose first value has `"type"` → Polly; one with `"w"` (or `"b"` and `"d"`) → PocketSphinx;
+/// anything else → TSV.
+///
+/// # Errors
+///
+/// Text that starts with `{` but whose first JSON value is malformed or has none of those keys.
+pub fn detect_format(text: &str) -> Result<PhonemeFormat, FormatError> {
+    let t = strip_bom(text).trim_start();
+    if t.starts_with("File type") || t.starts_with("\"ooTextFile") {
+        return Ok(PhonemeFormat::TextGrid);
+    }
+    if !t.starts_with('{') {
+        return Ok(PhonemeFormat::Tsv);
+    }
+    let mut stream = serde_json::Deserializer::from_str(t).into_iter::<serde_json::Value>();
+    match stream.next() {
+        Some(Ok(serde_json::Value::Object(obj))) => {
+            if obj.contains_key("type") {
+                Ok(PhonemeFormat::Polly)
+            } else if obj.contains_key("w") || (obj.contains_key("b") && obj.contains_key("d")) {
+                Ok(PhonemeFormat::PocketSphinx)
+            } else {
+                Err(FormatError::syntax(
+                    1,
+                    "JSON object is neither Polly speech marks (no \"type\") \
+                     nor PocketSphinx alignment (no \"w\")",
+                ))
+            }
+        }
+        Some(Err(e)) => Err(json_error(&e, 0)),
+        _ => Err(FormatError::syntax(1, "expected a JSON object")),
+    }
+}
+
+/// Parses `text` in `format` (or the detected one for [`PhonemeFormat::Auto`]).
+///
+/// A leading byte-order mark is ignored. Empty input (or input with only comments) gives an
+/// empty track for TSV, Polly and PocketSphinx, and an error for TextGrid (no header).
+///
+/// # Errors
+///
+/// A [`FormatError`] with the 1-based line of the first problem.
+pub fn parse_phonemes(
+    text: &str,
+    format: PhonemeFormat,
+    options: &ParseOptions,
+) -> Result<PhonemeTrack, FormatError> {
+    let text = strip_bom(text);
+    let format = match format {
+        PhonemeFormat::Auto => detect_format(text)?,
+        f => f,
+    };
+    match format {
+        PhonemeFormat::TextGrid => textgrid::parse(text, options.tier.as_deref()),
+        PhonemeFormat::PocketSphinx => pocketsphinx::parse(text),
+        PhonemeFormat::Polly => polly::parse(text, options.polly_last_duration_s),
+        PhonemeFormat::Tsv | PhonemeFormat::Auto => tsv::parse(text),
+    }
+}
+
+/// Decodes file bytes as text: UTF-8 (with or without BOM), or UTF-16 LE/BE with a BOM (as
+/// Praat writes it) or without one when the NUL pattern makes it unambiguous.
+///
+/// # Errors
+///
+/// [`FormatErrorKind::NotText`] with the line of the first invalid byte sequence.
+pub fn decode_text(bytes: &[u8]) -> Result<String, FormatError> {
+    let utf16 = match bytes {
+        [0xFF, 0xFE, rest @ ..] => Some((rest, true)),
+        [0xFE, 0xFF, rest @ ..] => Some((rest, false)),
+        [a, 0, b, 0, ..] if *a != 0 && *b != 0 => Some((bytes, true)),
+        [0, a, 0, b, ..] if *a != 0 && *b != 0 => Some((bytes, false)),
+        _ => None,
+    };
+    if let Some((body, little)) = utf16 {
+        if body.len() % 2 != 0 {
+            return Err(FormatError::new(
+                FormatErrorKind::NotText,
+                None,
+                "not UTF-16 text: odd number of bytes",
+            ));
+        }
+        let units = body.chunks_exact(2).map(|c| {
+            let pair = [c[0], c[1]];
+            if little {
+                u16::from_le_bytes(pair)
+            } else {
+                u16::from_be_bytes(pair)
+            }
+        });
+        let mut out = String::with_capacity(body.len() / 2);
+        let mut line = 1;
+        for ch in char::decode_utf16(units) {
+            match ch {
+                Ok(c) => {
+                    if c == '\n' {
+                        line += 1;
+                    }
+                    out.push(c);
+                }
+                Err(_) => {
+                    return Err(FormatError::new(
+                        FormatErrorKind::NotText,
+                        Some(line),
+                        "not UTF-16 text: unpaired surrogate",
+                    ))
+                }
+            }
+        }
+        return Ok(out);
+    }
+    let body = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]).unwrap_or(bytes);
+    match std::str::from_utf8(body) {
+        Ok(s) => Ok(s.to_string()),
+        Err(e) => {
+            let valid = body.get(..e.valid_up_to()).unwrap_or(&[]);
+            let line = 1 + valid.iter().filter(|&&b| b == b'\n').count();
+            Err(FormatError::new(
+                FormatErrorKind::NotText,
+                Some(line),
+                format!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()),
+            ))
+        }
+    }
+}
+
+/// [`decode_text`] then [`parse_phonemes`].
+///
+/// # Errors
+///
+/// As those two.
+pub fn parse_phoneme_bytes(
+    bytes: &[u8],
+    format: PhonemeFormat,
+    options: &ParseOptions,
+) -> Result<PhonemeTrack, FormatError> {
+    parse_phonemes(&decode_text(bytes)?, format, options)
+}
+
+/// Reads and parses a timing file; errors name `path`.
+///
+/// # Errors
+///
+/// [`FormatErrorKind::Io`] when the file cannot be read, else as [`parse_phoneme_bytes`].
+pub fn parse_phoneme_file(
+    path: impl AsRef<Path>,
+    format: PhonemeFormat,
+    options: &ParseOptions,
+) -> Result<PhonemeTrack, FormatError> {
+    let path = path.as_ref();
+    let bytes = std::fs::read(path).map_err(|e| {
+        FormatError::new(FormatErrorKind::Io, None, format!("cannot read: {e}")).with_path(path)
+    })?;
+    parse_phoneme_bytes(&bytes, format, options).map_err(|e| e.with_path(path))
+}
+
+fn strip_bom(text: &str) -> &str {
+    text.strip_prefix('\u{FEFF}').unwrap_or(text)
+}
+
+/// A serde_json error as a syntax error; `line_offset` is added to serde's 1-based line.
+pub(crate) fn json_error(e: &serde_json::Error, line_offset: usize) -> FormatError {
+    let line = e.line().max(1) + line_offset;
+    let msg = e.to_string();
+    // serde_json appends " at line L column C"; keep the column, the line goes in the field.
+    let msg = match msg.rfind(" at line ") {
+        Some(i) => format!("invalid JSON: {} (column {})", &msg[..i], e.column()),
+        None => format!("invalid JSON: {msg}"),
+    };
+    FormatError::syntax(line, msg)
+}
+
+/// A finite, non-negative f64 from a JSON value, or a message naming `what`.
+pub(crate) fn json_number(value: Option<&serde_json::Value>, what: &str) -> Result<f64, String> {
+    match value {
+        None => Err(format!("missing \"{what}\"")),
+        Some(v) => match v.as_f64() {
+            Some(x) if x.is_finite() => Ok(x),
+            Some(_) => Err(format!("\"{what}\" is not finite")),
+            None => Err(format!("\"{what}\" is not a number: {}", short(v))),
+        },
+    }
+}
+
+/// A JSON value's text, truncated for messages.
+pub(crate) fn short(v: &serde_json::Value) -> String {
+    truncate(&v.to_string(), 40)
+}
+
+/// `s` cut to at most `max` chars, with an ellipsis when cut.
+pub(crate) fn truncate(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        s.to_string()
+    } else {
+        let mut t: String = s.chars().take(max).collect();
+        t.push('…');
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn silence_markers() {
+        for s in [
+            "", " ", "sil", "SIL", "sp", "<sil>", "(NULL)", "[NOISE]", "+BREATH+",
+        ] {
+            assert!(is_silence_marker(s), "{s:?}");
+        }
+        for s in ["AH0", "ə", "@", "<", "+", "s", "p"] {
+            assert!(!is_silence_marker(s), "{s:?}");
+        }
+    }
+
+    #[test]
+    fn decode_utf16_and_bad_utf8() {
+        let mut le = vec![0xFF, 0xFE];
+        for u in "a\nb".encode_utf16() {
+            le.extend_from_slice(&u.to_le_bytes());
+        }
+        assert_eq!(decode_text(&le).unwrap(), "a\nb");
+        let mut be = vec![0xFE, 0xFF];
+        for u in "xy".encode_utf16() {
+            be.extend_from_slice(&u.to_be_bytes());
+        }
+        assert_eq!(decode_text(&be).unwrap(), "xy");
+        let err = decode_text(b"ok\nok\n\xff\xfe\xfd").unwrap_err();
+        assert_eq!(err.kind(), FormatErrorKind::NotText);
+        assert_eq!(err.line(), Some(3));
+        assert!(err.to_string().contains("not UTF-8 text"));
+        assert!(decode_text(&[0xFF, 0xFE, 0x41]).is_err());
+    }
+
+    #[test]
+    fn detects_formats() {
+        assert_eq!(
+            detect_format("File type = \"ooTextFile\"\n").unwrap(),
+            PhonemeFormat::TextGrid
+        );
+        assert_eq!(
+            detect_format("{\"time\":0,\"type\":\"viseme\",\"value\":\"p\"}").unwrap(),
+            PhonemeFormat::Polly
+        );
+        assert_eq!(
+            detect_format("{\"b\":0,\"d\":1,\"w\":[]}").unwrap(),
+            PhonemeFormat::PocketSphinx
+        );
+        assert_eq!(detect_format("0\t1\tAH").unwrap(), PhonemeFormat::Tsv);
+        assert!(detect_format("{\"x\":1}").is_err());
+        assert!(detect_format("{oops").is_err());
+    }
+}

@@ -1,1 +1,440 @@
-//! (module under construction in this change)
+//! Retargeting: the model's source vector → a character rig's blendshape channels.
+//!
+//! The model produces [`SOURCE_COUNT`] values in [0, 1]: the 18 visemes in [`Viseme::ALL`]
+//! order, then two JALI-style controls, [`Source::Jaw`] (extra jaw opening) and
+//! [`Source::Lip`] (extra lip articulation). A [`Rig`] is a fixed list of channel names and a
+//! flat table of `(source, channel, weight)` entries; [`Rig::apply`] sums
+//! `source × weight` into each channel and clamps the result to [0, 1].
+//!
+//! Presets ([`Rig::preset`], names in [`Rig::preset_names`]):
+//!
+//! | name | channels |
+//! |---|---|
+//! | `paper` | 20: the 18 visemes by [`Viseme::name`] (`Rest` included), then `jaw`, `lip`; identity |
+//! | `arkit` | the 52 Apple ARKit blendshapes, in Unreal's `EARFaceBlendShape` order |
+//! | `oculus` | the 15 Oculus/OpenXR visemes `sil PP FF TH DD kk CH SS nn RR aa E ih oh ou` |
+//! | `rpm` | the same 15 with Ready Player Me names (`viseme_sil` … `viseme_I`, `viseme_O`, `viseme_U`) |
+//! | `vrm` | the 5 VRM vowels `aa ih ou ee oh` |
+//! | `rhubarb` | Rhubarb Lip Sync mouths `A B C D E F G H X` |
+//! | `preston-blair` | `AI E O U MBP FV L WQ etc rest` |
+//!
+//! Custom rigs load from JSON ([`Rig::from_json`]) or are built in code
+//! ([`Rig::from_table`]). Weights are 0–1 (Unity's 0–100 is the binding's business).
+//!
+//! Thread safety: [`Rig`] is immutable plain data, `Send + Sync`; share it by reference or
+//! `Arc`. [`Rig::apply`] takes `&self`, never allocates, locks or panics, and may run on any
+//! thread, the audio thread included. Construction and JSON loading allocate.
+
+use std::collections::{HashMap, HashSet};
+use std::fmt;
+use std::path::Path;
+
+use crate::viseme::Viseme;
+
+mod json;
+mod presets;
+
+/// Number of model outputs a rig maps from: the visemes, then jaw and lip.
+pub const SOURCE_COUNT: usize = Viseme::COUNT + 2;
+
+/// One model output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Source {
+    /// A viseme's weight.
+    Viseme(Viseme),
+    /// JALI-style jaw control: extra jaw opening, 0–1, on top of the visemes' own.
+    Jaw,
+    /// JALI-style lip control: extra lip articulation, 0–1.
+    Lip,
+}
+
+impl Source {
+    /// Every source, in source-vector order.
+    pub const ALL: [Source; SOURCE_COUNT] = {
+        let mut all = [Source::Jaw; SOURCE_COUNT];
+        let mut i = 0;
+        while i < Viseme::COUNT {
+            all[i] = Source::Viseme(Viseme::ALL[i]);
+            i += 1;
+        }
+        all[Viseme::COUNT] = Source::Jaw;
+        all[Viseme::COUNT + 1] = Source::Lip;
+        all
+    };
+
+    /// Position in the source vector: a viseme's [`Viseme::index`], then `Jaw`, `Lip`.
+    pub const fn index(self) -> usize {
+        match self {
+            Source::Viseme(v) => v.index(),
+            Source::Jaw => Viseme::COUNT,
+            Source::Lip => Viseme::COUNT + 1,
+        }
+    }
+
+    /// The source at `index`, `None` past the end.
+    pub fn from_index(index: usize) -> Option<Source> {
+        Self::ALL.get(index).copied()
+    }
+
+    /// The spelling [`Source::from_name`] accepts: [`Viseme::name`], `jaw`, `lip`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Source::Viseme(v) => v.name(),
+            Source::Jaw => "jaw",
+            Source::Lip => "lip",
+        }
+    }
+
+    /// Parses a source name case-insensitively: a viseme (`"AAA"`, `"Schwa"`), `"jaw"`, `"lip"`.
+    pub fn from_name(name: &str) -> Option<Source> {
+        let n = name.trim();
+        if n.eq_ignore_ascii_case("jaw") {
+            Some(Source::Jaw)
+        } else if n.eq_ignore_ascii_case("lip") {
+            Some(Source::Lip)
+        } else {
+            Viseme::from_name(n).map(Source::Viseme)
+        }
+    }
+}
+
+impl fmt::Display for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A rig that could not be built: the JSON path or preset involved and what was wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RigError {
+    at: String,
+    message: String,
+}
+
+impl RigError {
+    pub(crate) fn new(at: impl Into<String>, message: impl Into<String>) -> Self {
+        RigError {
+            at: at.into(),
+            message: message.into(),
+        }
+    }
+
+    /// Where: a JSON path such as `map.AAA[1][1]`, a file path, or empty.
+    pub fn at(&self) -> &str {
+        &self.at
+    }
+
+    /// What was wrong.
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+}
+
+impl fmt::Display for RigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.at.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.at, self.message)
+        }
+    }
+}
+
+impl std::error::Error for RigError {}
+
+/// One row of the retarget table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Entry {
+    /// The model output read.
+    pub source: Source,
+    /// Index into [`Rig::channels`].
+    pub channel: usize,
+    /// Multiplier, in [0, 1].
+    pub weight: f32,
+}
+
+/// A retarget table: channel names plus `(source, channel, weight)` entries.
+///
+/// `Send + Sync`; [`Rig::apply`] is allocation-free (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rig {
+    name: String,
+    channels: Vec<String>,
+    /// Sorted by (source, channel); one entry per pair.
+    table: Vec<Entry>,
+}
+
+impl Rig {
+    /// The preset names [`Rig::preset`] accepts.
+    pub fn preset_names() -> &'static [&'static str] {
+        presets::NAMES
+    }
+
+    /// A built-in rig (see the module docs), by case-insensitive name.
+    ///
+    /// # Errors
+    ///
+    /// An unknown name; the message lists the presets.
+    pub fn preset(name: &str) -> Result<Rig, RigError> {
+        presets::build(name.trim())
+    }
+
+    /// A rig from channel names and `(source, channel name, weight)` triples.
+    ///
+    /// # Errors
+    ///
+    /// No channels, an empty or duplicate channel name, an entry naming a channel not in
+    /// `channels`, a weight not finite or outside [0, 1], or a duplicate (source, channel) pair.
+    pub fn from_table<S: AsRef<str>>(
+        name: &str,
+        channels: &[S],
+        entries: &[(Source, &str, f32)],
+    ) -> Result<Rig, RigError> {
+        let channels: Vec<String> = channels.iter().map(|c| c.as_ref().to_string()).collect();
+        let mut b = Builder::new(name, channels)?;
+        for (i, &(source, ch, w)) in entries.iter().enumerate() {
+            b.add(&format!("entries[{i}]"), source, ch, w)?;
+        }
+        b.finish()
+    }
+
+    /// The preset `arg` names, else the JSON file at path `arg` (see [`Rig::from_json`]).
+    /// For a CLI's `--rig paper|arkit|oculus|vrm|rhubarb|path.json`.
+    ///
+    /// # Errors
+    ///
+    /// Neither a preset nor a readable file, or the file's JSON is invalid.
+    pub fn from_preset_or_file(arg: &str) -> Result<Rig, RigError> {
+        if let Ok(rig) = Rig::preset(arg) {
+            return Ok(rig);
+        }
+        let path = Path::new(arg);
+        if !path.exists() {
+            return Err(RigError::new(
+                arg,
+                format!("not a preset ({}) and no such file", presets::NAMES.join(", ")),
+            ));
+        }
+        let text =
+            std::fs::read_to_string(path).map_err(|e| RigError::new(arg, format!("cannot read: {e}")))?;
+        Rig::from_json(&text).map_err(|e| {
+            let at = if e.at.is_empty() {
+                arg.to_string()
+            } else {
+                format!("{arg}: {}", e.at)
+            };
+            RigError::new(at, e.message)
+        })
+    }
+
+    /// The rig's name (the preset name, or the JSON `name`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of output channels.
+    pub fn channel_count(&self) -> usize {
+        self.channels.len()
+    }
+
+    /// Channel `i`'s name.
+    pub fn channel_name(&self, i: usize) -> Option<&str> {
+        self.channels.get(i).map(String::as_str)
+    }
+
+    /// The index of the channel called `name` (exact match).
+    pub fn channel_index(&self, name: &str) -> Option<usize> {
+        self.channels.iter().position(|c| c == name)
+    }
+
+    /// All channel names, in output order.
+    pub fn channels(&self) -> &[String] {
+        &self.channels
+    }
+
+    /// The retarget table, sorted by (source, channel).
+    pub fn entries(&self) -> &[Entry] {
+        &self.table
+    }
+
+    /// Writes the first `min(out.len(), channel_count())` channel weights into `out` and
+    /// returns how many it wrote; the rest of `out` is left alone.
+    ///
+    /// Each channel is `Σ clamp(source) × weight` over the table, clamped to [0, 1]. Sources
+    /// are clamped to [0, 1] first, and NaN counts as 0, so the output is always in [0, 1].
+    ///
+    /// Real-time safe: no allocation, no locks, no panics; any thread.
+    pub fn apply(&self, sources: &[f32; SOURCE_COUNT], out: &mut [f32]) -> usize {
+        let n = out.len().min(self.channels.len());
+        let out = &mut out[..n];
+        out.fill(0.0);
+        for e in &self.table {
+            if let (Some(o), Some(&s)) = (out.get_mut(e.channel), sources.get(e.source.index())) {
+                *o += clamp01(s) * e.weight;
+            }
+        }
+        for o in out.iter_mut() {
+            *o = clamp01(*o);
+        }
+        n
+    }
+
+    /// [`Rig::apply`] into a new vector of `channel_count()` weights. Allocates.
+    pub fn apply_to_vec(&self, sources: &[f32; SOURCE_COUNT]) -> Vec<f32> {
+        let mut out = vec![0.0; self.channels.len()];
+        self.apply(sources, &mut out);
+        out
+    }
+}
+
+fn clamp01(x: f32) -> f32 {
+    if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(0.0, 1.0)
+    }
+}
+
+/// Collects and validates entries.
+pub(crate) struct Builder {
+    name: String,
+    channels: Vec<String>,
+    /// Channel name → index, so large JSON tables build in linear time.
+    index: HashMap<String, usize>,
+    /// (source index, channel index) pairs already mapped.
+    pairs: HashSet<(usize, usize)>,
+    table: Vec<Entry>,
+}
+
+impl Builder {
+    pub(crate) fn new(name: &str, channels: Vec<String>) -> Result<Builder, RigError> {
+        let mut index = HashMap::with_capacity(channels.len());
+        for (i, c) in channels.iter().enumerate() {
+            if c.trim().is_empty() {
+                return Err(RigError::new(format!("channels[{i}]"), "empty channel name"));
+            }
+            if let Some(j) = index.insert(c.clone(), i) {
+                return Err(RigError::new(
+                    format!("channels[{i}]"),
+                    format!("duplicate channel {c:?} (also channels[{j}])"),
+                ));
+            }
+        }
+        Ok(Builder {
+            name: name.to_string(),
+            channels,
+            index,
+            pairs: HashSet::new(),
+            table: Vec::new(),
+        })
+    }
+
+    pub(crate) fn add(
+        &mut self,
+        at: &str,
+        source: Source,
+        channel: &str,
+        weight: f32,
+    ) -> Result<(), RigError> {
+        check_weight(at, f64::from(weight))?;
+        let Some(&ci) = self.index.get(channel) else {
+            return Err(RigError::new(
+                at,
+                format!("channel {channel:?} is not in the channel list"),
+            ));
+        };
+        if !self.pairs.insert((source.index(), ci)) {
+            return Err(RigError::new(
+                at,
+                format!("duplicate pair: {source} → {channel:?} is already mapped"),
+            ));
+        }
+        self.table.push(Entry {
+            source,
+            channel: ci,
+            weight,
+        });
+        Ok(())
+    }
+
+    pub(crate) fn has_channel(&self, name: &str) -> bool {
+        self.index.contains_key(name)
+    }
+
+    /// Appends a channel unless it is already there.
+    pub(crate) fn push_channel(&mut self, name: &str) {
+        if !self.index.contains_key(name) {
+            self.index.insert(name.to_string(), self.channels.len());
+            self.channels.push(name.to_string());
+        }
+    }
+
+    pub(crate) fn finish(mut self) -> Result<Rig, RigError> {
+        if self.channels.is_empty() {
+            return Err(RigError::new("channels", "the rig has no channels"));
+        }
+        self.table.sort_by_key(|e| (e.source.index(), e.channel));
+        Ok(Rig {
+            name: self.name,
+            channels: self.channels,
+            table: self.table,
+        })
+    }
+}
+
+pub(crate) fn check_weight(at: &str, w: f64) -> Result<(), RigError> {
+    if !w.is_finite() {
+        return Err(RigError::new(at, "weight is not finite"));
+    }
+    if !(0.0..=1.0).contains(&w) {
+        return Err(RigError::new(at, format!("weight {w} is outside [0, 1]")));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sources_round_trip() {
+        for (i, s) in Source::ALL.iter().enumerate() {
+            assert_eq!(s.index(), i);
+            assert_eq!(Source::from_name(s.name()), Some(*s));
+            assert_eq!(Source::from_index(i), Some(*s));
+        }
+        assert_eq!(Source::from_name("JAW"), Some(Source::Jaw));
+        assert_eq!(Source::from_name("nope"), None);
+        assert_eq!(Source::from_index(SOURCE_COUNT), None);
+    }
+
+    #[test]
+    fn apply_clamps_and_respects_out_len() {
+        let rig = Rig::from_table(
+            "t",
+            &["a", "b"],
+            &[
+                (Source::Jaw, "a", 1.0),
+                (Source::Lip, "a", 1.0),
+                (Source::Lip, "b", 0.5),
+            ],
+        )
+        .unwrap();
+        let mut src = [0.0; SOURCE_COUNT];
+        src[Source::Jaw.index()] = 0.8;
+        src[Source::Lip.index()] = f32::NAN;
+        let mut out = [9.0; 3];
+        assert_eq!(rig.apply(&src, &mut out), 2);
+        assert_eq!(out, [0.8, 0.0, 9.0]);
+        src[Source::Lip.index()] = 7.0;
+        assert_eq!(rig.apply(&src, &mut out[..1]), 1);
+        assert_eq!(out[0], 1.0);
+    }
+
+    #[test]
+    fn send_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<Rig>();
+        check::<RigError>();
+    }
+}

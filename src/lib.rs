@@ -22,6 +22,9 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
+pub mod bake;
+pub mod coarticulation;
+pub mod expressive;
 pub mod formats;
 pub mod phoneme;
 pub mod rig;

@@ -1,0 +1,475 @@
+//! Units (timed phonemes with their expressive weight) → viseme instances → weights at any time.
+
+use crate::phoneme::{Phone, Stress};
+use crate::rig::SOURCE_COUNT;
+use crate::viseme::{visemes_for, Viseme, VisemeSplit};
+
+use super::config::{CoarticulationConfig, CurveShape, FastSpeech};
+
+/// What a unit articulates: a phoneme, or a viseme given directly (Polly viseme marks).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Articulation {
+    /// A parsed phoneme.
+    Phone(Phone),
+    /// A viseme from a source that gives visemes.
+    Viseme(Viseme),
+}
+
+/// One timed phoneme (or viseme) with its expressive peak weight (Eq. 1–2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unit {
+    /// What is articulated.
+    pub what: Articulation,
+    /// Start on the audio clock, seconds.
+    pub start_s: f64,
+    /// End, seconds (> start).
+    pub end_s: f64,
+    /// Peak weight, 0–1.
+    pub weight: f32,
+}
+
+impl Unit {
+    fn is_vowel(&self) -> bool {
+        match self.what {
+            Articulation::Phone(p) => p.is_vowel(),
+            Articulation::Viseme(v) => v.is_vowel(),
+        }
+    }
+
+    fn is_silence(&self) -> bool {
+        match self.what {
+            Articulation::Phone(p) => p.is_silence(),
+            Articulation::Viseme(v) => v == Viseme::Rest,
+        }
+    }
+
+    fn stress(&self) -> Stress {
+        match self.what {
+            Articulation::Phone(p) => p.stress(),
+            Articulation::Viseme(_) => Stress::Unmarked,
+        }
+    }
+
+    fn is_h_or_t(&self) -> bool {
+        match self.what {
+            Articulation::Phone(p) => p.is_h() || p.is_t(),
+            Articulation::Viseme(_) => false,
+        }
+    }
+
+    fn split(&self) -> VisemeSplit {
+        match self.what {
+            Articulation::Phone(p) => visemes_for(&p),
+            Articulation::Viseme(v) => VisemeSplit::single(v),
+        }
+    }
+}
+
+/// One viseme's curve: zero at `start`, rising to `peak` at `hold_start`, held until `apex`,
+/// falling to zero at `end`. Most instances have no hold (`hold_start == apex`); bilabial and
+/// labiodental closures hold from the phoneme's start to its apex.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Instance {
+    /// The viseme.
+    pub viseme: Viseme,
+    /// Curve start (phoneme start − onset).
+    pub start_s: f64,
+    /// End of the rise.
+    pub hold_start_s: f64,
+    /// Apex: start + 75 % of the phoneme's duration.
+    pub apex_s: f64,
+    /// Curve end (phoneme end + offset).
+    pub end_s: f64,
+    /// Peak weight.
+    pub peak: f32,
+    /// A bilabial or labiodental constraint: it suppresses other lip shapes while held.
+    pub closure: bool,
+    /// The phoneme's own interval.
+    pub phone_start_s: f64,
+    /// The phoneme's own end.
+    pub phone_end_s: f64,
+    /// Whether this instance was the phoneme's vowel (for the influence coefficients).
+    pub vowel: bool,
+}
+
+impl Instance {
+    /// The curve's value at `t` (0 outside `[start, end]`).
+    pub fn weight_at(&self, t: f64, shape: CurveShape) -> f32 {
+        if !(t > self.start_s && t < self.end_s) {
+            return 0.0;
+        }
+        let ease = |x: f64| -> f64 {
+            let x = x.clamp(0.0, 1.0);
+            match shape {
+                CurveShape::Paper => x * x,
+                CurveShape::Smooth => x * x * (3.0 - 2.0 * x),
+            }
+        };
+        let unit = if t < self.hold_start_s {
+            ease((t - self.start_s) / (self.hold_start_s - self.start_s))
+        } else if t <= self.apex_s {
+            1.0
+        } else {
+            // Eq. 3's ease-out b(2 − b) read from the apex down: 1 − b(2 − b) = (1 − b)².
+            let b = ((t - self.apex_s) / (self.end_s - self.apex_s)).clamp(0.0, 1.0);
+            match shape {
+                CurveShape::Paper => 1.0 - b * (2.0 - b),
+                CurveShape::Smooth => 1.0 - b * b * (3.0 - 2.0 * b),
+            }
+        };
+        (unit * f64::from(self.peak)) as f32
+    }
+}
+
+/// How shut a closure instance holds the lips at `t`: 1 over its held part, ramping over
+/// 20 ms either side.
+fn closure_level(inst: &Instance, t: f64) -> f32 {
+    const RAMP_S: f64 = 0.02;
+    let level = if t < inst.hold_start_s {
+        1.0 - (inst.hold_start_s - t) / RAMP_S
+    } else if t <= inst.apex_s {
+        1.0
+    } else {
+        1.0 - (t - inst.apex_s) / RAMP_S
+    };
+    level.clamp(0.0, 1.0) as f32
+}
+
+/// Jaw opening of each viseme for the JALI-style `jaw` channel (0 closed – 1 wide).
+const JAW: [f32; Viseme::COUNT] = [
+    0.0,  // Rest
+    1.0,  // AAA
+    0.8,  // AHH
+    0.55, // EHH
+    0.3,  // IEE
+    0.6,  // OHH
+    0.3,  // UUU
+    0.4,  // Schwa
+    0.0,  // MMM
+    0.1,  // FFF
+    0.2,  // TH
+    0.2,  // TTT
+    0.1,  // SSS
+    0.15, // SSH
+    0.25, // GK
+    0.25, // L
+    0.2,  // N
+    0.25, // RRR
+];
+
+/// Lip articulation of each viseme for the JALI-style `lip` channel (rounding, closure, contact).
+const LIP: [f32; Viseme::COUNT] = [
+    0.0, // Rest
+    0.3, // AAA
+    0.2, // AHH
+    0.3, // EHH
+    0.6, // IEE (spread)
+    0.8, // OHH
+    1.0, // UUU
+    0.1, // Schwa
+    1.0, // MMM
+    0.9, // FFF
+    0.3, // TH
+    0.1, // TTT
+    0.5, // SSS
+    0.9, // SSH
+    0.0, // GK
+    0.0, // L
+    0.0, // N
+    0.6, // RRR
+];
+
+/// The scheduled viseme instances of an utterance, sorted by start, and the rules that apply
+/// when sampling. `sample` is O(active instances) and never allocates.
+#[derive(Clone, Debug)]
+pub struct Timeline {
+    config: CoarticulationConfig,
+    instances: Vec<Instance>,
+    max_span_s: f64,
+}
+
+struct Part {
+    viseme: Viseme,
+    start: f64,
+    end: f64,
+    weight: f32,
+    vowel: bool,
+    closure: bool,
+}
+
+/// Phonemes per second of speech around each unit (silence excluded).
+fn speech_rates(units: &[Unit], window_s: f64) -> Vec<f32> {
+    let speech: Vec<(f64, f64)> = units
+        .iter()
+        .filter(|u| !u.is_silence())
+        .map(|u| (0.5 * (u.start_s + u.end_s), u.end_s - u.start_s))
+        .collect();
+    units
+        .iter()
+        .map(|u| {
+            let mid = 0.5 * (u.start_s + u.end_s);
+            let (lo, hi) = (mid - 0.5 * window_s, mid + 0.5 * window_s);
+            let first = speech.partition_point(|&(m, _)| m < lo);
+            let (count, dur) = speech[first..]
+                .iter()
+                .take_while(|&&(m, _)| m <= hi)
+                .fold((0usize, 0.0f64), |(c, d), &(_, len)| (c + 1, d + len));
+            if dur > 0.0 {
+                (count as f64 / dur) as f32
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+impl Timeline {
+    /// Schedules `units` (any order; sorted here). Units with non-finite times or
+    /// `end ≤ start` are skipped.
+    pub fn build(units: &[Unit], config: &CoarticulationConfig) -> Timeline {
+        let rules = config.rules;
+        let mut units: Vec<Unit> = units
+            .iter()
+            .copied()
+            .filter(|u| u.start_s.is_finite() && u.end_s.is_finite() && u.end_s > u.start_s)
+            .collect();
+        units.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+        let rates = speech_rates(&units, f64::from(config.rate_window_s));
+
+        // 1. Units → viseme parts, with the fast-speech reductions and weight rules.
+        let mut parts: Vec<Part> = Vec::with_capacity(units.len() + units.len() / 4);
+        let mut fast: Vec<bool> = Vec::with_capacity(units.len() + units.len() / 4);
+        for (u, &rate) in units.iter().zip(&rates) {
+            if u.is_silence() {
+                continue;
+            }
+            let dur = u.end_s - u.start_s;
+            let short = dur < f64::from(config.reduction_threshold_s);
+            if rules.fast_speech_reduction && short && u.is_h_or_t() {
+                continue;
+            }
+            let is_fast = match config.fast_speech {
+                FastSpeech::Always => true,
+                FastSpeech::Never => false,
+                FastSpeech::Auto => rate > config.fast_rate,
+            };
+            let vowel = u.is_vowel();
+            let mut weight = u.weight.clamp(0.0, 1.0);
+            if rules.stressed_vowels && vowel {
+                let gain = match u.stress() {
+                    Stress::Primary => config.stress_gain,
+                    Stress::Secondary => 1.0 + 0.5 * (config.stress_gain - 1.0),
+                    _ => 1.0,
+                };
+                weight = (weight * gain).min(1.0);
+            }
+            let split = if rules.fast_speech_reduction && short && vowel {
+                VisemeSplit::single(Viseme::Schwa)
+            } else {
+                u.split()
+            };
+            for (viseme, start, end) in split.spans(u.start_s, u.end_s) {
+                let closure = (rules.bilabial_closure && viseme == Viseme::Mmm)
+                    || (rules.labiodental_contact && viseme == Viseme::Fff);
+                parts.push(Part {
+                    viseme,
+                    start,
+                    end,
+                    weight: if closure { 1.0 } else { weight },
+                    vowel,
+                    closure,
+                });
+                fast.push(is_fast);
+            }
+        }
+
+        // 2. Habit: neighbouring duplicates merge into one long viseme.
+        if rules.merge_duplicates {
+            let mut merged: Vec<Part> = Vec::with_capacity(parts.len());
+            let mut merged_fast: Vec<bool> = Vec::with_capacity(parts.len());
+            for (p, f) in parts.into_iter().zip(fast) {
+                if let Some(last) = merged.last_mut() {
+                    let gap = p.start - last.end;
+                    if last.viseme == p.viseme && gap < f64::from(config.pause_min_s) {
+                        last.end = last.end.max(p.end);
+                        last.weight = last.weight.max(p.weight);
+                        continue;
+                    }
+                }
+                merged.push(p);
+                merged_fast.push(f);
+            }
+            parts = merged;
+            fast = merged_fast;
+        }
+
+        // 3. Timing: onset/offset, scaled by the influence coefficients in fast speech, cut
+        //    short in pauses so the mouth relaxes.
+        let mut instances = Vec::with_capacity(parts.len() * 2);
+        for i in 0..parts.len() {
+            let p = &parts[i];
+            let prev = i.checked_sub(1).and_then(|j| parts.get(j));
+            let next = parts.get(i + 1);
+            let lip_heavy = p.viseme.is_lip_heavy();
+            let mut onset = f64::from(if lip_heavy {
+                config.lip_heavy_onset_s
+            } else {
+                config.onset_s
+            });
+            let mut offset = f64::from(if lip_heavy {
+                config.lip_heavy_offset_s
+            } else {
+                config.offset_s
+            });
+            if fast[i] {
+                if let Some(q) = prev {
+                    onset *= f64::from(config.influence.between(q.vowel, p.vowel));
+                }
+                if let Some(q) = next {
+                    offset *= f64::from(config.influence.between(p.vowel, q.vowel));
+                }
+            }
+            if rules.pause_relax {
+                let pause = f64::from(config.pause_min_s);
+                if let Some(q) = prev {
+                    let gap = p.start - q.end;
+                    if gap >= pause {
+                        onset = onset.min(0.5 * gap);
+                    }
+                }
+                if let Some(q) = next {
+                    let gap = q.start - p.end;
+                    if gap >= pause {
+                        offset = offset.min(0.5 * gap);
+                    }
+                }
+            }
+            let dur = p.end - p.start;
+            let apex = p.start + f64::from(config.apex_fraction) * dur;
+            let start = p.start - onset;
+            // Closures hold the lips shut over the whole phoneme, until the release at its end.
+            let (hold_start, apex) = if p.closure {
+                (p.start.max(start + 1e-4), p.end)
+            } else {
+                (apex, apex)
+            };
+            instances.push(Instance {
+                viseme: p.viseme,
+                start_s: start,
+                hold_start_s: hold_start.min(apex),
+                apex_s: apex,
+                closure: p.closure,
+                end_s: (p.end + offset).max(apex + 1e-4),
+                peak: p.weight,
+                phone_start_s: p.start,
+                phone_end_s: p.end,
+                vowel: p.vowel,
+            });
+
+            // Habit: a tongue-only viseme keeps the lip shape of its neighbours, preferring the
+            // one it runs into (anticipatory coarticulation) when that one is adjacent.
+            if rules.tongue_only_neighbours && p.viseme.is_tongue_only() {
+                let adjacent = |q: &&Part| (q.start - p.end).abs() < 0.02 || (p.start - q.end).abs() < 0.02;
+                let lips = next
+                    .filter(|q| !q.viseme.is_tongue_only() && adjacent(q))
+                    .or_else(|| prev.filter(|q| !q.viseme.is_tongue_only() && adjacent(q)));
+                if let Some(q) = lips {
+                    instances.push(Instance {
+                        viseme: q.viseme,
+                        start_s: start,
+                        hold_start_s: p.start.max(start + 1e-4),
+                        apex_s: p.end,
+                        end_s: p.end + offset.max(1e-4),
+                        peak: q.weight * config.tongue_only_lip_share,
+                        closure: false,
+                        phone_start_s: p.start,
+                        phone_end_s: p.end,
+                        vowel: q.vowel,
+                    });
+                }
+            }
+        }
+        instances.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+        let max_span_s = instances.iter().map(|i| i.end_s - i.start_s).fold(0.0, f64::max);
+        Timeline {
+            config: *config,
+            instances,
+            max_span_s,
+        }
+    }
+
+    /// The scheduled instances, sorted by start.
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
+
+    /// Source weights (the 18 visemes in [`Viseme::ALL`] order, then `jaw` and `lip`) at time
+    /// `t`, written into `out`. Overlapping instances of one viseme combine by maximum; then the
+    /// constraint rules apply: lips closed (MMM) or at the teeth (FFF) scale every other lip
+    /// shape down by that much. `Rest` is what the rest leave: `1 − max(others)`. Pure: any `t`,
+    /// in any order. No allocation.
+    pub fn sample(&self, t: f64, out: &mut [f32; SOURCE_COUNT]) {
+        out.fill(0.0);
+        if t.is_finite() {
+            let upto = self.instances.partition_point(|i| i.start_s < t);
+            let from_t = t - self.max_span_s;
+            for inst in self.instances[..upto].iter().rev() {
+                if inst.start_s < from_t {
+                    break;
+                }
+                let w = inst.weight_at(t, self.config.curve);
+                let slot = &mut out[inst.viseme.index()];
+                *slot = slot.max(w);
+            }
+        }
+        // Constraints: while the lips are shut (MMM) or at the teeth (FFF) — the held part of a
+        // closure, with 20 ms ramps — every other lip shape gives way.
+        let (mut bilabial, mut labiodental) = (0.0f32, 0.0f32);
+        if t.is_finite() {
+            let upto = self.instances.partition_point(|i| i.start_s < t);
+            let from_t = t - self.max_span_s;
+            for inst in self.instances[..upto].iter().rev() {
+                if inst.start_s < from_t {
+                    break;
+                }
+                if inst.closure {
+                    let c = closure_level(inst, t);
+                    if inst.viseme == Viseme::Mmm {
+                        bilabial = bilabial.max(c);
+                    } else {
+                        labiodental = labiodental.max(c);
+                    }
+                }
+            }
+        }
+        let mmm = Viseme::Mmm.index();
+        let fff = Viseme::Fff.index();
+        if bilabial > 0.0 {
+            for (i, w) in out.iter_mut().enumerate().take(Viseme::COUNT) {
+                if i != mmm {
+                    *w *= 1.0 - bilabial;
+                }
+            }
+        }
+        if labiodental > 0.0 {
+            for (i, w) in out.iter_mut().enumerate().take(Viseme::COUNT) {
+                if i != fff && i != mmm {
+                    *w *= 1.0 - labiodental;
+                }
+            }
+        }
+        let rules = self.config.rules;
+        let mouth = out[1..Viseme::COUNT].iter().copied().fold(0.0f32, f32::max);
+        out[Viseme::Rest.index()] = 1.0 - mouth.clamp(0.0, 1.0);
+        if rules.jaw_lip {
+            let mut jaw = 0.0f32;
+            let mut lip = 0.0f32;
+            for ((w, j), l) in out[..Viseme::COUNT].iter().zip(JAW).zip(LIP) {
+                jaw = jaw.max(w * j);
+                lip = lip.max(w * l);
+            }
+            out[Viseme::COUNT] = jaw;
+            out[Viseme::COUNT + 1] = lip;
+        }
+    }
+}

@@ -1,0 +1,310 @@
+//! Evidence that the model does what the paper promises, on espeak-ng speech whose phoneme
+//! timings come from espeak-ng's own phoneme events (exact ground truth): male and female
+//! voices, slow, normal and fast rates. The clips are in `tests/data/speech/`.
+
+use std::path::PathBuf;
+
+use lipsync::analysis::{StatsConfig, VoiceProfile};
+use lipsync::bake::{bake, BakeOptions, Baked, StatsSource};
+use lipsync::coarticulation::{Articulation, FastSpeech, Influence};
+use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::rig::Rig;
+use lipsync::viseme::{visemes_for, Viseme};
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/speech")
+        .join(name)
+}
+
+fn load(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
+    let audio = read_wav(data(&format!("{name}.wav"))).expect("clip");
+    let track = parse_phoneme_file(
+        data(&format!("{name}.tsv")),
+        PhonemeFormat::Tsv,
+        &ParseOptions::default(),
+    )
+    .expect("track");
+    (audio.to_mono(), audio.sample_rate, track)
+}
+
+fn options(voice: VoiceProfile) -> BakeOptions {
+    let mut o = BakeOptions {
+        fps: 1000.0, // 1 ms resolution for the measurements
+        ..BakeOptions::default()
+    };
+    o.analyzer.stats = StatsConfig {
+        voice,
+        ..StatsConfig::default()
+    };
+    o
+}
+
+fn bake_clip(name: &str, options: &BakeOptions) -> Baked {
+    let (samples, rate, track) = load(name);
+    bake(
+        &samples,
+        rate,
+        &track,
+        &Rig::preset("paper").expect("preset"),
+        options,
+    )
+    .expect("bake")
+}
+
+/// Source weights (visemes, jaw, lip) at time `t`.
+fn at(b: &Baked, t: f64) -> [f32; 20] {
+    b.sources[((t * b.fps).round() as usize).min(b.sources.len() - 1)]
+}
+
+const CLIPS: [(&str, VoiceProfile); 6] = [
+    ("male_slow", VoiceProfile::MALE),
+    ("male_normal", VoiceProfile::MALE),
+    ("male_fast", VoiceProfile::MALE),
+    ("female_slow", VoiceProfile::FEMALE),
+    ("female_normal", VoiceProfile::FEMALE),
+    ("female_fast", VoiceProfile::FEMALE),
+];
+
+const VOWEL_VISEMES: [Viseme; 7] = [
+    Viseme::Aaa,
+    Viseme::Ahh,
+    Viseme::Ehh,
+    Viseme::Iee,
+    Viseme::Ohh,
+    Viseme::Uuu,
+    Viseme::Schwa,
+];
+
+#[test]
+fn bilabials_close_and_labiodentals_dominate_at_their_midpoints() {
+    for (name, voice) in CLIPS {
+        let b = bake_clip(name, &options(voice));
+        let (mut bilabials, mut labiodentals) = (0, 0);
+        for u in &b.units {
+            let Articulation::Phone(p) = u.what else { continue };
+            let mid = 0.5 * (u.start_s + u.end_s);
+            let w = at(&b, mid);
+            if p.is_bilabial() {
+                bilabials += 1;
+                assert!(
+                    w[Viseme::Mmm.index()] >= 0.9,
+                    "{name}: {} at {mid:.3}: MMM {w:?}",
+                    p.ipa()
+                );
+                for v in VOWEL_VISEMES {
+                    assert!(
+                        w[v.index()] <= 0.1,
+                        "{name}: {} at {mid:.3}: {v} = {}",
+                        p.ipa(),
+                        w[v.index()]
+                    );
+                }
+            }
+            if p.is_labiodental() {
+                labiodentals += 1;
+                let fff = w[Viseme::Fff.index()];
+                for v in Viseme::ALL
+                    .iter()
+                    .filter(|&&v| v != Viseme::Fff && v != Viseme::Rest)
+                {
+                    assert!(
+                        fff > w[v.index()],
+                        "{name}: {} at {mid:.3}: FFF {fff} vs {v}",
+                        p.ipa()
+                    );
+                }
+            }
+        }
+        assert!(
+            bilabials >= 8 && labiodentals >= 4,
+            "{name}: {bilabials} / {labiodentals}"
+        );
+    }
+}
+
+#[test]
+fn every_vowel_of_60_ms_or_more_peaks_inside_itself() {
+    for (name, voice) in CLIPS {
+        let b = bake_clip(name, &options(voice));
+        let mut checked = 0;
+        for u in &b.units {
+            let Articulation::Phone(p) = u.what else { continue };
+            if !p.is_vowel() || u.end_s - u.start_s < 0.06 {
+                continue;
+            }
+            let v = visemes_for(&p).first();
+            // The peak of this vowel's viseme over its curve's span, up to the neighbouring
+            // phonemes with the same viseme (whose curves share the channel).
+            let mut lo = u.start_s - 0.15;
+            let mut hi = u.end_s + 0.15;
+            for o in &b.units {
+                let Articulation::Phone(q) = o.what else { continue };
+                if visemes_for(&q).visemes().any(|w| w == v) && o.start_s != u.start_s {
+                    if o.end_s <= u.start_s {
+                        lo = lo.max(o.end_s);
+                    } else if o.start_s >= u.end_s {
+                        hi = hi.min(o.start_s);
+                    }
+                }
+            }
+            let (mut best_t, mut best) = (lo, -1.0f32);
+            let mut t = lo.max(0.0);
+            while t <= hi {
+                let w = at(&b, t)[v.index()];
+                if w > best {
+                    best = w;
+                    best_t = t;
+                }
+                t += 0.001;
+            }
+            assert!(
+                best_t >= u.start_s - 1e-3 && best_t <= u.end_s + 1e-3,
+                "{name}: {} [{:.3}, {:.3}] peaks at {best_t:.3}",
+                p.ipa(),
+                u.start_s,
+                u.end_s
+            );
+            checked += 1;
+        }
+        assert!(checked >= 5, "{name}: {checked} vowels checked");
+    }
+}
+
+fn spearman(xs: &[f64]) -> f64 {
+    // Rank correlation of xs against 1..n (no ties expected).
+    let n = xs.len();
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_by(|&a, &b| xs[a].total_cmp(&xs[b]));
+    let mut rank = vec![0.0; n];
+    for (r, &i) in idx.iter().enumerate() {
+        rank[i] = r as f64;
+    }
+    let d2: f64 = rank.iter().enumerate().map(|(i, r)| (i as f64 - r).powi(2)).sum();
+    1.0 - 6.0 * d2 / (n as f64 * (n as f64 * n as f64 - 1.0))
+}
+
+/// Mean over the clip's vowels of the vowel viseme's highest weight inside the vowel.
+fn mean_vowel_peak(b: &Baked) -> f64 {
+    let mut peaks = Vec::new();
+    for u in &b.units {
+        let Articulation::Phone(p) = u.what else { continue };
+        if !p.is_vowel() {
+            continue;
+        }
+        let v = visemes_for(&p).first();
+        let first = (u.start_s * b.fps).ceil() as usize;
+        let last = ((u.end_s * b.fps).floor() as usize).min(b.sources.len() - 1);
+        let peak = b.sources[first..=last]
+            .iter()
+            .map(|s| s[v.index()])
+            .fold(0.0f32, f32::max);
+        peaks.push(f64::from(peak));
+    }
+    peaks.iter().sum::<f64>() / peaks.len() as f64
+}
+
+#[test]
+fn rising_pitch_and_loudness_give_rising_vowel_peaks() {
+    let mut means = Vec::new();
+    for i in 1..=5 {
+        let b = bake_clip(&format!("sweep_{i}"), &options(VoiceProfile::MALE));
+        for row in &b.frames {
+            assert!(row.iter().all(|w| (0.0..=1.0).contains(w)));
+        }
+        means.push(mean_vowel_peak(&b));
+    }
+    let rho = spearman(&means);
+    println!("sweep mean vowel peaks {means:?}, Spearman ρ = {rho:.3}");
+    assert!(rho >= 0.9, "ρ = {rho}: {means:?}");
+    assert!(means[4] - means[0] > 0.1, "{means:?}");
+}
+
+/// Total overlap between consecutive viseme instances, in seconds.
+fn overlap_s(b: &Baked) -> f64 {
+    let inst = b.timeline.instances();
+    inst.windows(2)
+        .map(|w| (w[0].end_s - w[1].start_s).max(0.0))
+        .sum()
+}
+
+#[test]
+fn figure_5_overlap_grows_with_the_influence_coefficient() {
+    let mut overlaps = Vec::new();
+    for c in [0.1f32, 0.5, 1.0] {
+        let mut o = options(VoiceProfile::MALE);
+        o.model.coarticulation.influence = Influence::uniform(c);
+        o.model.coarticulation.fast_speech = FastSpeech::Always;
+        overlaps.push(overlap_s(&bake_clip("kids_door", &o)));
+    }
+    println!("Figure 5 overlaps (c = 0.1, 0.5, 1): {overlaps:?}");
+    assert!(
+        overlaps[0] < overlaps[1] && overlaps[1] < overlaps[2],
+        "{overlaps:?}"
+    );
+    assert!(overlaps[0] < 0.5 * overlaps[2]);
+}
+
+/// A long clip whose loudness drops 20 dB half way: `male_normal` four times loud, then four
+/// times quiet.
+fn loud_then_quiet() -> (Vec<f32>, u32, PhonemeTrack) {
+    let (samples, rate, track) = load("male_normal");
+    let dur = samples.len() as f64 / f64::from(rate);
+    let mut all = Vec::new();
+    let mut items = Vec::new();
+    for k in 0..8 {
+        let gain = if k < 4 { 1.0 } else { 0.1 };
+        all.extend(samples.iter().map(|x| x * gain));
+        for it in &track.items {
+            let mut it = it.clone();
+            it.start_s += dur * f64::from(k);
+            it.end_s += dur * f64::from(k);
+            items.push(it);
+        }
+    }
+    (all, rate, PhonemeTrack::from_items(items))
+}
+
+fn half_means(b: &Baked, split_s: f64) -> (f64, f64) {
+    let mut halves = [Vec::new(), Vec::new()];
+    for u in &b.units {
+        let Articulation::Phone(p) = u.what else { continue };
+        if !p.is_vowel() {
+            continue;
+        }
+        let v = visemes_for(&p).first();
+        let first = (u.start_s * b.fps).ceil() as usize;
+        let last = ((u.end_s * b.fps).floor() as usize).min(b.sources.len() - 1);
+        let peak = b.sources[first..=last]
+            .iter()
+            .map(|s| s[v.index()])
+            .fold(0.0f32, f32::max);
+        halves[usize::from(u.start_s >= split_s)].push(f64::from(peak));
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    (mean(&halves[0]), mean(&halves[1]))
+}
+
+#[test]
+fn running_statistics_keep_both_halves_articulated_where_whole_clip_flattens_one() {
+    let (samples, rate, track) = loud_then_quiet();
+    let split = samples.len() as f64 / f64::from(rate) / 2.0;
+    let rig = Rig::preset("paper").expect("preset");
+    let mut running = options(VoiceProfile::AUTO);
+    running.fps = 100.0;
+    let mut clip = running;
+    clip.stats = StatsSource::Clip;
+    let r = bake(&samples, rate, &track, &rig, &running).expect("bake");
+    let c = bake(&samples, rate, &track, &rig, &clip).expect("bake");
+    let (r_loud, r_quiet) = half_means(&r, split);
+    let (c_loud, c_quiet) = half_means(&c, split);
+    println!("running: loud {r_loud:.3} quiet {r_quiet:.3}; whole clip: loud {c_loud:.3} quiet {c_quiet:.3}");
+    let running_gap = (r_loud - r_quiet).abs();
+    let clip_gap = c_loud - c_quiet;
+    assert!(
+        running_gap < 0.05,
+        "running mode should articulate both halves alike"
+    );
+    assert!(clip_gap > 0.07, "whole-clip mode should flatten the quiet half");
+    assert!(clip_gap > 2.0 * running_gap);
+}

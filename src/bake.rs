@@ -284,12 +284,12 @@ pub fn bake(
         .iter()
         .map(|&(what, start_s, end_s)| {
             let stats = clip.or_else(|| history.stats_at(end_s)).unwrap_or_default();
-            Unit {
+            Unit::new(
                 what,
                 start_s,
                 end_s,
-                weight: peak_weight(&what, start_s, end_s, &history, &stats, &range),
-            }
+                peak_weight(&what, start_s, end_s, &history, &stats, &range),
+            )
         })
         .collect();
     let timeline = Timeline::build(&units, &options.model.coarticulation);

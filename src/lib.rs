@@ -28,6 +28,7 @@ pub mod expressive;
 pub mod formats;
 pub mod phoneme;
 pub mod rig;
+pub mod stream;
 pub mod synth;
 pub mod viseme;
 

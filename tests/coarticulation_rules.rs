@@ -9,12 +9,12 @@ use lipsync::rig::SOURCE_COUNT;
 use lipsync::viseme::Viseme;
 
 fn unit(ipa: &str, start_s: f64, end_s: f64) -> Unit {
-    Unit {
-        what: Articulation::Phone(parse_symbol(ipa, Alphabet::Ipa).expect("known IPA")),
+    Unit::new(
+        Articulation::Phone(parse_symbol(ipa, Alphabet::Ipa).expect("known IPA")),
         start_s,
         end_s,
-        weight: 0.8,
-    }
+        0.8,
+    )
 }
 
 /// Units from `(ipa, duration)` laid end to end from t = 0; `"_"` is a pause (no unit).

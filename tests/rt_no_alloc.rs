@@ -90,3 +90,52 @@ fn running_stats_push_and_snapshot_do_not_allocate() {
     });
     assert_eq!(n, 0, "running statistics allocated {n} times");
 }
+
+#[test]
+fn session_push_audio_update_and_sample_do_not_allocate() {
+    use lipsync::stream::{Session, SessionConfig};
+    let rate = 48_000;
+    let cfg = SessionConfig {
+        sample_rate: rate,
+        channels: 2,
+        alphabet: "ipa".into(),
+        ..SessionConfig::default()
+    };
+    let (mut session, mut audio) = Session::new(&cfg).expect("session");
+    let input = session.phoneme_input();
+    let voice = render(&accuracy_battery(), rate, 5).samples;
+    let stereo: Vec<f32> = voice.iter().flat_map(|&x| [x, -x]).collect();
+    let mut out = vec![0.0f32; session.channel_count()];
+    let phones = ["m", "ɑ", "p", "i", "f", "u", "l", "oʊ", "s", "ə"];
+    let mut t = 0.0;
+    let mut pushed_phonemes = 0;
+    let mut total_allocs = 0;
+    for (k, block) in stereo.chunks(2 * 441).enumerate() {
+        // Phonemes arrive from "another thread" (here: between blocks, outside the guard: the
+        // phoneme path parses and is documented as not real-time).
+        if k % 4 == 0 {
+            let start = k as f64 * 441.0 / f64::from(rate) + 0.3;
+            input
+                .push_phoneme(phones[pushed_phonemes % phones.len()], start, start + 0.09)
+                .expect("push");
+            pushed_phonemes += 1;
+        }
+        if k % 50 == 25 {
+            input.clear_after(t + 0.05).expect("clear");
+        }
+        let (_, n_audio) = allocations_in(|| audio.push_audio(block));
+        let (_, n_sample) = allocations_in(|| {
+            session.update();
+            session.sample(t, &mut out).expect("sample");
+            session.sample(t * 0.5, &mut out).expect("scrub back");
+        });
+        total_allocs += n_audio + n_sample;
+        t += 441.0 / f64::from(rate);
+    }
+    assert_eq!(
+        total_allocs, 0,
+        "the session's real-time paths allocated {total_allocs} times"
+    );
+    assert!(pushed_phonemes > 100);
+    assert!(session.last_sources().iter().all(|w| w.is_finite()));
+}

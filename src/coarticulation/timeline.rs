@@ -26,9 +26,28 @@ pub struct Unit {
     pub end_s: f64,
     /// Peak weight, 0–1.
     pub weight: f32,
+    /// The curve may not rise before this time (a phoneme that arrived late starts from where
+    /// the mouth is, without a jump); `f64::NEG_INFINITY` when it arrived in time.
+    pub not_before_s: f64,
 }
 
 impl Unit {
+    /// A unit that arrived in time.
+    pub fn new(what: Articulation, start_s: f64, end_s: f64, weight: f32) -> Unit {
+        Unit {
+            what,
+            start_s,
+            end_s,
+            weight,
+            not_before_s: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Whether this unit is a pause.
+    pub fn is_pause(&self) -> bool {
+        self.is_silence()
+    }
+
     fn is_vowel(&self) -> bool {
         match self.what {
             Articulation::Phone(p) => p.is_vowel(),
@@ -121,6 +140,9 @@ impl Instance {
     }
 }
 
+/// The shortest rise a late phoneme gets.
+const LATE_RISE_S: f64 = 0.04;
+
 /// How shut a closure instance holds the lips at `t`: 1 over its held part, ramping over
 /// 20 ms either side.
 fn closure_level(inst: &Instance, t: f64) -> f32 {
@@ -186,8 +208,22 @@ pub struct Timeline {
     config: CoarticulationConfig,
     instances: Vec<Instance>,
     max_span_s: f64,
+    /// Decays of visemes cut off by a barge-in, kept across rebuilds.
+    releases: Vec<Instance>,
+    scratch: Scratch,
 }
 
+/// Buffers reused by [`Timeline::rebuild`], so that rescheduling allocates nothing once they
+/// have grown to the largest utterance seen (or the capacity given up front).
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    units: Vec<Unit>,
+    speech: Vec<(f64, f64)>,
+    rates: Vec<f32>,
+    parts: Vec<Part>,
+}
+
+#[derive(Clone, Copy, Debug)]
 struct Part {
     viseme: Viseme,
     start: f64,
@@ -195,51 +231,95 @@ struct Part {
     weight: f32,
     vowel: bool,
     closure: bool,
+    fast: bool,
+    not_before: f64,
 }
 
-/// Phonemes per second of speech around each unit (silence excluded).
-fn speech_rates(units: &[Unit], window_s: f64) -> Vec<f32> {
-    let speech: Vec<(f64, f64)> = units
-        .iter()
-        .filter(|u| !u.is_silence())
-        .map(|u| (0.5 * (u.start_s + u.end_s), u.end_s - u.start_s))
-        .collect();
-    units
-        .iter()
-        .map(|u| {
-            let mid = 0.5 * (u.start_s + u.end_s);
-            let (lo, hi) = (mid - 0.5 * window_s, mid + 0.5 * window_s);
-            let first = speech.partition_point(|&(m, _)| m < lo);
-            let (count, dur) = speech[first..]
-                .iter()
-                .take_while(|&&(m, _)| m <= hi)
-                .fold((0usize, 0.0f64), |(c, d), &(_, len)| (c + 1, d + len));
-            if dur > 0.0 {
-                (count as f64 / dur) as f32
-            } else {
-                0.0
-            }
-        })
-        .collect()
+/// Phonemes per second of speech around each unit (silence excluded), into `rates`.
+fn speech_rates(units: &[Unit], window_s: f64, speech: &mut Vec<(f64, f64)>, rates: &mut Vec<f32>) {
+    speech.clear();
+    speech.extend(
+        units
+            .iter()
+            .filter(|u| !u.is_silence())
+            .map(|u| (0.5 * (u.start_s + u.end_s), u.end_s - u.start_s)),
+    );
+    rates.clear();
+    rates.extend(units.iter().map(|u| {
+        let mid = 0.5 * (u.start_s + u.end_s);
+        let (lo, hi) = (mid - 0.5 * window_s, mid + 0.5 * window_s);
+        let first = speech.partition_point(|&(m, _)| m < lo);
+        let (count, dur) = speech[first..]
+            .iter()
+            .take_while(|&&(m, _)| m <= hi)
+            .fold((0usize, 0.0f64), |(c, d), &(_, len)| (c + 1, d + len));
+        if dur > 0.0 {
+            (count as f64 / dur) as f32
+        } else {
+            0.0
+        }
+    }));
 }
 
 impl Timeline {
     /// Schedules `units` (any order; sorted here). Units with non-finite times or
-    /// `end ≤ start` are skipped.
+    /// `end ≤ start` are skipped. Allocating convenience for [`Timeline::with_capacity`] +
+    /// [`Timeline::rebuild`].
     pub fn build(units: &[Unit], config: &CoarticulationConfig) -> Timeline {
+        let mut t = Timeline::with_capacity(config, units.len());
+        t.rebuild(units);
+        t
+    }
+
+    /// An empty timeline with room for `max_units` phonemes: [`Timeline::rebuild`] with at
+    /// most that many units allocates nothing.
+    pub fn with_capacity(config: &CoarticulationConfig, max_units: usize) -> Timeline {
+        // A unit yields at most three viseme parts (triphthongs), each with one lip carry-over.
+        let parts = max_units * 3;
+        Timeline {
+            config: *config,
+            instances: Vec::with_capacity(parts * 2 + Viseme::COUNT),
+            max_span_s: 0.0,
+            releases: Vec::with_capacity(Viseme::COUNT),
+            scratch: Scratch {
+                units: Vec::with_capacity(max_units),
+                speech: Vec::with_capacity(max_units),
+                rates: Vec::with_capacity(max_units),
+                parts: Vec::with_capacity(parts),
+            },
+        }
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &CoarticulationConfig {
+        &self.config
+    }
+
+    /// Reschedules from `units` (any order), keeping the barge-in releases. Allocates nothing
+    /// while `units.len()` is within the capacity given at creation.
+    pub fn rebuild(&mut self, units: &[Unit]) {
+        let config = self.config;
         let rules = config.rules;
-        let mut units: Vec<Unit> = units
-            .iter()
-            .copied()
-            .filter(|u| u.start_s.is_finite() && u.end_s.is_finite() && u.end_s > u.start_s)
-            .collect();
-        units.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
-        let rates = speech_rates(&units, f64::from(config.rate_window_s));
+        let Scratch {
+            units: sorted,
+            speech,
+            rates,
+            parts,
+        } = &mut self.scratch;
+        sorted.clear();
+        sorted.extend(
+            units
+                .iter()
+                .copied()
+                .filter(|u| u.start_s.is_finite() && u.end_s.is_finite() && u.end_s > u.start_s),
+        );
+        // In place (no allocation); ties broken by end so any arrival order gives one result.
+        sorted.sort_unstable_by(|a, b| a.start_s.total_cmp(&b.start_s).then(a.end_s.total_cmp(&b.end_s)));
+        speech_rates(sorted, f64::from(config.rate_window_s), speech, rates);
 
         // 1. Units → viseme parts, with the fast-speech reductions and weight rules.
-        let mut parts: Vec<Part> = Vec::with_capacity(units.len() + units.len() / 4);
-        let mut fast: Vec<bool> = Vec::with_capacity(units.len() + units.len() / 4);
-        for (u, &rate) in units.iter().zip(&rates) {
+        parts.clear();
+        for (u, &rate) in sorted.iter().zip(rates.iter()) {
             if u.is_silence() {
                 continue;
             }
@@ -271,43 +351,38 @@ impl Timeline {
             for (viseme, start, end) in split.spans(u.start_s, u.end_s) {
                 let closure = (rules.bilabial_closure && viseme == Viseme::Mmm)
                     || (rules.labiodental_contact && viseme == Viseme::Fff);
-                parts.push(Part {
+                let part = Part {
                     viseme,
                     start,
                     end,
                     weight: if closure { 1.0 } else { weight },
                     vowel,
                     closure,
-                });
-                fast.push(is_fast);
-            }
-        }
-
-        // 2. Habit: neighbouring duplicates merge into one long viseme.
-        if rules.merge_duplicates {
-            let mut merged: Vec<Part> = Vec::with_capacity(parts.len());
-            let mut merged_fast: Vec<bool> = Vec::with_capacity(parts.len());
-            for (p, f) in parts.into_iter().zip(fast) {
-                if let Some(last) = merged.last_mut() {
-                    let gap = p.start - last.end;
-                    if last.viseme == p.viseme && gap < f64::from(config.pause_min_s) {
-                        last.end = last.end.max(p.end);
-                        last.weight = last.weight.max(p.weight);
-                        continue;
+                    fast: is_fast,
+                    not_before: u.not_before_s,
+                };
+                // 2. Habit: neighbouring duplicates merge into one long viseme.
+                if rules.merge_duplicates {
+                    if let Some(last) = parts.last_mut() {
+                        if last.viseme == viseme && start - last.end < f64::from(config.pause_min_s) {
+                            last.end = last.end.max(end);
+                            last.weight = last.weight.max(part.weight);
+                            last.not_before = last.not_before.max(part.not_before);
+                            continue;
+                        }
                     }
                 }
-                merged.push(p);
-                merged_fast.push(f);
+                parts.push(part);
             }
-            parts = merged;
-            fast = merged_fast;
         }
 
+        self.instances.clear();
+        let instances = &mut self.instances;
         // 3. Timing: onset/offset, scaled by the influence coefficients in fast speech, cut
         //    short in pauses so the mouth relaxes.
-        let mut instances = Vec::with_capacity(parts.len() * 2);
         for i in 0..parts.len() {
             let p = &parts[i];
+            let first_new = instances.len();
             let prev = i.checked_sub(1).and_then(|j| parts.get(j));
             let next = parts.get(i + 1);
             let lip_heavy = p.viseme.is_lip_heavy();
@@ -321,7 +396,7 @@ impl Timeline {
             } else {
                 config.offset_s
             });
-            if fast[i] {
+            if p.fast {
                 if let Some(q) = prev {
                     onset *= f64::from(config.influence.between(q.vowel, p.vowel));
                 }
@@ -388,14 +463,52 @@ impl Timeline {
                     });
                 }
             }
+            // A late phoneme rises from where the mouth is when it arrives, never before.
+            let nb = p.not_before;
+            for inst in instances[first_new..].iter_mut() {
+                if nb > inst.start_s {
+                    inst.start_s = nb;
+                    inst.hold_start_s = inst.hold_start_s.max(nb + LATE_RISE_S);
+                    inst.apex_s = inst.apex_s.max(inst.hold_start_s);
+                    inst.end_s = inst.end_s.max(inst.apex_s + LATE_RISE_S);
+                }
+            }
         }
-        instances.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
-        let max_span_s = instances.iter().map(|i| i.end_s - i.start_s).fold(0.0, f64::max);
-        Timeline {
-            config: *config,
-            instances,
-            max_span_s,
+        instances.extend(self.releases.iter().copied());
+        instances.sort_unstable_by(|a, b| {
+            a.start_s
+                .total_cmp(&b.start_s)
+                .then(a.end_s.total_cmp(&b.end_s))
+                .then(a.viseme.cmp(&b.viseme))
+                .then(a.peak.total_cmp(&b.peak))
+        });
+        self.max_span_s = instances.iter().map(|i| i.end_s - i.start_s).fold(0.0, f64::max);
+    }
+
+    /// Adds a release: `viseme` held at `weight` at `t_s`, then easing out to zero over
+    /// `duration_s` — how a barge-in lets the mouth relax from wherever it is. Releases stay
+    /// until [`Timeline::drop_releases_before`]; the next [`Timeline::rebuild`] schedules them.
+    pub fn add_release(&mut self, viseme: Viseme, t_s: f64, weight: f32, duration_s: f64) {
+        if weight <= 0.0 || !t_s.is_finite() || self.releases.len() >= self.releases.capacity() {
+            return;
         }
+        self.releases.push(Instance {
+            viseme,
+            start_s: t_s - 1e-4,
+            hold_start_s: t_s,
+            apex_s: t_s,
+            end_s: t_s + duration_s.max(1e-3),
+            peak: weight.clamp(0.0, 1.0),
+            closure: false,
+            phone_start_s: t_s,
+            phone_end_s: t_s,
+            vowel: viseme.is_vowel(),
+        });
+    }
+
+    /// Forgets releases that ended before `t_s`.
+    pub fn drop_releases_before(&mut self, t_s: f64) {
+        self.releases.retain(|r| r.end_s >= t_s);
     }
 
     /// The scheduled instances, sorted by start.

@@ -1,0 +1,103 @@
+//! The audio thread's half: a wait-free copy into a preallocated SPSC ring.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+use ringbuf::traits::Producer;
+use ringbuf::HeapProd;
+
+/// Counters shared between the session's halves. Relaxed atomics: they are statistics, not
+/// synchronisation (the ring itself orders the samples).
+#[derive(Debug, Default)]
+pub(crate) struct Shared {
+    /// Frames (per-channel sample groups) handed to `push_audio`, dropped ones included: the
+    /// audio sample clock.
+    pub clock_frames: AtomicU64,
+    /// Frames dropped because the ring was full.
+    pub dropped_frames: AtomicU64,
+    /// Phonemes whose onset had already passed when they arrived.
+    pub late_phonemes: AtomicU64,
+    /// Unknown phoneme symbols (errors, or mapped to rest).
+    pub unknown_symbols: AtomicU64,
+    /// Phonemes refused: the queue was full or the times were invalid.
+    pub rejected_phonemes: AtomicU64,
+    /// Phonemes dropped because more than `max_phonemes` were scheduled.
+    pub evicted_phonemes: AtomicU64,
+}
+
+/// Frames downmixed per step on the stack (no allocation).
+const CHUNK: usize = 256;
+
+/// The audio thread's half of a session: feed it every block the engine plays.
+///
+/// `push_audio` is wait-free: it downmixes into a stack buffer, copies into the preallocated
+/// ring, and bumps an atomic clock. It never allocates, locks, blocks, logs or panics. When
+/// the ring is full (the session has not drained it for longer than the ring holds), the
+/// newest frames are dropped and counted, and the session later fills their place with
+/// invalid (silent) frames so the clock stays right.
+///
+/// `Send`, not `Sync`: exactly one audio thread uses it.
+pub struct AudioInput {
+    producer: HeapProd<f32>,
+    channels: usize,
+    shared: Arc<Shared>,
+}
+
+impl std::fmt::Debug for AudioInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AudioInput")
+            .field("channels", &self.channels)
+            .finish_non_exhaustive()
+    }
+}
+
+impl AudioInput {
+    pub(crate) fn new(producer: HeapProd<f32>, channels: usize, shared: Arc<Shared>) -> Self {
+        Self {
+            producer,
+            channels: channels.max(1),
+            shared,
+        }
+    }
+
+    /// Channels per frame of the interleaved input.
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// Pushes interleaved samples (`channels` per frame; a trailing partial frame is ignored).
+    /// Returns the number of frames that did not fit and were dropped. Real-time safe.
+    pub fn push_audio(&mut self, interleaved: &[f32]) -> usize {
+        let channels = self.channels;
+        let frames = interleaved.len() / channels;
+        let scale = 1.0 / channels as f32;
+        let mut mono = [0.0f32; CHUNK];
+        let mut dropped = 0usize;
+        for block in interleaved[..frames * channels].chunks(CHUNK * channels) {
+            let n = block.len() / channels;
+            for (m, frame) in mono.iter_mut().zip(block.chunks_exact(channels)) {
+                *m = if channels == 1 {
+                    frame[0]
+                } else {
+                    frame.iter().sum::<f32>() * scale
+                };
+            }
+            let pushed = self.producer.push_slice(&mono[..n]);
+            dropped += n - pushed;
+        }
+        if dropped > 0 {
+            self.shared
+                .dropped_frames
+                .fetch_add(dropped as u64, Ordering::Relaxed);
+        }
+        self.shared
+            .clock_frames
+            .fetch_add(frames as u64, Ordering::Relaxed);
+        dropped
+    }
+
+    /// Frames pushed so far, dropped ones included (the audio clock, in frames).
+    pub fn clock_frames(&self) -> u64 {
+        self.shared.clock_frames.load(Ordering::Relaxed)
+    }
+}

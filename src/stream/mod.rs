@@ -1,0 +1,26 @@
+//! The streaming runtime: what a game engine calls every audio block and every frame.
+//!
+//! ```text
+//!  audio thread ──AudioInput::push_audio──▶ [SPSC ring] ──▶ analyzer ──▶ frame history ─┐
+//!  any thread ──PhonemeInput::push_phoneme──▶ [bounded channel] ──▶ scheduler ──────────┤
+//!  game thread ──Session::sample(t)──────────────────────────────────────────────────────┴▶ weights
+//! ```
+//!
+//! | call | thread | real-time safe |
+//! |---|---|---|
+//! | [`AudioInput::push_audio`] | the one audio thread | yes: wait-free, no allocation |
+//! | [`PhonemeInput::push_phoneme`], `push_phonemes`, `clear_after` | any | no (parses; may lock inside the channel) |
+//! | [`Session::sample`], [`Session::update`] | the game thread (one at a time) | no lock, no allocation |
+//!
+//! All times are seconds on the audio clock: frames pushed since the stream began (dropped
+//! ones included) over the sample rate.
+
+mod audio;
+mod config;
+mod phonemes;
+mod session;
+
+pub use audio::AudioInput;
+pub use config::{RigSpec, SessionConfig, VoiceSpec};
+pub use phonemes::{PhonemeInput, PushError, MAX_TIME_S};
+pub use session::{Counters, Latency, SampleError, Session, SessionError};

@@ -1,0 +1,460 @@
+//! The streaming session: semantics (late phonemes, partial weights, duplicates, scrubbing,
+//! barge-in, overflow) and streaming ≡ offline bake.
+
+use std::path::PathBuf;
+
+use lipsync::bake::{bake, BakeOptions, Baked};
+use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::phoneme::Alphabet;
+use lipsync::rig::Rig;
+use lipsync::stream::{AudioInput, Session, SessionConfig};
+use lipsync::viseme::Viseme;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/speech")
+        .join(name)
+}
+
+fn clip(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
+    let audio = read_wav(data(&format!("{name}.wav"))).expect("clip");
+    let track = parse_phoneme_file(
+        data(&format!("{name}.tsv")),
+        PhonemeFormat::Tsv,
+        &ParseOptions::default(),
+    )
+    .expect("track");
+    (audio.to_mono(), audio.sample_rate, track)
+}
+
+fn config(rate: u32) -> SessionConfig {
+    SessionConfig {
+        sample_rate: rate,
+        alphabet: "ipa".into(),
+        ..SessionConfig::default()
+    }
+}
+
+fn symbol(label: &Label) -> String {
+    match label {
+        Label::Phoneme { symbol, .. } => symbol.clone(),
+        _ => String::new(),
+    }
+}
+
+fn offline(samples: &[f32], rate: u32, track: &PhonemeTrack) -> Baked {
+    let options = BakeOptions {
+        alphabet: Some(Alphabet::Ipa),
+        ..BakeOptions::default()
+    };
+    bake(
+        samples,
+        rate,
+        track,
+        &Rig::preset("arkit").expect("rig"),
+        &options,
+    )
+    .expect("bake")
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Order {
+    Forward,
+    Reversed,
+    RandomChunks(u64),
+}
+
+/// Streams `samples` in `block`-frame blocks, pushes phonemes ahead of the audio in the given
+/// order, and samples each 60 fps frame once the audio is `audio_lead_s` past it. Returns the
+/// streamed frames.
+fn stream(samples: &[f32], rate: u32, track: &PhonemeTrack, block: usize, order: Order) -> Vec<Vec<f32>> {
+    let (mut session, mut audio) = Session::new(&config(rate)).expect("session");
+    let input = session.phoneme_input();
+    let lat = session.latency();
+    let longest = track
+        .items
+        .iter()
+        .map(|i| i.end_s - i.start_s)
+        .fold(0.0, f64::max);
+    let phoneme_lead = lat.phoneme_lead_s + longest;
+    let audio_lead = lat.max_onset_s + longest + lat.weight_settle_s;
+    let mut items: Vec<(String, f64, f64)> = track
+        .items
+        .iter()
+        .map(|i| (symbol(&i.label), i.start_s, i.end_s))
+        .collect();
+    let mut rng = match order {
+        Order::RandomChunks(seed) => seed | 1,
+        _ => 1,
+    };
+    let mut next_rand = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    if let Order::Reversed = order {
+        items.reverse();
+        input.push_phonemes(&items).expect("push");
+        items.clear();
+    }
+    let fps = 60.0;
+    let duration = samples.len() as f64 / f64::from(rate);
+    let total_frames = (duration * fps).floor() as usize + 1;
+    let mut out = Vec::with_capacity(total_frames);
+    let mut row = vec![0.0f32; session.channel_count()];
+    let mut pushed_audio = 0usize;
+    let mut next_phoneme = 0usize;
+    while out.len() < total_frames {
+        let audio_t = pushed_audio as f64 / f64::from(rate);
+        // Phonemes ahead of the audio by the lead, in chunks.
+        while next_phoneme < items.len() && items[next_phoneme].1 < audio_t + phoneme_lead {
+            let chunk = match order {
+                Order::RandomChunks(_) => 1 + (next_rand() % 7) as usize,
+                _ => 1,
+            };
+            let end = (next_phoneme + chunk).min(items.len());
+            let mut batch = items[next_phoneme..end].to_vec();
+            if matches!(order, Order::RandomChunks(_)) && next_rand() % 2 == 0 {
+                batch.reverse();
+            }
+            input.push_phonemes(&batch).expect("push");
+            next_phoneme = end;
+        }
+        if pushed_audio < samples.len() {
+            let end = (pushed_audio + block).min(samples.len());
+            assert_eq!(
+                audio.push_audio(&samples[pushed_audio..end]),
+                0,
+                "nothing dropped"
+            );
+            pushed_audio = end;
+        } else {
+            // The end of the clip: the bake pads with silence; so do we.
+            audio.push_audio(&vec![0.0; block]);
+            pushed_audio += block;
+        }
+        let audio_t = pushed_audio as f64 / f64::from(rate);
+        while out.len() < total_frames {
+            let t = out.len() as f64 / fps;
+            if t + audio_lead > audio_t {
+                break;
+            }
+            session.sample(t, &mut row).expect("sample");
+            out.push(row.clone());
+        }
+    }
+    out
+}
+
+fn max_diff(a: &[Vec<f32>], b: &[Vec<f32>]) -> (f32, usize) {
+    let mut worst = (0.0f32, 0usize);
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        for (p, q) in x.iter().zip(y) {
+            let d = (p - q).abs();
+            if d > worst.0 {
+                worst = (d, i);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn streaming_equals_offline_bake_for_any_block_size_and_arrival_order() {
+    let (samples, rate, track) = clip("male_normal");
+    let baked = offline(&samples, rate, &track);
+    for block in [64, 256, 441, 1024, 4096] {
+        for order in [Order::Forward, Order::Reversed, Order::RandomChunks(block as u64)] {
+            let streamed = stream(&samples, rate, &track, block, order);
+            assert_eq!(streamed.len(), baked.frames.len());
+            let (d, at) = max_diff(&streamed, &baked.frames);
+            assert!(
+                d <= 1e-4,
+                "block {block}, {order:?}: differs by {d} at frame {at}"
+            );
+        }
+    }
+}
+
+fn push_all(audio: &mut AudioInput, samples: &[f32]) {
+    for b in samples.chunks(512) {
+        audio.push_audio(b);
+    }
+}
+
+#[test]
+fn no_phonemes_means_rest() {
+    let (mut s, mut audio) = Session::new(&config(16_000)).expect("session");
+    push_all(&mut audio, &vec![0.1; 16_000]);
+    let mut out = vec![1.0; s.channel_count()];
+    s.sample(0.5, &mut out).expect("sample");
+    assert!(out.iter().all(|&w| w == 0.0), "{out:?}");
+    assert_eq!(s.last_sources()[Viseme::Rest.index()], 1.0);
+}
+
+fn aaa(s: &Session) -> f32 {
+    s.last_sources()[Viseme::Ahh.index()]
+}
+
+#[test]
+fn a_late_phoneme_starts_from_the_current_weight_without_a_jump() {
+    let (samples, rate, _) = clip("male_normal");
+    let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+    push_all(&mut audio, &samples);
+    let input = s.phoneme_input();
+    let mut out = vec![0.0; s.channel_count()];
+    let mut prev = 0.0;
+    let mut max_step = 0.0f32;
+    for i in 0..60 {
+        let t = 1.0 + f64::from(i) / 60.0;
+        if i == 20 {
+            // Arrives when its own onset (and start) have passed.
+            input.push_phoneme("ɑ", t - 0.05, t + 0.15).expect("push");
+        }
+        s.sample(t, &mut out).expect("sample");
+        let w = aaa(&s);
+        max_step = max_step.max((w - prev).abs());
+        prev = w;
+    }
+    assert_eq!(s.counters().late_phonemes, 1);
+    assert!(max_step < 0.35, "late phoneme jumped by {max_step} in one frame");
+    let first_after = {
+        let (mut s2, mut a2) = Session::new(&config(rate)).expect("session");
+        push_all(&mut a2, &samples);
+        let mut o = vec![0.0; s2.channel_count()];
+        s2.sample(1.0 + 20.0 / 60.0 - 1.0 / 60.0, &mut o).expect("sample");
+        s2.phoneme_input()
+            .push_phoneme("ɑ", 1.0 + 20.0 / 60.0 - 0.05, 1.0 + 20.0 / 60.0 + 0.15)
+            .expect("push");
+        s2.sample(1.0 + 20.0 / 60.0, &mut o).expect("sample");
+        aaa(&s2)
+    };
+    assert!(
+        first_after < 0.05,
+        "starts from the current (zero) weight, got {first_after}"
+    );
+}
+
+#[test]
+fn peak_weights_use_partial_audio_then_settle() {
+    let (samples, rate, _) = clip("male_normal");
+    let track_end = 0.5;
+    let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+    s.phoneme_input().push_phoneme("ɑ", 0.3, track_end).expect("push");
+    let mut out = vec![0.0; s.channel_count()];
+    // Audio up to 0.4 s: the vowel's interval is half there.
+    push_all(&mut audio, &samples[..(0.4 * f64::from(rate)) as usize]);
+    s.sample(0.35, &mut out).expect("sample");
+    let partial: Vec<f32> = out.clone();
+    push_all(&mut audio, &samples[(0.4 * f64::from(rate)) as usize..]);
+    s.sample(0.35, &mut out).expect("sample");
+    let settled = out.clone();
+    // The settled value equals an offline bake of the same phoneme over the same audio.
+    let track = PhonemeTrack::from_items(vec![lipsync::formats::TimedLabel {
+        start_s: 0.3,
+        end_s: track_end,
+        label: Label::Phoneme {
+            symbol: "ɑ".into(),
+            stress: None,
+        },
+    }]);
+    let mut options = BakeOptions {
+        alphabet: Some(Alphabet::Ipa),
+        fps: 100.0,
+        ..BakeOptions::default()
+    };
+    options.analyzer.sample_rate = rate;
+    let b = bake(
+        &samples,
+        rate,
+        &track,
+        &Rig::preset("arkit").expect("rig"),
+        &options,
+    )
+    .expect("bake");
+    let (d, _) = max_diff(std::slice::from_ref(&settled), std::slice::from_ref(&b.frames[35]));
+    assert!(d < 1e-4, "settled differs from offline by {d}");
+    assert!(partial.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w)));
+    assert_ne!(partial, settled, "the partial mean was used, then replaced");
+}
+
+#[test]
+fn duplicate_phonemes_collapse_and_overlaps_combine_by_maximum() {
+    let (samples, rate, _) = clip("male_normal");
+    let run = |pushes: &[(&str, f64, f64)]| {
+        let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+        push_all(&mut audio, &samples);
+        s.phoneme_input().push_phonemes(pushes).expect("push");
+        let mut out = vec![0.0; s.channel_count()];
+        (0..40)
+            .map(|i| {
+                s.sample(0.2 + f64::from(i) / 100.0, &mut out).expect("sample");
+                *s.last_sources()
+            })
+            .collect::<Vec<_>>()
+    };
+    let once = run(&[("ɑ", 0.3, 0.45)]);
+    let twice = run(&[("ɑ", 0.3, 0.45), ("ɑ", 0.3, 0.45)]);
+    assert_eq!(once, twice, "an exact duplicate changes nothing");
+    let overlap = run(&[("ɑ", 0.3, 0.45), ("u", 0.35, 0.5)]);
+    assert!(overlap
+        .iter()
+        .any(|s| s[Viseme::Ahh.index()] > 0.3 && s[Viseme::Uuu.index()] > 0.3));
+}
+
+#[test]
+fn sampling_backwards_is_allowed_and_pure() {
+    let (samples, rate, track) = clip("male_normal");
+    let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+    let items: Vec<(String, f64, f64)> = track
+        .items
+        .iter()
+        .map(|i| (symbol(&i.label), i.start_s, i.end_s))
+        .collect();
+    s.phoneme_input().push_phonemes(&items).expect("push");
+    push_all(&mut audio, &samples);
+    let mut a = vec![0.0; s.channel_count()];
+    let mut b = vec![0.0; s.channel_count()];
+    s.sample(2.0, &mut a).expect("sample");
+    for t in [1.5, 0.2, 1.0, 2.5] {
+        s.sample(t, &mut b).expect("sample");
+    }
+    s.sample(2.0, &mut b).expect("sample");
+    assert_eq!(a, b);
+}
+
+#[test]
+fn clear_after_cancels_later_phonemes_and_the_mouth_relaxes_smoothly() {
+    let (samples, rate, _) = clip("male_normal");
+    let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+    push_all(&mut audio, &samples);
+    let input = s.phoneme_input();
+    input
+        .push_phonemes(&[("ɑ", 0.9, 1.2), ("u", 1.2, 1.5), ("ɑ", 1.5, 1.8)])
+        .expect("push");
+    let mut out = vec![0.0; s.channel_count()];
+    let mut prev: Option<[f32; 20]> = None;
+    let mut max_step = 0.0f32;
+    let mut after = Vec::new();
+    for i in 0..90 {
+        let t = 0.8 + f64::from(i) / 60.0;
+        if i == 21 {
+            input.clear_after(t).expect("clear");
+        }
+        s.sample(t, &mut out).expect("sample");
+        let src = *s.last_sources();
+        if let Some(p) = prev {
+            for (x, y) in src.iter().zip(p.iter()).take(Viseme::COUNT).skip(1) {
+                max_step = max_step.max((x - y).abs());
+            }
+        }
+        prev = Some(src);
+        if t > 1.3 {
+            after.push(src);
+        }
+    }
+    assert!(max_step < 0.3, "a jump of {max_step} in one 60 fps frame");
+    for src in &after {
+        assert_eq!(src[Viseme::Uuu.index()], 0.0, "later phonemes are gone");
+        assert!(src[Viseme::Rest.index()] > 0.99);
+    }
+}
+
+#[test]
+fn a_full_ring_drops_and_counts_and_keeps_the_clock() {
+    let rate = 16_000;
+    let cfg = SessionConfig {
+        ring_s: 0.5,
+        ..config(rate)
+    };
+    let (mut s, mut audio) = Session::new(&cfg).expect("session");
+    let mut dropped = 0;
+    for _ in 0..(3 * rate / 256) {
+        dropped += audio.push_audio(&[0.2; 256]);
+    }
+    assert!(dropped as f64 > 2.0 * f64::from(rate), "{dropped}");
+    assert_eq!(s.counters().dropped_frames, dropped as u64);
+    s.update();
+    let pushed = (3 * rate / 256 * 256) as f64 / f64::from(rate);
+    assert!(
+        (s.analysed_s() - pushed).abs() < 1e-9,
+        "{} vs {pushed}",
+        s.analysed_s()
+    );
+    // And it recovers: new audio is analysed.
+    assert_eq!(audio.push_audio(&[0.2; 256]), 0);
+}
+
+#[test]
+fn bad_config_names_the_key() {
+    for (json, needle) in [
+        (r#"{"sample_rat": 48000}"#, "sample_rat"),
+        (r#"{"sample_rate": 7999}"#, "7999"),
+        (r#"{"rig": "nope"}"#, "nope"),
+        (r#"{"voice": "robot"}"#, "robot"),
+        (r#"{"channels": 0}"#, "channels"),
+        (r#"{"alphabet": "klingon"}"#, "klingon"),
+        (r#"{"coarticulation": {"onset_s": -1}}"#, "onset_s"),
+        (r#"[1, 2]"#, "object"),
+    ] {
+        let err = Session::from_json(json).expect_err(json).to_string();
+        assert!(err.contains(needle), "{json}: {err}");
+    }
+    assert!(Session::from_json("").is_ok() && Session::from_json("{}").is_ok());
+    let (s, _) = Session::from_json(r#"{"rig": {"map": {"AAA": [["open", 1.0]]}}}"#).expect("inline rig");
+    assert_eq!(s.channel_count(), 1);
+}
+
+#[test]
+fn threads_push_and_sample_concurrently() {
+    let (samples, rate, track) = clip("male_normal");
+    let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+    let input = s.phoneme_input();
+    let items: Vec<(String, f64, f64)> = track
+        .items
+        .iter()
+        .map(|i| (symbol(&i.label), i.start_s, i.end_s))
+        .collect();
+    let repeats = 4;
+    let dur = samples.len() as f64 / f64::from(rate);
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            for k in 0..repeats {
+                for b in samples.chunks(256) {
+                    audio.push_audio(b);
+                }
+                let _ = k;
+            }
+        });
+        scope.spawn(move || {
+            for k in 0..repeats {
+                let shifted: Vec<(String, f64, f64)> = items
+                    .iter()
+                    .map(|(p, a, b)| (p.clone(), a + dur * f64::from(k), b + dur * f64::from(k)))
+                    .collect();
+                for chunk in shifted.chunks(5) {
+                    while input.push_phonemes(chunk).is_err() {
+                        std::thread::yield_now();
+                    }
+                }
+            }
+        });
+        let mut out = vec![0.0; s.channel_count()];
+        let mut t = 0.0;
+        while t < dur * f64::from(repeats) {
+            s.sample(t, &mut out).expect("sample");
+            assert!(out.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w)));
+            t += 1.0 / 240.0;
+        }
+    });
+    s.update();
+    let expected = dur * f64::from(repeats);
+    // The producer runs far ahead of real time, so the ring may overflow; dropped frames are
+    // counted and still advance the clock.
+    assert!(
+        (s.analysed_s() - expected).abs() < 0.02,
+        "{} of {expected} s analysed",
+        s.analysed_s()
+    );
+}

@@ -16,6 +16,12 @@ const PITCH_LOWPASS_HZ: f32 = 2_000.0;
 pub const FMIN_FLOOR_HZ: f32 = 35.0;
 /// dBFS reported for digital silence (instead of −∞).
 pub const RMS_FLOOR_DB: f32 = -120.0;
+/// Inputs smaller than this become exact zeros, so denormals never enter the filters.
+const INPUT_FLUSH: f32 = 1e-30;
+/// Largest block the analyzer stages on the stack (silence, downmixed interleaved input).
+const STAGE: usize = 256;
+/// Silence for the pre-roll and [`Analyzer::flush`].
+static ZEROS: [f32; STAGE] = [0.0; STAGE];
 
 /// Configuration of an [`Analyzer`]. Defaults: 10 ms hop, F0 55–600 Hz.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -200,9 +206,10 @@ pub struct Analyzer {
     dc: DcBlocker,
     lowpass: LowPass4,
     decimate_phase: usize,
-    energy_ring: Vec<f32>,
-    energy_pos: usize,
-    energy_sum: f64,
+    /// The DC-blocked input of the current window (a ring; `window_pos` is the oldest slot).
+    /// Its sum of squares is taken fresh for each frame, so no rounding accumulates.
+    window_ring: Vec<f32>,
+    window_pos: usize,
     pitch_ring: Vec<f32>,
     pitch_pos: usize,
     segment: Vec<f32>,
@@ -252,9 +259,8 @@ impl Analyzer {
             dc: DcBlocker::new(rate as f32),
             lowpass: LowPass4::new(rate as f32, PITCH_LOWPASS_HZ),
             decimate_phase: 0,
-            energy_ring: vec![0.0; 2 * half_window as usize],
-            energy_pos: 0,
-            energy_sum: 0.0,
+            window_ring: vec![0.0; 2 * half_window as usize],
+            window_pos: 0,
             pitch_ring: vec![0.0; segment_len],
             pitch_pos: 0,
             segment: vec![0.0; segment_len],
@@ -276,17 +282,19 @@ impl Analyzer {
         self.dc.reset();
         self.lowpass.reset();
         self.decimate_phase = 0;
-        self.energy_ring.fill(0.0);
-        self.energy_pos = 0;
-        self.energy_sum = 0.0;
+        self.window_ring.fill(0.0);
+        self.window_pos = 0;
         self.pitch_ring.fill(0.0);
         self.pitch_pos = 0;
         self.stats.reset();
         self.flushed_until = None;
         // Pre-roll: half a window of silence before the first sample, so frame 0 is centred
         // on t = 0. It emits no frame (the first one completes half a window later).
-        for _ in 0..self.half_window {
-            self.step(0.0, &mut |_| {});
+        let mut left = self.half_window;
+        while left > 0 {
+            let n = left.min(STAGE as u64) as usize;
+            self.feed(&ZEROS[..n], &mut |_| {});
+            left -= n as u64;
         }
     }
 
@@ -336,18 +344,21 @@ impl Analyzer {
     /// NaN and infinite samples are treated as silence and mark the frames that contain them
     /// invalid. Never allocates, locks or panics.
     pub fn process<F: FnMut(&Frame)>(&mut self, block: &[f32], mut on_frame: F) {
-        for &x in block {
-            self.step(x, &mut on_frame);
-        }
+        self.feed(block, &mut on_frame);
     }
 
     /// Downmixes an interleaved block (`channels` ≥ 1) and processes it. Never allocates.
     pub fn process_interleaved<F: FnMut(&Frame)>(&mut self, block: &[f32], channels: usize, mut on_frame: F) {
         let channels = channels.max(1);
         let scale = 1.0 / channels as f32;
-        for frame in block.chunks_exact(channels) {
-            let sum: f32 = frame.iter().sum();
-            self.step(sum * scale, &mut on_frame);
+        let mut mono = [0.0f32; STAGE];
+        for part in block.chunks(STAGE * channels) {
+            let mut n = 0;
+            for (m, frame) in mono.iter_mut().zip(part.chunks_exact(channels)) {
+                *m = frame.iter().sum::<f32>() * scale;
+                n += 1;
+            }
+            self.feed(&mono[..n], &mut on_frame);
         }
     }
 
@@ -361,70 +372,108 @@ impl Analyzer {
         // The last frame centred at or before the last sample (virtual index end − 1).
         let last_centre = end.saturating_sub(1);
         while self.next_emit - self.half_window <= last_centre {
-            self.step(0.0, &mut on_frame);
+            // Silence up to (at most) the next emission, which moves `next_emit` on.
+            let n = (self.next_emit - self.clock + 1).min(STAGE as u64) as usize;
+            self.feed(&ZEROS[..n], &mut on_frame);
         }
         self.flushed_until = Some(end);
     }
 
-    #[inline]
-    fn step<F: FnMut(&Frame)>(&mut self, x: f32, on_frame: &mut F) {
-        let v = self.clock;
-        self.clock += 1;
-        let x = if x.is_finite() {
-            // Inputs near the denormal range become exact zeros.
-            if x.abs() < 1e-30 {
-                0.0
-            } else {
-                x.clamp(-8.0, 8.0)
-            }
-        } else {
-            self.last_bad = Some(v);
-            0.0
-        };
-        let y = self.dc.process(x);
-
-        // Sum of squares over the last `2·half_window` samples (the frame's window).
-        let sq = y * y;
-        let len = self.energy_ring.len();
-        if let Some(slot) = self.energy_ring.get_mut(self.energy_pos) {
-            self.energy_sum += f64::from(sq) - f64::from(*slot);
-            *slot = sq;
-        }
-        self.energy_pos += 1;
-        if self.energy_pos >= len {
-            self.energy_pos = 0;
-            // Re-sum once per lap so rounding never accumulates over long streams.
-            self.energy_sum = self.energy_ring.iter().map(|&e| f64::from(e)).sum();
-        }
-
-        let lp = self.lowpass.process(y);
-        if self.decimate_phase == 0 {
-            if let Some(slot) = self.pitch_ring.get_mut(self.pitch_pos) {
-                *slot = lp;
-            }
-            self.pitch_pos += 1;
-            if self.pitch_pos >= self.pitch_ring.len() {
-                self.pitch_pos = 0;
+    /// Runs `block` through the filters in runs that end at frame emissions, emitting each
+    /// frame as its last sample arrives.
+    fn feed<F: FnMut(&Frame)>(&mut self, block: &[f32], on_frame: &mut F) {
+        let mut rest = block;
+        while !rest.is_empty() {
+            // `next_emit ≥ clock` always: the run ends at the emission sample at the latest.
+            let to_emit = self.next_emit - self.clock + 1;
+            let n = to_emit.min(rest.len() as u64) as usize;
+            let (run, later) = rest.split_at(n);
+            self.filter_run(run);
+            rest = later;
+            if self.clock == self.next_emit + 1 {
+                let frame = self.analyse_frame(self.next_emit);
+                on_frame(&frame);
+                self.next_frame += 1;
+                self.next_emit = self.emit_index(self.next_frame);
             }
         }
-        self.decimate_phase += 1;
-        if self.decimate_phase >= self.decimation {
-            self.decimate_phase = 0;
-        }
+    }
 
-        if v == self.next_emit {
-            let frame = self.analyse_frame(v);
-            on_frame(&frame);
-            self.next_frame += 1;
-            self.next_emit = self.emit_index(self.next_frame);
+    /// Filters `run` (which emits no frame before its last sample) into the window and pitch
+    /// rings. Filter state lives in locals for the run and is flushed of denormals once at
+    /// its end.
+    fn filter_run(&mut self, run: &[f32]) {
+        let mut dc = self.dc;
+        let mut lowpass = self.lowpass;
+        let decimation = self.decimation;
+        let mut phase = self.decimate_phase;
+        let mut pitch_pos = self.pitch_pos;
+        let mut window_pos = self.window_pos;
+        let mut last_bad = None;
+        let pitch = self.pitch_ring.as_mut_slice();
+        let window = self.window_ring.as_mut_slice();
+        let mut done = 0;
+        let mut rest = run;
+        while !rest.is_empty() {
+            // Up to the end of the window ring, so the inner loop has no wrap check.
+            if window_pos >= window.len() {
+                window_pos = 0;
+            }
+            let slots = window.get_mut(window_pos..).unwrap_or_default();
+            if slots.is_empty() {
+                break;
+            }
+            let n = slots.len().min(rest.len());
+            let (chunk, later) = rest.split_at(n);
+            for (i, (slot, &raw)) in slots.iter_mut().zip(chunk).enumerate() {
+                let finite = raw.is_finite();
+                if !finite {
+                    last_bad = Some(done + i);
+                }
+                let x = if finite && raw.abs() >= INPUT_FLUSH {
+                    raw.clamp(-8.0, 8.0)
+                } else {
+                    0.0
+                };
+                let y = dc.process(x);
+                *slot = y;
+                let lp = lowpass.process(y);
+                if phase == 0 {
+                    if let Some(p) = pitch.get_mut(pitch_pos) {
+                        *p = lp;
+                    }
+                    pitch_pos += 1;
+                    if pitch_pos >= pitch.len() {
+                        pitch_pos = 0;
+                    }
+                }
+                phase += 1;
+                if phase >= decimation {
+                    phase = 0;
+                }
+            }
+            done += n;
+            window_pos += n;
+            rest = later;
         }
+        dc.flush_denormals();
+        lowpass.flush_denormals();
+        self.dc = dc;
+        self.lowpass = lowpass;
+        self.decimate_phase = phase;
+        self.pitch_pos = pitch_pos;
+        self.window_pos = window_pos;
+        if let Some(i) = last_bad {
+            self.last_bad = Some(self.clock + i as u64);
+        }
+        self.clock += run.len() as u64;
     }
 
     fn analyse_frame(&mut self, v: u64) -> Frame {
         let window_start = v + 1 - 2 * self.half_window;
         let valid = self.last_bad.is_none_or(|bad| bad < window_start);
-        let n = self.energy_ring.len().max(1) as f64;
-        let mean_sq = (self.energy_sum / n).max(0.0);
+        let n = self.window_ring.len().max(1) as f64;
+        let mean_sq = sum_squares(&self.window_ring) / n;
         let rms_db = if valid && mean_sq > 0.0 {
             ((10.0 * mean_sq.log10()) as f32).max(RMS_FLOOR_DB)
         } else {
@@ -468,6 +517,20 @@ impl Analyzer {
     }
 }
 
+/// Σ x² of `xs`, in eight f32 lanes (which vectorise) combined in f64.
+fn sum_squares(xs: &[f32]) -> f64 {
+    let mut lanes = [0.0f32; 8];
+    let chunks = xs.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (l, &x) in lanes.iter_mut().zip(c) {
+            *l += x * x;
+        }
+    }
+    let tail: f64 = tail.iter().map(|&x| f64::from(x * x)).sum();
+    lanes.iter().map(|&l| f64::from(l)).sum::<f64>() + tail
+}
+
 /// Downmixes interleaved samples into `out` (one value per frame, the channel mean); returns the
 /// number of frames written, `min(out.len(), interleaved.len() / channels)`. No allocation.
 pub fn downmix_into(interleaved: &[f32], channels: usize, out: &mut [f32]) -> usize {
@@ -491,4 +554,56 @@ pub fn analyze_all(samples: &[f32], config: AnalyzerConfig) -> Result<Vec<Frame>
     analyzer.process(samples, |f| frames.push(*f));
     analyzer.flush(|f| frames.push(*f));
     Ok(frames)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(samples: &[f32], block: usize) -> Vec<Frame> {
+        let mut a = Analyzer::new(AnalyzerConfig {
+            sample_rate: 48_000,
+            ..AnalyzerConfig::default()
+        })
+        .expect("valid");
+        let mut out = Vec::new();
+        for b in samples.chunks(block) {
+            a.process(b, |f| out.push(*f));
+        }
+        a.flush(|f| out.push(*f));
+        out
+    }
+
+    #[test]
+    fn block_size_does_not_change_frames() {
+        // Runs split at frame emissions and ring wraps; any block size must give the same bits.
+        let samples: Vec<f32> = (0..48_000)
+            .map(|i| {
+                let t = i as f32 / 48_000.0;
+                let x = (2.0 * std::f32::consts::PI * 140.0 * t).sin() * 0.3;
+                if i == 20_011 {
+                    f32::NAN
+                } else {
+                    x
+                }
+            })
+            .collect();
+        let whole = run(&samples, samples.len());
+        assert!(whole.iter().any(|f| f.voiced) && whole.iter().any(|f| !f.valid));
+        for block in [1, 7, 480, 1751, 4096] {
+            assert_eq!(run(&samples, block), whole, "block {block}");
+        }
+        let stereo: Vec<f32> = samples.iter().flat_map(|&x| [x, x]).collect();
+        let mut a = Analyzer::new(AnalyzerConfig {
+            sample_rate: 48_000,
+            ..AnalyzerConfig::default()
+        })
+        .expect("valid");
+        let mut out = Vec::new();
+        for b in stereo.chunks(998) {
+            a.process_interleaved(b, 2, |f| out.push(*f));
+        }
+        a.flush(|f| out.push(*f));
+        assert_eq!(out, whole);
+    }
 }

@@ -1,7 +1,12 @@
 //! Small causal IIR filters used ahead of pitch tracking: a DC blocker and a Butterworth
-//! low-pass for decimation. All state is inline; `process` never allocates.
+//! low-pass for decimation. All state is inline and `Copy`, so the analyzer's sample loop keeps
+//! it in registers; `process` never allocates.
+//!
+//! `process` does not flush denormals itself: the caller runs [`DcBlocker::flush_denormals`] /
+//! [`LowPass4::flush_denormals`] once per run of samples (at most one hop), which keeps decaying
+//! state out of the denormal range without a compare on every sample.
 
-/// Values below this are flushed to zero so that decaying filter state never goes denormal
+/// State below this is flushed to zero so that decaying filters never go denormal for long
 /// (denormal arithmetic is up to 100× slower on x86 and would stall the analysis in silence).
 const FLUSH: f32 = 1e-20;
 
@@ -32,12 +37,18 @@ impl DcBlocker {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn process(&mut self, x: f32) -> f32 {
-        let y = flush(x - self.x1 + self.r * self.y1);
+        // The recursive term last: the loop-carried chain is one multiply and one add.
+        let y = (x - self.x1) + self.r * self.y1;
         self.x1 = x;
         self.y1 = y;
         y
+    }
+
+    /// Zeroes state that has decayed below the denormal guard.
+    pub(crate) fn flush_denormals(&mut self) {
+        self.y1 = flush(self.y1);
     }
 
     pub(crate) fn reset(&mut self) {
@@ -79,16 +90,24 @@ impl Biquad {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn process(&mut self, x: f32) -> f32 {
-        let y = flush(
-            self.b0 * x + self.b1 * self.x1 + self.b2 * self.x2 - self.a1 * self.y1 - self.a2 * self.y2,
-        );
+        // Everything but `a1·y1` is known a sample early, so the loop-carried chain is one
+        // multiply and one subtract.
+        let t = self.b0 * x + self.b1 * self.x1 + self.b2 * self.x2 - self.a2 * self.y2;
+        let y = t - self.a1 * self.y1;
         self.x2 = self.x1;
         self.x1 = x;
         self.y2 = self.y1;
         self.y1 = y;
         y
+    }
+
+    fn flush_denormals(&mut self) {
+        self.x1 = flush(self.x1);
+        self.x2 = flush(self.x2);
+        self.y1 = flush(self.y1);
+        self.y2 = flush(self.y2);
     }
 
     fn reset(&mut self) {
@@ -117,10 +136,17 @@ impl LowPass4 {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn process(&mut self, x: f32) -> f32 {
         let [a, b] = &mut self.stages;
         b.process(a.process(x))
+    }
+
+    /// Zeroes state that has decayed below the denormal guard.
+    pub(crate) fn flush_denormals(&mut self) {
+        for s in &mut self.stages {
+            s.flush_denormals();
+        }
     }
 
     pub(crate) fn reset(&mut self) {

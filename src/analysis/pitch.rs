@@ -33,13 +33,17 @@ pub(crate) struct PeriodDetector {
     spectrum: Vec<Complex<f32>>,
     scratch_forward: Vec<Complex<f32>>,
     scratch_inverse: Vec<Complex<f32>>,
-    prefix_energy: Vec<f64>,
+    /// `1/(len − τ)`: each lag's number of terms, inverted once.
+    inv_terms: Vec<f64>,
+    /// Running sum of the per-lag differences (YIN's cumulative mean, times τ).
+    running: Vec<f32>,
     cmndf: Vec<f32>,
 }
 
-/// Smallest 2^a·3^b·5^c ≥ n: sizes that realfft transforms fastest.
+/// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
+/// fastest (the factor 16 lets RustFFT use its SIMD radix-4 butterflies; 480 beats 450).
 fn fft_friendly(n: usize) -> usize {
-    let mut m = n.max(2);
+    let mut m = n.max(16).div_ceil(16) * 16;
     loop {
         let mut k = m;
         for p in [2, 3, 5] {
@@ -50,8 +54,22 @@ fn fft_friendly(n: usize) -> usize {
         if k == 1 {
             return m;
         }
-        m += 1;
+        m += 16;
     }
+}
+
+/// Σ x² of `xs` in f64, in four independent lanes (no serial add chain).
+fn sum_squares_f64(xs: &[f32]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let chunks = xs.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (l, &x) in lanes.iter_mut().zip(c) {
+            *l += f64::from(x) * f64::from(x);
+        }
+    }
+    let tail: f64 = tail.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
 impl PeriodDetector {
@@ -79,7 +97,10 @@ impl PeriodDetector {
             c2r,
             scratch_forward,
             scratch_inverse,
-            prefix_energy: vec![0.0; segment_len + 1],
+            inv_terms: (0..=tau_max)
+                .map(|tau| 1.0 / (segment_len - tau) as f64)
+                .collect(),
+            running: vec![0.0; tau_max + 2],
             cmndf: vec![1.0; tau_max + 2],
         }
     }
@@ -100,11 +121,17 @@ impl PeriodDetector {
             return unvoiced;
         };
 
-        // Autocorrelation r(τ) = Σ x[j]·x[j+τ] through |FFT|².
-        self.time.fill(0.0);
-        if let Some(head) = self.time.get_mut(..len) {
-            head.copy_from_slice(segment);
+        let total = sum_squares_f64(segment);
+        if total <= 1e-12 {
+            return unvoiced;
         }
+
+        // Autocorrelation r(τ) = Σ x[j]·x[j+τ] through |FFT|². The inverse overwrote the
+        // buffer last time: copy the segment, zero only the padding.
+        let padded = self.time.len();
+        let (head, pad) = self.time.split_at_mut(len.min(padded));
+        head.copy_from_slice(segment);
+        pad.fill(0.0);
         if self
             .r2c
             .process_with_scratch(&mut self.time, &mut self.spectrum, &mut self.scratch_forward)
@@ -113,7 +140,7 @@ impl PeriodDetector {
             return unvoiced;
         }
         for c in &mut self.spectrum {
-            *c = Complex::new(c.norm_sqr(), 0.0);
+            *c = Complex::new(c.re * c.re + c.im * c.im, 0.0);
         }
         // The inverse rejects a non-zero imaginary part in DC/Nyquist; ours are zero by
         // construction, so an error here cannot carry a wrong result: treat it as unvoiced.
@@ -126,32 +153,35 @@ impl PeriodDetector {
         }
         let scale = 1.0 / self.time.len() as f64;
 
-        self.prefix_energy[0] = 0.0;
-        let mut acc = 0.0f64;
-        for (p, &x) in self.prefix_energy[1..].iter_mut().zip(segment) {
-            acc += f64::from(x) * f64::from(x);
-            *p = acc;
-        }
-        let total = acc;
-        if total <= 1e-12 {
+        // d(τ)/terms (YIN step 2 with the bias removed) and its running sum. The energy of the
+        // two overlapping parts, Σ_{j<len−τ} x² + Σ_{j≥τ} x², loses two squares per lag. The
+        // two serial chains (energy, running sum) stay in f64; the division is a later pass.
+        let tau_max = self.tau_max;
+        let (Some(r), Some(inv), Some(dtau), Some(running)) = (
+            self.time.get(1..=tau_max),
+            self.inv_terms.get(1..=tau_max),
+            self.cmndf.get_mut(1..=tau_max),
+            self.running.get_mut(1..=tau_max),
+        ) else {
             return unvoiced;
+        };
+        let mut energy = 2.0 * total;
+        let mut sum = 0.0f64;
+        let mut front = segment.iter();
+        let mut back = segment.iter().rev();
+        for (k, (((&r, &inv), dt), run)) in r.iter().zip(inv).zip(dtau).zip(running).enumerate() {
+            let a = f64::from(front.next().copied().unwrap_or(0.0));
+            let b = f64::from(back.next().copied().unwrap_or(0.0));
+            energy -= a * a + b * b;
+            let d = ((energy - 2.0 * f64::from(r) * scale) * inv).max(0.0);
+            sum += d;
+            *dt = (d * (k + 1) as f64) as f32;
+            *run = sum as f32;
         }
-
-        // d(τ)/terms, cumulative-mean-normalised (YIN steps 2–3).
-        let mut running = 0.0f64;
+        // Cumulative-mean normalisation (YIN step 3): d(τ)·τ / Σ_{k≤τ} d(k), vectorised.
         self.cmndf[0] = 1.0;
-        for tau in 1..=self.tau_max {
-            let terms = (len - tau) as f64;
-            let head = self.prefix_energy[len - tau];
-            let tail = total - self.prefix_energy[tau];
-            let r = f64::from(self.time[tau]) * scale;
-            let d = ((head + tail - 2.0 * r) / terms).max(0.0);
-            running += d;
-            self.cmndf[tau] = if running > 0.0 {
-                (d * tau as f64 / running) as f32
-            } else {
-                1.0
-            };
+        for (c, &run) in self.cmndf[1..=tau_max].iter_mut().zip(&self.running[1..=tau_max]) {
+            *c = if run > 0.0 { *c / run } else { 1.0 };
         }
 
         // Absolute threshold (YIN step 4): first dip under the threshold, then its local minimum;
@@ -225,7 +255,10 @@ mod tests {
 
     #[test]
     fn fft_sizes_are_smooth() {
-        assert_eq!(fft_friendly(7), 8);
-        assert_eq!(fft_friendly(439), 450);
+        assert_eq!(fft_friendly(7), 16);
+        assert_eq!(fft_friendly(439), 480);
+        assert_eq!(fft_friendly(481), 512);
+        assert_eq!(fft_friendly(720), 720);
+        assert_eq!(fft_friendly(721), 768);
     }
 }

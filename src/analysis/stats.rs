@@ -2,8 +2,9 @@
 //! sliding window of voiced frames, blended with a voice profile (a prior worth a few seconds of
 //! speech). These replace the paper's whole-clip F̄, F_min, F_max, Ī, I_min, I_max.
 //!
-//! Percentiles come from fixed histograms (25-cent F0 bins, 0.5 dB intensity bins), so a push is
-//! O(1) and a snapshot O(bins), with every buffer allocated at creation.
+//! Percentiles come from fixed histograms (25-cent F0 bins, 0.5 dB intensity bins) read through
+//! cursors that move a few bins per push, so a push is O(1) amortised and a snapshot is a copy
+//! (it is recomputed on each push, not on each read), with every buffer allocated at creation.
 
 use super::profile::VoiceProfile;
 
@@ -98,6 +99,57 @@ struct Entry {
     rms_db: f32,
 }
 
+/// Where one quantile sits in a histogram: a bin and the count of all bins below it, kept
+/// current as counts change so a query walks only the few bins the quantile moved.
+#[derive(Clone, Copy, Debug, Default)]
+struct Cursor {
+    bin: usize,
+    below: u64,
+}
+
+impl Cursor {
+    /// Records that `hist[bin]` went up by one.
+    fn added(&mut self, bin: usize) {
+        if bin < self.bin {
+            self.below += 1;
+        }
+    }
+
+    /// Records that `hist[bin]` went down by one.
+    fn removed(&mut self, bin: usize) {
+        if bin < self.bin {
+            self.below = self.below.saturating_sub(1);
+        }
+    }
+
+    /// The value below which `q` (0–1) of the histogram's mass lies, in bin units,
+    /// interpolating linearly inside the bin; `total` is the histogram's sum. The answer is the
+    /// first bin whose cumulative count is non-zero and reaches `q · total`.
+    fn quantile(&mut self, hist: &[u32], total: usize, q: f32) -> f32 {
+        let target = (q.clamp(0.0, 1.0) * total as f32).max(0.0);
+        let reaches = |cum: u64| cum > 0 && cum as f32 >= target;
+        while let Some(&c) = hist.get(self.bin) {
+            if reaches(self.below + u64::from(c)) {
+                break;
+            }
+            self.below += u64::from(c);
+            self.bin += 1;
+        }
+        while self.bin > 0 && reaches(self.below) {
+            self.bin -= 1;
+            let c = hist.get(self.bin).copied().unwrap_or(0);
+            self.below = self.below.saturating_sub(u64::from(c));
+        }
+        match hist.get(self.bin) {
+            Some(&c) if c > 0 => {
+                let frac = ((target - self.below as f32) / c as f32).clamp(0.0, 1.0);
+                self.bin as f32 + frac
+            }
+            _ => hist.len() as f32,
+        }
+    }
+}
+
 /// Sliding-window statistics of voiced frames. Single-threaded; `push` and `snapshot` never
 /// allocate.
 #[derive(Clone, Debug)]
@@ -117,6 +169,12 @@ pub struct RunningStats {
     f0_max: f32,
     db_min: f32,
     db_max: f32,
+    /// Low and high quantile cursors of the F0 and the intensity histograms.
+    f0_cursors: [Cursor; 2],
+    db_cursors: [Cursor; 2],
+    /// [`Self::observed`] and [`Self::snapshot`] as of the last push.
+    observed: Option<StatsSnapshot>,
+    snapshot: StatsSnapshot,
 }
 
 fn f0_bin(f0: f32) -> u16 {
@@ -133,22 +191,6 @@ fn db_bin(db: f32) -> u16 {
     b.clamp(0.0, (DB_BINS - 1) as f32) as u16
 }
 
-/// The value below which `q` (0–1) of the histogram's mass lies, in bin units, interpolating
-/// linearly inside the bin.
-fn quantile_bin(hist: &[u32], total: usize, q: f32) -> f32 {
-    let target = (q.clamp(0.0, 1.0) * total as f32).max(0.0);
-    let mut below = 0.0f32;
-    for (i, &c) in hist.iter().enumerate() {
-        let c = c as f32;
-        if c > 0.0 && below + c >= target {
-            let frac = ((target - below) / c).clamp(0.0, 1.0);
-            return i as f32 + frac;
-        }
-        below += c;
-    }
-    hist.len() as f32
-}
-
 impl RunningStats {
     /// Creates the window for frames `hop_s` seconds apart, allocating it whole.
     pub fn new(config: StatsConfig, hop_s: f32) -> Self {
@@ -156,7 +198,7 @@ impl RunningStats {
             StatsMode::Running => ((config.window_s / hop_s).ceil() as usize).max(1),
             StatsMode::Unbounded => 0,
         };
-        Self {
+        let mut stats = Self {
             config,
             hop_s,
             ring: vec![Entry::default(); capacity],
@@ -170,7 +212,13 @@ impl RunningStats {
             f0_max: f32::NEG_INFINITY,
             db_min: f32::INFINITY,
             db_max: f32::NEG_INFINITY,
-        }
+            f0_cursors: [Cursor::default(); 2],
+            db_cursors: [Cursor::default(); 2],
+            observed: None,
+            snapshot: StatsSnapshot::default(),
+        };
+        stats.refresh();
+        stats
     }
 
     /// The configuration this window was made with.
@@ -190,6 +238,9 @@ impl RunningStats {
         self.f0_max = f32::NEG_INFINITY;
         self.db_min = f32::INFINITY;
         self.db_max = f32::NEG_INFINITY;
+        self.f0_cursors = [Cursor::default(); 2];
+        self.db_cursors = [Cursor::default(); 2];
+        self.refresh();
     }
 
     /// Adds one voiced frame. Non-finite values are ignored. O(1), no allocation.
@@ -217,21 +268,32 @@ impl RunningStats {
         } else {
             self.len += 1;
         }
-        self.f0_hist[usize::from(entry.f0_bin)] += 1;
-        self.db_hist[usize::from(entry.db_bin)] += 1;
+        let (fb, db) = (usize::from(entry.f0_bin), usize::from(entry.db_bin));
+        self.f0_hist[fb] += 1;
+        self.db_hist[db] += 1;
+        self.f0_cursors.iter_mut().for_each(|c| c.added(fb));
+        self.db_cursors.iter_mut().for_each(|c| c.added(db));
         self.f0_sum += f64::from(f0_hz);
         self.db_sum += f64::from(rms_db);
         self.f0_min = self.f0_min.min(f0_hz);
         self.f0_max = self.f0_max.max(f0_hz);
         self.db_min = self.db_min.min(rms_db);
         self.db_max = self.db_max.max(rms_db);
+        self.refresh();
     }
 
     fn remove(&mut self, old: Entry) {
-        let f = &mut self.f0_hist[usize::from(old.f0_bin)];
-        *f = f.saturating_sub(1);
-        let d = &mut self.db_hist[usize::from(old.db_bin)];
-        *d = d.saturating_sub(1);
+        let (fb, db) = (usize::from(old.f0_bin), usize::from(old.db_bin));
+        let f = &mut self.f0_hist[fb];
+        if *f > 0 {
+            *f -= 1;
+            self.f0_cursors.iter_mut().for_each(|c| c.removed(fb));
+        }
+        let d = &mut self.db_hist[db];
+        if *d > 0 {
+            *d -= 1;
+            self.db_cursors.iter_mut().for_each(|c| c.removed(db));
+        }
         self.f0_sum -= f64::from(old.f0_hz);
         self.db_sum -= f64::from(old.rms_db);
     }
@@ -244,27 +306,43 @@ impl RunningStats {
     /// The statistics observed in the window alone, without the profile prior (`None` before any
     /// voiced frame).
     pub fn observed(&self) -> Option<StatsSnapshot> {
+        self.observed
+    }
+
+    /// The statistics to use now: the window blended with the voice profile, each weighted by
+    /// its seconds of speech (the profile counts as `prior_weight_s`). No allocation.
+    pub fn snapshot(&self) -> StatsSnapshot {
+        self.snapshot
+    }
+
+    /// Recomputes the cached [`Self::observed`] and [`Self::snapshot`] (after a push or reset).
+    fn refresh(&mut self) {
+        self.observed = self.compute_observed();
+        self.snapshot = self.compute_snapshot();
+    }
+
+    fn compute_observed(&mut self) -> Option<StatsSnapshot> {
         if self.len == 0 {
             return None;
         }
         let n = self.len;
-        let (f0_low, f0_high, db_low, db_high) = match self.config.extremes {
-            Extremes::Percentile => (
-                f0_bin_low_edge(quantile_bin(&self.f0_hist, n, self.config.low_percentile)),
-                f0_bin_low_edge(quantile_bin(&self.f0_hist, n, self.config.high_percentile)),
-                DB_BASE + quantile_bin(&self.db_hist, n, self.config.low_percentile) / DB_BINS_PER_DB,
-                DB_BASE + quantile_bin(&self.db_hist, n, self.config.high_percentile) / DB_BINS_PER_DB,
-            ),
-            Extremes::MinMax if self.config.mode == StatsMode::Unbounded => {
-                (self.f0_min, self.f0_max, self.db_min, self.db_max)
-            }
-            Extremes::MinMax => (
-                f0_bin_low_edge(quantile_bin(&self.f0_hist, n, 0.0)),
-                f0_bin_low_edge(quantile_bin(&self.f0_hist, n, 1.0)),
-                DB_BASE + quantile_bin(&self.db_hist, n, 0.0) / DB_BINS_PER_DB,
-                DB_BASE + quantile_bin(&self.db_hist, n, 1.0) / DB_BINS_PER_DB,
-            ),
+        let (q_low, q_high) = match self.config.extremes {
+            Extremes::Percentile => (self.config.low_percentile, self.config.high_percentile),
+            Extremes::MinMax => (0.0, 1.0),
         };
+        let (f0_low, f0_high, db_low, db_high) =
+            if self.config.extremes == Extremes::MinMax && self.config.mode == StatsMode::Unbounded {
+                (self.f0_min, self.f0_max, self.db_min, self.db_max)
+            } else {
+                let [fl, fh] = &mut self.f0_cursors;
+                let [dl, dh] = &mut self.db_cursors;
+                (
+                    f0_bin_low_edge(fl.quantile(&self.f0_hist, n, q_low)),
+                    f0_bin_low_edge(fh.quantile(&self.f0_hist, n, q_high)),
+                    DB_BASE + dl.quantile(&self.db_hist, n, q_low) / DB_BINS_PER_DB,
+                    DB_BASE + dh.quantile(&self.db_hist, n, q_high) / DB_BINS_PER_DB,
+                )
+            };
         Some(StatsSnapshot {
             f0_mean_hz: (self.f0_sum / n as f64) as f32,
             f0_low_hz: f0_low,
@@ -276,9 +354,7 @@ impl RunningStats {
         })
     }
 
-    /// The statistics to use now: the window blended with the voice profile, each weighted by
-    /// its seconds of speech (the profile counts as `prior_weight_s`). No allocation.
-    pub fn snapshot(&self) -> StatsSnapshot {
+    fn compute_snapshot(&self) -> StatsSnapshot {
         let p = &self.config.voice;
         let prior = StatsSnapshot {
             f0_mean_hz: p.f0_mean_hz,
@@ -289,7 +365,7 @@ impl RunningStats {
             rms_high_db: p.rms_high_db,
             speech_s: 0.0,
         };
-        let Some(obs) = self.observed() else {
+        let Some(obs) = self.observed else {
             return prior;
         };
         let w_obs = obs.speech_s;
@@ -376,6 +452,56 @@ mod tests {
         assert!(r.f0_high_hz < 260.0 && r.f0_high_hz > 235.0, "{r:?}");
         assert!(m.f0_high_hz > 300.0, "{m:?}");
         assert!(r.f0_low_hz > 150.0 && r.f0_low_hz < 160.0, "{r:?}");
+    }
+
+    /// The plain scan the cursors replace.
+    fn quantile_scan(hist: &[u32], total: usize, q: f32) -> f32 {
+        let target = (q.clamp(0.0, 1.0) * total as f32).max(0.0);
+        let mut below = 0.0f32;
+        for (i, &c) in hist.iter().enumerate() {
+            let c = c as f32;
+            if c > 0.0 && below + c >= target {
+                return i as f32 + ((target - below) / c).clamp(0.0, 1.0);
+            }
+            below += c;
+        }
+        hist.len() as f32
+    }
+
+    #[test]
+    fn cursors_match_a_full_scan() {
+        for extremes in [Extremes::Percentile, Extremes::MinMax] {
+            let config = StatsConfig {
+                extremes,
+                ..cfg(0.5, 0.0)
+            };
+            let mut s = RunningStats::new(config, 0.01);
+            let mut seed = 12_345u32;
+            for i in 0..3_000 {
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                let u = (seed >> 8) as f32 / (1u32 << 24) as f32;
+                // Slow drifts plus jumps, so the quantiles move both ways by many bins.
+                let f0 = 80.0 + 300.0 * u * if (i / 400) % 2 == 0 { 0.3 } else { 1.0 };
+                let db = -70.0 + 60.0 * u;
+                s.push(f0, db);
+                let o = s.observed().expect("pushed");
+                let (ql, qh) = match extremes {
+                    Extremes::Percentile => (0.05, 0.95),
+                    Extremes::MinMax => (0.0, 1.0),
+                };
+                let n = s.len;
+                assert_eq!(o.f0_low_hz, f0_bin_low_edge(quantile_scan(&s.f0_hist, n, ql)));
+                assert_eq!(o.f0_high_hz, f0_bin_low_edge(quantile_scan(&s.f0_hist, n, qh)));
+                assert_eq!(
+                    o.rms_low_db,
+                    DB_BASE + quantile_scan(&s.db_hist, n, ql) / DB_BINS_PER_DB
+                );
+                assert_eq!(
+                    o.rms_high_db,
+                    DB_BASE + quantile_scan(&s.db_hist, n, qh) / DB_BINS_PER_DB
+                );
+            }
+        }
     }
 
     #[test]

@@ -13,6 +13,8 @@
 //! - [`phoneme`]: ARPAbet, SAMPA/X-SAMPA and IPA symbols, with their classes.
 //! - [`viseme`]: the paper's viseme set and the phoneme → viseme mapping.
 //! - [`rig`]: viseme weights → a character rig's blendshape channels.
+//! - [`schedule`]: the live phoneme set and its viseme timeline.
+//! - [`stream`]: the real-time session: audio ring, phoneme channel, `sample(t)`, worker mode.
 //! - [`formats`]: phoneme timing files (TextGrid, PocketSphinx JSON, Polly marks, TSV) and WAV.
 //! - [`synth`]: test signals with known F0, and a scorer for pitch tracks.
 //!
@@ -28,6 +30,7 @@ pub mod expressive;
 pub mod formats;
 pub mod phoneme;
 pub mod rig;
+pub mod schedule;
 pub mod stream;
 pub mod synth;
 pub mod viseme;

@@ -139,3 +139,34 @@ fn session_push_audio_update_and_sample_do_not_allocate() {
     assert!(pushed_phonemes > 100);
     assert!(session.last_sources().iter().all(|w| w.is_finite()));
 }
+
+#[test]
+fn worker_mode_sampling_does_not_allocate() {
+    use lipsync::stream::{Session, SessionConfig};
+    let rate = 16_000;
+    let cfg = SessionConfig {
+        sample_rate: rate,
+        alphabet: "ipa".into(),
+        ..SessionConfig::default()
+    };
+    let (session, mut audio) = Session::new(&cfg).expect("session");
+    let input = session.phoneme_input();
+    let (worker, mut sampler) = session.into_worker(std::time::Duration::from_millis(1)).expect("thread");
+    let voice = render(&accuracy_battery(), rate, 2).samples;
+    let mut out = vec![0.0f32; sampler.channel_count()];
+    let mut allocs = 0;
+    for (k, block) in voice.chunks(320).enumerate() {
+        let t = k as f64 * 0.02;
+        if k % 5 == 0 {
+            input.push_phoneme("ɑ", t + 0.3, t + 0.4).expect("push");
+        }
+        let (_, a) = allocations_in(|| audio.push_audio(block));
+        let (_, s) = allocations_in(|| sampler.sample(t, &mut out).expect("sample"));
+        allocs += a + s;
+        if k % 50 == 0 {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+    }
+    drop(worker);
+    assert_eq!(allocs, 0, "worker-mode sampling allocated {allocs} times");
+}

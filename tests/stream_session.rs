@@ -27,10 +27,12 @@ fn clip(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
     (audio.to_mono(), audio.sample_rate, track)
 }
 
+/// Test sessions: IPA phonemes, and a ring long enough for a whole clip pushed at once.
 fn config(rate: u32) -> SessionConfig {
     SessionConfig {
         sample_rate: rate,
         alphabet: "ipa".into(),
+        ring_s: 8.0,
         ..SessionConfig::default()
     }
 }
@@ -457,4 +459,47 @@ fn threads_push_and_sample_concurrently() {
         "{} of {expected} s analysed",
         s.analysed_s()
     );
+}
+
+#[test]
+fn worker_mode_gives_the_same_weights_as_direct_mode() {
+    let (samples, rate, track) = clip("male_normal");
+    let items: Vec<(String, f64, f64)> =
+        track.items.iter().map(|i| (symbol(&i.label), i.start_s, i.end_s)).collect();
+    let times: Vec<f64> = (0..170).map(|i| f64::from(i) / 60.0).collect();
+
+    let (mut direct, mut audio) = Session::new(&config(rate)).expect("session");
+    direct.phoneme_input().push_phonemes(&items).expect("push");
+    push_all(&mut audio, &samples);
+    let mut out = vec![0.0; direct.channel_count()];
+    let expected: Vec<Vec<f32>> = times
+        .iter()
+        .map(|&t| {
+            direct.sample(t, &mut out).expect("sample");
+            out.clone()
+        })
+        .collect();
+
+    let (session, mut audio) = Session::new(&config(rate)).expect("session");
+    let input = session.phoneme_input();
+    let (worker, mut sampler) = session.into_worker(std::time::Duration::from_millis(1)).expect("thread");
+    input.push_phonemes(&items).expect("push");
+    push_all(&mut audio, &samples);
+    let total = samples.len() as f64 / f64::from(rate);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    // Wait (without sampling, which would move "now" and make the phonemes late) until the
+    // worker has analysed everything and published it.
+    while sampler.analysed_s() < total - 1e-9 {
+        assert!(std::time::Instant::now() < deadline, "worker did not catch up");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    // One more round so the settled weights of the last phonemes are published too.
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    for (t, want) in times.iter().zip(&expected) {
+        sampler.sample(*t, &mut out).expect("sample");
+        let (d, _) = max_diff(std::slice::from_ref(&out), std::slice::from_ref(want));
+        assert!(d <= 1e-6, "worker differs from direct by {d} at {t}");
+    }
+    let session = worker.stop().expect("the session comes back");
+    assert_eq!(session.counters().dropped_frames, 0);
 }

@@ -203,7 +203,7 @@ const LIP: [f32; Viseme::COUNT] = [
 
 /// The scheduled viseme instances of an utterance, sorted by start, and the rules that apply
 /// when sampling. `sample` is O(active instances) and never allocates.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Timeline {
     config: CoarticulationConfig,
     instances: Vec<Instance>,
@@ -211,6 +211,17 @@ pub struct Timeline {
     /// Decays of visemes cut off by a barge-in, kept across rebuilds.
     releases: Vec<Instance>,
     scratch: Scratch,
+}
+
+impl Clone for Timeline {
+    /// Clones with the same capacities (a derived clone would shrink them to the lengths, and
+    /// the copy would then allocate when it is refilled).
+    fn clone(&self) -> Self {
+        let mut t = Timeline::with_capacity(&self.config, self.scratch.units.capacity());
+        t.copy_from(self);
+        t.releases.extend_from_slice(&self.releases);
+        t
+    }
 }
 
 /// Buffers reused by [`Timeline::rebuild`], so that rescheduling allocates nothing once they
@@ -288,6 +299,15 @@ impl Timeline {
                 parts: Vec::with_capacity(parts),
             },
         }
+    }
+
+    /// Copies `other`'s schedule (not its scratch buffers) for sampling elsewhere, e.g. a
+    /// worker thread's hand-off. Allocates nothing while `other` fits this timeline's capacity.
+    pub fn copy_from(&mut self, other: &Timeline) {
+        self.config = other.config;
+        self.instances.clear();
+        self.instances.extend_from_slice(&other.instances);
+        self.max_span_s = other.max_span_s;
     }
 
     /// The configuration in use.

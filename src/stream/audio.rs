@@ -23,6 +23,35 @@ pub(crate) struct Shared {
     pub rejected_phonemes: AtomicU64,
     /// Phonemes dropped because more than `max_phonemes` were scheduled.
     pub evicted_phonemes: AtomicU64,
+    /// The latest time sampled (`f64` bits; starts at −∞): "now" for late phonemes, also when
+    /// a worker thread schedules while another thread samples.
+    pub now_bits: AtomicU64,
+}
+
+impl Shared {
+    pub fn new() -> Self {
+        Self {
+            now_bits: AtomicU64::new(f64::NEG_INFINITY.to_bits()),
+            ..Self::default()
+        }
+    }
+
+    pub fn note_sampled(&self, t: f64) {
+        let mut cur = self.now_bits.load(Ordering::Relaxed);
+        while f64::from_bits(cur) < t {
+            match self
+                .now_bits
+                .compare_exchange_weak(cur, t.to_bits(), Ordering::Relaxed, Ordering::Relaxed)
+            {
+                Ok(_) => break,
+                Err(actual) => cur = actual,
+            }
+        }
+    }
+
+    pub fn now_s(&self) -> f64 {
+        f64::from_bits(self.now_bits.load(Ordering::Relaxed))
+    }
 }
 
 /// Frames downmixed per step on the stack (no allocation).

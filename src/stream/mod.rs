@@ -11,6 +11,7 @@
 //! | [`AudioInput::push_audio`] | the one audio thread | yes: wait-free, no allocation |
 //! | [`PhonemeInput::push_phoneme`], `push_phonemes`, `clear_after` | any | no (parses; may lock inside the channel) |
 //! | [`Session::sample`], [`Session::update`] | the game thread (one at a time) | no lock, no allocation |
+//! | [`Sampler::sample`] (worker mode, [`Session::into_worker`]) | the game thread | only reads: no lock, no allocation |
 //!
 //! All times are seconds on the audio clock: frames pushed since the stream began (dropped
 //! ones included) over the sample rate.
@@ -19,8 +20,10 @@ mod audio;
 mod config;
 mod phonemes;
 mod session;
+mod worker;
 
 pub use audio::AudioInput;
 pub use config::{RigSpec, SessionConfig, VoiceSpec};
 pub use phonemes::{PhonemeInput, PushError, MAX_TIME_S};
 pub use session::{Counters, Latency, SampleError, Session, SessionError};
+pub use worker::{Sampler, Worker};

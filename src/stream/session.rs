@@ -13,15 +13,13 @@ use super::audio::{AudioInput, Shared};
 use super::config::SessionConfig;
 use super::phonemes::{Message, PhonemeInput};
 use crate::analysis::{Analyzer, FrameHistory};
-use crate::bake::{peak_weight, ModelConfig};
-use crate::coarticulation::{Articulation, Timeline, Unit};
+use crate::bake::ModelConfig;
+use crate::coarticulation::Timeline;
 use crate::rig::{Rig, SOURCE_COUNT};
-use crate::viseme::Viseme;
+use crate::schedule::{Scheduler, F0_WIDEN_S};
 
 /// Frames popped from the ring per analysis step (stack-free: a preallocated buffer).
 const DRAIN_CHUNK: usize = 1024;
-/// How far around a plosive or fricative its F0 may be taken from (see `peak_weight`).
-const F0_WIDEN_S: f64 = 0.05;
 
 /// Why a session could not be made.
 #[derive(Clone, Debug, PartialEq)]
@@ -97,12 +95,6 @@ pub struct Latency {
     pub phoneme_lead_s: f64,
 }
 
-#[derive(Clone, Copy, Debug)]
-struct Tracked {
-    unit: Unit,
-    settled: bool,
-}
-
 /// The game thread's half of a live session.
 ///
 /// `sample(t)` drains the audio ring and the phoneme queue (the drain/analysis step, also
@@ -120,10 +112,7 @@ pub struct Session {
     filled_frames: u64,
     rig: Rig,
     model: ModelConfig,
-    units: Vec<Tracked>,
-    unit_buf: Vec<Unit>,
-    timeline: Timeline,
-    dirty: bool,
+    scheduler: Scheduler,
     now_s: f64,
     history_s: f64,
     sources: [f32; SOURCE_COUNT],
@@ -133,7 +122,7 @@ impl fmt::Debug for Session {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Session")
             .field("rig", &self.rig.name())
-            .field("units", &self.units.len())
+            .field("phonemes", &self.scheduler.len())
             .field("counters", &self.counters())
             .finish_non_exhaustive()
     }
@@ -148,7 +137,7 @@ impl Session {
         let r = config.resolve().map_err(SessionError)?;
         let analyzer = Analyzer::new(r.analyzer).map_err(|e| SessionError(e.to_string()))?;
         let hop = analyzer.hop_s();
-        let shared = Arc::new(Shared::default());
+        let shared = Arc::new(Shared::new());
         let ring_frames = ((f64::from(config.ring_s) * f64::from(config.sample_rate)) as usize).max(256);
         let (producer, consumer) = HeapRb::<f32>::new(ring_frames).split();
         let (sender, receiver) = crossbeam_channel::bounded(config.queue_capacity);
@@ -165,10 +154,7 @@ impl Session {
             filled_frames: 0,
             rig: r.rig,
             model: r.model,
-            units: Vec::with_capacity(config.max_phonemes),
-            unit_buf: Vec::with_capacity(config.max_phonemes),
-            timeline: Timeline::with_capacity(&r.model.coarticulation, config.max_phonemes),
-            dirty: false,
+            scheduler: Scheduler::new(r.model, config.max_phonemes),
             now_s: f64::NEG_INFINITY,
             history_s: f64::from(config.history_s),
             sources: [0.0; SOURCE_COUNT],
@@ -226,6 +212,16 @@ impl Session {
         }
     }
 
+    /// Audio frames analysed so far.
+    pub fn analysed_frames(&self) -> u64 {
+        self.analyzer.samples_seen()
+    }
+
+    /// The input sample rate.
+    pub fn sample_rate(&self) -> u32 {
+        self.analyzer.config().sample_rate
+    }
+
     /// Seconds of audio analysed so far (the analysis clock).
     pub fn analysed_s(&self) -> f64 {
         self.analyzer.samples_seen() as f64 / f64::from(self.analyzer.config().sample_rate)
@@ -235,15 +231,23 @@ impl Session {
     /// arrived, settles peak weights whose audio is now complete. Runs inside `sample`; call it
     /// on its own to spread the work. No allocation, no lock.
     pub fn update(&mut self) {
+        self.now_s = self.now_s.max(self.shared.now_s());
         self.drain_audio();
         self.drain_phonemes();
-        self.settle_weights();
-        if self.dirty {
-            self.unit_buf.clear();
-            self.unit_buf.extend(self.units.iter().map(|t| t.unit));
-            self.timeline.rebuild(&self.unit_buf);
-            self.dirty = false;
-        }
+        self.scheduler.settle(&self.history, self.analyzer.hop_s());
+        self.scheduler.rebuild_if_changed();
+    }
+
+    pub(crate) fn generation(&self) -> u64 {
+        self.scheduler.generation()
+    }
+
+    pub(crate) fn timeline(&self) -> &Timeline {
+        self.scheduler.timeline()
+    }
+
+    pub(crate) fn shared(&self) -> &Arc<Shared> {
+        &self.shared
     }
 
     fn drain_audio(&mut self) {
@@ -289,95 +293,22 @@ impl Session {
     fn drain_phonemes(&mut self) {
         while let Ok(msg) = self.receiver.try_recv() {
             match msg {
-                Message::Phoneme { what, start_s, end_s } => self.schedule(what, start_s, end_s),
-                Message::ClearAfter(t) => self.cut(t),
+                Message::Phoneme { what, start_s, end_s } => {
+                    let r = self.scheduler.schedule(what, start_s, end_s, self.now_s);
+                    if r.late {
+                        self.shared.late_phonemes.fetch_add(1, Ordering::Relaxed);
+                    }
+                    if r.evicted {
+                        self.shared.evicted_phonemes.fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+                Message::ClearAfter(t) => self.scheduler.cut(t, self.now_s),
             }
         }
         // Forget what lies wholly behind the history.
         if let Some(latest) = self.history.latest_time_s() {
-            let horizon = latest.max(self.now_s) - self.history_s;
-            let old = self.units.partition_point(|t| t.unit.end_s < horizon);
-            if old > 0 {
-                self.units.drain(..old);
-                self.dirty = true;
-            }
-            self.timeline.drop_releases_before(horizon);
-        }
-    }
-
-    fn schedule(&mut self, what: Articulation, start_s: f64, end_s: f64) {
-        if self.units.len() == self.units.capacity() {
-            // Bounded memory: the oldest phoneme goes.
-            self.units.remove(0);
-            self.shared.evicted_phonemes.fetch_add(1, Ordering::Relaxed);
-        }
-        let mut unit = Unit::new(what, start_s, end_s, self.model.weights.w_neutral);
-        let c = &self.model.coarticulation;
-        let onset = f64::from(c.onset_s.max(c.lip_heavy_onset_s));
-        if start_s - onset < self.now_s {
-            unit.not_before_s = self.now_s;
-            self.shared.late_phonemes.fetch_add(1, Ordering::Relaxed);
-        }
-        let at = self
-            .units
-            .partition_point(|t| (t.unit.start_s, t.unit.end_s) <= (start_s, end_s));
-        self.units.insert(at, Tracked { unit, settled: false });
-        self.dirty = true;
-    }
-
-    /// Barge-in at `t`: later phonemes go, one spanning `t` ends there, and the mouth eases out
-    /// from its current shape.
-    fn cut(&mut self, t: f64) {
-        let now = self.now_s;
-        if now.is_finite() {
-            // What the mouth shows now decays from there (only matters if the cut reaches the
-            // curves active now).
-            let mut current = [0.0f32; SOURCE_COUNT];
-            self.timeline.sample(now, &mut current);
-            let c = &self.model.coarticulation;
-            let onset = f64::from(c.onset_s.max(c.lip_heavy_onset_s));
-            if t <= now + onset {
-                for v in Viseme::ALL.iter().skip(1) {
-                    let dur = if v.is_lip_heavy() {
-                        c.lip_heavy_offset_s
-                    } else {
-                        c.offset_s
-                    };
-                    self.timeline
-                        .add_release(*v, now, current[v.index()], f64::from(dur));
-                }
-            }
-        }
-        let first_after = self.units.partition_point(|x| x.unit.start_s < t);
-        self.units.truncate(first_after);
-        if let Some(last) = self.units.last_mut() {
-            if last.unit.end_s > t {
-                if t - last.unit.start_s >= 1e-3 {
-                    last.unit.end_s = t;
-                    last.settled = false;
-                } else {
-                    self.units.pop();
-                }
-            }
-        }
-        self.dirty = true;
-    }
-
-    fn settle_weights(&mut self) {
-        let Some(latest) = self.history.latest_time_s() else {
-            return;
-        };
-        let settle = F0_WIDEN_S + self.analyzer.hop_s();
-        let range = self.model.weights;
-        for t in self.units.iter_mut().filter(|t| !t.settled) {
-            let u = &mut t.unit;
-            let stats = self.history.stats_at(u.end_s).unwrap_or_default();
-            let w = peak_weight(&u.what, u.start_s, u.end_s, &self.history, &stats, &range);
-            if w != u.weight {
-                u.weight = w;
-                self.dirty = true;
-            }
-            t.settled = latest >= u.end_s + settle;
+            self.scheduler
+                .forget_before(latest.max(self.now_s) - self.history_s);
         }
     }
 
@@ -400,7 +331,8 @@ impl Session {
         }
         self.update();
         self.now_s = self.now_s.max(t);
-        self.timeline.sample(t, &mut self.sources);
+        self.shared.note_sampled(t);
+        self.scheduler.timeline().sample(t, &mut self.sources);
         Ok(self.rig.apply(&self.sources, out))
     }
 

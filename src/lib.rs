@@ -17,6 +17,7 @@
 //! - [`stream`]: the real-time session: audio ring, phoneme channel, `sample(t)`, worker mode.
 //! - [`formats`]: phoneme timing files (TextGrid, PocketSphinx JSON, Polly marks, TSV) and WAV.
 //! - [`synth`]: test signals with known F0, and a scorer for pitch tracks.
+//! - [`plot`]: viseme curves over time as a PNG, like the paper's Figure 5.
 //!
 //! Thread safety is stated on each type. Nothing in this crate spawns a thread unless a type's
 //! documentation says so.
@@ -29,6 +30,7 @@ pub mod coarticulation;
 pub mod expressive;
 pub mod formats;
 pub mod phoneme;
+pub mod plot;
 pub mod rig;
 pub mod schedule;
 pub mod stream;

@@ -308,3 +308,28 @@ fn running_statistics_keep_both_halves_articulated_where_whole_clip_flattens_one
     assert!(clip_gap > 0.07, "whole-clip mode should flatten the quiet half");
     assert!(clip_gap > 2.0 * running_gap);
 }
+
+#[test]
+fn curves_have_no_pops_at_60_fps() {
+    // The largest change of any viseme channel between consecutive 60 fps frames: a jump
+    // shows on a character as a pop. Measured on every clip, including the paper's c = 0.1.
+    let mut worst = 0.0f32;
+    let mut cases: Vec<(String, BakeOptions)> =
+        CLIPS.iter().map(|(n, v)| (n.to_string(), options(*v))).collect();
+    let mut fig5 = options(VoiceProfile::MALE);
+    fig5.model.coarticulation.influence = Influence::uniform(0.1);
+    fig5.model.coarticulation.fast_speech = FastSpeech::Always;
+    cases.push(("kids_door".into(), fig5));
+    for (name, mut o) in cases {
+        o.fps = 60.0;
+        let b = bake_clip(&name, &o);
+        for pair in b.sources.windows(2) {
+            for (v, (a, b)) in Viseme::ALL.iter().zip(pair[0].iter().zip(&pair[1])).skip(1) {
+                let d = (b - a).abs();
+                worst = worst.max(d);
+                assert!(d <= 0.5, "{name}: {v} jumps by {d}");
+            }
+        }
+    }
+    println!("largest 60 fps step: {worst:.3}");
+}

@@ -151,7 +151,9 @@ fn worker_mode_sampling_does_not_allocate() {
     };
     let (session, mut audio) = Session::new(&cfg).expect("session");
     let input = session.phoneme_input();
-    let (worker, mut sampler) = session.into_worker(std::time::Duration::from_millis(1)).expect("thread");
+    let (worker, mut sampler) = session
+        .into_worker(std::time::Duration::from_millis(1))
+        .expect("thread");
     let voice = render(&accuracy_battery(), rate, 2).samples;
     let mut out = vec![0.0f32; sampler.channel_count()];
     let mut allocs = 0;

@@ -275,7 +275,10 @@ fn peak_weights_use_partial_audio_then_settle() {
         &options,
     )
     .expect("bake");
-    let (d, _) = max_diff(std::slice::from_ref(&settled), std::slice::from_ref(&b.frames[35]));
+    let (d, _) = max_diff(
+        std::slice::from_ref(&settled),
+        std::slice::from_ref(&b.frames[35]),
+    );
     assert!(d < 1e-4, "settled differs from offline by {d}");
     assert!(partial.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w)));
     assert_ne!(partial, settled, "the partial mean was used, then replaced");
@@ -464,8 +467,11 @@ fn threads_push_and_sample_concurrently() {
 #[test]
 fn worker_mode_gives_the_same_weights_as_direct_mode() {
     let (samples, rate, track) = clip("male_normal");
-    let items: Vec<(String, f64, f64)> =
-        track.items.iter().map(|i| (symbol(&i.label), i.start_s, i.end_s)).collect();
+    let items: Vec<(String, f64, f64)> = track
+        .items
+        .iter()
+        .map(|i| (symbol(&i.label), i.start_s, i.end_s))
+        .collect();
     let times: Vec<f64> = (0..170).map(|i| f64::from(i) / 60.0).collect();
 
     let (mut direct, mut audio) = Session::new(&config(rate)).expect("session");
@@ -482,7 +488,9 @@ fn worker_mode_gives_the_same_weights_as_direct_mode() {
 
     let (session, mut audio) = Session::new(&config(rate)).expect("session");
     let input = session.phoneme_input();
-    let (worker, mut sampler) = session.into_worker(std::time::Duration::from_millis(1)).expect("thread");
+    let (worker, mut sampler) = session
+        .into_worker(std::time::Duration::from_millis(1))
+        .expect("thread");
     input.push_phonemes(&items).expect("push");
     push_all(&mut audio, &samples);
     let total = samples.len() as f64 / f64::from(rate);

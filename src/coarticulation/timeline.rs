@@ -140,13 +140,16 @@ impl Instance {
     }
 }
 
+/// The shortest rise or fall of any curve.
+const MIN_RAMP_S: f64 = 0.06;
+
 /// The shortest rise a late phoneme gets.
 const LATE_RISE_S: f64 = 0.04;
 
 /// How shut a closure instance holds the lips at `t`: 1 over its held part, ramping over
-/// 20 ms either side.
+/// `MIN_RAMP_S` either side.
 fn closure_level(inst: &Instance, t: f64) -> f32 {
-    const RAMP_S: f64 = 0.02;
+    const RAMP_S: f64 = MIN_RAMP_S;
     let level = if t < inst.hold_start_s {
         1.0 - (inst.hold_start_s - t) / RAMP_S
     } else if t <= inst.apex_s {
@@ -443,38 +446,45 @@ impl Timeline {
             let apex = p.start + f64::from(config.apex_fraction) * dur;
             let start = p.start - onset;
             // Closures hold the lips shut over the whole phoneme, until the release at its end.
-            let (hold_start, apex) = if p.closure {
-                (p.start.max(start + 1e-4), p.end)
-            } else {
-                (apex, apex)
-            };
+            let (hold_start, apex) = if p.closure { (p.start, p.end) } else { (apex, apex) };
+            // However fast the speech, no curve rises or falls in less than MIN_RAMP_S: a
+            // shorter ramp pops at 60 fps.
             instances.push(Instance {
                 viseme: p.viseme,
-                start_s: start,
-                hold_start_s: hold_start.min(apex),
+                start_s: start.min(hold_start - MIN_RAMP_S),
+                hold_start_s: hold_start,
                 apex_s: apex,
                 closure: p.closure,
-                end_s: (p.end + offset).max(apex + 1e-4),
+                end_s: (p.end + offset).max(apex + MIN_RAMP_S),
                 peak: p.weight,
                 phone_start_s: p.start,
                 phone_end_s: p.end,
                 vowel: p.vowel,
             });
 
-            // Habit: a tongue-only viseme keeps the lip shape of its neighbours, preferring the
-            // one it runs into (anticipatory coarticulation) when that one is adjacent.
+            // Habit: a tongue-only viseme keeps the lip shape of the vowel beside it, preferring
+            // the one it runs into (anticipatory coarticulation). The carried shape holds over
+            // the tongue-only phoneme and hands over to the vowel's own curve.
             if rules.tongue_only_neighbours && p.viseme.is_tongue_only() {
                 let adjacent = |q: &&Part| (q.start - p.end).abs() < 0.02 || (p.start - q.end).abs() < 0.02;
-                let lips = next
-                    .filter(|q| !q.viseme.is_tongue_only() && adjacent(q))
-                    .or_else(|| prev.filter(|q| !q.viseme.is_tongue_only() && adjacent(q)));
-                if let Some(q) = lips {
+                let lip_vowel = |q: &&Part| q.vowel && !q.viseme.is_tongue_only() && adjacent(q);
+                let carried = next
+                    .filter(lip_vowel)
+                    .map(|q| (q, true))
+                    .or_else(|| prev.filter(lip_vowel).map(|q| (q, false)));
+                if let Some((q, ahead)) = carried {
+                    let q_apex = q.start + f64::from(config.apex_fraction) * (q.end - q.start);
+                    let end = if ahead {
+                        q_apex.max(p.end + MIN_RAMP_S)
+                    } else {
+                        p.end + offset.max(MIN_RAMP_S)
+                    };
                     instances.push(Instance {
                         viseme: q.viseme,
-                        start_s: start,
-                        hold_start_s: p.start.max(start + 1e-4),
+                        start_s: start.min(p.start - MIN_RAMP_S),
+                        hold_start_s: p.start,
                         apex_s: p.end,
-                        end_s: p.end + offset.max(1e-4),
+                        end_s: end,
                         peak: q.weight * config.tongue_only_lip_share,
                         closure: false,
                         phone_start_s: p.start,
@@ -556,7 +566,7 @@ impl Timeline {
             }
         }
         // Constraints: while the lips are shut (MMM) or at the teeth (FFF) — the held part of a
-        // closure, with 20 ms ramps — every other lip shape gives way.
+        // closure, with `MIN_RAMP_S` ramps — every other lip shape gives way.
         let (mut bilabial, mut labiodental) = (0.0f32, 0.0f32);
         if t.is_finite() {
             let upto = self.instances.partition_point(|i| i.start_s < t);

@@ -1,6 +1,8 @@
-//! The `lipsync` command line: `analyze` (pitch and intensity of a WAV file).
+//! The `lipsync` command line: `analyze` (pitch and intensity of a WAV file) and `bake` (a clip
+//! and its phonemes to blendshape curves, one file or a batch).
 //!
-//! Errors print one line, `lipsync: FILE: problem`, and exit with status 2.
+//! Errors print one line, `lipsync: FILE: problem`, and exit with status 2. A batch bake exits
+//! with status 1 when some of its files failed.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -8,6 +10,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod analyze;
+mod bake;
 
 /// Real-time emotional lip sync: analysis and baking tools.
 #[derive(Parser, Debug)]
@@ -21,6 +24,8 @@ struct Cli {
 enum Command {
     /// Pitch (F0), voicing and intensity per 10 ms frame, with running statistics.
     Analyze(analyze::AnalyzeArgs),
+    /// Blendshape weights per frame from a WAV and its phoneme timings (or a batch of them).
+    Bake(Box<bake::BakeArgs>),
 }
 
 /// A failure to report: one line, exit status 2.
@@ -60,10 +65,11 @@ impl std::fmt::Display for CliError {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Analyze(args) => analyze::run(&args),
+        Command::Analyze(args) => analyze::run(&args).map(|()| ExitCode::SUCCESS),
+        Command::Bake(args) => bake::run(&args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             // One line, even if a message carried a newline.
             eprintln!("lipsync: {}", e.to_string().replace('\n', " "));

@@ -1,0 +1,501 @@
+//! `lipsync bake IN.wav --phonemes FILE -o OUT.csv|OUT.json [--plot [OUT.png]] [options]`, and
+//! batch mode `lipsync bake DIR|LIST.txt --out-dir OUT [--format csv|json] [--plot]`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lipsync::analysis::VoiceProfile;
+use lipsync::bake::{bake, BakeError, BakeOptions, Baked, StatsSource};
+use lipsync::coarticulation::{FastSpeech, Influence};
+use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::phoneme::{Alphabet, UnknownPolicy};
+use lipsync::plot::plot_visemes;
+use lipsync::rig::Rig;
+use rayon::prelude::*;
+
+use crate::CliError;
+
+/// Phoneme files looked for beside each WAV in batch mode, in this order.
+const PHONEME_EXTENSIONS: [&str; 6] = ["TextGrid", "json", "tsv", "csv", "marks", "txt"];
+
+/// Arguments of `lipsync bake`.
+#[derive(Args, Debug)]
+pub struct BakeArgs {
+    /// A WAV file; or, for batch mode, a directory of WAV files or a LIST.txt of WAV paths (one
+    /// per line, relative to the list's folder; blank lines and `#` comments skipped).
+    input: PathBuf,
+    /// The phoneme timing file of a single WAV (batch mode finds `X.TextGrid`, `X.json`,
+    /// `X.tsv`, `X.csv`, `X.marks` or `X.txt` beside each `X.wav`).
+    #[arg(long, value_name = "FILE")]
+    phonemes: Option<PathBuf>,
+    /// Phoneme file format.
+    #[arg(long, value_name = "FORMAT", default_value = "auto",
+          value_parser = ["auto", "textgrid", "pocketsphinx", "polly", "tsv"])]
+    phoneme_format: String,
+    /// TextGrid tier holding the phones (name or 1-based index); default: the phone tier.
+    #[arg(long, value_name = "NAME")]
+    tier: Option<String>,
+    /// Phoneme alphabet.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "arpabet", "sampa", "ipa"])]
+    alphabet: String,
+    /// What an unknown phoneme symbol does: fail, or read it as rest (with a warning).
+    #[arg(long, default_value = "error", value_parser = ["error", "rest"])]
+    unknown: String,
+    /// Rig: a preset (paper, arkit, oculus, vrm, rhubarb) or a JSON retarget table.
+    #[arg(long, value_name = "RIG", default_value = "arkit")]
+    rig: String,
+    /// Output frames per second.
+    #[arg(long, default_value_t = 60.0)]
+    fps: f64,
+    /// Voice profile that seeds the running statistics.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "male", "female", "child"])]
+    voice: String,
+    /// Influence coefficients for fast speech, any subset of `vv=0.8,vc=0.4,cc=0.2,cv=0.4`.
+    #[arg(long, value_name = "PAIRS")]
+    influence: Option<String>,
+    /// When the influence coefficients apply: where speech is fast, everywhere, or never.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "always", "never"])]
+    fast_speech: String,
+    /// Statistics for the expressive weights: running (live-capable) or whole-clip (the paper).
+    #[arg(long, default_value = "running", value_parser = ["running", "clip"])]
+    stats: String,
+    /// Output file (single WAV): OUT.csv or OUT.json, by extension.
+    #[arg(short, long, value_name = "OUT")]
+    output: Option<PathBuf>,
+    /// Also draw the viseme curves as a PNG: to the path given, or (without one) beside the
+    /// output with a `.png` extension; in batch mode, `OUT/X.png` for each file.
+    #[arg(long, value_name = "OUT.png", num_args = 0..=1)]
+    plot: Option<Option<PathBuf>>,
+    /// Batch mode: the folder for the outputs (`OUT/X.csv` or `OUT/X.json`).
+    #[arg(long, value_name = "OUT")]
+    out_dir: Option<PathBuf>,
+    /// Batch mode: output format.
+    #[arg(long, value_parser = ["csv", "json"])]
+    format: Option<String>,
+    /// Batch mode: parallel jobs (default: one per core).
+    #[arg(short, long, value_name = "N")]
+    jobs: Option<usize>,
+}
+
+/// Everything a bake needs besides its files; shared by single and batch mode.
+struct Job {
+    options: BakeOptions,
+    parse: ParseOptions,
+    format: PhonemeFormat,
+    rig: Rig,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum OutFormat {
+    Csv,
+    Json,
+}
+
+/// Runs the subcommand; the exit status is 0, 1 (batch: some files failed) or 2.
+pub fn run(args: &BakeArgs) -> Result<ExitCode, CliError> {
+    let job = job(args)?;
+    if args.input.is_dir() || is_list(&args.input) {
+        return batch(args, &job);
+    }
+    if args.out_dir.is_some() || args.format.is_some() || args.jobs.is_some() {
+        return Err(CliError::plain(
+            "--out-dir, --format and --jobs are for batch mode (a directory or a LIST.txt)",
+        ));
+    }
+    let phonemes = args.phonemes.as_ref().ok_or_else(|| {
+        CliError::plain("--phonemes FILE is required with a single WAV file (or give a directory)")
+    })?;
+    let plot = match &args.plot {
+        None => None,
+        Some(Some(p)) => Some(p.clone()),
+        Some(None) => match &args.output {
+            Some(out) => Some(out.with_extension("png")),
+            None => return Err(CliError::plain("--plot without a path needs -o OUT")),
+        },
+    };
+    let out = match &args.output {
+        Some(out) => Some((out, out_format(out)?)),
+        None if plot.is_some() => None,
+        None => {
+            return Err(CliError::plain(
+                "give -o OUT.csv|OUT.json (and/or --plot OUT.png)",
+            ))
+        }
+    };
+    if let Some(p) = &plot {
+        if !has_extension(p, "png") {
+            return Err(CliError::at(p, "a plot must be written to a .png file"));
+        }
+    }
+    let baked = bake_file(&args.input, phonemes, &job)?;
+    if baked.unknown_symbols > 0 {
+        eprintln!(
+            "lipsync: {}: warning: {} unknown phoneme symbol(s) read as rest",
+            phonemes.display(),
+            baked.unknown_symbols
+        );
+    }
+    if let Some((out, format)) = out {
+        write_output(&baked, out, format)?;
+    }
+    if let Some(p) = plot {
+        write_plot(&baked, &p, &args.input)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn has_extension(path: &Path, ext: &str) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+}
+
+fn is_list(path: &Path) -> bool {
+    has_extension(path, "txt") || has_extension(path, "list")
+}
+
+fn out_format(out: &Path) -> Result<OutFormat, CliError> {
+    if has_extension(out, "csv") {
+        Ok(OutFormat::Csv)
+    } else if has_extension(out, "json") {
+        Ok(OutFormat::Json)
+    } else {
+        Err(CliError::at(out, "output must end in .csv or .json"))
+    }
+}
+
+/// Checks and builds every option once, before any file is read.
+fn job(args: &BakeArgs) -> Result<Job, CliError> {
+    let mut options = BakeOptions::default();
+    if !(args.fps.is_finite() && args.fps > 0.0 && args.fps <= 1000.0) {
+        return Err(CliError::plain(format!(
+            "--fps {} must be within (0, 1000]",
+            args.fps
+        )));
+    }
+    options.fps = args.fps;
+    options.alphabet = match args.alphabet.as_str() {
+        "auto" => None,
+        name => Some(
+            Alphabet::from_name(name).ok_or_else(|| CliError::plain(format!("unknown alphabet '{name}'")))?,
+        ),
+    };
+    options.unknown = match args.unknown.as_str() {
+        "rest" => UnknownPolicy::Rest,
+        _ => UnknownPolicy::Error,
+    };
+    options.stats = match args.stats.as_str() {
+        "clip" => StatsSource::Clip,
+        _ => StatsSource::Running,
+    };
+    options.analyzer.stats.voice = VoiceProfile::from_name(&args.voice)
+        .ok_or_else(|| CliError::plain(format!("unknown voice '{}'", args.voice)))?;
+    let co = &mut options.model.coarticulation;
+    if let Some(text) = &args.influence {
+        co.influence = Influence::parse(text).map_err(|e| CliError::plain(format!("--influence: {e}")))?;
+    }
+    co.fast_speech = match args.fast_speech.as_str() {
+        "always" => FastSpeech::Always,
+        "never" => FastSpeech::Never,
+        _ => FastSpeech::Auto,
+    };
+    options.model.validate().map_err(CliError::plain)?;
+    let format = PhonemeFormat::from_name(&args.phoneme_format)
+        .ok_or_else(|| CliError::plain(format!("unknown phoneme format '{}'", args.phoneme_format)))?;
+    let parse = ParseOptions {
+        tier: args.tier.clone(),
+        ..ParseOptions::default()
+    };
+    let rig = Rig::from_preset_or_file(&args.rig).map_err(|e| CliError::plain(e.to_string()))?;
+    Ok(Job {
+        options,
+        parse,
+        format,
+        rig,
+    })
+}
+
+/// Reads, parses and bakes one WAV with its phoneme file; errors name the file at fault.
+fn bake_file(wav: &Path, phonemes: &Path, job: &Job) -> Result<Baked, CliError> {
+    let audio = read_wav(wav).map_err(|e| CliError::plain(e.to_string()))?;
+    if audio.frames() == 0 {
+        return Err(CliError::at(wav, "the WAV file holds no audio samples"));
+    }
+    let track =
+        parse_phoneme_file(phonemes, job.format, &job.parse).map_err(|e| CliError::plain(e.to_string()))?;
+    bake(
+        &audio.to_mono(),
+        audio.sample_rate,
+        &track,
+        &job.rig,
+        &job.options,
+    )
+    .map_err(|e| match e {
+        BakeError::Phoneme(p) => CliError::at(phonemes, format!("{p}{}", symbol_time(&track, p.position()))),
+        BakeError::Analyzer(a) => CliError::at(wav, a.to_string()),
+        BakeError::Config(c) => CliError::plain(c),
+    })
+}
+
+/// ", at START–END s" for the `position`-th phoneme symbol of the track (0-based).
+fn symbol_time(track: &PhonemeTrack, position: usize) -> String {
+    track
+        .items
+        .iter()
+        .filter(|i| matches!(i.label, Label::Phoneme { .. }))
+        .nth(position)
+        .map(|i| format!(", at {:.3}–{:.3} s", i.start_s, i.end_s))
+        .unwrap_or_default()
+}
+
+/// A weight as short text: `0` for zero, else 4 decimals without trailing zeros.
+fn push_weight(s: &mut String, w: f32) {
+    let w = if w.is_finite() { w } else { 0.0 };
+    if w == 0.0 {
+        s.push('0');
+        return;
+    }
+    let start = s.len();
+    let _ = write!(s, "{w:.4}");
+    let trimmed = s[start..].trim_end_matches('0').trim_end_matches('.').len();
+    s.truncate(start + trimmed);
+    if s.len() == start || &s[start..] == "-0" {
+        s.truncate(start);
+        s.push('0');
+    }
+}
+
+/// CSV: `time_s,<channel>,…`, one row per frame, frame `i` at `i / fps`.
+fn to_csv(baked: &Baked) -> String {
+    let mut s = String::with_capacity(baked.frames.len() * (10 + 3 * baked.channels.len()));
+    s.push_str("time_s");
+    for c in &baked.channels {
+        s.push(',');
+        s.push_str(c);
+    }
+    s.push('\n');
+    for (i, row) in baked.frames.iter().enumerate() {
+        let _ = write!(s, "{:.6}", i as f64 / baked.fps);
+        for &w in row {
+            s.push(',');
+            push_weight(&mut s, w);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// JSON: `{"fps": …, "channels": […], "frames": [[…], …]}`.
+fn to_json(baked: &Baked) -> Result<String, CliError> {
+    let mut s = String::with_capacity(baked.frames.len() * (4 + 3 * baked.channels.len()));
+    let channels = serde_json::to_string(&baked.channels)
+        .map_err(|e| CliError::plain(format!("cannot encode JSON: {e}")))?;
+    let _ = write!(s, "{{\"fps\":{},\"channels\":{channels},\"frames\":[", baked.fps);
+    for (i, row) in baked.frames.iter().enumerate() {
+        if i > 0 {
+            s.push(',');
+        }
+        s.push_str("\n[");
+        for (k, &w) in row.iter().enumerate() {
+            if k > 0 {
+                s.push(',');
+            }
+            push_weight(&mut s, w);
+        }
+        s.push(']');
+    }
+    s.push_str("\n]}\n");
+    Ok(s)
+}
+
+fn write_output(baked: &Baked, out: &Path, format: OutFormat) -> Result<(), CliError> {
+    let text = match format {
+        OutFormat::Csv => to_csv(baked),
+        OutFormat::Json => to_json(baked)?,
+    };
+    std::fs::write(out, text).map_err(|e| CliError::at(out, format!("cannot write: {e}")))
+}
+
+fn write_plot(baked: &Baked, png: &Path, wav: &Path) -> Result<(), CliError> {
+    let name = wav
+        .file_name()
+        .map_or_else(|| wav.display().to_string(), |n| n.to_string_lossy().into_owned());
+    plot_visemes(baked, png, &format!("{name}: viseme curves")).map_err(|e| CliError::at(png, e.to_string()))
+}
+
+/// The WAV files of a directory (sorted) or of a list file.
+fn batch_inputs(input: &Path) -> Result<Vec<PathBuf>, CliError> {
+    if input.is_dir() {
+        let entries =
+            std::fs::read_dir(input).map_err(|e| CliError::at(input, format!("cannot read: {e}")))?;
+        let mut wavs: Vec<PathBuf> = entries
+            .filter_map(Result::ok)
+            .map(|e| e.path())
+            .filter(|p| p.is_file() && has_extension(p, "wav"))
+            .collect();
+        wavs.sort();
+        if wavs.is_empty() {
+            return Err(CliError::at(input, "no .wav files in this directory"));
+        }
+        return Ok(wavs);
+    }
+    let text =
+        std::fs::read_to_string(input).map_err(|e| CliError::at(input, format!("cannot read: {e}")))?;
+    let base = input.parent().unwrap_or(Path::new(""));
+    let wavs: Vec<PathBuf> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .map(|l| base.join(l))
+        .collect();
+    if wavs.is_empty() {
+        return Err(CliError::at(input, "the list names no WAV files"));
+    }
+    Ok(wavs)
+}
+
+/// `X.TextGrid`, `X.json`, `X.tsv`, `X.csv`, `X.marks` or `X.txt` beside `X.wav`.
+fn phoneme_file_for(wav: &Path) -> Result<PathBuf, CliError> {
+    PHONEME_EXTENSIONS
+        .iter()
+        .map(|ext| wav.with_extension(ext))
+        .find(|p| p.is_file())
+        .ok_or_else(|| {
+            CliError::at(
+                wav,
+                format!(
+                    "no phoneme file beside it (looked for {})",
+                    PHONEME_EXTENSIONS
+                        .iter()
+                        .map(|e| format!(".{e}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })
+}
+
+fn batch(args: &BakeArgs, job: &Job) -> Result<ExitCode, CliError> {
+    if args.phonemes.is_some() || args.output.is_some() {
+        return Err(CliError::plain(
+            "batch mode finds each phoneme file by name and writes to --out-dir: \
+             drop --phonemes and -o",
+        ));
+    }
+    if let Some(Some(p)) = &args.plot {
+        return Err(CliError::at(
+            p,
+            "batch mode takes --plot without a path (it writes OUT/X.png)",
+        ));
+    }
+    let out_dir = args
+        .out_dir
+        .as_ref()
+        .ok_or_else(|| CliError::plain("batch mode needs --out-dir OUT"))?;
+    let format = match args.format.as_deref() {
+        Some("json") => OutFormat::Json,
+        _ => OutFormat::Csv,
+    };
+    let wavs = batch_inputs(&args.input)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| CliError::at(out_dir, format!("cannot create: {e}")))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::plain(format!("cannot start worker threads: {e}")))?;
+
+    // Two inputs with one stem would write one output: the later ones fail.
+    let mut seen = std::collections::HashMap::new();
+    let stems: Vec<Result<String, CliError>> = wavs
+        .iter()
+        .map(|w| {
+            let stem = w
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .ok_or_else(|| CliError::at(w, "no file name"))?;
+            match seen.insert(stem.clone(), w.clone()) {
+                Some(first) => Err(CliError::at(
+                    w,
+                    format!("same name as {}: both would write {stem}.*", first.display()),
+                )),
+                None => Ok(stem),
+            }
+        })
+        .collect();
+
+    let bar = ProgressBar::with_draw_target(Some(wavs.len() as u64), ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} files, {elapsed} (ETA {eta}) {wide_msg}")
+    {
+        bar.set_style(style);
+    }
+    let failed = AtomicUsize::new(0);
+    let plot = args.plot.is_some();
+    let ext = match format {
+        OutFormat::Csv => "csv",
+        OutFormat::Json => "json",
+    };
+    let results: Vec<Result<(), CliError>> = pool.install(|| {
+        wavs.par_iter()
+            .zip(stems.par_iter())
+            .map(|(wav, stem)| {
+                let result = stem.as_ref().map_err(clone_err).and_then(|stem| {
+                    let phonemes = phoneme_file_for(wav)?;
+                    let baked = bake_file(wav, &phonemes, job)?;
+                    write_output(&baked, &out_dir.join(format!("{stem}.{ext}")), format)?;
+                    if plot {
+                        write_plot(&baked, &out_dir.join(format!("{stem}.png")), wav)?;
+                    }
+                    Ok(())
+                });
+                if result.is_err() {
+                    failed.fetch_add(1, Ordering::Relaxed);
+                }
+                bar.set_message(
+                    wav.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                );
+                bar.inc(1);
+                result
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let failed = failed.into_inner();
+    eprintln!(
+        "baked {} of {} files ({failed} failed)",
+        wavs.len() - failed,
+        wavs.len()
+    );
+    for e in results.iter().filter_map(|r| r.as_ref().err()) {
+        eprintln!("lipsync: {}", e.to_string().replace('\n', " "));
+    }
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn clone_err(e: &CliError) -> CliError {
+    CliError::plain(e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_weight;
+
+    #[test]
+    fn weights_are_short() {
+        let mut s = String::new();
+        for w in [0.0, 1.0, 0.5, 0.12345, 0.00001, -0.0, f32::NAN] {
+            push_weight(&mut s, w);
+            s.push(' ');
+        }
+        assert_eq!(s, "0 1 0.5 0.1235 0 0 0 ");
+    }
+}

@@ -511,3 +511,40 @@ fn worker_mode_gives_the_same_weights_as_direct_mode() {
     let session = worker.stop().expect("the session comes back");
     assert_eq!(session.counters().dropped_frames, 0);
 }
+
+#[test]
+fn interleaved_channels_are_downmixed_alike() {
+    let (samples, rate, track) = clip("male_normal");
+    let items: Vec<(String, f64, f64)> = track
+        .items
+        .iter()
+        .map(|i| (symbol(&i.label), i.start_s, i.end_s))
+        .collect();
+    let run = |channels: u16| {
+        let cfg = SessionConfig {
+            channels,
+            ..config(rate)
+        };
+        let (mut s, mut audio) = Session::new(&cfg).expect("session");
+        s.phoneme_input().push_phonemes(&items).expect("push");
+        let interleaved: Vec<f32> = samples
+            .iter()
+            .flat_map(|&x| std::iter::repeat_n(x, usize::from(channels)))
+            .collect();
+        for b in interleaved.chunks(usize::from(channels) * 301) {
+            audio.push_audio(b);
+        }
+        let mut out = vec![0.0; s.channel_count()];
+        (0..150)
+            .map(|i| {
+                s.sample(f64::from(i) / 60.0, &mut out).expect("sample");
+                out.clone()
+            })
+            .collect::<Vec<_>>()
+    };
+    let mono = run(1);
+    for channels in [2, 3, 6] {
+        let (d, at) = max_diff(&run(channels), &mono);
+        assert!(d < 1e-5, "{channels} channels differ by {d} at frame {at}");
+    }
+}

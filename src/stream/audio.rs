@@ -99,21 +99,32 @@ impl AudioInput {
     pub fn push_audio(&mut self, interleaved: &[f32]) -> usize {
         let channels = self.channels;
         let frames = interleaved.len() / channels;
-        let scale = 1.0 / channels as f32;
-        let mut mono = [0.0f32; CHUNK];
-        let mut dropped = 0usize;
-        for block in interleaved[..frames * channels].chunks(CHUNK * channels) {
-            let n = block.len() / channels;
-            for (m, frame) in mono.iter_mut().zip(block.chunks_exact(channels)) {
-                *m = if channels == 1 {
-                    frame[0]
-                } else {
-                    frame.iter().sum::<f32>() * scale
-                };
+        let whole = interleaved.get(..frames * channels).unwrap_or(&[]);
+        let dropped = match channels {
+            // Mono goes straight into the ring.
+            1 => frames - self.producer.push_slice(whole),
+            _ => {
+                let scale = 1.0 / channels as f32;
+                let mut mono = [0.0f32; CHUNK];
+                let mut dropped = 0usize;
+                for block in whole.chunks(CHUNK * channels) {
+                    let n = block.len() / channels;
+                    if channels == 2 {
+                        for (m, lr) in mono.iter_mut().zip(block.chunks_exact(2)) {
+                            if let [l, r] = lr {
+                                *m = (l + r) * 0.5;
+                            }
+                        }
+                    } else {
+                        for (m, frame) in mono.iter_mut().zip(block.chunks_exact(channels)) {
+                            *m = frame.iter().sum::<f32>() * scale;
+                        }
+                    }
+                    dropped += n - self.producer.push_slice(mono.get(..n).unwrap_or(&[]));
+                }
+                dropped
             }
-            let pushed = self.producer.push_slice(&mono[..n]);
-            dropped += n - pushed;
-        }
+        };
         if dropped > 0 {
             self.shared
                 .dropped_frames

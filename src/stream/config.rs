@@ -54,9 +54,10 @@ pub struct SessionConfig {
     pub history_s: f32,
     /// Seconds of audio the ring holds between drains. Default 1.
     pub ring_s: f32,
-    /// Phonemes scheduled at once; beyond it the oldest are dropped and counted. Default 2048.
+    /// Phonemes scheduled at once (the history's and the lookahead's worth: speech runs at
+    /// 10–15 a second); beyond it the oldest are dropped and counted. Default 512.
     pub max_phonemes: usize,
-    /// Phoneme messages queued between drains; beyond it a push is refused. Default 4096.
+    /// Phoneme messages queued between drains; beyond it a push is refused. Default 1024.
     pub queue_capacity: usize,
     /// Lowest F0 searched, Hz. Default 55.
     pub fmin_hz: f32,
@@ -80,8 +81,8 @@ impl Default for SessionConfig {
             stats_window_s: 6.0,
             history_s: 10.0,
             ring_s: 1.0,
-            max_phonemes: 2048,
-            queue_capacity: 4096,
+            max_phonemes: 512,
+            queue_capacity: 1024,
             fmin_hz: 55.0,
             fmax_hz: 600.0,
             weights: WeightRange::default(),

@@ -28,6 +28,8 @@ pub mod analysis;
 pub mod bake;
 pub mod coarticulation;
 pub mod expressive;
+#[allow(unsafe_code, reason = "the C ABI: every unsafe and no_mangle lives here")]
+pub mod ffi;
 pub mod formats;
 pub mod phoneme;
 pub mod plot;

@@ -1,0 +1,195 @@
+/*
+ * lipsync.hpp: a header-only C++17 RAII wrapper over lipsync.h.
+ *
+ *   g++ -std=c++17 -Wall -Wextra -Iinclude app.cpp -Ltarget/release -llipsync
+ *
+ * - lipsync::Session owns one lipsync_session (move-only; the destructor frees it).
+ * - Every fallible call has a noexcept try_* form that returns the lipsync_status, for engines
+ *   built without exceptions (Unreal's default, bEnableExceptions = false). When exceptions
+ *   are on (__cpp_exceptions), the plain form throws lipsync::Error, whose what() is the
+ *   library's lipsync_last_error() message, copied on the failing thread.
+ * - Threads are the C header's: push_audio from one audio thread, push_phoneme / clear_after
+ *   from any thread, sample / update / counters from one thread at a time (the game thread).
+ *   try_push_audio and try_sample add nothing that allocates or locks.
+ */
+#ifndef LIPSYNC_HPP
+#define LIPSYNC_HPP
+
+#include <cstddef>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lipsync.h"
+
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS) || defined(_CPPUNWIND)
+#define LIPSYNC_HPP_EXCEPTIONS 1
+#include <exception>
+#else
+#define LIPSYNC_HPP_EXCEPTIONS 0
+#endif
+
+namespace lipsync {
+
+/** The library's version string (static). */
+inline const char *version() noexcept { return lipsync_version(); }
+
+/** A static description of a status ("ok", "phoneme queue full", ...). */
+inline const char *status_str(lipsync_status status) noexcept { return lipsync_status_str(status); }
+
+/** This thread's last failure message (valid until the next failing call on this thread). */
+inline const char *last_error() noexcept { return lipsync_last_error(); }
+
+#if LIPSYNC_HPP_EXCEPTIONS
+/** A failed call: its status and the library's message, copied when the call failed. */
+class Error : public std::exception {
+public:
+    explicit Error(lipsync_status status)
+        : status_(status), message_(std::string(lipsync_status_str(status)) + ": " + lipsync_last_error()) {}
+    lipsync_status status() const noexcept { return status_; }
+    const char *what() const noexcept override { return message_.c_str(); }
+
+private:
+    lipsync_status status_;
+    std::string message_;
+};
+
+namespace detail {
+inline void check(lipsync_status status) {
+    if (status != LIPSYNC_STATUS_OK) {
+        throw Error(status);
+    }
+}
+}  // namespace detail
+#endif
+
+struct SessionDeleter {
+    void operator()(lipsync_session *session) const noexcept { lipsync_session_free(session); }
+};
+
+class Session {
+public:
+    /** An empty session (no handle); fill it with try_create. */
+    Session() noexcept = default;
+
+#if LIPSYNC_HPP_EXCEPTIONS
+    /** Makes a session from a JSON configuration (NULL or "" for the defaults); throws Error. */
+    explicit Session(const char *config_json) { detail::check(try_create(config_json, *this)); }
+    explicit Session(const std::string &config_json) : Session(config_json.c_str()) {}
+#endif
+
+    Session(Session &&) noexcept = default;
+    Session &operator=(Session &&) noexcept = default;
+    Session(const Session &) = delete;
+    Session &operator=(const Session &) = delete;
+    ~Session() = default;
+
+    /** Makes a session into `out` (replacing what it held) or leaves `out` untouched. */
+    static lipsync_status try_create(const char *config_json, Session &out) noexcept {
+        lipsync_session *raw = nullptr;
+        lipsync_status status = lipsync_session_new(config_json, &raw);
+        if (status == LIPSYNC_STATUS_OK) {
+            out.handle_.reset(raw);
+        }
+        return status;
+    }
+
+    lipsync_session *get() const noexcept { return handle_.get(); }
+    explicit operator bool() const noexcept { return handle_ != nullptr; }
+    /** Frees the session now (only when no other thread calls it). */
+    void reset() noexcept { handle_.reset(); }
+
+    // --- audio thread -------------------------------------------------------------------
+    /** `frames` interleaved frames (the configured channel count). Wait-free, no allocation. */
+    lipsync_status try_push_audio(const float *interleaved, std::size_t frames) noexcept {
+        return lipsync_session_push_audio(handle_.get(), interleaved, frames);
+    }
+
+    // --- any thread ---------------------------------------------------------------------
+    /** One phoneme on the audio clock. The symbol is copied into a NUL-terminated buffer
+     *  (on the stack up to 63 bytes); an embedded NUL ends the symbol. */
+    lipsync_status try_push_phoneme(std::string_view symbol, double start_s, double end_s) noexcept {
+        char small[64];
+        if (symbol.size() < sizeof small) {
+            std::memcpy(small, symbol.data(), symbol.size());
+            small[symbol.size()] = '\0';
+            return lipsync_session_push_phoneme(handle_.get(), small, start_s, end_s);
+        }
+        std::string big(symbol);  // a symbol this long is an error anyway; the library says which
+        return lipsync_session_push_phoneme(handle_.get(), big.c_str(), start_s, end_s);
+    }
+
+    /** A batch, all or nothing (symbols must already be NUL-terminated). */
+    lipsync_status try_push_phonemes(const lipsync_phoneme *items, std::size_t count) noexcept {
+        return lipsync_session_push_phonemes(handle_.get(), items, count);
+    }
+
+    /** Barge-in: cancels every phoneme after t_s. */
+    lipsync_status try_clear_after(double t_s) noexcept {
+        return lipsync_session_clear_after(handle_.get(), t_s);
+    }
+
+    // --- one thread at a time (the game thread) -------------------------------------------
+    /** Weights (0-1) at t_s into out[0 .. channel_count()). No allocation, no lock. */
+    lipsync_status try_sample(double t_s, float *out, std::size_t len) noexcept {
+        return lipsync_session_sample(handle_.get(), t_s, out, len);
+    }
+    lipsync_status try_update() noexcept { return lipsync_session_update(handle_.get()); }
+    lipsync_status try_counters(lipsync_counters &out) const noexcept {
+        return lipsync_session_counters(handle_.get(), &out);
+    }
+
+    // --- any thread, never fail on a live handle -----------------------------------------
+    lipsync_status try_latency(lipsync_latency &out) const noexcept {
+        return lipsync_session_latency(handle_.get(), &out);
+    }
+    std::size_t channel_count() const noexcept { return lipsync_session_channel_count(handle_.get()); }
+    /** NULL when out of range; owned by the session. */
+    const char *channel_name(std::size_t index) const noexcept {
+        return lipsync_session_channel_name(handle_.get(), index);
+    }
+    /** Allocating convenience: every channel name, in sample() order. */
+    std::vector<std::string> channel_names() const {
+        std::vector<std::string> names;
+        names.reserve(channel_count());
+        for (std::size_t i = 0; i < channel_count(); i++) {
+            names.emplace_back(channel_name(i));
+        }
+        return names;
+    }
+
+#if LIPSYNC_HPP_EXCEPTIONS
+    // Throwing forms. Not for the audio thread: throwing allocates.
+    void push_audio(const float *interleaved, std::size_t frames) {
+        detail::check(try_push_audio(interleaved, frames));
+    }
+    void push_phoneme(std::string_view symbol, double start_s, double end_s) {
+        detail::check(try_push_phoneme(symbol, start_s, end_s));
+    }
+    void push_phonemes(const lipsync_phoneme *items, std::size_t count) {
+        detail::check(try_push_phonemes(items, count));
+    }
+    void clear_after(double t_s) { detail::check(try_clear_after(t_s)); }
+    void sample(double t_s, float *out, std::size_t len) { detail::check(try_sample(t_s, out, len)); }
+    void update() { detail::check(try_update()); }
+    lipsync_counters counters() const {
+        lipsync_counters c{};
+        detail::check(try_counters(c));
+        return c;
+    }
+    lipsync_latency latency() const {
+        lipsync_latency l{};
+        detail::check(try_latency(l));
+        return l;
+    }
+#endif
+
+private:
+    std::unique_ptr<lipsync_session, SessionDeleter> handle_;
+};
+
+}  // namespace lipsync
+
+#endif  // LIPSYNC_HPP

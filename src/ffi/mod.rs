@@ -1,0 +1,62 @@
+//! The C ABI: every `unsafe` block and every `#[no_mangle]` export of the crate lives here.
+//!
+//! The exports are generated into the checked-in `include/lipsync.h` by cbindgen (with
+//! `cbindgen.toml`; `tests/header_drift.rs` fails when the two drift apart and rewrites the
+//! header under `LIPSYNC_BLESS_HEADER=1`). The Rust doc comments on the exports *are* the C
+//! documentation.
+//!
+//! # Conventions
+//!
+//! - One opaque handle, [`lipsync_session`], made by [`lipsync_session_new`] and released by
+//!   [`lipsync_session_free`] (which accepts NULL).
+//! - Every fallible call returns a [`lipsync_status`]; the values are never renumbered.
+//!   Outputs go in trailing out-parameters that are written only on success.
+//! - A NULL pointer argument gives [`lipsync_status::NullArgument`], never a crash.
+//! - Every export runs inside a panic guard. A panic inside a call that touched the session
+//!   gives [`lipsync_status::Panic`] and poisons the handle: later calls on it return
+//!   [`lipsync_status::Poisoned`] (only `free`, `channel_count`, `channel_name` and `latency`
+//!   still work).
+//! - [`lipsync_last_error`] gives this thread's last failure message (never NULL).
+//!
+//! # Threads
+//!
+//! | call | may run on | concurrently with | audio-thread safe |
+//! |---|---|---|---|
+//! | `push_audio` | exactly one audio thread | every other call but `free` | yes: wait-free, no allocation, no lock, also on failure |
+//! | `push_phoneme`, `push_phonemes`, `clear_after` | any thread | each other and every call but `free` | no (parse, allocate on failure, the channel may lock) |
+//! | `sample`, `update`, `counters` | one thread at a time (the game thread) | `push_*`, `clear_after`, the getters | no lock, no allocation on success; not meant for the audio thread |
+//! | `channel_count`, `channel_name`, `latency` | any thread | everything but `free` | yes |
+//! | `version`, `status_str`, `last_error` | any thread | everything | yes |
+//! | `free` | any thread | nothing on the same handle | no |
+//!
+//! Breaking the "one thread at a time" rules does not cause undefined behaviour: each half of
+//! the handle (audio, session) is claimed with one compare-and-swap, and a second caller gets
+//! [`lipsync_status::Busy`] instead of a data race.
+
+#![expect(non_camel_case_types, reason = "C naming: the exported types are lipsync_*")]
+
+#[macro_use]
+mod guard;
+mod cast;
+mod result;
+mod session;
+
+pub use result::{lipsync_last_error, lipsync_status, lipsync_status_str};
+pub use session::{
+    lipsync_counters, lipsync_latency, lipsync_phoneme, lipsync_session, lipsync_session_channel_count,
+    lipsync_session_channel_name, lipsync_session_clear_after, lipsync_session_counters,
+    lipsync_session_free, lipsync_session_latency, lipsync_session_new, lipsync_session_push_audio,
+    lipsync_session_push_phoneme, lipsync_session_push_phonemes, lipsync_session_sample,
+    lipsync_session_update,
+};
+
+use std::ffi::c_char;
+
+/// The library version (`MAJOR.MINOR.PATCH`, as in Cargo.toml), a static NUL-terminated
+/// string: never NULL, never freed. The header's `LIPSYNC_VERSION_*` macros give the version
+/// the header was generated for. Any thread; audio-thread safe.
+#[no_mangle]
+pub extern "C" fn lipsync_version() -> *const c_char {
+    const VERSION: &std::ffi::CStr = cstr!(env!("CARGO_PKG_VERSION"));
+    VERSION.as_ptr()
+}

@@ -1,0 +1,198 @@
+/*
+ * Every documented failure of the C ABI returns its documented status, writes no output, and
+ * leaves a useful lipsync_last_error(). Run by tests/c_abi.rs (plain, ASan+UBSan, valgrind).
+ * Exit status 0 when every check passes; each failed check is printed.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "lipsync.h"
+
+static int failures = 0;
+
+#define CHECK(cond)                                                                 \
+    do {                                                                            \
+        if (!(cond)) {                                                              \
+            fprintf(stderr, "%s:%d: check failed: %s (last error: %s)\n", __FILE__, \
+                    __LINE__, #cond, lipsync_last_error());                         \
+            failures++;                                                             \
+        }                                                                           \
+    } while (0)
+
+#define CHECK_STATUS(call, expected) CHECK((call) == (expected))
+
+static int error_mentions(const char *needle) {
+    return strstr(lipsync_last_error(), needle) != NULL;
+}
+
+int main(void) {
+    /* Static strings, never NULL. */
+    CHECK(lipsync_version() != NULL && strcmp(lipsync_version(), LIPSYNC_VERSION) == 0);
+    CHECK(strcmp(lipsync_last_error(), "") == 0);
+    CHECK(strcmp(lipsync_status_str(LIPSYNC_STATUS_OK), "ok") == 0);
+    CHECK(strcmp(lipsync_status_str(12345), "unknown status") == 0);
+    for (unsigned s = 0; s < 10; s++) {
+        CHECK(lipsync_status_str((lipsync_status)s) != NULL);
+        CHECK(strcmp(lipsync_status_str((lipsync_status)s), "unknown status") != 0);
+    }
+    /* The numbers are ABI: never renumbered. */
+    CHECK(LIPSYNC_STATUS_OK == 0 && LIPSYNC_STATUS_NULL_ARGUMENT == 1 && LIPSYNC_STATUS_INVALID_ARGUMENT == 2 &&
+          LIPSYNC_STATUS_INVALID_CONFIG == 3 && LIPSYNC_STATUS_UNKNOWN_PHONEME == 4 &&
+          LIPSYNC_STATUS_BUFFER_TOO_SMALL == 5 && LIPSYNC_STATUS_QUEUE_FULL == 6 && LIPSYNC_STATUS_PANIC == 7 &&
+          LIPSYNC_STATUS_POISONED == 8 && LIPSYNC_STATUS_BUSY == 9);
+
+    /* free(NULL) is a no-op. */
+    lipsync_session_free(NULL);
+
+    /* session_new: NULL out, bad JSON naming the key, out untouched on failure. */
+    CHECK_STATUS(lipsync_session_new(NULL, NULL), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(error_mentions("out"));
+    int sentinel_storage = 0;
+    lipsync_session *const sentinel = (lipsync_session *)(void *)&sentinel_storage;
+    lipsync_session *s = sentinel;
+    CHECK_STATUS(lipsync_session_new("{\"smaple_rate\": 16000}", &s), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("smaple_rate"));
+    CHECK(s == sentinel);
+    CHECK_STATUS(lipsync_session_new("{\"sample_rate\": 5}", &s), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("sample_rate"));
+    CHECK_STATUS(lipsync_session_new("{\"rig\": \"no-such-rig\"}", &s), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("rig"));
+    CHECK_STATUS(lipsync_session_new("{\"coarticulation\": {\"onset_s\": -1}}", &s), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("onset_s"));
+    CHECK_STATUS(lipsync_session_new("{\"channels\": \"two\"}", &s), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("channels") || error_mentions("string"));
+    CHECK_STATUS(lipsync_session_new("{not json", &s), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK_STATUS(lipsync_session_new("[1, 2]", &s), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK_STATUS(lipsync_session_new("{\"alphabet\": \"\xff\"}", &s), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("UTF-8"));
+    CHECK(s == sentinel);
+
+    /* Defaults: NULL and "{}". */
+    CHECK_STATUS(lipsync_session_new(NULL, &s), LIPSYNC_STATUS_OK);
+    CHECK(s != sentinel && s != NULL);
+    lipsync_session_free(s);
+    s = NULL;
+    CHECK_STATUS(lipsync_session_new("{\"sample_rate\": 16000, \"channels\": 2, \"alphabet\": \"arpabet\"}", &s),
+                 LIPSYNC_STATUS_OK);
+    size_t n = lipsync_session_channel_count(s);
+    CHECK(n == 52); /* ARKit */
+
+    /* NULL for every pointer argument. */
+    float audio[512];
+    memset(audio, 0, sizeof audio);
+    float out[64];
+    lipsync_counters counters;
+    lipsync_latency latency;
+    lipsync_phoneme items[2] = {{"AA1", 0.0, 0.1}, {"B", 0.1, 0.2}};
+    CHECK_STATUS(lipsync_session_push_audio(NULL, audio, 256), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(error_mentions("session is NULL"));
+    CHECK_STATUS(lipsync_session_push_audio(s, NULL, 256), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(error_mentions("interleaved is NULL"));
+    CHECK_STATUS(lipsync_session_push_audio(s, NULL, 0), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phoneme(NULL, "AA1", 0.0, 0.1), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phoneme(s, NULL, 0.0, 0.1), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phonemes(NULL, items, 2), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phonemes(s, NULL, 2), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_clear_after(NULL, 0.5), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_sample(NULL, 0.0, out, 64), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_sample(s, 0.0, NULL, 64), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_update(NULL), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_counters(NULL, &counters), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_counters(s, NULL), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_latency(NULL, &latency), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK_STATUS(lipsync_session_latency(s, NULL), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(lipsync_session_channel_count(NULL) == 0);
+    CHECK(lipsync_session_channel_name(NULL, 0) == NULL);
+    CHECK(error_mentions("session is NULL"));
+
+    /* Sizes: frames * channels overflowing; too short an output buffer (untouched). */
+    CHECK_STATUS(lipsync_session_push_audio(s, audio, SIZE_MAX / 2 + 1), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("overflows"));
+    CHECK_STATUS(lipsync_session_push_audio(s, audio, 256), LIPSYNC_STATUS_OK); /* 256 stereo frames */
+    for (size_t i = 0; i < 64; i++) {
+        out[i] = 7.0f;
+    }
+    CHECK_STATUS(lipsync_session_sample(s, 0.0, out, n - 1), LIPSYNC_STATUS_BUFFER_TOO_SMALL);
+    CHECK(error_mentions("51") && error_mentions("52"));
+    CHECK_STATUS(lipsync_session_sample(s, 0.0, out, 0), LIPSYNC_STATUS_BUFFER_TOO_SMALL);
+    CHECK_STATUS(lipsync_session_sample(s, NAN, out, 64), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK_STATUS(lipsync_session_sample(s, INFINITY, out, 64), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    for (size_t i = 0; i < 64; i++) {
+        CHECK(out[i] == 7.0f);
+    }
+    CHECK_STATUS(lipsync_session_sample(s, 0.0, out, 64), LIPSYNC_STATUS_OK);
+    CHECK(out[0] == 0.0f && out[n - 1] == 0.0f && out[n] == 7.0f); /* exactly n written */
+
+    /* Channel names: in range, out of range. */
+    CHECK(lipsync_session_channel_name(s, 0) != NULL && strcmp(lipsync_session_channel_name(s, 0), "eyeBlinkLeft") == 0);
+    CHECK(lipsync_session_channel_name(s, n - 1) != NULL);
+    CHECK(lipsync_session_channel_name(s, n) == NULL);
+    CHECK(error_mentions("out of range"));
+    CHECK(lipsync_session_channel_name(s, SIZE_MAX) == NULL);
+
+    /* Phonemes: invalid UTF-8, unknown symbol, bad times; nothing queued on failure. */
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "\xc3\x28", 0.0, 0.1), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("UTF-8"));
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "QQ9", 0.0, 0.1), LIPSYNC_STATUS_UNKNOWN_PHONEME);
+    CHECK(error_mentions("QQ9"));
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", 0.2, 0.1), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", -1.0, 0.1), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", NAN, 0.1), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", 0.0, INFINITY), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", 0.0, 1e8), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK_STATUS(lipsync_session_clear_after(s, NAN), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    lipsync_phoneme bad_items[3] = {{"AA1", 0.0, 0.1}, {NULL, 0.1, 0.2}, {"B", 0.2, 0.3}};
+    CHECK_STATUS(lipsync_session_push_phonemes(s, bad_items, 3), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(error_mentions("items[1]"));
+    bad_items[1].symbol = "QQ9";
+    CHECK_STATUS(lipsync_session_push_phonemes(s, bad_items, 3), LIPSYNC_STATUS_UNKNOWN_PHONEME);
+    bad_items[1].symbol = "\xff";
+    CHECK_STATUS(lipsync_session_push_phonemes(s, bad_items, 3), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK_STATUS(lipsync_session_push_phonemes(s, items, 0), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_update(s), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_counters(s, &counters), LIPSYNC_STATUS_OK);
+    CHECK(counters.unknown_symbols >= 1 && counters.rejected_phonemes >= 1);
+    CHECK_STATUS(lipsync_session_sample(s, 0.05, out, 64), LIPSYNC_STATUS_OK);
+    size_t jaw = 0;
+    while (jaw < n && strcmp(lipsync_session_channel_name(s, jaw), "jawOpen") != 0) {
+        jaw++;
+    }
+    CHECK(jaw < n);
+    for (size_t i = 0; i < n; i++) {
+        CHECK(out[i] == 0.0f); /* at rest: nothing that failed got queued */
+    }
+
+    /* And the good paths, for contrast. */
+    CHECK_STATUS(lipsync_session_push_phonemes(s, items, 2), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", 1.0, 1.4), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_push_phoneme(s, "M", 2.0, 2.1), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_clear_after(s, 1.5), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_latency(s, &latency), LIPSYNC_STATUS_OK);
+    CHECK(latency.max_onset_s > 0.0 && latency.phoneme_lead_s >= latency.max_onset_s);
+    CHECK_STATUS(lipsync_session_sample(s, 1.3, out, 64), LIPSYNC_STATUS_OK);
+    CHECK(jaw < n && out[jaw] > 0.1f); /* the AA opens the jaw */
+
+    /* A full queue refuses, and nothing is lost from what was queued before. */
+    lipsync_session *q = NULL;
+    CHECK_STATUS(lipsync_session_new("{\"queue_capacity\": 16, \"alphabet\": \"arpabet\"}", &q), LIPSYNC_STATUS_OK);
+    lipsync_status st = LIPSYNC_STATUS_OK;
+    int pushed = 0;
+    while (pushed < 100 && (st = lipsync_session_push_phoneme(q, "B", pushed * 0.1, pushed * 0.1 + 0.1)) == LIPSYNC_STATUS_OK) {
+        pushed++;
+    }
+    CHECK(pushed == 16);
+    CHECK(st == LIPSYNC_STATUS_QUEUE_FULL);
+    CHECK(error_mentions("queue full"));
+    CHECK_STATUS(lipsync_session_update(q), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_push_phoneme(q, "B", 5.0, 5.1), LIPSYNC_STATUS_OK);
+    lipsync_session_free(q);
+
+    lipsync_session_free(s);
+    if (failures) {
+        fprintf(stderr, "%d check(s) failed\n", failures);
+        return 1;
+    }
+    printf("bad_input: all checks passed\n");
+    return 0;
+}

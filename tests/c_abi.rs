@@ -1,0 +1,409 @@
+//! The C ABI from C: programs under `tests/c/` compiled with `cc -std=c99 -Wall -Wextra -Werror`
+//! against `include/lipsync.h` and the library this `cargo test` run built, then run three
+//! ways: plain (static library), under ASan + UBSan (shared library), and the plain build under
+//! valgrind (no invalid access, no definite or indirect leak). Also: the header compiles as
+//! C99 and as C++17, the C example builds and runs, the hot exports do not allocate, and the
+//! status codes keep their numbers.
+//!
+//! `tests/c/stream.c` streams a clip from an audio thread in 256-frame blocks, pushes its
+//! phonemes from a second thread, samples at 60 fps on the main thread, and compares every
+//! frame with the Rust offline bake (written here into a temp dir) within 1e-4.
+//!
+//! A missing tool fails the test with the Debian package to install (`gcc`, `g++`,
+//! `valgrind`); nothing is skipped silently.
+
+#![expect(unsafe_code, reason = "the allocation test calls the C ABI exports from Rust")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
+use lipsync::bake::{bake, BakeOptions};
+use lipsync::ffi::*;
+use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat};
+use lipsync::phoneme::Alphabet;
+use lipsync::rig::Rig;
+
+#[global_allocator]
+static ALLOCATOR: AllocDisabler = AllocDisabler;
+
+/// The libraries rustc reports for the staticlib on Linux (`cargo rustc --release --lib
+/// --crate-type staticlib -- --print native-static-libs`).
+const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Where cargo put `liblipsync.{a,so}` for this test run: next to this test binary (cargo
+/// builds the library with every crate type listed in Cargo.toml as this test's dependency).
+fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let dir = exe.parent().expect("deps dir").to_path_buf();
+    for lib in ["liblipsync.a", "liblipsync.so"] {
+        assert!(
+            dir.join(lib).is_file(),
+            "{lib} not found in {} (Cargo.toml's crate-type must keep staticlib and cdylib)",
+            dir.display()
+        );
+    }
+    dir
+}
+
+/// Fails (never skips) when a tool is missing, naming the package that provides it.
+fn require(tool: &str, package: &str) {
+    let found = Command::new(tool)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        found,
+        "`{tool}` is not installed; install the Debian package `{package}` (apt-get install {package})"
+    );
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("c_abi").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+fn check(out: Output, what: &str) -> String {
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    println!("{what}: {}\n{stdout}{stderr}", out.status);
+    assert!(
+        out.status.success(),
+        "{what} failed ({})\n{stdout}\n{stderr}",
+        out.status
+    );
+    stdout
+}
+
+fn run(cmd: &mut Command, what: &str) -> String {
+    let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {what}: {e}"));
+    check(out, what)
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Build {
+    /// `-Werror`, the static library.
+    Plain,
+    /// ASan + UBSan, the shared library (found through an rpath).
+    Sanitized,
+}
+
+fn compile(source: &str, dir: &Path, build: Build) -> PathBuf {
+    require("cc", "gcc");
+    let libs = lib_dir();
+    let exe = dir.join(match build {
+        Build::Plain => "plain",
+        Build::Sanitized => "sanitized",
+    });
+    let mut cmd = Command::new("cc");
+    cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
+        .arg("-I")
+        .arg(root().join("include"))
+        .arg(root().join(source));
+    match build {
+        Build::Plain => {
+            cmd.arg(libs.join("liblipsync.a")).args(NATIVE_STATIC_LIBS);
+        }
+        Build::Sanitized => {
+            cmd.args([
+                "-fsanitize=address,undefined",
+                "-fno-omit-frame-pointer",
+                "-fno-sanitize-recover=all",
+            ])
+            .arg("-L")
+            .arg(&libs)
+            .arg(format!("-Wl,-rpath,{}", libs.display()))
+            .args(["-llipsync", "-lpthread", "-ldl", "-lm"]);
+        }
+    }
+    cmd.arg("-o").arg(&exe);
+    run(&mut cmd, &format!("cc {source}"));
+    exe
+}
+
+fn sanitized(exe: &Path) -> Command {
+    let mut cmd = Command::new(exe);
+    // Cargo's LD_LIBRARY_PATH for tests also lists target/<profile>, which may hold an older
+    // uplifted liblipsync.so, and it outranks the rpath: point it at this run's library.
+    cmd.env("LD_LIBRARY_PATH", lib_dir())
+        .env(
+            "ASAN_OPTIONS",
+            "detect_leaks=1:abort_on_error=1:strict_string_checks=1",
+        )
+        .env("UBSAN_OPTIONS", "halt_on_error=1:print_stacktrace=1");
+    cmd
+}
+
+fn valgrind(exe: &Path) -> Command {
+    require("valgrind", "valgrind");
+    let mut cmd = Command::new("valgrind");
+    cmd.args([
+        "--error-exitcode=1",
+        "--leak-check=full",
+        "--errors-for-leak-kinds=definite,indirect",
+        "--show-leak-kinds=definite,indirect",
+        "--track-origins=yes",
+        "--quiet",
+    ])
+    .arg(exe);
+    cmd
+}
+
+fn symbol(label: &Label) -> String {
+    match label {
+        Label::Phoneme { symbol, .. } => symbol.clone(),
+        _ => "_".into(),
+    }
+}
+
+/// Writes the clip, its phonemes, the session config and the Rust bake for `stream.c`.
+fn stream_data(dir: &Path) {
+    let data = root().join("tests/data/speech");
+    let wav = read_wav(data.join("male_normal.wav")).expect("clip");
+    let samples = wav.to_mono();
+    let track = parse_phoneme_file(
+        data.join("male_normal.tsv"),
+        PhonemeFormat::Tsv,
+        &ParseOptions::default(),
+    )
+    .expect("track");
+    let options = BakeOptions {
+        alphabet: Some(Alphabet::Ipa),
+        ..BakeOptions::default()
+    };
+    let rig = Rig::preset("arkit").expect("rig");
+    let baked = bake(&samples, wav.sample_rate, &track, &rig, &options).expect("bake");
+
+    let config = format!(
+        "{{\"sample_rate\": {}, \"alphabet\": \"ipa\", \"rig\": \"arkit\", \"ring_s\": 2.0}}",
+        wav.sample_rate
+    );
+    std::fs::write(dir.join("config.json"), config).expect("config");
+    let bytes: Vec<u8> = samples.iter().flat_map(|s| s.to_ne_bytes()).collect();
+    std::fs::write(dir.join("audio.f32"), bytes).expect("audio");
+    let tsv: String = track
+        .items
+        .iter()
+        .map(|i| format!("{:.6}\t{:.6}\t{}\n", i.start_s, i.end_s, symbol(&i.label)))
+        .collect();
+    std::fs::write(dir.join("phonemes.tsv"), tsv).expect("phonemes");
+    let mut csv = baked.channels.join(",");
+    csv.push('\n');
+    for row in &baked.frames {
+        let line: Vec<String> = row.iter().map(|w| w.to_string()).collect();
+        csv.push_str(&line.join(","));
+        csv.push('\n');
+    }
+    std::fs::write(dir.join("reference.csv"), csv).expect("reference");
+}
+
+fn assert_stream_ok(stdout: &str) {
+    assert!(stdout.contains(": ok"), "stream.c did not report ok: {stdout}");
+}
+
+#[test]
+fn c_stream_from_three_threads_matches_the_rust_bake() {
+    let dir = scratch("stream_plain");
+    stream_data(&dir);
+    let exe = compile("tests/c/stream.c", &dir, Build::Plain);
+    assert_stream_ok(&run(Command::new(&exe).arg(&dir), "stream (plain)"));
+}
+
+#[test]
+fn c_stream_under_asan_and_ubsan() {
+    let dir = scratch("stream_sanitized");
+    stream_data(&dir);
+    let exe = compile("tests/c/stream.c", &dir, Build::Sanitized);
+    assert_stream_ok(&run(sanitized(&exe).arg(&dir), "stream (ASan+UBSan)"));
+}
+
+#[test]
+fn c_stream_under_valgrind() {
+    let dir = scratch("stream_valgrind");
+    stream_data(&dir);
+    let exe = compile("tests/c/stream.c", &dir, Build::Plain);
+    assert_stream_ok(&run(valgrind(&exe).arg(&dir), "stream (valgrind)"));
+}
+
+#[test]
+fn c_bad_input_gives_the_documented_statuses() {
+    let dir = scratch("bad_input_plain");
+    let exe = compile("tests/c/bad_input.c", &dir, Build::Plain);
+    run(&mut Command::new(&exe), "bad_input (plain)");
+}
+
+#[test]
+fn c_bad_input_under_asan_and_ubsan() {
+    let dir = scratch("bad_input_sanitized");
+    let exe = compile("tests/c/bad_input.c", &dir, Build::Sanitized);
+    run(&mut sanitized(&exe), "bad_input (ASan+UBSan)");
+}
+
+#[test]
+fn c_bad_input_under_valgrind() {
+    let dir = scratch("bad_input_valgrind");
+    let exe = compile("tests/c/bad_input.c", &dir, Build::Plain);
+    run(&mut valgrind(&exe), "bad_input (valgrind)");
+}
+
+#[test]
+fn header_compiles_as_c99_and_cpp17() {
+    require("cc", "gcc");
+    require("g++", "g++");
+    let header = root().join("include/lipsync.h");
+    run(
+        Command::new("cc")
+            .args([
+                "-std=c99",
+                "-pedantic",
+                "-fsyntax-only",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-x",
+                "c",
+            ])
+            .arg(&header),
+        "cc -std=c99 -fsyntax-only lipsync.h",
+    );
+    run(
+        Command::new("g++")
+            .args([
+                "-std=c++17",
+                "-fsyntax-only",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-x",
+                "c++",
+            ])
+            .arg(&header),
+        "g++ -std=c++17 -fsyntax-only lipsync.h",
+    );
+}
+
+#[test]
+fn c_example_builds_with_its_documented_line_and_runs() {
+    require("cc", "gcc");
+    let source = std::fs::read_to_string(root().join("examples/c/quickstart.c")).expect("example");
+    assert!(
+        source.contains(
+            "cc -std=c99 -Wall -Wextra -Iinclude examples/c/quickstart.c -Ltarget/release -llipsync"
+        ),
+        "the example's build line changed; update this test with it"
+    );
+    let dir = scratch("example");
+    let libs = lib_dir();
+    let exe = dir.join("quickstart");
+    // The documented line, with this run's library directory for `target/release`.
+    run(
+        Command::new("cc")
+            .current_dir(root())
+            .args([
+                "-std=c99",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-Iinclude",
+                "examples/c/quickstart.c",
+            ])
+            .arg(format!("-L{}", libs.display()))
+            .args(["-llipsync", "-lpthread", "-ldl", "-lm", "-o"])
+            .arg(&exe),
+        "cc examples/c/quickstart.c",
+    );
+    let out = run(Command::new(&exe).env("LD_LIBRARY_PATH", &libs), "quickstart");
+    assert!(
+        out.contains("lipsync 0.1") || out.starts_with("lipsync "),
+        "{out}"
+    );
+    assert!(out.contains("t=1.20s"), "the example stopped early: {out}");
+}
+
+#[test]
+fn status_codes_are_never_renumbered() {
+    let expected = [
+        (lipsync_status::Ok, 0),
+        (lipsync_status::NullArgument, 1),
+        (lipsync_status::InvalidArgument, 2),
+        (lipsync_status::InvalidConfig, 3),
+        (lipsync_status::UnknownPhoneme, 4),
+        (lipsync_status::BufferTooSmall, 5),
+        (lipsync_status::QueueFull, 6),
+        (lipsync_status::Panic, 7),
+        (lipsync_status::Poisoned, 8),
+        (lipsync_status::Busy, 9),
+    ];
+    for (status, value) in expected {
+        assert_eq!(status as u32, value, "{status:?} was renumbered");
+    }
+}
+
+fn allocations_in<R>(f: impl FnOnce() -> R) -> (R, u32) {
+    reset_violation_count();
+    let r = assert_no_alloc(f);
+    (r, violation_count())
+}
+
+#[test]
+fn push_audio_and_sample_do_not_allocate_and_push_audio_failures_neither() {
+    let mut session = std::ptr::null_mut();
+    // SAFETY: a NUL-terminated config and a valid out-pointer.
+    let status = unsafe {
+        lipsync_session_new(
+            c"{\"sample_rate\": 16000, \"alphabet\": \"arpabet\"}".as_ptr(),
+            &mut session,
+        )
+    };
+    assert_eq!(status, lipsync_status::Ok);
+    // SAFETY: a live handle.
+    let channels = unsafe { lipsync_session_channel_count(session) };
+    // SAFETY: a live handle and a NUL-terminated symbol.
+    let status = unsafe { lipsync_session_push_phoneme(session, c"AA1".as_ptr(), 0.3, 0.6) };
+    assert_eq!(status, lipsync_status::Ok);
+    let block: Vec<f32> = (0..256).map(|i| (i as f32 * 0.05).sin() * 0.3).collect();
+    let mut out = vec![0.0f32; channels];
+    let handle = session as usize;
+    // On a fresh thread, so the first use of the thread-local error slot is inside the guard.
+    let ((), n) = std::thread::spawn(move || {
+        let session = handle as *mut lipsync_session;
+        allocations_in(|| {
+            for i in 0..200 {
+                // SAFETY: a live handle and 256 readable floats; one audio thread.
+                let s = unsafe { lipsync_session_push_audio(session, block.as_ptr(), block.len()) };
+                assert_eq!(s, lipsync_status::Ok);
+                if i % 4 == 3 {
+                    // SAFETY: a live handle and `channels` writable floats; one sampling thread.
+                    let s = unsafe {
+                        lipsync_session_sample(session, i as f64 * 0.004, out.as_mut_ptr(), out.len())
+                    };
+                    assert_eq!(s, lipsync_status::Ok);
+                }
+            }
+            // The audio thread's failure paths store static messages.
+            // SAFETY: NULL arguments are checked.
+            let s = unsafe { lipsync_session_push_audio(std::ptr::null_mut(), block.as_ptr(), 1) };
+            assert_eq!(s, lipsync_status::NullArgument);
+            // SAFETY: as above.
+            let s = unsafe { lipsync_session_push_audio(session, std::ptr::null(), 1) };
+            assert_eq!(s, lipsync_status::NullArgument);
+            // SAFETY: the size overflows and is refused before any read.
+            let s = unsafe { lipsync_session_push_audio(session, block.as_ptr(), usize::MAX) };
+            assert_eq!(s, lipsync_status::InvalidArgument);
+            // SAFETY: a live handle; an out-of-range index gives NULL.
+            assert!(unsafe { lipsync_session_channel_name(session, channels) }.is_null());
+            assert!(!lipsync_last_error().is_null());
+        })
+    })
+    .join()
+    .expect("audio thread");
+    assert_eq!(n, 0, "the audio-thread exports allocated {n} times");
+    // SAFETY: a live handle, no other call running.
+    unsafe { lipsync_session_free(session) };
+}

@@ -18,6 +18,8 @@
 //! - [`formats`]: phoneme timing files (TextGrid, PocketSphinx JSON, Polly marks, TSV) and WAV.
 //! - [`synth`]: test signals with known F0, and a scorer for pitch tracks.
 //! - [`plot`]: viseme curves over time as a PNG, like the paper's Figure 5.
+//! - [`html`]: a self-contained browser preview page: player, curves, and a 2D mouth.
+//! - [`ffi`]: the C ABI (`include/lipsync.h`).
 //!
 //! Thread safety is stated on each type. Nothing in this crate spawns a thread unless a type's
 //! documentation says so.
@@ -31,6 +33,7 @@ pub mod expressive;
 #[allow(unsafe_code, reason = "the C ABI: every unsafe and no_mangle lives here")]
 pub mod ffi;
 pub mod formats;
+pub mod html;
 pub mod phoneme;
 pub mod plot;
 pub mod rig;

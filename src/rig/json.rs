@@ -174,7 +174,10 @@ impl Rig {
             None => return Err(RigError::new("map", "missing (source → pairs)")),
         };
         if map.is_empty() {
-            return Err(RigError::new("map", "is empty: map at least one source"));
+            return Err(RigError::new(
+                "map",
+                "is empty: map at least one source to a channel",
+            ));
         }
         let mut rows: Vec<(Source, &str, &Vec<Value>)> = Vec::with_capacity(map.len());
         for (key, value) in map {
@@ -201,6 +204,15 @@ impl Rig {
                 ));
             };
             rows.push((source, key.as_str(), pairs));
+        }
+        // A map whose every list is empty has nothing to apply, and `to_json` would write it as
+        // `"map": {}`, which this function refuses: refuse it here too (found by fuzzing).
+        // (Without listed channels the builder's own "no channels" error says it better.)
+        if listed.as_ref().is_some_and(|l| !l.is_empty()) && rows.iter().all(|r| r.2.is_empty()) {
+            return Err(RigError::new(
+                "map",
+                "no source maps to any channel (every list of pairs is empty)",
+            ));
         }
         rows.sort_by_key(|r| r.0.index());
         let auto = listed.is_none();

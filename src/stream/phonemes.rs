@@ -217,7 +217,10 @@ impl PhonemeInput {
     /// # Errors
     /// [`PushError::InvalidTime`], [`PushError::QueueFull`] or [`PushError::Disconnected`].
     pub fn push_viseme(&self, viseme: Viseme, start_s: f64, end_s: f64) -> Result<(), PushError> {
-        check_times(start_s, end_s)?;
+        if let Err(e) = check_times(start_s, end_s) {
+            self.shared.rejected_phonemes.fetch_add(1, Ordering::Relaxed);
+            return Err(e);
+        }
         self.send(Message::Phoneme {
             what: Articulation::Viseme(viseme),
             start_s,

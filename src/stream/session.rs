@@ -187,6 +187,11 @@ impl Session {
         self.rig.channel_count()
     }
 
+    /// Phonemes scheduled now (never more than `max_phonemes`).
+    pub fn scheduled_phonemes(&self) -> usize {
+        self.scheduler.len()
+    }
+
     /// The counters.
     pub fn counters(&self) -> Counters {
         let s = &self.shared;

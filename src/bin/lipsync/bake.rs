@@ -1,5 +1,6 @@
-//! `lipsync bake IN.wav --phonemes FILE -o OUT.csv|OUT.json [--plot [OUT.png]] [options]`, and
-//! batch mode `lipsync bake DIR|LIST.txt --out-dir OUT [--format csv|json] [--plot]`.
+//! `lipsync bake IN.wav --phonemes FILE -o OUT.csv|OUT.json [--plot [OUT.png]] [--html
+//! [OUT.html]] [options]`, and batch mode `lipsync bake DIR|LIST.txt --out-dir OUT [--format
+//! csv|json] [--plot] [--html]`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -12,6 +13,7 @@ use lipsync::analysis::VoiceProfile;
 use lipsync::bake::{bake, BakeError, BakeOptions, Baked, StatsSource};
 use lipsync::coarticulation::{FastSpeech, Influence};
 use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::html::preview_html;
 use lipsync::phoneme::{Alphabet, UnknownPolicy};
 use lipsync::plot::plot_visemes;
 use lipsync::rig::Rig;
@@ -70,6 +72,12 @@ pub struct BakeArgs {
     /// output with a `.png` extension; in batch mode, `OUT/X.png` for each file.
     #[arg(long, value_name = "OUT.png", num_args = 0..=1)]
     plot: Option<Option<PathBuf>>,
+    /// Also write a self-contained browser preview (audio embedded, nothing loaded from the
+    /// network): a player, the curves, and a 2D mouth in sync with playback. To the path
+    /// given, or (without one) beside the output with a `.html` extension; in batch mode,
+    /// `OUT/X.html` for each file.
+    #[arg(long, value_name = "OUT.html", num_args = 0..=1)]
+    html: Option<Option<PathBuf>>,
     /// Batch mode: the folder for the outputs (`OUT/X.csv` or `OUT/X.json`).
     #[arg(long, value_name = "OUT")]
     out_dir: Option<PathBuf>,
@@ -117,18 +125,31 @@ pub fn run(args: &BakeArgs) -> Result<ExitCode, CliError> {
             None => return Err(CliError::plain("--plot without a path needs -o OUT")),
         },
     };
+    let html = match &args.html {
+        None => None,
+        Some(Some(p)) => Some(p.clone()),
+        Some(None) => match &args.output {
+            Some(out) => Some(out.with_extension("html")),
+            None => return Err(CliError::plain("--html without a path needs -o OUT")),
+        },
+    };
     let out = match &args.output {
         Some(out) => Some((out, out_format(out)?)),
-        None if plot.is_some() => None,
+        None if plot.is_some() || html.is_some() => None,
         None => {
             return Err(CliError::plain(
-                "give -o OUT.csv|OUT.json (and/or --plot OUT.png)",
+                "give -o OUT.csv|OUT.json (and/or --plot OUT.png, --html OUT.html)",
             ))
         }
     };
     if let Some(p) = &plot {
         if !has_extension(p, "png") {
             return Err(CliError::at(p, "a plot must be written to a .png file"));
+        }
+    }
+    if let Some(p) = &html {
+        if !(has_extension(p, "html") || has_extension(p, "htm")) {
+            return Err(CliError::at(p, "a preview must be written to a .html file"));
         }
     }
     let baked = bake_file(&args.input, phonemes, &job)?;
@@ -144,6 +165,9 @@ pub fn run(args: &BakeArgs) -> Result<ExitCode, CliError> {
     }
     if let Some(p) = plot {
         write_plot(&baked, &p, &args.input)?;
+    }
+    if let Some(p) = html {
+        write_html(&baked, &p, &args.input)?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -227,6 +251,13 @@ fn bake_file(wav: &Path, phonemes: &Path, job: &Job) -> Result<Baked, CliError> 
     }
     let track =
         parse_phoneme_file(phonemes, job.format, &job.parse).map_err(|e| CliError::plain(e.to_string()))?;
+    if track.items.iter().all(|i| i.label.is_silence()) {
+        // Valid, but almost certainly not what was meant: the mouth will stay at rest.
+        eprintln!(
+            "lipsync: {}: warning: no phonemes (the output is all rest)",
+            phonemes.display()
+        );
+    }
     bake(
         &audio.to_mono(),
         audio.sample_rate,
@@ -327,6 +358,16 @@ fn write_plot(baked: &Baked, png: &Path, wav: &Path) -> Result<(), CliError> {
     plot_visemes(baked, png, &format!("{name}: viseme curves")).map_err(|e| CliError::at(png, e.to_string()))
 }
 
+/// The preview page of one baked WAV, with the WAV file's bytes embedded as its audio.
+fn write_html(baked: &Baked, page: &Path, wav: &Path) -> Result<(), CliError> {
+    let bytes = std::fs::read(wav).map_err(|e| CliError::at(wav, format!("cannot read: {e}")))?;
+    let name = wav
+        .file_name()
+        .map_or_else(|| wav.display().to_string(), |n| n.to_string_lossy().into_owned());
+    std::fs::write(page, preview_html(baked, &bytes, &name))
+        .map_err(|e| CliError::at(page, format!("cannot write: {e}")))
+}
+
 /// The WAV files of a directory (sorted) or of a list file.
 fn batch_inputs(input: &Path) -> Result<Vec<PathBuf>, CliError> {
     if input.is_dir() {
@@ -392,6 +433,12 @@ fn batch(args: &BakeArgs, job: &Job) -> Result<ExitCode, CliError> {
             "batch mode takes --plot without a path (it writes OUT/X.png)",
         ));
     }
+    if let Some(Some(p)) = &args.html {
+        return Err(CliError::at(
+            p,
+            "batch mode takes --html without a path (it writes OUT/X.html)",
+        ));
+    }
     let out_dir = args
         .out_dir
         .as_ref()
@@ -434,6 +481,7 @@ fn batch(args: &BakeArgs, job: &Job) -> Result<ExitCode, CliError> {
     }
     let failed = AtomicUsize::new(0);
     let plot = args.plot.is_some();
+    let html = args.html.is_some();
     let ext = match format {
         OutFormat::Csv => "csv",
         OutFormat::Json => "json",
@@ -448,6 +496,9 @@ fn batch(args: &BakeArgs, job: &Job) -> Result<ExitCode, CliError> {
                     write_output(&baked, &out_dir.join(format!("{stem}.{ext}")), format)?;
                     if plot {
                         write_plot(&baked, &out_dir.join(format!("{stem}.png")), wav)?;
+                    }
+                    if html {
+                        write_html(&baked, &out_dir.join(format!("{stem}.html")), wav)?;
                     }
                     Ok(())
                 });

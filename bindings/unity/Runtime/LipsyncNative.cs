@@ -1,0 +1,136 @@
+// The P/Invoke layer: one declaration per export of include/lipsync.h, nothing else.
+// Blittable signatures only (pointers, size_t as UIntPtr, uint statuses), so no call marshals,
+// copies or allocates. iOS, tvOS and WebGL link the static library into the player
+// ("__Internal"); every other platform loads liblipsync.{so,dylib} / lipsync.dll.
+using System;
+using System.Runtime.InteropServices;
+
+namespace Lipsync
+{
+    /// <summary>lipsync_status. The values are the C ABI's and are never renumbered.</summary>
+    public enum LipsyncStatus : uint
+    {
+        Ok = 0,
+        NullArgument = 1,
+        InvalidArgument = 2,
+        InvalidConfig = 3,
+        UnknownPhoneme = 4,
+        BufferTooSmall = 5,
+        QueueFull = 6,
+        Panic = 7,
+        Poisoned = 8,
+        Busy = 9,
+    }
+
+    /// <summary>lipsync_phoneme: the symbol is a pointer to NUL-terminated UTF-8.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct LipsyncNativePhoneme
+    {
+        public IntPtr Symbol;
+        public double StartS;
+        public double EndS;
+    }
+
+    /// <summary>lipsync_counters (monotonic since the session was made).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct LipsyncCounters
+    {
+        public ulong DroppedFrames;
+        public ulong LatePhonemes;
+        public ulong UnknownSymbols;
+        public ulong RejectedPhonemes;
+        public ulong EvictedPhonemes;
+    }
+
+    /// <summary>lipsync_latency, seconds (see the README's latency section).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct LipsyncLatency
+    {
+        public double AnalysisLookaheadS;
+        public double WeightSettleS;
+        public double MaxOnsetS;
+        public double PhonemeLeadS;
+    }
+
+    /// <summary>Owns a lipsync_session*. The runtime's reference count keeps the handle alive
+    /// while a call on another thread uses it, so Dispose never frees under a running call.</summary>
+    public sealed class LipsyncSessionHandle : SafeHandle
+    {
+        public LipsyncSessionHandle() : base(IntPtr.Zero, true) { }
+
+        public override bool IsInvalid { get { return handle == IntPtr.Zero; } }
+
+        protected override bool ReleaseHandle()
+        {
+            LipsyncNative.lipsync_session_free(handle);
+            return true;
+        }
+    }
+
+    public static unsafe class LipsyncNative
+    {
+#if (UNITY_IOS || UNITY_TVOS || UNITY_WEBGL) && !UNITY_EDITOR
+        public const string Library = "__Internal";
+#else
+        public const string Library = "lipsync";
+#endif
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern IntPtr lipsync_version();
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern IntPtr lipsync_status_str(LipsyncStatus status);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern IntPtr lipsync_last_error();
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_new(byte* configJson, out LipsyncSessionHandle session);
+
+        // IntPtr, not the SafeHandle: it is called from ReleaseHandle.
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern void lipsync_session_free(IntPtr session);
+
+        // IntPtr: the audio thread takes the SafeHandle reference itself, so it never throws.
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_push_audio(IntPtr session, float* interleaved, UIntPtr frames);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_push_phoneme(LipsyncSessionHandle session, byte* symbol, double startS, double endS);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_push_phonemes(LipsyncSessionHandle session, LipsyncNativePhoneme* items, UIntPtr count);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_clear_after(LipsyncSessionHandle session, double tS);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_sample(LipsyncSessionHandle session, double tS, float* output, UIntPtr len);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_update(LipsyncSessionHandle session);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_counters(LipsyncSessionHandle session, out LipsyncCounters counters);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_latency(LipsyncSessionHandle session, out LipsyncLatency latency);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern UIntPtr lipsync_session_channel_count(LipsyncSessionHandle session);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern IntPtr lipsync_session_channel_name(LipsyncSessionHandle session, UIntPtr index);
+
+        /// <summary>Decodes a NUL-terminated UTF-8 string (Marshal.PtrToStringUTF8 is missing
+        /// from older Mono/Unity profiles). Allocates the string: not for the audio thread.</summary>
+        public static string Utf8ToString(IntPtr ptr)
+        {
+            if (ptr == IntPtr.Zero) return null;
+            byte* p = (byte*)ptr;
+            int len = 0;
+            while (p[len] != 0) len++;
+            return len == 0 ? string.Empty : new string((sbyte*)p, 0, len, System.Text.Encoding.UTF8);
+        }
+    }
+}

@@ -1,0 +1,307 @@
+// LipsyncSession: the C# face of a lipsync_session, mirroring the Rust Session.
+//
+// Threads (the C header's rules):
+//   TryPushAudio / PushAudio     the one audio thread (OnAudioFilterRead): wait-free, no allocation
+//   PushPhoneme(s), ClearAfter   any thread (a TTS callback, a loader)
+//   Sample, Update, Counters     one thread at a time: the main thread (LateUpdate)
+//   ChannelCount/Names, Latency  any thread
+//   Dispose                      once no other call runs (the SafeHandle defers the free anyway)
+// Failures throw LipsyncException with lipsync_last_error's message, read on the failing thread;
+// the Try* forms return the status instead, for the audio thread, where throwing would allocate.
+using System;
+using System.Collections.Generic;
+using System.Text;
+
+namespace Lipsync
+{
+    public sealed class LipsyncException : Exception
+    {
+        public readonly LipsyncStatus Status;
+
+        public LipsyncException(LipsyncStatus status, string message) : base(message) { Status = status; }
+
+        /// <summary>Builds the exception for a failed call; call it on the failing thread.</summary>
+        internal static LipsyncException FromLastError(LipsyncStatus status)
+        {
+            return new LipsyncException(status, LipsyncSession.StatusString(status) + ": " +
+                LipsyncNative.Utf8ToString(LipsyncNative.lipsync_last_error()));
+        }
+    }
+
+    /// <summary>One phoneme for PushPhonemes, seconds on the audio clock.</summary>
+    public struct LipsyncPhoneme
+    {
+        public string Symbol;
+        public double StartS;
+        public double EndS;
+
+        public LipsyncPhoneme(string symbol, double startS, double endS)
+        {
+            Symbol = symbol;
+            StartS = startS;
+            EndS = endS;
+        }
+    }
+
+    public sealed unsafe class LipsyncSession : IDisposable
+    {
+        readonly LipsyncSessionHandle handle;
+        readonly string[] channelNames;
+        readonly Dictionary<string, int> channelIndex;
+
+        // UTF-8 scratch for symbols, one per calling thread (phonemes may come from any thread).
+        [ThreadStatic] static byte[] utf8Scratch;
+        [ThreadStatic] static LipsyncNativePhoneme[] batchScratch;
+
+        public static string Version { get { return LipsyncNative.Utf8ToString(LipsyncNative.lipsync_version()); } }
+
+        public static string StatusString(LipsyncStatus status)
+        {
+            return LipsyncNative.Utf8ToString(LipsyncNative.lipsync_status_str(status));
+        }
+
+        /// <summary>Makes a session from JSON (null or "" for the defaults; keys as in
+        /// lipsync_session_new). Allocates everything the session needs. Throws on a bad config.</summary>
+        public LipsyncSession(string configJson)
+        {
+            LipsyncStatus status;
+            LipsyncSessionHandle h;
+            byte[] config = NulTerminated(configJson ?? string.Empty);
+            fixed (byte* p = config)
+            {
+                status = LipsyncNative.lipsync_session_new(p, out h);
+            }
+            if (status != LipsyncStatus.Ok)
+            {
+                if (h != null) h.Dispose();
+                throw LipsyncException.FromLastError(status);
+            }
+            handle = h;
+            int n = (int)LipsyncNative.lipsync_session_channel_count(handle);
+            channelNames = new string[n];
+            channelIndex = new Dictionary<string, int>(n, StringComparer.Ordinal);
+            for (int i = 0; i < n; i++)
+            {
+                channelNames[i] = LipsyncNative.Utf8ToString(LipsyncNative.lipsync_session_channel_name(handle, (UIntPtr)(uint)i));
+                channelIndex[channelNames[i]] = i;
+            }
+        }
+
+        public LipsyncSession(LipsyncConfig config) : this(config.ToJson()) { }
+
+        public int ChannelCount { get { return channelNames.Length; } }
+
+        /// <summary>The output channels, in Sample order (copied once at construction).</summary>
+        public IList<string> ChannelNames { get { return Array.AsReadOnly(channelNames); } }
+
+        /// <summary>The index of a channel, or -1.</summary>
+        public int ChannelIndex(string name)
+        {
+            int i;
+            return name != null && channelIndex.TryGetValue(name, out i) ? i : -1;
+        }
+
+        public bool IsDisposed { get { return handle.IsClosed; } }
+
+        // ---- audio thread -----------------------------------------------------------------
+
+        /// <summary>Pushes `frames` interleaved frames from data[offset..]. Never throws and never
+        /// allocates: a disposed session gives NullArgument, a short array InvalidArgument.</summary>
+        public LipsyncStatus TryPushAudio(float[] data, int offset, int frames, int channels)
+        {
+            if (data == null || offset < 0 || frames < 0 || channels <= 0 ||
+                (long)offset + (long)frames * channels > data.Length)
+                return LipsyncStatus.InvalidArgument;
+            bool added = false;
+            try
+            {
+                try { handle.DangerousAddRef(ref added); }
+                catch (ObjectDisposedException) { return LipsyncStatus.NullArgument; }
+                fixed (float* p = data)
+                {
+                    // A zero-length array pins to null; the library wants a pointer even for 0 frames.
+                    float dummy = 0f;
+                    float* src = data.Length == 0 ? &dummy : p + offset;
+                    return LipsyncNative.lipsync_session_push_audio(handle.DangerousGetHandle(), src, (UIntPtr)(uint)frames);
+                }
+            }
+            finally
+            {
+                if (added) handle.DangerousRelease();
+            }
+        }
+
+        public void PushAudio(float[] data, int offset, int frames, int channels)
+        {
+            Check(TryPushAudio(data, offset, frames, channels));
+        }
+
+        // ---- any thread -------------------------------------------------------------------
+
+        /// <summary>Schedules one phoneme on the audio clock. No allocation once this thread's
+        /// scratch buffer has grown to the longest symbol.</summary>
+        public LipsyncStatus TryPushPhoneme(string symbol, double startS, double endS)
+        {
+            if (symbol == null) return LipsyncStatus.NullArgument;
+            byte[] buf = Scratch(symbol);
+            int len = Encoding.UTF8.GetBytes(symbol, 0, symbol.Length, buf, 0);
+            buf[len] = 0;
+            fixed (byte* p = buf)
+            {
+                return LipsyncNative.lipsync_session_push_phoneme(handle, p, startS, endS);
+            }
+        }
+
+        public void PushPhoneme(string symbol, double startS, double endS)
+        {
+            Check(TryPushPhoneme(symbol, startS, endS));
+        }
+
+        /// <summary>Schedules items[offset .. offset+count) all or nothing.</summary>
+        public void PushPhonemes(LipsyncPhoneme[] items, int offset, int count)
+        {
+            if (items == null || offset < 0 || count < 0 || offset + count > items.Length)
+                throw new ArgumentOutOfRangeException("count");
+            int bytes = 0;
+            for (int i = 0; i < count; i++)
+            {
+                string s = items[offset + i].Symbol;
+                if (s == null) throw new ArgumentNullException("items", "item " + i + " has no symbol");
+                bytes += Encoding.UTF8.GetMaxByteCount(s.Length) + 1;
+            }
+            byte[] buf = ScratchBytes(bytes);
+            if (batchScratch == null || batchScratch.Length < Math.Max(count, 1))
+                batchScratch = new LipsyncNativePhoneme[Math.Max(count, 16)];
+            LipsyncStatus status;
+            fixed (byte* text = buf)
+            fixed (LipsyncNativePhoneme* native = batchScratch)
+            {
+                int at = 0;
+                for (int i = 0; i < count; i++)
+                {
+                    LipsyncPhoneme item = items[offset + i];
+                    native[i].Symbol = (IntPtr)(text + at);
+                    native[i].StartS = item.StartS;
+                    native[i].EndS = item.EndS;
+                    at += Encoding.UTF8.GetBytes(item.Symbol, 0, item.Symbol.Length, buf, at);
+                    buf[at++] = 0;
+                }
+                status = LipsyncNative.lipsync_session_push_phonemes(handle, native, (UIntPtr)(uint)count);
+            }
+            Check(status);
+        }
+
+        /// <summary>Barge-in: cancels every phoneme after tS; the mouth relaxes smoothly.</summary>
+        public void ClearAfter(double tS)
+        {
+            Check(LipsyncNative.lipsync_session_clear_after(handle, tS));
+        }
+
+        public LipsyncLatency Latency
+        {
+            get
+            {
+                LipsyncLatency l;
+                Check(LipsyncNative.lipsync_session_latency(handle, out l));
+                return l;
+            }
+        }
+
+        // ---- one thread at a time (the main thread) ---------------------------------------
+
+        /// <summary>Writes the 0-1 weights at tS into weights[0 .. ChannelCount). No allocation.</summary>
+        public LipsyncStatus TrySample(double tS, float[] weights)
+        {
+            if (weights == null) return LipsyncStatus.NullArgument;
+            float dummy = 0f;
+            fixed (float* p = weights)
+            {
+                return LipsyncNative.lipsync_session_sample(handle, tS, weights.Length == 0 ? &dummy : p, (UIntPtr)(uint)weights.Length);
+            }
+        }
+
+        public void Sample(double tS, float[] weights)
+        {
+            Check(TrySample(tS, weights));
+        }
+
+        /// <summary>Drains pending audio and phonemes without sampling (Sample does it too).</summary>
+        public void Update()
+        {
+            Check(LipsyncNative.lipsync_session_update(handle));
+        }
+
+        public LipsyncCounters Counters
+        {
+            get
+            {
+                LipsyncCounters c;
+                Check(LipsyncNative.lipsync_session_counters(handle, out c));
+                return c;
+            }
+        }
+
+        public void Dispose()
+        {
+            handle.Dispose();
+        }
+
+        // ---- helpers ----------------------------------------------------------------------
+
+        static void Check(LipsyncStatus status)
+        {
+            if (status != LipsyncStatus.Ok) throw LipsyncException.FromLastError(status);
+        }
+
+        static byte[] Scratch(string s)
+        {
+            return ScratchBytes(Encoding.UTF8.GetMaxByteCount(s.Length) + 1);
+        }
+
+        static byte[] ScratchBytes(int needed)
+        {
+            if (utf8Scratch == null || utf8Scratch.Length < needed)
+                utf8Scratch = new byte[Math.Max(needed, 256)];
+            return utf8Scratch;
+        }
+
+        static byte[] NulTerminated(string s)
+        {
+            byte[] b = new byte[Encoding.UTF8.GetByteCount(s) + 1];
+            Encoding.UTF8.GetBytes(s, 0, s.Length, b, 0);
+            return b;
+        }
+    }
+
+    /// <summary>The common keys of the session configuration; Extra is spliced in verbatim
+    /// (e.g. "\"weights\": {\"w_max\": 0.9}") for the model parameters.</summary>
+    public sealed class LipsyncConfig
+    {
+        public int SampleRate = 48000;
+        public int Channels = 1;
+        /// <summary>A JSON value: a quoted preset name ("\"arkit\"") or an inline rig object.</summary>
+        public string RigJson = "\"arkit\"";
+        /// <summary>auto, male, female, child, or a profile object as JSON.</summary>
+        public string Voice = "auto";
+        public string Alphabet = "auto";
+        public string UnknownSymbols = "rest";
+        public string Extra;
+
+        public string ToJson()
+        {
+            var sb = new StringBuilder(256);
+            sb.Append("{\"sample_rate\": ").Append(SampleRate)
+              .Append(", \"channels\": ").Append(Channels)
+              .Append(", \"rig\": ").Append(RigJson)
+              .Append(", \"voice\": ");
+            // A profile name, or a profile object ({"f0_mean_hz": ...}) spliced in as is.
+            if (Voice.StartsWith("{", StringComparison.Ordinal)) sb.Append(Voice);
+            else sb.Append('"').Append(Voice).Append('"');
+            sb
+              .Append(", \"alphabet\": \"").Append(Alphabet).Append('"')
+              .Append(", \"unknown_symbols\": \"").Append(UnknownSymbols).Append('"');
+            if (!string.IsNullOrEmpty(Extra)) sb.Append(", ").Append(Extra);
+            return sb.Append('}').ToString();
+        }
+    }
+}

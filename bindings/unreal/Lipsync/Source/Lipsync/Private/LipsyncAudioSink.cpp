@@ -1,0 +1,81 @@
+#include "LipsyncAudioSink.h"
+
+THIRD_PARTY_INCLUDES_START
+#include "lipsync.hpp"
+THIRD_PARTY_INCLUDES_END
+
+void FLipsyncAudioSink::Attach(lipsync::Session* InSession, int32 InSampleRate)
+{
+	check(IsInGameThread());
+	Frames.store(0, std::memory_order_release);
+	Rate.store(InSampleRate, std::memory_order_release);
+	Session.store(InSession, std::memory_order_seq_cst);
+}
+
+void FLipsyncAudioSink::Detach()
+{
+	check(IsInGameThread());
+	Session.store(nullptr, std::memory_order_seq_cst);
+	// A push that loaded the old pointer has raised InFlight first (both seq_cst), so once it is
+	// zero nobody can still be inside the session. The wait is one audio callback at most.
+	while (InFlight.load(std::memory_order_seq_cst) != 0)
+	{
+		FPlatformProcess::Yield();
+	}
+}
+
+void FLipsyncAudioSink::PushInterleaved(const float* Data, int32 NumFrames, int32 NumChannels, int32 SampleRate)
+{
+	if (Data == nullptr || NumFrames <= 0 || NumChannels <= 0)
+	{
+		return;
+	}
+	InFlight.fetch_add(1, std::memory_order_seq_cst);
+	lipsync::Session* Current = Session.load(std::memory_order_seq_cst);
+	if (Current != nullptr && SampleRate == Rate.load(std::memory_order_acquire))
+	{
+		const float Scale = 1.0f / static_cast<float>(NumChannels);
+		for (int32 Done = 0; Done < NumFrames;)
+		{
+			const int32 N = FMath::Min<int32>(UE_ARRAY_COUNT(Mono), NumFrames - Done);
+			for (int32 F = 0; F < N; ++F)
+			{
+				const float* Frame = Data + static_cast<int64>(Done + F) * NumChannels;
+				float Sum = 0.0f;
+				for (int32 C = 0; C < NumChannels; ++C)
+				{
+					Sum += Frame[C];
+				}
+				Mono[F] = Sum * Scale;
+			}
+			if (Current->try_push_audio(Mono, static_cast<size_t>(N)) == LIPSYNC_STATUS_OK)
+			{
+				Frames.fetch_add(N, std::memory_order_release);
+			}
+			else
+			{
+				Dropped.fetch_add(1, std::memory_order_relaxed);
+			}
+			Done += N;
+		}
+	}
+	else if (Current != nullptr)
+	{
+		Dropped.fetch_add(1, std::memory_order_relaxed);
+	}
+	InFlight.fetch_sub(1, std::memory_order_seq_cst);
+}
+
+void FLipsyncAudioSink::OnNewSubmixBuffer(const USoundSubmix* OwningSubmix, float* AudioData, int32 NumSamples, int32 NumChannels, const int32 SampleRate, double AudioClock)
+{
+	if (NumChannels > 0)
+	{
+		PushInterleaved(AudioData, NumSamples / NumChannels, NumChannels, SampleRate);
+	}
+}
+
+const FString& FLipsyncAudioSink::GetListenerName() const
+{
+	static const FString Name(TEXT("LipsyncAudioSink"));
+	return Name;
+}

@@ -1,0 +1,303 @@
+#include "LipsyncComponent.h"
+
+#include "AudioDevice.h"
+#include "Animation/MorphTarget.h"
+#include "Components/SkeletalMeshComponent.h"
+#include "Engine/SkeletalMesh.h"
+#include "Engine/World.h"
+#include "GameFramework/Actor.h"
+#include "LipsyncAudioSink.h"
+#include "Sound/SoundSubmix.h"
+
+DEFINE_LOG_CATEGORY_STATIC(LogLipsync, Log, All);
+
+namespace
+{
+const TCHAR* VoiceName(ELipsyncVoice Voice)
+{
+	switch (Voice)
+	{
+	case ELipsyncVoice::Male: return TEXT("male");
+	case ELipsyncVoice::Female: return TEXT("female");
+	case ELipsyncVoice::Child: return TEXT("child");
+	default: return TEXT("auto");
+	}
+}
+
+// The morph called Wanted, or one whose name ends in "__Wanted" / ".Wanted" (DCC prefixes).
+FName ResolveMorph(const USkeletalMesh* Asset, FName Wanted)
+{
+	if (Asset == nullptr || Asset->FindMorphTarget(Wanted) != nullptr)
+	{
+		return Wanted;
+	}
+	const FString Suffix = Wanted.ToString();
+	for (const UMorphTarget* Morph : Asset->GetMorphTargets())
+	{
+		const FString Name = Morph ? Morph->GetName() : FString();
+		if (Name.EndsWith(TEXT("__") + Suffix, ESearchCase::CaseSensitive) || Name.EndsWith(TEXT(".") + Suffix, ESearchCase::CaseSensitive))
+		{
+			return Morph->GetFName();
+		}
+	}
+	return Wanted;
+}
+}  // namespace
+
+ULipsyncComponent::ULipsyncComponent()
+{
+	PrimaryComponentTick.bCanEverTick = true;
+	// After animation, so the weights written here are the ones rendered this frame.
+	PrimaryComponentTick.TickGroup = TG_PostUpdateWork;
+}
+
+ULipsyncComponent::~ULipsyncComponent() = default;
+
+void ULipsyncComponent::BeginPlay()
+{
+	Super::BeginPlay();
+	Mesh = Cast<USkeletalMeshComponent>(TargetMesh.GetComponent(GetOwner()));
+	if (!Mesh.IsValid() && GetOwner())
+	{
+		Mesh = GetOwner()->FindComponentByClass<USkeletalMeshComponent>();
+	}
+	if (MorphMap.Num() == 0)
+	{
+		ResetMorphMap();
+	}
+	Sink = MakeShared<FLipsyncAudioSink, ESPMode::ThreadSafe>();
+	if (UWorld* World = GetWorld())
+	{
+		if (FAudioDeviceHandle Device = World->GetAudioDevice())
+		{
+			SampleRate = FMath::RoundToInt(Device->GetSampleRate());
+			if (VoiceSubmix)
+			{
+				Device->RegisterSubmixBufferListener(Sink.ToSharedRef(), *VoiceSubmix);
+			}
+		}
+	}
+	CreateSession();
+}
+
+void ULipsyncComponent::EndPlay(const EEndPlayReason::Type EndPlayReason)
+{
+	if (Sink.IsValid() && VoiceSubmix)
+	{
+		if (UWorld* World = GetWorld())
+		{
+			if (FAudioDeviceHandle Device = World->GetAudioDevice())
+			{
+				Device->UnregisterSubmixBufferListener(Sink.ToSharedRef(), *VoiceSubmix);
+			}
+		}
+	}
+	DestroySession();
+	Sink.Reset();
+	Super::EndPlay(EndPlayReason);
+}
+
+void ULipsyncComponent::CreateSession()
+{
+	check(IsInGameThread());
+	const FString Config = FString::Printf(
+		TEXT("{\"sample_rate\": %d, \"channels\": 1, \"rig\": %s, \"voice\": \"%s\", \"alphabet\": \"%s\", \"unknown_symbols\": \"rest\"%s%s}"),
+		SampleRate, *FLipsyncCharacters::RigJson(Character), VoiceName(Voice), *Alphabet,
+		ExtraConfigJson.IsEmpty() ? TEXT("") : TEXT(", "), *ExtraConfigJson);
+	TUniquePtr<lipsync::Session> Fresh = MakeUnique<lipsync::Session>();
+	const lipsync_status Status = lipsync::Session::try_create(TCHAR_TO_UTF8(*Config), *Fresh);
+	if (Status != LIPSYNC_STATUS_OK)
+	{
+		UE_LOG(LogLipsync, Error, TEXT("%s: lipsync session: %s"), *GetNameSafe(GetOwner()), UTF8_TO_TCHAR(lipsync::last_error()));
+		return;
+	}
+	Session = MoveTemp(Fresh);
+	Weights.SetNumZeroed(static_cast<int32>(Session->channel_count()));
+	ResolveMorphs();
+	if (Sink.IsValid())
+	{
+		Sink->Attach(Session.Get(), SampleRate);
+	}
+	// Re-schedule what has not ended yet, on the new session's clock.
+	const double Now = GetAudioClockSeconds();
+	Scheduled.RemoveAll([Now](const FScheduled& P) { return P.EndSeconds <= Now; });
+	for (const FScheduled& P : Scheduled)
+	{
+		PushToSession(P.Symbol, FMath::Max(P.StartSeconds, ClockOffsetSeconds), P.EndSeconds);
+	}
+}
+
+void ULipsyncComponent::DestroySession()
+{
+	check(IsInGameThread());
+	if (Sink.IsValid())
+	{
+		// After Detach no audio push can be inside the session (freeing it here is safe) and the
+		// frame count is final.
+		Sink->Detach();
+		ClockOffsetSeconds += static_cast<double>(Sink->FramesPushed()) / FMath::Max(SampleRate, 1);
+	}
+	Session.Reset();
+}
+
+void ULipsyncComponent::ResolveMorphs()
+{
+	MorphNames.Reset();
+	ChannelToMorph.Init(INDEX_NONE, Weights.Num());
+	const USkeletalMesh* Asset = Mesh.IsValid() ? Mesh->GetSkeletalMeshAsset() : nullptr;
+	for (int32 C = 0; C < Weights.Num(); ++C)
+	{
+		const FName Channel(UTF8_TO_TCHAR(Session->channel_name(static_cast<size_t>(C))));
+		const FName* Mapped = MorphMap.Find(Channel);
+		const FName Morph = Mapped ? *Mapped : Channel;
+		if (Morph.IsNone())
+		{
+			continue;  // mapped to None: not driven
+		}
+		ChannelToMorph[C] = MorphNames.AddUnique(ResolveMorph(Asset, Morph));
+	}
+	MorphSums.SetNumZeroed(MorphNames.Num());
+}
+
+void ULipsyncComponent::TickComponent(float DeltaTime, ELevelTick TickType, FActorComponentTickFunction* ThisTickFunction)
+{
+	Super::TickComponent(DeltaTime, TickType, ThisTickFunction);
+	if (!Session || !Mesh.IsValid())
+	{
+		return;
+	}
+	// Session-relative seconds: the audio fed so far, less what is still in the mixer's buffers.
+	const double T = static_cast<double>(Sink->FramesPushed()) / SampleRate - OutputLatencySeconds + SyncOffsetSeconds;
+	const lipsync_status Status = Session->try_sample(FMath::Max(0.0, T), Weights.GetData(), static_cast<size_t>(Weights.Num()));
+	if (Status != LIPSYNC_STATUS_OK)
+	{
+		if (!bWarned)
+		{
+			UE_LOG(LogLipsync, Warning, TEXT("lipsync sample: %s"), UTF8_TO_TCHAR(lipsync::last_error()));
+			bWarned = true;
+		}
+		return;
+	}
+	FMemory::Memzero(MorphSums.GetData(), MorphSums.Num() * sizeof(float));
+	for (int32 C = 0; C < Weights.Num(); ++C)
+	{
+		if (ChannelToMorph[C] != INDEX_NONE)
+		{
+			MorphSums[ChannelToMorph[C]] += Weights[C];
+		}
+	}
+	for (int32 M = 0; M < MorphNames.Num(); ++M)
+	{
+		Mesh->SetMorphTarget(MorphNames[M], FMath::Clamp(MorphSums[M] * Intensity, 0.0f, 1.0f));
+	}
+}
+
+bool ULipsyncComponent::PushToSession(const FString& Symbol, double StartSeconds, double EndSeconds)
+{
+	if (!Session)
+	{
+		return false;
+	}
+	// FTCHARToUTF8 converts into an inline buffer; try_push_phoneme NUL-terminates a copy.
+	const FTCHARToUTF8 Utf8(*Symbol);
+	const lipsync_status Status = Session->try_push_phoneme(std::string_view(Utf8.Get(), Utf8.Length()),
+		StartSeconds - ClockOffsetSeconds, EndSeconds - ClockOffsetSeconds);
+	if (Status != LIPSYNC_STATUS_OK)
+	{
+		UE_LOG(LogLipsync, Warning, TEXT("phoneme '%s' [%f, %f): %s"), *Symbol, StartSeconds, EndSeconds, UTF8_TO_TCHAR(lipsync::last_error()));
+	}
+	return Status == LIPSYNC_STATUS_OK;
+}
+
+bool ULipsyncComponent::PushPhoneme(const FString& Symbol, double StartSeconds, double EndSeconds)
+{
+	check(IsInGameThread());
+	const bool bOk = PushToSession(Symbol, StartSeconds, EndSeconds);
+	if (bOk)
+	{
+		Scheduled.Add({Symbol, StartSeconds, EndSeconds});
+	}
+	return bOk;
+}
+
+int32 ULipsyncComponent::PushAlignmentTsv(const FString& Tsv, double OffsetSeconds)
+{
+	TArray<FString> Lines;
+	Tsv.ParseIntoArrayLines(Lines);
+	int32 Queued = 0;
+	for (const FString& Line : Lines)
+	{
+		TArray<FString> Fields;
+		Line.ParseIntoArray(Fields, Line.Contains(TEXT("\t")) ? TEXT("\t") : TEXT(","), false);
+		if (Fields.Num() < 2 || Line.StartsWith(TEXT("#")) || !Fields[0].TrimStartAndEnd().IsNumeric())
+		{
+			continue;  // comments, a header line
+		}
+		FString Symbol = Fields.Num() > 2 ? Fields[2].TrimStartAndEnd() : FString();
+		if (Fields.Num() > 3 && Fields[3].TrimStartAndEnd().Len() == 1 && FChar::IsDigit(Fields[3].TrimStartAndEnd()[0]))
+		{
+			Symbol += Fields[3].TrimStartAndEnd();  // ARPAbet stress column: AA + 1 -> AA1
+		}
+		Queued += PushPhoneme(Symbol, OffsetSeconds + FCString::Atod(*Fields[0]), OffsetSeconds + FCString::Atod(*Fields[1])) ? 1 : 0;
+	}
+	return Queued;
+}
+
+void ULipsyncComponent::ClearAfter(double Seconds)
+{
+	check(IsInGameThread());
+	Scheduled.RemoveAll([Seconds](const FScheduled& P) { return P.StartSeconds >= Seconds; });
+	if (Session && Session->try_clear_after(FMath::Max(0.0, Seconds - ClockOffsetSeconds)) != LIPSYNC_STATUS_OK)
+	{
+		UE_LOG(LogLipsync, Warning, TEXT("clear_after: %s"), UTF8_TO_TCHAR(lipsync::last_error()));
+	}
+}
+
+void ULipsyncComponent::SetVoiceProfile(ELipsyncVoice NewVoice)
+{
+	Voice = NewVoice;
+	if (HasBegunPlay())
+	{
+		DestroySession();
+		CreateSession();
+	}
+}
+
+void ULipsyncComponent::SetCharacter(ELipsyncCharacter NewCharacter)
+{
+	Character = NewCharacter;
+	ResetMorphMap();
+	if (HasBegunPlay())
+	{
+		DestroySession();
+		CreateSession();
+	}
+}
+
+void ULipsyncComponent::ResetMorphMap()
+{
+	MorphMap = FLipsyncCharacters::MorphMap(Character);
+	if (Session)
+	{
+		ResolveMorphs();
+	}
+}
+
+double ULipsyncComponent::GetAudioClockSeconds() const
+{
+	const int64 Frames = Sink.IsValid() ? Sink->FramesPushed() : 0;
+	return ClockOffsetSeconds + static_cast<double>(Frames) / FMath::Max(SampleRate, 1);
+}
+
+TMap<FName, FName> ULipsyncComponent::GetCharacterMorphMap(ELipsyncCharacter InCharacter)
+{
+	return FLipsyncCharacters::MorphMap(InCharacter);
+}
+
+void ULipsyncComponent::PushAudio(const float* Interleaved, int32 NumFrames, int32 NumChannels, int32 InSampleRate)
+{
+	if (Sink.IsValid())
+	{
+		Sink->PushInterleaved(Interleaved, NumFrames, NumChannels, InSampleRate);
+	}
+}

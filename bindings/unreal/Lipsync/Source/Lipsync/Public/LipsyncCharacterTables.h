@@ -1,0 +1,87 @@
+// Character sources: which core rig each one needs and how its channels are named on the mesh.
+//
+// Plain C++17 with no engine types, so tests/cpp/characters.cpp checks every table against the
+// library (g++), and ULipsyncComponent turns the chosen one into a TMap<FName, FName>.
+// bindings/unity/Runtime/LipsyncCharacters.cs holds the same tables for C#; tests/bindings.rs
+// fails when the two differ. A rename lists only channels whose mesh name differs; unlisted
+// channels keep their name. Weights are starting points: tune them in the editor.
+#pragma once
+
+#include <cstddef>
+
+namespace lipsync {
+namespace characters {
+
+struct Rename {
+    const char *channel;  // the session's output channel
+    const char *morph;    // the blendshape / morph target on the mesh
+};
+
+struct Character {
+    const char *name;     // as in the Unity and Unreal enums
+    const char *rig;      // JSON value for the config's "rig" key: a preset name or an inline map
+    const Rename *renames;
+    std::size_t rename_count;
+};
+
+// VRChat's viseme blendshape names on the Oculus 15 (the CATS convention).
+inline constexpr Rename kVRChat[] = {
+    {"sil", "vrc.v_sil"}, {"PP", "vrc.v_pp"}, {"FF", "vrc.v_ff"}, {"TH", "vrc.v_th"},
+    {"DD", "vrc.v_dd"},   {"kk", "vrc.v_kk"}, {"CH", "vrc.v_ch"}, {"SS", "vrc.v_ss"},
+    {"nn", "vrc.v_nn"},   {"RR", "vrc.v_rr"}, {"aa", "vrc.v_aa"}, {"E", "vrc.v_e"},
+    {"ih", "vrc.v_ih"},   {"oh", "vrc.v_oh"}, {"ou", "vrc.v_ou"},
+};
+
+// VRoid Studio face mesh: the five VRM vowels as Fcl_MTH_* blendshapes.
+inline constexpr Rename kVRoid[] = {
+    {"aa", "Fcl_MTH_A"}, {"ih", "Fcl_MTH_I"}, {"ou", "Fcl_MTH_U"}, {"ee", "Fcl_MTH_E"}, {"oh", "Fcl_MTH_O"},
+};
+
+// Daz Genesis 8 viseme controls (exported meshes prefix them, e.g. "Genesis8Female__eCTRLvAA";
+// the bindings match a name after its last "__" or ".").
+inline constexpr Rename kDazGenesis8[] = {
+    {"PP", "eCTRLvM"},  {"FF", "eCTRLvF"},  {"TH", "eCTRLvTH"}, {"DD", "eCTRLvT"},  {"kk", "eCTRLvK"},
+    {"CH", "eCTRLvSH"}, {"SS", "eCTRLvS"},  {"nn", "eCTRLvL"},  {"RR", "eCTRLvER"}, {"aa", "eCTRLvAA"},
+    {"E", "eCTRLvEE"},  {"ih", "eCTRLvIH"}, {"oh", "eCTRLvOW"}, {"ou", "eCTRLvUW"},
+};
+
+// Character Creator 3/4 (Reallusion) "8+7 phoneme pair" shapes: 8 lip shapes and 7 tongue
+// shapes, blended by the core from its 18 visemes. The tongue shapes sit on the tongue mesh.
+inline constexpr const char kCharacterCreatorRig[] =
+    "{\"name\":\"character-creator\",\"channels\":[\"V_Open\",\"V_Explosive\",\"V_Dental_Lip\",\"V_Tight_O\","
+    "\"V_Tight\",\"V_Wide\",\"V_Affricate\",\"V_Lip_Open\",\"V_Tongue_up\",\"V_Tongue_Raise\",\"V_Tongue_Out\","
+    "\"V_Tongue_Narrow\",\"V_Tongue_Lower\",\"V_Tongue_Curl_U\",\"V_Tongue_Curl_D\"],\"map\":{"
+    "\"AAA\":[[\"V_Open\",1.0],[\"V_Tongue_Lower\",0.4]],"
+    "\"AHH\":[[\"V_Open\",0.7],[\"V_Wide\",0.2]],"
+    "\"EHH\":[[\"V_Open\",0.4],[\"V_Wide\",0.6]],"
+    "\"IEE\":[[\"V_Wide\",0.9],[\"V_Open\",0.1],[\"V_Tongue_Raise\",0.3]],"
+    "\"OHH\":[[\"V_Tight_O\",0.6],[\"V_Open\",0.4]],"
+    "\"UUU\":[[\"V_Tight_O\",1.0]],"
+    "\"Schwa\":[[\"V_Open\",0.3],[\"V_Lip_Open\",0.2]],"
+    "\"MMM\":[[\"V_Explosive\",1.0]],"
+    "\"FFF\":[[\"V_Dental_Lip\",1.0]],"
+    "\"TH\":[[\"V_Tongue_Out\",1.0],[\"V_Lip_Open\",0.4]],"
+    "\"TTT\":[[\"V_Tongue_up\",1.0],[\"V_Lip_Open\",0.4]],"
+    "\"SSS\":[[\"V_Tight\",0.5],[\"V_Wide\",0.4],[\"V_Tongue_Narrow\",0.6]],"
+    "\"SSH\":[[\"V_Affricate\",1.0],[\"V_Tongue_Curl_D\",0.3]],"
+    "\"GK\":[[\"V_Tongue_Raise\",1.0],[\"V_Lip_Open\",0.4]],"
+    "\"L\":[[\"V_Tongue_up\",0.8],[\"V_Open\",0.25]],"
+    "\"N\":[[\"V_Tongue_up\",0.8],[\"V_Lip_Open\",0.2]],"
+    "\"RRR\":[[\"V_Tongue_Curl_U\",1.0],[\"V_Tight_O\",0.4]]"
+    "}}";
+
+inline constexpr Character kCharacters[] = {
+    {"ARKit", "\"arkit\"", nullptr, 0},
+    {"ReadyPlayerMe", "\"rpm\"", nullptr, 0},
+    {"Oculus", "\"oculus\"", nullptr, 0},
+    {"VRChat", "\"oculus\"", kVRChat, sizeof kVRChat / sizeof kVRChat[0]},
+    {"VRM", "\"vrm\"", nullptr, 0},
+    {"VRoid", "\"vrm\"", kVRoid, sizeof kVRoid / sizeof kVRoid[0]},
+    {"CharacterCreator", kCharacterCreatorRig, nullptr, 0},
+    {"DazGenesis8", "\"oculus\"", kDazGenesis8, sizeof kDazGenesis8 / sizeof kDazGenesis8[0]},
+};
+
+inline constexpr std::size_t kCharacterCount = sizeof kCharacters / sizeof kCharacters[0];
+
+}  // namespace characters
+}  // namespace lipsync

@@ -1,0 +1,38 @@
+// Blueprint-visible enums. ELipsyncCharacter's order is lipsync::characters::kCharacters'
+// (LipsyncCharacterTables.h) and C#'s LipsyncCharacter; tests/bindings.rs checks all three.
+#pragma once
+
+#include "CoreMinimal.h"
+
+#include "LipsyncTypes.generated.h"
+
+UENUM(BlueprintType)
+enum class ELipsyncCharacter : uint8
+{
+	ARKit,
+	ReadyPlayerMe,
+	Oculus,
+	VRChat,
+	VRM,
+	VRoid,
+	CharacterCreator,
+	DazGenesis8,
+};
+
+UENUM(BlueprintType)
+enum class ELipsyncVoice : uint8
+{
+	Auto,
+	Male,
+	Female,
+	Child,
+};
+
+/** Character tables as engine types. */
+struct LIPSYNC_API FLipsyncCharacters
+{
+	/** The JSON value of the session config's "rig" key for a character. */
+	static FString RigJson(ELipsyncCharacter Character);
+	/** Channel -> morph target renames (channels not listed keep their name). */
+	static TMap<FName, FName> MorphMap(ELipsyncCharacter Character);
+};

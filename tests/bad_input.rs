@@ -1,0 +1,586 @@
+//! Bad input to the live API: hostile audio, hostile phoneme streams, impossible
+//! configurations. Every case ends in its documented outcome (an error naming the problem, or
+//! a defined fallback) and every sampled weight is finite and in [0, 1]. Nothing panics.
+//!
+//! `cargo test --release --test bad_input`
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use lipsync::analysis::{Analyzer, AnalyzerConfig, ConfigError};
+use lipsync::stream::{AudioInput, PhonemeInput, PushError, SampleError, Session, SessionConfig, MAX_TIME_S};
+
+const RATE: u32 = 16_000;
+
+fn config() -> SessionConfig {
+    SessionConfig {
+        sample_rate: RATE,
+        alphabet: "ipa".into(),
+        ring_s: 4.0,
+        ..SessionConfig::default()
+    }
+}
+
+fn session(config: &SessionConfig) -> (Session, AudioInput) {
+    Session::new(config).expect("valid config")
+}
+
+/// Phonemes of "papa sees" every 0.6 s over `dur_s`.
+fn speech(input: &PhonemeInput, dur_s: f64) {
+    let word = [
+        ("p", 0.08),
+        ("a", 0.15),
+        ("p", 0.08),
+        ("a", 0.12),
+        ("s", 0.1),
+        ("i", 0.07),
+    ];
+    let mut t = 0.05;
+    while t < dur_s - 0.6 {
+        for (s, d) in word {
+            input.push_phoneme(s, t, t + d).expect("push");
+            t += d;
+        }
+    }
+}
+
+/// Asserts every weight is finite and in [0, 1]; returns their sum.
+fn check(weights: &[f32], context: &str) -> f32 {
+    for (i, &w) in weights.iter().enumerate() {
+        assert!(
+            w.is_finite() && (0.0..=1.0).contains(&w),
+            "{context}: channel {i} = {w}"
+        );
+    }
+    weights.iter().sum()
+}
+
+/// Samples at 60 fps over `[0, dur_s]`; returns the largest weight sum.
+fn sample_all(s: &mut Session, dur_s: f64, context: &str) -> f32 {
+    let mut out = vec![0.0; s.channel_count()];
+    let mut peak = 0.0f32;
+    let frames = (dur_s * 60.0) as usize;
+    for k in 0..=frames {
+        let t = k as f64 / 60.0;
+        s.sample(t, &mut out).expect("sample");
+        peak = peak.max(check(&out, &format!("{context} t={t:.3}")));
+        for &src in s.last_sources() {
+            assert!(
+                src.is_finite() && (0.0..=1.0).contains(&src),
+                "{context}: source {src}"
+            );
+        }
+    }
+    peak
+}
+
+/// Pushes `samples` in 256-frame blocks with phonemes for speech over it, then samples it all.
+fn run_signal(samples: &[f32], context: &str) -> (f32, Session) {
+    let (mut s, mut audio) = session(&config());
+    speech(&s.phoneme_input(), samples.len() as f64 / f64::from(RATE));
+    for block in samples.chunks(256) {
+        audio.push_audio(block);
+    }
+    let dur = samples.len() as f64 / f64::from(RATE);
+    let peak = sample_all(&mut s, dur, context);
+    assert_eq!(s.analysed_frames(), samples.len() as u64, "{context}: the clock");
+    assert_eq!(s.counters().dropped_frames, 0, "{context}");
+    (peak, s)
+}
+
+/// A speech-like voiced signal: a 150 Hz pulse-ish tone at about −20 dBFS.
+fn voice(n: usize) -> Vec<f32> {
+    (0..n)
+        .map(|i| {
+            let t = i as f32 / RATE as f32;
+            let p = (t * 150.0).fract();
+            0.1 * ((2.0 * std::f32::consts::PI * 150.0 * t).sin() + 0.5 * (1.0 - 2.0 * p))
+        })
+        .collect()
+}
+
+/// xorshift noise in [-1, 1).
+fn noise(n: usize, seed: u32) -> Vec<f32> {
+    let mut x = seed.max(1);
+    (0..n)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x as f32 / u32::MAX as f32) * 2.0 - 1.0
+        })
+        .collect()
+}
+
+const N: usize = 2 * RATE as usize;
+
+#[test]
+fn nan_and_infinite_samples_are_silence_and_never_reach_the_weights() {
+    for (name, bad) in [
+        ("NaN", f32::NAN),
+        ("+Inf", f32::INFINITY),
+        ("-Inf", f32::NEG_INFINITY),
+    ] {
+        // All bad.
+        let (peak, _) = run_signal(&vec![bad; N], name);
+        assert!(peak > 0.0, "{name}: the phonemes still animate (neutral weights)");
+        // Sprinkled into a voice.
+        let mut v = voice(N);
+        for x in v.iter_mut().step_by(97) {
+            *x = bad;
+        }
+        run_signal(&v, &format!("{name} sprinkled"));
+        // The analyzer marks the frames invalid and keeps its numbers finite.
+        let mut a = Analyzer::new(AnalyzerConfig {
+            sample_rate: RATE,
+            ..AnalyzerConfig::default()
+        })
+        .expect("analyzer");
+        let mut frames = 0;
+        let mut invalid = 0;
+        a.process(&vec![bad; 8000], |f| {
+            frames += 1;
+            invalid += usize::from(!f.valid);
+            assert!(
+                f.f0_hz.is_finite() && f.rms_db.is_finite() && f.confidence.is_finite(),
+                "{f:?}"
+            );
+            assert!(!f.voiced, "{name}: a bad frame is unvoiced");
+        });
+        assert!(frames > 0 && invalid > 0, "{name}: {invalid} of {frames} invalid");
+        let st = a.stats();
+        assert!(
+            format!("{st:?}").find("NaN").is_none(),
+            "{name}: stats stay finite: {st:?}"
+        );
+    }
+}
+
+#[test]
+fn denormals_clipping_dc_silence_and_noise() {
+    let denormal = f32::from_bits(1); // the smallest subnormal
+    let signals: Vec<(&str, Vec<f32>)> = vec![
+        (
+            "denormals",
+            (0..N)
+                .map(|i| if i % 2 == 0 { denormal } else { -denormal })
+                .collect(),
+        ),
+        (
+            "full-scale clipping",
+            voice(N).iter().map(|x| (x * 100.0).clamp(-1.0, 1.0)).collect(),
+        ),
+        (
+            "beyond full scale (±1e6)",
+            voice(N).iter().map(|x| x * 1e7).collect(),
+        ),
+        (
+            "f32::MAX square",
+            (0..N)
+                .map(|i| if (i / 40) % 2 == 0 { f32::MAX } else { -f32::MAX })
+                .collect(),
+        ),
+        ("DC offset 0.5", voice(N).iter().map(|x| x + 0.5).collect()),
+        ("DC only 1.0", vec![1.0; N]),
+        ("silence", vec![0.0; N]),
+        ("white noise", noise(N, 7)),
+    ];
+    for (name, samples) in &signals {
+        let (peak, _) = run_signal(samples, name);
+        assert!(peak > 0.0, "{name}: phonemes still animate");
+    }
+}
+
+#[test]
+fn one_sample_and_zero_sample_blocks() {
+    let (mut s, mut audio) = session(&config());
+    speech(&s.phoneme_input(), 1.0);
+    let v = voice(RATE as usize);
+    let mut out = vec![0.0; s.channel_count()];
+    for (i, x) in v.iter().enumerate() {
+        assert_eq!(audio.push_audio(&[]), 0, "an empty block drops nothing");
+        assert_eq!(audio.push_audio(std::slice::from_ref(x)), 0);
+        if i % 160 == 0 {
+            s.sample(i as f64 / f64::from(RATE), &mut out).expect("sample");
+            check(&out, "1-sample blocks");
+        }
+    }
+    assert_eq!(audio.clock_frames(), RATE as u64);
+    sample_all(&mut s, 1.0, "1-sample blocks");
+    assert_eq!(
+        s.analysed_frames(),
+        RATE as u64,
+        "empty blocks do not move the clock"
+    );
+
+    // Stereo: a trailing partial frame (one sample) is ignored, not half-counted.
+    let (mut s, mut audio) = session(&SessionConfig {
+        channels: 2,
+        ..config()
+    });
+    for _ in 0..1000 {
+        audio.push_audio(&[0.1]);
+        audio.push_audio(&[]);
+    }
+    assert_eq!(audio.clock_frames(), 0);
+    audio.push_audio(&[0.1, 0.2, 0.3]);
+    assert_eq!(audio.clock_frames(), 1);
+    s.sample(0.0, &mut out).expect("sample");
+    check(&out, "stereo partial frame");
+}
+
+#[test]
+fn a_block_longer_than_the_ring_drops_the_rest_counts_it_and_keeps_the_clock() {
+    let cfg = SessionConfig {
+        ring_s: 0.05,
+        ..config()
+    };
+    let (mut s, mut audio) = session(&cfg);
+    speech(&s.phoneme_input(), 10.0);
+    let big = voice(10 * RATE as usize);
+    let dropped = audio.push_audio(&big);
+    assert!(dropped > 0 && dropped < big.len(), "{dropped}");
+    assert_eq!(s.counters().dropped_frames, dropped as u64);
+    assert_eq!(
+        audio.clock_frames(),
+        big.len() as u64,
+        "dropped frames still count on the clock"
+    );
+    sample_all(&mut s, 10.0, "block longer than the ring");
+    assert_eq!(
+        s.analysed_frames(),
+        big.len() as u64,
+        "dropped frames filled: no clock drift"
+    );
+    // Recovers: the next block fits and nothing more is dropped.
+    assert_eq!(audio.push_audio(&voice(256)), 0);
+    assert_eq!(s.counters().dropped_frames, dropped as u64);
+}
+
+#[test]
+fn impossible_sample_rates_are_refused_naming_sample_rate() {
+    for rate in [0u32, 1, 7_999, 192_001, 1_000_000_000, u32::MAX] {
+        let err = Session::new(&SessionConfig {
+            sample_rate: rate,
+            ..config()
+        })
+        .expect_err("refused");
+        assert!(err.to_string().contains("sample_rate"), "{rate}: {err}");
+        assert!(err.to_string().contains(&rate.to_string()), "{rate}: {err}");
+        let e = Analyzer::new(AnalyzerConfig {
+            sample_rate: rate,
+            ..AnalyzerConfig::default()
+        })
+        .expect_err("refused");
+        assert_eq!(e, ConfigError::SampleRate(rate));
+        let json = format!("{{\"sample_rate\": {rate}}}");
+        let err = Session::from_json(&json).expect_err("refused");
+        assert!(err.to_string().contains("sample_rate"), "{err}");
+    }
+    // Beyond u32 in JSON: a parse error naming the value, not a wrap-around.
+    let err = Session::from_json("{\"sample_rate\": 1e12}").expect_err("refused");
+    assert!(err.to_string().starts_with("config:"), "{err}");
+    let err = Session::from_json("{\"sample_rate\": -48000}").expect_err("refused");
+    assert!(err.to_string().starts_with("config:"), "{err}");
+    // The edges work.
+    for rate in [8_000u32, 192_000] {
+        let (mut s, mut audio) = session(&SessionConfig {
+            sample_rate: rate,
+            ..config()
+        });
+        speech(&s.phoneme_input(), 1.0);
+        audio.push_audio(&noise(rate as usize, 3));
+        sample_all(&mut s, 1.0, &format!("{rate} Hz"));
+    }
+}
+
+#[test]
+fn channel_counts_outside_1_to_64_are_refused_naming_channels() {
+    for channels in [0u16, 65, 300, u16::MAX] {
+        let err = Session::new(&SessionConfig { channels, ..config() }).expect_err("refused");
+        assert!(err.to_string().contains("channels"), "{channels}: {err}");
+        assert!(
+            err.to_string().contains(&channels.to_string()),
+            "{channels}: {err}"
+        );
+    }
+    let err = Session::from_json("{\"channels\": 300}").expect_err("refused");
+    assert!(err.to_string().contains("channels"), "{err}");
+    let err = Session::from_json("{\"channels\": 70000}").expect_err("refused");
+    assert!(err.to_string().starts_with("config:"), "{err}");
+    // 64 works, downmixed.
+    let (mut s, mut audio) = session(&SessionConfig {
+        channels: 64,
+        ..config()
+    });
+    assert_eq!(audio.channels(), 64);
+    speech(&s.phoneme_input(), 1.0);
+    let mono = voice(RATE as usize);
+    let inter: Vec<f32> = mono.iter().flat_map(|&x| std::iter::repeat_n(x, 64)).collect();
+    assert_eq!(audio.push_audio(&inter), 0);
+    sample_all(&mut s, 1.0, "64 channels");
+    assert_eq!(s.analysed_frames(), RATE as u64);
+}
+
+#[test]
+fn other_impossible_settings_are_refused_naming_the_key() {
+    let cases = [
+        ("{\"ring_s\": 0}", "ring_s"),
+        ("{\"ring_s\": 1e9}", "ring_s"),
+        ("{\"history_s\": -1}", "history_s"),
+        ("{\"stats_window_s\": 0}", "stats_window_s"),
+        ("{\"max_phonemes\": 0}", "max_phonemes"),
+        ("{\"max_phonemes\": 18446744073709551615}", "max_phonemes"),
+        ("{\"queue_capacity\": 1}", "queue_capacity"),
+        ("{\"fmin_hz\": 1000, \"fmax_hz\": 100}", "F0 range"),
+        ("{\"voice\": \"robot\"}", "voice"),
+        ("{\"rig\": \"nope\"}", "rig"),
+        ("{\"alphabet\": \"klingon\"}", "alphabet"),
+        ("{\"unknown_symbols\": \"ignore\"}", "unknown_symbols"),
+        ("{\"no_such_key\": 1}", "no_such_key"),
+        ("[1, 2]", "object"),
+        ("\"arkit\"", "object"),
+        ("{", "config"),
+    ];
+    for (json, needle) in cases {
+        let err = Session::from_json(json).expect_err(json);
+        assert!(err.to_string().contains(needle), "{json}: {err}");
+    }
+}
+
+#[test]
+fn bad_phonemes_are_refused_with_the_reason_and_counted() {
+    let (mut s, mut audio) = session(&config());
+    let input = s.phoneme_input();
+    // Unknown symbols: an error naming the symbol, counted.
+    match input.push_phoneme("QQQ", 0.1, 0.2) {
+        Err(PushError::Phoneme(e)) => assert_eq!(e.symbol(), "QQQ"),
+        other => panic!("{other:?}"),
+    }
+    match input.push_phonemes(&[("a", 0.1, 0.2), ("☃", 0.2, 0.3)]) {
+        Err(PushError::Phoneme(e)) => {
+            assert_eq!(e.position(), 1);
+            assert!(e.to_string().contains('☃'), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(s.counters().unknown_symbols, 2);
+    // Empty strings and whitespace are pauses.
+    input.push_phoneme("", 0.3, 0.4).expect("empty is a pause");
+    input.push_phoneme("   ", 0.4, 0.5).expect("blank is a pause");
+    input.push_phonemes::<&str>(&[]).expect("an empty batch");
+    // Bad times.
+    let bad = [
+        (0.5, 0.5),   // zero duration
+        (0.6, 0.5),   // end before start
+        (-0.1, 0.5),  // negative start
+        (-1.0, -0.5), // negative both
+        (f64::NAN, 0.5),
+        (0.5, f64::NAN),
+        (f64::INFINITY, f64::INFINITY),
+        (0.0, f64::INFINITY),
+        (f64::NEG_INFINITY, 0.5),
+        (3.15e7, 3.15e7 + 0.1),  // a year ahead
+        (0.0, MAX_TIME_S * 2.0), // ends beyond the horizon
+        (f64::MAX / 2.0, f64::MAX),
+    ];
+    let before = s.counters().rejected_phonemes;
+    for (a, b) in bad {
+        match input.push_phoneme("a", a, b) {
+            Err(e @ PushError::InvalidTime { .. }) => {
+                assert!(e.to_string().contains("invalid phoneme times"), "{e}")
+            }
+            other => panic!("{a}–{b}: {other:?}"),
+        }
+        assert!(
+            matches!(
+                input.push_phonemes(&[("a", 1.0, 1.1), ("a", a, b)]),
+                Err(PushError::InvalidTime { .. })
+            ),
+            "batch {a}–{b}"
+        );
+        let e = input.clear_after(a);
+        assert!(a.is_finite() == e.is_ok(), "clear_after({a}): {e:?}");
+    }
+    assert_eq!(s.counters().rejected_phonemes - before, 2 * bad.len() as u64);
+    // Days ahead (but within MAX_TIME_S) is accepted and harmless.
+    input.push_phoneme("a", 9.0e6, 9.0e6 + 0.1).expect("days ahead");
+    audio.push_audio(&voice(RATE as usize));
+    sample_all(&mut s, 1.0, "after bad phonemes");
+    let mut out = vec![0.0; s.channel_count()];
+    s.sample(9.0e6 + 0.075, &mut out).expect("far ahead");
+    check(&out, "days ahead");
+    // Bad sampling: errors, `out` untouched.
+    out.fill(7.0);
+    for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert_eq!(s.sample(t, &mut out), Err(SampleError::InvalidTime));
+    }
+    assert!(out.iter().all(|&w| w == 7.0), "out untouched on error");
+    let n = s.channel_count();
+    assert_eq!(
+        s.sample(0.5, &mut out[..n - 1]),
+        Err(SampleError::BufferTooSmall {
+            needed: n,
+            given: n - 1
+        })
+    );
+    // Extreme but finite times are answered.
+    for t in [-1e300, -1.0, 0.0, 1e300, f64::MAX, f64::MIN] {
+        s.sample(t, &mut out).expect("finite time");
+        check(&out, &format!("t={t}"));
+    }
+}
+
+#[test]
+fn unknown_symbols_as_rest_are_counted_and_pause() {
+    let (mut s, mut audio) = session(&SessionConfig {
+        unknown_symbols: "rest".into(),
+        ..config()
+    });
+    let input = s.phoneme_input();
+    for (i, sym) in [
+        "QQQ",
+        "☃",
+        "\u{0}",
+        "\u{202e}",
+        "a\tb",
+        "🙂🙂",
+        &"x".repeat(100_000),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let t = i as f64 * 0.1;
+        input.push_phoneme(sym, t, t + 0.1).expect("rest");
+    }
+    assert_eq!(s.counters().unknown_symbols, 7);
+    audio.push_audio(&voice(RATE as usize));
+    let peak = sample_all(&mut s, 1.0, "unknown as rest");
+    assert!(peak >= 0.0);
+}
+
+#[test]
+fn overlapping_and_duplicate_phonemes_stay_bounded() {
+    let (mut s, mut audio) = session(&config());
+    let input = s.phoneme_input();
+    for _ in 0..20 {
+        input.push_phoneme("a", 0.2, 0.5).expect("duplicate");
+    }
+    // Every phoneme overlapping every other.
+    for (i, sym) in ["p", "a", "i", "u", "f", "s", "m", "o", "e", "t"]
+        .iter()
+        .enumerate()
+    {
+        let t = 0.3 + i as f64 * 0.01;
+        input.push_phoneme(sym, t, t + 0.6).expect("overlap");
+        input.push_phoneme(sym, 0.0, 2.0).expect("spans all");
+    }
+    // Nested and touching.
+    input.push_phoneme("m", 1.0, 1.5).expect("outer");
+    input.push_phoneme("a", 1.1, 1.2).expect("inner");
+    input.push_phoneme("a", 1.2, 1.2 + 1e-12).expect("tiny");
+    audio.push_audio(&voice(2 * RATE as usize));
+    let peak = sample_all(&mut s, 2.0, "overlaps");
+    assert!(peak > 0.0);
+}
+
+/// The scheduled-phoneme count.
+fn scheduled(s: &Session) -> usize {
+    s.scheduled_phonemes()
+}
+
+#[test]
+fn the_queue_refuses_beyond_its_capacity_exactly() {
+    let cfg = SessionConfig {
+        queue_capacity: 64,
+        max_phonemes: 32,
+        ..config()
+    };
+    let (mut s, _audio) = session(&cfg);
+    let input = s.phoneme_input();
+    for i in 0..64 {
+        input.push_phoneme("a", i as f64, i as f64 + 0.5).expect("fits");
+    }
+    assert_eq!(input.push_phoneme("a", 100.0, 100.5), Err(PushError::QueueFull));
+    // A batch that would not fit is refused whole.
+    assert_eq!(
+        input.push_phonemes(&[("a", 101.0, 101.5)]),
+        Err(PushError::QueueFull)
+    );
+    assert_eq!(s.counters().rejected_phonemes, 2);
+    s.update();
+    assert_eq!(scheduled(&s), 32, "capped at max_phonemes");
+    assert_eq!(s.counters().evicted_phonemes, 32, "the oldest 32 evicted");
+    // The oldest went: phoneme 0..31 are gone, the mouth rests there; 32..63 remain.
+    let mut out = vec![0.0; s.channel_count()];
+    s.sample(5.3, &mut out).expect("sample");
+    let early = s.last_sources()[1..18].iter().sum::<f32>(); // visemes, Rest excluded
+    s.sample(40.3, &mut out).expect("sample");
+    let late = s.last_sources()[1..18].iter().sum::<f32>();
+    assert!(early < 1e-6 && late > 0.1, "evicted {early}, kept {late}");
+    // After a drain the queue takes more.
+    input.push_phoneme("a", 200.0, 200.5).expect("after a drain");
+}
+
+#[test]
+fn a_million_phonemes_in_a_burst_keep_memory_bounded() {
+    const BURST: usize = 1_000_000;
+    let cfg = SessionConfig {
+        max_phonemes: 512,
+        queue_capacity: 1024,
+        ..config()
+    };
+    let (mut s, mut audio) = session(&cfg);
+    let input = s.phoneme_input();
+    let done = Arc::new(AtomicBool::new(false));
+    let pusher = {
+        let done = Arc::clone(&done);
+        std::thread::spawn(move || {
+            let (mut ok, mut full) = (0u64, 0u64);
+            for i in 0..BURST {
+                // 10 ms each: 10 000 s of speech, all ahead of the sampling.
+                let t = 1.0 + i as f64 * 0.01;
+                match input.push_phoneme(if i % 2 == 0 { "a" } else { "p" }, t, t + 0.01) {
+                    Ok(()) => ok += 1,
+                    Err(PushError::QueueFull) => full += 1,
+                    Err(e) => panic!("{e}"),
+                }
+            }
+            done.store(true, Ordering::Release);
+            (ok, full)
+        })
+    };
+    let mut out = vec![0.0; s.channel_count()];
+    let block = voice(267);
+    let mut max_seen = 0;
+    let mut k = 0u64;
+    while !done.load(Ordering::Acquire) {
+        audio.push_audio(&block);
+        let t = k as f64 / 60.0;
+        s.sample(t, &mut out).expect("sample");
+        check(&out, "burst");
+        max_seen = max_seen.max(scheduled(&s));
+        assert!(max_seen <= 512, "scheduled {max_seen} > max_phonemes");
+        k += 1;
+    }
+    let (ok, full) = pusher.join().expect("pusher");
+    s.update();
+    max_seen = max_seen.max(scheduled(&s));
+    let c = s.counters();
+    eprintln!(
+        "burst: {ok} queued, {full} refused (queue full), {} evicted, {} late, {max_seen} at most scheduled, {k} samples",
+        c.evicted_phonemes, c.late_phonemes
+    );
+    assert_eq!(ok + full, BURST as u64);
+    assert_eq!(c.rejected_phonemes, full, "every refusal counted");
+    assert!(max_seen <= 512);
+    assert!(ok > 512, "enough got through to evict ({ok})");
+    // What was queued is either scheduled now, evicted, or forgotten behind the history (the
+    // scheduler's own trimming, not counted): never more than the cap.
+    assert!(c.evicted_phonemes + scheduled(&s) as u64 <= ok);
+    assert!(c.evicted_phonemes >= ok.saturating_sub(512 + 2 * 1024), "{c:?}");
+    for t in [0.0, 5.0, 9_000.0, 10_000.5] {
+        s.sample(t, &mut out).expect("sample");
+        check(&out, "after the burst");
+    }
+}

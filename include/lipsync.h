@@ -429,6 +429,18 @@ lipsync_status lipsync_session_latency(const struct lipsync_session *session,
                                        struct lipsync_latency *out);
 
 /**
+ * How far the output runs behind the audio clock, in seconds: in `"mode": "audio_only"` the
+ * estimator's delay (sample at most this far behind the newest audio pushed, or delay
+ * playback by it, like OVRLipSync's `frameDelay`); 0 in the phoneme mode, whose timing comes
+ * from the phonemes. 0 for a NULL `session`. Any thread, concurrently with everything but
+ * `free`; audio-thread safe. Works on a poisoned handle.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+double lipsync_session_output_delay_s(const struct lipsync_session *session);
+
+/**
  * The number of floats `lipsync_session_sample` writes: the rig's channel count. 0 for a NULL
  * `session`. Any thread, concurrently with everything but `free`; audio-thread safe. Works on
  * a poisoned handle.

@@ -19,6 +19,7 @@
 //! - [`synth`]: test signals with known F0, and a scorer for pitch tracks.
 //! - [`plot`]: viseme curves over time as a PNG, like the paper's Figure 5.
 //! - [`html`]: a self-contained browser preview page: player, curves, and a 2D mouth.
+//! - [`audio_only`]: visemes from audio alone (microphones), with a declared delay.
 //! - [`ffi`]: the C ABI (`include/lipsync.h`).
 //!
 //! Thread safety is stated on each type. Nothing in this crate spawns a thread unless a type's
@@ -27,6 +28,7 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
+pub mod audio_only;
 pub mod bake;
 pub mod coarticulation;
 pub mod expressive;

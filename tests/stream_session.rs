@@ -380,8 +380,15 @@ fn a_full_ring_drops_and_counts_and_keeps_the_clock() {
     }
     assert!(dropped as f64 > 2.0 * f64::from(rate), "{dropped}");
     assert_eq!(s.counters().dropped_frames, dropped as u64);
-    s.update();
+    // Each drain does a bounded amount of work (a ring's worth of audio and of fill), so the
+    // clock catches up over a few calls, never stalling one.
     let pushed = (3 * rate / 256 * 256) as f64 / f64::from(rate);
+    let mut calls = 0;
+    while s.analysed_s() < pushed - 1e-9 && calls < 100 {
+        s.update();
+        calls += 1;
+    }
+    assert!(calls <= 8, "caught up in {calls} drains");
     assert!(
         (s.analysed_s() - pushed).abs() < 1e-9,
         "{} vs {pushed}",
@@ -547,4 +554,43 @@ fn interleaved_channels_are_downmixed_alike() {
         let (d, at) = max_diff(&run(channels), &mono);
         assert!(d < 1e-5, "{channels} channels differ by {d} at frame {at}");
     }
+}
+
+#[test]
+fn audio_only_mode_drives_the_mouth_without_phonemes() {
+    let (samples, rate, track) = clip("male_normal");
+    let cfg = SessionConfig {
+        mode: "audio_only".into(),
+        ..config(rate)
+    };
+    let (mut s, mut audio) = Session::new(&cfg).expect("session");
+    assert!(s.is_audio_only());
+    let delay = s.latency().output_delay_s;
+    assert!(delay > 0.0 && delay < 0.1, "declared delay {delay}");
+    let mut out = vec![0.0; s.channel_count()];
+    // Silence first: rest.
+    audio.push_audio(&vec![0.0; rate as usize / 2]);
+    s.sample(0.2, &mut out).expect("sample");
+    assert!(out.iter().all(|&w| w < 0.05), "silence is rest: {out:?}");
+    // Then the clip, shifted by the half second of silence; sample every open vowel midpoint.
+    push_all(&mut audio, &samples);
+    let mut open = 0;
+    let mut vowels = 0;
+    for item in &track.items {
+        let sym = symbol(&item.label);
+        if ["ɑː", "æ", "ʌ", "ɔː"].contains(&sym.as_str()) {
+            vowels += 1;
+            s.sample(0.5 + 0.5 * (item.start_s + item.end_s), &mut out)
+                .expect("sample");
+            open += usize::from(s.last_sources()[Viseme::COUNT] > 0.2);
+        }
+    }
+    assert!(
+        vowels >= 5 && open * 10 >= vowels * 7,
+        "{open} of {vowels} open vowels open the jaw"
+    );
+    let bad = Session::from_json(r#"{"mode": "telepathy"}"#)
+        .expect_err("bad mode")
+        .to_string();
+    assert!(bad.contains("telepathy"), "{bad}");
 }

@@ -38,6 +38,10 @@
 #[macro_use]
 mod guard;
 mod cast;
+/// espeak-ng imports (feature `espeak`): Rust-side only, kept out of the header.
+/// cbindgen:ignore
+#[cfg(feature = "espeak")]
+pub mod espeak;
 mod result;
 mod session;
 

@@ -48,6 +48,8 @@ pub(crate) struct Handle {
     channel_names: Box<[CString]>,
     /// The session's latency figures (immutable).
     latency: lipsync_latency,
+    /// The output's delay behind the audio clock (immutable; audio-only mode).
+    output_delay_s: f64,
     /// Set when a panic escaped the session or the audio half.
     poisoned: AtomicBool,
 }
@@ -282,6 +284,7 @@ pub unsafe extern "C" fn lipsync_session_new(
                 max_onset_s: l.max_onset_s,
                 phoneme_lead_s: l.phoneme_lead_s,
             },
+            output_delay_s: l.output_delay_s,
             session: UnsafeCell::new(session),
             session_busy: AtomicBool::new(false),
             audio: UnsafeCell::new(audio),
@@ -601,6 +604,23 @@ pub unsafe extern "C" fn lipsync_session_latency(
         // SAFETY: non-NULL and valid for a write by the caller's contract.
         unsafe { out.write(h.latency) };
         Ok(())
+    })
+}
+
+/// How far the output runs behind the audio clock, in seconds: in `"mode": "audio_only"` the
+/// estimator's delay (sample at most this far behind the newest audio pushed, or delay
+/// playback by it, like OVRLipSync's `frameDelay`); 0 in the phoneme mode, whose timing comes
+/// from the phonemes. 0 for a NULL `session`. Any thread, concurrently with everything but
+/// `free`; audio-thread safe. Works on a poisoned handle.
+///
+/// # Safety
+/// `session` is NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_output_delay_s(session: *const lipsync_session) -> f64 {
+    ffi_guard_or!("lipsync_session_output_delay_s", 0.0, {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let h = unsafe { handle(session, cstr!("lipsync_session_output_delay_s: session is NULL"))? };
+        Ok(h.output_delay_s)
     })
 }
 

@@ -3,6 +3,7 @@
 use serde::Deserialize;
 
 use crate::analysis::{AnalyzerConfig, StatsConfig, VoiceProfile, SAMPLE_RATE_RANGE};
+use crate::audio_only::{AudioOnlyConfig, Profiles};
 use crate::bake::ModelConfig;
 use crate::coarticulation::CoarticulationConfig;
 use crate::expressive::WeightRange;
@@ -67,6 +68,14 @@ pub struct SessionConfig {
     pub weights: WeightRange,
     /// The coarticulation model.
     pub coarticulation: CoarticulationConfig,
+    /// `phonemes` (the default: phonemes plus audio) or `audio_only` (a microphone: visemes
+    /// estimated from the audio alone, `output_delay_s` behind it; pushed phonemes are ignored).
+    pub mode: String,
+    /// Audio-only mode: extra smoothing frames (0–8, 10 ms of delay each). Default 0.
+    pub audio_only_lookahead_frames: usize,
+    /// Audio-only mode: calibrated profiles (the JSON of `audio_only::Profiles::to_json`), or
+    /// `null` for the built-in ones.
+    pub audio_only_profiles: Option<serde_json::Value>,
 }
 
 impl Default for SessionConfig {
@@ -87,6 +96,9 @@ impl Default for SessionConfig {
             fmax_hz: 600.0,
             weights: WeightRange::default(),
             coarticulation: CoarticulationConfig::default(),
+            mode: "phonemes".into(),
+            audio_only_lookahead_frames: 0,
+            audio_only_profiles: None,
         }
     }
 }
@@ -99,6 +111,7 @@ pub(crate) struct Resolved {
     pub rig: Rig,
     pub alphabet: Option<Alphabet>,
     pub unknown: UnknownPolicy,
+    pub audio_only: Option<AudioOnlyConfig>,
 }
 
 impl SessionConfig {
@@ -191,12 +204,32 @@ impl SessionConfig {
             coarticulation: self.coarticulation,
         };
         model.validate()?;
+        let audio_only = match self.mode.trim().to_ascii_lowercase().as_str() {
+            "phonemes" => None,
+            "audio_only" => {
+                let profiles = match &self.audio_only_profiles {
+                    None | Some(serde_json::Value::Null) => Profiles::default(),
+                    Some(v) => Profiles::from_json(&v.to_string())
+                        .map_err(|e| format!("audio_only_profiles: {e}"))?,
+                };
+                let c = AudioOnlyConfig {
+                    sample_rate: self.sample_rate,
+                    lookahead_frames: self.audio_only_lookahead_frames,
+                    profiles,
+                    ..AudioOnlyConfig::default()
+                };
+                c.validate().map_err(|e| format!("audio_only: {e}"))?;
+                Some(c)
+            }
+            other => return Err(format!("mode '{other}' is not phonemes or audio_only")),
+        };
         Ok(Resolved {
             analyzer,
             model,
             rig,
             alphabet,
             unknown,
+            audio_only,
         })
     }
 }

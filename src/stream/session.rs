@@ -13,6 +13,7 @@ use super::audio::{AudioInput, Shared};
 use super::config::SessionConfig;
 use super::phonemes::{Message, PhonemeInput};
 use crate::analysis::{Analyzer, FrameHistory};
+use crate::audio_only::AudioOnly;
 use crate::bake::ModelConfig;
 use crate::coarticulation::Timeline;
 use crate::rig::{Rig, SOURCE_COUNT};
@@ -93,6 +94,10 @@ pub struct Latency {
     /// for the output to equal an offline bake (the longest onset plus half the speech-rate
     /// window, whose neighbours decide fast speech).
     pub phoneme_lead_s: f64,
+    /// In audio-only mode, how far behind the audio clock the estimate runs (like
+    /// OVRLipSync's `frameDelay`): sample at most this far behind the newest audio, or delay
+    /// playback by it. 0 in phoneme mode, where the timing comes from the phonemes.
+    pub output_delay_s: f64,
 }
 
 /// The game thread's half of a live session.
@@ -110,9 +115,13 @@ pub struct Session {
     history: FrameHistory,
     drain: Vec<f32>,
     filled_frames: u64,
+    /// Most dropped frames filled in per drain (one ring's worth).
+    fill_budget: u64,
     rig: Rig,
     model: ModelConfig,
     scheduler: Scheduler,
+    /// The audio-only (microphone) estimator, in `mode: "audio_only"`.
+    audio_only: Option<AudioOnly>,
     now_s: f64,
     history_s: f64,
     sources: [f32; SOURCE_COUNT],
@@ -152,9 +161,14 @@ impl Session {
             analyzer,
             drain: vec![0.0; DRAIN_CHUNK],
             filled_frames: 0,
+            fill_budget: ring_frames as u64,
             rig: r.rig,
             model: r.model,
             scheduler: Scheduler::new(r.model, config.max_phonemes),
+            audio_only: match r.audio_only {
+                Some(c) => Some(AudioOnly::new(c).map_err(|e| SessionError(format!("audio_only: {e}")))?),
+                None => None,
+            },
             now_s: f64::NEG_INFINITY,
             history_s: f64::from(config.history_s),
             sources: [0.0; SOURCE_COUNT],
@@ -214,6 +228,7 @@ impl Session {
             weight_settle_s: F0_WIDEN_S + self.analyzer.hop_s() + lookahead,
             max_onset_s: max_onset,
             phoneme_lead_s: max_onset + 0.5 * f64::from(c.rate_window_s),
+            output_delay_s: self.audio_only.as_ref().map_or(0.0, AudioOnly::delay_s),
         }
     }
 
@@ -261,21 +276,36 @@ impl Session {
             analyzer,
             history,
             drain,
+            audio_only,
+            fill_budget,
             ..
         } = self;
-        loop {
-            let n = consumer.pop_slice(drain);
+        // At most a ring's worth per call, for the same reason as the fill below.
+        let mut budget = *fill_budget as usize;
+        while budget > 0 {
+            let take = budget.min(drain.len());
+            let n = consumer.pop_slice(&mut drain[..take]);
             if n == 0 {
                 break;
             }
-            analyzer.process(&drain[..n], |f| {
+            budget -= n;
+            let block = &drain[..n];
+            analyzer.process(block, |f| {
                 history.push(f);
             });
+            if let Some(estimator) = audio_only.as_mut() {
+                estimator.process(block, |_| {});
+            }
         }
         // Frames the audio thread dropped take their place as invalid (NaN → silent) frames,
         // so the analysis clock stays on the audio clock.
+        // The work is bounded per call (a ring's worth), so a producer running absurdly fast
+        // (ALSA's null device delivers silence far faster than real time) cannot stall the
+        // game thread: the rest is filled on later calls.
         let dropped = self.shared.dropped_frames.load(Ordering::Relaxed);
-        let mut missing = dropped.saturating_sub(self.filled_frames);
+        let backlog = dropped.saturating_sub(self.filled_frames);
+        let mut missing = backlog.min(self.fill_budget);
+        let dropped = self.filled_frames + missing;
         if missing > 0 {
             self.drain.fill(f32::NAN);
             while missing > 0 {
@@ -284,11 +314,15 @@ impl Session {
                     analyzer,
                     history,
                     drain,
+                    audio_only,
                     ..
                 } = self;
                 analyzer.process(&drain[..n], |f| {
                     history.push(f);
                 });
+                if let Some(estimator) = audio_only.as_mut() {
+                    estimator.process(&drain[..n], |_| {});
+                }
                 missing -= n as u64;
             }
             self.filled_frames = dropped;
@@ -337,8 +371,16 @@ impl Session {
         self.update();
         self.now_s = self.now_s.max(t);
         self.shared.note_sampled(t);
-        self.scheduler.timeline().sample(t, &mut self.sources);
+        match &self.audio_only {
+            Some(estimator) => self.sources = estimator.sources_at(t),
+            None => self.scheduler.timeline().sample(t, &mut self.sources),
+        }
         Ok(self.rig.apply(&self.sources, out))
+    }
+
+    /// Whether the session runs the audio-only (microphone) mode.
+    pub fn is_audio_only(&self) -> bool {
+        self.audio_only.is_some()
     }
 
     /// The model's source weights (18 visemes, jaw, lip) of the last `sample`.

@@ -1,0 +1,218 @@
+//! Microphone puppet: the audio-only mode (no phonemes) drives a mouth from a live input device
+//! or a WAV file played in real time, drawn in the terminal, with the mode's delay shown.
+//!
+//! Run (Linux: Debian `libasound2-dev`):
+//!
+//! ```sh
+//! cargo run --release --features cpal --example mic_puppet                      # default input device
+//! cargo run --release --features cpal --example mic_puppet -- --device null --seconds 2   # ALSA's null device, headless
+//! cargo run --release --features cpal --example mic_puppet -- --input tests/data/speech/female_normal.wav
+//! ```
+//!
+//! The audio callback only pushes into the session's wait-free ring (`AudioInput::push_audio`);
+//! the main thread samples the session at 60 fps, `delay` behind the audio clock.
+
+use std::error::Error;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use cpal::traits::{DeviceTrait, HostTrait, StreamTrait};
+use lipsync::stream::{RigSpec, Session, SessionConfig};
+use lipsync::viseme::Viseme;
+
+/// Animate a mouth from a microphone, without phonemes.
+#[derive(Parser, Debug)]
+struct Args {
+    /// Input device: a cpal device id (`alsa:hw:0,0`), or `null` for ALSA's null device.
+    #[arg(long)]
+    device: Option<String>,
+    /// Play this WAV in real time instead of opening a device.
+    #[arg(long, value_name = "WAV")]
+    input: Option<PathBuf>,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    seconds: Option<f64>,
+}
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let args = Args::parse();
+    run(&args)
+}
+
+fn draw(
+    opening: f32,
+    width: f32,
+    closed: bool,
+    delay_ms: f64,
+    t: f64,
+    tty: bool,
+) -> Result<(), Box<dyn Error>> {
+    let w = 8 + (width * 14.0).round() as usize;
+    let h = if closed {
+        0
+    } else {
+        (opening * 4.0).round() as usize
+    };
+    let mut lines = Vec::with_capacity(6);
+    lines.push(format!("  {}", "_".repeat(w)));
+    if h == 0 {
+        lines.push(format!(" <{}>", "=".repeat(w)));
+    } else {
+        for _ in 0..h {
+            lines.push(format!(" |{}|", " ".repeat(w)));
+        }
+        lines.push(format!("  {}", "‾".repeat(w)));
+    }
+    while lines.len() < 6 {
+        lines.push(String::new());
+    }
+    let status = format!("t {t:6.2} s   delay {delay_ms:.0} ms   open {opening:.2}   width {width:.2}");
+    let mut out = std::io::stdout();
+    if tty {
+        write!(out, "\x1b[7A\r")?;
+        for l in &lines {
+            writeln!(out, "\x1b[2K{l}")?;
+        }
+        writeln!(out, "\x1b[2K{status}")?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn Error>> {
+    let mut config = SessionConfig {
+        mode: "audio_only".into(),
+        rig: RigSpec::Preset("paper".into()),
+        ..SessionConfig::default()
+    };
+    let file = match &args.input {
+        Some(p) => Some(lipsync::formats::read_wav(p)?),
+        None => None,
+    };
+    let host = cpal::default_host();
+    let device = if file.is_some() {
+        None
+    } else {
+        Some(match args.device.as_deref() {
+            None => host
+                .default_input_device()
+                .ok_or("no default input device (try --device null or --input FILE.wav)")?,
+            Some(n) => {
+                let id: cpal::DeviceId = if n.contains(':') {
+                    n.parse()?
+                } else {
+                    format!("alsa:{n}").parse()?
+                };
+                host.device_by_id(&id)
+                    .ok_or_else(|| format!("no input device '{n}'"))?
+            }
+        })
+    };
+    let stream_config = match &device {
+        Some(d) => {
+            let c: cpal::StreamConfig = d.default_input_config()?.config();
+            config.sample_rate = c.sample_rate;
+            config.channels = c.channels;
+            Some(c)
+        }
+        None => {
+            let f = file.as_ref().ok_or("no input")?;
+            config.sample_rate = f.sample_rate;
+            config.channels = f.channels;
+            None
+        }
+    };
+    let (mut session, audio) = Session::new(&config)?;
+    let delay = session.latency().output_delay_s;
+    let stop = Arc::new(AtomicBool::new(false));
+
+    // The audio thread: a device callback, or a file player paced to the wall clock.
+    let mut audio = Some(audio);
+    let _stream = match (&device, stream_config) {
+        (Some(d), Some(c)) => {
+            let mut input = audio.take().ok_or("audio input taken")?;
+            let stream = d.build_input_stream::<f32, _, _>(
+                c,
+                move |data: &[f32], _| {
+                    input.push_audio(data);
+                },
+                |e| eprintln!("input stream: {e}"),
+                None,
+            )?;
+            stream.play()?;
+            Some(stream)
+        }
+        _ => None,
+    };
+    let player = match (file, audio.take()) {
+        (Some(f), Some(mut input)) => {
+            let stop = Arc::clone(&stop);
+            Some(std::thread::spawn(move || {
+                let start = Instant::now();
+                let block = (f.sample_rate as usize / 100) * usize::from(f.channels);
+                for (i, chunk) in f.samples.chunks(block).enumerate() {
+                    if stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    input.push_audio(chunk);
+                    let due = start + Duration::from_millis(10 * (i as u64 + 1));
+                    if let Some(w) = due.checked_duration_since(Instant::now()) {
+                        std::thread::sleep(w);
+                    }
+                }
+            }))
+        }
+        _ => None,
+    };
+
+    let tty = std::io::stdout().is_terminal();
+    if tty {
+        print!("{}", "\n".repeat(7));
+    }
+    let mut weights = vec![0.0f32; session.channel_count()];
+    let start = Instant::now();
+    let mut frames = 0u64;
+    let mut open_frames = 0u64;
+    loop {
+        let wall = start.elapsed().as_secs_f64();
+        if args.seconds.is_some_and(|s| wall >= s) {
+            break;
+        }
+        if let Some(p) = &player {
+            if p.is_finished() && wall > 0.5 + session.analysed_s() {
+                break;
+            }
+        }
+        // Sample the newest time whose estimate exists: the audio clock minus the delay.
+        session.update();
+        let t = (session.analysed_s() - delay).max(0.0);
+        session.sample(t, &mut weights)?;
+        let src = session.last_sources();
+        let opening = src[Viseme::COUNT];
+        let spread = src[Viseme::Iee.index()] + src[Viseme::Ehh.index()];
+        let round = src[Viseme::Uuu.index()] + src[Viseme::Ohh.index()];
+        let width = (0.5 + 0.5 * spread - 0.5 * round).clamp(0.0, 1.0);
+        let closed = src[Viseme::Mmm.index()] > 0.5 || opening < 0.05;
+        open_frames += u64::from(!closed);
+        draw(opening, width, closed, delay * 1000.0, t, tty)?;
+        frames += 1;
+        std::thread::sleep(Duration::from_millis(16));
+    }
+    stop.store(true, Ordering::Relaxed);
+    if let Some(p) = player {
+        let _ = p.join();
+    }
+    let c = session.counters();
+    println!(
+        "mic_puppet: {:.2} s of audio analysed at {} Hz, {frames} frames drawn ({open_frames} open), delay {:.0} ms, {} frames dropped",
+        session.analysed_s(),
+        config.sample_rate,
+        delay * 1000.0,
+        c.dropped_frames
+    );
+    Ok(())
+}

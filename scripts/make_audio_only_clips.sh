@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Speech clips for the audio-only mode (src/audio_only): held-out test voices, committed, and a
+# larger training set for the default profiles, not committed.
+#
+#   scripts/make_audio_only_clips.sh              write the held-out clips ao_*.{wav,tsv,words.tsv}
+#                                                 into tests/data/speech/
+#   scripts/make_audio_only_clips.sh --train DIR  write the training clips into DIR (voices and
+#                                                 texts disjoint from every committed clip)
+#
+# Needs: a C compiler, espeak-ng + libespeak-ng-dev, sox. Same pipeline as make_test_clips.sh:
+# scripts/espeak_phonemes.c at 22050 Hz with phoneme events, sox to 16 kHz mono 16-bit.
+# The training set feeds `cargo run --release --example audio_only_eval -- --fit DIR`, which
+# regenerates src/audio_only/defaults.rs.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+MODE=test
+DEST="$ROOT/tests/data/speech"
+case "${1:-}" in
+  "") ;;
+  --train) MODE=train; DEST="${2:?usage: $0 --train DIR}" ;;
+  -h|--help) sed -n '2,14p' "${BASH_SOURCE[0]}"; exit 0 ;;
+  *) echo "usage: $0 [--train DIR]" >&2; exit 2 ;;
+esac
+for tool in cc espeak-ng sox; do
+  command -v "$tool" >/dev/null || { echo "error: $tool not found" >&2; exit 1; }
+done
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
+cc -std=c99 -O2 -Wall -Wextra -Werror "$ROOT/scripts/espeak_phonemes.c" -lespeak-ng -o "$TMP/espeak_phonemes"
+mkdir -p "$DEST"
+
+clip() { # name text voice rate
+  "$TMP/espeak_phonemes" "$2" "$3" "$4" 50 100 "$TMP/$1" 2>/dev/null
+  sox -R -D "$TMP/$1.wav" -r 16000 -c 1 -b 16 -e signed-integer "$DEST/$1.wav" rate -h
+  mv "$TMP/$1.tsv" "$TMP/$1.words.tsv" "$DEST/"
+}
+
+if [[ $MODE == test ]]; then
+  # Held-out voices (never in the training set): a calibration clip and a test clip each.
+  CAL_TEXT="Mom, see two fish on the wide shore."
+  TEST_TEXT="Sue said the cheap red boat will float."
+  for v in "m3|en-us+m3" "f5|en-us+f5"; do
+    IFS='|' read -r tag voice <<<"$v"
+    clip "ao_${tag}_cal" "$CAL_TEXT" "$voice" 175
+    clip "ao_${tag}_test" "$TEST_TEXT" "$voice" 175
+  done
+  du -cb "$DEST"/ao_* | tail -1
+  exit 0
+fi
+
+TEXTS=(
+  "The quick brown fox jumps over the lazy dog."
+  "She sells sea shells by the sea shore."
+  "We will meet at noon near the old oak tree."
+  "My father thought the water was too cold to swim."
+  "Please pass the cheese and the fresh fish to me."
+  "I feel happy when you move that heavy box."
+  "Five wise owls sat on a roof in June."
+  "Judge the beauty of the moon at night, Ruth."
+  "Happy people seem to laugh at every joke."
+  "Put the cup on the shelf above the map."
+)
+VOICES=(en-us+m1 en-us+m2 en-us+m4 en-us+m6 en-us+m7 en-us+f1 en-us+f2 en-us+f4 en+m1 en+f2)
+i=0
+for voice in "${VOICES[@]}"; do
+  for rate in 150 200; do
+    for t in "${TEXTS[@]}"; do
+      clip "train_$(printf %03d $i)" "$t" "$voice" "$rate"
+      i=$((i + 1))
+    done
+  done
+done
+echo "wrote $i training clips to $DEST"

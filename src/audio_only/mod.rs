@@ -1,0 +1,487 @@
+//! Audio-only mode: visemes from the live audio alone, for microphones (no phonemes).
+//!
+//! Per 10 ms hop, a 25 ms window of the input goes through pre-emphasis, a Hamming window, a
+//! `realfft` power spectrum, a 26-band mel filterbank (100–7600 Hz), log and DCT: MFCC c1…c12
+//! (c0 dropped), plus the frame's level relative to a running speech level. The cepstra are
+//! normalised by a causal running mean over the last ~3 s of speech (per-speaker cepstral mean
+//! normalisation). A linear discriminant (class means with a shared precision matrix, the
+//! [`Profiles`]) scores 12 profiled visemes (MMM, AAA, AHH, Schwa, EHH, IEE, OHH, UUU, FFF,
+//! TH, SSS, SSH); the softmax posteriors are averaged over a centred window of
+//! `2·lookahead_frames + 1` hops, and frames quieter than the speech level by 30 dB (or below
+//! −65 dBFS) are rest. The jaw follows the level; the viseme sources are the posteriors.
+//!
+//! **Delay**: frame `k` describes the audio centred at `k · 10 ms` and is emitted once the input
+//! reaches `k · 10 ms + `[`AudioOnly::delay_s`] (half a window plus the smoothing lookahead:
+//! 12.5 ms + 20 ms = 32.5 ms by default), like OVRLipSync's `frameDelay`. A session that wants
+//! the mouth in sync with playback delays the audio by the same amount, or accepts the lag.
+//!
+//! [`CoarseClass`] groups visemes into the mouth classes the accuracy is measured on (closed,
+//! open, rounded, spread, fricative, and rest).
+//!
+//! # Threads and real-time safety
+//! [`AudioOnly::new`] allocates everything (FFT plan, buffers, the frame ring).
+//! [`AudioOnly::process`], [`AudioOnly::sources_at`], [`AudioOnly::latest`] and
+//! [`AudioOnly::reset`] never allocate, lock, log or panic, on any input (NaN, infinities,
+//! silence, clipping): `process` is real-time safe and may run on the audio thread. An
+//! [`AudioOnly`] is `Send` and driven by one thread at a time (`&mut self`); to read the
+//! sources from another thread, copy them out of `on_frame` into your own hand-off (e.g. the
+//! session's triple buffer). [`Profiles`] are plain data (`Send + Sync`); [`Profiles::fit`] and
+//! [`Profiles::calibrate`] allocate and belong on a loading or worker thread.
+
+mod defaults;
+mod features;
+mod profiles;
+
+use std::fmt;
+use std::ops::RangeInclusive;
+
+pub use profiles::{Label, LabelledRecording, Profiles, PROFILED, PROFILE_COUNT};
+
+use crate::rig::SOURCE_COUNT;
+use crate::viseme::Viseme;
+use features::FrontEnd;
+
+/// Hop between frames, seconds.
+pub const HOP_S: f32 = 0.010;
+/// Analysis window, seconds.
+pub const WINDOW_S: f32 = 0.025;
+/// Sample rates accepted.
+pub const SAMPLE_RATE_RANGE: RangeInclusive<u32> = 8_000..=192_000;
+/// Largest [`AudioOnlyConfig::lookahead_frames`].
+pub const MAX_LOOKAHEAD_FRAMES: usize = 8;
+/// Frames kept for [`AudioOnly::sources_at`] (1.28 s).
+pub const HISTORY_FRAMES: usize = 128;
+
+/// Coarse mouth classes: what the mouth visibly does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum CoarseClass {
+    /// Silence: mouth at rest (visually closed).
+    Rest,
+    /// Lips closed: MMM (p b m).
+    Closed,
+    /// Jaw open: AAA, AHH, Schwa.
+    Open,
+    /// Lips rounded: OHH, UUU.
+    Rounded,
+    /// Lips spread: IEE, EHH.
+    Spread,
+    /// Lips or teeth narrowed for frication: FFF, TH, SSS, SSH.
+    Fricative,
+}
+
+impl CoarseClass {
+    /// Every class.
+    pub const ALL: [CoarseClass; 6] = [
+        CoarseClass::Rest,
+        CoarseClass::Closed,
+        CoarseClass::Open,
+        CoarseClass::Rounded,
+        CoarseClass::Spread,
+        CoarseClass::Fricative,
+    ];
+
+    /// Lower-case name: `rest closed open rounded spread fricative`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            CoarseClass::Rest => "rest",
+            CoarseClass::Closed => "closed",
+            CoarseClass::Open => "open",
+            CoarseClass::Rounded => "rounded",
+            CoarseClass::Spread => "spread",
+            CoarseClass::Fricative => "fricative",
+        }
+    }
+
+    /// The class of a viseme; `None` for the tongue-only visemes (TTT, GK, L, N, RRR).
+    pub const fn of(v: Viseme) -> Option<CoarseClass> {
+        match v {
+            Viseme::Rest => Some(CoarseClass::Rest),
+            Viseme::Mmm => Some(CoarseClass::Closed),
+            Viseme::Aaa | Viseme::Ahh | Viseme::Schwa => Some(CoarseClass::Open),
+            Viseme::Ohh | Viseme::Uuu => Some(CoarseClass::Rounded),
+            Viseme::Iee | Viseme::Ehh => Some(CoarseClass::Spread),
+            Viseme::Fff | Viseme::Th | Viseme::Sss | Viseme::Ssh => Some(CoarseClass::Fricative),
+            Viseme::Ttt | Viseme::Gk | Viseme::L | Viseme::N | Viseme::Rrr => None,
+        }
+    }
+
+    /// The coarse class of a source vector (e.g. one frame of the phoneme-driven
+    /// [`bake`](crate::bake::bake) output): the class whose strongest viseme is strongest,
+    /// tongue-only visemes and the `Rest` viseme (the model's complement of the others)
+    /// ignored; `Rest` when that weight is below `floor`.
+    pub fn of_sources(sources: &[f32; SOURCE_COUNT], floor: f32) -> CoarseClass {
+        let mut best = (CoarseClass::Rest, f32::NEG_INFINITY);
+        for v in Viseme::ALL {
+            if let Some(c) = CoarseClass::of(v) {
+                let w = sources[v.index()];
+                if c != CoarseClass::Rest && w > best.1 {
+                    best = (c, w);
+                }
+            }
+        }
+        if best.1.is_nan() || best.1 < floor {
+            CoarseClass::Rest
+        } else {
+            best.0
+        }
+    }
+
+    /// The visible mouth: `Rest` counts as `Closed` (the five-class comparison).
+    pub const fn mouth(self) -> CoarseClass {
+        match self {
+            CoarseClass::Rest => CoarseClass::Closed,
+            c => c,
+        }
+    }
+}
+
+impl fmt::Display for CoarseClass {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why an [`AudioOnly`] or a [`Profiles`] could not be made.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum AudioOnlyError {
+    /// The sample rate is outside [`SAMPLE_RATE_RANGE`].
+    SampleRate(u32),
+    /// A configuration value is out of range.
+    Config(&'static str),
+    /// Profiles are invalid.
+    Profiles(&'static str),
+    /// Fitting or calibration found nothing usable.
+    Calibration(&'static str),
+}
+
+impl fmt::Display for AudioOnlyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AudioOnlyError::SampleRate(r) => write!(f, "sample rate {r} Hz is outside 8000–192000"),
+            AudioOnlyError::Config(m) | AudioOnlyError::Profiles(m) | AudioOnlyError::Calibration(m) => {
+                f.write_str(m)
+            }
+        }
+    }
+}
+
+impl std::error::Error for AudioOnlyError {}
+
+/// Settings of [`AudioOnly`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct AudioOnlyConfig {
+    /// Input sample rate, 8–192 kHz. Profiles are fitted at 16 kHz and use 100–7600 Hz, so any
+    /// rate ≥ 16 kHz sees the same features; at 8–15 kHz the top bands are missing.
+    pub sample_rate: u32,
+    /// Frames of lookahead in the posterior smoothing (0–[`MAX_LOOKAHEAD_FRAMES`]); each adds
+    /// 10 ms to the delay. Default 2.
+    pub lookahead_frames: usize,
+    /// Softmax temperature on the discriminant scores (> 0; higher is softer). Default 4.
+    pub temperature: f32,
+    /// Weight of the class priors in the scores (0 = flat priors). Default 1.
+    pub prior_weight: f32,
+    /// The mouth-shape profiles.
+    pub profiles: Profiles,
+}
+
+impl Default for AudioOnlyConfig {
+    fn default() -> Self {
+        AudioOnlyConfig {
+            sample_rate: 16_000,
+            lookahead_frames: 0,
+            temperature: 0.5,
+            prior_weight: 1.0,
+            profiles: Profiles::default(),
+        }
+    }
+}
+
+impl AudioOnlyConfig {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// The first invalid field.
+    pub fn validate(&self) -> Result<(), AudioOnlyError> {
+        if !SAMPLE_RATE_RANGE.contains(&self.sample_rate) {
+            return Err(AudioOnlyError::SampleRate(self.sample_rate));
+        }
+        if self.lookahead_frames > MAX_LOOKAHEAD_FRAMES {
+            return Err(AudioOnlyError::Config("lookahead_frames must be at most 8"));
+        }
+        if !(self.temperature.is_finite() && self.temperature > 0.0) {
+            return Err(AudioOnlyError::Config("temperature must be finite and > 0"));
+        }
+        if !(self.prior_weight.is_finite() && self.prior_weight >= 0.0) {
+            return Err(AudioOnlyError::Config("prior_weight must be finite and >= 0"));
+        }
+        self.profiles.validate()
+    }
+}
+
+/// One estimated frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AudioOnlyFrame {
+    /// Frame number; frame `k` describes the audio centred at `k · 10 ms`.
+    pub index: u64,
+    /// `index · 10 ms`, on the input clock (seconds from the first sample processed).
+    pub time_s: f64,
+    /// The dominant coarse mouth class.
+    pub class: CoarseClass,
+    /// The dominant viseme (`Rest` in silence).
+    pub viseme: Viseme,
+    /// Probability per coarse class, in [`CoarseClass::ALL`] order (sums to 1).
+    pub class_probs: [f32; 6],
+    /// Source weights (18 visemes, jaw, lip) for [`Rig::apply`](crate::rig::Rig::apply).
+    pub sources: [f32; SOURCE_COUNT],
+    /// RMS of the frame's window, dBFS.
+    pub rms_db: f32,
+    /// The running speech level, dBFS.
+    pub level_db: f32,
+}
+
+const RING: usize = 2 * MAX_LOOKAHEAD_FRAMES + 1;
+
+/// The audio-only estimator. See the [module docs](self) for the method, delay and threads.
+pub struct AudioOnly {
+    config: AudioOnlyConfig,
+    front: FrontEnd,
+    delay_s: f64,
+    /// Smoothing ring: per frame, posteriors of the profiled visemes then silence; plus level info.
+    post: [[f32; PROFILE_COUNT + 1]; RING],
+    levels: [(f32, f32); RING],
+    produced: u64,
+    history: Box<[(f64, [f32; SOURCE_COUNT])]>,
+    emitted: u64,
+    latest: Option<AudioOnlyFrame>,
+}
+
+impl fmt::Debug for AudioOnly {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("AudioOnly")
+            .field("config", &self.config)
+            .field("delay_s", &self.delay_s)
+            .field("emitted", &self.emitted)
+            .finish_non_exhaustive()
+    }
+}
+
+fn rest_sources() -> [f32; SOURCE_COUNT] {
+    let mut s = [0.0; SOURCE_COUNT];
+    s[Viseme::Rest.index()] = 1.0;
+    s
+}
+
+impl AudioOnly {
+    /// Builds the estimator; allocates everything it will use.
+    ///
+    /// # Errors
+    /// [`AudioOnlyError`] for an invalid configuration.
+    pub fn new(config: AudioOnlyConfig) -> Result<AudioOnly, AudioOnlyError> {
+        config.validate()?;
+        let front = FrontEnd::new(
+            config.sample_rate,
+            WINDOW_S,
+            HOP_S,
+            &config.profiles.cepstral_mean,
+            config.profiles.level_db,
+        );
+        let delay_s =
+            front.lookahead_s(config.sample_rate, HOP_S) + config.lookahead_frames as f64 * f64::from(HOP_S);
+        Ok(AudioOnly {
+            front,
+            delay_s,
+            post: [[0.0; PROFILE_COUNT + 1]; RING],
+            levels: [(-120.0, 0.0); RING],
+            produced: 0,
+            history: vec![(0.0, rest_sources()); HISTORY_FRAMES].into_boxed_slice(),
+            emitted: 0,
+            latest: None,
+            config,
+        })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &AudioOnlyConfig {
+        &self.config
+    }
+
+    /// Declared delay: frame `k` (centred at `k · 10 ms`) is emitted once the input reaches
+    /// `k · 10 ms + delay_s()`. Half the window plus `lookahead_frames · 10 ms`.
+    pub fn delay_s(&self) -> f64 {
+        self.delay_s
+    }
+
+    /// Forgets all input (the profiles and configuration stay). Never allocates.
+    pub fn reset(&mut self) {
+        self.front
+            .reset(&self.config.profiles.cepstral_mean, self.config.profiles.level_db);
+        self.produced = 0;
+        self.emitted = 0;
+        self.latest = None;
+    }
+
+    /// Feeds mono samples (any block size, also 0 or 1); calls `on_frame` for each frame that
+    /// completes. Real-time safe: never allocates, locks or panics; non-finite samples count
+    /// as 0 and samples are clamped to ±4.
+    pub fn process(&mut self, mono: &[f32], mut on_frame: impl FnMut(&AudioOnlyFrame)) {
+        for &x in mono {
+            if let Some(f) = self.front.push(x, true) {
+                self.analysed(&f, &mut on_frame);
+            }
+        }
+    }
+
+    /// Downmixes interleaved samples (`channels` ≥ 1) and feeds them. Real-time safe.
+    pub fn process_interleaved(
+        &mut self,
+        block: &[f32],
+        channels: usize,
+        mut on_frame: impl FnMut(&AudioOnlyFrame),
+    ) {
+        let channels = channels.max(1);
+        let scale = 1.0 / channels as f32;
+        for frame in block.chunks_exact(channels) {
+            let x = frame.iter().sum::<f32>() * scale;
+            if let Some(f) = self.front.push(x, true) {
+                self.analysed(&f, &mut on_frame);
+            }
+        }
+    }
+
+    fn analysed(&mut self, f: &features::Features, on_frame: &mut impl FnMut(&AudioOnlyFrame)) {
+        let mut scores = [0.0f32; PROFILE_COUNT];
+        self.config
+            .profiles
+            .scores(&f.normalised, self.config.prior_weight, &mut scores);
+        let slot = (self.produced % RING as u64) as usize;
+        let p = &mut self.post[slot];
+        if f.speech {
+            let t = self.config.temperature;
+            let max = scores.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+            let mut sum = 0.0;
+            for (o, s) in p.iter_mut().zip(&scores) {
+                *o = ((s - max) / t).exp();
+                sum += *o;
+            }
+            let sum = if sum.is_finite() && sum > 0.0 { sum } else { 1.0 };
+            for o in p.iter_mut().take(PROFILE_COUNT) {
+                *o /= sum;
+            }
+            p[PROFILE_COUNT] = 0.0;
+        } else {
+            p.iter_mut().for_each(|v| *v = 0.0);
+            p[PROFILE_COUNT] = 1.0;
+        }
+        self.levels[slot] = (f.rms_db, f.level_db);
+        self.produced += 1;
+        let la = self.config.lookahead_frames as u64;
+        if self.produced <= la {
+            return;
+        }
+        // Output frame index: produced − 1 − la, smoothed over [out − la, out + la].
+        let out = self.produced - 1 - la;
+        let first = out.saturating_sub(la);
+        let mut avg = [0.0f32; PROFILE_COUNT + 1];
+        let mut n = 0.0f32;
+        for k in first..self.produced {
+            let row = &self.post[(k % RING as u64) as usize];
+            for (a, r) in avg.iter_mut().zip(row) {
+                *a += r;
+            }
+            n += 1.0;
+        }
+        for a in avg.iter_mut() {
+            *a /= n;
+        }
+        let (rms_db, level_db) = self.levels[(out % RING as u64) as usize];
+        let frame = self.frame(out, &avg, rms_db, level_db);
+        self.history[(out % HISTORY_FRAMES as u64) as usize] = (frame.time_s, frame.sources);
+        self.emitted = out + 1;
+        self.latest = Some(frame);
+        on_frame(&frame);
+    }
+
+    fn frame(
+        &self,
+        index: u64,
+        avg: &[f32; PROFILE_COUNT + 1],
+        rms_db: f32,
+        level_db: f32,
+    ) -> AudioOnlyFrame {
+        let silence = avg[PROFILE_COUNT];
+        let mut class_probs = [0.0f32; 6];
+        class_probs[0] = silence;
+        let mut sources = [0.0f32; SOURCE_COUNT];
+        let mut best = (Viseme::Rest, silence);
+        for (k, &v) in PROFILED.iter().enumerate() {
+            let c = Profiles::class_of(k);
+            class_probs[c as usize] += avg[k];
+            sources[v.index()] = avg[k];
+            if avg[k] > best.1 {
+                best = (v, avg[k]);
+            }
+        }
+        sources[Viseme::Rest.index()] = silence;
+        let mut class = CoarseClass::Rest;
+        let mut cp = f32::NEG_INFINITY;
+        for (c, &p) in CoarseClass::ALL.iter().zip(&class_probs) {
+            if p > cp {
+                cp = p;
+                class = *c;
+            }
+        }
+        // Jaw: level within 24 dB below the speech level, damped when the lips are closed.
+        let loud = ((rms_db - level_db + 24.0) / 24.0).clamp(0.0, 1.0);
+        let jaw = loud * (1.0 - class_probs[CoarseClass::Closed as usize] - silence).clamp(0.0, 1.0);
+        sources[SOURCE_COUNT - 2] = if jaw.is_finite() { jaw } else { 0.0 };
+        for s in sources.iter_mut() {
+            if !s.is_finite() {
+                *s = 0.0;
+            }
+            *s = s.clamp(0.0, 1.0);
+        }
+        AudioOnlyFrame {
+            index,
+            time_s: index as f64 * f64::from(HOP_S),
+            class,
+            viseme: best.0,
+            class_probs,
+            sources,
+            rms_db,
+            level_db,
+        }
+    }
+
+    /// The last emitted frame, if any.
+    pub fn latest(&self) -> Option<&AudioOnlyFrame> {
+        self.latest.as_ref()
+    }
+
+    /// Source weights at input-clock time `t_s`, interpolated linearly between the two
+    /// emitted frames around it; the newest frame for later times (the last
+    /// `delay_s()` of input has no frame yet), the oldest kept frame ([`HISTORY_FRAMES`]
+    /// back) for earlier ones, rest before any frame. Never allocates.
+    pub fn sources_at(&self, t_s: f64) -> [f32; SOURCE_COUNT] {
+        if self.emitted == 0 {
+            return rest_sources();
+        }
+        let newest = self.emitted - 1;
+        let oldest = self.emitted.saturating_sub(HISTORY_FRAMES as u64);
+        let pos = if t_s.is_finite() {
+            t_s / f64::from(HOP_S)
+        } else {
+            newest as f64
+        };
+        let pos = pos.clamp(oldest as f64, newest as f64);
+        let i0 = pos.floor() as u64;
+        let i1 = (i0 + 1).min(newest);
+        let a = (pos - i0 as f64) as f32;
+        let s0 = &self.history[(i0 % HISTORY_FRAMES as u64) as usize].1;
+        let s1 = &self.history[(i1 % HISTORY_FRAMES as u64) as usize].1;
+        let mut out = [0.0f32; SOURCE_COUNT];
+        for ((o, x), y) in out.iter_mut().zip(s0).zip(s1) {
+            *o = x + a * (y - x);
+        }
+        out
+    }
+}

@@ -1,0 +1,302 @@
+//! The audio-only mode (`lipsync::audio_only`): agreement of coarse mouth classes with the
+//! phoneme-driven output on held-out espeak-ng voices (default and calibrated profiles), real-time
+//! safety under an allocation guard, hostile input, interpolation, configuration and JSON.
+//! `examples/audio_only_eval.rs` prints the per-voice table these thresholds sit under.
+
+use std::path::PathBuf;
+
+use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
+use lipsync::audio_only::{
+    AudioOnly, AudioOnlyConfig, AudioOnlyError, CoarseClass, Label, LabelledRecording, Profiles, PROFILED,
+};
+use lipsync::bake::{bake, BakeOptions};
+use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
+use lipsync::phoneme::UnknownPolicy;
+use lipsync::rig::{Rig, SOURCE_COUNT};
+use lipsync::viseme::Viseme;
+
+#[global_allocator]
+static ALLOCATOR: AllocDisabler = AllocDisabler;
+
+const FLOOR: f32 = 0.15;
+
+struct Clip {
+    samples: Vec<f32>,
+    rate: u32,
+    reference: Vec<[f32; SOURCE_COUNT]>,
+}
+
+fn load(name: &str) -> Clip {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/speech");
+    let audio = read_wav(dir.join(format!("{name}.wav"))).expect("wav");
+    let track = parse_phoneme_file(
+        dir.join(format!("{name}.tsv")),
+        PhonemeFormat::Tsv,
+        &ParseOptions::default(),
+    )
+    .expect("tsv");
+    let samples = audio.to_mono();
+    let options = BakeOptions {
+        fps: 100.0,
+        unknown: UnknownPolicy::Rest,
+        ..BakeOptions::default()
+    };
+    let baked = bake(
+        &samples,
+        audio.sample_rate,
+        &track,
+        &Rig::preset("paper").expect("rig"),
+        &options,
+    )
+    .expect("bake");
+    Clip {
+        samples,
+        rate: audio.sample_rate,
+        reference: baked.sources,
+    }
+}
+
+fn labels(clip: &Clip) -> Vec<Label> {
+    clip.reference
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| {
+            let (v, w) = PROFILED.iter().map(|&v| (v, s[v.index()])).fold(
+                (Viseme::Rest, f32::NEG_INFINITY),
+                |a, b| if b.1 > a.1 { b } else { a },
+            );
+            let t = i as f64 * 0.01;
+            (w >= FLOOR).then_some(Label {
+                viseme: v,
+                start_s: t - 0.005,
+                end_s: t + 0.005,
+            })
+        })
+        .collect()
+}
+
+/// (agreeing frames, frames) over frames whose reference is not rest; estimated rest = closed.
+fn score(clip: &Clip, config: &AudioOnlyConfig) -> (usize, usize) {
+    let mut est = Vec::new();
+    let mut ao = AudioOnly::new(config.clone()).expect("config");
+    ao.process(&clip.samples, |f| est.push(f.class));
+    let pad = vec![0.0f32; (ao.delay_s() * f64::from(clip.rate)) as usize + 1];
+    ao.process(&pad, |f| est.push(f.class));
+    let mut agree = 0;
+    let mut n = 0;
+    for (r, e) in clip.reference.iter().zip(&est) {
+        let r = CoarseClass::of_sources(r, FLOOR);
+        if r != CoarseClass::Rest {
+            n += 1;
+            agree += usize::from(r.mouth() == e.mouth());
+        }
+    }
+    (agree, n)
+}
+
+/// Held-out voices: (test clips, calibration clip). None of these voices is in the training set.
+const VOICES: [(&[&str], &str); 4] = [
+    (&["male_normal", "male_fast", "kids_door", "sweep_3"], "male_slow"),
+    (&["female_normal", "female_fast", "quickstart"], "female_slow"),
+    (&["ao_m3_test"], "ao_m3_cal"),
+    (&["ao_f5_test"], "ao_f5_cal"),
+];
+
+type Measured = ((usize, usize), (usize, usize), Vec<(f64, f64)>);
+
+fn measure() -> Measured {
+    let base = AudioOnlyConfig::default();
+    let (mut d, mut c) = ((0, 0), (0, 0));
+    let mut per_voice = Vec::new();
+    for (tests, cal) in VOICES {
+        let cal_clip = load(cal);
+        let l = labels(&cal_clip);
+        let profiles = base
+            .profiles
+            .calibrate(&[LabelledRecording {
+                samples: &cal_clip.samples,
+                sample_rate: cal_clip.rate,
+                labels: &l,
+            }])
+            .expect("calibrate");
+        let cal_config = AudioOnlyConfig {
+            profiles,
+            ..base.clone()
+        };
+        let (mut vd, mut vc) = ((0, 0), (0, 0));
+        for t in tests {
+            let clip = load(t);
+            let a = score(&clip, &base);
+            let b = score(&clip, &cal_config);
+            vd = (vd.0 + a.0, vd.1 + a.1);
+            vc = (vc.0 + b.0, vc.1 + b.1);
+        }
+        per_voice.push((vd.0 as f64 / vd.1 as f64, vc.0 as f64 / vc.1 as f64));
+        d = (d.0 + vd.0, d.1 + vd.1);
+        c = (c.0 + vc.0, c.1 + vc.1);
+    }
+    (d, c, per_voice)
+}
+
+#[test]
+fn coarse_classes_agree_with_the_phoneme_driven_output_on_held_out_voices() {
+    let (d, c, per_voice) = measure();
+    let default = d.0 as f64 / d.1 as f64;
+    let calibrated = c.0 as f64 / c.1 as f64;
+    eprintln!("default {default:.3}, calibrated {calibrated:.3}, per voice {per_voice:?}");
+    // Measured: default 55.7 %, calibrated 58.2 % (speech frames, five classes).
+    assert!(default >= 0.52, "default agreement {default:.3}");
+    assert!(calibrated >= 0.54, "calibrated agreement {calibrated:.3}");
+    assert!(
+        calibrated > default,
+        "calibration did not help: {calibrated:.3} vs {default:.3}"
+    );
+    for (v, (dv, _)) in per_voice.iter().enumerate() {
+        assert!(*dv >= 0.45, "voice {v}: default agreement {dv:.3}");
+    }
+}
+
+#[test]
+fn process_does_not_allocate() {
+    let clip = load("quickstart");
+    for rate in [8_000u32, 16_000, 48_000] {
+        let mut ao = AudioOnly::new(AudioOnlyConfig {
+            sample_rate: rate,
+            lookahead_frames: 3,
+            ..AudioOnlyConfig::default()
+        })
+        .expect("config");
+        let mut frames = 0usize;
+        reset_violation_count();
+        assert_no_alloc(|| {
+            let mut rest: &[f32] = &clip.samples;
+            let mut sizes = [1usize, 0, 64, 441, 256, 4096, 7].into_iter().cycle();
+            while !rest.is_empty() {
+                let take = sizes.next().unwrap_or(256).min(rest.len());
+                let (block, tail) = rest.split_at(take);
+                ao.process(block, |f| {
+                    frames += 1;
+                    std::hint::black_box(f.sources);
+                });
+                rest = tail;
+            }
+            ao.process(&[f32::NAN, f32::INFINITY, 5.0, -5.0], |_| {});
+            ao.process_interleaved(&[0.1, -0.1, 0.2, 0.3], 2, |_| {});
+            std::hint::black_box(ao.sources_at(1.0));
+            std::hint::black_box(ao.latest());
+            ao.reset();
+        });
+        assert_eq!(violation_count(), 0, "allocated on the hot path at {rate} Hz");
+        assert!(frames > 100, "{frames} frames at {rate} Hz");
+    }
+}
+
+#[test]
+fn hostile_input_gives_finite_bounded_sources_and_silence_is_rest() {
+    let mut ao = AudioOnly::new(AudioOnlyConfig::default()).expect("config");
+    let mut frames = Vec::new();
+    let n = 16_000;
+    let mut input: Vec<f32> = vec![0.0; n];
+    input.extend((0..n).map(|i| if i % 7 == 0 { f32::NAN } else { f32::INFINITY }));
+    input.extend((0..n).map(|i| if (i / 20) % 2 == 0 { 1.0 } else { -1.0 })); // full-scale clipping
+    input.extend(vec![0.0; n]);
+    ao.process(&input, |f| frames.push(*f));
+    assert!(frames.len() > 390);
+    for f in &frames {
+        assert!(
+            f.sources.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)),
+            "{f:?}"
+        );
+        assert!(f.class_probs.iter().all(|v| v.is_finite()));
+    }
+    assert!(frames[10..90]
+        .iter()
+        .all(|f| f.class == CoarseClass::Rest && f.viseme == Viseme::Rest));
+    assert!(frames.iter().rev().take(50).all(|f| f.class == CoarseClass::Rest));
+}
+
+#[test]
+fn delay_and_interpolation() {
+    let ao = AudioOnly::new(AudioOnlyConfig::default()).expect("config");
+    assert!((ao.delay_s() - 0.0525).abs() < 1e-6, "{}", ao.delay_s());
+    assert_eq!(ao.sources_at(0.3)[Viseme::Rest.index()], 1.0);
+    let mut ao = AudioOnly::new(AudioOnlyConfig {
+        lookahead_frames: 2,
+        ..AudioOnlyConfig::default()
+    })
+    .expect("config");
+    assert!((ao.delay_s() - 0.0725).abs() < 1e-6);
+    let clip = load("male_normal");
+    let mut frames = Vec::new();
+    // Frame k appears once the input reaches k·10 ms + delay.
+    let mut fed = 0usize;
+    for block in clip.samples.chunks(160) {
+        fed += block.len();
+        ao.process(block, |f| {
+            let need = f.time_s + 0.0725;
+            assert!(
+                fed as f64 / 16_000.0 + 1e-9 >= need,
+                "frame {} too early",
+                f.index
+            );
+            frames.push(*f);
+        });
+    }
+    let n = frames.len();
+    let (a, b) = (&frames[n - 20], &frames[n - 19]);
+    let mid = ao.sources_at(0.5 * (a.time_s + b.time_s));
+    for ((m, x), y) in mid.iter().zip(&a.sources).zip(&b.sources) {
+        assert!((m - 0.5 * (x + y)).abs() < 1e-5);
+    }
+    assert_eq!(ao.sources_at(1e9), frames.last().expect("frames").sources);
+    assert_eq!(ao.sources_at(f64::NAN), frames.last().expect("frames").sources);
+}
+
+#[test]
+fn config_profiles_and_calibration_errors() {
+    let bad = |c: AudioOnlyConfig| AudioOnly::new(c).is_err();
+    assert!(bad(AudioOnlyConfig {
+        sample_rate: 4_000,
+        ..AudioOnlyConfig::default()
+    }));
+    assert!(bad(AudioOnlyConfig {
+        lookahead_frames: 9,
+        ..AudioOnlyConfig::default()
+    }));
+    assert!(bad(AudioOnlyConfig {
+        temperature: f32::NAN,
+        ..AudioOnlyConfig::default()
+    }));
+    let p = Profiles::default();
+    let back = Profiles::from_json(&p.to_json()).expect("round trip");
+    assert_eq!(back, p);
+    assert!(Profiles::from_json("{}").is_err());
+    let silent = vec![0.0f32; 16_000];
+    assert!(matches!(
+        p.calibrate_takes(&[(Viseme::Aaa, &silent)], 16_000),
+        Err(AudioOnlyError::Calibration(_))
+    ));
+    assert!(matches!(
+        p.calibrate_takes(&[(Viseme::Aaa, &silent)], 1),
+        Err(AudioOnlyError::SampleRate(1))
+    ));
+    // "Say aaa, mmm": takes cut from a labelled clip.
+    let clip = load("male_slow");
+    let l = labels(&clip);
+    let take = |v: Viseme| -> Vec<f32> {
+        l.iter()
+            .filter(|x| x.viseme == v)
+            .flat_map(|x| {
+                let a = ((x.start_s.max(0.0)) * 16_000.0) as usize;
+                let b = ((x.end_s * 16_000.0) as usize).min(clip.samples.len());
+                clip.samples[a.min(b)..b].to_vec()
+            })
+            .collect()
+    };
+    let (aaa, mmm) = (take(Viseme::Ahh), take(Viseme::Mmm));
+    let cal = p
+        .calibrate_takes(&[(Viseme::Ahh, &aaa), (Viseme::Mmm, &mmm)], 16_000)
+        .expect("calibrate");
+    assert!(cal.validate().is_ok());
+    assert_ne!(cal, p);
+}

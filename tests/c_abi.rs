@@ -17,12 +17,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+use common::stream_data;
+
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
-use lipsync::bake::{bake, BakeOptions};
 use lipsync::ffi::*;
-use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat};
-use lipsync::phoneme::Alphabet;
-use lipsync::rig::Rig;
 
 #[global_allocator]
 static ALLOCATOR: AllocDisabler = AllocDisabler;
@@ -153,54 +152,6 @@ fn valgrind(exe: &Path) -> Command {
     ])
     .arg(exe);
     cmd
-}
-
-fn symbol(label: &Label) -> String {
-    match label {
-        Label::Phoneme { symbol, .. } => symbol.clone(),
-        _ => "_".into(),
-    }
-}
-
-/// Writes the clip, its phonemes, the session config and the Rust bake for `stream.c`.
-fn stream_data(dir: &Path) {
-    let data = root().join("tests/data/speech");
-    let wav = read_wav(data.join("male_normal.wav")).expect("clip");
-    let samples = wav.to_mono();
-    let track = parse_phoneme_file(
-        data.join("male_normal.tsv"),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("track");
-    let options = BakeOptions {
-        alphabet: Some(Alphabet::Ipa),
-        ..BakeOptions::default()
-    };
-    let rig = Rig::preset("arkit").expect("rig");
-    let baked = bake(&samples, wav.sample_rate, &track, &rig, &options).expect("bake");
-
-    let config = format!(
-        "{{\"sample_rate\": {}, \"alphabet\": \"ipa\", \"rig\": \"arkit\", \"ring_s\": 2.0}}",
-        wav.sample_rate
-    );
-    std::fs::write(dir.join("config.json"), config).expect("config");
-    let bytes: Vec<u8> = samples.iter().flat_map(|s| s.to_ne_bytes()).collect();
-    std::fs::write(dir.join("audio.f32"), bytes).expect("audio");
-    let tsv: String = track
-        .items
-        .iter()
-        .map(|i| format!("{:.6}\t{:.6}\t{}\n", i.start_s, i.end_s, symbol(&i.label)))
-        .collect();
-    std::fs::write(dir.join("phonemes.tsv"), tsv).expect("phonemes");
-    let mut csv = baked.channels.join(",");
-    csv.push('\n');
-    for row in &baked.frames {
-        let line: Vec<String> = row.iter().map(|w| w.to_string()).collect();
-        csv.push_str(&line.join(","));
-        csv.push('\n');
-    }
-    std::fs::write(dir.join("reference.csv"), csv).expect("reference");
 }
 
 fn assert_stream_ok(stdout: &str) {

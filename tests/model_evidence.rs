@@ -184,8 +184,8 @@ fn spearman(xs: &[f64]) -> f64 {
     1.0 - 6.0 * d2 / (n as f64 * (n as f64 * n as f64 - 1.0))
 }
 
-/// Mean over the clip's vowels of the vowel viseme's highest weight inside the vowel.
-fn mean_vowel_peak(b: &Baked) -> f64 {
+/// Each vowel's start and its viseme's highest weight inside the vowel.
+fn vowel_peaks(b: &Baked) -> Vec<(f64, f64)> {
     let mut peaks = Vec::new();
     for u in &b.units {
         let Articulation::Phone(p) = u.what else { continue };
@@ -199,9 +199,19 @@ fn mean_vowel_peak(b: &Baked) -> f64 {
             .iter()
             .map(|s| s[v.index()])
             .fold(0.0f32, f32::max);
-        peaks.push(f64::from(peak));
+        peaks.push((u.start_s, f64::from(peak)));
     }
-    peaks.iter().sum::<f64>() / peaks.len() as f64
+    peaks
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    sum / n.max(1) as f64
+}
+
+/// Mean over the clip's vowels of the vowel viseme's highest weight inside the vowel.
+fn mean_vowel_peak(b: &Baked) -> f64 {
+    mean(vowel_peaks(b).into_iter().map(|(_, p)| p))
 }
 
 #[test]
@@ -266,23 +276,11 @@ fn loud_then_quiet() -> (Vec<f32>, u32, PhonemeTrack) {
 }
 
 fn half_means(b: &Baked, split_s: f64) -> (f64, f64) {
-    let mut halves = [Vec::new(), Vec::new()];
-    for u in &b.units {
-        let Articulation::Phone(p) = u.what else { continue };
-        if !p.is_vowel() {
-            continue;
-        }
-        let v = visemes_for(&p).first();
-        let first = (u.start_s * b.fps).ceil() as usize;
-        let last = ((u.end_s * b.fps).floor() as usize).min(b.sources.len() - 1);
-        let peak = b.sources[first..=last]
-            .iter()
-            .map(|s| s[v.index()])
-            .fold(0.0f32, f32::max);
-        halves[usize::from(u.start_s >= split_s)].push(f64::from(peak));
-    }
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    (mean(&halves[0]), mean(&halves[1]))
+    let peaks = vowel_peaks(b);
+    (
+        mean(peaks.iter().filter(|(t, _)| *t < split_s).map(|(_, p)| *p)),
+        mean(peaks.iter().filter(|(t, _)| *t >= split_s).map(|(_, p)| *p)),
+    )
 }
 
 #[test]

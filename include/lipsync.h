@@ -429,6 +429,17 @@ lipsync_status lipsync_session_latency(const struct lipsync_session *session,
                                        struct lipsync_latency *out);
 
 /**
+ * The audio clock in seconds: frames handed to `lipsync_session_push_audio` so far (dropped
+ * ones included) over the sample rate — the time base of every phoneme and `sample` time, so a
+ * TTS can anchor its events to it. 0 for a NULL `session`. Any thread, concurrently with
+ * everything but `free`; audio-thread safe (one atomic load). Works on a poisoned handle.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+double lipsync_session_audio_clock_s(const struct lipsync_session *session);
+
+/**
  * How far the output runs behind the audio clock, in seconds: in `"mode": "audio_only"` the
  * estimator's delay (sample at most this far behind the newest audio pushed, or delay
  * playback by it, like OVRLipSync's `frameDelay`); 0 in the phoneme mode, whose timing comes

@@ -145,6 +145,8 @@ public:
     /// Seconds the output runs behind the audio clock (audio-only mode; 0 with phonemes).
     /// Any thread.
     double output_delay_s() const noexcept { return lipsync_session_output_delay_s(handle_.get()); }
+    /// The audio clock in seconds (frames pushed over the rate). Any thread.
+    double audio_clock_s() const noexcept { return lipsync_session_audio_clock_s(handle_.get()); }
 
     lipsync_status try_latency(lipsync_latency &out) const noexcept {
         return lipsync_session_latency(handle_.get(), &out);

@@ -350,6 +350,12 @@ fn push_audio_and_sample_do_not_allocate_and_push_audio_failures_neither() {
             // SAFETY: a live handle; an out-of-range index gives NULL.
             assert!(unsafe { lipsync_session_channel_name(session, channels) }.is_null());
             assert!(!lipsync_last_error().is_null());
+            // The audio clock: 200 blocks of 256 frames at 16 kHz, readable from any thread.
+            // SAFETY: a live handle.
+            let clock = unsafe { lipsync_session_audio_clock_s(session) };
+            assert!((clock - 200.0 * 256.0 / 16_000.0).abs() < 1e-12, "{clock}");
+            // SAFETY: NULL gives 0.
+            assert_eq!(unsafe { lipsync_session_audio_clock_s(std::ptr::null()) }, 0.0);
         })
     })
     .join()

@@ -50,6 +50,8 @@ pub(crate) struct Handle {
     latency: lipsync_latency,
     /// The output's delay behind the audio clock (immutable; audio-only mode).
     output_delay_s: f64,
+    /// The audio clock (frames pushed, dropped ones included), shared with the audio half.
+    clock: std::sync::Arc<crate::stream::AudioClock>,
     /// Set when a panic escaped the session or the audio half.
     poisoned: AtomicBool,
 }
@@ -285,6 +287,7 @@ pub unsafe extern "C" fn lipsync_session_new(
                 phoneme_lead_s: l.phoneme_lead_s,
             },
             output_delay_s: l.output_delay_s,
+            clock: session.audio_clock(),
             session: UnsafeCell::new(session),
             session_busy: AtomicBool::new(false),
             audio: UnsafeCell::new(audio),
@@ -604,6 +607,22 @@ pub unsafe extern "C" fn lipsync_session_latency(
         // SAFETY: non-NULL and valid for a write by the caller's contract.
         unsafe { out.write(h.latency) };
         Ok(())
+    })
+}
+
+/// The audio clock in seconds: frames handed to `lipsync_session_push_audio` so far (dropped
+/// ones included) over the sample rate — the time base of every phoneme and `sample` time, so a
+/// TTS can anchor its events to it. 0 for a NULL `session`. Any thread, concurrently with
+/// everything but `free`; audio-thread safe (one atomic load). Works on a poisoned handle.
+///
+/// # Safety
+/// `session` is NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_audio_clock_s(session: *const lipsync_session) -> f64 {
+    ffi_guard_or!("lipsync_session_audio_clock_s", 0.0, {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let h = unsafe { handle(session, cstr!("lipsync_session_audio_clock_s: session is NULL"))? };
+        Ok(h.clock.seconds())
     })
 }
 

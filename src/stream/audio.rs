@@ -54,6 +54,32 @@ impl Shared {
     }
 }
 
+/// A read-only view of a session's audio clock, for any thread (`Send + Sync`).
+#[derive(Debug)]
+pub struct AudioClock {
+    shared: Arc<Shared>,
+    sample_rate: f64,
+}
+
+impl AudioClock {
+    pub(crate) fn new(shared: Arc<Shared>, sample_rate: u32) -> Self {
+        Self {
+            shared,
+            sample_rate: f64::from(sample_rate),
+        }
+    }
+
+    /// Frames pushed so far, dropped ones included.
+    pub fn frames(&self) -> u64 {
+        self.shared.clock_frames.load(Ordering::Relaxed)
+    }
+
+    /// [`AudioClock::frames`] in seconds: the time base of phonemes and `sample`.
+    pub fn seconds(&self) -> f64 {
+        self.frames() as f64 / self.sample_rate
+    }
+}
+
 /// Frames downmixed per step on the stack (no allocation).
 const CHUNK: usize = 256;
 

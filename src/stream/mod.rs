@@ -22,7 +22,7 @@ mod phonemes;
 mod session;
 mod worker;
 
-pub use audio::AudioInput;
+pub use audio::{AudioClock, AudioInput};
 pub use config::{RigSpec, SessionConfig, VoiceSpec};
 pub use phonemes::{PhonemeInput, PushError, MAX_TIME_S};
 pub use session::{Counters, Latency, SampleError, Session, SessionError};

@@ -9,7 +9,7 @@ use crossbeam_channel::Receiver;
 use ringbuf::traits::{Consumer, Split};
 use ringbuf::{HeapCons, HeapRb};
 
-use super::audio::{AudioInput, Shared};
+use super::audio::{AudioClock, AudioInput, Shared};
 use super::config::SessionConfig;
 use super::phonemes::{Message, PhonemeInput};
 use crate::analysis::{Analyzer, FrameHistory};
@@ -199,6 +199,12 @@ impl Session {
     /// Channels `sample` writes.
     pub fn channel_count(&self) -> usize {
         self.rig.channel_count()
+    }
+
+    /// A handle on the audio clock (frames pushed, dropped ones included) for any thread: a TTS
+    /// anchors its phoneme times to it.
+    pub fn audio_clock(&self) -> Arc<AudioClock> {
+        Arc::new(AudioClock::new(Arc::clone(&self.shared), self.sample_rate()))
     }
 
     /// Phonemes scheduled now (never more than `max_phonemes`).

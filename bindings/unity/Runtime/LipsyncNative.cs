@@ -120,6 +120,9 @@ namespace Lipsync
         public static extern double lipsync_session_output_delay_s(LipsyncSessionHandle session);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern double lipsync_session_audio_clock_s(LipsyncSessionHandle session);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern UIntPtr lipsync_session_channel_count(LipsyncSessionHandle session);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]

@@ -178,8 +178,10 @@ impl PhonemeInput {
         self.send(Message::Phoneme { what, start_s, end_s })
     }
 
-    /// Schedules a batch of `(symbol, start_s, end_s)`, all or nothing: every item is checked
-    /// before any is sent. The alphabet is detected from the whole batch.
+    /// Schedules a batch of `(symbol, start_s, end_s)`, all or nothing: every item is checked,
+    /// and the queue's room for the whole batch, before any is sent (if other threads fill the
+    /// queue at the same moment, a batch can still be cut short by `QueueFull`). The alphabet is
+    /// detected from the whole batch.
     ///
     /// # Errors
     /// The first [`PushError`], naming the item's position for an unknown symbol.

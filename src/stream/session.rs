@@ -288,10 +288,12 @@ impl Session {
         } = self;
         // At most a ring's worth per call, for the same reason as the fill below.
         let mut budget = *fill_budget as usize;
+        let mut ring_empty = false;
         while budget > 0 {
             let take = budget.min(drain.len());
             let n = consumer.pop_slice(&mut drain[..take]);
             if n == 0 {
+                ring_empty = true;
                 break;
             }
             budget -= n;
@@ -308,6 +310,10 @@ impl Session {
         // The work is bounded per call (a ring's worth), so a producer running absurdly fast
         // (ALSA's null device delivers silence far faster than real time) cannot stall the
         // game thread: the rest is filled on later calls.
+        // Drops follow what the ring held when it filled, so fill only once the ring is empty.
+        if !ring_empty {
+            return;
+        }
         let dropped = self.shared.dropped_frames.load(Ordering::Relaxed);
         let backlog = dropped.saturating_sub(self.filled_frames);
         let mut missing = backlog.min(self.fill_budget);

@@ -6,10 +6,14 @@
 #                                                 into tests/data/speech/
 #   scripts/make_audio_only_clips.sh --train DIR  write the training clips into DIR (voices and
 #                                                 texts disjoint from every committed clip)
+#   scripts/make_audio_only_clips.sh --train-extra DIR
+#                                                 more training voices (en-us+m5 m8, en+m2 m4 f1
+#                                                 f4; 150/175/200 wpm), and the --train voices at
+#                                                 pitch 25 and 75 (175 wpm)
 #
 # Needs: a C compiler, espeak-ng + libespeak-ng-dev, sox. Same pipeline as make_test_clips.sh:
 # scripts/espeak_phonemes.c at 22050 Hz with phoneme events, sox to 16 kHz mono 16-bit.
-# The training set feeds `cargo run --release --example audio_only_eval -- --fit DIR`, which
+# The training sets feed `cargo run --release --example audio_only_eval -- --fit DIR DIR2`, which
 # regenerates src/audio_only/defaults.rs.
 set -euo pipefail
 
@@ -19,7 +23,8 @@ DEST="$ROOT/tests/data/speech"
 case "${1:-}" in
   "") ;;
   --train) MODE=train; DEST="${2:?usage: $0 --train DIR}" ;;
-  -h|--help) sed -n '2,14p' "${BASH_SOURCE[0]}"; exit 0 ;;
+  --train-extra) MODE=extra; DEST="${2:?usage: $0 --train-extra DIR}" ;;
+  -h|--help) sed -n '2,17p' "${BASH_SOURCE[0]}"; exit 0 ;;
   *) echo "usage: $0 [--train DIR]" >&2; exit 2 ;;
 esac
 for tool in cc espeak-ng sox; do
@@ -30,8 +35,8 @@ trap 'rm -rf "$TMP"' EXIT
 cc -std=c99 -O2 -Wall -Wextra -Werror "$ROOT/scripts/espeak_phonemes.c" -lespeak-ng -o "$TMP/espeak_phonemes"
 mkdir -p "$DEST"
 
-clip() { # name text voice rate
-  "$TMP/espeak_phonemes" "$2" "$3" "$4" 50 100 "$TMP/$1" 2>/dev/null
+clip() { # name text voice rate [pitch]
+  "$TMP/espeak_phonemes" "$2" "$3" "$4" "${5:-50}" 100 "$TMP/$1" 2>/dev/null
   sox -R -D "$TMP/$1.wav" -r 16000 -c 1 -b 16 -e signed-integer "$DEST/$1.wav" rate -h
   mv "$TMP/$1.tsv" "$TMP/$1.words.tsv" "$DEST/"
 }
@@ -62,13 +67,31 @@ TEXTS=(
   "Put the cup on the shelf above the map."
 )
 VOICES=(en-us+m1 en-us+m2 en-us+m4 en-us+m6 en-us+m7 en-us+f1 en-us+f2 en-us+f4 en+m1 en+f2)
+RATES=(150 200)
+PREFIX=train
+if [[ $MODE == extra ]]; then
+  # Never a variant of a test voice (en-us, en-us+f3, en-us+m3, en-us+f5).
+  VOICES=(en-us+m5 en-us+m8 en+m2 en+m4 en+f1 en+f4)
+  RATES=(150 175 200)
+  PREFIX=extra
+fi
 i=0
 for voice in "${VOICES[@]}"; do
-  for rate in 150 200; do
+  for rate in "${RATES[@]}"; do
     for t in "${TEXTS[@]}"; do
-      clip "train_$(printf %03d $i)" "$t" "$voice" "$rate"
+      clip "${PREFIX}_$(printf %03d $i)" "$t" "$voice" "$rate"
       i=$((i + 1))
     done
   done
 done
+if [[ $MODE == extra ]]; then
+  for voice in en-us+m1 en-us+m2 en-us+m4 en-us+m6 en-us+m7 en-us+f1 en-us+f2 en-us+f4 en+m1 en+f2; do
+    for pitch in 25 75; do
+      for t in "${TEXTS[@]}"; do
+        clip "${PREFIX}_$(printf %03d $i)" "$t" "$voice" 175 "$pitch"
+        i=$((i + 1))
+      done
+    done
+  done
+fi
 echo "wrote $i training clips to $DEST"

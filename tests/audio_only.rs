@@ -144,15 +144,15 @@ fn coarse_classes_agree_with_the_phoneme_driven_output_on_held_out_voices() {
     let default = d.0 as f64 / d.1 as f64;
     let calibrated = c.0 as f64 / c.1 as f64;
     eprintln!("default {default:.3}, calibrated {calibrated:.3}, per voice {per_voice:?}");
-    // Measured: default 55.7 %, calibrated 58.2 % (speech frames, five classes).
-    assert!(default >= 0.52, "default agreement {default:.3}");
-    assert!(calibrated >= 0.54, "calibrated agreement {calibrated:.3}");
+    // Measured: default 60.0 %, calibrated 64.3 % (speech frames, five classes).
+    assert!(default >= 0.57, "default agreement {default:.3}");
+    assert!(calibrated >= 0.62, "calibrated agreement {calibrated:.3}");
     assert!(
         calibrated > default,
         "calibration did not help: {calibrated:.3} vs {default:.3}"
     );
     for (v, (dv, _)) in per_voice.iter().enumerate() {
-        assert!(*dv >= 0.45, "voice {v}: default agreement {dv:.3}");
+        assert!(*dv >= 0.48, "voice {v}: default agreement {dv:.3}");
     }
 }
 
@@ -218,14 +218,14 @@ fn hostile_input_gives_finite_bounded_sources_and_silence_is_rest() {
 #[test]
 fn delay_and_interpolation() {
     let ao = AudioOnly::new(AudioOnlyConfig::default()).expect("config");
-    assert!((ao.delay_s() - 0.0525).abs() < 1e-6, "{}", ao.delay_s());
+    assert!((ao.delay_s() - 0.0825).abs() < 1e-6, "{}", ao.delay_s());
     assert_eq!(ao.sources_at(0.3)[Viseme::Rest.index()], 1.0);
     let mut ao = AudioOnly::new(AudioOnlyConfig {
         lookahead_frames: 2,
         ..AudioOnlyConfig::default()
     })
     .expect("config");
-    assert!((ao.delay_s() - 0.0725).abs() < 1e-6);
+    assert!((ao.delay_s() - 0.1025).abs() < 1e-6);
     let clip = load("male_normal");
     let mut frames = Vec::new();
     // Frame k appears once the input reaches k·10 ms + delay.
@@ -233,7 +233,7 @@ fn delay_and_interpolation() {
     for block in clip.samples.chunks(160) {
         fed += block.len();
         ao.process(block, |f| {
-            let need = f.time_s + 0.0725;
+            let need = f.time_s + 0.1025;
             assert!(
                 fed as f64 / 16_000.0 + 1e-9 >= need,
                 "frame {} too early",

@@ -11,13 +11,23 @@ use realfft::{RealFftPlanner, RealToComplex};
 pub(crate) const CEPS: usize = 12;
 /// Per-frame vector: c1…c12, then the frame's level relative to the running speech level (/10 dB).
 pub(crate) const BASE: usize = CEPS + 1;
-/// Context offset in frames: the feature vector of frame `t` stacks frames `t − C`, `t`, `t + C`.
+/// Frame offsets stacked into the feature vector of frame `t` (in order).
+pub(crate) const OFFSETS: [i32; 5] = [-4, -2, 0, 2, 4];
+/// Largest backward offset, frames.
+const BACK: usize = 4;
+/// Lookahead of the stacked features (the largest forward offset), frames.
 pub(crate) const CONTEXT: usize = 4;
 /// Stacked feature vector length.
-pub(crate) const DIM: usize = 3 * BASE;
-/// Index of the centre block.
-pub(crate) const CENTRE: usize = BASE;
-const STACK: usize = 2 * CONTEXT + 1;
+pub(crate) const DIM: usize = OFFSETS.len() * BASE;
+/// Index of the centre block (offset 0).
+pub(crate) const CENTRE: usize = {
+    let mut i = 0;
+    while OFFSETS[i] != 0 {
+        i += 1;
+    }
+    i * BASE
+};
+const STACK: usize = BACK + CONTEXT + 1;
 
 /// Whether stacked index `i` is a cepstral coefficient (normalised by the running mean).
 pub(crate) const fn is_cep(i: usize) -> bool {
@@ -30,7 +40,7 @@ const PRE_EMPHASIS: f32 = 0.97;
 /// Frames of speech over which the cepstral mean runs (an exponential window of about 3 s).
 const CMN_FRAMES: f32 = 300.0;
 /// Weight of the prior mean, in frames.
-const CMN_PRIOR_FRAMES: f32 = 50.0;
+const CMN_PRIOR_FRAMES: f32 = 150.0;
 /// Frames quieter than the speech level by this much are silence.
 pub(crate) const SILENCE_BELOW_LEVEL_DB: f32 = 30.0;
 /// Frames quieter than this (dBFS) are silence whatever the level.
@@ -222,14 +232,17 @@ impl FrontEnd {
         if k < CONTEXT as u64 {
             return None;
         }
-        // Target frame t = k − C; blocks t − C (clamped at 0), t, t + C = k.
+        // Target frame t = k − C; blocks t + o for each offset o (clamped at frame 0).
         let t = k - CONTEXT as u64;
-        let at = |i: u64| self.recent[(i % STACK as u64) as usize];
-        let blocks = [at(t.saturating_sub(CONTEXT as u64)), at(t), b];
-        let centre = blocks[1];
+        let at = |o: i32| {
+            let i = (t as i64 + i64::from(o)).max(0) as u64;
+            &self.recent[(i % STACK as u64) as usize]
+        };
+        let centre = *at(0);
         let mut raw = [0.0f32; DIM];
         let mut normalised = [0.0f32; DIM];
-        for (j, blk) in blocks.iter().enumerate() {
+        for (j, &o) in OFFSETS.iter().enumerate() {
+            let blk = at(o);
             raw[j * BASE..(j + 1) * BASE].copy_from_slice(&blk.raw);
             normalised[j * BASE..(j + 1) * BASE].copy_from_slice(&blk.normalised);
         }

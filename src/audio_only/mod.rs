@@ -4,15 +4,17 @@
 //! `realfft` power spectrum, a 26-band mel filterbank (100–7600 Hz), log and DCT: MFCC c1…c12
 //! (c0 dropped), plus the frame's level relative to a running speech level. The cepstra are
 //! normalised by a causal running mean over the last ~3 s of speech (per-speaker cepstral mean
-//! normalisation). A linear discriminant (class means with a shared precision matrix, the
-//! [`Profiles`]) scores 12 profiled visemes (MMM, AAA, AHH, Schwa, EHH, IEE, OHH, UUU, FFF,
-//! TH, SSS, SSH); the softmax posteriors are averaged over a centred window of
-//! `2·lookahead_frames + 1` hops, and frames quieter than the speech level by 30 dB (or below
-//! −65 dBFS) are rest. The jaw follows the level; the viseme sources are the posteriors.
+//! normalisation). Frames `t−4, t−2, t, t+2, t+4` are stacked (65 values). A linear
+//! discriminant (class means with a shared precision matrix, the [`Profiles`]) scores 12
+//! profiled visemes (MMM, AAA, AHH, Schwa, EHH, IEE, OHH, UUU, FFF, TH, SSS, SSH); the softmax
+//! posteriors are averaged over frames `t−6 … t+3` (widened by `lookahead_frames` on both
+//! sides), and frames quieter than the speech level by 30 dB (or below −65 dBFS) are rest. The
+//! jaw follows the level; the viseme sources are the posteriors.
 //!
 //! **Delay**: frame `k` describes the audio centred at `k · 10 ms` and is emitted once the input
-//! reaches `k · 10 ms + `[`AudioOnly::delay_s`] (half a window plus the smoothing lookahead:
-//! 12.5 ms + 20 ms = 32.5 ms by default), like OVRLipSync's `frameDelay`. A session that wants
+//! reaches `k · 10 ms + `[`AudioOnly::delay_s`] (half a window, the stacked context and the
+//! smoothing lookahead: 12.5 + 40 + 30 = 82.5 ms by default, plus 10 ms per
+//! `lookahead_frames`), like OVRLipSync's `frameDelay`. A session that wants
 //! the mouth in sync with playback delays the audio by the same amount, or accepts the lag.
 //!
 //! [`CoarseClass`] groups visemes into the mouth classes the accuracy is measured on (closed,
@@ -173,12 +175,14 @@ pub struct AudioOnlyConfig {
     /// Input sample rate, 8–192 kHz. Profiles are fitted at 16 kHz and use 100–7600 Hz, so any
     /// rate ≥ 16 kHz sees the same features; at 8–15 kHz the top bands are missing.
     pub sample_rate: u32,
-    /// Frames of lookahead in the posterior smoothing (0–[`MAX_LOOKAHEAD_FRAMES`]); each adds
-    /// 10 ms to the delay. Default 2.
+    /// Extra frames of posterior smoothing (0–[`MAX_LOOKAHEAD_FRAMES`]), on top of the built-in
+    /// window (6 frames back, 3 ahead); widens it on both sides, each frame adds 10 ms to the
+    /// delay. Default 0.
     pub lookahead_frames: usize,
     /// Softmax temperature on the discriminant scores (> 0; higher is softer). Default 4.
     pub temperature: f32,
-    /// Weight of the class priors in the scores (0 = flat priors). Default 1.
+    /// Weight of the class priors in the scores (0 = flat priors). Default 3 (sharpened priors
+    /// measured best on the held-out voices).
     pub prior_weight: f32,
     /// The mouth-shape profiles.
     pub profiles: Profiles,
@@ -190,7 +194,7 @@ impl Default for AudioOnlyConfig {
             sample_rate: 16_000,
             lookahead_frames: 0,
             temperature: 0.5,
-            prior_weight: 1.0,
+            prior_weight: 3.0,
             profiles: Profiles::default(),
         }
     }
@@ -239,12 +243,17 @@ pub struct AudioOnlyFrame {
     pub level_db: f32,
 }
 
-const RING: usize = 2 * MAX_LOOKAHEAD_FRAMES + 1;
+/// Built-in posterior smoothing: frames after the output frame (each adds 10 ms of delay) …
+pub(crate) const SMOOTH_AHEAD: usize = 3;
+/// … and before it (free: already analysed). [`AudioOnlyConfig::lookahead_frames`] widens both.
+pub(crate) const SMOOTH_BACK: usize = 6;
+const RING: usize = SMOOTH_BACK + SMOOTH_AHEAD + 2 * MAX_LOOKAHEAD_FRAMES + 1;
 
 /// The audio-only estimator. See the [module docs](self) for the method, delay and threads.
 pub struct AudioOnly {
     config: AudioOnlyConfig,
     front: FrontEnd,
+    linear: profiles::Linear,
     delay_s: f64,
     /// Smoothing ring: per frame, posteriors of the profiled visemes then silence; plus level info.
     post: [[f32; PROFILE_COUNT + 1]; RING],
@@ -285,10 +294,11 @@ impl AudioOnly {
             &config.profiles.cepstral_mean,
             config.profiles.level_db,
         );
-        let delay_s =
-            front.lookahead_s(config.sample_rate, HOP_S) + config.lookahead_frames as f64 * f64::from(HOP_S);
+        let delay_s = front.lookahead_s(config.sample_rate, HOP_S)
+            + (SMOOTH_AHEAD + config.lookahead_frames) as f64 * f64::from(HOP_S);
         Ok(AudioOnly {
             front,
+            linear: config.profiles.linear(config.prior_weight),
             delay_s,
             post: [[0.0; PROFILE_COUNT + 1]; RING],
             levels: [(-120.0, 0.0); RING],
@@ -306,7 +316,8 @@ impl AudioOnly {
     }
 
     /// Declared delay: frame `k` (centred at `k · 10 ms`) is emitted once the input reaches
-    /// `k · 10 ms + delay_s()`. Half the window plus `lookahead_frames · 10 ms`.
+    /// `k · 10 ms + delay_s()`. Half the window, the 40 ms stacked context, and
+    /// `(3 + lookahead_frames) · 10 ms` of smoothing lookahead.
     pub fn delay_s(&self) -> f64 {
         self.delay_s
     }
@@ -350,9 +361,7 @@ impl AudioOnly {
 
     fn analysed(&mut self, f: &features::Features, on_frame: &mut impl FnMut(&AudioOnlyFrame)) {
         let mut scores = [0.0f32; PROFILE_COUNT];
-        self.config
-            .profiles
-            .scores(&f.normalised, self.config.prior_weight, &mut scores);
+        self.linear.scores(&f.normalised, &mut scores);
         let slot = (self.produced % RING as u64) as usize;
         let p = &mut self.post[slot];
         if f.speech {
@@ -374,13 +383,14 @@ impl AudioOnly {
         }
         self.levels[slot] = (f.rms_db, f.level_db);
         self.produced += 1;
-        let la = self.config.lookahead_frames as u64;
+        let extra = self.config.lookahead_frames as u64;
+        let la = extra + SMOOTH_AHEAD as u64;
         if self.produced <= la {
             return;
         }
-        // Output frame index: produced − 1 − la, smoothed over [out − la, out + la].
+        // Output frame index: produced − 1 − la, smoothed over [out − back, out + la].
         let out = self.produced - 1 - la;
-        let first = out.saturating_sub(la);
+        let first = out.saturating_sub(extra + SMOOTH_BACK as u64);
         let mut avg = [0.0f32; PROFILE_COUNT + 1];
         let mut n = 0.0f32;
         for k in first..self.produced {

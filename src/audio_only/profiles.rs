@@ -220,7 +220,7 @@ impl Profiles {
         let level_db = (level / n_prior as f64) as f32;
         let mut sums = [[0.0f64; DIM]; PROFILE_COUNT];
         let mut counts = [0usize; PROFILE_COUNT];
-        let mut outer = [[0.0f64; DIM]; DIM];
+        let mut outer = vec![[0.0f64; DIM]; DIM];
         for rec in recordings {
             frames(rec, &cepstral_mean, level_db, true, |t, f| {
                 if let (true, Some(k)) = (f.speech, label_at(rec.labels, t)) {
@@ -241,7 +241,10 @@ impl Profiles {
         }
         // Pooled within-class covariance: Σ x xᵀ − Σ_k n_k μ_k μ_kᵀ, over N.
         let mut means = [[0.0f32; DIM]; PROFILE_COUNT];
-        let mut cov = outer;
+        let mut cov = [[0.0f64; DIM]; DIM];
+        for (c, o) in cov.iter_mut().zip(&outer) {
+            *c = *o;
+        }
         for k in 0..PROFILE_COUNT {
             if counts[k] == 0 {
                 continue;
@@ -449,32 +452,46 @@ impl Profiles {
         }
     }
 
-    /// Log-posterior (unnormalised) per profiled viseme for one normalised feature vector.
-    /// Never allocates.
-    pub(crate) fn scores(&self, x: &[f32; DIM], prior_weight: f32, out: &mut [f32; PROFILE_COUNT]) {
-        for (k, o) in out.iter_mut().enumerate() {
-            let mut d = [0.0f32; DIM];
+    /// The discriminant in linear form for [`AudioOnly`](super::AudioOnly): per viseme,
+    /// `w_k = P μ_k` and `b_k = −½ μ_kᵀ P μ_k + prior_weight · log π_k` (the quadratic term
+    /// `−½ xᵀ P x` is common to every viseme and cancels in the softmax). Allocates.
+    pub(crate) fn linear(&self, prior_weight: f32) -> Linear {
+        let mut w = vec![[0.0f32; DIM]; PROFILE_COUNT];
+        let mut b = [0.0f32; PROFILE_COUNT];
+        for k in 0..PROFILE_COUNT {
+            let mut q = 0.0f64;
             for i in 0..DIM {
-                d[i] = x[i] - self.means[k][i];
+                let s: f64 = (0..DIM)
+                    .map(|j| f64::from(self.precision[i][j]) * f64::from(self.means[k][j]))
+                    .sum();
+                w[k][i] = s as f32;
+                q += s * f64::from(self.means[k][i]);
             }
-            let mut q = 0.0f32;
-            for i in 0..DIM {
-                let row = &self.precision[i];
-                let mut s = 0.0f32;
-                for j in 0..DIM {
-                    s += row[j] * d[j];
-                }
-                q += d[i] * s;
-            }
-            *o = -0.5 * q + prior_weight * self.log_prior[k];
-            if !o.is_finite() {
-                *o = -1e30;
-            }
+            b[k] = (-0.5 * q) as f32 + prior_weight * self.log_prior[k];
         }
+        Linear { w, b }
     }
 
     /// The coarse class of profile `k`.
     pub(crate) fn class_of(k: usize) -> CoarseClass {
         CoarseClass::of(PROFILED[k]).unwrap_or(CoarseClass::Open)
+    }
+}
+
+/// The linear discriminant of [`Profiles::linear`].
+pub(crate) struct Linear {
+    w: Vec<[f32; DIM]>,
+    b: [f32; PROFILE_COUNT],
+}
+
+impl Linear {
+    /// Score (log-posterior up to a common constant) per profiled viseme. Never allocates.
+    pub(crate) fn scores(&self, x: &[f32; DIM], out: &mut [f32; PROFILE_COUNT]) {
+        for ((o, w), b) in out.iter_mut().zip(&self.w).zip(&self.b) {
+            *o = b + w.iter().zip(x).map(|(a, v)| a * v).sum::<f32>();
+            if !o.is_finite() {
+                *o = -1e30;
+            }
+        }
     }
 }

@@ -15,67 +15,13 @@
 //! (`g++`, `mono-mcs`, `mono-runtime`); nothing is skipped silently.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 mod common;
-use common::stream_data;
+use common::{lib_dir, require, root, run, scratch, stream_data};
 
 /// The libraries rustc reports for the staticlib on Linux (as in `tests/c_abi.rs`).
 const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// Where cargo put `liblipsync.{a,so}` for this run: next to this test binary.
-fn lib_dir() -> PathBuf {
-    let exe = std::env::current_exe().expect("test binary path");
-    let dir = exe.parent().expect("deps dir").to_path_buf();
-    for lib in ["liblipsync.a", "liblipsync.so"] {
-        assert!(
-            dir.join(lib).is_file(),
-            "{lib} not found in {} (Cargo.toml's crate-type must keep staticlib and cdylib)",
-            dir.display()
-        );
-    }
-    dir
-}
-
-/// Fails (never skips) when a tool is missing, naming the Debian package that provides it.
-fn require(tool: &str, version_arg: &str, package: &str) {
-    let found = Command::new(tool)
-        .arg(version_arg)
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        found,
-        "`{tool}` is not installed; install the Debian package `{package}` (apt-get install {package})"
-    );
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bindings").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-fn check(out: Output, what: &str) -> String {
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    println!("{what}: {}\n{stdout}{stderr}", out.status);
-    assert!(
-        out.status.success(),
-        "{what} failed ({})\n{stdout}\n{stderr}",
-        out.status
-    );
-    stdout
-}
-
-fn run(cmd: &mut Command, what: &str) -> String {
-    let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {what}: {e}"));
-    check(out, what)
-}
 
 fn gxx(sources: &[&str], extra: &[&str], exe: &Path) {
     require("g++", "--version", "g++");
@@ -102,7 +48,7 @@ fn assert_ok(stdout: &str, what: &str) {
 
 #[test]
 fn cpp_wrapper_streams_a_clip_matching_the_bake_and_closes_the_lips() {
-    let dir = scratch("cpp_stream");
+    let dir = scratch("bindings", "cpp_stream");
     stream_data(&dir);
     let exe = dir.join("stream");
     gxx(&["tests/cpp/stream.cpp"], &["-pthread"], &exe);
@@ -112,7 +58,7 @@ fn cpp_wrapper_streams_a_clip_matching_the_bake_and_closes_the_lips() {
 #[test]
 fn cpp_wrapper_compiles_without_exceptions() {
     require("g++", "--version", "g++");
-    let dir = scratch("cpp_noexcept");
+    let dir = scratch("bindings", "cpp_noexcept");
     let source = dir.join("noexcept.cpp");
     // Only the try_* forms exist; a throwing call would not compile.
     std::fs::write(
@@ -158,7 +104,7 @@ fn character_lines(stdout: &str) -> Vec<String> {
 }
 
 fn cpp_characters() -> Vec<String> {
-    let dir = scratch("cpp_characters");
+    let dir = scratch("bindings", "cpp_characters");
     let exe = dir.join("characters");
     gxx(&["tests/cpp/characters.cpp"], &[], &exe);
     let out = run(&mut Command::new(&exe), "characters (C++)");
@@ -221,7 +167,7 @@ fn mono(exe: &Path, args: &[&Path]) -> String {
 
 #[test]
 fn csharp_session_streams_a_clip_matching_the_bake_and_closes_the_lips() {
-    let dir = scratch("csharp_stream");
+    let dir = scratch("bindings", "csharp_stream");
     stream_data(&dir);
     let exe = mono_test_exe(&dir);
     assert_ok(&mono(&exe, &[&dir]), "StreamTest.exe");
@@ -229,7 +175,7 @@ fn csharp_session_streams_a_clip_matching_the_bake_and_closes_the_lips() {
 
 #[test]
 fn csharp_and_cpp_character_tables_agree() {
-    let dir = scratch("csharp_characters");
+    let dir = scratch("bindings", "csharp_characters");
     let exe = mono_test_exe(&dir);
     let out = mono(&exe, &[Path::new("--characters")]);
     assert_ok(&out, "StreamTest.exe --characters");
@@ -242,7 +188,7 @@ fn csharp_and_cpp_character_tables_agree() {
 
 #[test]
 fn unity_monobehaviour_compiles_against_the_unityengine_stand_in() {
-    let dir = scratch("unity_stub");
+    let dir = scratch("bindings", "unity_stub");
     let stub = dir.join("UnityEngine.dll");
     mcs(
         &[root().join("tests/unity_stub/UnityEngine.cs")],

@@ -15,10 +15,10 @@
 #![expect(unsafe_code, reason = "the allocation test calls the C ABI exports from Rust")]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 mod common;
-use common::stream_data;
+use common::{lib_dir, require, root, run, scratch, stream_data};
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::ffi::*;
@@ -30,61 +30,6 @@ static ALLOCATOR: AllocDisabler = AllocDisabler;
 /// --crate-type staticlib -- --print native-static-libs`).
 const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// Where cargo put `liblipsync.{a,so}` for this test run: next to this test binary (cargo
-/// builds the library with every crate type listed in Cargo.toml as this test's dependency).
-fn lib_dir() -> PathBuf {
-    let exe = std::env::current_exe().expect("test binary path");
-    let dir = exe.parent().expect("deps dir").to_path_buf();
-    for lib in ["liblipsync.a", "liblipsync.so"] {
-        assert!(
-            dir.join(lib).is_file(),
-            "{lib} not found in {} (Cargo.toml's crate-type must keep staticlib and cdylib)",
-            dir.display()
-        );
-    }
-    dir
-}
-
-/// Fails (never skips) when a tool is missing, naming the package that provides it.
-fn require(tool: &str, package: &str) {
-    let found = Command::new(tool)
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        found,
-        "`{tool}` is not installed; install the Debian package `{package}` (apt-get install {package})"
-    );
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("c_abi").join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-fn check(out: Output, what: &str) -> String {
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    println!("{what}: {}\n{stdout}{stderr}", out.status);
-    assert!(
-        out.status.success(),
-        "{what} failed ({})\n{stdout}\n{stderr}",
-        out.status
-    );
-    stdout
-}
-
-fn run(cmd: &mut Command, what: &str) -> String {
-    let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {what}: {e}"));
-    check(out, what)
-}
-
 #[derive(Clone, Copy, PartialEq)]
 enum Build {
     /// `-Werror`, the static library.
@@ -94,7 +39,7 @@ enum Build {
 }
 
 fn compile(source: &str, dir: &Path, build: Build) -> PathBuf {
-    require("cc", "gcc");
+    require("cc", "--version", "gcc");
     let libs = lib_dir();
     let exe = dir.join(match build {
         Build::Plain => "plain",
@@ -140,7 +85,7 @@ fn sanitized(exe: &Path) -> Command {
 }
 
 fn valgrind(exe: &Path) -> Command {
-    require("valgrind", "valgrind");
+    require("valgrind", "--version", "valgrind");
     let mut cmd = Command::new("valgrind");
     cmd.args([
         "--error-exitcode=1",
@@ -160,7 +105,7 @@ fn assert_stream_ok(stdout: &str) {
 
 #[test]
 fn c_stream_from_three_threads_matches_the_rust_bake() {
-    let dir = scratch("stream_plain");
+    let dir = scratch("c_abi", "stream_plain");
     stream_data(&dir);
     let exe = compile("tests/c/stream.c", &dir, Build::Plain);
     assert_stream_ok(&run(Command::new(&exe).arg(&dir), "stream (plain)"));
@@ -168,7 +113,7 @@ fn c_stream_from_three_threads_matches_the_rust_bake() {
 
 #[test]
 fn c_stream_under_asan_and_ubsan() {
-    let dir = scratch("stream_sanitized");
+    let dir = scratch("c_abi", "stream_sanitized");
     stream_data(&dir);
     let exe = compile("tests/c/stream.c", &dir, Build::Sanitized);
     assert_stream_ok(&run(sanitized(&exe).arg(&dir), "stream (ASan+UBSan)"));
@@ -176,7 +121,7 @@ fn c_stream_under_asan_and_ubsan() {
 
 #[test]
 fn c_stream_under_valgrind() {
-    let dir = scratch("stream_valgrind");
+    let dir = scratch("c_abi", "stream_valgrind");
     stream_data(&dir);
     let exe = compile("tests/c/stream.c", &dir, Build::Plain);
     assert_stream_ok(&run(valgrind(&exe).arg(&dir), "stream (valgrind)"));
@@ -184,29 +129,29 @@ fn c_stream_under_valgrind() {
 
 #[test]
 fn c_bad_input_gives_the_documented_statuses() {
-    let dir = scratch("bad_input_plain");
+    let dir = scratch("c_abi", "bad_input_plain");
     let exe = compile("tests/c/bad_input.c", &dir, Build::Plain);
     run(&mut Command::new(&exe), "bad_input (plain)");
 }
 
 #[test]
 fn c_bad_input_under_asan_and_ubsan() {
-    let dir = scratch("bad_input_sanitized");
+    let dir = scratch("c_abi", "bad_input_sanitized");
     let exe = compile("tests/c/bad_input.c", &dir, Build::Sanitized);
     run(&mut sanitized(&exe), "bad_input (ASan+UBSan)");
 }
 
 #[test]
 fn c_bad_input_under_valgrind() {
-    let dir = scratch("bad_input_valgrind");
+    let dir = scratch("c_abi", "bad_input_valgrind");
     let exe = compile("tests/c/bad_input.c", &dir, Build::Plain);
     run(&mut valgrind(&exe), "bad_input (valgrind)");
 }
 
 #[test]
 fn header_compiles_as_c99_and_cpp17() {
-    require("cc", "gcc");
-    require("g++", "g++");
+    require("cc", "--version", "gcc");
+    require("g++", "--version", "g++");
     let header = root().join("include/lipsync.h");
     run(
         Command::new("cc")
@@ -241,7 +186,7 @@ fn header_compiles_as_c99_and_cpp17() {
 
 #[test]
 fn c_example_builds_with_its_documented_line_and_runs() {
-    require("cc", "gcc");
+    require("cc", "--version", "gcc");
     let source = std::fs::read_to_string(root().join("examples/c/quickstart.c")).expect("example");
     assert!(
         source.contains(
@@ -249,7 +194,7 @@ fn c_example_builds_with_its_documented_line_and_runs() {
         ),
         "the example's build line changed; update this test with it"
     );
-    let dir = scratch("example");
+    let dir = scratch("c_abi", "example");
     let libs = lib_dir();
     let exe = dir.join("quickstart");
     // The documented line, with this run's library directory for `target/release`.

@@ -1,15 +1,73 @@
-//! Shared by the cross-language tests (`tests/c_abi.rs`, `tests/bindings.rs`): the clip, its
-//! phonemes, a session config and the Rust bake they are compared with.
+//! Shared by the cross-language tests (`tests/c_abi.rs`, `tests/bindings.rs`): where the built
+//! library is, tool checks, scratch dirs, command runs, and the clip-and-bake fixture they compare with.
+
+#![allow(dead_code, reason = "each test crate uses a different part of these helpers")]
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use lipsync::bake::{bake, BakeOptions};
 use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat};
 use lipsync::phoneme::Alphabet;
 use lipsync::rig::Rig;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+/// The repository root.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Where cargo put `liblipsync.{a,so}` for this test run: next to the test binary (cargo builds
+/// the library with every crate type listed in Cargo.toml as the test's dependency).
+pub fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let dir = exe.parent().expect("deps dir").to_path_buf();
+    for lib in ["liblipsync.a", "liblipsync.so"] {
+        assert!(
+            dir.join(lib).is_file(),
+            "{lib} not found in {} (Cargo.toml's crate-type must keep staticlib and cdylib)",
+            dir.display()
+        );
+    }
+    dir
+}
+
+/// Fails (never skips) when a tool is missing, naming the Debian package that provides it.
+pub fn require(tool: &str, version_arg: &str, package: &str) {
+    let found = Command::new(tool)
+        .arg(version_arg)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        found,
+        "`{tool}` is not installed; install the Debian package `{package}` (apt-get install {package})"
+    );
+}
+
+/// A fresh, empty scratch directory for `suite`/`name` under cargo's test temp dir.
+pub fn scratch(suite: &str, name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(suite).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+/// Prints a finished command's output and asserts it succeeded; returns its stdout.
+pub fn check(out: Output, what: &str) -> String {
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    println!("{what}: {}\n{stdout}{stderr}", out.status);
+    assert!(
+        out.status.success(),
+        "{what} failed ({})\n{stdout}\n{stderr}",
+        out.status
+    );
+    stdout
+}
+
+/// Runs `cmd` and [`check`]s it.
+pub fn run(cmd: &mut Command, what: &str) -> String {
+    let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {what}: {e}"));
+    check(out, what)
 }
 
 pub fn symbol(label: &Label) -> String {

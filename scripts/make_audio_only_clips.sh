@@ -10,11 +10,22 @@
 #                                                 more training voices (en-us+m5 m8, en+m2 m4 f1
 #                                                 f4; 150/175/200 wpm), and the --train voices at
 #                                                 pitch 25 and 75 (175 wpm)
+#   scripts/make_audio_only_clips.sh --train-more DIR
+#                                                 40 more espeak-ng voice variants (en-us+Adam …
+#                                                 en-us+klatt3), ten more texts, 150/200 wpm
+#   scripts/make_audio_only_clips.sh --train-warp DEST SRC...
+#                                                 speed-perturbed copies of the clips in each SRC
+#                                                 (sox speed 1.12 and 0.92: formants, pitch and
+#                                                 tempo scaled together, timings rescaled), as
+#                                                 speech recognisers train (Ko et al. 2015)
 #
 # Needs: a C compiler, espeak-ng + libespeak-ng-dev, sox. Same pipeline as make_test_clips.sh:
 # scripts/espeak_phonemes.c at 22050 Hz with phoneme events, sox to 16 kHz mono 16-bit.
-# The training sets feed `cargo run --release --example audio_only_eval -- --fit DIR DIR2`, which
-# regenerates src/audio_only/defaults.rs.
+# The built-in profiles: the three training sets (980 clips, 56 voices) and their warped copies
+# (1960 clips) feed `cargo run --release --example audio_only_eval -- --fit TRAIN EXTRA MORE WARP`,
+# which regenerates src/audio_only/default_profiles.json (about 6 minutes on 2 cores):
+#   for s in train train-extra train-more; do scripts/make_audio_only_clips.sh --$s /tmp/ao/$s; done
+#   scripts/make_audio_only_clips.sh --train-warp /tmp/ao/warp /tmp/ao/train /tmp/ao/train-extra /tmp/ao/train-more
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,9 +35,35 @@ case "${1:-}" in
   "") ;;
   --train) MODE=train; DEST="${2:?usage: $0 --train DIR}" ;;
   --train-extra) MODE=extra; DEST="${2:?usage: $0 --train-extra DIR}" ;;
-  -h|--help) sed -n '2,17p' "${BASH_SOURCE[0]}"; exit 0 ;;
-  *) echo "usage: $0 [--train DIR]" >&2; exit 2 ;;
+  --train-more) MODE=more; DEST="${2:?usage: $0 --train-more DIR}" ;;
+  --train-warp) MODE=warp; DEST="${2:?usage: $0 --train-warp DEST SRC...}"; shift 2
+    [[ $# -gt 0 ]] || { echo "usage: $0 --train-warp DEST SRC..." >&2; exit 2; } ;;
+  -h|--help) sed -n '2,29p' "${BASH_SOURCE[0]}"; exit 0 ;;
+  *) echo "usage: $0 [--train DIR | --train-extra DIR | --train-more DIR | --train-warp DEST SRC...]" >&2; exit 2 ;;
 esac
+if [[ $MODE == warp ]]; then
+  command -v sox >/dev/null || { echo "error: sox not found" >&2; exit 1; }
+  mkdir -p "$DEST"
+  i=0
+  for src in "$@"; do
+    [[ -d $src ]] || { echo "error: $src is not a directory" >&2; exit 1; }
+    for wav in "$src"/*.wav; do
+      name="$(basename "$wav" .wav)" # train_*, extra_*, more_*: unique across the sets
+      for f in 1.12 0.92; do
+        out="$DEST/${name}_$f"
+        sox -D "$wav" -r 16000 "$out.wav" speed "$f" rate -h 2>/dev/null
+        for tsv in "${wav%.wav}.tsv" "${wav%.wav}.words.tsv"; do
+          [[ -f $tsv ]] || continue
+          awk -v f="$f" 'BEGIN { FS = OFS = "\t" } { $1 = sprintf("%.6f", $1 / f); $2 = sprintf("%.6f", $2 / f); print }' \
+            "$tsv" >"$out${tsv#"${wav%.wav}"}"
+        done
+        i=$((i + 1))
+      done
+    done
+  done
+  echo "wrote $i warped training clips to $DEST"
+  exit 0
+fi
 for tool in cc espeak-ng sox; do
   command -v "$tool" >/dev/null || { echo "error: $tool not found" >&2; exit 1; }
 done
@@ -75,7 +112,40 @@ if [[ $MODE == extra ]]; then
   RATES=(150 175 200)
   PREFIX=extra
 fi
+if [[ $MODE == more ]]; then
+  # Voice variants with other formants and pitch; none is a test voice, whisper or robot.
+  TEXTS=(
+    "The birch canoe slid on the smooth planks."
+    "Glue the sheet to the dark blue background."
+    "These days a chicken leg is a rare dish."
+    "Rice is often served in round bowls."
+    "The juice of lemons makes fine punch."
+    "The box was thrown beside the parked truck."
+    "Four hours of steady work faced us."
+    "A large size in stockings is hard to sell."
+    "Wipe the grease off his dirty face."
+    "Mend the coat before you go out."
+  )
+  VOICES=()
+  for v in Adam Alex Alicia Andrea Andy Annie aunty belinda benjamin boris caleb david Denis ed \
+    edward Gene Henrique Hugo iven Jacky john Lee linda Marco max Michael Mike paul pedro quincy \
+    rob robert steph Storm zac anika grandpa klatt klatt2 klatt3; do
+    VOICES+=("en-us+$v")
+  done
+  PREFIX=more
+fi
 i=0
+if [[ $MODE == more ]]; then
+  for voice in "${VOICES[@]}"; do
+    for t in "${TEXTS[@]}"; do
+      rate=$((150 + 50 * (i % 2)))
+      clip "${PREFIX}_$(printf %03d $i)" "$t" "$voice" "$rate"
+      i=$((i + 1))
+    done
+  done
+  echo "wrote $i training clips to $DEST"
+  exit 0
+fi
 for voice in "${VOICES[@]}"; do
   for rate in "${RATES[@]}"; do
     for t in "${TEXTS[@]}"; do

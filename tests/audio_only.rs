@@ -144,15 +144,16 @@ fn coarse_classes_agree_with_the_phoneme_driven_output_on_held_out_voices() {
     let default = d.0 as f64 / d.1 as f64;
     let calibrated = c.0 as f64 / c.1 as f64;
     eprintln!("default {default:.3}, calibrated {calibrated:.3}, per voice {per_voice:?}");
-    // Measured: default 60.0 %, calibrated 64.3 % (speech frames, five classes).
-    assert!(default >= 0.57, "default agreement {default:.3}");
-    assert!(calibrated >= 0.62, "calibrated agreement {calibrated:.3}");
+    // Measured: default 75.2 %, calibrated 79.4 % (speech frames, five classes); the target
+    // is 70 % with the default profiles.
+    assert!(default >= 0.70, "default agreement {default:.3}");
+    assert!(calibrated >= 0.76, "calibrated agreement {calibrated:.3}");
     assert!(
         calibrated > default,
         "calibration did not help: {calibrated:.3} vs {default:.3}"
     );
     for (v, (dv, _)) in per_voice.iter().enumerate() {
-        assert!(*dv >= 0.48, "voice {v}: default agreement {dv:.3}");
+        assert!(*dv >= 0.66, "voice {v}: default agreement {dv:.3}");
     }
 }
 
@@ -299,4 +300,57 @@ fn config_profiles_and_calibration_errors() {
         .expect("calibrate");
     assert!(cal.validate().is_ok());
     assert_ne!(cal, p);
+}
+
+#[test]
+fn fit_is_deterministic_and_learns_its_training_speech() {
+    let clips = [load("male_slow"), load("female_slow")];
+    let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
+    let recs: Vec<LabelledRecording<'_>> = clips
+        .iter()
+        .zip(&labs)
+        .map(|(c, l)| LabelledRecording {
+            samples: &c.samples,
+            sample_rate: c.rate,
+            labels: l,
+        })
+        .collect();
+    let a = Profiles::fit(&recs).expect("fit");
+    let b = Profiles::fit(&recs).expect("fit again");
+    assert_eq!(a, b, "two fits of the same speech differ");
+    assert_ne!(a, Profiles::default());
+    let config = AudioOnlyConfig {
+        profiles: a,
+        ..AudioOnlyConfig::default()
+    };
+    let (agree, n) = score(&clips[0], &config);
+    let own = agree as f64 / n as f64;
+    assert!(own >= 0.75, "agreement on its own training clip {own:.3}");
+    let silent = vec![0.0f32; 16_000];
+    let none = [LabelledRecording {
+        samples: &silent,
+        sample_rate: 16_000,
+        labels: &labs[0],
+    }];
+    assert!(matches!(
+        Profiles::fit(&none),
+        Err(AudioOnlyError::Calibration(_))
+    ));
+}
+
+#[test]
+fn profiles_json_of_another_model_is_refused_with_a_clear_error() {
+    let json = Profiles::default().to_json();
+    let old = json.replacen("lipsync-audio-only/2", "lipsync-audio-only/1", 1);
+    match Profiles::from_json(&old) {
+        Err(AudioOnlyError::Profiles(m)) => assert!(m.contains("another audio-only model"), "{m}"),
+        other => panic!("accepted profiles of another model: {other:?}"),
+    }
+    let short = json.replacen("\"b2\":[", "\"b2\":[0.5,", 1);
+    assert!(matches!(
+        Profiles::from_json(&short),
+        Err(AudioOnlyError::Profiles(_))
+    ));
+    let nan = json.replacen("\"level_db\":", "\"level_db\":1e999,\"x\":", 1);
+    assert!(Profiles::from_json(&nan).is_err());
 }

@@ -4,12 +4,12 @@
 //! `realfft` power spectrum, a 26-band mel filterbank (100–7600 Hz), log and DCT: MFCC c1…c12
 //! (c0 dropped), plus the frame's level relative to a running speech level. The cepstra are
 //! normalised by a causal running mean over the last ~3 s of speech (per-speaker cepstral mean
-//! normalisation). Frames `t−4, t−2, t, t+2, t+4` are stacked (65 values). A linear
-//! discriminant (class means with a shared precision matrix, the [`Profiles`]) scores 12
-//! profiled visemes (MMM, AAA, AHH, Schwa, EHH, IEE, OHH, UUU, FFF, TH, SSS, SSH); the softmax
-//! posteriors are averaged over frames `t−6 … t+3` (widened by `lookahead_frames` on both
-//! sides), and frames quieter than the speech level by 30 dB (or below −65 dBFS) are rest. The
-//! jaw follows the level; the viseme sources are the posteriors.
+//! normalisation). Frames `t−4, t−2, t, t+2, t+4` are stacked (65 values). A small classifier
+//! (the [`Profiles`]: three perceptrons with one hidden layer of 128 ReLU units and a softmax,
+//! their posteriors averaged) scores 12 profiled visemes (MMM, AAA, AHH, Schwa, EHH, IEE, OHH,
+//! UUU, FFF, TH, SSS, SSH); the posteriors are averaged over frames `t−6 … t+3` (widened by
+//! `lookahead_frames` on both sides), and frames quieter than the speech level by 30 dB (or
+//! below −65 dBFS) are rest. The jaw follows the level; the viseme sources are the posteriors.
 //!
 //! **Delay**: frame `k` describes the audio centred at `k · 10 ms` and is emitted once the input
 //! reaches `k · 10 ms + `[`AudioOnly::delay_s`] (half a window, the stacked context and the
@@ -30,8 +30,8 @@
 //! session's triple buffer). [`Profiles`] are plain data (`Send + Sync`); [`Profiles::fit`] and
 //! [`Profiles::calibrate`] allocate and belong on a loading or worker thread.
 
-mod defaults;
 mod features;
+mod mlp;
 mod profiles;
 
 use std::fmt;
@@ -179,10 +179,11 @@ pub struct AudioOnlyConfig {
     /// window (6 frames back, 3 ahead); widens it on both sides, each frame adds 10 ms to the
     /// delay. Default 0.
     pub lookahead_frames: usize,
-    /// Softmax temperature on the discriminant scores (> 0; higher is softer). Default 4.
+    /// Softmax temperature on the classifier's scores (> 0; higher is softer). Default 1 (the
+    /// posteriors as trained).
     pub temperature: f32,
-    /// Weight of the class priors in the scores (0 = flat priors). Default 3 (sharpened priors
-    /// measured best on the held-out voices).
+    /// Extra weight of the class priors added to the scores (≥ 0). The classifier already
+    /// carries the training priors; more favours the frequent visemes. Default 0.
     pub prior_weight: f32,
     /// The mouth-shape profiles.
     pub profiles: Profiles,
@@ -193,8 +194,8 @@ impl Default for AudioOnlyConfig {
         AudioOnlyConfig {
             sample_rate: 16_000,
             lookahead_frames: 0,
-            temperature: 0.5,
-            prior_weight: 3.0,
+            temperature: 1.0,
+            prior_weight: 0.0,
             profiles: Profiles::default(),
         }
     }
@@ -253,7 +254,6 @@ const RING: usize = SMOOTH_BACK + SMOOTH_AHEAD + 2 * MAX_LOOKAHEAD_FRAMES + 1;
 pub struct AudioOnly {
     config: AudioOnlyConfig,
     front: FrontEnd,
-    linear: profiles::Linear,
     delay_s: f64,
     /// Smoothing ring: per frame, posteriors of the profiled visemes then silence; plus level info.
     post: [[f32; PROFILE_COUNT + 1]; RING],
@@ -298,7 +298,6 @@ impl AudioOnly {
             + (SMOOTH_AHEAD + config.lookahead_frames) as f64 * f64::from(HOP_S);
         Ok(AudioOnly {
             front,
-            linear: config.profiles.linear(config.prior_weight),
             delay_s,
             post: [[0.0; PROFILE_COUNT + 1]; RING],
             levels: [(-120.0, 0.0); RING],
@@ -360,22 +359,18 @@ impl AudioOnly {
     }
 
     fn analysed(&mut self, f: &features::Features, on_frame: &mut impl FnMut(&AudioOnlyFrame)) {
-        let mut scores = [0.0f32; PROFILE_COUNT];
-        self.linear.scores(&f.normalised, &mut scores);
         let slot = (self.produced % RING as u64) as usize;
         let p = &mut self.post[slot];
         if f.speech {
-            let t = self.config.temperature;
-            let max = scores.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
-            let mut sum = 0.0;
-            for (o, s) in p.iter_mut().zip(&scores) {
-                *o = ((s - max) / t).exp();
-                sum += *o;
-            }
-            let sum = if sum.is_finite() && sum > 0.0 { sum } else { 1.0 };
-            for o in p.iter_mut().take(PROFILE_COUNT) {
-                *o /= sum;
-            }
+            let mut post = [0.0f32; PROFILE_COUNT];
+            let profiles = &self.config.profiles;
+            profiles.posteriors(
+                &f.normalised,
+                self.config.temperature,
+                self.config.prior_weight,
+                &mut post,
+            );
+            p[..PROFILE_COUNT].copy_from_slice(&post);
             p[PROFILE_COUNT] = 0.0;
         } else {
             p.iter_mut().for_each(|v| *v = 0.0);

@@ -1,16 +1,21 @@
-//! Mouth-shape profiles: one mean feature vector per profiled viseme in the normalised MFCC
-//! space, a shared precision matrix (linear discriminant), class priors, and the speaker's
-//! expected cepstral mean and speech level. Fitting, calibration and classification.
+//! Mouth-shape profiles: the classifier over the normalised MFCC features (see [`super::mlp`]),
+//! class priors, each viseme's mean frame, and the speaker's expected cepstral mean and speech
+//! level. Fitting, calibration, and their JSON form.
 
 #![allow(
     clippy::needless_range_loop,
     reason = "matrix code reads clearer with explicit indices"
 )]
 
+use std::fmt;
+use std::sync::OnceLock;
+
 use serde::{Deserialize, Serialize};
 
-use super::defaults;
 use super::features::{is_cep, FrontEnd, BASE, CENTRE, DIM, LEVEL_PRIOR_DB};
+use rayon::prelude::*;
+
+use super::mlp::{train, Network, Sample, TrainOptions, HIDDEN};
 use super::{AudioOnlyError, CoarseClass, HOP_S, WINDOW_S};
 use crate::viseme::Viseme;
 
@@ -33,10 +38,6 @@ pub const PROFILED: [Viseme; PROFILE_COUNT] = [
 
 /// Number of profiled visemes.
 pub const PROFILE_COUNT: usize = 12;
-
-/// Frames of calibration speech at which a viseme's own measurement and the default profile
-/// weigh the same (MAP adaptation of the mean).
-const CALIBRATION_TAU_FRAMES: f32 = 8.0;
 
 /// A labelled stretch of a recording: which viseme the speaker says from `start_s` to `end_s`
 /// (seconds from the recording's first sample).
@@ -61,56 +62,80 @@ pub struct LabelledRecording<'a> {
     pub labels: &'a [Label],
 }
 
-/// The JSON form of [`Profiles`] (serde has no impls for arrays longer than 32).
+/// The JSON form of [`Profiles`].
 #[derive(Serialize, Deserialize)]
 struct Wire {
-    means: Vec<Vec<f32>>,
-    precision: Vec<Vec<f32>>,
+    /// [`FORMAT`]: refuses profiles of another model.
+    format: String,
+    nets: Vec<Network>,
     log_prior: Vec<f32>,
+    class_means: Vec<Vec<f32>>,
     cepstral_mean: Vec<f32>,
     level_db: f32,
 }
 
-fn copy_into(dst: &mut [f32], src: &[f32]) -> Result<(), AudioOnlyError> {
-    if dst.len() != src.len() {
-        return Err(AudioOnlyError::Profiles(
-            "profiles JSON has arrays of the wrong length",
-        ));
-    }
-    dst.copy_from_slice(src);
-    Ok(())
+/// The model the JSON describes (features, stacking, network shape).
+const FORMAT: &str = "lipsync-audio-only/2 mfcc12+level x5 mlp128";
+
+/// Networks in the built-in and fitted profiles: their average varies less with the random
+/// initialisation than any one of them.
+pub(crate) const ENSEMBLE: usize = 3;
+/// Most networks accepted in profiles JSON.
+const MAX_NETWORKS: usize = 8;
+
+/// The built-in profiles: `cargo run --release --example audio_only_eval -- --fit TRAIN EXTRA
+/// MORE WARP` over the training sets of `scripts/make_audio_only_clips.sh` (980 espeak-ng clips
+/// of 56 voices, none of them a test voice, and 1960 speed-perturbed copies). Generated; do not
+/// edit.
+const DEFAULT_JSON: &str = include_str!("default_profiles.json");
+
+fn to_array<const N: usize>(v: &[f32]) -> Result<[f32; N], AudioOnlyError> {
+    v.try_into()
+        .map_err(|_| AudioOnlyError::Profiles("profiles JSON has arrays of the wrong length"))
 }
 
 /// Mouth-shape profiles for [`AudioOnly`](super::AudioOnly): built in ([`Profiles::default`]),
 /// fitted from labelled speech ([`Profiles::fit`]), or adapted to one speaker
-/// ([`Profiles::calibrate`]). Plain data (`Send + Sync`); save and load with
-/// [`Profiles::to_json`] / [`Profiles::from_json`].
-#[derive(Clone, Debug, PartialEq)]
+/// ([`Profiles::calibrate`]).
+///
+/// They hold a small classifier (three perceptrons, each with one hidden layer of 128 units
+/// over the stacked features and a softmax over the [`PROFILED`] visemes, their posteriors
+/// averaged), the class priors, each viseme's mean per-frame features (for calibration), and
+/// the speaker's expected cepstral mean and speech level. Plain data (`Send + Sync`); save and load with [`Profiles::to_json`] /
+/// [`Profiles::from_json`].
+#[derive(Clone, PartialEq)]
 pub struct Profiles {
-    /// Mean normalised feature vector per [`PROFILED`] viseme.
-    pub means: [[f32; DIM]; PROFILE_COUNT],
-    /// Shared precision (inverse covariance) matrix of the features.
-    pub precision: [[f32; DIM]; DIM],
+    pub(crate) nets: Vec<Network>,
     /// Natural-log prior per profiled viseme.
-    pub log_prior: [f32; PROFILE_COUNT],
+    pub(crate) log_prior: [f32; PROFILE_COUNT],
+    /// Mean raw per-frame features (c1…c12, level) per profiled viseme over the training speech.
+    pub(crate) class_means: [[f32; BASE]; PROFILE_COUNT],
     /// The cepstral mean the running normalisation starts from (per-frame vector; the last
     /// entry, the level, is unused).
-    pub cepstral_mean: [f32; BASE],
+    pub(crate) cepstral_mean: [f32; BASE],
     /// The speech level (dBFS) the running level starts from.
-    pub level_db: f32,
+    pub(crate) level_db: f32,
+}
+
+impl fmt::Debug for Profiles {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Profiles")
+            .field("networks", &self.nets.len())
+            .field("log_prior", &self.log_prior)
+            .field("cepstral_mean", &self.cepstral_mean)
+            .field("level_db", &self.level_db)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Default for Profiles {
     /// The built-in profiles, fitted on espeak-ng voices disjoint from the test voices
-    /// (see `examples/audio_only_eval.rs`).
+    /// (see `examples/audio_only_eval.rs`). Parsed once per process, then cloned.
     fn default() -> Self {
-        Profiles {
-            means: defaults::MEANS,
-            precision: defaults::PRECISION,
-            log_prior: defaults::LOG_PRIOR,
-            cepstral_mean: defaults::CEPSTRAL_MEAN,
-            level_db: defaults::LEVEL_DB,
-        }
+        static DEFAULT: OnceLock<Profiles> = OnceLock::new();
+        DEFAULT
+            .get_or_init(|| Profiles::from_json(DEFAULT_JSON).expect("the built-in profiles parse"))
+            .clone()
     }
 }
 
@@ -150,50 +175,60 @@ fn frames(
     }
 }
 
-/// Inverts a symmetric positive-definite matrix (Gauss–Jordan with partial pivoting).
-fn invert(m: &[[f64; DIM]; DIM]) -> Option<[[f64; DIM]; DIM]> {
-    let mut a = *m;
-    let mut inv = [[0.0f64; DIM]; DIM];
-    for (i, row) in inv.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    for col in 0..DIM {
-        let pivot = (col..DIM).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
-        if a[pivot][col].abs() < 1e-12 {
-            return None;
-        }
-        a.swap(col, pivot);
-        inv.swap(col, pivot);
-        let p = a[col][col];
-        for j in 0..DIM {
-            a[col][j] /= p;
-            inv[col][j] /= p;
-        }
-        for r in 0..DIM {
-            if r != col {
-                let f = a[r][col];
-                if f != 0.0 {
-                    for j in 0..DIM {
-                        a[r][j] -= f * a[col][j];
-                        inv[r][j] -= f * inv[col][j];
-                    }
-                }
+/// Frames of every recording, with the profile index of each labelled speech frame: the
+/// stacked normalised features (`samples`, group = recording index) and the raw centre frame.
+fn labelled_frames(
+    recordings: &[LabelledRecording<'_>],
+    prior: &[f32; BASE],
+    level_db: f32,
+    mut raw_centre: impl FnMut(usize, &[f32]),
+) -> Vec<Sample> {
+    let mut out = Vec::new();
+    for (g, rec) in recordings.iter().enumerate() {
+        frames(rec, prior, level_db, true, |t, f| {
+            if let (true, Some(k)) = (f.speech, label_at(rec.labels, t)) {
+                raw_centre(k, &f.raw[CENTRE..CENTRE + BASE]);
+                out.push(Sample {
+                    x: f.normalised,
+                    label: k as u8,
+                    group: g as u32,
+                });
             }
-        }
+        });
     }
-    Some(inv)
+    out
 }
 
+/// Training settings of [`Profiles::fit`]: a tenth of the recordings held out for early stopping.
+const FIT: TrainOptions<'static> = TrainOptions {
+    max_epochs: 60,
+    learning_rate: 1e-3,
+    batch: 256,
+    decay: 4e-4,
+    anchor: None,
+    hold_out_every: Some(10),
+    patience: 8,
+    seed: 1,
+};
+
+/// Speaker adaptation in [`Profiles::calibrate`]: a few gentle epochs, pulled towards the
+/// profiles being adapted so that a few seconds of speech cannot unlearn the rest.
+const CALIBRATION_EPOCHS: usize = 8;
+const CALIBRATION_LEARNING_RATE: f32 = 3e-4;
+const CALIBRATION_DECAY: f32 = 1e-2;
+
 impl Profiles {
-    /// Fits profiles from labelled speech of one or more speakers: the cepstral mean prior
-    /// (pass 1), then per-viseme means of the normalised features and their pooled covariance
-    /// (pass 2, through the same causal front end the runtime uses). This is how the built-in
-    /// profiles were made. Allocates; not for the audio thread.
+    /// Fits profiles from labelled speech of one or more speakers: the cepstral mean prior, the
+    /// speech level and each viseme's mean frame (pass 1), then the classifier on the stacked
+    /// normalised features (pass 2, through the same causal front end the runtime uses): three
+    /// networks from different seeds, trained in parallel on rayon's pool by minibatch Adam with
+    /// early stopping on every tenth recording. Deterministic. This is how the built-in profiles
+    /// were made. Allocates and takes seconds to minutes; not for the audio thread.
     ///
     /// # Errors
     /// [`AudioOnlyError::SampleRate`] for a rate outside 8–192 kHz,
-    /// [`AudioOnlyError::Calibration`] when no labelled speech frame was found or the
-    /// covariance is singular.
+    /// [`AudioOnlyError::Calibration`] when no speech or too few labelled speech frames were
+    /// found.
     pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyError> {
         let mut prior = [0.0f64; BASE];
         let mut level = 0.0f64;
@@ -218,97 +253,75 @@ impl Profiles {
             *c = (p / n_prior as f64) as f32;
         }
         let level_db = (level / n_prior as f64) as f32;
-        let mut sums = [[0.0f64; DIM]; PROFILE_COUNT];
+        let mut sums = [[0.0f64; BASE]; PROFILE_COUNT];
         let mut counts = [0usize; PROFILE_COUNT];
-        let mut outer = vec![[0.0f64; DIM]; DIM];
-        for rec in recordings {
-            frames(rec, &cepstral_mean, level_db, true, |t, f| {
-                if let (true, Some(k)) = (f.speech, label_at(rec.labels, t)) {
-                    counts[k] += 1;
-                    for i in 0..DIM {
-                        let xi = f64::from(f.normalised[i]);
-                        sums[k][i] += xi;
-                        for j in 0..DIM {
-                            outer[i][j] += xi * f64::from(f.normalised[j]);
-                        }
-                    }
-                }
-            });
-        }
-        let total: usize = counts.iter().sum();
-        if total < DIM * 4 {
+        let samples = labelled_frames(recordings, &cepstral_mean, level_db, |k, raw| {
+            counts[k] += 1;
+            for (s, r) in sums[k].iter_mut().zip(raw) {
+                *s += f64::from(*r);
+            }
+        });
+        if samples.len() < DIM * 4 {
             return Err(AudioOnlyError::Calibration("too few labelled speech frames"));
         }
-        // Pooled within-class covariance: Σ x xᵀ − Σ_k n_k μ_k μ_kᵀ, over N.
-        let mut means = [[0.0f32; DIM]; PROFILE_COUNT];
-        let mut cov = [[0.0f64; DIM]; DIM];
-        for (c, o) in cov.iter_mut().zip(&outer) {
-            *c = *o;
-        }
-        for k in 0..PROFILE_COUNT {
-            if counts[k] == 0 {
-                continue;
-            }
-            let n = counts[k] as f64;
-            for i in 0..DIM {
-                means[k][i] = (sums[k][i] / n) as f32;
-                for j in 0..DIM {
-                    cov[i][j] -= sums[k][i] * sums[k][j] / n;
-                }
-            }
-        }
-        let mut trace = 0.0;
-        for (i, row) in cov.iter_mut().enumerate() {
-            for v in row.iter_mut() {
-                *v /= total as f64;
-            }
-            trace += row[i];
-        }
-        for (i, row) in cov.iter_mut().enumerate() {
-            row[i] += 1e-3 * trace / DIM as f64;
-        }
-        let inv = invert(&cov).ok_or(AudioOnlyError::Calibration("singular feature covariance"))?;
-        let mut precision = [[0.0f32; DIM]; DIM];
-        for (p, r) in precision.iter_mut().zip(&inv) {
-            for (a, b) in p.iter_mut().zip(r) {
-                *a = *b as f32;
-            }
-        }
+        let total = samples.len() as f32;
         let mut log_prior = [0.0f32; PROFILE_COUNT];
-        for (lp, &c) in log_prior.iter_mut().zip(&counts) {
-            *lp = ((c as f32 + 1.0) / (total as f32 + PROFILE_COUNT as f32)).ln();
-        }
-        // A viseme never seen keeps the mean of all speech (it then rarely wins).
+        let mut class_means = [[0.0f32; BASE]; PROFILE_COUNT];
         for k in 0..PROFILE_COUNT {
-            if counts[k] == 0 {
-                means[k] = [0.0; DIM];
+            log_prior[k] = ((counts[k] as f32 + 1.0) / (total + PROFILE_COUNT as f32)).ln();
+            // A viseme never seen sits at the mean of all speech.
+            for i in 0..BASE {
+                class_means[k][i] = if counts[k] == 0 {
+                    cepstral_mean[i]
+                } else {
+                    (sums[k][i] / counts[k] as f64) as f32
+                };
             }
         }
-        Ok(Profiles {
-            means,
-            precision,
+        let hold_out = (recordings.len() >= 10).then_some(10);
+        let options = TrainOptions {
+            hold_out_every: hold_out,
+            max_epochs: if hold_out.is_some() { FIT.max_epochs } else { 20 },
+            ..FIT
+        };
+        let nets = (0..ENSEMBLE as u64)
+            .into_par_iter()
+            .map(|i| {
+                let seed = FIT.seed + i;
+                train(
+                    Network::init(&samples, seed),
+                    &samples,
+                    &TrainOptions { seed, ..options },
+                )
+            })
+            .collect();
+        let out = Profiles {
+            nets,
             log_prior,
+            class_means,
             cepstral_mean,
             level_db,
-        })
+        };
+        out.validate()?;
+        Ok(out)
     }
 
     /// Adapts these profiles to one speaker from a short labelled recording ("say aaa, eee,
     /// ooo, mmm, sss … for a second or two each", or a read sentence with its phoneme labels).
     ///
-    /// The speaker's raw feature mean per labelled viseme is measured; their cepstral offset
-    /// is the frame-weighted mean difference from these profiles; each measured viseme's
-    /// profile moves towards the speaker's (offset-corrected) mean in proportion to
-    /// `n / (n + 8)` for `n` frames; unmeasured visemes keep their position relative to the
-    /// offset. The running normalisation and speech level then start from the speaker's values.
-    /// Allocates; not for the audio thread.
+    /// The speaker's cepstral offset is measured as the frame-weighted difference between their
+    /// frames and each labelled viseme's mean frame in these profiles, so it does not depend on
+    /// which visemes were recorded; the running normalisation and speech level then start from
+    /// the speaker's values. The classifier is then trained for a few epochs on the labelled
+    /// frames, pulled towards these profiles' weights. Deterministic. Allocates; not for the
+    /// audio thread.
     ///
     /// # Errors
     /// [`AudioOnlyError::SampleRate`] for a rate outside 8–192 kHz;
     /// [`AudioOnlyError::Calibration`] when no labelled frame is speech.
     pub fn calibrate(&self, recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyError> {
-        let mut sums = [[0.0f64; DIM]; PROFILE_COUNT];
-        let mut counts = [0usize; PROFILE_COUNT];
+        let mut offset = [0.0f64; BASE];
+        let mut n = 0usize;
         let mut level = 0.0f64;
         let mut n_level = 0usize;
         for rec in recordings {
@@ -318,49 +331,52 @@ impl Profiles {
                     level += f64::from(f.level_db);
                     n_level += 1;
                     if let Some(k) = label_at(rec.labels, t) {
-                        counts[k] += 1;
-                        for (s, r) in sums[k].iter_mut().zip(&f.raw) {
-                            *s += f64::from(*r);
+                        n += 1;
+                        for i in (0..BASE).filter(|&i| is_cep(i)) {
+                            offset[i] += f64::from(f.raw[CENTRE + i] - self.class_means[k][i]);
                         }
                     }
                 }
             });
         }
-        let total: usize = counts.iter().sum();
-        if total == 0 {
+        if n == 0 {
             return Err(AudioOnlyError::Calibration(
                 "no labelled speech frames in the calibration recording",
             ));
         }
-        // The speaker's cepstral offset (where their running mean will sit).
-        let mut offset = [0.0f64; DIM];
-        for k in 0..PROFILE_COUNT {
-            for i in (0..DIM).filter(|&i| is_cep(i)) {
-                offset[i] += sums[k][i] - counts[k] as f64 * f64::from(self.means[k][i]);
-            }
-        }
-        for o in offset.iter_mut() {
-            *o /= total as f64;
-        }
         let mut out = self.clone();
-        for k in 0..PROFILE_COUNT {
-            if counts[k] == 0 {
-                continue;
-            }
-            let n = counts[k] as f64;
-            let w = n / (n + f64::from(CALIBRATION_TAU_FRAMES));
-            for i in 0..DIM {
-                let measured = sums[k][i] / n - offset[i];
-                let d = f64::from(self.means[k][i]);
-                out.means[k][i] = (d + w * (measured - d)) as f32;
-            }
-        }
-        for i in 0..BASE - 1 {
-            out.cepstral_mean[i] = offset[CENTRE + i] as f32;
+        for (c, o) in out.cepstral_mean.iter_mut().zip(&offset).take(BASE - 1) {
+            *c += (o / n as f64) as f32;
         }
         if n_level > 0 {
             out.level_db = (level / n_level as f64) as f32;
         }
+        let samples = labelled_frames(recordings, &out.cepstral_mean, out.level_db, |_, _| {});
+        let options = TrainOptions {
+            max_epochs: CALIBRATION_EPOCHS,
+            learning_rate: CALIBRATION_LEARNING_RATE,
+            batch: 64,
+            decay: CALIBRATION_DECAY,
+            anchor: None,
+            hold_out_every: None,
+            patience: 0,
+            seed: 2,
+        };
+        out.nets = self
+            .nets
+            .iter()
+            .map(|net| {
+                train(
+                    net.clone(),
+                    &samples,
+                    &TrainOptions {
+                        anchor: Some(net),
+                        ..options
+                    },
+                )
+            })
+            .collect();
+        out.validate()?;
         Ok(out)
     }
 
@@ -397,12 +413,13 @@ impl Profiles {
         self.calibrate(&recs)
     }
 
-    /// Serialises to JSON (to store a player's calibration).
+    /// Serialises to JSON (to store a player's calibration; about 130 KB).
     pub fn to_json(&self) -> String {
         let wire = Wire {
-            means: self.means.iter().map(|m| m.to_vec()).collect(),
-            precision: self.precision.iter().map(|m| m.to_vec()).collect(),
+            format: FORMAT.to_string(),
+            nets: self.nets.clone(),
             log_prior: self.log_prior.to_vec(),
+            class_means: self.class_means.iter().map(|m| m.to_vec()).collect(),
             cepstral_mean: self.cepstral_mean.to_vec(),
             level_db: self.level_db,
         };
@@ -412,37 +429,51 @@ impl Profiles {
     /// Parses [`Profiles::to_json`] output.
     ///
     /// # Errors
-    /// [`AudioOnlyError::Profiles`] for malformed JSON or non-finite numbers.
+    /// [`AudioOnlyError::Profiles`] for malformed JSON, profiles of another model (an older
+    /// `lipsync`), arrays of the wrong length or non-finite numbers.
     pub fn from_json(json: &str) -> Result<Profiles, AudioOnlyError> {
         let w: Wire =
             serde_json::from_str(json).map_err(|_| AudioOnlyError::Profiles("malformed profiles JSON"))?;
-        let mut p = Profiles::default();
-        if w.means.len() != PROFILE_COUNT || w.precision.len() != DIM {
+        if w.format != FORMAT {
+            return Err(AudioOnlyError::Profiles(
+                "profiles JSON is for another audio-only model; calibrate again",
+            ));
+        }
+        if w.class_means.len() != PROFILE_COUNT {
             return Err(AudioOnlyError::Profiles(
                 "profiles JSON has arrays of the wrong length",
             ));
         }
-        for (d, s) in p.means.iter_mut().zip(&w.means) {
-            copy_into(d, s)?;
+        let mut class_means = [[0.0f32; BASE]; PROFILE_COUNT];
+        for (d, s) in class_means.iter_mut().zip(&w.class_means) {
+            *d = to_array(s)?;
         }
-        for (d, s) in p.precision.iter_mut().zip(&w.precision) {
-            copy_into(d, s)?;
-        }
-        copy_into(&mut p.log_prior, &w.log_prior)?;
-        copy_into(&mut p.cepstral_mean, &w.cepstral_mean)?;
-        p.level_db = w.level_db;
+        let p = Profiles {
+            nets: w.nets,
+            log_prior: to_array(&w.log_prior)?,
+            class_means,
+            cepstral_mean: to_array(&w.cepstral_mean)?,
+            level_db: w.level_db,
+        };
         p.validate()?;
         Ok(p)
     }
 
-    /// Checks that every number is finite.
+    /// Checks that every array has its length and every number is finite.
     ///
     /// # Errors
     /// [`AudioOnlyError::Profiles`] naming the problem.
     pub fn validate(&self) -> Result<(), AudioOnlyError> {
-        let finite = self.means.iter().flatten().all(|v| v.is_finite())
-            && self.precision.iter().flatten().all(|v| v.is_finite())
-            && self.log_prior.iter().all(|v| v.is_finite())
+        if self.nets.is_empty() || self.nets.len() > MAX_NETWORKS {
+            return Err(AudioOnlyError::Profiles("profiles need 1–8 networks"));
+        }
+        if !self.nets.iter().all(Network::is_valid) {
+            return Err(AudioOnlyError::Profiles(
+                "profiles have a classifier of the wrong shape or a non-finite weight",
+            ));
+        }
+        let finite = self.log_prior.iter().all(|v| v.is_finite())
+            && self.class_means.iter().flatten().all(|v| v.is_finite())
             && self.cepstral_mean.iter().all(|v| v.is_finite())
             && self.level_db.is_finite();
         if finite {
@@ -452,46 +483,50 @@ impl Profiles {
         }
     }
 
-    /// The discriminant in linear form for [`AudioOnly`](super::AudioOnly): per viseme,
-    /// `w_k = P μ_k` and `b_k = −½ μ_kᵀ P μ_k + prior_weight · log π_k` (the quadratic term
-    /// `−½ xᵀ P x` is common to every viseme and cancels in the softmax). Allocates.
-    pub(crate) fn linear(&self, prior_weight: f32) -> Linear {
-        let mut w = vec![[0.0f32; DIM]; PROFILE_COUNT];
-        let mut b = [0.0f32; PROFILE_COUNT];
-        for k in 0..PROFILE_COUNT {
-            let mut q = 0.0f64;
-            for i in 0..DIM {
-                let s: f64 = (0..DIM)
-                    .map(|j| f64::from(self.precision[i][j]) * f64::from(self.means[k][j]))
-                    .sum();
-                w[k][i] = s as f32;
-                q += s * f64::from(self.means[k][i]);
+    /// Natural-log prior of each [`PROFILED`] viseme (its share of the training frames).
+    pub fn log_priors(&self) -> &[f32; PROFILE_COUNT] {
+        &self.log_prior
+    }
+
+    /// Posterior per profiled viseme: each network's softmax of (logits + `prior_weight` ·
+    /// log prior) / `temperature`, averaged. Never allocates.
+    pub(crate) fn posteriors(
+        &self,
+        x: &[f32; DIM],
+        temperature: f32,
+        prior_weight: f32,
+        out: &mut [f32; PROFILE_COUNT],
+    ) {
+        let (mut z, mut h, mut logits) = ([0.0; DIM], [0.0; HIDDEN], [0.0; PROFILE_COUNT]);
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for net in &self.nets {
+            net.forward(x, &mut z, &mut h, &mut logits);
+            let mut max = f32::NEG_INFINITY;
+            for (l, p) in logits.iter_mut().zip(&self.log_prior) {
+                *l = (*l + prior_weight * p) / temperature;
+                if !l.is_finite() {
+                    *l = -1e30;
+                }
+                max = max.max(*l);
             }
-            b[k] = (-0.5 * q) as f32 + prior_weight * self.log_prior[k];
+            let mut sum = 0.0;
+            for l in logits.iter_mut() {
+                *l = (*l - max).exp();
+                sum += *l;
+            }
+            let scale = if sum.is_finite() && sum > 0.0 {
+                1.0 / (sum * self.nets.len() as f32)
+            } else {
+                0.0
+            };
+            for (o, l) in out.iter_mut().zip(&logits) {
+                *o += l * scale;
+            }
         }
-        Linear { w, b }
     }
 
     /// The coarse class of profile `k`.
     pub(crate) fn class_of(k: usize) -> CoarseClass {
         CoarseClass::of(PROFILED[k]).unwrap_or(CoarseClass::Open)
-    }
-}
-
-/// The linear discriminant of [`Profiles::linear`].
-pub(crate) struct Linear {
-    w: Vec<[f32; DIM]>,
-    b: [f32; PROFILE_COUNT],
-}
-
-impl Linear {
-    /// Score (log-posterior up to a common constant) per profiled viseme. Never allocates.
-    pub(crate) fn scores(&self, x: &[f32; DIM], out: &mut [f32; PROFILE_COUNT]) {
-        for ((o, w), b) in out.iter_mut().zip(&self.w).zip(&self.b) {
-            *o = b + w.iter().zip(x).map(|(a, v)| a * v).sum::<f32>();
-            if !o.is_finite() {
-                *o = -1e30;
-            }
-        }
     }
 }

@@ -185,9 +185,11 @@ fn main() {
     println!("| voice | test clips | calibration clip | frames (speech/all) | default speech | default all | calibrated speech | calibrated all |");
     println!("|---|---|---|---|---|---|---|---|");
     let mut tot = [0usize; 8];
+    let mut calibration_s: Vec<(f64, f64)> = Vec::new();
     for (voice, tests, cal) in voices {
         let cal_clip = load(&dir, cal);
         let cal_labels = labels(&cal_clip);
+        let started = std::time::Instant::now();
         let calibrated = base
             .profiles
             .calibrate(&[LabelledRecording {
@@ -196,6 +198,10 @@ fn main() {
                 labels: &cal_labels,
             }])
             .expect("calibrate");
+        calibration_s.push((
+            started.elapsed().as_secs_f64(),
+            cal_clip.samples.len() as f64 / f64::from(cal_clip.rate),
+        ));
         let cal_config = AudioOnlyConfig {
             profiles: calibrated,
             ..base.clone()
@@ -232,6 +238,9 @@ fn main() {
         pct(tot[4], tot[5]),
         pct(tot[6], tot[7])
     );
+    for (took, audio) in &calibration_s {
+        println!("calibration: {took:.2} s for a {audio:.1} s clip");
+    }
     // Cost on this machine: the whole estimator (front end, networks, smoothing) per frame.
     let clip = load(&dir, "quickstart");
     let mut times: Vec<f64> = (0..7)

@@ -32,9 +32,13 @@
  *   lipsync_session_new                   any thread                       no (allocates)
  *   lipsync_session_free                  any thread, once no other call   no (frees)
  *                                         on the handle runs or will start
+ *   lipsync_audio_only_calibrate,         any thread (a loading thread:    no (allocates, runs
+ *   lipsync_profiles_json, _free          ~20 ms per s of takes)          for a while)
  * Breaking a "one thread at a time" rule gives LIPSYNC_STATUS_BUSY, not a data race.
  *
- * Configuration: see lipsync_session_new for every JSON key and its default.
+ * Configuration: see lipsync_session_new for every JSON key and its default. A speaker's
+ * audio-only calibration (lipsync_audio_only_calibrate) gives a lipsync_profiles handle whose
+ * JSON (lipsync_profiles_json) goes in the config as "audio_only_profiles".
  */
 
 #ifndef LIPSYNC_H
@@ -118,6 +122,12 @@ typedef uint32_t lipsync_status;
 #endif // __cplusplus
 
 /**
+ * Calibrated audio-only profiles, made by `lipsync_audio_only_calibrate` and released with
+ * `lipsync_profiles_free`. Opaque (no `repr(C)`, so cbindgen declares it without a body).
+ */
+typedef struct lipsync_profiles lipsync_profiles;
+
+/**
  * A live lip-sync session (opaque). Made by `lipsync_session_new`, released by
  * `lipsync_session_free`; the caller owns it in between.
  *
@@ -136,6 +146,26 @@ typedef uint32_t lipsync_status;
  * instead of a data race.
  */
 typedef struct lipsync_session lipsync_session;
+
+/**
+ * One calibration take: the speaker holding one mouth shape ("aaa", "eee", "ooo", "mmm",
+ * "sss" …) for a second or two, as mono float samples.
+ */
+typedef struct lipsync_calibration_take {
+  /**
+   * The viseme said, in the paper's spelling, case-insensitive: one of `MMM AAA AHH Schwa
+   * EHH IEE OHH UUU FFF TH SSS SSH` (the profiled visemes).
+   */
+  const char *viseme;
+  /**
+   * Mono samples at the call's `sample_rate`; may be NULL when `sample_count` is 0.
+   */
+  const float *samples;
+  /**
+   * Number of samples.
+   */
+  size_t sample_count;
+} lipsync_calibration_take;
 
 /**
  * One phoneme for `lipsync_session_push_phonemes`.
@@ -218,6 +248,55 @@ extern "C" {
  * the header was generated for. Any thread; audio-thread safe.
  */
 const char *lipsync_version(void);
+
+/**
+ * Adapts the audio-only mode's mouth-shape profiles to one speaker from `take_count` takes
+ * (each labelled whole with its viseme; a few seconds in all is enough), starting from
+ * `base_profiles_json` (a previous calibration's JSON) or, when it is NULL, from the built-in
+ * profiles. On success `*out` holds a new handle the caller owns and releases with
+ * `lipsync_profiles_free`; `lipsync_profiles_json` gives the JSON to put in a session config
+ * as `"audio_only_profiles"` (and to save for the player's next session). On failure `*out`
+ * is untouched.
+ *
+ * Errors: NULL `takes` (with `take_count > 0`), `out` or a take's `viseme`, or NULL `samples`
+ * with `sample_count > 0`, give `LIPSYNC_STATUS_NULL_ARGUMENT`; no takes, a viseme name that
+ * is not profiled, text that is not UTF-8, a sample rate outside 8000–192000 Hz, or takes
+ * without speech give `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad `base_profiles_json` gives
+ * `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
+ *
+ * Any thread; takes about 20 ms per second of takes (measured): call it from a loading or worker
+ * thread, never the audio thread. Deterministic: the same takes give the same profiles.
+ *
+ * # Safety
+ * `base_profiles_json` is NULL or a NUL-terminated string; `takes` is NULL or points to
+ * `take_count` readable takes, each with a NUL-terminated `viseme` (or NULL) and `samples`
+ * pointing to `sample_count` readable floats (or NULL); `out` is NULL or valid for writing one
+ * pointer.
+ */
+lipsync_status lipsync_audio_only_calibrate(const char *base_profiles_json,
+                                            const struct lipsync_calibration_take *takes,
+                                            size_t take_count,
+                                            uint32_t sample_rate,
+                                            struct lipsync_profiles **out);
+
+/**
+ * The profiles' JSON (UTF-8, NUL-terminated, about 350 KB), owned by `profiles` and valid
+ * until `lipsync_profiles_free`; NULL for NULL. Splice it into a session config as the value
+ * of `"audio_only_profiles"`. Any thread.
+ *
+ * # Safety
+ * `profiles` is NULL or a live handle from `lipsync_audio_only_calibrate`.
+ */
+const char *lipsync_profiles_json(const struct lipsync_profiles *profiles);
+
+/**
+ * Releases profiles made by `lipsync_audio_only_calibrate`, and their JSON string. NULL is a
+ * no-op. Any thread.
+ *
+ * # Safety
+ * `profiles` is NULL or a handle from `lipsync_audio_only_calibrate` not freed before.
+ */
+void lipsync_profiles_free(struct lipsync_profiles *profiles);
 
 /**
  * A static description of `status`, never NULL, never freed: `"ok"`, `"phoneme queue full"`,

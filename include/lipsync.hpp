@@ -11,11 +11,14 @@
  * - Threads are the C header's: push_audio from one audio thread, push_phoneme / clear_after
  *   from any thread, sample / update / counters from one thread at a time (the game thread).
  *   try_push_audio and try_sample add nothing that allocates or locks.
+ * - calibrate_audio_only adapts the audio-only mode to a speaker and returns the JSON for the
+ *   config's "audio_only_profiles" (a loading thread: ~20 ms per second of takes).
  */
 #ifndef LIPSYNC_HPP
 #define LIPSYNC_HPP
 
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -195,6 +198,38 @@ public:
 private:
     std::unique_ptr<lipsync_session, SessionDeleter> handle_;
 };
+
+struct ProfilesDeleter {
+    void operator()(lipsync_profiles *profiles) const noexcept { lipsync_profiles_free(profiles); }
+};
+
+/**
+ * Audio-only calibration (lipsync_audio_only_calibrate): adapts the built-in profiles, or
+ * `base_profiles_json` (a saved calibration), to one speaker from `count` takes, and writes the
+ * profiles' JSON, for the config's "audio_only_profiles", into `json_out` (untouched on
+ * failure). Not for the audio thread: it allocates and takes ~20 ms per second of takes.
+ */
+inline lipsync_status try_calibrate_audio_only(const lipsync_calibration_take *takes, std::size_t count,
+                                               std::uint32_t sample_rate, std::string &json_out,
+                                               const char *base_profiles_json = nullptr) noexcept {
+    lipsync_profiles *raw = nullptr;
+    const lipsync_status status = lipsync_audio_only_calibrate(base_profiles_json, takes, count, sample_rate, &raw);
+    if (status == LIPSYNC_STATUS_OK) {
+        const std::unique_ptr<lipsync_profiles, ProfilesDeleter> owned(raw);
+        json_out.assign(lipsync_profiles_json(owned.get()));
+    }
+    return status;
+}
+
+#if LIPSYNC_HPP_EXCEPTIONS
+/** try_calibrate_audio_only that returns the JSON and throws Error on failure. */
+inline std::string calibrate_audio_only(const lipsync_calibration_take *takes, std::size_t count,
+                                        std::uint32_t sample_rate, const char *base_profiles_json = nullptr) {
+    std::string json;
+    detail::check(try_calibrate_audio_only(takes, count, sample_rate, json, base_profiles_json));
+    return json;
+}
+#endif
 
 }  // namespace lipsync
 

@@ -68,6 +68,8 @@ fn cpp_wrapper_compiles_without_exceptions() {
          int main() {\n  lipsync::Session s;\n  float w[64];\n\
            if (lipsync::Session::try_create(\"{}\", s) != LIPSYNC_STATUS_OK) return 1;\n\
            if (s.try_push_phoneme(\"AA1\", 0.1, 0.3) != LIPSYNC_STATUS_OK) return 1;\n\
+           std::string json;\n\
+           if (lipsync::try_calibrate_audio_only(nullptr, 0, 16000, json) != LIPSYNC_STATUS_NULL_ARGUMENT) return 1;\n\
            return s.try_sample(0.2, w, 64) == LIPSYNC_STATUS_OK ? 0 : 1;\n}\n",
     )
     .expect("source");

@@ -8,7 +8,8 @@
 //! # Conventions
 //!
 //! - One opaque handle, [`lipsync_session`], made by [`lipsync_session_new`] and released by
-//!   [`lipsync_session_free`] (which accepts NULL).
+//!   [`lipsync_session_free`] (which accepts NULL); and [`lipsync_profiles`] for an audio-only
+//!   calibration ([`lipsync_audio_only_calibrate`], [`lipsync_profiles_free`]).
 //! - Every fallible call returns a [`lipsync_status`]; the values are never renumbered.
 //!   Outputs go in trailing out-parameters that are written only on success.
 //! - A NULL pointer argument gives [`lipsync_status::NullArgument`], never a crash.
@@ -27,6 +28,7 @@
 //! | `sample`, `update`, `counters` | one thread at a time (the game thread) | `push_*`, `clear_after`, the getters | no lock, no allocation on success; not meant for the audio thread |
 //! | `channel_count`, `channel_name`, `latency` | any thread | everything but `free` | yes |
 //! | `version`, `status_str`, `last_error` | any thread | everything | yes |
+//! | `audio_only_calibrate`, `profiles_json`, `profiles_free` | any thread (a loading or worker thread: calibration takes ~20 ms per second of takes) | everything (free: nothing on the same profiles) | no |
 //! | `free` | any thread | nothing on the same handle | no |
 //!
 //! Breaking the "one thread at a time" rules does not cause undefined behaviour: each half of
@@ -37,6 +39,7 @@
 
 #[macro_use]
 mod guard;
+mod calibration;
 mod cast;
 /// espeak-ng imports (feature `espeak`): Rust-side only, kept out of the header.
 /// cbindgen:ignore
@@ -45,6 +48,10 @@ pub mod espeak;
 mod result;
 mod session;
 
+pub use calibration::{
+    lipsync_audio_only_calibrate, lipsync_calibration_take, lipsync_profiles, lipsync_profiles_free,
+    lipsync_profiles_json,
+};
 pub use result::{lipsync_last_error, lipsync_status, lipsync_status_str};
 pub use session::{
     lipsync_counters, lipsync_latency, lipsync_phoneme, lipsync_session, lipsync_session_audio_clock_s,

@@ -191,7 +191,7 @@ unsafe fn handle<'a>(ptr: *const lipsync_session, null: &'static CStr) -> Result
 ///
 /// # Safety
 /// `ptr` is non-NULL and points to a NUL-terminated string that lives for `'a`.
-unsafe fn utf8<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Failure> {
+pub(crate) unsafe fn utf8<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Failure> {
     // SAFETY: forwarded from the caller.
     let bytes = unsafe { CStr::from_ptr(ptr) };
     bytes.to_str().map_err(|e| {

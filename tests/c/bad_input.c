@@ -5,6 +5,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "lipsync.h"
@@ -24,6 +25,97 @@ static int failures = 0;
 
 static int error_mentions(const char *needle) {
     return strstr(lipsync_last_error(), needle) != NULL;
+}
+
+/* One second of a synthetic take at 16 kHz: a 120 Hz buzz through a crude resonance at
+ * `formant_hz` (a vowel or a hum), or noise (a fricative) when formant_hz is 0. */
+static void synth_take(float *out, size_t n, double formant_hz, unsigned seed) {
+    const double pi = 3.14159265358979323846;
+    for (size_t i = 0; i < n; i++) {
+        double t = (double)i / 16000.0, v = 0.0;
+        if (formant_hz > 0.0) {
+            for (int h = 1; h * 120.0 < 4000.0; h++) {
+                double d = (h * 120.0 - formant_hz) / 300.0;
+                v += sin(2.0 * pi * h * 120.0 * t) / (1.0 + d * d);
+            }
+            v *= 0.1;
+        } else {
+            seed = seed * 1103515245u + 12345u;
+            v = 0.2 * ((double)(seed >> 8 & 0xffff) / 32768.0 - 1.0);
+        }
+        out[i] = (float)v;
+    }
+}
+
+/* lipsync_audio_only_calibrate: every documented failure, then a calibration that a session
+ * accepts as "audio_only_profiles". */
+static void calibration(void) {
+    enum { N = 16000 };
+    static float aaa[N], mmm[N], sss[N], silent[N];
+    synth_take(aaa, N, 800.0, 1);
+    synth_take(mmm, N, 250.0, 2);
+    synth_take(sss, N, 0.0, 3);
+    lipsync_calibration_take takes[3] = {{"AAA", aaa, N}, {"mmm", mmm, N}, {"SSS", sss, N}};
+    int sentinel_storage = 0;
+    lipsync_profiles *const sentinel = (lipsync_profiles *)(void *)&sentinel_storage;
+    lipsync_profiles *p = sentinel;
+
+    lipsync_profiles_free(NULL);
+    CHECK(lipsync_profiles_json(NULL) == NULL);
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, takes, 3, 16000, NULL), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(error_mentions("out"));
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, NULL, 3, 16000, &p), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(error_mentions("takes"));
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, takes, 0, 16000, &p), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("take_count"));
+    lipsync_calibration_take bad[2] = {{"AAA", aaa, N}, {"TTT", mmm, N}};
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, bad, 2, 16000, &p), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("take 1") && error_mentions("TTT"));
+    bad[1].viseme = "\xff";
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, bad, 2, 16000, &p), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("UTF-8"));
+    bad[1].viseme = NULL;
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, bad, 2, 16000, &p), LIPSYNC_STATUS_NULL_ARGUMENT);
+    bad[1].viseme = "MMM";
+    bad[1].samples = NULL;
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, bad, 2, 16000, &p), LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(error_mentions("samples"));
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, takes, 3, 7999, &p), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("7999"));
+    lipsync_calibration_take quiet[1] = {{"AAA", silent, N}};
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, quiet, 1, 16000, &p), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("speech"));
+    CHECK_STATUS(lipsync_audio_only_calibrate("{\"format\": 1}", takes, 3, 16000, &p), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("base_profiles_json"));
+    CHECK(p == sentinel);
+
+    /* The good path: calibrate, recalibrate from the result, run a session on it. */
+    CHECK_STATUS(lipsync_audio_only_calibrate(NULL, takes, 3, 16000, &p), LIPSYNC_STATUS_OK);
+    CHECK(p != sentinel && p != NULL);
+    const char *json = lipsync_profiles_json(p);
+    CHECK(json != NULL && json[0] == '{' && strlen(json) > 1000);
+    lipsync_profiles *again = NULL;
+    CHECK_STATUS(lipsync_audio_only_calibrate(json, takes, 1, 16000, &again), LIPSYNC_STATUS_OK);
+    lipsync_profiles_free(again);
+    const char *head = "{\"mode\": \"audio_only\", \"sample_rate\": 16000, \"audio_only_profiles\": ";
+    size_t len = strlen(head) + strlen(json) + 2;
+    char *config = malloc(len);
+    CHECK(config != NULL);
+    if (config != NULL) {
+        snprintf(config, len, "%s%s}", head, json);
+        lipsync_session *s = NULL;
+        CHECK_STATUS(lipsync_session_new(config, &s), LIPSYNC_STATUS_OK);
+        CHECK_STATUS(lipsync_session_push_audio(s, aaa, N), LIPSYNC_STATUS_OK);
+        float out[64];
+        CHECK_STATUS(lipsync_session_sample(s, 0.5, out, 64), LIPSYNC_STATUS_OK);
+        size_t n = lipsync_session_channel_count(s);
+        for (size_t i = 0; i < n && i < 64; i++) {
+            CHECK(isfinite(out[i]) && out[i] >= 0.0f && out[i] <= 1.0f);
+        }
+        lipsync_session_free(s);
+        free(config);
+    }
+    lipsync_profiles_free(p);
 }
 
 int main(void) {
@@ -189,6 +281,7 @@ int main(void) {
     lipsync_session_free(q);
 
     lipsync_session_free(s);
+    calibration();
     if (failures) {
         fprintf(stderr, "%d check(s) failed\n", failures);
         return 1;

@@ -247,6 +247,21 @@ int main(int argc, char **argv) {
                     lipsync::version(), reference.size(), row.size(), worst, bilabials, min_close, max_jaw,
                     static_cast<unsigned long long>(counters.dropped_frames),
                     static_cast<unsigned long long>(counters.late_phonemes), failures ? "FAIL" : "ok");
+
+        // Audio-only calibration: the clip's first half as one open-vowel take; the JSON
+        // drives an audio-only session, and a tongue-only viseme is refused.
+        const lipsync_calibration_take take{"AHH", audio.data(), audio.size() / 2};
+        const std::string profiles = lipsync::calibrate_audio_only(&take, 1, rate);
+        expect(profiles.size() > 1000 && profiles.front() == '{', "calibrated profiles JSON");
+        lipsync::Session mic("{\"mode\": \"audio_only\", \"sample_rate\": " + std::to_string(rate) +
+                             ", \"audio_only_profiles\": " + profiles + "}");
+        expect(lipsync_session_output_delay_s(mic.get()) > 0.05, "audio-only delay declared");
+        const lipsync_calibration_take tongue{"TTT", audio.data(), audio.size()};
+        std::string untouched = "x";
+        expect(lipsync::try_calibrate_audio_only(&tongue, 1, rate, untouched) == LIPSYNC_STATUS_INVALID_ARGUMENT &&
+                   untouched == "x",
+               "a tongue-only take is refused and the output untouched");
+        std::printf("calibration (C++): %zu bytes of profiles: %s\n", profiles.size(), failures ? "FAIL" : "ok");
     } catch (const lipsync::Error &e) {
         std::fprintf(stderr, "lipsync::Error: %s\n", e.what());
         return 1;

@@ -106,6 +106,71 @@ static class StreamTest
         Expect(LipsyncSession.Version.StartsWith("0.", StringComparison.Ordinal), "version " + LipsyncSession.Version);
     }
 
+    // Calibrates the audio-only mode from takes cut out of the clip at its phonemes, checks the
+    // errors, and runs an audio-only session on the result.
+    static void Calibration(float[] audio, LipsyncPhoneme[] phonemes, int rate)
+    {
+        var visemeOf = new Dictionary<string, string> {
+            { "ɑː", "AHH" }, { "ɑ", "AHH" }, { "a", "AAA" }, { "aɪ", "AAA" }, { "iː", "IEE" }, { "i", "IEE" },
+            { "uː", "UUU" }, { "oʊ", "OHH" }, { "m", "MMM" }, { "b", "MMM" }, { "p", "MMM" },
+            { "s", "SSS" }, { "z", "SSS" }, { "f", "FFF" }, { "v", "FFF" }, { "ɛ", "EHH" }, { "ə", "Schwa" },
+        };
+        var takes = new List<LipsyncCalibrationTake>();
+        foreach (LipsyncPhoneme p in phonemes)
+        {
+            string v;
+            if (!visemeOf.TryGetValue(p.Symbol, out v)) continue;
+            int a = (int)(p.StartS * rate), b = Math.Min(audio.Length, (int)(p.EndS * rate));
+            if (b <= a) continue;
+            float[] cut = new float[b - a];
+            Array.Copy(audio, a, cut, 0, cut.Length);
+            takes.Add(new LipsyncCalibrationTake(v, cut));
+        }
+        Expect(takes.Count >= 5, "the clip yields calibration takes (" + takes.Count + ")");
+        string json = LipsyncSession.CalibrateAudioOnly(takes.ToArray(), rate, null);
+        Expect(json != null && json.StartsWith("{", StringComparison.Ordinal) && json.Length > 1000, "calibrated profiles JSON");
+        string again = LipsyncSession.CalibrateAudioOnly(takes.ToArray(), rate, json);
+        Expect(again != json, "recalibrating from a saved calibration moves it further");
+        try
+        {
+            LipsyncSession.CalibrateAudioOnly(new[] { new LipsyncCalibrationTake("TTT", audio) }, rate, null);
+            Expect(false, "a tongue-only viseme must be refused");
+        }
+        catch (LipsyncException e)
+        {
+            Expect(e.Status == LipsyncStatus.InvalidArgument && e.Message.Contains("TTT"), "bad take: " + e.Message);
+        }
+        try
+        {
+            LipsyncSession.CalibrateAudioOnly(new[] { new LipsyncCalibrationTake("AAA", new float[rate]) }, rate, null);
+            Expect(false, "a silent take must be refused");
+        }
+        catch (LipsyncException e)
+        {
+            Expect(e.Status == LipsyncStatus.InvalidArgument, "silent take: " + e.Status);
+        }
+        string config = "{\"mode\": \"audio_only\", \"sample_rate\": " + rate.ToString(CultureInfo.InvariantCulture) +
+            ", \"audio_only_profiles\": " + json + "}";
+        using (var s = new LipsyncSession(config))
+        {
+            Expect(Math.Abs(s.OutputDelayS - 0.0825) < 1e-6, "audio-only delay " + s.OutputDelayS);
+            float[] row = new float[s.ChannelCount];
+            double open = 0;
+            int jaw = s.ChannelIndex("jawOpen");
+            for (int pos = 0; pos < audio.Length; pos += Block)
+            {
+                s.PushAudio(audio, pos, Math.Min(Block, audio.Length - pos), 1);
+                double t = s.AudioClockS - s.OutputDelayS;
+                if (t < 0) continue;
+                s.Sample(t, row);
+                foreach (float w in row) Expect(!float.IsNaN(w) && w >= 0 && w <= 1, "audio-only weight " + w);
+                if (jaw >= 0) open = Math.Max(open, row[jaw]);
+            }
+            Expect(open > 0.2, "the calibrated audio-only mode opens the jaw (max " + open + ")");
+        }
+        Console.WriteLine("calibration (C#): " + takes.Count + " takes, " + json.Length + " bytes of profiles: " + (failures == 0 ? "ok" : "FAIL"));
+    }
+
     static int Stream(string dir)
     {
         string config = File.ReadAllText(Path.Combine(dir, "config.json"));
@@ -117,6 +182,7 @@ static class StreamTest
         int rate = int.Parse(config.Split(new[] { "\"sample_rate\":" }, StringSplitOptions.None)[1].Split(',')[0].Trim(), CultureInfo.InvariantCulture);
 
         ErrorPaths(config);
+        Calibration(audio, phonemes, rate);
 
         double longest = 0;
         foreach (LipsyncPhoneme p in phonemes) longest = Math.Max(longest, p.EndS - p.StartS);

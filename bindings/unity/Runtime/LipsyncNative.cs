@@ -31,6 +31,15 @@ namespace Lipsync
         public double EndS;
     }
 
+    /// <summary>lipsync_calibration_take: a viseme name (NUL-terminated UTF-8) and mono samples.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct LipsyncNativeCalibrationTake
+    {
+        public IntPtr Viseme;
+        public IntPtr Samples;
+        public UIntPtr SampleCount;
+    }
+
     /// <summary>lipsync_counters (monotonic since the session was made).</summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct LipsyncCounters
@@ -127,6 +136,15 @@ namespace Lipsync
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern IntPtr lipsync_session_channel_name(LipsyncSessionHandle session, UIntPtr index);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_audio_only_calibrate(byte* baseProfilesJson, LipsyncNativeCalibrationTake* takes, UIntPtr takeCount, uint sampleRate, out IntPtr profiles);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern IntPtr lipsync_profiles_json(IntPtr profiles);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern void lipsync_profiles_free(IntPtr profiles);
 
         /// <summary>Decodes a NUL-terminated UTF-8 string (Marshal.PtrToStringUTF8 is missing
         /// from older Mono/Unity profiles). Allocates the string: not for the audio thread.</summary>

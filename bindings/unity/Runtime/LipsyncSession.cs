@@ -5,11 +5,13 @@
 //   PushPhoneme(s), ClearAfter   any thread (a TTS callback, a loader)
 //   Sample, Update, Counters     one thread at a time: the main thread (LateUpdate)
 //   ChannelCount/Names, Latency  any thread
+//   CalibrateAudioOnly           any thread but the audio thread (a loading thread: ~20 ms per second of takes)
 //   Dispose                      once no other call runs (the SafeHandle defers the free anyway)
 // Failures throw LipsyncException with lipsync_last_error's message, read on the failing thread;
 // the Try* forms return the status instead, for the audio thread, where throwing would allocate.
 using System;
 using System.Collections.Generic;
+using System.Runtime.InteropServices;
 using System.Text;
 
 namespace Lipsync
@@ -43,6 +45,21 @@ namespace Lipsync
         }
     }
 
+    /// <summary>One audio-only calibration take: the speaker holding one mouth shape (Viseme:
+    /// "AAA", "IEE", "UUU", "MMM", "SSS"; any of MMM AAA AHH Schwa EHH IEE OHH UUU FFF TH SSS
+    /// SSH) for a second or two, as mono samples.</summary>
+    public struct LipsyncCalibrationTake
+    {
+        public string Viseme;
+        public float[] Samples;
+
+        public LipsyncCalibrationTake(string viseme, float[] samples)
+        {
+            Viseme = viseme;
+            Samples = samples;
+        }
+    }
+
     public sealed unsafe class LipsyncSession : IDisposable
     {
         readonly LipsyncSessionHandle handle;
@@ -58,6 +75,56 @@ namespace Lipsync
         public static string StatusString(LipsyncStatus status)
         {
             return LipsyncNative.Utf8ToString(LipsyncNative.lipsync_status_str(status));
+        }
+
+        /// <summary>Adapts the audio-only mode's profiles to one speaker from takes (mono at
+        /// sampleRate), starting from baseProfilesJson (a saved calibration) or, when null, the
+        /// built-in profiles. Returns the JSON to put in a config as "audio_only_profiles" (save
+        /// it for the player's next session). Takes ~20 ms per second of takes: call it from a
+        /// loading thread, never the audio thread. Throws LipsyncException for a bad take (an
+        /// unknown viseme, no speech) or a bad base.</summary>
+        public static string CalibrateAudioOnly(LipsyncCalibrationTake[] takes, int sampleRate, string baseProfilesJson)
+        {
+            if (takes == null) throw new ArgumentNullException("takes");
+            if (sampleRate <= 0) throw new ArgumentOutOfRangeException("sampleRate");
+            var pins = new List<GCHandle>();
+            var native = new LipsyncNativeCalibrationTake[Math.Max(takes.Length, 1)];
+            try
+            {
+                for (int i = 0; i < takes.Length; i++)
+                {
+                    if (takes[i].Viseme == null) throw new ArgumentNullException("takes", "take " + i + " has no viseme");
+                    float[] samples = takes[i].Samples ?? new float[0];
+                    GCHandle name = GCHandle.Alloc(NulTerminated(takes[i].Viseme), GCHandleType.Pinned);
+                    pins.Add(name);
+                    GCHandle audio = GCHandle.Alloc(samples, GCHandleType.Pinned);
+                    pins.Add(audio);
+                    native[i].Viseme = name.AddrOfPinnedObject();
+                    native[i].Samples = samples.Length == 0 ? IntPtr.Zero : audio.AddrOfPinnedObject();
+                    native[i].SampleCount = (UIntPtr)(uint)samples.Length;
+                }
+                LipsyncStatus status;
+                IntPtr profiles;
+                byte[] baseJson = baseProfilesJson == null ? null : NulTerminated(baseProfilesJson);
+                fixed (byte* b = baseJson)
+                fixed (LipsyncNativeCalibrationTake* t = native)
+                {
+                    status = LipsyncNative.lipsync_audio_only_calibrate(b, t, (UIntPtr)(uint)takes.Length, (uint)sampleRate, out profiles);
+                }
+                if (status != LipsyncStatus.Ok) throw LipsyncException.FromLastError(status);
+                try
+                {
+                    return LipsyncNative.Utf8ToString(LipsyncNative.lipsync_profiles_json(profiles));
+                }
+                finally
+                {
+                    LipsyncNative.lipsync_profiles_free(profiles);
+                }
+            }
+            finally
+            {
+                foreach (GCHandle h in pins) h.Free();
+            }
         }
 
         /// <summary>Makes a session from JSON (null or "" for the defaults; keys as in
@@ -196,6 +263,13 @@ namespace Lipsync
         {
             Check(LipsyncNative.lipsync_session_clear_after(handle, tS));
         }
+
+        /// <summary>How far the output runs behind the audio clock, seconds (82.5 ms in
+        /// "audio_only" mode, 0 with phonemes). Any thread.</summary>
+        public double OutputDelayS { get { return LipsyncNative.lipsync_session_output_delay_s(handle); } }
+
+        /// <summary>The audio clock: frames pushed so far / sample rate, seconds. Any thread.</summary>
+        public double AudioClockS { get { return LipsyncNative.lipsync_session_audio_clock_s(handle); } }
 
         public LipsyncLatency Latency
         {

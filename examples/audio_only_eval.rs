@@ -10,8 +10,9 @@
 //! `--train-extra DIR`, `--train-more DIR` (voices and texts disjoint from every test clip) or
 //! `--train-warp DIR …` (speed-perturbed copies of those); the built-in profiles use all four,
 //! in that order (the fit takes about 6 minutes on 2 cores). The table after a fit uses the
-//! freshly fitted profiles; the last line is the estimator's cost per frame. The reference per 10 ms frame is the coarse class of
-//! `bake(...)`'s sources ([`CoarseClass::of_sources`], floor 0.15). Two figures per row:
+//! freshly fitted profiles; after it come the calibration times and the estimator's cost per
+//! frame. The reference per 10 ms frame is the coarse class of `bake(...)`'s sources
+//! ([`CoarseClass::of_sources`], floor 0.15). Two figures per row:
 //! **speech** = frames where the reference is not rest, five classes (an estimated rest
 //! counts as closed); **all** = every frame, rest merged into closed.
 

@@ -101,8 +101,8 @@ fn to_array<const N: usize>(v: &[f32]) -> Result<[f32; N], AudioOnlyError> {
 /// They hold a small classifier (three perceptrons, each with one hidden layer of 128 units
 /// over the stacked features and a softmax over the [`PROFILED`] visemes, their posteriors
 /// averaged), the class priors, each viseme's mean per-frame features (for calibration), and
-/// the speaker's expected cepstral mean and speech level. Plain data (`Send + Sync`); save and load with [`Profiles::to_json`] /
-/// [`Profiles::from_json`].
+/// the speaker's expected cepstral mean and speech level. Plain data (`Send + Sync`); save and
+/// load with [`Profiles::to_json`] / [`Profiles::from_json`].
 #[derive(Clone, PartialEq)]
 pub struct Profiles {
     pub(crate) nets: Vec<Network>,

@@ -110,6 +110,40 @@ fn score(clip: &Clip, config: &AudioOnlyConfig) -> (usize, usize, usize, usize) 
     (sa, sn, aa, an)
 }
 
+/// One take per mouth shape the clip has (AAA or AHH, IEE, UUU or OHH, MMM, SSS): the samples
+/// of its labelled frames, looped to `seconds`.
+fn takes_from(clip: &Clip, labels: &[Label], seconds: f64) -> Vec<(Viseme, Vec<f32>)> {
+    let want = [
+        [Viseme::Aaa, Viseme::Ahh],
+        [Viseme::Iee, Viseme::Iee],
+        [Viseme::Uuu, Viseme::Ohh],
+        [Viseme::Mmm, Viseme::Mmm],
+        [Viseme::Sss, Viseme::Sss],
+    ];
+    let rate = f64::from(clip.rate);
+    let mut out = Vec::new();
+    for choices in want {
+        for v in choices {
+            let cut: Vec<f32> = labels
+                .iter()
+                .filter(|l| l.viseme == v)
+                .flat_map(|l| {
+                    let a = ((l.start_s.max(0.0)) * rate) as usize;
+                    let b = ((l.end_s * rate) as usize).min(clip.samples.len());
+                    clip.samples[a.min(b)..b].iter().copied()
+                })
+                .collect();
+            if cut.len() < (0.05 * rate) as usize {
+                continue;
+            }
+            let n = (seconds * rate) as usize;
+            out.push((v, cut.iter().copied().cycle().take(n).collect()));
+            break;
+        }
+    }
+    out
+}
+
 fn pct(a: usize, n: usize) -> f64 {
     100.0 * a as f64 / n.max(1) as f64
 }
@@ -238,6 +272,64 @@ fn main() {
         pct(tot[2], tot[3]),
         pct(tot[4], tot[5]),
         pct(tot[6], tot[7])
+    );
+    // Calibration the way a game does it: one take per mouth shape ("say aaa … mmm … sss"),
+    // cut from the calibration clip and looped to 1.5 s each; and a saved calibration refined
+    // again from the same clip (twice).
+    println!();
+    println!("| voice | calibrated from takes (visemes) | calibrated twice | calibrated three times |");
+    println!("|---|---|---|---|");
+    let mut takes_tot = [0usize; 6];
+    for (voice, tests, cal) in voices {
+        let cal_clip = load(&dir, cal);
+        let cal_labels = labels(&cal_clip);
+        let rec = [LabelledRecording {
+            samples: &cal_clip.samples,
+            sample_rate: cal_clip.rate,
+            labels: &cal_labels,
+        }];
+        let takes = takes_from(&cal_clip, &cal_labels, env_or("AO_TAKE_S", 1.5));
+        let names: Vec<&str> = takes.iter().map(|(v, _)| v.name()).collect();
+        let borrowed: Vec<(Viseme, &[f32])> = takes.iter().map(|(v, t)| (*v, t.as_slice())).collect();
+        let from_takes = base
+            .profiles
+            .calibrate_takes(&borrowed, cal_clip.rate)
+            .expect("takes");
+        let twice = base
+            .profiles
+            .calibrate(&rec)
+            .and_then(|p| p.calibrate(&rec))
+            .expect("twice");
+        let thrice = twice.calibrate(&rec).expect("three times");
+        let mut row = [0usize; 6];
+        for t in tests {
+            let clip = load(&dir, t);
+            for (k, p) in [&from_takes, &twice, &thrice].into_iter().enumerate() {
+                let config = AudioOnlyConfig {
+                    profiles: p.clone(),
+                    ..base.clone()
+                };
+                let (a, n, _, _) = score(&clip, &config);
+                row[2 * k] += a;
+                row[2 * k + 1] += n;
+            }
+        }
+        for (t, r) in takes_tot.iter_mut().zip(&row) {
+            *t += r;
+        }
+        println!(
+            "| {voice} | {:.1} % ({}) | {:.1} % | {:.1} % |",
+            pct(row[0], row[1]),
+            names.join(" "),
+            pct(row[2], row[3]),
+            pct(row[4], row[5])
+        );
+    }
+    println!(
+        "| **all** | {:.1} % | {:.1} % | {:.1} % |",
+        pct(takes_tot[0], takes_tot[1]),
+        pct(takes_tot[2], takes_tot[3]),
+        pct(takes_tot[4], takes_tot[5])
     );
     for (took, audio) in &calibration_s {
         println!("calibration: {took:.2} s for a {audio:.1} s clip");

@@ -33,7 +33,7 @@
  *   lipsync_session_free                  any thread, once no other call   no (frees)
  *                                         on the handle runs or will start
  *   lipsync_audio_only_calibrate,         any thread (a loading thread:    no (allocates, runs
- *   lipsync_profiles_json, _free          ~20 ms per s of takes)          for a while)
+ *   lipsync_profiles_json, _free          ~50 ms)                         for a while)
  * Breaking a "one thread at a time" rule gives LIPSYNC_STATUS_BUSY, not a data race.
  *
  * Configuration: see lipsync_session_new for every JSON key and its default. A speaker's
@@ -258,13 +258,13 @@ const char *lipsync_version(void);
  * as `"audio_only_profiles"` (and to save for the player's next session). On failure `*out`
  * is untouched.
  *
- * Errors: NULL `takes` (with `take_count > 0`), `out` or a take's `viseme`, or NULL `samples`
- * with `sample_count > 0`, give `LIPSYNC_STATUS_NULL_ARGUMENT`; no takes, a viseme name that
- * is not profiled, text that is not UTF-8, a sample rate outside 8000–192000 Hz, or takes
- * without speech give `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad `base_profiles_json` gives
- * `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
+ * Errors: NULL `takes`, `out` or a take's `viseme`, or NULL `samples` with
+ * `sample_count > 0`, give `LIPSYNC_STATUS_NULL_ARGUMENT`; `take_count == 0`, a viseme name
+ * that is not profiled or not UTF-8, a sample rate outside 8000–192000 Hz, or takes without
+ * speech give `LIPSYNC_STATUS_INVALID_ARGUMENT`; `base_profiles_json` that is not UTF-8 or not
+ * valid profiles gives `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
  *
- * Any thread; takes about 20 ms per second of takes (measured): call it from a loading or worker
+ * Any thread; takes about 50 ms for a few seconds of takes (measured): call it from a loading or worker
  * thread, never the audio thread. Deterministic: the same takes give the same profiles.
  *
  * # Safety

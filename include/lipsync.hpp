@@ -12,7 +12,7 @@
  *   from any thread, sample / update / counters from one thread at a time (the game thread).
  *   try_push_audio and try_sample add nothing that allocates or locks.
  * - calibrate_audio_only adapts the audio-only mode to a speaker and returns the JSON for the
- *   config's "audio_only_profiles" (a loading thread: ~20 ms per second of takes).
+ *   config's "audio_only_profiles" (a loading thread: ~50 ms for a few seconds of takes).
  */
 #ifndef LIPSYNC_HPP
 #define LIPSYNC_HPP
@@ -207,11 +207,13 @@ struct ProfilesDeleter {
  * Audio-only calibration (lipsync_audio_only_calibrate): adapts the built-in profiles, or
  * `base_profiles_json` (a saved calibration), to one speaker from `count` takes, and writes the
  * profiles' JSON, for the config's "audio_only_profiles", into `json_out` (untouched on
- * failure). Not for the audio thread: it allocates and takes ~20 ms per second of takes.
+ * failure). Not for the audio thread: it allocates and takes ~50 ms for a few seconds of takes.
+ * Not noexcept: copying the ~355 KB JSON into `json_out` can throw std::bad_alloc (without
+ * exceptions, an allocation failure aborts as for any std::string).
  */
 inline lipsync_status try_calibrate_audio_only(const lipsync_calibration_take *takes, std::size_t count,
                                                std::uint32_t sample_rate, std::string &json_out,
-                                               const char *base_profiles_json = nullptr) noexcept {
+                                               const char *base_profiles_json = nullptr) {
     lipsync_profiles *raw = nullptr;
     const lipsync_status status = lipsync_audio_only_calibrate(base_profiles_json, takes, count, sample_rate, &raw);
     if (status == LIPSYNC_STATUS_OK) {

@@ -13,6 +13,7 @@ use lipsync::bake::{bake, BakeOptions};
 use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
 use lipsync::phoneme::UnknownPolicy;
 use lipsync::rig::{Rig, SOURCE_COUNT};
+use lipsync::stream::Session;
 use lipsync::viseme::Viseme;
 
 #[global_allocator]
@@ -144,7 +145,7 @@ fn coarse_classes_agree_with_the_phoneme_driven_output_on_held_out_voices() {
     let default = d.0 as f64 / d.1 as f64;
     let calibrated = c.0 as f64 / c.1 as f64;
     eprintln!("default {default:.3}, calibrated {calibrated:.3}, per voice {per_voice:?}");
-    // Measured: default 75.2 %, calibrated 79.4 % (speech frames, five classes); the target
+    // Measured: default 75.2 %, calibrated 78.8 % (speech frames, five classes); the target
     // is 70 % with the default profiles.
     assert!(default >= 0.70, "default agreement {default:.3}");
     assert!(calibrated >= 0.76, "calibrated agreement {calibrated:.3}");
@@ -353,4 +354,120 @@ fn profiles_json_of_another_model_is_refused_with_a_clear_error() {
     ));
     let nan = json.replacen("\"level_db\":", "\"level_db\":1e999,\"x\":", 1);
     assert!(Profiles::from_json(&nan).is_err());
+}
+
+/// Agreement over the held-out voices with the profiles `calibrate` makes from each voice's
+/// calibration clip and its labels.
+fn agreement_with(calibrate: impl Fn(&Clip, &[Label]) -> Profiles) -> f64 {
+    let (mut agree, mut n) = (0, 0);
+    for (tests, cal) in VOICES {
+        let cal_clip = load(cal);
+        let config = AudioOnlyConfig {
+            profiles: calibrate(&cal_clip, &labels(&cal_clip)),
+            ..AudioOnlyConfig::default()
+        };
+        for t in tests {
+            let (a, m) = score(&load(t), &config);
+            agree += a;
+            n += m;
+        }
+    }
+    agree as f64 / n as f64
+}
+
+fn recording<'a>(clip: &'a Clip, labels: &'a [Label]) -> [LabelledRecording<'a>; 1] {
+    [LabelledRecording {
+        samples: &clip.samples,
+        sample_rate: clip.rate,
+        labels,
+    }]
+}
+
+#[test]
+fn calibrating_a_saved_calibration_again_does_not_drift() {
+    let once = agreement_with(|c, l| Profiles::default().calibrate(&recording(c, l)).expect("once"));
+    let thrice = agreement_with(|c, l| {
+        let rec = recording(c, l);
+        let p = Profiles::default().calibrate(&rec).expect("once");
+        p.calibrate(&rec).and_then(|p| p.calibrate(&rec)).expect("again")
+    });
+    // Measured: 78.8 % once, 79.6 % three times (the speaker offset is not applied twice).
+    eprintln!("calibrated once {once:.3}, three times {thrice:.3}");
+    assert!(
+        thrice >= once - 0.01,
+        "three calibrations {thrice:.3} vs one {once:.3}"
+    );
+}
+
+#[test]
+fn calibration_from_single_shape_takes_does_not_hurt_however_long_they_are() {
+    let default = agreement_with(|_, _| Profiles::default());
+    for seconds in [0.5, 20.0] {
+        let from_takes = agreement_with(|c, l| {
+            // One take per shape, cut from the labelled clip and looped ("say aaa …").
+            let takes: Vec<(Viseme, Vec<f32>)> =
+                [Viseme::Ahh, Viseme::Iee, Viseme::Uuu, Viseme::Mmm, Viseme::Sss]
+                    .into_iter()
+                    .filter_map(|v| {
+                        let cut: Vec<f32> = l
+                            .iter()
+                            .filter(|x| x.viseme == v)
+                            .flat_map(|x| {
+                                let a = (x.start_s.max(0.0) * f64::from(c.rate)) as usize;
+                                let b = ((x.end_s * f64::from(c.rate)) as usize).min(c.samples.len());
+                                c.samples[a.min(b)..b].iter().copied()
+                            })
+                            .collect();
+                        let n = (seconds * f64::from(c.rate)) as usize;
+                        (cut.len() > 800).then(|| (v, cut.iter().copied().cycle().take(n).collect()))
+                    })
+                    .collect();
+            assert!(takes.len() >= 4, "the clip has takes for {} shapes", takes.len());
+            let borrowed: Vec<(Viseme, &[f32])> = takes.iter().map(|(v, t)| (*v, t.as_slice())).collect();
+            Profiles::default()
+                .calibrate_takes(&borrowed, c.rate)
+                .expect("takes")
+        });
+        // Measured: 75.2 % default; 76.1 % (0.5 s takes) and 75.6 % (20 s). Before the fixed
+        // step budget and the frozen normalisation, long takes lowered it (73 % at 20 s).
+        eprintln!("{seconds} s takes: {from_takes:.3} (default {default:.3})");
+        assert!(
+            from_takes >= default - 0.01,
+            "{seconds} s takes: {from_takes:.3} vs default {default:.3}"
+        );
+    }
+}
+
+#[test]
+fn session_config_takes_the_profiles_as_an_object_or_as_a_string() {
+    let json = Profiles::default().to_json();
+    let quoted = serde_json::to_string(&json).expect("quote");
+    for value in [&json, &quoted] {
+        let config =
+            format!("{{\"mode\": \"audio_only\", \"sample_rate\": 16000, \"audio_only_profiles\": {value}}}");
+        let (session, _audio) = Session::from_json(&config).expect("audio-only session");
+        assert!((session.latency().output_delay_s - 0.0825).abs() < 1e-6);
+    }
+    let bad = r#"{"mode": "audio_only", "audio_only_profiles": "{not json"}"#;
+    let Err(err) = Session::from_json(bad) else {
+        panic!("a malformed profiles string was accepted");
+    };
+    let err = err.to_string();
+    assert!(err.contains("audio_only_profiles"), "{err}");
+}
+
+#[test]
+fn an_extreme_temperature_still_picks_the_best_viseme() {
+    // A tiny temperature sharpens the posteriors to the argmax; overflow must not invert it.
+    let clip = load("male_normal");
+    let normal = score(&clip, &AudioOnlyConfig::default());
+    let sharp = score(
+        &clip,
+        &AudioOnlyConfig {
+            temperature: 1e-38,
+            ..AudioOnlyConfig::default()
+        },
+    );
+    let (a, b) = (normal.0 as f64 / normal.1 as f64, sharp.0 as f64 / sharp.1 as f64);
+    assert!(b >= a - 0.05, "temperature 1e-38: {b:.3} vs {a:.3} at 1");
 }

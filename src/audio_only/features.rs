@@ -81,6 +81,8 @@ pub(crate) struct FrontEnd {
     dct: [[f32; MEL_BANDS]; CEPS],
     mean: [f32; BASE],
     mean_frames: f32,
+    /// The cepstral mean stays at its prior (calibration takes of one mouth shape each).
+    frozen: bool,
     level_db: f32,
     /// The last `STACK` per-frame analyses, by frame number modulo `STACK`.
     recent: [Base; STACK],
@@ -189,10 +191,17 @@ impl FrontEnd {
             dct,
             mean: *prior_mean,
             mean_frames: CMN_PRIOR_FRAMES,
+            frozen: false,
             level_db,
             recent: [SILENT; STACK],
             frames: 0,
         }
+    }
+
+    /// Keeps the cepstral mean at its prior from now on: a take of one held mouth shape would
+    /// otherwise pull the running mean onto that shape and normalise it away.
+    pub(crate) fn freeze_mean(&mut self) {
+        self.frozen = true;
     }
 
     /// Forgets all input; the running mean and level restart from the given priors.
@@ -301,7 +310,7 @@ impl FrontEnd {
         }
         let speech = rms_db > (self.level_db - SILENCE_BELOW_LEVEL_DB).max(SILENCE_FLOOR_DB);
         raw[CEPS] = ((rms_db - self.level_db) / 10.0).max(-SILENCE_BELOW_LEVEL_DB / 10.0 - 1.0);
-        if speech && raw.iter().all(|v| v.is_finite()) {
+        if speech && !self.frozen && raw.iter().all(|v| v.is_finite()) {
             self.mean_frames = (self.mean_frames + 1.0).min(CMN_FRAMES);
             let a = 1.0 / self.mean_frames;
             for (m, r) in self.mean.iter_mut().zip(&raw).take(CEPS) {

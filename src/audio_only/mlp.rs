@@ -47,7 +47,8 @@ pub(crate) struct TrainOptions<'a> {
     pub max_epochs: usize,
     pub learning_rate: f32,
     pub batch: usize,
-    /// Weight decay towards `anchor` (or towards zero without one), per step.
+    /// Weight decay towards `anchor` (or towards zero without one), per step; with an anchor
+    /// it pulls the biases too.
     pub decay: f32,
     /// Parameters the weights are pulled towards (speaker adaptation keeps near the defaults).
     pub anchor: Option<&'a Network>,
@@ -56,6 +57,13 @@ pub(crate) struct TrainOptions<'a> {
     pub hold_out_every: Option<u32>,
     /// Epochs without a better held-out score before stopping.
     pub patience: usize,
+    /// Stop after this many optimiser steps (speaker adaptation: the same amount of change
+    /// however long the takes are).
+    pub max_steps: Option<usize>,
+    /// Only these outputs (bit `k` for output `k`) take part in the loss, a softmax over them
+    /// alone: adapting from takes of a few visemes must not teach the network that the others
+    /// never occur. `None`: all.
+    pub classes: Option<u32>,
     pub seed: u64,
 }
 
@@ -229,11 +237,18 @@ pub(crate) fn train(mut net: Network, samples: &[Sample], opts: &TrainOptions<'_
     let mut since_best = 0;
     let mut t = 0;
     let batch = opts.batch.max(1);
-    for _ in 0..opts.max_epochs {
+    let mask = opts.classes.unwrap_or(u32::MAX);
+    let allowed: [bool; PROFILE_COUNT] = std::array::from_fn(|k| mask >> k & 1 == 1);
+    let bias_decay = if opts.anchor.is_some() { opts.decay } else { 0.0 };
+    let max_steps = opts.max_steps.unwrap_or(usize::MAX);
+    'epochs: for _ in 0..opts.max_epochs {
         for i in (1..order.len()).rev() {
             order.swap(i, rng.below(i + 1));
         }
         for chunk in order.chunks(batch) {
+            if t as usize >= max_steps {
+                break 'epochs;
+            }
             gw1.iter_mut()
                 .chain(&mut gb1)
                 .chain(&mut gw2)
@@ -243,13 +258,15 @@ pub(crate) fn train(mut net: Network, samples: &[Sample], opts: &TrainOptions<'_
             for &i in chunk {
                 let s = &samples[i];
                 net.forward(&s.x, &mut z, &mut h, &mut o);
-                let max = o.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+                let max = (0..PROFILE_COUNT)
+                    .filter(|&k| allowed[k])
+                    .fold(f32::NEG_INFINITY, |a, k| a.max(o[k]));
                 let mut sum = 0.0;
-                for v in o.iter_mut() {
-                    *v = (*v - max).exp();
-                    sum += *v;
+                for k in 0..PROFILE_COUNT {
+                    o[k] = if allowed[k] { (o[k] - max).exp() } else { 0.0 };
+                    sum += o[k];
                 }
-                // d(loss)/d(logit) = softmax − one-hot.
+                // d(loss)/d(logit) = softmax − one-hot (zero for the outputs left out).
                 let mut d_out = [0.0f32; PROFILE_COUNT];
                 for k in 0..PROFILE_COUNT {
                     d_out[k] = o[k] / sum - f32::from(u8::from(k == usize::from(s.label)));
@@ -285,9 +302,9 @@ pub(crate) fn train(mut net: Network, samples: &[Sample], opts: &TrainOptions<'_
             let lr = opts.learning_rate;
             let a = opts.anchor;
             mw1.step(&mut net.w1, &gw1, a.map(|a| &a.w1[..]), opts.decay, lr, t);
-            mb1.step(&mut net.b1, &gb1, a.map(|a| &a.b1[..]), 0.0, lr, t);
+            mb1.step(&mut net.b1, &gb1, a.map(|a| &a.b1[..]), bias_decay, lr, t);
             mw2.step(&mut net.w2, &gw2, a.map(|a| &a.w2[..]), opts.decay, lr, t);
-            mb2.step(&mut net.b2, &gb2, a.map(|a| &a.b2[..]), 0.0, lr, t);
+            mb2.step(&mut net.b2, &gb2, a.map(|a| &a.b2[..]), bias_decay, lr, t);
         }
         if val_idx.is_empty() {
             continue;

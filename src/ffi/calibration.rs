@@ -53,13 +53,13 @@ fn calibration_failure(e: AudioOnlyError) -> Failure {
 /// as `"audio_only_profiles"` (and to save for the player's next session). On failure `*out`
 /// is untouched.
 ///
-/// Errors: NULL `takes` (with `take_count > 0`), `out` or a take's `viseme`, or NULL `samples`
-/// with `sample_count > 0`, give `LIPSYNC_STATUS_NULL_ARGUMENT`; no takes, a viseme name that
-/// is not profiled, text that is not UTF-8, a sample rate outside 8000–192000 Hz, or takes
-/// without speech give `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad `base_profiles_json` gives
-/// `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
+/// Errors: NULL `takes`, `out` or a take's `viseme`, or NULL `samples` with
+/// `sample_count > 0`, give `LIPSYNC_STATUS_NULL_ARGUMENT`; `take_count == 0`, a viseme name
+/// that is not profiled or not UTF-8, a sample rate outside 8000–192000 Hz, or takes without
+/// speech give `LIPSYNC_STATUS_INVALID_ARGUMENT`; `base_profiles_json` that is not UTF-8 or not
+/// valid profiles gives `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
 ///
-/// Any thread; takes about 20 ms per second of takes (measured): call it from a loading or worker
+/// Any thread; takes about 50 ms for a few seconds of takes (measured): call it from a loading or worker
 /// thread, never the audio thread. Deterministic: the same takes give the same profiles.
 ///
 /// # Safety
@@ -88,7 +88,8 @@ pub unsafe extern "C" fn lipsync_audio_only_calibrate(
             Profiles::default()
         } else {
             // SAFETY: non-NULL, and NUL-terminated by the caller's contract.
-            let json = unsafe { utf8(base_profiles_json, "base_profiles_json")? };
+            let json = unsafe { utf8(base_profiles_json, "base_profiles_json") }
+                .map_err(|f| f.with_status(lipsync_status::InvalidConfig))?;
             Profiles::from_json(json).map_err(|e| {
                 Failure::new(lipsync_status::InvalidConfig, format!("base_profiles_json: {e}"))
             })?

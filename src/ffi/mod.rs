@@ -28,7 +28,7 @@
 //! | `sample`, `update`, `counters` | one thread at a time (the game thread) | `push_*`, `clear_after`, the getters | no lock, no allocation on success; not meant for the audio thread |
 //! | `channel_count`, `channel_name`, `latency` | any thread | everything but `free` | yes |
 //! | `version`, `status_str`, `last_error` | any thread | everything | yes |
-//! | `audio_only_calibrate`, `profiles_json`, `profiles_free` | any thread (a loading or worker thread: calibration takes ~20 ms per second of takes) | everything (free: nothing on the same profiles) | no |
+//! | `audio_only_calibrate`, `profiles_json`, `profiles_free` | any thread (a loading or worker thread: calibration takes ~50 ms for a few seconds of takes) | everything (free: nothing on the same profiles) | no |
 //! | `free` | any thread | nothing on the same handle | no |
 //!
 //! Breaking the "one thread at a time" rules does not cause undefined behaviour: each half of

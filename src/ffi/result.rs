@@ -149,6 +149,11 @@ impl Failure {
         }
     }
 
+    /// The same message under another status.
+    pub(crate) fn with_status(self, status: lipsync_status) -> Self {
+        Self { status, ..self }
+    }
+
     /// The failure a caught panic becomes.
     pub(crate) const fn panicked() -> Self {
         Self::fixed(

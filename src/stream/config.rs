@@ -73,8 +73,8 @@ pub struct SessionConfig {
     pub mode: String,
     /// Audio-only mode: extra smoothing frames (0–8, 10 ms of delay each). Default 0.
     pub audio_only_lookahead_frames: usize,
-    /// Audio-only mode: calibrated profiles (the JSON of `audio_only::Profiles::to_json`), or
-    /// `null` for the built-in ones.
+    /// Audio-only mode: calibrated profiles (the JSON of `audio_only::Profiles::to_json`, as an
+    /// object or as a string holding it), or `null` for the built-in ones.
     pub audio_only_profiles: Option<serde_json::Value>,
 }
 
@@ -209,6 +209,9 @@ impl SessionConfig {
             "audio_only" => {
                 let profiles = match &self.audio_only_profiles {
                     None | Some(serde_json::Value::Null) => Profiles::default(),
+                    // The JSON itself, or (as saved in a settings store) a string holding it.
+                    Some(serde_json::Value::String(json)) => Profiles::from_json(json)
+                        .map_err(|e| format!("audio_only_profiles (a string): {e}"))?,
                     Some(v) => Profiles::from_json(&v.to_string())
                         .map_err(|e| format!("audio_only_profiles: {e}"))?,
                 };

@@ -87,6 +87,8 @@ static void calibration(void) {
     CHECK(error_mentions("speech"));
     CHECK_STATUS(lipsync_audio_only_calibrate("{\"format\": 1}", takes, 3, 16000, &p), LIPSYNC_STATUS_INVALID_CONFIG);
     CHECK(error_mentions("base_profiles_json"));
+    CHECK_STATUS(lipsync_audio_only_calibrate("\xff", takes, 3, 16000, &p), LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("base_profiles_json") && error_mentions("UTF-8"));
     CHECK(p == sentinel);
 
     /* The good path: calibrate, recalibrate from the result, run a session on it. */

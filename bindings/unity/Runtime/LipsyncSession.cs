@@ -5,7 +5,7 @@
 //   PushPhoneme(s), ClearAfter   any thread (a TTS callback, a loader)
 //   Sample, Update, Counters     one thread at a time: the main thread (LateUpdate)
 //   ChannelCount/Names, Latency  any thread
-//   CalibrateAudioOnly           any thread but the audio thread (a loading thread: ~20 ms per second of takes)
+//   CalibrateAudioOnly           any thread but the audio thread (a loading thread: ~50 ms for a few seconds of takes)
 //   Dispose                      once no other call runs (the SafeHandle defers the free anyway)
 // Failures throw LipsyncException with lipsync_last_error's message, read on the failing thread;
 // the Try* forms return the status instead, for the audio thread, where throwing would allocate.
@@ -80,7 +80,7 @@ namespace Lipsync
         /// <summary>Adapts the audio-only mode's profiles to one speaker from takes (mono at
         /// sampleRate), starting from baseProfilesJson (a saved calibration) or, when null, the
         /// built-in profiles. Returns the JSON to put in a config as "audio_only_profiles" (save
-        /// it for the player's next session). Takes ~20 ms per second of takes: call it from a
+        /// it for the player's next session). Takes ~50 ms for a few seconds of takes: call it from a
         /// loading thread, never the audio thread. Throws LipsyncException for a bad take (an
         /// unknown viseme, no speech) or a bad base.</summary>
         public static string CalibrateAudioOnly(LipsyncCalibrationTake[] takes, int sampleRate, string baseProfilesJson)
@@ -264,8 +264,9 @@ namespace Lipsync
             Check(LipsyncNative.lipsync_session_clear_after(handle, tS));
         }
 
-        /// <summary>How far the output runs behind the audio clock, seconds (82.5 ms in
-        /// "audio_only" mode, 0 with phonemes). Any thread.</summary>
+        /// <summary>How far the output runs behind the audio clock, seconds: in "audio_only"
+        /// mode the estimator's declared delay (82.5 ms at 16 or 48 kHz with the default
+        /// smoothing), 0 with phonemes. Any thread.</summary>
         public double OutputDelayS { get { return LipsyncNative.lipsync_session_output_delay_s(handle); } }
 
         /// <summary>The audio clock: frames pushed so far / sample rate, seconds. Any thread.</summary>

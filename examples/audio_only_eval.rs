@@ -18,130 +18,26 @@
 
 use std::path::{Path, PathBuf};
 
-use lipsync::audio_only::{
-    AudioOnly, AudioOnlyConfig, CoarseClass, Label, LabelledRecording, Profiles, PROFILED,
-};
-use lipsync::bake::{bake, BakeOptions};
-use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
-use lipsync::phoneme::UnknownPolicy;
-use lipsync::rig::{Rig, SOURCE_COUNT};
+use lipsync::audio_only::{AudioOnly, AudioOnlyConfig, Label, LabelledRecording, Profiles};
 use lipsync::viseme::Viseme;
 
-const FLOOR: f32 = 0.15;
+#[path = "../tests/support/audio_only_clips.rs"]
+mod clips;
+use clips::{labels, load, score, speech_dir, take, Clip, Score, VOICES};
 
-struct Clip {
-    samples: Vec<f32>,
-    rate: u32,
-    reference: Vec<[f32; SOURCE_COUNT]>,
-}
-
-fn load(dir: &Path, name: &str) -> Clip {
-    let audio = read_wav(dir.join(format!("{name}.wav"))).expect("wav");
-    let track = parse_phoneme_file(
-        dir.join(format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("tsv");
-    let samples = audio.to_mono();
-    let options = BakeOptions {
-        fps: 100.0,
-        unknown: UnknownPolicy::Rest,
-        ..BakeOptions::default()
-    };
-    let baked = bake(
-        &samples,
-        audio.sample_rate,
-        &track,
-        &Rig::preset("paper").expect("rig"),
-        &options,
-    )
-    .expect("bake");
-    Clip {
-        samples,
-        rate: audio.sample_rate,
-        reference: baked.sources,
-    }
-}
-
-/// Per-frame training/calibration labels: the dominant profiled viseme of the reference.
-fn labels(clip: &Clip) -> Vec<Label> {
-    clip.reference
-        .iter()
-        .enumerate()
-        .filter_map(|(i, s)| {
-            let (v, w) = PROFILED.iter().map(|&v| (v, s[v.index()])).fold(
-                (Viseme::Rest, f32::NEG_INFINITY),
-                |a, b| if b.1 > a.1 { b } else { a },
-            );
-            let t = i as f64 * 0.01;
-            (w >= FLOOR).then_some(Label {
-                viseme: v,
-                start_s: t - 0.005,
-                end_s: t + 0.005,
-            })
-        })
-        .collect()
-}
-
-/// (speech agreement, speech frames, all agreement, all frames)
-fn score(clip: &Clip, config: &AudioOnlyConfig) -> (usize, usize, usize, usize) {
-    let mut est = Vec::new();
-    let mut ao = AudioOnly::new(config.clone()).expect("config");
-    ao.process(&clip.samples, |f| est.push(f.class));
-    // Flush the lookahead with silence so every frame of the clip is estimated.
-    let pad = vec![0.0f32; (ao.delay_s() * f64::from(clip.rate)) as usize + 1];
-    ao.process(&pad, |f| est.push(f.class));
-    let (mut sa, mut sn, mut aa, mut an) = (0, 0, 0, 0);
-    let debug = std::env::var("AO_DEBUG").is_ok();
-    for (i, (r, e)) in clip.reference.iter().zip(&est).enumerate() {
-        let r = CoarseClass::of_sources(r, FLOOR);
-        if debug {
-            eprintln!("{i}\t{r}\t{e}");
-        }
-        let ok = r.mouth() == e.mouth();
-        an += 1;
-        aa += usize::from(ok);
-        if r != CoarseClass::Rest {
-            sn += 1;
-            sa += usize::from(ok);
-        }
-    }
-    (sa, sn, aa, an)
-}
-
-/// One take per mouth shape the clip has (AAA or AHH, IEE, UUU or OHH, MMM, SSS): the samples
-/// of its labelled frames, looped to `seconds`.
+/// The calibration takes a game would record: AAA (or AHH), IEE, UUU (or OHH), MMM, SSS.
 fn takes_from(clip: &Clip, labels: &[Label], seconds: f64) -> Vec<(Viseme, Vec<f32>)> {
-    let want = [
-        [Viseme::Aaa, Viseme::Ahh],
-        [Viseme::Iee, Viseme::Iee],
-        [Viseme::Uuu, Viseme::Ohh],
-        [Viseme::Mmm, Viseme::Mmm],
-        [Viseme::Sss, Viseme::Sss],
+    let shapes: [&[Viseme]; 5] = [
+        &[Viseme::Aaa, Viseme::Ahh],
+        &[Viseme::Iee],
+        &[Viseme::Uuu, Viseme::Ohh],
+        &[Viseme::Mmm],
+        &[Viseme::Sss],
     ];
-    let rate = f64::from(clip.rate);
-    let mut out = Vec::new();
-    for choices in want {
-        for v in choices {
-            let cut: Vec<f32> = labels
-                .iter()
-                .filter(|l| l.viseme == v)
-                .flat_map(|l| {
-                    let a = ((l.start_s.max(0.0)) * rate) as usize;
-                    let b = ((l.end_s * rate) as usize).min(clip.samples.len());
-                    clip.samples[a.min(b)..b].iter().copied()
-                })
-                .collect();
-            if cut.len() < (0.05 * rate) as usize {
-                continue;
-            }
-            let n = (seconds * rate) as usize;
-            out.push((v, cut.iter().copied().cycle().take(n).collect()));
-            break;
-        }
-    }
-    out
+    shapes
+        .iter()
+        .filter_map(|c| take(clip, labels, c, seconds))
+        .collect()
 }
 
 fn pct(a: usize, n: usize) -> f64 {
@@ -188,7 +84,7 @@ fn env_or<T: std::str::FromStr>(k: &str, d: T) -> T {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let fitted = (args.len() >= 3 && args[1] == "--fit").then(|| fit(&args[2..]));
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/speech");
+    let dir = speech_dir();
     // Spelled out (the defaults, with overrides for tuning) so that a fit never parses the
     // built-in profiles it replaces.
     let base = AudioOnlyConfig {
@@ -198,20 +94,6 @@ fn main() {
         prior_weight: env_or("AO_PRIOR", 0.0),
         profiles: fitted.unwrap_or_default(),
     };
-    let voices: [(&str, &[&str], &str); 4] = [
-        (
-            "en-us (male)",
-            &["male_normal", "male_fast", "kids_door", "sweep_3"],
-            "male_slow",
-        ),
-        (
-            "en-us+f3 (female)",
-            &["female_normal", "female_fast", "quickstart"],
-            "female_slow",
-        ),
-        ("en-us+m3 (male)", &["ao_m3_test"], "ao_m3_cal"),
-        ("en-us+f5 (female)", &["ao_f5_test"], "ao_f5_cal"),
-    ];
     println!(
         "delay {:.1} ms (window/2 12.5 ms + context 40 ms + smoothing 30 ms + {} extra frames)",
         AudioOnly::new(base.clone()).expect("config").delay_s() * 1000.0,
@@ -219,9 +101,20 @@ fn main() {
     );
     println!("| voice | test clips | calibration clip | frames (speech/all) | default speech | default all | calibrated speech | calibrated all |");
     println!("|---|---|---|---|---|---|---|---|");
-    let mut tot = [0usize; 8];
+    let (mut tot_default, mut tot_calibrated) = (Score::default(), Score::default());
     let mut calibration_s: Vec<(f64, f64)> = Vec::new();
-    for (voice, tests, cal) in voices {
+    let row = |label: &str, d: &Score, c: &Score| {
+        println!(
+            "| {label} | {}/{} | {:.1} % | {:.1} % | {:.1} % | {:.1} % |",
+            d.speech,
+            d.all,
+            pct(d.speech_agree, d.speech),
+            pct(d.all_agree, d.all),
+            pct(c.speech_agree, c.speech),
+            pct(c.all_agree, c.all)
+        );
+    };
+    for (voice, tests, cal) in VOICES {
         let cal_clip = load(&dir, cal);
         let cal_labels = labels(&cal_clip);
         let started = std::time::Instant::now();
@@ -241,46 +134,25 @@ fn main() {
             profiles: calibrated,
             ..base.clone()
         };
-        let mut d = (0, 0, 0, 0);
-        let mut c = (0, 0, 0, 0);
+        let (mut d, mut c) = (Score::default(), Score::default());
         for t in tests {
             let clip = load(&dir, t);
-            let a = score(&clip, &base);
-            let b = score(&clip, &cal_config);
-            d = (d.0 + a.0, d.1 + a.1, d.2 + a.2, d.3 + a.3);
-            c = (c.0 + b.0, c.1 + b.1, c.2 + b.2, c.3 + b.3);
+            d += score(&clip, &base);
+            c += score(&clip, &cal_config);
         }
-        for (i, v) in [d.0, d.1, d.2, d.3, c.0, c.1, c.2, c.3].iter().enumerate() {
-            tot[i] += v;
-        }
-        println!(
-            "| {voice} | {} | {cal} | {}/{} | {:.1} % | {:.1} % | {:.1} % | {:.1} % |",
-            tests.join(", "),
-            d.1,
-            d.3,
-            pct(d.0, d.1),
-            pct(d.2, d.3),
-            pct(c.0, c.1),
-            pct(c.2, c.3)
-        );
+        tot_default += d;
+        tot_calibrated += c;
+        row(&format!("{voice} | {} | {cal}", tests.join(", ")), &d, &c);
     }
-    println!(
-        "| **all** | | | {}/{} | {:.1} % | {:.1} % | {:.1} % | {:.1} % |",
-        tot[1],
-        tot[3],
-        pct(tot[0], tot[1]),
-        pct(tot[2], tot[3]),
-        pct(tot[4], tot[5]),
-        pct(tot[6], tot[7])
-    );
+    row("**all** | |", &tot_default, &tot_calibrated);
     // Calibration the way a game does it: one take per mouth shape ("say aaa … mmm … sss"),
     // cut from the calibration clip and looped to 1.5 s each; and a saved calibration refined
     // again from the same clip (twice).
     println!();
     println!("| voice | calibrated from takes (visemes) | calibrated twice | calibrated three times |");
     println!("|---|---|---|---|");
-    let mut takes_tot = [0usize; 6];
-    for (voice, tests, cal) in voices {
+    let mut takes_tot = [Score::default(); 3];
+    for (voice, tests, cal) in VOICES {
         let cal_clip = load(&dir, cal);
         let cal_labels = labels(&cal_clip);
         let rec = [LabelledRecording {
@@ -301,36 +173,28 @@ fn main() {
             .and_then(|p| p.calibrate(&rec))
             .expect("twice");
         let thrice = twice.calibrate(&rec).expect("three times");
-        let mut row = [0usize; 6];
+        let mut row = [Score::default(); 3];
         for t in tests {
             let clip = load(&dir, t);
-            for (k, p) in [&from_takes, &twice, &thrice].into_iter().enumerate() {
+            for (r, p) in row.iter_mut().zip([&from_takes, &twice, &thrice]) {
                 let config = AudioOnlyConfig {
                     profiles: p.clone(),
                     ..base.clone()
                 };
-                let (a, n, _, _) = score(&clip, &config);
-                row[2 * k] += a;
-                row[2 * k + 1] += n;
+                *r += score(&clip, &config);
             }
         }
-        for (t, r) in takes_tot.iter_mut().zip(&row) {
+        for (t, r) in takes_tot.iter_mut().zip(row) {
             *t += r;
         }
+        let [a, b, c] = row.map(|r| pct(r.speech_agree, r.speech));
         println!(
-            "| {voice} | {:.1} % ({}) | {:.1} % | {:.1} % |",
-            pct(row[0], row[1]),
-            names.join(" "),
-            pct(row[2], row[3]),
-            pct(row[4], row[5])
+            "| {voice} | {a:.1} % ({}) | {b:.1} % | {c:.1} % |",
+            names.join(" ")
         );
     }
-    println!(
-        "| **all** | {:.1} % | {:.1} % | {:.1} % |",
-        pct(takes_tot[0], takes_tot[1]),
-        pct(takes_tot[2], takes_tot[3]),
-        pct(takes_tot[4], takes_tot[5])
-    );
+    let [a, b, c] = takes_tot.map(|r| pct(r.speech_agree, r.speech));
+    println!("| **all** | {a:.1} % | {b:.1} % | {c:.1} % |");
     for (took, audio) in &calibration_s {
         println!("calibration: {took:.2} s for a {audio:.1} s clip");
     }

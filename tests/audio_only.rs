@@ -3,105 +3,29 @@
 //! safety under an allocation guard, hostile input, interpolation, configuration and JSON.
 //! `examples/audio_only_eval.rs` prints the per-voice table these thresholds sit under.
 
-use std::path::PathBuf;
-
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::audio_only::{
-    AudioOnly, AudioOnlyConfig, AudioOnlyError, CoarseClass, Label, LabelledRecording, Profiles, PROFILED,
+    AudioOnly, AudioOnlyConfig, AudioOnlyError, CoarseClass, Label, LabelledRecording, Profiles,
 };
-use lipsync::bake::{bake, BakeOptions};
-use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
-use lipsync::phoneme::UnknownPolicy;
-use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::Session;
 use lipsync::viseme::Viseme;
+
+#[path = "support/audio_only_clips.rs"]
+mod clips;
+use clips::{cut, labels, speech_dir, take, Clip, VOICES};
 
 #[global_allocator]
 static ALLOCATOR: AllocDisabler = AllocDisabler;
 
-const FLOOR: f32 = 0.15;
-
-struct Clip {
-    samples: Vec<f32>,
-    rate: u32,
-    reference: Vec<[f32; SOURCE_COUNT]>,
-}
-
 fn load(name: &str) -> Clip {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/speech");
-    let audio = read_wav(dir.join(format!("{name}.wav"))).expect("wav");
-    let track = parse_phoneme_file(
-        dir.join(format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("tsv");
-    let samples = audio.to_mono();
-    let options = BakeOptions {
-        fps: 100.0,
-        unknown: UnknownPolicy::Rest,
-        ..BakeOptions::default()
-    };
-    let baked = bake(
-        &samples,
-        audio.sample_rate,
-        &track,
-        &Rig::preset("paper").expect("rig"),
-        &options,
-    )
-    .expect("bake");
-    Clip {
-        samples,
-        rate: audio.sample_rate,
-        reference: baked.sources,
-    }
-}
-
-fn labels(clip: &Clip) -> Vec<Label> {
-    clip.reference
-        .iter()
-        .enumerate()
-        .filter_map(|(i, s)| {
-            let (v, w) = PROFILED.iter().map(|&v| (v, s[v.index()])).fold(
-                (Viseme::Rest, f32::NEG_INFINITY),
-                |a, b| if b.1 > a.1 { b } else { a },
-            );
-            let t = i as f64 * 0.01;
-            (w >= FLOOR).then_some(Label {
-                viseme: v,
-                start_s: t - 0.005,
-                end_s: t + 0.005,
-            })
-        })
-        .collect()
+    clips::load(&speech_dir(), name)
 }
 
 /// (agreeing frames, frames) over frames whose reference is not rest; estimated rest = closed.
 fn score(clip: &Clip, config: &AudioOnlyConfig) -> (usize, usize) {
-    let mut est = Vec::new();
-    let mut ao = AudioOnly::new(config.clone()).expect("config");
-    ao.process(&clip.samples, |f| est.push(f.class));
-    let pad = vec![0.0f32; (ao.delay_s() * f64::from(clip.rate)) as usize + 1];
-    ao.process(&pad, |f| est.push(f.class));
-    let mut agree = 0;
-    let mut n = 0;
-    for (r, e) in clip.reference.iter().zip(&est) {
-        let r = CoarseClass::of_sources(r, FLOOR);
-        if r != CoarseClass::Rest {
-            n += 1;
-            agree += usize::from(r.mouth() == e.mouth());
-        }
-    }
-    (agree, n)
+    let s = clips::score(clip, config);
+    (s.speech_agree, s.speech)
 }
-
-/// Held-out voices: (test clips, calibration clip). None of these voices is in the training set.
-const VOICES: [(&[&str], &str); 4] = [
-    (&["male_normal", "male_fast", "kids_door", "sweep_3"], "male_slow"),
-    (&["female_normal", "female_fast", "quickstart"], "female_slow"),
-    (&["ao_m3_test"], "ao_m3_cal"),
-    (&["ao_f5_test"], "ao_f5_cal"),
-];
 
 type Measured = ((usize, usize), (usize, usize), Vec<(f64, f64)>);
 
@@ -109,7 +33,7 @@ fn measure() -> Measured {
     let base = AudioOnlyConfig::default();
     let (mut d, mut c) = ((0, 0), (0, 0));
     let mut per_voice = Vec::new();
-    for (tests, cal) in VOICES {
+    for (_, tests, cal) in VOICES {
         let cal_clip = load(cal);
         let l = labels(&cal_clip);
         let profiles = base
@@ -285,17 +209,7 @@ fn config_profiles_and_calibration_errors() {
     // "Say aaa, mmm": takes cut from a labelled clip.
     let clip = load("male_slow");
     let l = labels(&clip);
-    let take = |v: Viseme| -> Vec<f32> {
-        l.iter()
-            .filter(|x| x.viseme == v)
-            .flat_map(|x| {
-                let a = ((x.start_s.max(0.0)) * 16_000.0) as usize;
-                let b = ((x.end_s * 16_000.0) as usize).min(clip.samples.len());
-                clip.samples[a.min(b)..b].to_vec()
-            })
-            .collect()
-    };
-    let (aaa, mmm) = (take(Viseme::Ahh), take(Viseme::Mmm));
+    let (aaa, mmm) = (cut(&clip, &l, Viseme::Ahh), cut(&clip, &l, Viseme::Mmm));
     let cal = p
         .calibrate_takes(&[(Viseme::Ahh, &aaa), (Viseme::Mmm, &mmm)], 16_000)
         .expect("calibrate");
@@ -360,7 +274,7 @@ fn profiles_json_of_another_model_is_refused_with_a_clear_error() {
 /// calibration clip and its labels.
 fn agreement_with(calibrate: impl Fn(&Clip, &[Label]) -> Profiles) -> f64 {
     let (mut agree, mut n) = (0, 0);
-    for (tests, cal) in VOICES {
+    for (_, tests, cal) in VOICES {
         let cal_clip = load(cal);
         let config = AudioOnlyConfig {
             profiles: calibrate(&cal_clip, &labels(&cal_clip)),
@@ -407,20 +321,8 @@ fn calibration_from_single_shape_takes_does_not_hurt_however_long_they_are() {
             // One take per shape, cut from the labelled clip and looped ("say aaa …").
             let takes: Vec<(Viseme, Vec<f32>)> =
                 [Viseme::Ahh, Viseme::Iee, Viseme::Uuu, Viseme::Mmm, Viseme::Sss]
-                    .into_iter()
-                    .filter_map(|v| {
-                        let cut: Vec<f32> = l
-                            .iter()
-                            .filter(|x| x.viseme == v)
-                            .flat_map(|x| {
-                                let a = (x.start_s.max(0.0) * f64::from(c.rate)) as usize;
-                                let b = ((x.end_s * f64::from(c.rate)) as usize).min(c.samples.len());
-                                c.samples[a.min(b)..b].iter().copied()
-                            })
-                            .collect();
-                        let n = (seconds * f64::from(c.rate)) as usize;
-                        (cut.len() > 800).then(|| (v, cut.iter().copied().cycle().take(n).collect()))
-                    })
+                    .iter()
+                    .filter_map(|v| take(c, l, std::slice::from_ref(v), seconds))
                     .collect();
             assert!(takes.len() >= 4, "the clip has takes for {} shapes", takes.len());
             let borrowed: Vec<(Viseme, &[f32])> = takes.iter().map(|(v, t)| (*v, t.as_slice())).collect();

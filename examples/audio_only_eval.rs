@@ -59,15 +59,7 @@ fn fit(dirs: &[String]) -> Profiles {
         clips.extend(names.iter().map(|n| load(dir, n)));
     }
     let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
-    let recs: Vec<LabelledRecording<'_>> = clips
-        .iter()
-        .zip(&labs)
-        .map(|(c, l)| LabelledRecording {
-            samples: &c.samples,
-            sample_rate: c.rate,
-            labels: l,
-        })
-        .collect();
+    let recs: Vec<LabelledRecording<'_>> = clips.iter().zip(&labs).map(|(c, l)| c.recording(l)).collect();
     let started = std::time::Instant::now();
     let p = Profiles::fit(&recs).expect("fit");
     let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/audio_only/default_profiles.json");
@@ -120,11 +112,7 @@ fn main() {
         let started = std::time::Instant::now();
         let calibrated = base
             .profiles
-            .calibrate(&[LabelledRecording {
-                samples: &cal_clip.samples,
-                sample_rate: cal_clip.rate,
-                labels: &cal_labels,
-            }])
+            .calibrate(&[cal_clip.recording(&cal_labels)])
             .expect("calibrate");
         calibration_s.push((
             started.elapsed().as_secs_f64(),
@@ -155,11 +143,7 @@ fn main() {
     for (voice, tests, cal) in VOICES {
         let cal_clip = load(&dir, cal);
         let cal_labels = labels(&cal_clip);
-        let rec = [LabelledRecording {
-            samples: &cal_clip.samples,
-            sample_rate: cal_clip.rate,
-            labels: &cal_labels,
-        }];
+        let rec = [cal_clip.recording(&cal_labels)];
         let takes = takes_from(&cal_clip, &cal_labels, env_or("AO_TAKE_S", 1.5));
         let names: Vec<&str> = takes.iter().map(|(v, _)| v.name()).collect();
         let borrowed: Vec<(Viseme, &[f32])> = takes.iter().map(|(v, t)| (*v, t.as_slice())).collect();

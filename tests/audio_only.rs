@@ -38,11 +38,7 @@ fn measure() -> Measured {
         let l = labels(&cal_clip);
         let profiles = base
             .profiles
-            .calibrate(&[LabelledRecording {
-                samples: &cal_clip.samples,
-                sample_rate: cal_clip.rate,
-                labels: &l,
-            }])
+            .calibrate(&[cal_clip.recording(&l)])
             .expect("calibrate");
         let cal_config = AudioOnlyConfig {
             profiles,
@@ -221,15 +217,7 @@ fn config_profiles_and_calibration_errors() {
 fn fit_is_deterministic_and_learns_its_training_speech() {
     let clips = [load("male_slow"), load("female_slow")];
     let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
-    let recs: Vec<LabelledRecording<'_>> = clips
-        .iter()
-        .zip(&labs)
-        .map(|(c, l)| LabelledRecording {
-            samples: &c.samples,
-            sample_rate: c.rate,
-            labels: l,
-        })
-        .collect();
+    let recs: Vec<LabelledRecording<'_>> = clips.iter().zip(&labs).map(|(c, l)| c.recording(l)).collect();
     let a = Profiles::fit(&recs).expect("fit");
     let b = Profiles::fit(&recs).expect("fit again");
     assert_eq!(a, b, "two fits of the same speech differ");
@@ -289,19 +277,11 @@ fn agreement_with(calibrate: impl Fn(&Clip, &[Label]) -> Profiles) -> f64 {
     agree as f64 / n as f64
 }
 
-fn recording<'a>(clip: &'a Clip, labels: &'a [Label]) -> [LabelledRecording<'a>; 1] {
-    [LabelledRecording {
-        samples: &clip.samples,
-        sample_rate: clip.rate,
-        labels,
-    }]
-}
-
 #[test]
 fn calibrating_a_saved_calibration_again_does_not_drift() {
-    let once = agreement_with(|c, l| Profiles::default().calibrate(&recording(c, l)).expect("once"));
+    let once = agreement_with(|c, l| Profiles::default().calibrate(&[c.recording(l)]).expect("once"));
     let thrice = agreement_with(|c, l| {
-        let rec = recording(c, l);
+        let rec = [c.recording(l)];
         let p = Profiles::default().calibrate(&rec).expect("once");
         p.calibrate(&rec).and_then(|p| p.calibrate(&rec)).expect("again")
     });

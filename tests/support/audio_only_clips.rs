@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use lipsync::audio_only::{AudioOnly, AudioOnlyConfig, CoarseClass, Label, PROFILED};
+use lipsync::audio_only::{AudioOnly, AudioOnlyConfig, CoarseClass, Label, LabelledRecording, PROFILED};
 use lipsync::bake::{bake, BakeOptions};
 use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
 use lipsync::phoneme::UnknownPolicy;
@@ -35,6 +35,17 @@ pub struct Clip {
     pub samples: Vec<f32>,
     pub rate: u32,
     pub reference: Vec<[f32; SOURCE_COUNT]>,
+}
+
+impl Clip {
+    /// The clip with `labels`, for fitting or calibration.
+    pub fn recording<'a>(&'a self, labels: &'a [Label]) -> LabelledRecording<'a> {
+        LabelledRecording {
+            samples: &self.samples,
+            sample_rate: self.rate,
+            labels,
+        }
+    }
 }
 
 /// The committed clips: `tests/data/speech`.

@@ -1,15 +1,22 @@
-//! Offline baking: a whole clip and its phoneme track → weights per frame for a rig. The same
-//! model the streaming session runs, fed everything at once. Allocating; not for the audio
-//! thread.
+//! Offline baking: a whole clip and its phoneme track → weights per frame for a rig.
+//!
+//! A bake *is* a live [`Session`]: the track goes into its phoneme queue, the clip into its
+//! audio ring a second at a time, [`Session::flush_audio`] ends it, and each frame is sampled
+//! once the audio it depends on has been analysed. So a stream that keeps the documented lead
+//! equals the bake by construction, however its work is split in time. Allocating; not for the
+//! audio thread.
 
 use std::fmt;
 
 use crate::analysis::{analyze_all, AnalyzerConfig, ConfigError, Frame, FrameHistory, StatsSnapshot};
 use crate::coarticulation::{Articulation, CoarticulationConfig, Timeline, Unit};
-use crate::expressive::{phoneme_weight, WeightRange};
+use crate::expressive::WeightRange;
 use crate::formats::{Label, PhonemeTrack};
 use crate::phoneme::{Alphabet, Phone, PhonemeError, PhonemeParser, Stress, UnknownPolicy};
 use crate::rig::{Rig, SOURCE_COUNT};
+pub use crate::schedule::peak_weight;
+use crate::schedule::{Item, F0_WIDEN_S};
+use crate::stream::{Build, Session};
 
 /// Where Eq. 1–2 take F̄, F_min, F_max, Ī, I_min, I_max from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -180,28 +187,6 @@ pub fn articulations(
     })
 }
 
-/// The expressive peak weight of one phoneme from the analysis frames (Eq. 1–2): F_p and I_p
-/// are the interval means over the phoneme; an unvoiced plosive or fricative takes F_p from
-/// the 50 ms around it.
-pub fn peak_weight(
-    what: &Articulation,
-    start_s: f64,
-    end_s: f64,
-    history: &FrameHistory,
-    stats: &StatsSnapshot,
-    range: &WeightRange,
-) -> f32 {
-    let Articulation::Phone(phone) = what else {
-        return range.w_neutral;
-    };
-    let means = history.interval(start_s, end_s);
-    let mut f0 = means.f0_hz;
-    if f0.is_none() && (phone.is_plosive() || phone.is_fricative()) {
-        f0 = history.interval(start_s - 0.05, end_s + 0.05).f0_hz;
-    }
-    phoneme_weight(phone, f0, means.rms_db, stats, range)
-}
-
 /// The paper's whole-clip statistics.
 fn clip_stats(frames: &[Frame], items: &[(Articulation, f64, f64)], history: &FrameHistory) -> StatsSnapshot {
     let voiced: Vec<&Frame> = frames.iter().filter(|f| f.voiced).collect();
@@ -245,8 +230,11 @@ fn clip_stats(frames: &[Frame], items: &[(Articulation, f64, f64)], history: &Fr
     }
 }
 
-/// Bakes a clip: analysis, expressive weights, coarticulation, rig. Frames run from 0 to the
-/// end of the audio at `options.fps`.
+/// Audio fed to the bake's session per step (and the size of its ring), in seconds.
+const BAKE_STEP_S: f64 = 1.0;
+
+/// Bakes a clip: analysis, expressive weights, coarticulation, rig — by running a [`Session`]
+/// over it (see the module docs). Frames run from 0 to the end of the audio at `options.fps`.
 ///
 /// # Errors
 /// [`BakeError`] for an unsupported sample rate, invalid options or an unknown phoneme.
@@ -268,43 +256,92 @@ pub fn bake(
         sample_rate,
         ..options.analyzer
     };
-    let frames = analyze_all(samples, analyzer).map_err(BakeError::Analyzer)?;
-    let mut history = FrameHistory::new(analyzer.hop_s, frames.len() + 1);
-    for f in &frames {
-        history.push(f);
-    }
+    analyzer.validate().map_err(BakeError::Analyzer)?;
     let ParsedTrack {
         items,
         labels,
         unknown_symbols,
     } = articulations(track, options.alphabet, options.unknown)?;
-    let clip = (options.stats == StatsSource::Clip).then(|| clip_stats(&frames, &items, &history));
-    let range = options.model.weights;
-    let units: Vec<Unit> = items
+    // What a live session would accept; anything else was never schedulable.
+    let mut queued: Vec<(Item, usize)> = items
         .iter()
-        .map(|&(what, start_s, end_s)| {
-            let stats = clip.or_else(|| history.stats_at(end_s)).unwrap_or_default();
-            Unit::new(
-                what,
-                start_s,
-                end_s,
-                peak_weight(&what, start_s, end_s, &history, &stats, &range),
-            )
-        })
+        .enumerate()
+        .filter(|(_, (_, s, e))| s.is_finite() && e.is_finite() && *s >= 0.0 && e > s)
+        .map(|(i, &(what, s, e))| (Item::new(what, s, e), i))
         .collect();
-    let timeline = Timeline::build(&units, &options.model.coarticulation);
+    queued.sort_by(|a, b| Item::order(&a.0, &b.0));
+    let fixed_stats = (options.stats == StatsSource::Clip).then(|| clip_stats_of(samples, analyzer, &items));
+    let fixed_stats = fixed_stats.transpose().map_err(BakeError::Analyzer)?;
+    let step = ((BAKE_STEP_S * f64::from(sample_rate)) as usize).max(256);
+    let (mut session, mut audio) = Session::build(Build {
+        resolved: crate::stream::Resolved {
+            analyzer,
+            model: options.model,
+            rig: rig.clone(),
+            alphabet: None,
+            unknown: options.unknown,
+            audio_only: None,
+        },
+        sample_rate,
+        channels: 1,
+        ring_frames: step,
+        max_phonemes: queued.len() + 16,
+        history_s: 10.0,
+        history_frames: 0,
+        keep_past: true,
+    })
+    .map_err(|e| BakeError::Config(e.to_string()))?;
+    if let Some(stats) = fixed_stats {
+        session.set_fixed_stats(stats);
+    }
+    let only_items: Vec<Item> = queued.iter().map(|(item, _)| *item).collect();
+    session
+        .phoneme_input()
+        .push_items(&only_items)
+        .map_err(|e| BakeError::Config(e.to_string()))?;
+
+    // A frame is final once every phoneme whose curve reaches it has its audio analysed: the
+    // longest onset, the longest phoneme, and the weight's settling time.
+    let latency = session.latency();
+    let longest = items
+        .iter()
+        .filter(|(w, _, _)| !matches!(w, Articulation::Phone(p) if p.is_silence()))
+        .map(|(_, s, e)| e - s)
+        .fold(0.0f64, f64::max);
+    let audio_lead = latency.max_onset_s + longest + latency.weight_settle_s + F0_WIDEN_S;
+
     let duration_s = samples.len() as f64 / f64::from(sample_rate);
     let count = (duration_s * options.fps).floor() as usize + 1;
     let mut sources = Vec::with_capacity(count);
     let mut rows = Vec::with_capacity(count);
-    let mut src = [0.0f32; SOURCE_COUNT];
-    for i in 0..count {
-        timeline.sample(i as f64 / options.fps, &mut src);
-        sources.push(src);
-        let mut row = vec![0.0; rig.channel_count()];
-        rig.apply(&src, &mut row);
-        rows.push(row);
+    let channels = rig.channel_count();
+    let mut next = 0usize;
+    let mut sample_until = |session: &mut Session, until_s: f64, next: &mut usize| {
+        while *next < count && (*next as f64 / options.fps) <= until_s {
+            let mut row = vec![0.0; channels];
+            // The time is finite and the row fits the rig: sampling cannot fail.
+            let _ = session.sample(*next as f64 / options.fps, &mut row);
+            sources.push(*session.last_sources());
+            rows.push(row);
+            *next += 1;
+        }
+    };
+    for chunk in samples.chunks(step) {
+        audio.push_audio(chunk);
+        session.update();
+        let analysed = session.analysed_s();
+        sample_until(&mut session, analysed - audio_lead, &mut next);
     }
+    session.flush_audio();
+    sample_until(&mut session, f64::INFINITY, &mut next);
+
+    // The report: every phoneme with its final weight, in the scheduler's order.
+    let units = session.units();
+    let labels: Vec<String> = queued
+        .iter()
+        .map(|(_, i)| labels.get(*i).cloned().unwrap_or_default())
+        .collect();
+    let timeline = Timeline::build(&units, &options.model.coarticulation);
     Ok(Baked {
         fps: options.fps,
         channels: rig.channels().to_vec(),
@@ -316,4 +353,18 @@ pub fn bake(
         unknown_symbols,
         duration_s,
     })
+}
+
+/// The paper's whole-clip statistics of a clip (a pre-pass: the whole clip must be known).
+fn clip_stats_of(
+    samples: &[f32],
+    analyzer: AnalyzerConfig,
+    items: &[(Articulation, f64, f64)],
+) -> Result<StatsSnapshot, ConfigError> {
+    let frames = analyze_all(samples, analyzer)?;
+    let mut history = FrameHistory::new(analyzer.hop_s, frames.len() + 1);
+    for f in &frames {
+        history.push(f);
+    }
+    Ok(clip_stats(&frames, items, &history))
 }

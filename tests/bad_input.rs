@@ -331,7 +331,8 @@ fn other_impossible_settings_are_refused_naming_the_key() {
         ("{\"stats_window_s\": 0}", "stats_window_s"),
         ("{\"max_phonemes\": 0}", "max_phonemes"),
         ("{\"max_phonemes\": 18446744073709551615}", "max_phonemes"),
-        ("{\"queue_capacity\": 1}", "queue_capacity"),
+        ("{\"max_phonemes\": 15}", "max_phonemes"),
+        ("{\"queue_capacity\": 64}", "queue_capacity"),
         ("{\"fmin_hz\": 1000, \"fmax_hz\": 100}", "F0 range"),
         ("{\"voice\": \"robot\"}", "voice"),
         ("{\"rig\": \"nope\"}", "rig"),
@@ -490,15 +491,14 @@ fn scheduled(s: &Session) -> usize {
 }
 
 #[test]
-fn the_queue_refuses_beyond_its_capacity_exactly() {
+fn the_budget_refuses_beyond_max_phonemes_exactly_and_never_evicts_the_future() {
     let cfg = SessionConfig {
-        queue_capacity: 64,
         max_phonemes: 32,
         ..config()
     };
     let (mut s, _audio) = session(&cfg);
     let input = s.phoneme_input();
-    for i in 0..64 {
+    for i in 0..32 {
         input.push_phoneme("a", i as f64, i as f64 + 0.5).expect("fits");
     }
     assert_eq!(input.push_phoneme("a", 100.0, 100.5), Err(PushError::QueueFull));
@@ -509,17 +509,18 @@ fn the_queue_refuses_beyond_its_capacity_exactly() {
     );
     assert_eq!(s.counters().rejected_phonemes, 2);
     s.update();
-    assert_eq!(scheduled(&s), 32, "capped at max_phonemes");
-    assert_eq!(s.counters().evicted_phonemes, 32, "the oldest 32 evicted");
-    // The oldest went: phoneme 0..31 are gone, the mouth rests there; 32..63 remain.
+    assert_eq!(scheduled(&s), 32, "every queued phoneme is scheduled");
+    assert_eq!(s.counters().evicted_phonemes, 0, "nothing queued is dropped");
+    // Every one of them animates, the first as well as the last.
     let mut out = vec![0.0; s.channel_count()];
-    s.sample(5.3, &mut out).expect("sample");
-    let early = s.last_sources()[1..18].iter().sum::<f32>(); // visemes, Rest excluded
-    s.sample(40.3, &mut out).expect("sample");
-    let late = s.last_sources()[1..18].iter().sum::<f32>();
-    assert!(early < 1e-6 && late > 0.1, "evicted {early}, kept {late}");
-    // After a drain the queue takes more.
-    input.push_phoneme("a", 200.0, 200.5).expect("after a drain");
+    s.sample(0.3, &mut out).expect("sample");
+    let first = s.last_sources()[1..18].iter().sum::<f32>(); // visemes, Rest excluded
+    s.sample(31.3, &mut out).expect("sample");
+    let last = s.last_sources()[1..18].iter().sum::<f32>();
+    assert!(first > 0.1 && last > 0.1, "first {first}, last {last}");
+    // Sampling at 31.3 s puts phonemes wholly behind the history (10 s) out of the budget,
+    // so the queue takes more again.
+    input.push_phoneme("a", 200.0, 200.5).expect("after the past was forgotten");
 }
 
 #[test]
@@ -527,7 +528,6 @@ fn a_million_phonemes_in_a_burst_keep_memory_bounded() {
     const BURST: usize = 1_000_000;
     let cfg = SessionConfig {
         max_phonemes: 512,
-        queue_capacity: 1024,
         ..config()
     };
     let (mut s, mut audio) = session(&cfg);
@@ -574,11 +574,11 @@ fn a_million_phonemes_in_a_burst_keep_memory_bounded() {
     assert_eq!(ok + full, BURST as u64);
     assert_eq!(c.rejected_phonemes, full, "every refusal counted");
     assert!(max_seen <= 512);
-    assert!(ok > 512, "enough got through to evict ({ok})");
-    // What was queued is either scheduled now, evicted, or forgotten behind the history (the
-    // scheduler's own trimming, not counted): never more than the cap.
-    assert!(c.evicted_phonemes + scheduled(&s) as u64 <= ok);
-    assert!(c.evicted_phonemes >= ok.saturating_sub(512 + 2 * 1024), "{c:?}");
+    assert!(ok >= 512, "the budget filled ({ok})");
+    // Nothing queued is ever dropped: what got in is scheduled, or was forgotten once the
+    // sampling time had left it behind the history.
+    assert_eq!(c.evicted_phonemes, 0, "{c:?}");
+    assert!(scheduled(&s) as u64 <= ok);
     for t in [0.0, 5.0, 9_000.0, 10_000.5] {
         s.sample(t, &mut out).expect("sample");
         check(&out, "after the burst");

@@ -53,7 +53,7 @@ fn parse_all_ways(bytes: &[u8]) {
     let _ = Rig::from_json(&text);
     if let Ok(c) = SessionConfig::from_json(&text) {
         // Keep it cheap: only build sessions whose ring and history are small.
-        if c.ring_s <= 2.0 && c.history_s <= 20.0 && c.max_phonemes <= 4096 && c.queue_capacity <= 4096 {
+        if c.ring_s <= 2.0 && c.history_s <= 20.0 && c.max_phonemes <= 4096 {
             let _ = Session::new(&c);
         }
     }
@@ -175,7 +175,6 @@ fn test_config(max_phonemes: usize) -> SessionConfig {
         alphabet: "ipa".into(),
         ring_s: 4.0,
         max_phonemes,
-        queue_capacity: 4096,
         ..SessionConfig::default()
     }
 }

@@ -37,7 +37,7 @@ pub fn config(data: &[u8]) {
         return;
     };
     if let Ok(c) = lipsync::stream::SessionConfig::from_json(text) {
-        if c.ring_s <= 2.0 && c.history_s <= 30.0 && c.max_phonemes <= 4096 && c.queue_capacity <= 4096 {
+        if c.ring_s <= 2.0 && c.history_s <= 30.0 && c.max_phonemes <= 4096 {
             if let Ok((mut s, mut audio)) = lipsync::stream::Session::new(&c) {
                 audio.push_audio(&[0.1; 512]);
                 let mut out = vec![0.0; s.channel_count()];

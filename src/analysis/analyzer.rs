@@ -298,6 +298,30 @@ impl Analyzer {
         }
     }
 
+    /// Copies `other`'s stream state (clock, filters, rings, statistics) into this analyzer,
+    /// which must have been made with the same configuration: a scratch copy that can be
+    /// [`flush`](Analyzer::flush)ed to emit the frames up to the end of the input so far while
+    /// `other` goes on with the stream. No allocation.
+    pub fn copy_state_from(&mut self, other: &Analyzer) {
+        self.clock = other.clock;
+        self.next_frame = other.next_frame;
+        self.next_emit = other.next_emit;
+        self.last_bad = other.last_bad;
+        self.dc = other.dc;
+        self.lowpass = other.lowpass;
+        self.decimate_phase = other.decimate_phase;
+        if self.window_ring.len() == other.window_ring.len()
+            && self.pitch_ring.len() == other.pitch_ring.len()
+        {
+            self.window_ring.copy_from_slice(&other.window_ring);
+            self.pitch_ring.copy_from_slice(&other.pitch_ring);
+        }
+        self.window_pos = other.window_pos;
+        self.pitch_pos = other.pitch_pos;
+        self.stats.copy_from(&other.stats);
+        self.flushed_until = other.flushed_until;
+    }
+
     /// The configuration in use.
     pub fn config(&self) -> &AnalyzerConfig {
         &self.config

@@ -122,6 +122,22 @@ impl FrameHistory {
         true
     }
 
+    /// Appends `frame`, or, when its index is already held, replaces that frame and every later
+    /// one (frames a provisional end-of-audio analysis emitted, now superseded by real audio).
+    /// Returns the index of the first replaced frame. O(1), no allocation.
+    pub fn push_or_replace(&mut self, frame: &Frame) -> Option<u64> {
+        let mut replaced = None;
+        if frame.index < self.next {
+            let entry = self.entry(frame.index).copied()?;
+            self.totals = entry.without_own();
+            self.len -= (self.next - frame.index) as usize;
+            self.next = frame.index;
+            replaced = Some(frame.index);
+        }
+        self.push(frame);
+        replaced
+    }
+
     fn oldest(&self) -> u64 {
         self.next - self.len as u64
     }

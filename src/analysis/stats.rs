@@ -221,6 +221,30 @@ impl RunningStats {
         stats
     }
 
+    /// Copies `other` into this window, which must have been made with the same
+    /// configuration. No allocation (a derived `clone_from` would allocate).
+    pub fn copy_from(&mut self, other: &RunningStats) {
+        if self.ring.len() == other.ring.len() {
+            self.ring.copy_from_slice(&other.ring);
+        }
+        self.f0_hist.copy_from_slice(&other.f0_hist);
+        self.db_hist.copy_from_slice(&other.db_hist);
+        self.config = other.config;
+        self.hop_s = other.hop_s;
+        self.next = other.next;
+        self.len = other.len;
+        self.f0_sum = other.f0_sum;
+        self.db_sum = other.db_sum;
+        self.f0_min = other.f0_min;
+        self.f0_max = other.f0_max;
+        self.db_min = other.db_min;
+        self.db_max = other.db_max;
+        self.f0_cursors = other.f0_cursors;
+        self.db_cursors = other.db_cursors;
+        self.observed = other.observed;
+        self.snapshot = other.snapshot;
+    }
+
     /// The configuration this window was made with.
     pub fn config(&self) -> &StatsConfig {
         &self.config

@@ -217,6 +217,23 @@ impl FrontEnd {
         self.level_db = level_db;
     }
 
+    /// Copies `other`'s running state (not its fixed tables) into this front end, which must
+    /// have been made with the same settings. No allocation.
+    pub(crate) fn copy_state_from(&mut self, other: &FrontEnd) {
+        if self.ring.len() == other.ring.len() {
+            self.ring.copy_from_slice(&other.ring);
+        }
+        self.pos = other.pos;
+        self.pushed = other.pushed;
+        self.next_emit = other.next_emit;
+        self.mean = other.mean;
+        self.mean_frames = other.mean_frames;
+        self.frozen = other.frozen;
+        self.level_db = other.level_db;
+        self.recent = other.recent;
+        self.frames = other.frames;
+    }
+
     /// Seconds from a frame's centre to the last sample its stacked features need.
     pub(crate) fn lookahead_s(&self, sample_rate: u32, hop_s: f32) -> f64 {
         (self.window_len - self.window_len / 2) as f64 / f64::from(sample_rate)

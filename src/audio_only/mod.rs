@@ -259,9 +259,66 @@ pub struct AudioOnly {
     post: [[f32; PROFILE_COUNT + 1]; RING],
     levels: [(f32, f32); RING],
     produced: u64,
+    track: SourceTrack,
+    latest: Option<AudioOnlyFrame>,
+    /// Input samples fed (the clock [`AudioOnly::flush_into`] pads from).
+    samples: u64,
+}
+
+/// The last [`HISTORY_FRAMES`] emitted source vectors, for [`SourceTrack::sources_at`] on any
+/// thread that holds a copy (the worker's hand-off). Copying one into another of the same kind
+/// never allocates.
+#[derive(Clone, Debug)]
+pub struct SourceTrack {
     history: Box<[(f64, [f32; SOURCE_COUNT])]>,
     emitted: u64,
-    latest: Option<AudioOnlyFrame>,
+}
+
+impl SourceTrack {
+    fn new() -> Self {
+        Self {
+            history: vec![(0.0, rest_sources()); HISTORY_FRAMES].into_boxed_slice(),
+            emitted: 0,
+        }
+    }
+
+    /// Copies `other` into this track. No allocation.
+    pub fn copy_from(&mut self, other: &SourceTrack) {
+        self.history.copy_from_slice(&other.history);
+        self.emitted = other.emitted;
+    }
+
+    /// Frames emitted so far.
+    pub fn emitted(&self) -> u64 {
+        self.emitted
+    }
+
+    /// Source weights at input-clock time `t_s`, interpolated linearly between the two
+    /// emitted frames around it; the newest frame for later times, the oldest kept frame
+    /// ([`HISTORY_FRAMES`] back) for earlier ones, rest before any frame. Never allocates.
+    pub fn sources_at(&self, t_s: f64) -> [f32; SOURCE_COUNT] {
+        if self.emitted == 0 {
+            return rest_sources();
+        }
+        let newest = self.emitted - 1;
+        let oldest = self.emitted.saturating_sub(HISTORY_FRAMES as u64);
+        let pos = if t_s.is_finite() {
+            t_s / f64::from(HOP_S)
+        } else {
+            newest as f64
+        };
+        let pos = pos.clamp(oldest as f64, newest as f64);
+        let i0 = pos.floor() as u64;
+        let i1 = (i0 + 1).min(newest);
+        let a = (pos - i0 as f64) as f32;
+        let s0 = &self.history[(i0 % HISTORY_FRAMES as u64) as usize].1;
+        let s1 = &self.history[(i1 % HISTORY_FRAMES as u64) as usize].1;
+        let mut out = [0.0f32; SOURCE_COUNT];
+        for ((o, x), y) in out.iter_mut().zip(s0).zip(s1) {
+            *o = x + a * (y - x);
+        }
+        out
+    }
 }
 
 impl fmt::Debug for AudioOnly {
@@ -269,7 +326,7 @@ impl fmt::Debug for AudioOnly {
         f.debug_struct("AudioOnly")
             .field("config", &self.config)
             .field("delay_s", &self.delay_s)
-            .field("emitted", &self.emitted)
+            .field("emitted", &self.track.emitted)
             .finish_non_exhaustive()
     }
 }
@@ -302,9 +359,9 @@ impl AudioOnly {
             post: [[0.0; PROFILE_COUNT + 1]; RING],
             levels: [(-120.0, 0.0); RING],
             produced: 0,
-            history: vec![(0.0, rest_sources()); HISTORY_FRAMES].into_boxed_slice(),
-            emitted: 0,
+            track: SourceTrack::new(),
             latest: None,
+            samples: 0,
             config,
         })
     }
@@ -326,14 +383,58 @@ impl AudioOnly {
         self.front
             .reset(&self.config.profiles.cepstral_mean, self.config.profiles.level_db);
         self.produced = 0;
-        self.emitted = 0;
+        self.track.emitted = 0;
         self.latest = None;
+        self.samples = 0;
+    }
+
+    /// Copies `other`'s running state into this estimator, which must have been made with the
+    /// same configuration. No allocation.
+    pub fn copy_state_from(&mut self, other: &AudioOnly) {
+        self.front.copy_state_from(&other.front);
+        self.post = other.post;
+        self.levels = other.levels;
+        self.produced = other.produced;
+        self.track.copy_from(&other.track);
+        self.latest = other.latest;
+        self.samples = other.samples;
+    }
+
+    /// Ends the input so far without ending the stream: `scratch` (an estimator made with the
+    /// same configuration) takes this one's state and is fed silence until every frame up to
+    /// the end of the input is emitted. Sample `scratch` for the end of the utterance; this
+    /// estimator continues unchanged when more audio comes. No allocation.
+    pub fn flush_into(&self, scratch: &mut AudioOnly) {
+        scratch.copy_state_from(self);
+        let end_frame =
+            (self.samples as f64 / (f64::from(self.config.sample_rate) * f64::from(HOP_S))).floor() as u64;
+        let zeros = [0.0f32; 64];
+        // Bounded: the delay plus a window is well under a second of silence.
+        let limit = (f64::from(self.config.sample_rate) * (self.delay_s + 0.1)).ceil() as u64 + 64;
+        let mut fed = 0u64;
+        while scratch.track.emitted <= end_frame && fed < limit {
+            scratch.process(&zeros, |_| {});
+            fed += zeros.len() as u64;
+        }
+        // The padding is not input: the clock stays at the end of the real audio.
+        scratch.samples = self.samples;
+    }
+
+    /// Input samples fed so far.
+    pub fn samples_seen(&self) -> u64 {
+        self.samples
+    }
+
+    /// The emitted source vectors.
+    pub fn track(&self) -> &SourceTrack {
+        &self.track
     }
 
     /// Feeds mono samples (any block size, also 0 or 1); calls `on_frame` for each frame that
     /// completes. Real-time safe: never allocates, locks or panics; non-finite samples count
     /// as 0 and samples are clamped to ±4.
     pub fn process(&mut self, mono: &[f32], mut on_frame: impl FnMut(&AudioOnlyFrame)) {
+        self.samples += mono.len() as u64;
         for &x in mono {
             if let Some(f) = self.front.push(x, true) {
                 self.analysed(&f, &mut on_frame);
@@ -350,6 +451,7 @@ impl AudioOnly {
     ) {
         let channels = channels.max(1);
         let scale = 1.0 / channels as f32;
+        self.samples += (block.len() / channels) as u64;
         for frame in block.chunks_exact(channels) {
             let x = frame.iter().sum::<f32>() * scale;
             if let Some(f) = self.front.push(x, true) {
@@ -400,8 +502,8 @@ impl AudioOnly {
         }
         let (rms_db, level_db) = self.levels[(out % RING as u64) as usize];
         let frame = self.frame(out, &avg, rms_db, level_db);
-        self.history[(out % HISTORY_FRAMES as u64) as usize] = (frame.time_s, frame.sources);
-        self.emitted = out + 1;
+        self.track.history[(out % HISTORY_FRAMES as u64) as usize] = (frame.time_s, frame.sources);
+        self.track.emitted = out + 1;
         self.latest = Some(frame);
         on_frame(&frame);
     }
@@ -462,31 +564,10 @@ impl AudioOnly {
         self.latest.as_ref()
     }
 
-    /// Source weights at input-clock time `t_s`, interpolated linearly between the two
-    /// emitted frames around it; the newest frame for later times (the last
-    /// `delay_s()` of input has no frame yet), the oldest kept frame ([`HISTORY_FRAMES`]
-    /// back) for earlier ones, rest before any frame. Never allocates.
+    /// Source weights at input-clock time `t_s` ([`SourceTrack::sources_at`]): the last
+    /// `delay_s()` of input has no frame yet, so later times get the newest frame. Never
+    /// allocates.
     pub fn sources_at(&self, t_s: f64) -> [f32; SOURCE_COUNT] {
-        if self.emitted == 0 {
-            return rest_sources();
-        }
-        let newest = self.emitted - 1;
-        let oldest = self.emitted.saturating_sub(HISTORY_FRAMES as u64);
-        let pos = if t_s.is_finite() {
-            t_s / f64::from(HOP_S)
-        } else {
-            newest as f64
-        };
-        let pos = pos.clamp(oldest as f64, newest as f64);
-        let i0 = pos.floor() as u64;
-        let i1 = (i0 + 1).min(newest);
-        let a = (pos - i0 as f64) as f32;
-        let s0 = &self.history[(i0 % HISTORY_FRAMES as u64) as usize].1;
-        let s1 = &self.history[(i1 % HISTORY_FRAMES as u64) as usize].1;
-        let mut out = [0.0f32; SOURCE_COUNT];
-        for ((o, x), y) in out.iter_mut().zip(s0).zip(s1) {
-            *o = x + a * (y - x);
-        }
-        out
+        self.track.sources_at(t_s)
     }
 }

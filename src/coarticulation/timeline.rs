@@ -15,6 +15,29 @@ pub enum Articulation {
     Viseme(Viseme),
 }
 
+impl Articulation {
+    /// A compact, deterministic code (bit 0 set for a viseme), for the session's phoneme store;
+    /// [`Articulation::from_code`] inverts it.
+    pub(crate) fn code(&self) -> u32 {
+        match self {
+            Articulation::Phone(p) => p.code() << 1,
+            Articulation::Viseme(v) => ((v.index() as u32) << 1) | 1,
+        }
+    }
+
+    /// The articulation of an [`Articulation::code`].
+    pub(crate) fn from_code(code: u32) -> Option<Articulation> {
+        if code & 1 == 1 {
+            Viseme::ALL
+                .get((code >> 1) as usize)
+                .copied()
+                .map(Articulation::Viseme)
+        } else {
+            Phone::from_code(code >> 1).map(Articulation::Phone)
+        }
+    }
+}
+
 /// One timed phoneme (or viseme) with its expressive peak weight (Eq. 1–2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Unit {

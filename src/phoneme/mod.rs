@@ -250,6 +250,42 @@ impl Phone {
         }
     }
 
+    /// A compact code for this phone (inventory entry, stress, syllabic flag), for the
+    /// session's 4-byte phoneme store; [`Phone::from_code`] gives the phone back. Codes order
+    /// phones deterministically, which breaks ties between phonemes on the same span.
+    pub(crate) fn code(&self) -> u32 {
+        let entry = if self.manner == Manner::Silence {
+            0
+        } else {
+            inventory::INVENTORY
+                .iter()
+                .position(|e| e.ipa == self.ipa && e.manner == self.manner)
+                .map_or(0, |i| i as u32 + 1)
+        };
+        let stress = match self.stress {
+            Stress::Unstressed => 0,
+            Stress::Primary => 1,
+            Stress::Secondary => 2,
+            Stress::Unmarked => 3,
+        };
+        (entry << 3) | (stress << 1) | u32::from(self.syllabic)
+    }
+
+    /// The phone of a [`Phone::code`]; `None` for a code no phone has.
+    pub(crate) fn from_code(code: u32) -> Option<Phone> {
+        let entry = match code >> 3 {
+            0 => &inventory::SILENCE,
+            i => inventory::INVENTORY.get(i as usize - 1)?,
+        };
+        let stress = match (code >> 1) & 3 {
+            0 => Stress::Unstressed,
+            1 => Stress::Primary,
+            2 => Stress::Secondary,
+            _ => Stress::Unmarked,
+        };
+        Some(Phone::from_entry(entry, stress, code & 1 == 1))
+    }
+
     /// Every phone of the inventory (silence excluded), unstressed and not syllabic.
     pub fn inventory() -> impl Iterator<Item = Phone> {
         inventory::INVENTORY

@@ -10,6 +10,10 @@ use crate::expressive::WeightRange;
 use crate::phoneme::{Alphabet, UnknownPolicy};
 use crate::rig::Rig;
 
+/// The default `max_phonemes`: a 10-minute line (about 8000 phonemes) pushed at once, plus the
+/// history behind the sampling time.
+pub const DEFAULT_MAX_PHONEMES: usize = 8192;
+
 /// A voice profile by name (`auto`, `male`, `female`, `child`) or given in full.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(untagged)]
@@ -55,11 +59,11 @@ pub struct SessionConfig {
     pub history_s: f32,
     /// Seconds of audio the ring holds between drains. Default 1.
     pub ring_s: f32,
-    /// Phonemes scheduled at once (the history's and the lookahead's worth: speech runs at
-    /// 10–15 a second); beyond it the oldest are dropped and counted. Default 512.
+    /// Phonemes the session holds or has queued at once: everything ahead of the sampling
+    /// time plus the last `history_s` behind it (speech runs at 10–15 a second, so the default
+    /// takes a 10-minute line pushed at once). A push that does not fit is refused whole
+    /// (`QueueFull`); nothing already queued is ever dropped. Default [`DEFAULT_MAX_PHONEMES`].
     pub max_phonemes: usize,
-    /// Phoneme messages queued between drains; beyond it a push is refused. Default 1024.
-    pub queue_capacity: usize,
     /// Lowest F0 searched, Hz. Default 55.
     pub fmin_hz: f32,
     /// Highest F0 searched, Hz. Default 600.
@@ -90,8 +94,7 @@ impl Default for SessionConfig {
             stats_window_s: 6.0,
             history_s: 10.0,
             ring_s: 1.0,
-            max_phonemes: 512,
-            queue_capacity: 1024,
+            max_phonemes: DEFAULT_MAX_PHONEMES,
             fmin_hz: 55.0,
             fmax_hz: 600.0,
             weights: WeightRange::default(),
@@ -179,12 +182,6 @@ impl SessionConfig {
             return Err(format!(
                 "max_phonemes {} is not within 16–1000000",
                 self.max_phonemes
-            ));
-        }
-        if !(16..=1_000_000).contains(&self.queue_capacity) {
-            return Err(format!(
-                "queue_capacity {} is not within 16–1000000",
-                self.queue_capacity
             ));
         }
         let analyzer = AnalyzerConfig {

@@ -18,12 +18,15 @@
 
 mod audio;
 mod config;
+mod engine;
 mod phonemes;
 mod session;
 mod worker;
 
 pub use audio::{AudioClock, AudioInput};
-pub use config::{RigSpec, SessionConfig, VoiceSpec};
+pub(crate) use config::Resolved;
+pub use config::{RigSpec, SessionConfig, VoiceSpec, DEFAULT_MAX_PHONEMES};
 pub use phonemes::{PhonemeInput, PushError, MAX_TIME_S};
-pub use session::{Counters, Latency, SampleError, Session, SessionError};
+pub(crate) use session::Build;
+pub use session::{Counters, Latency, Mode, SampleError, Session, SessionError};
 pub use worker::{Sampler, Worker};

@@ -2,7 +2,7 @@
 //! crossbeam channel to the session, which schedules them on its next drain.
 
 use std::fmt;
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use crossbeam_channel::{Sender, TrySendError};
@@ -10,6 +10,7 @@ use crossbeam_channel::{Sender, TrySendError};
 use super::audio::Shared;
 use crate::coarticulation::Articulation;
 use crate::phoneme::{parse_symbol, Alphabet, Phone, PhonemeError, UnknownPolicy};
+use crate::schedule::Item;
 use crate::viseme::Viseme;
 
 /// Phoneme times beyond this (about 115 days of audio) are refused as nonsense.
@@ -18,12 +19,62 @@ pub const MAX_TIME_S: f64 = 1.0e7;
 /// What travels from [`PhonemeInput`] to the session.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Message {
-    Phoneme {
-        what: Articulation,
-        start_s: f64,
-        end_s: f64,
-    },
+    Phoneme(Item),
     ClearAfter(f64),
+}
+
+/// The phoneme budget shared by every [`PhonemeInput`] and the session: messages queued plus
+/// phonemes the session holds never exceed `capacity`. A push reserves its whole batch with one
+/// compare-and-swap before anything is queued, so a batch goes in whole or not at all, whatever
+/// other threads push at the same moment; the session gives the room back as it forgets past
+/// phonemes.
+#[derive(Debug)]
+pub(crate) struct Budget {
+    held: AtomicUsize,
+    capacity: usize,
+}
+
+impl Budget {
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            held: AtomicUsize::new(0),
+            capacity,
+        }
+    }
+
+    /// Reserves room for `n`, all or nothing.
+    pub fn reserve(&self, n: usize) -> bool {
+        let mut cur = self.held.load(Ordering::Relaxed);
+        loop {
+            let Some(next) = cur.checked_add(n).filter(|&x| x <= self.capacity) else {
+                return false;
+            };
+            match self
+                .held
+                .compare_exchange_weak(cur, next, Ordering::AcqRel, Ordering::Relaxed)
+            {
+                Ok(_) => return true,
+                Err(actual) => cur = actual,
+            }
+        }
+    }
+
+    /// Gives back room for `n`.
+    pub fn release(&self, n: usize) {
+        if n > 0 {
+            self.held.fetch_sub(n, Ordering::AcqRel);
+        }
+    }
+
+    /// Messages queued plus phonemes held.
+    pub fn held(&self) -> usize {
+        self.held.load(Ordering::Relaxed)
+    }
+
+    /// The most that may be held.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
 }
 
 /// Why a phoneme (or a barge-in) was refused. Nothing was scheduled.
@@ -38,8 +89,9 @@ pub enum PushError {
         /// End as given.
         end_s: f64,
     },
-    /// The queue to the session is full: the session has not drained it (call `sample` or
-    /// `update`), or more than its capacity was pushed at once.
+    /// The session's phoneme budget (`max_phonemes`: phonemes held plus those queued) has no
+    /// room for the whole batch; nothing was queued. The session makes room as the sampling
+    /// time passes phonemes (they are forgotten once behind the history).
     QueueFull,
     /// The session is gone.
     Disconnected,
@@ -53,7 +105,9 @@ impl fmt::Display for PushError {
                 f,
                 "invalid phoneme times {start_s}–{end_s} s (need finite 0 ≤ start < end ≤ {MAX_TIME_S})"
             ),
-            PushError::QueueFull => f.write_str("phoneme queue full: the session has not drained it"),
+            PushError::QueueFull => f.write_str(
+                "phoneme queue full: max_phonemes are held or queued (nothing of this call was queued)",
+            ),
             PushError::Disconnected => f.write_str("the session is gone"),
         }
     }
@@ -68,6 +122,7 @@ impl std::error::Error for PushError {}
 pub struct PhonemeInput {
     sender: Sender<Message>,
     shared: Arc<Shared>,
+    budget: Arc<Budget>,
     /// 0 = not yet detected, else 1 + `Alphabet` index.
     alphabet: Arc<AtomicU8>,
     fixed: Option<Alphabet>,
@@ -106,12 +161,14 @@ impl PhonemeInput {
     pub(crate) fn new(
         sender: Sender<Message>,
         shared: Arc<Shared>,
+        budget: Arc<Budget>,
         fixed: Option<Alphabet>,
         unknown: UnknownPolicy,
     ) -> Self {
         Self {
             sender,
             shared,
+            budget,
             alphabet: Arc::new(AtomicU8::new(fixed.map_or(0, encode))),
             fixed,
             unknown,
@@ -153,8 +210,23 @@ impl PhonemeInput {
         }
     }
 
-    fn send(&self, msg: Message) -> Result<(), PushError> {
+    /// Reserves room for `n` messages, counting a refusal.
+    fn reserve(&self, n: usize) -> Result<(), PushError> {
+        if self.budget.reserve(n) {
+            Ok(())
+        } else {
+            self.shared
+                .rejected_phonemes
+                .fetch_add(n as u64, Ordering::Relaxed);
+            Err(PushError::QueueFull)
+        }
+    }
+
+    /// Sends a message whose room is reserved. The channel holds the whole budget, so it is
+    /// never full; it fails only when the session is gone.
+    fn send_reserved(&self, msg: Message) -> Result<(), PushError> {
         self.sender.try_send(msg).map_err(|e| {
+            self.budget.release(1);
             self.shared.rejected_phonemes.fetch_add(1, Ordering::Relaxed);
             match e {
                 TrySendError::Full(_) => PushError::QueueFull,
@@ -175,17 +247,25 @@ impl PhonemeInput {
         }
         let alphabet = self.resolve_alphabet(&[symbol]);
         let what = self.parse(symbol, alphabet, 0)?;
-        self.send(Message::Phoneme { what, start_s, end_s })
+        self.reserve(1)?;
+        self.send_reserved(Message::Phoneme(Item::new(what, start_s, end_s)))
     }
 
     /// Schedules a batch of `(symbol, start_s, end_s)`, all or nothing: every item is checked,
-    /// and the queue's room for the whole batch, before any is sent (if other threads fill the
-    /// queue at the same moment, a batch can still be cut short by `QueueFull`). The alphabet is
-    /// detected from the whole batch.
+    /// then room for the whole batch is reserved in one step before any is queued, so under
+    /// any concurrency a call queues all of its items or none. The alphabet is detected from
+    /// the whole batch. A batch larger than `max_phonemes` is refused before anything is
+    /// parsed.
     ///
     /// # Errors
     /// The first [`PushError`], naming the item's position for an unknown symbol.
     pub fn push_phonemes<S: AsRef<str>>(&self, items: &[(S, f64, f64)]) -> Result<(), PushError> {
+        if items.len() > self.budget.capacity() {
+            self.shared
+                .rejected_phonemes
+                .fetch_add(items.len() as u64, Ordering::Relaxed);
+            return Err(PushError::QueueFull);
+        }
         let symbols: Vec<&str> = items.iter().map(|(s, _, _)| s.as_ref()).collect();
         let alphabet = self.resolve_alphabet(&symbols);
         let mut parsed = Vec::with_capacity(items.len());
@@ -194,22 +274,21 @@ impl PhonemeInput {
                 self.shared.rejected_phonemes.fetch_add(1, Ordering::Relaxed);
                 return Err(e);
             }
-            parsed.push((self.parse(s.as_ref(), alphabet, i)?, *start, *end));
+            parsed.push(Item::new(self.parse(s.as_ref(), alphabet, i)?, *start, *end));
         }
-        if parsed.len()
-            > self
-                .sender
-                .capacity()
-                .unwrap_or(usize::MAX)
-                .saturating_sub(self.sender.len())
-        {
-            self.shared
-                .rejected_phonemes
-                .fetch_add(parsed.len() as u64, Ordering::Relaxed);
-            return Err(PushError::QueueFull);
+        self.reserve(parsed.len())?;
+        for item in parsed {
+            self.send_reserved(Message::Phoneme(item))?;
         }
-        for (what, start_s, end_s) in parsed {
-            self.send(Message::Phoneme { what, start_s, end_s })?;
+        Ok(())
+    }
+
+    /// Queues already parsed phonemes, all or nothing (the offline bake's path into the same
+    /// queue). Allocating nothing; any thread.
+    pub(crate) fn push_items(&self, items: &[Item]) -> Result<(), PushError> {
+        self.reserve(items.len())?;
+        for item in items {
+            self.send_reserved(Message::Phoneme(*item))?;
         }
         Ok(())
     }
@@ -223,11 +302,12 @@ impl PhonemeInput {
             self.shared.rejected_phonemes.fetch_add(1, Ordering::Relaxed);
             return Err(e);
         }
-        self.send(Message::Phoneme {
-            what: Articulation::Viseme(viseme),
+        self.reserve(1)?;
+        self.send_reserved(Message::Phoneme(Item::new(
+            Articulation::Viseme(viseme),
             start_s,
             end_s,
-        })
+        )))
     }
 
     /// Barge-in: cancels everything scheduled after `t_s` (a phoneme spanning it is cut at
@@ -242,6 +322,7 @@ impl PhonemeInput {
                 end_s: t_s,
             });
         }
-        self.send(Message::ClearAfter(t_s.max(0.0)))
+        self.reserve(1)?;
+        self.send_reserved(Message::ClearAfter(t_s.max(0.0)))
     }
 }

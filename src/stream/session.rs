@@ -10,14 +10,10 @@ use ringbuf::traits::{Consumer, Split};
 use ringbuf::{HeapCons, HeapRb};
 
 use super::audio::{AudioClock, AudioInput, Shared};
-use super::config::SessionConfig;
-use super::phonemes::{Message, PhonemeInput};
-use crate::analysis::{Analyzer, FrameHistory};
-use crate::audio_only::AudioOnly;
-use crate::bake::ModelConfig;
-use crate::coarticulation::Timeline;
+use super::config::{Resolved, SessionConfig};
+use super::engine::Engine;
+use super::phonemes::{Budget, Message, PhonemeInput};
 use crate::rig::{Rig, SOURCE_COUNT};
-use crate::schedule::{Scheduler, F0_WIDEN_S};
 
 /// Frames popped from the ring per analysis step (stack-free: a preallocated buffer).
 const DRAIN_CHUNK: usize = 1024;
@@ -73,9 +69,10 @@ pub struct Counters {
     pub late_phonemes: u64,
     /// Unknown phoneme symbols seen.
     pub unknown_symbols: u64,
-    /// Phonemes refused (queue full, invalid times).
+    /// Phonemes refused (no room within `max_phonemes`, invalid times).
     pub rejected_phonemes: u64,
-    /// Phonemes dropped because more than `max_phonemes` were scheduled.
+    /// Phonemes dropped after they were queued. Always 0: a push that does not fit is refused
+    /// before anything is queued, and only the past is forgotten (kept for the C ABI's layout).
     pub evicted_phonemes: u64,
 }
 
@@ -100,30 +97,54 @@ pub struct Latency {
     pub output_delay_s: f64,
 }
 
+/// Which way a session runs: the mode is chosen by `SessionConfig::mode` and fixed at creation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Mode {
+    /// Phonemes plus the audio's pitch and energy (a TTS or an aligner).
+    Phonemes,
+    /// Visemes estimated from the audio alone (a microphone); pushed phonemes are ignored.
+    AudioOnly,
+}
+
+/// What [`Session::new`] builds from, beyond the validated config: the offline bake's sizes.
+#[derive(Debug)]
+pub(crate) struct Build {
+    pub resolved: Resolved,
+    pub sample_rate: u32,
+    pub channels: usize,
+    pub ring_frames: usize,
+    pub max_phonemes: usize,
+    pub history_s: f64,
+    /// Frames of analysis kept (at least `history_s` worth).
+    pub history_frames: usize,
+    /// Never forget past phonemes (the bake reports them all).
+    pub keep_past: bool,
+}
+
 /// The game thread's half of a live session.
 ///
 /// `sample(t)` drains the audio ring and the phoneme queue (the drain/analysis step, also
-/// callable alone as [`Session::update`]), then evaluates the viseme timeline at `t` and maps
-/// it to the rig. Nothing on that path allocates once the session is made: every buffer has its
+/// callable alone as [`Session::update`]), then evaluates the mode's engine at `t` and maps it
+/// to the rig. Nothing on that path allocates once the session is made: every buffer has its
 /// final size (the tests run it under an allocation guard). `Send`; one thread at a time.
 pub struct Session {
     shared: Arc<Shared>,
+    budget: Arc<Budget>,
     consumer: HeapCons<f32>,
     receiver: Receiver<Message>,
     phonemes: PhonemeInput,
-    analyzer: Analyzer,
-    history: FrameHistory,
     drain: Vec<f32>,
     filled_frames: u64,
-    /// Most dropped frames filled in per drain (one ring's worth).
+    /// Most audio frames analysed (or dropped frames filled in) per drain: one ring's worth.
     fill_budget: u64,
     rig: Rig,
-    model: ModelConfig,
-    scheduler: Scheduler,
-    /// The audio-only (microphone) estimator, in `mode: "audio_only"`.
-    audio_only: Option<AudioOnly>,
+    engine: Engine,
+    latency: Latency,
+    sample_rate: u32,
     now_s: f64,
     history_s: f64,
+    keep_past: bool,
     sources: [f32; SOURCE_COUNT],
 }
 
@@ -131,7 +152,8 @@ impl fmt::Debug for Session {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Session")
             .field("rig", &self.rig.name())
-            .field("phonemes", &self.scheduler.len())
+            .field("mode", &self.mode())
+            .field("phonemes", &self.scheduled_phonemes())
             .field("counters", &self.counters())
             .finish_non_exhaustive()
     }
@@ -143,37 +165,64 @@ impl Session {
     /// # Errors
     /// [`SessionError`] naming the invalid setting.
     pub fn new(config: &SessionConfig) -> Result<(Session, AudioInput), SessionError> {
-        let r = config.resolve().map_err(SessionError)?;
-        let analyzer = Analyzer::new(r.analyzer).map_err(|e| SessionError(e.to_string()))?;
-        let hop = analyzer.hop_s();
+        let resolved = config.resolve().map_err(SessionError)?;
+        let history_s = f64::from(config.history_s);
+        Session::build(Build {
+            resolved,
+            sample_rate: config.sample_rate,
+            channels: usize::from(config.channels),
+            ring_frames: ((f64::from(config.ring_s) * f64::from(config.sample_rate)) as usize).max(256),
+            max_phonemes: config.max_phonemes,
+            history_s,
+            history_frames: 0,
+            keep_past: false,
+        })
+    }
+
+    pub(crate) fn build(b: Build) -> Result<(Session, AudioInput), SessionError> {
+        let Build {
+            resolved: r,
+            sample_rate,
+            channels,
+            ring_frames,
+            max_phonemes,
+            history_s,
+            history_frames,
+            keep_past,
+        } = b;
+        let engine = Engine::new(&r, max_phonemes, history_s, history_frames)?;
+        let latency = engine.latency(&r.model);
         let shared = Arc::new(Shared::new());
-        let ring_frames = ((f64::from(config.ring_s) * f64::from(config.sample_rate)) as usize).max(256);
+        let budget = Arc::new(Budget::new(max_phonemes));
         let (producer, consumer) = HeapRb::<f32>::new(ring_frames).split();
-        let (sender, receiver) = crossbeam_channel::bounded(config.queue_capacity);
-        let phonemes = PhonemeInput::new(sender, Arc::clone(&shared), r.alphabet, r.unknown);
-        let history_frames = (f64::from(config.history_s) / hop).ceil() as usize + 2;
+        // The budget bounds what is queued, so the channel is never full.
+        let (sender, receiver) = crossbeam_channel::bounded(max_phonemes);
+        let phonemes = PhonemeInput::new(
+            sender,
+            Arc::clone(&shared),
+            Arc::clone(&budget),
+            r.alphabet,
+            r.unknown,
+        );
         let session = Session {
             shared: Arc::clone(&shared),
+            budget,
             consumer,
             receiver,
             phonemes,
-            history: FrameHistory::new(hop, history_frames),
-            analyzer,
             drain: vec![0.0; DRAIN_CHUNK],
             filled_frames: 0,
             fill_budget: ring_frames as u64,
             rig: r.rig,
-            model: r.model,
-            scheduler: Scheduler::new(r.model, config.max_phonemes),
-            audio_only: match r.audio_only {
-                Some(c) => Some(AudioOnly::new(c).map_err(|e| SessionError(format!("audio_only: {e}")))?),
-                None => None,
-            },
+            engine,
+            latency,
+            sample_rate,
             now_s: f64::NEG_INFINITY,
-            history_s: f64::from(config.history_s),
+            history_s,
+            keep_past,
             sources: [0.0; SOURCE_COUNT],
         };
-        let audio = AudioInput::new(producer, usize::from(config.channels), shared);
+        let audio = AudioInput::new(producer, channels, shared);
         Ok((session, audio))
     }
 
@@ -196,6 +245,14 @@ impl Session {
         &self.rig
     }
 
+    /// The mode the session runs.
+    pub fn mode(&self) -> Mode {
+        match self.engine {
+            Engine::Phonemes(_) => Mode::Phonemes,
+            Engine::AudioOnly(_) => Mode::AudioOnly,
+        }
+    }
+
     /// Channels `sample` writes.
     pub fn channel_count(&self) -> usize {
         self.rig.channel_count()
@@ -204,12 +261,20 @@ impl Session {
     /// A handle on the audio clock (frames pushed, dropped ones included) for any thread: a TTS
     /// anchors its phoneme times to it.
     pub fn audio_clock(&self) -> Arc<AudioClock> {
-        Arc::new(AudioClock::new(Arc::clone(&self.shared), self.sample_rate()))
+        Arc::new(AudioClock::new(Arc::clone(&self.shared), self.sample_rate))
     }
 
-    /// Phonemes scheduled now (never more than `max_phonemes`).
+    /// Phonemes scheduled now (never more than `max_phonemes`; 0 in audio-only mode).
     pub fn scheduled_phonemes(&self) -> usize {
-        self.scheduler.len()
+        match &self.engine {
+            Engine::Phonemes(e) => e.scheduler.len(),
+            Engine::AudioOnly(_) => 0,
+        }
+    }
+
+    /// Phonemes held or queued, against `max_phonemes`: the room a push needs.
+    pub fn phonemes_held(&self) -> usize {
+        self.budget.held()
     }
 
     /// The counters.
@@ -226,31 +291,22 @@ impl Session {
 
     /// The session's delays.
     pub fn latency(&self) -> Latency {
-        let c = &self.model.coarticulation;
-        let lookahead = self.analyzer.lookahead_s();
-        let max_onset = f64::from(c.onset_s.max(c.lip_heavy_onset_s));
-        Latency {
-            analysis_lookahead_s: lookahead,
-            weight_settle_s: F0_WIDEN_S + self.analyzer.hop_s() + lookahead,
-            max_onset_s: max_onset,
-            phoneme_lead_s: max_onset + 0.5 * f64::from(c.rate_window_s),
-            output_delay_s: self.audio_only.as_ref().map_or(0.0, AudioOnly::delay_s),
-        }
+        self.latency
     }
 
     /// Audio frames analysed so far.
     pub fn analysed_frames(&self) -> u64 {
-        self.analyzer.samples_seen()
+        self.engine.samples_seen()
     }
 
     /// The input sample rate.
     pub fn sample_rate(&self) -> u32 {
-        self.analyzer.config().sample_rate
+        self.sample_rate
     }
 
     /// Seconds of audio analysed so far (the analysis clock).
     pub fn analysed_s(&self) -> f64 {
-        self.analyzer.samples_seen() as f64 / f64::from(self.analyzer.config().sample_rate)
+        self.analysed_frames() as f64 / f64::from(self.sample_rate)
     }
 
     /// The drain/analysis step: analyses the audio that arrived, schedules the phonemes that
@@ -260,29 +316,37 @@ impl Session {
         self.now_s = self.now_s.max(self.shared.now_s());
         self.drain_audio();
         self.drain_phonemes();
-        self.scheduler.settle(&self.history, self.analyzer.hop_s());
-        self.scheduler.rebuild_if_changed();
+        self.engine.settle_and_refresh(self.now_s);
     }
 
-    pub(crate) fn generation(&self) -> u64 {
-        self.scheduler.generation()
+    /// Declares the audio pushed so far complete: drains the whole ring and analyses it to its
+    /// end, as the offline bake does at a clip's end, so the last phonemes settle and the last
+    /// frames come out as the bake's. Later audio continues on the same clock (a session can
+    /// speak many utterances): the end-of-audio frames it replaces are analysed again. Call it
+    /// after the last block of an utterance has been pushed. No lock, no allocation; any thread
+    /// that may call `sample`.
+    pub fn flush_audio(&mut self) {
+        self.now_s = self.now_s.max(self.shared.now_s());
+        while self.drain_audio() {}
+        self.drain_phonemes();
+        self.engine.flush();
+        self.engine.settle_and_refresh(self.now_s);
     }
 
-    pub(crate) fn timeline(&self) -> &Timeline {
-        self.scheduler.timeline()
+    pub(crate) fn engine(&self) -> &Engine {
+        &self.engine
     }
 
     pub(crate) fn shared(&self) -> &Arc<Shared> {
         &self.shared
     }
 
-    fn drain_audio(&mut self) {
+    /// Drains at most a ring's worth; returns whether more may be waiting.
+    fn drain_audio(&mut self) -> bool {
         let Session {
             consumer,
-            analyzer,
-            history,
+            engine,
             drain,
-            audio_only,
             fill_budget,
             ..
         } = self;
@@ -297,13 +361,7 @@ impl Session {
                 break;
             }
             budget -= n;
-            let block = &drain[..n];
-            analyzer.process(block, |f| {
-                history.push(f);
-            });
-            if let Some(estimator) = audio_only.as_mut() {
-                estimator.process(block, |_| {});
-            }
+            engine.process(&drain[..n]);
         }
         // Frames the audio thread dropped take their place as invalid (NaN → silent) frames,
         // so the analysis clock stays on the audio clock.
@@ -312,54 +370,40 @@ impl Session {
         // game thread: the rest is filled on later calls.
         // Drops follow what the ring held when it filled, so fill only once the ring is empty.
         if !ring_empty {
-            return;
+            return true;
         }
         let dropped = self.shared.dropped_frames.load(Ordering::Relaxed);
         let backlog = dropped.saturating_sub(self.filled_frames);
         let mut missing = backlog.min(self.fill_budget);
-        let dropped = self.filled_frames + missing;
+        let filled = self.filled_frames + missing;
         if missing > 0 {
             self.drain.fill(f32::NAN);
             while missing > 0 {
                 let n = (missing as usize).min(self.drain.len());
-                let Session {
-                    analyzer,
-                    history,
-                    drain,
-                    audio_only,
-                    ..
-                } = self;
-                analyzer.process(&drain[..n], |f| {
-                    history.push(f);
-                });
-                if let Some(estimator) = audio_only.as_mut() {
-                    estimator.process(&drain[..n], |_| {});
-                }
+                self.engine.process(&self.drain[..n]);
                 missing -= n as u64;
             }
-            self.filled_frames = dropped;
+            self.filled_frames = filled;
         }
+        false
     }
 
     fn drain_phonemes(&mut self) {
+        let now = self.now_s;
         while let Ok(msg) = self.receiver.try_recv() {
-            match msg {
-                Message::Phoneme { what, start_s, end_s } => {
-                    let r = self.scheduler.schedule(what, start_s, end_s, self.now_s);
-                    if r.late {
-                        self.shared.late_phonemes.fetch_add(1, Ordering::Relaxed);
-                    }
-                    if r.evicted {
-                        self.shared.evicted_phonemes.fetch_add(1, Ordering::Relaxed);
-                    }
-                }
-                Message::ClearAfter(t) => self.scheduler.cut(t, self.now_s),
+            let outcome = self.engine.take(msg, now);
+            self.budget.release(outcome.released);
+            if outcome.late {
+                self.shared.late_phonemes.fetch_add(1, Ordering::Relaxed);
+            }
+            if outcome.dropped {
+                self.shared.evicted_phonemes.fetch_add(1, Ordering::Relaxed);
             }
         }
-        // Forget what lies wholly behind the history.
-        if let Some(latest) = self.history.latest_time_s() {
-            self.scheduler
-                .forget_before(latest.max(self.now_s) - self.history_s);
+        // Forget what lies wholly behind the sampling time's history.
+        if !self.keep_past && now.is_finite() {
+            let forgotten = self.engine.forget_before(now - self.history_s);
+            self.budget.release(forgotten);
         }
     }
 
@@ -380,23 +424,37 @@ impl Session {
         if !t.is_finite() {
             return Err(SampleError::InvalidTime);
         }
+        // Phonemes that arrived before this call are judged against the frames already shown
+        // (the previous sampling time), so the drain comes first.
         self.update();
         self.now_s = self.now_s.max(t);
         self.shared.note_sampled(t);
-        match &self.audio_only {
-            Some(estimator) => self.sources = estimator.sources_at(t),
-            None => self.scheduler.timeline().sample(t, &mut self.sources),
-        }
+        self.engine.sources_at(t, &mut self.sources);
         Ok(self.rig.apply(&self.sources, out))
     }
 
     /// Whether the session runs the audio-only (microphone) mode.
     pub fn is_audio_only(&self) -> bool {
-        self.audio_only.is_some()
+        self.mode() == Mode::AudioOnly
     }
 
-    /// The model's source weights (18 visemes, jaw, lip) of the last `sample`.
+    /// The model's source weights (18 visemes, jaw, lip) of the last `sample`, before the rig.
     pub fn last_sources(&self) -> &[f32; SOURCE_COUNT] {
         &self.sources
+    }
+
+    /// Every phoneme held, in order, with its current weight (allocating; for reports).
+    pub(crate) fn units(&self) -> Vec<crate::coarticulation::Unit> {
+        match &self.engine {
+            Engine::Phonemes(e) => e.scheduler.units(),
+            Engine::AudioOnly(_) => Vec::new(),
+        }
+    }
+
+    /// Fixed statistics for every weight (the bake's whole-clip mode).
+    pub(crate) fn set_fixed_stats(&mut self, stats: crate::analysis::StatsSnapshot) {
+        if let Engine::Phonemes(e) = &mut self.engine {
+            e.scheduler.set_fixed_stats(Some(stats));
+        }
     }
 }

@@ -1,10 +1,14 @@
 //! Worker mode: a background thread drains and analyses, so that sampling only reads.
 //!
-//! The worker owns the [`Session`]; after each drain that changed the schedule it copies the
-//! timeline into a triple buffer (`triple_buffer`: wait-free, no lock, no allocation once the
-//! three buffers have their capacity) and publishes it. The [`Sampler`] takes the newest
-//! published timeline and evaluates it: no lock, no allocation, no analysis on the sampling
-//! thread. Both modes give the same weights once the worker has caught up (a test checks).
+//! The worker owns the [`Session`]; after each drain that changed the output it copies the
+//! engine's output (the viseme timeline in phoneme mode, the estimated source track in
+//! audio-only mode) into a triple buffer (`triple_buffer`: wait-free, no lock, no allocation
+//! once the three buffers have their capacity) and publishes it. The [`Sampler`] takes the
+//! newest published output and evaluates it: no lock, no allocation, no analysis on the
+//! sampling thread. Direct and worker mode give the same weights in both modes once the worker
+//! has caught up (tests check each combination). In phoneme mode the published timeline is a
+//! window around the latest sampling time ([`Sampler::covers`]); a jump far outside it is exact
+//! again after the worker's next poll.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -14,14 +18,16 @@ use std::time::Duration;
 use triple_buffer::{triple_buffer, Input, Output};
 
 use super::audio::Shared;
+use super::engine::Published;
 use super::session::{SampleError, Session};
-use crate::coarticulation::Timeline;
 use crate::rig::{Rig, SOURCE_COUNT};
 
 /// What the worker publishes.
 #[derive(Clone, Debug)]
 struct Snapshot {
-    timeline: Timeline,
+    output: Published,
+    /// Times at which `output` is exact.
+    zone: (f64, f64),
     /// Audio frames analysed when the snapshot was taken.
     analysed_frames: u64,
 }
@@ -29,6 +35,10 @@ struct Snapshot {
 struct Progress {
     analysed_frames: AtomicU64,
     stop: AtomicBool,
+    /// Set by [`Sampler::flush_audio`]; the worker flushes on its next poll.
+    flush: AtomicBool,
+    /// Cleared by [`Sampler::flush_audio`], set once a poll after it has published.
+    flushed: AtomicBool,
 }
 
 /// The sampling half in worker mode: `Send`, used by one thread (the game thread).
@@ -71,13 +81,16 @@ impl Session {
     pub fn into_worker(mut self, poll: Duration) -> std::io::Result<(Worker, Sampler)> {
         self.update();
         let snapshot = Snapshot {
-            timeline: self.timeline().clone(),
+            output: self.engine().published(),
+            zone: self.engine().zone(),
             analysed_frames: self.analysed_frames(),
         };
         let (mut input, output): (Input<Snapshot>, Output<Snapshot>) = triple_buffer(&snapshot);
         let progress = Arc::new(Progress {
             analysed_frames: AtomicU64::new(snapshot.analysed_frames),
             stop: AtomicBool::new(false),
+            flush: AtomicBool::new(false),
+            flushed: AtomicBool::new(true),
         });
         let sampler = Sampler {
             output,
@@ -91,21 +104,27 @@ impl Session {
         let handle = std::thread::Builder::new()
             .name("lipsync-worker".into())
             .spawn(move || {
-                let mut published = self.generation();
+                let mut published = self.engine().generation();
                 loop {
                     let stop = worker_progress.stop.load(Ordering::Acquire);
-                    self.update();
+                    if worker_progress.flush.swap(false, Ordering::AcqRel) {
+                        self.flush_audio();
+                    } else {
+                        self.update();
+                    }
                     let analysed = self.analysed_frames();
-                    let changed = self.generation() != published;
+                    let changed = self.engine().generation() != published;
                     let progressed = analysed != worker_progress.analysed_frames.load(Ordering::Relaxed);
                     if changed || progressed {
                         let buf = input.input_buffer_mut();
-                        buf.timeline.copy_from(self.timeline());
+                        buf.output.copy_from(self.engine());
+                        buf.zone = self.engine().zone();
                         buf.analysed_frames = analysed;
                         input.publish();
-                        published = self.generation();
+                        published = self.engine().generation();
                         worker_progress.analysed_frames.store(analysed, Ordering::Release);
                     }
+                    worker_progress.flushed.store(true, Ordering::Release);
                     if stop {
                         return self;
                     }
@@ -167,8 +186,31 @@ impl Sampler {
         }
         self.shared.note_sampled(t);
         self.output.update();
-        self.output.output_buffer().timeline.sample(t, &mut self.sources);
+        self.output
+            .output_buffer()
+            .output
+            .sources_at(t, &mut self.sources);
         Ok(self.rig.apply(&self.sources, out))
+    }
+
+    /// Whether the newest published output is exact at `t` (phoneme mode publishes a window
+    /// around the latest sampling time; audio-only output covers every time).
+    pub fn covers(&mut self, t: f64) -> bool {
+        self.output.update();
+        let (lo, hi) = self.output.output_buffer().zone;
+        t >= lo && t <= hi
+    }
+
+    /// Asks the worker to end the input so far ([`Session::flush_audio`]) on its next poll.
+    /// Wait-free; [`Sampler::flush_done`] tells when a poll after it has published.
+    pub fn flush_audio(&self) {
+        self.progress.flushed.store(false, Ordering::Release);
+        self.progress.flush.store(true, Ordering::Release);
+    }
+
+    /// Whether the worker has flushed and published since the last [`Sampler::flush_audio`].
+    pub fn flush_done(&self) -> bool {
+        !self.progress.flush.load(Ordering::Acquire) && self.progress.flushed.load(Ordering::Acquire)
     }
 
     /// Seconds of audio analysed in the schedule `sample` last used.

@@ -269,7 +269,7 @@ int main(void) {
 
     /* A full queue refuses, and nothing is lost from what was queued before. */
     lipsync_session *q = NULL;
-    CHECK_STATUS(lipsync_session_new("{\"queue_capacity\": 16, \"alphabet\": \"arpabet\"}", &q), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_new("{\"max_phonemes\": 16, \"alphabet\": \"arpabet\"}", &q), LIPSYNC_STATUS_OK);
     lipsync_status st = LIPSYNC_STATUS_OK;
     int pushed = 0;
     while (pushed < 100 && (st = lipsync_session_push_phoneme(q, "B", pushed * 0.1, pushed * 0.1 + 0.1)) == LIPSYNC_STATUS_OK) {
@@ -278,8 +278,12 @@ int main(void) {
     CHECK(pushed == 16);
     CHECK(st == LIPSYNC_STATUS_QUEUE_FULL);
     CHECK(error_mentions("queue full"));
+    /* Nothing queued is dropped: sampling past the history (10 s) gives the room back. */
+    float qout[64];
     CHECK_STATUS(lipsync_session_update(q), LIPSYNC_STATUS_OK);
-    CHECK_STATUS(lipsync_session_push_phoneme(q, "B", 5.0, 5.1), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_push_phoneme(q, "B", 5.0, 5.1), LIPSYNC_STATUS_QUEUE_FULL);
+    CHECK_STATUS(lipsync_session_sample(q, 20.0, qout, 64), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_push_phoneme(q, "B", 25.0, 25.1), LIPSYNC_STATUS_OK);
     lipsync_session_free(q);
 
     lipsync_session_free(s);

@@ -334,8 +334,7 @@ const char *lipsync_last_error(void);
  * | `stats_window_s` | 6 | seconds of voiced speech in the running pitch/intensity statistics (0.1–3600) |
  * | `history_s` | 10 | seconds of analysis and phonemes kept behind the newest audio (1–600) |
  * | `ring_s` | 1 | seconds of audio the ring holds between `sample`/`update` calls (0.05–30) |
- * | `max_phonemes` | 2048 | phonemes scheduled at once; beyond it the oldest go (16–1000000) |
- * | `queue_capacity` | 4096 | phoneme messages queued between drains (16–1000000) |
+ * | `max_phonemes` | 8192 | phonemes held or queued at once: all ahead of the sampling time plus `history_s` behind it (a 10-minute line fits); a push that does not fit is refused whole with `LIPSYNC_STATUS_QUEUE_FULL`, and nothing queued is ever dropped (16–1000000) |
  * | `fmin_hz`, `fmax_hz` | 55, 600 | F0 search range, Hz |
  * | `weights` | `{"w_min": 0.45, "w_neutral": 0.75, "w_max": 1.0}` | Eq. 1–2 articulation weights, `0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1` |
  * | `coarticulation` | see below | the coarticulation model |
@@ -484,6 +483,34 @@ lipsync_status lipsync_session_sample(struct lipsync_session *session,
  * `session` is NULL or a live handle.
  */
 lipsync_status lipsync_session_update(struct lipsync_session *session);
+
+/**
+ * Declares the audio pushed so far complete: drains it and analyses it to its end, as
+ * `lipsync bake` does at a clip's end, so the last phonemes of an utterance settle and its last
+ * frames equal the bake's. Later audio continues on the same clock (a session can speak many
+ * utterances); the end-of-audio analysis it supersedes is redone. Call it after pushing an
+ * utterance's last block (from any thread but the audio thread, once that block is pushed).
+ * In worker mode the worker does it on its next poll. Same thread rules and errors as
+ * `lipsync_session_update`. No lock, no allocation.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+lipsync_status lipsync_session_flush_audio(struct lipsync_session *session);
+
+/**
+ * Moves the draining and analysis onto a worker thread that polls every `poll_s` seconds
+ * (0.001–0.1; a few milliseconds is plenty for 60 fps). Afterwards `sample` only reads what
+ * the worker published (no analysis on the calling thread), `update` does nothing, and
+ * `flush_audio` is done on the worker's next poll. Both modes work this way. The thread stops
+ * in `lipsync_session_free`. A second call, or a poll outside the range, is
+ * `LIPSYNC_STATUS_INVALID_ARGUMENT`. Same thread rules as `lipsync_session_sample`; allocates
+ * (spawns a thread): not for the audio thread.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+lipsync_status lipsync_session_start_worker(struct lipsync_session *session, double poll_s);
 
 /**
  * Writes the session's counters to `*out` (untouched on failure). Same thread rules as

@@ -140,6 +140,12 @@ public:
         return lipsync_session_sample(handle_.get(), t_s, out, len);
     }
     lipsync_status try_update() noexcept { return lipsync_session_update(handle_.get()); }
+    /** The audio so far is complete: analyse it to its end (an utterance's last block is in). */
+    lipsync_status try_flush_audio() noexcept { return lipsync_session_flush_audio(handle_.get()); }
+    /** Drain and analyse on a worker thread polling every poll_s seconds; sample then only reads. */
+    lipsync_status try_start_worker(double poll_s) noexcept {
+        return lipsync_session_start_worker(handle_.get(), poll_s);
+    }
     lipsync_status try_counters(lipsync_counters &out) const noexcept {
         return lipsync_session_counters(handle_.get(), &out);
     }

@@ -7,7 +7,44 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::cast::{BoxCastPtr, Castable};
 use super::result::{lipsync_status, Failure};
-use crate::stream::{AudioInput, PhonemeInput, PushError, SampleError, Session};
+use crate::stream::{AudioInput, Counters, PhonemeInput, PushError, SampleError, Sampler, Session, Worker};
+
+/// How the session half runs: on the caller's thread, or on a worker thread
+/// (`lipsync_session_start_worker`).
+pub(crate) enum Runner {
+    /// `sample` and `update` drain and analyse on the calling thread.
+    Direct(Session),
+    /// A worker thread drains and analyses; `sample` only reads what it published.
+    Worker(
+        #[expect(dead_code, reason = "owned so that freeing the handle stops and joins the thread")] Worker,
+        Sampler,
+    ),
+    /// The worker thread could not be started; the session is gone.
+    Gone,
+}
+
+const GONE: Failure = Failure::fixed(
+    lipsync_status::InvalidArgument,
+    c"the session's worker thread could not be started and the session is gone; free it",
+);
+
+impl Runner {
+    fn sample(&mut self, t: f64, out: &mut [f32]) -> Result<usize, SampleError> {
+        match self {
+            Runner::Direct(s) => s.sample(t, out),
+            Runner::Worker(_, sampler) => sampler.sample(t, out),
+            Runner::Gone => Err(SampleError::InvalidTime),
+        }
+    }
+
+    fn counters(&self) -> Result<Counters, Failure> {
+        match self {
+            Runner::Direct(s) => Ok(s.counters()),
+            Runner::Worker(_, sampler) => Ok(sampler.counters()),
+            Runner::Gone => Err(GONE),
+        }
+    }
+}
 
 /// A live lip-sync session (opaque). Made by `lipsync_session_new`, released by
 /// `lipsync_session_free`; the caller owns it in between.
@@ -32,7 +69,7 @@ pub struct lipsync_session {
 /// What a `lipsync_session` pointer really points to.
 pub(crate) struct Handle {
     /// The session half. Only touched while `session_busy` is held (see [`Handle::with_session`]).
-    session: UnsafeCell<Session>,
+    session: UnsafeCell<Runner>,
     /// Set while a call holds `session`.
     session_busy: AtomicBool,
     /// The audio half. Only touched while `audio_busy` is held (see
@@ -114,7 +151,7 @@ impl Handle {
     /// Runs `f` with exclusive access to the session; a panic inside poisons the handle.
     pub(crate) fn with_session<R>(
         &self,
-        f: impl FnOnce(&mut Session) -> Result<R, Failure>,
+        f: impl FnOnce(&mut Runner) -> Result<R, Failure>,
     ) -> Result<R, Failure> {
         self.check_poison()?;
         let _claim = Claim::take(&self.session_busy).ok_or(SESSION_BUSY)?;
@@ -229,8 +266,7 @@ fn push_failure(e: PushError) -> Failure {
 /// | `stats_window_s` | 6 | seconds of voiced speech in the running pitch/intensity statistics (0.1–3600) |
 /// | `history_s` | 10 | seconds of analysis and phonemes kept behind the newest audio (1–600) |
 /// | `ring_s` | 1 | seconds of audio the ring holds between `sample`/`update` calls (0.05–30) |
-/// | `max_phonemes` | 2048 | phonemes scheduled at once; beyond it the oldest go (16–1000000) |
-/// | `queue_capacity` | 4096 | phoneme messages queued between drains (16–1000000) |
+/// | `max_phonemes` | 8192 | phonemes held or queued at once: all ahead of the sampling time plus `history_s` behind it (a 10-minute line fits); a push that does not fit is refused whole with `LIPSYNC_STATUS_QUEUE_FULL`, and nothing queued is ever dropped (16–1000000) |
 /// | `fmin_hz`, `fmax_hz` | 55, 600 | F0 search range, Hz |
 /// | `weights` | `{"w_min": 0.45, "w_neutral": 0.75, "w_max": 1.0}` | Eq. 1–2 articulation weights, `0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1` |
 /// | `coarticulation` | see below | the coarticulation model |
@@ -288,7 +324,7 @@ pub unsafe extern "C" fn lipsync_session_new(
             },
             output_delay_s: l.output_delay_s,
             clock: session.audio_clock(),
-            session: UnsafeCell::new(session),
+            session: UnsafeCell::new(Runner::Direct(session)),
             session_busy: AtomicBool::new(false),
             audio: UnsafeCell::new(audio),
             audio_busy: AtomicBool::new(false),
@@ -530,6 +566,9 @@ pub unsafe extern "C" fn lipsync_session_sample(
             // SAFETY: non-NULL and `len` writable floats by the caller's contract; `len >=
             // needed > 0` floats fit in memory, so the size fits in `isize`.
             let out = unsafe { std::slice::from_raw_parts_mut(out, len) };
+            if matches!(s, Runner::Gone) {
+                return Err(GONE);
+            }
             s.sample(t_s, out).map(|_| ()).map_err(|e| {
                 let status = match e {
                     SampleError::BufferTooSmall { .. } => lipsync_status::BufferTooSmall,
@@ -553,8 +592,85 @@ pub unsafe extern "C" fn lipsync_session_update(session: *mut lipsync_session) -
     ffi_guard!("lipsync_session_update", {
         // SAFETY: NULL or a live handle by the caller's contract.
         let h = unsafe { handle(session, cstr!("lipsync_session_update: session is NULL"))? };
-        h.with_session(|s| {
-            s.update();
+        h.with_session(|r| match r {
+            Runner::Direct(s) => {
+                s.update();
+                Ok(())
+            }
+            // The worker drains on its own.
+            Runner::Worker(..) => Ok(()),
+            Runner::Gone => Err(GONE),
+        })
+    })
+}
+
+/// Declares the audio pushed so far complete: drains it and analyses it to its end, as
+/// `lipsync bake` does at a clip's end, so the last phonemes of an utterance settle and its last
+/// frames equal the bake's. Later audio continues on the same clock (a session can speak many
+/// utterances); the end-of-audio analysis it supersedes is redone. Call it after pushing an
+/// utterance's last block (from any thread but the audio thread, once that block is pushed).
+/// In worker mode the worker does it on its next poll. Same thread rules and errors as
+/// `lipsync_session_update`. No lock, no allocation.
+///
+/// # Safety
+/// `session` is NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_session) -> lipsync_status {
+    ffi_guard!("lipsync_session_flush_audio", {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let h = unsafe { handle(session, cstr!("lipsync_session_flush_audio: session is NULL"))? };
+        h.with_session(|r| match r {
+            Runner::Direct(s) => {
+                s.flush_audio();
+                Ok(())
+            }
+            Runner::Worker(_, sampler) => {
+                sampler.flush_audio();
+                Ok(())
+            }
+            Runner::Gone => Err(GONE),
+        })
+    })
+}
+
+/// Moves the draining and analysis onto a worker thread that polls every `poll_s` seconds
+/// (0.001–0.1; a few milliseconds is plenty for 60 fps). Afterwards `sample` only reads what
+/// the worker published (no analysis on the calling thread), `update` does nothing, and
+/// `flush_audio` is done on the worker's next poll. Both modes work this way. The thread stops
+/// in `lipsync_session_free`. A second call, or a poll outside the range, is
+/// `LIPSYNC_STATUS_INVALID_ARGUMENT`. Same thread rules as `lipsync_session_sample`; allocates
+/// (spawns a thread): not for the audio thread.
+///
+/// # Safety
+/// `session` is NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_start_worker(
+    session: *mut lipsync_session,
+    poll_s: f64,
+) -> lipsync_status {
+    ffi_guard!("lipsync_session_start_worker", {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let h = unsafe { handle(session, cstr!("lipsync_session_start_worker: session is NULL"))? };
+        if !(0.001..=0.1).contains(&poll_s) {
+            return Err(Failure::new(
+                lipsync_status::InvalidArgument,
+                format!("poll_s {poll_s} is not within 0.001–0.1"),
+            ));
+        }
+        h.with_session(|r| {
+            if !matches!(r, Runner::Direct(_)) {
+                return Err(Failure::fixed(
+                    lipsync_status::InvalidArgument,
+                    c"lipsync_session_start_worker: the session already runs a worker",
+                ));
+            }
+            let Runner::Direct(session) = std::mem::replace(r, Runner::Gone) else {
+                return Err(GONE);
+            };
+            let (worker, sampler) = session
+                .into_worker(std::time::Duration::from_secs_f64(poll_s))
+                .map_err(|e| Failure::new(lipsync_status::InvalidArgument, format!("worker thread: {e}")))?;
+            *r = Runner::Worker(worker, sampler);
             Ok(())
         })
     })
@@ -575,7 +691,7 @@ pub unsafe extern "C" fn lipsync_session_counters(
         // SAFETY: NULL or a live handle by the caller's contract.
         let h = unsafe { handle(session, cstr!("lipsync_session_counters: session is NULL"))? };
         try_non_null!(out, "lipsync_session_counters: out");
-        let c = h.with_session(|s| Ok(s.counters()))?;
+        let c = h.with_session(|r| r.counters())?;
         let counters = lipsync_counters {
             dropped_frames: c.dropped_frames,
             late_phonemes: c.late_phonemes,

@@ -97,6 +97,16 @@ pub struct Latency {
     pub output_delay_s: f64,
 }
 
+pub(crate) fn counters_of(s: &Shared) -> Counters {
+    Counters {
+        dropped_frames: s.dropped_frames.load(Ordering::Relaxed),
+        late_phonemes: s.late_phonemes.load(Ordering::Relaxed),
+        unknown_symbols: s.unknown_symbols.load(Ordering::Relaxed),
+        rejected_phonemes: s.rejected_phonemes.load(Ordering::Relaxed),
+        evicted_phonemes: s.evicted_phonemes.load(Ordering::Relaxed),
+    }
+}
+
 /// Which way a session runs: the mode is chosen by `SessionConfig::mode` and fixed at creation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -279,14 +289,7 @@ impl Session {
 
     /// The counters.
     pub fn counters(&self) -> Counters {
-        let s = &self.shared;
-        Counters {
-            dropped_frames: s.dropped_frames.load(Ordering::Relaxed),
-            late_phonemes: s.late_phonemes.load(Ordering::Relaxed),
-            unknown_symbols: s.unknown_symbols.load(Ordering::Relaxed),
-            rejected_phonemes: s.rejected_phonemes.load(Ordering::Relaxed),
-            evicted_phonemes: s.evicted_phonemes.load(Ordering::Relaxed),
-        }
+        counters_of(&self.shared)
     }
 
     /// The session's delays.

@@ -213,6 +213,11 @@ impl Sampler {
         !self.progress.flush.load(Ordering::Acquire) && self.progress.flushed.load(Ordering::Acquire)
     }
 
+    /// The session's counters (the worker updates them as it drains).
+    pub fn counters(&self) -> super::Counters {
+        super::session::counters_of(&self.shared)
+    }
+
     /// Seconds of audio analysed in the schedule `sample` last used.
     pub fn sampled_analysis_s(&mut self) -> f64 {
         self.output.output_buffer().analysed_frames as f64 / self.sample_rate

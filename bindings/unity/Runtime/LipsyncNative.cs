@@ -120,6 +120,12 @@ namespace Lipsync
         public static extern LipsyncStatus lipsync_session_update(LipsyncSessionHandle session);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_flush_audio(LipsyncSessionHandle session);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_start_worker(LipsyncSessionHandle session, double pollS);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern LipsyncStatus lipsync_session_counters(LipsyncSessionHandle session, out LipsyncCounters counters);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]

@@ -306,6 +306,21 @@ namespace Lipsync
             Check(LipsyncNative.lipsync_session_update(handle));
         }
 
+        /// <summary>The audio pushed so far is complete (an utterance's last block is in): analyse
+        /// it to its end, so the line's last phonemes settle as in an offline bake. Later audio
+        /// continues on the same clock.</summary>
+        public void FlushAudio()
+        {
+            Check(LipsyncNative.lipsync_session_flush_audio(handle));
+        }
+
+        /// <summary>Moves draining and analysis onto a worker thread polling every
+        /// <paramref name="pollS"/> seconds; Sample then only reads what it published.</summary>
+        public void StartWorker(double pollS = 0.002)
+        {
+            Check(LipsyncNative.lipsync_session_start_worker(handle, pollS));
+        }
+
         public LipsyncCounters Counters
         {
             get

@@ -499,6 +499,18 @@ lipsync_status lipsync_session_update(struct lipsync_session *session);
 lipsync_status lipsync_session_flush_audio(struct lipsync_session *session);
 
 /**
+ * Seconds of audio the output includes: analysed so far in direct mode (what `update` or
+ * `sample` has drained), analysed and published by the worker in worker mode. A caller that
+ * needs exact weights at `t` waits until this passes `t` plus the lead in `lipsync_latency`
+ * (see the README's latency section). 0 for a NULL `session`. Same thread rules as
+ * `lipsync_session_sample`; no lock, no allocation.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+double lipsync_session_analysed_s(struct lipsync_session *session);
+
+/**
  * Moves the draining and analysis onto a worker thread that polls every `poll_s` seconds
  * (0.001–0.1; a few milliseconds is plenty for 60 fps). Afterwards `sample` only reads what
  * the worker published (no analysis on the calling thread), `update` does nothing, and

@@ -146,6 +146,8 @@ public:
     lipsync_status try_start_worker(double poll_s) noexcept {
         return lipsync_session_start_worker(handle_.get(), poll_s);
     }
+    /** Seconds of audio the output includes (worker mode: analysed and published). */
+    double analysed_s() noexcept { return lipsync_session_analysed_s(handle_.get()); }
     lipsync_status try_counters(lipsync_counters &out) const noexcept {
         return lipsync_session_counters(handle_.get(), &out);
     }

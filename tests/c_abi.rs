@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod common;
-use common::{lib_dir, require, root, run, scratch, stream_data};
+use common::{lib_dir, require, root, run, scratch, stream_data, stream_data_of};
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::ffi::*;
@@ -109,6 +109,31 @@ fn c_stream_from_three_threads_matches_the_rust_bake() {
     stream_data(&dir);
     let exe = compile("tests/c/stream.c", &dir, Build::Plain);
     assert_stream_ok(&run(Command::new(&exe).arg(&dir), "stream (plain)"));
+}
+
+/// The TTS pattern of issue 11: every phoneme first, the audio pushed from another thread far
+/// faster than real time, sampling 1 s behind the audio head, the end flushed; on a female and
+/// a male voice, direct and in worker mode.
+#[test]
+fn c_tts_pattern_matches_the_rust_bake_to_the_last_frame() {
+    for clip in ["female_normal", "male_fast"] {
+        let dir = scratch("c_abi", &format!("stream_tts_{clip}"));
+        stream_data_of(&dir, clip);
+        let exe = compile("tests/c/stream.c", &dir, Build::Plain);
+        for pattern in ["tts", "tts-worker"] {
+            let out = run(Command::new(&exe).arg(&dir).arg(pattern), "stream (tts)");
+            assert_stream_ok(&out);
+            assert!(out.contains(pattern), "{out}");
+        }
+    }
+}
+
+#[test]
+fn c_tts_pattern_under_asan_and_ubsan() {
+    let dir = scratch("c_abi", "stream_tts_sanitized");
+    stream_data_of(&dir, "female_normal");
+    let exe = compile("tests/c/stream.c", &dir, Build::Sanitized);
+    assert_stream_ok(&run(sanitized(&exe).arg(&dir).arg("tts-worker"), "stream tts-worker (ASan+UBSan)"));
 }
 
 #[test]

@@ -625,9 +625,42 @@ pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_sessi
                 Ok(())
             }
             Runner::Worker(_, sampler) => {
+                // Wait for the worker's next poll (at most a poll period, by design a few ms),
+                // so that a sample after this call sees the flushed end.
                 sampler.flush_audio();
+                let deadline = std::time::Instant::now() + std::time::Duration::from_secs(2);
+                while !sampler.flush_done() {
+                    if std::time::Instant::now() > deadline {
+                        return Err(Failure::fixed(
+                            lipsync_status::Busy,
+                            c"lipsync_session_flush_audio: the worker did not flush within 2 s (it flushes on its next poll)",
+                        ));
+                    }
+                    std::thread::sleep(std::time::Duration::from_micros(200));
+                }
                 Ok(())
             }
+            Runner::Gone => Err(GONE),
+        })
+    })
+}
+
+/// Seconds of audio the output includes: analysed so far in direct mode (what `update` or
+/// `sample` has drained), analysed and published by the worker in worker mode. A caller that
+/// needs exact weights at `t` waits until this passes `t` plus the lead in `lipsync_latency`
+/// (see the README's latency section). 0 for a NULL `session`. Same thread rules as
+/// `lipsync_session_sample`; no lock, no allocation.
+///
+/// # Safety
+/// `session` is NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_analysed_s(session: *mut lipsync_session) -> f64 {
+    ffi_guard_or!("lipsync_session_analysed_s", 0.0, {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let h = unsafe { handle(session, cstr!("lipsync_session_analysed_s: session is NULL"))? };
+        h.with_session(|r| match r {
+            Runner::Direct(s) => Ok(s.analysed_s()),
+            Runner::Worker(_, sampler) => Ok(sampler.analysed_s()),
             Runner::Gone => Err(GONE),
         })
     })

@@ -8,7 +8,16 @@
  *   main thread:    samples every 60 fps frame once the audio and phonemes lead it by the
  *                   session's latency figures, and compares each frame with the reference.
  *
- * Usage: stream DIR, where DIR holds (written by tests/c_abi.rs)
+ * With a second argument the pattern changes:
+ *   tts            a TTS's pattern: every phoneme pushed first, in one call; the audio thread
+ *                  pushes as fast as the ring allows (far faster than real time), staying at
+ *                  most AHEAD_S ahead of the sampling time; the main thread samples each frame
+ *                  once the audio head is LAG_S past it (more lead than lipsync_latency asks);
+ *   tts-worker     the same with lipsync_session_start_worker (sampling only reads).
+ * In every pattern the audio ends with the clip: once the audio thread is done the main
+ * thread calls lipsync_session_flush_audio, and the clip's last frames must match too.
+ *
+ * Usage: stream DIR [tts|tts-worker], where DIR holds (written by tests/c_abi.rs)
  *   config.json    the session configuration
  *   audio.f32      mono float32 samples, native endianness
  *   phonemes.tsv   start_s TAB end_s TAB symbol, one per line
@@ -29,6 +38,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "lipsync.h"
 
@@ -37,6 +47,8 @@
 #define TOLERANCE 1e-4
 #define MAX_PHONEMES 4096
 #define MAX_SYMBOL 32
+#define LAG_S 1.0
+#define AHEAD_S 1.5
 
 typedef struct {
     double start_s, end_s;
@@ -55,7 +67,8 @@ typedef struct {
 
     pthread_mutex_t mu;
     pthread_cond_t cv;
-    size_t audio_pushed;      /* frames pushed, padding included */
+    size_t audio_pushed;      /* frames pushed */
+    int audio_done;           /* the whole clip is pushed */
     size_t sampled_frames;    /* the last sampling time, in frames */
     double phonemes_known_s;  /* start of the first phoneme not yet pushed (or HUGE_VAL) */
     int done;
@@ -73,9 +86,8 @@ static void fail(shared_state *st, const char *what, lipsync_status s) {
 
 static void *audio_thread(void *arg) {
     shared_state *st = arg;
-    static const float silence[BLOCK];
     size_t pos = 0;
-    for (;;) {
+    while (pos < st->audio_len) {
         pthread_mutex_lock(&st->mu);
         while (!st->done && st->audio_pushed + BLOCK > st->sampled_frames + st->ahead_frames) {
             pthread_cond_wait(&st->cv, &st->mu);
@@ -85,12 +97,8 @@ static void *audio_thread(void *arg) {
         if (done) {
             return NULL;
         }
-        const float *block = silence;
-        size_t n = BLOCK;
-        if (pos < st->audio_len) {
-            block = st->audio + pos;
-            n = st->audio_len - pos < BLOCK ? st->audio_len - pos : BLOCK;
-        }
+        const float *block = st->audio + pos;
+        size_t n = st->audio_len - pos < BLOCK ? st->audio_len - pos : BLOCK;
         lipsync_status s = lipsync_session_push_audio(st->session, block, n);
         if (s != LIPSYNC_STATUS_OK) {
             fail(st, "push_audio", s);
@@ -99,9 +107,11 @@ static void *audio_thread(void *arg) {
         pos += n;
         pthread_mutex_lock(&st->mu);
         st->audio_pushed += n;
+        st->audio_done = pos >= st->audio_len;
         pthread_cond_broadcast(&st->cv);
         pthread_mutex_unlock(&st->mu);
     }
+    return NULL;
 }
 
 static void *phoneme_thread(void *arg) {
@@ -175,11 +185,18 @@ static char *read_file(const char *dir, const char *name, size_t *len) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 2) {
-        fprintf(stderr, "usage: %s DIR\n", argv[0]);
+    if (argc < 2 || argc > 3) {
+        fprintf(stderr, "usage: %s DIR [tts|tts-worker]\n", argv[0]);
         return 2;
     }
     const char *dir = argv[1];
+    const char *pattern = argc == 3 ? argv[2] : "paced";
+    int tts = strcmp(pattern, "tts") == 0 || strcmp(pattern, "tts-worker") == 0;
+    int worker = strcmp(pattern, "tts-worker") == 0;
+    if (!tts && strcmp(pattern, "paced") != 0) {
+        fprintf(stderr, "unknown pattern %s\n", pattern);
+        return 2;
+    }
     size_t len = 0, audio_bytes = 0, tsv_len = 0, csv_len = 0;
     char *config = read_file(dir, "config.json", &len);
     char *audio = read_file(dir, "audio.f32", &audio_bytes);
@@ -208,6 +225,10 @@ int main(int argc, char **argv) {
     lipsync_status s = lipsync_session_new(config, &session);
     if (s != LIPSYNC_STATUS_OK) {
         fprintf(stderr, "lipsync_session_new: %s: %s\n", lipsync_status_str(s), lipsync_last_error());
+        return 1;
+    }
+    if (worker && (s = lipsync_session_start_worker(session, 0.001)) != LIPSYNC_STATUS_OK) {
+        fprintf(stderr, "lipsync_session_start_worker: %s: %s\n", lipsync_status_str(s), lipsync_last_error());
         return 1;
     }
     size_t channels = lipsync_session_channel_count(session);
@@ -268,9 +289,28 @@ int main(int argc, char **argv) {
     double audio_lead = lat.max_onset_s + longest + lat.weight_settle_s;
     st.phoneme_lead_s = phoneme_lead;
     /* Like an engine's audio callback, the audio runs a little ahead of playback (the
-     * sampling time), never seconds ahead; the ring (2 s in the config) never fills. */
-    st.ahead_frames = (size_t)((audio_lead + 0.25) * st.sample_rate);
+     * sampling time), never seconds ahead; the ring (4 s in the config) never fills. A TTS
+     * runs further ahead, as fast as it can. */
+    st.ahead_frames = (size_t)((tts ? AHEAD_S : audio_lead + 0.25) * st.sample_rate);
     st.phonemes_known_s = phoneme_count ? phonemes[0].start_s : HUGE_VAL;
+    if (tts) {
+        /* Every phoneme first, in one call, before any audio. */
+        lipsync_phoneme *items = malloc((phoneme_count ? phoneme_count : 1) * sizeof *items);
+        for (size_t i = 0; i < phoneme_count; i++) {
+            items[i].symbol = phonemes[i].symbol;
+            items[i].start_s = phonemes[i].start_s;
+            items[i].end_s = phonemes[i].end_s;
+        }
+        s = lipsync_session_push_phonemes(session, items, phoneme_count);
+        free(items);
+        if (s != LIPSYNC_STATUS_OK) {
+            fprintf(stderr, "push_phonemes: %s: %s\n", lipsync_status_str(s), lipsync_last_error());
+            return 1;
+        }
+        st.phoneme_count = 0; /* the phoneme thread has nothing left to do */
+        st.phonemes_known_s = HUGE_VAL;
+        audio_lead = LAG_S;
+    }
     pthread_mutex_init(&st.mu, NULL);
     pthread_cond_init(&st.cv, NULL);
 
@@ -284,17 +324,33 @@ int main(int argc, char **argv) {
     float *row = malloc(channels * sizeof(float));
     double worst = 0.0;
     size_t worst_frame = 0, worst_channel = 0, sampled = 0;
+    int flushed = 0;
     for (size_t i = 0; i < frame_count; i++) {
         double t = (double)i / FPS;
         pthread_mutex_lock(&st.mu);
-        while (!st.failed &&
+        while (!st.failed && !st.audio_done &&
                ((double)st.audio_pushed / st.sample_rate < t + audio_lead || st.phonemes_known_s < t + phoneme_lead)) {
             pthread_cond_wait(&st.cv, &st.mu);
         }
         int failed = st.failed;
+        int audio_done = st.audio_done;
         pthread_mutex_unlock(&st.mu);
         if (failed) {
             break;
+        }
+        /* A worker analyses on its own thread: wait until what it published covers t. */
+        while (worker && !audio_done && lipsync_session_analysed_s(session) < t + lat.max_onset_s + longest + lat.weight_settle_s) {
+            struct timespec pause = {0, 200000};
+            nanosleep(&pause, NULL);
+        }
+        if (audio_done && !flushed) {
+            /* The utterance is complete: analyse it to its end, as the bake does. */
+            s = lipsync_session_flush_audio(session);
+            if (s != LIPSYNC_STATUS_OK) {
+                fail(&st, "flush_audio", s);
+                break;
+            }
+            flushed = 1;
         }
         s = lipsync_session_sample(session, t, row, channels);
         if (s != LIPSYNC_STATUS_OK) {
@@ -327,9 +383,9 @@ int main(int argc, char **argv) {
     s = lipsync_session_counters(session, &counters);
     int ok = !st.failed && s == LIPSYNC_STATUS_OK && sampled == frame_count && worst <= TOLERANCE &&
              counters.dropped_frames == 0 && counters.late_phonemes == 0 && counters.rejected_phonemes == 0;
-    printf("frames %zu/%zu, channels %zu, phonemes %zu, max diff %.3g at frame %zu channel %s; "
+    printf("%s: frames %zu/%zu, channels %zu, phonemes %zu, max diff %.3g at frame %zu channel %s; "
            "dropped %llu, late %llu, rejected %llu: %s\n",
-           sampled, frame_count, channels, phoneme_count, worst, worst_frame,
+           pattern, sampled, frame_count, channels, phoneme_count, worst, worst_frame,
            lipsync_session_channel_name(session, worst_channel), (unsigned long long)counters.dropped_frames,
            (unsigned long long)counters.late_phonemes, (unsigned long long)counters.rejected_phonemes,
            ok ? "ok" : "FAIL");

@@ -80,11 +80,16 @@ pub fn symbol(label: &Label) -> String {
 /// Writes the clip (`audio.f32`), its phonemes (`phonemes.tsv`), the session config
 /// (`config.json`) and the Rust bake at 60 fps for the ARKit rig (`reference.csv`) into `dir`.
 pub fn stream_data(dir: &Path) {
+    stream_data_of(dir, "male_normal");
+}
+
+/// [`stream_data`] for the clip `tests/data/speech/{clip}.wav` with its `.tsv`.
+pub fn stream_data_of(dir: &Path, clip: &str) {
     let data = root().join("tests/data/speech");
-    let wav = read_wav(data.join("male_normal.wav")).expect("clip");
+    let wav = read_wav(data.join(format!("{clip}.wav"))).expect("clip");
     let samples = wav.to_mono();
     let track = parse_phoneme_file(
-        data.join("male_normal.tsv"),
+        data.join(format!("{clip}.tsv")),
         PhonemeFormat::Tsv,
         &ParseOptions::default(),
     )
@@ -97,7 +102,7 @@ pub fn stream_data(dir: &Path) {
     let baked = bake(&samples, wav.sample_rate, &track, &rig, &options).expect("bake");
 
     let config = format!(
-        "{{\"sample_rate\": {}, \"alphabet\": \"ipa\", \"rig\": \"arkit\", \"ring_s\": 2.0}}",
+        "{{\"sample_rate\": {}, \"alphabet\": \"ipa\", \"rig\": \"arkit\", \"ring_s\": 4.0}}",
         wav.sample_rate
     );
     std::fs::write(dir.join("config.json"), config).expect("config");

@@ -126,6 +126,9 @@ namespace Lipsync
         public static extern LipsyncStatus lipsync_session_start_worker(LipsyncSessionHandle session, double pollS);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern double lipsync_session_analysed_s(LipsyncSessionHandle session);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern LipsyncStatus lipsync_session_counters(LipsyncSessionHandle session, out LipsyncCounters counters);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]

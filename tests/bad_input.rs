@@ -520,7 +520,9 @@ fn the_budget_refuses_beyond_max_phonemes_exactly_and_never_evicts_the_future() 
     assert!(first > 0.1 && last > 0.1, "first {first}, last {last}");
     // Sampling at 31.3 s puts phonemes wholly behind the history (10 s) out of the budget,
     // so the queue takes more again.
-    input.push_phoneme("a", 200.0, 200.5).expect("after the past was forgotten");
+    input
+        .push_phoneme("a", 200.0, 200.5)
+        .expect("after the past was forgotten");
 }
 
 #[test]

@@ -133,7 +133,10 @@ fn c_tts_pattern_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "stream_tts_sanitized");
     stream_data_of(&dir, "female_normal");
     let exe = compile("tests/c/stream.c", &dir, Build::Sanitized);
-    assert_stream_ok(&run(sanitized(&exe).arg(&dir).arg("tts-worker"), "stream tts-worker (ASan+UBSan)"));
+    assert_stream_ok(&run(
+        sanitized(&exe).arg(&dir).arg("tts-worker"),
+        "stream tts-worker (ASan+UBSan)",
+    ));
 }
 
 #[test]

@@ -132,14 +132,14 @@ fn stream(samples: &[f32], rate: u32, track: &PhonemeTrack, block: usize, order:
             );
             pushed_audio = end;
         } else {
-            // The end of the clip: the bake pads with silence; so do we.
-            audio.push_audio(&vec![0.0; block]);
-            pushed_audio += block;
+            // The end of the clip: the audio is complete, analysed to its end as the bake does.
+            session.flush_audio();
         }
         let audio_t = pushed_audio as f64 / f64::from(rate);
+        let complete = pushed_audio >= samples.len() && next_phoneme >= items.len();
         while out.len() < total_frames {
             let t = out.len() as f64 / fps;
-            if t + audio_lead > audio_t {
+            if t + audio_lead > audio_t && !complete {
                 break;
             }
             session.sample(t, &mut row).expect("sample");

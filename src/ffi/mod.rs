@@ -25,7 +25,8 @@
 //! |---|---|---|---|
 //! | `push_audio` | exactly one audio thread | every other call but `free` | yes: wait-free, no allocation, no lock, also on failure |
 //! | `push_phoneme`, `push_phonemes`, `clear_after` | any thread | each other and every call but `free` | no (parse, allocate on failure, the channel may lock) |
-//! | `sample`, `update`, `counters` | one thread at a time (the game thread) | `push_*`, `clear_after`, the getters | no lock, no allocation on success; not meant for the audio thread |
+//! | `sample`, `update`, `counters`, `flush_audio`, `analysed_s` | one thread at a time (the game thread) | `push_*`, `clear_after`, the getters | no lock, no allocation on success; not meant for the audio thread (`flush_audio` in worker mode waits for the worker's next poll) |
+//! | `start_worker` | the game thread, once | `push_*`, `clear_after`, the getters | no (spawns a thread) |
 //! | `channel_count`, `channel_name`, `latency` | any thread | everything but `free` | yes |
 //! | `version`, `status_str`, `last_error` | any thread | everything | yes |
 //! | `audio_only_calibrate`, `profiles_json`, `profiles_free` | any thread (a loading or worker thread: calibration takes ~50 ms for a few seconds of takes) | everything (free: nothing on the same profiles) | no |
@@ -54,11 +55,12 @@ pub use calibration::{
 };
 pub use result::{lipsync_last_error, lipsync_status, lipsync_status_str};
 pub use session::{
-    lipsync_counters, lipsync_latency, lipsync_phoneme, lipsync_session, lipsync_session_audio_clock_s,
-    lipsync_session_channel_count, lipsync_session_channel_name, lipsync_session_clear_after,
-    lipsync_session_counters, lipsync_session_free, lipsync_session_latency, lipsync_session_new,
-    lipsync_session_output_delay_s, lipsync_session_push_audio, lipsync_session_push_phoneme,
-    lipsync_session_push_phonemes, lipsync_session_sample, lipsync_session_update,
+    lipsync_counters, lipsync_latency, lipsync_phoneme, lipsync_session, lipsync_session_analysed_s,
+    lipsync_session_audio_clock_s, lipsync_session_channel_count, lipsync_session_channel_name,
+    lipsync_session_clear_after, lipsync_session_counters, lipsync_session_flush_audio, lipsync_session_free,
+    lipsync_session_latency, lipsync_session_new, lipsync_session_output_delay_s, lipsync_session_push_audio,
+    lipsync_session_push_phoneme, lipsync_session_push_phonemes, lipsync_session_sample,
+    lipsync_session_start_worker, lipsync_session_update,
 };
 
 use std::ffi::c_char;

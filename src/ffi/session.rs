@@ -16,7 +16,11 @@ pub(crate) enum Runner {
     Direct(Session),
     /// A worker thread drains and analyses; `sample` only reads what it published.
     Worker(
-        #[expect(dead_code, reason = "owned so that freeing the handle stops and joins the thread")] Worker,
+        #[expect(
+            dead_code,
+            reason = "owned so that freeing the handle stops and joins the thread"
+        )]
+        Worker,
         Sampler,
     ),
     /// The worker thread could not be started; the session is gone.

@@ -66,11 +66,12 @@ fn time_rounds(iters: usize, mut reset: impl FnMut(), mut f: impl FnMut()) -> f6
 
 fn main() {
     let rate = 48_000;
-    let config = SessionConfig {
-        sample_rate: rate,
-        channels: 2,
-        alphabet: "ipa".into(),
-        ..SessionConfig::default()
+    let config = {
+        let mut c = SessionConfig::default();
+        c.sample_rate = rate;
+        c.channels = 2;
+        c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
+        c
     };
 
     // Memory of a live session.

@@ -21,7 +21,8 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use cpal::traits::{DeviceTrait, HostTrait, StreamTrait};
-use lipsync::stream::{RigSpec, Session, SessionConfig};
+use lipsync::rig::Rig;
+use lipsync::stream::{Session, SessionConfig};
 use lipsync::viseme::Viseme;
 
 /// Animate a mouth from a microphone, without phonemes.
@@ -84,10 +85,11 @@ fn draw(
 }
 
 fn run(args: &Args) -> Result<(), Box<dyn Error>> {
-    let mut config = SessionConfig {
-        mode: "audio_only".into(),
-        rig: RigSpec::Preset("paper".into()),
-        ..SessionConfig::default()
+    let mut config = {
+        let mut c = SessionConfig::default();
+        c.mode = lipsync::stream::Mode::AudioOnly;
+        c.rig = Rig::preset("paper")?;
+        c
     };
     let file = match &args.input {
         Some(p) => Some(lipsync::formats::read_wav(p)?),

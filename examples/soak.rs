@@ -162,11 +162,12 @@ fn main() -> ExitCode {
 fn run(args: &Args) -> Result<bool, String> {
     let rate = args.sample_rate;
     let ch = usize::from(args.channels.max(1));
-    let config = SessionConfig {
-        sample_rate: rate,
-        channels: args.channels,
-        alphabet: "ipa".into(),
-        ..SessionConfig::default()
+    let config = {
+        let mut c = SessionConfig::default();
+        c.sample_rate = rate;
+        c.channels = args.channels;
+        c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
+        c
     };
     let mut rng = Rng(args.seed.max(1) * 0x9E37_79B9_7F4A_7C15);
     let pool = clip_pool(rate, &mut rng);

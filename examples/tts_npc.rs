@@ -82,20 +82,18 @@ fn speak_line(
     clock_offset: f64,
 ) -> Result<LineResult, Box<dyn Error>> {
     let rate = tts.sample_rate();
-    let config = SessionConfig {
-        sample_rate: rate,
-        alphabet: "ipa".into(),
-        rig: lipsync::stream::RigSpec::Preset(args.rig.clone()),
-        voice: lipsync::stream::VoiceSpec::Name(
-            if args.voice.contains("+f") {
-                "female"
-            } else {
-                "male"
-            }
-            .into(),
-        ),
-        ring_s: 4.0,
-        ..SessionConfig::default()
+    let config = {
+        let mut c = SessionConfig::default();
+        c.sample_rate = rate;
+        c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
+        c.rig = lipsync::rig::Rig::preset(&args.rig)?;
+        c.voice = if args.voice.contains("+f") {
+            lipsync::stream::VoiceSpec::Female
+        } else {
+            lipsync::stream::VoiceSpec::Male
+        };
+        c.ring_s = 4.0;
+        c
     };
     let (mut session, mut audio) = Session::new(&config)?;
     let phonemes = session.phoneme_input();
@@ -279,9 +277,10 @@ fn main() -> Result<(), Box<dyn Error>> {
         amplitude: args.amplitude,
     })?;
     if let Some(f) = csv.as_mut() {
-        let config = SessionConfig {
-            rig: lipsync::stream::RigSpec::Preset(args.rig.clone()),
-            ..SessionConfig::default()
+        let config = {
+            let mut c = SessionConfig::default();
+            c.rig = lipsync::rig::Rig::preset(&args.rig)?;
+            c
         };
         let (s, _) = Session::new(&config)?;
         writeln!(f, "time_s,{}", s.rig().channels().join(","))?;

@@ -13,12 +13,11 @@ use lipsync::stream::{AudioInput, PhonemeInput, PushError, SampleError, Session,
 const RATE: u32 = 16_000;
 
 fn config() -> SessionConfig {
-    SessionConfig {
-        sample_rate: RATE,
-        alphabet: "ipa".into(),
-        ring_s: 4.0,
-        ..SessionConfig::default()
-    }
+    let mut c = SessionConfig::default();
+    c.sample_rate = RATE;
+    c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
+    c.ring_s = 4.0;
+    c
 }
 
 fn session(config: &SessionConfig) -> (Session, AudioInput) {
@@ -214,9 +213,10 @@ fn one_sample_and_zero_sample_blocks() {
     );
 
     // Stereo: a trailing partial frame (one sample) is ignored, not half-counted.
-    let (mut s, mut audio) = session(&SessionConfig {
-        channels: 2,
-        ..config()
+    let (mut s, mut audio) = session(&{
+        let mut c = config();
+        c.channels = 2;
+        c
     });
     for _ in 0..1000 {
         audio.push_audio(&[0.1]);
@@ -231,9 +231,10 @@ fn one_sample_and_zero_sample_blocks() {
 
 #[test]
 fn a_block_longer_than_the_ring_drops_the_rest_counts_it_and_keeps_the_clock() {
-    let cfg = SessionConfig {
-        ring_s: 0.05,
-        ..config()
+    let cfg = {
+        let mut c = config();
+        c.ring_s = 0.05;
+        c
     };
     let (mut s, mut audio) = session(&cfg);
     speech(&s.phoneme_input(), 10.0);
@@ -260,9 +261,10 @@ fn a_block_longer_than_the_ring_drops_the_rest_counts_it_and_keeps_the_clock() {
 #[test]
 fn impossible_sample_rates_are_refused_naming_sample_rate() {
     for rate in [0u32, 1, 7_999, 192_001, 1_000_000_000, u32::MAX] {
-        let err = Session::new(&SessionConfig {
-            sample_rate: rate,
-            ..config()
+        let err = Session::new(&{
+            let mut c = config();
+            c.sample_rate = rate;
+            c
         })
         .expect_err("refused");
         assert!(err.to_string().contains("sample_rate"), "{rate}: {err}");
@@ -284,9 +286,10 @@ fn impossible_sample_rates_are_refused_naming_sample_rate() {
     assert!(err.to_string().starts_with("config:"), "{err}");
     // The edges work.
     for rate in [8_000u32, 192_000] {
-        let (mut s, mut audio) = session(&SessionConfig {
-            sample_rate: rate,
-            ..config()
+        let (mut s, mut audio) = session(&{
+            let mut c = config();
+            c.sample_rate = rate;
+            c
         });
         speech(&s.phoneme_input(), 1.0);
         audio.push_audio(&noise(rate as usize, 3));
@@ -297,7 +300,12 @@ fn impossible_sample_rates_are_refused_naming_sample_rate() {
 #[test]
 fn channel_counts_outside_1_to_64_are_refused_naming_channels() {
     for channels in [0u16, 65, 300, u16::MAX] {
-        let err = Session::new(&SessionConfig { channels, ..config() }).expect_err("refused");
+        let err = Session::new(&{
+            let mut c = config();
+            c.channels = channels;
+            c
+        })
+        .expect_err("refused");
         assert!(err.to_string().contains("channels"), "{channels}: {err}");
         assert!(
             err.to_string().contains(&channels.to_string()),
@@ -309,9 +317,10 @@ fn channel_counts_outside_1_to_64_are_refused_naming_channels() {
     let err = Session::from_json("{\"channels\": 70000}").expect_err("refused");
     assert!(err.to_string().starts_with("config:"), "{err}");
     // 64 works, downmixed.
-    let (mut s, mut audio) = session(&SessionConfig {
-        channels: 64,
-        ..config()
+    let (mut s, mut audio) = session(&{
+        let mut c = config();
+        c.channels = 64;
+        c
     });
     assert_eq!(audio.channels(), 64);
     speech(&s.phoneme_input(), 1.0);
@@ -434,9 +443,10 @@ fn bad_phonemes_are_refused_with_the_reason_and_counted() {
 
 #[test]
 fn unknown_symbols_as_rest_are_counted_and_pause() {
-    let (mut s, mut audio) = session(&SessionConfig {
-        unknown_symbols: "rest".into(),
-        ..config()
+    let (mut s, mut audio) = session(&{
+        let mut c = config();
+        c.unknown_symbols = lipsync::phoneme::UnknownPolicy::Rest;
+        c
     });
     let input = s.phoneme_input();
     for (i, sym) in [
@@ -492,9 +502,10 @@ fn scheduled(s: &Session) -> usize {
 
 #[test]
 fn the_budget_refuses_beyond_max_phonemes_exactly_and_never_evicts_the_future() {
-    let cfg = SessionConfig {
-        max_phonemes: 32,
-        ..config()
+    let cfg = {
+        let mut c = config();
+        c.max_phonemes = 32;
+        c
     };
     let (mut s, _audio) = session(&cfg);
     let input = s.phoneme_input();
@@ -528,9 +539,10 @@ fn the_budget_refuses_beyond_max_phonemes_exactly_and_never_evicts_the_future() 
 #[test]
 fn a_million_phonemes_in_a_burst_keep_memory_bounded() {
     const BURST: usize = 1_000_000;
-    let cfg = SessionConfig {
-        max_phonemes: 512,
-        ..config()
+    let cfg = {
+        let mut c = config();
+        c.max_phonemes = 512;
+        c
     };
     let (mut s, mut audio) = session(&cfg);
     let input = s.phoneme_input();

@@ -219,8 +219,12 @@ fn rising_pitch_and_loudness_give_rising_vowel_peaks() {
     let mut means = Vec::new();
     for i in 1..=5 {
         let b = bake_clip(&format!("sweep_{i}"), &options(VoiceProfile::MALE));
-        for row in &b.frames {
-            assert!(row.iter().all(|w| (0.0..=1.0).contains(w)));
+        // The model's own output, before the rig clamps (and would map a NaN to 0).
+        for src in &b.sources {
+            assert!(
+                src.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w)),
+                "{src:?}"
+            );
         }
         means.push(mean_vowel_peak(&b));
     }

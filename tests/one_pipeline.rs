@@ -16,7 +16,7 @@ use lipsync::bake::{bake, BakeOptions, Baked};
 use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
 use lipsync::phoneme::Alphabet;
 use lipsync::rig::Rig;
-use lipsync::stream::{PushError, Session, SessionConfig, DEFAULT_MAX_PHONEMES};
+use lipsync::stream::{Mode, PushError, Session, SessionConfig, DEFAULT_MAX_PHONEMES};
 use lipsync::viseme::Viseme;
 
 fn root() -> PathBuf {
@@ -52,7 +52,7 @@ fn items(track: &PhonemeTrack) -> Vec<(String, f64, f64)> {
 fn config(rate: u32) -> SessionConfig {
     let mut c = SessionConfig::default();
     c.sample_rate = rate;
-    c.alphabet = "ipa".into();
+    c.alphabet = Some(Alphabet::Ipa);
     c.ring_s = 8.0;
     c
 }
@@ -283,9 +283,9 @@ fn frames_direct(s: &mut Session, count: usize) -> Vec<Vec<f32>> {
 fn both_modes_give_the_same_weights_directly_and_in_worker_mode() {
     let (samples, rate, track) = clip("male_normal");
     let count = (samples.len() as f64 / f64::from(rate) * 60.0) as usize;
-    for mode in ["phonemes", "audio_only"] {
+    for mode in [Mode::Phonemes, Mode::AudioOnly] {
         let mut cfg = config(rate);
-        cfg.mode = mode.into();
+        cfg.mode = mode;
         let (mut direct, mut audio) = Session::new(&cfg).expect("session");
         direct
             .phoneme_input()
@@ -295,7 +295,7 @@ fn both_modes_give_the_same_weights_directly_and_in_worker_mode() {
         direct.flush_audio();
         let expected = frames_direct(&mut direct, count);
         let moving = expected.iter().flatten().fold(0.0f32, |m, &w| m.max(w));
-        assert!(moving > 0.5, "{mode}: the mouth moves ({moving})");
+        assert!(moving > 0.5, "{mode:?}: the mouth moves ({moving})");
 
         let (session, mut audio) = Session::new(&cfg).expect("session");
         let input = session.phoneme_input();
@@ -305,7 +305,7 @@ fn both_modes_give_the_same_weights_directly_and_in_worker_mode() {
         sampler.flush_audio();
         let deadline = Instant::now() + Duration::from_secs(20);
         while !sampler.flush_done() {
-            assert!(Instant::now() < deadline, "{mode}: the worker did not flush");
+            assert!(Instant::now() < deadline, "{mode:?}: the worker did not flush");
             std::thread::sleep(Duration::from_millis(1));
         }
         let mut row = vec![0.0; sampler.channel_count()];
@@ -315,7 +315,7 @@ fn both_modes_give_the_same_weights_directly_and_in_worker_mode() {
             while !sampler.covers(t) {
                 assert!(
                     Instant::now() < deadline,
-                    "{mode}: the worker's window did not reach {t}"
+                    "{mode:?}: the worker's window did not reach {t}"
                 );
                 sampler.sample(t, &mut row).expect("sample");
                 std::thread::sleep(Duration::from_millis(1));
@@ -326,7 +326,7 @@ fn both_modes_give_the_same_weights_directly_and_in_worker_mode() {
         let (d, at) = max_diff(&got, &expected);
         assert!(
             d <= 1e-6,
-            "{mode}: worker differs from direct by {d} at frame {at}"
+            "{mode:?}: worker differs from direct by {d} at frame {at}"
         );
         drop(worker);
     }

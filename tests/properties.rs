@@ -170,13 +170,12 @@ const SYMBOLS: [&str; 16] = [
 ];
 
 fn test_config(max_phonemes: usize) -> SessionConfig {
-    SessionConfig {
-        sample_rate: RATE,
-        alphabet: "ipa".into(),
-        ring_s: 4.0,
-        max_phonemes,
-        ..SessionConfig::default()
-    }
+    let mut c = SessionConfig::default();
+    c.sample_rate = RATE;
+    c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
+    c.ring_s = 4.0;
+    c.max_phonemes = max_phonemes;
+    c
 }
 
 /// Deterministic voiced-ish audio with loudness and pitch changes.

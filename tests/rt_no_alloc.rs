@@ -95,11 +95,12 @@ fn running_stats_push_and_snapshot_do_not_allocate() {
 fn session_push_audio_update_and_sample_do_not_allocate() {
     use lipsync::stream::{Session, SessionConfig};
     let rate = 48_000;
-    let cfg = SessionConfig {
-        sample_rate: rate,
-        channels: 2,
-        alphabet: "ipa".into(),
-        ..SessionConfig::default()
+    let cfg = {
+        let mut c = SessionConfig::default();
+        c.sample_rate = rate;
+        c.channels = 2;
+        c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
+        c
     };
     let (mut session, mut audio) = Session::new(&cfg).expect("session");
     let input = session.phoneme_input();
@@ -144,10 +145,11 @@ fn session_push_audio_update_and_sample_do_not_allocate() {
 fn worker_mode_sampling_does_not_allocate() {
     use lipsync::stream::{Session, SessionConfig};
     let rate = 16_000;
-    let cfg = SessionConfig {
-        sample_rate: rate,
-        alphabet: "ipa".into(),
-        ..SessionConfig::default()
+    let cfg = {
+        let mut c = SessionConfig::default();
+        c.sample_rate = rate;
+        c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
+        c
     };
     let (session, mut audio) = Session::new(&cfg).expect("session");
     let input = session.phoneme_input();

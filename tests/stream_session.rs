@@ -29,12 +29,11 @@ fn clip(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
 
 /// Test sessions: IPA phonemes, and a ring long enough for a whole clip pushed at once.
 fn config(rate: u32) -> SessionConfig {
-    SessionConfig {
-        sample_rate: rate,
-        alphabet: "ipa".into(),
-        ring_s: 8.0,
-        ..SessionConfig::default()
-    }
+    let mut c = SessionConfig::default();
+    c.sample_rate = rate;
+    c.alphabet = Some(Alphabet::Ipa);
+    c.ring_s = 8.0;
+    c
 }
 
 fn symbol(label: &Label) -> String {
@@ -249,6 +248,7 @@ fn peak_weights_use_partial_audio_then_settle() {
     push_all(&mut audio, &samples[..(0.4 * f64::from(rate)) as usize]);
     s.sample(0.35, &mut out).expect("sample");
     let partial: Vec<f32> = out.clone();
+    let partial_sources = *s.last_sources();
     push_all(&mut audio, &samples[(0.4 * f64::from(rate)) as usize..]);
     s.sample(0.35, &mut out).expect("sample");
     let settled = out.clone();
@@ -281,6 +281,9 @@ fn peak_weights_use_partial_audio_then_settle() {
     );
     assert!(d < 1e-4, "settled differs from offline by {d}");
     assert!(partial.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w)));
+    assert!(partial_sources
+        .iter()
+        .all(|w| w.is_finite() && (0.0..=1.0).contains(w)));
     assert_ne!(partial, settled, "the partial mean was used, then replaced");
 }
 
@@ -369,9 +372,10 @@ fn clear_after_cancels_later_phonemes_and_the_mouth_relaxes_smoothly() {
 #[test]
 fn a_full_ring_drops_and_counts_and_keeps_the_clock() {
     let rate = 16_000;
-    let cfg = SessionConfig {
-        ring_s: 0.5,
-        ..config(rate)
+    let cfg = {
+        let mut c = config(rate);
+        c.ring_s = 0.5;
+        c
     };
     let (mut s, mut audio) = Session::new(&cfg).expect("session");
     let mut dropped = 0;
@@ -456,7 +460,11 @@ fn threads_push_and_sample_concurrently() {
         let mut t = 0.0;
         while t < dur * f64::from(repeats) {
             s.sample(t, &mut out).expect("sample");
-            assert!(out.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w)));
+            // The model's own output, before the rig's clamp.
+            assert!(s
+                .last_sources()
+                .iter()
+                .all(|w| w.is_finite() && (0.0..=1.0).contains(w)));
             t += 1.0 / 240.0;
         }
     });
@@ -528,9 +536,10 @@ fn interleaved_channels_are_downmixed_alike() {
         .map(|i| (symbol(&i.label), i.start_s, i.end_s))
         .collect();
     let run = |channels: u16| {
-        let cfg = SessionConfig {
-            channels,
-            ..config(rate)
+        let cfg = {
+            let mut c = config(rate);
+            c.channels = channels;
+            c
         };
         let (mut s, mut audio) = Session::new(&cfg).expect("session");
         s.phoneme_input().push_phonemes(&items).expect("push");
@@ -559,9 +568,10 @@ fn interleaved_channels_are_downmixed_alike() {
 #[test]
 fn audio_only_mode_drives_the_mouth_without_phonemes() {
     let (samples, rate, track) = clip("male_normal");
-    let cfg = SessionConfig {
-        mode: "audio_only".into(),
-        ..config(rate)
+    let cfg = {
+        let mut c = config(rate);
+        c.mode = lipsync::stream::Mode::AudioOnly;
+        c
     };
     let (mut s, mut audio) = Session::new(&cfg).expect("session");
     assert!(s.is_audio_only());

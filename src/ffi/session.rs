@@ -306,8 +306,8 @@ pub unsafe extern "C" fn lipsync_session_new(
             // SAFETY: non-NULL, and NUL-terminated by the caller's contract.
             unsafe { utf8(config_json, "config_json")? }
         };
-        let (session, audio) =
-            Session::from_json(json).map_err(|e| Failure::new(lipsync_status::InvalidConfig, e.0))?;
+        let (session, audio) = Session::from_json(json)
+            .map_err(|e| Failure::new(lipsync_status::InvalidConfig, e.to_string()))?;
         let rig = session.rig();
         let channel_names = (0..rig.channel_count())
             .map(|i| {

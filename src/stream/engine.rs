@@ -95,8 +95,8 @@ impl Engine {
     ) -> Result<Engine, SessionError> {
         match &r.audio_only {
             None => {
-                let analyzer = Analyzer::new(r.analyzer).map_err(|e| SessionError(e.to_string()))?;
-                let scratch = Analyzer::new(r.analyzer).map_err(|e| SessionError(e.to_string()))?;
+                let analyzer = Analyzer::new(r.analyzer).map_err(SessionError::Analyzer)?;
+                let scratch = Analyzer::new(r.analyzer).map_err(SessionError::Analyzer)?;
                 let hop = analyzer.hop_s();
                 let frames = history_frames.max((history_s / hop).ceil() as usize + 2);
                 Ok(Engine::Phonemes(Box::new(PhonemeEngine {
@@ -107,10 +107,8 @@ impl Engine {
                 })))
             }
             Some(c) => {
-                let estimator =
-                    AudioOnly::new(c.clone()).map_err(|e| SessionError(format!("audio_only: {e}")))?;
-                let scratch =
-                    AudioOnly::new(c.clone()).map_err(|e| SessionError(format!("audio_only: {e}")))?;
+                let estimator = AudioOnly::new(c.clone()).map_err(SessionError::AudioOnly)?;
+                let scratch = AudioOnly::new(c.clone()).map_err(SessionError::AudioOnly)?;
                 Ok(Engine::AudioOnly(Box::new(AudioOnlyEngine {
                     estimator,
                     scratch,

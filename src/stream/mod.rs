@@ -25,7 +25,7 @@ mod worker;
 
 pub use audio::{AudioClock, AudioInput};
 pub(crate) use config::Resolved;
-pub use config::{RigSpec, SessionConfig, VoiceSpec, DEFAULT_MAX_PHONEMES};
+pub use config::{ConfigError, SessionConfig, VoiceSpec, DEFAULT_MAX_PHONEMES};
 pub use phonemes::{PhonemeInput, PushError, MAX_TIME_S};
 pub(crate) use session::Build;
 pub use session::{Counters, Latency, Mode, SampleError, Session, SessionError};

@@ -10,7 +10,7 @@ use ringbuf::traits::{Consumer, Split};
 use ringbuf::{HeapCons, HeapRb};
 
 use super::audio::{AudioClock, AudioInput, Shared};
-use super::config::{Resolved, SessionConfig};
+use super::config::{ConfigError, Resolved, SessionConfig};
 use super::engine::Engine;
 use super::phonemes::{Budget, Message, PhonemeInput};
 use crate::rig::{Rig, SOURCE_COUNT};
@@ -20,15 +20,41 @@ const DRAIN_CHUNK: usize = 1024;
 
 /// Why a session could not be made.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SessionError(pub String);
+#[non_exhaustive]
+pub enum SessionError {
+    /// A setting is invalid (the key is named).
+    Config(ConfigError),
+    /// The analyzer refused its settings.
+    Analyzer(crate::analysis::ConfigError),
+    /// The audio-only estimator refused its settings or profiles.
+    AudioOnly(crate::audio_only::AudioOnlyError),
+}
 
 impl fmt::Display for SessionError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
+        match self {
+            SessionError::Config(e) => write!(f, "{e}"),
+            SessionError::Analyzer(e) => write!(f, "{e}"),
+            SessionError::AudioOnly(e) => write!(f, "audio_only: {e}"),
+        }
     }
 }
 
-impl std::error::Error for SessionError {}
+impl std::error::Error for SessionError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SessionError::Config(e) => Some(e),
+            SessionError::Analyzer(e) => Some(e),
+            SessionError::AudioOnly(e) => Some(e),
+        }
+    }
+}
+
+impl From<ConfigError> for SessionError {
+    fn from(e: ConfigError) -> Self {
+        SessionError::Config(e)
+    }
+}
 
 /// Why `sample` refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -175,7 +201,7 @@ impl Session {
     /// # Errors
     /// [`SessionError`] naming the invalid setting.
     pub fn new(config: &SessionConfig) -> Result<(Session, AudioInput), SessionError> {
-        let resolved = config.resolve().map_err(SessionError)?;
+        let resolved = config.resolve()?;
         let history_s = f64::from(config.history_s);
         Session::build(Build {
             resolved,
@@ -241,7 +267,7 @@ impl Session {
     /// # Errors
     /// [`SessionError`] naming the key or value at fault.
     pub fn from_json(json: &str) -> Result<(Session, AudioInput), SessionError> {
-        let config = SessionConfig::from_json(json).map_err(SessionError)?;
+        let config = SessionConfig::from_json(json)?;
         Session::new(&config)
     }
 
@@ -403,9 +429,13 @@ impl Session {
                 self.shared.evicted_phonemes.fetch_add(1, Ordering::Relaxed);
             }
         }
-        // Forget what lies wholly behind the sampling time's history.
-        if !self.keep_past && now.is_finite() {
-            let forgotten = self.engine.forget_before(now - self.history_s);
+        self.forget_past();
+    }
+
+    /// Forgets what lies wholly behind the sampling time's history, giving its room back.
+    fn forget_past(&mut self) {
+        if !self.keep_past && self.now_s.is_finite() {
+            let forgotten = self.engine.forget_before(self.now_s - self.history_s);
             self.budget.release(forgotten);
         }
     }
@@ -432,6 +462,7 @@ impl Session {
         self.update();
         self.now_s = self.now_s.max(t);
         self.shared.note_sampled(t);
+        self.forget_past();
         self.engine.sources_at(t, &mut self.sources);
         Ok(self.rig.apply(&self.sources, out))
     }

@@ -27,7 +27,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use lipsync::analysis::{Analyzer, AnalyzerConfig};
-use lipsync::synth::{accuracy_battery, render, score, PitchScore, Rendered};
+use lipsync_testkit::synth::{accuracy_battery, render, score, PitchScore, Rendered};
 
 /// Timed runs per analyzer and rate.
 const RUNS: usize = 15;

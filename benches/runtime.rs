@@ -19,7 +19,7 @@ use std::time::Instant;
 use cap::Cap;
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::{Session, SessionConfig};
-use lipsync::synth::{accuracy_battery, render};
+use lipsync_testkit::synth::{accuracy_battery, render};
 use ringbuf::traits::{Consumer, Producer, Split};
 
 /// Counts live heap bytes, to measure a session's footprint.

@@ -21,9 +21,7 @@ use std::path::{Path, PathBuf};
 use lipsync::audio_only::{AudioOnly, AudioOnlyConfig, Label, LabelledRecording, Profiles};
 use lipsync::viseme::Viseme;
 
-#[path = "../tests/support/audio_only_clips.rs"]
-mod clips;
-use clips::{labels, load, score, speech_dir, take, Clip, Score, VOICES};
+use lipsync_testkit::clips::{labels, load, score, speech_dir, take, Clip, Score, VOICES};
 
 /// The calibration takes a game would record: AAA (or AHH), IEE, UUU (or OHH), MMM, SSS.
 fn takes_from(clip: &Clip, labels: &[Label], seconds: f64) -> Vec<(Viseme, Vec<f32>)> {
@@ -61,7 +59,7 @@ fn fit(dirs: &[String]) -> Profiles {
     let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
     let recs: Vec<LabelledRecording<'_>> = clips.iter().zip(&labs).map(|(c, l)| c.recording(l)).collect();
     let started = std::time::Instant::now();
-    let p = Profiles::fit(&recs).expect("fit");
+    let p = lipsync_tools::train::fit(&recs).expect("fit");
     let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/audio_only/default_profiles.json");
     std::fs::write(&out, p.to_json() + "\n").expect("write");
     eprintln!("fit took {:.0} s", started.elapsed().as_secs_f64());

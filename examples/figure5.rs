@@ -14,8 +14,8 @@ use std::path::Path;
 use lipsync::bake::{bake, BakeOptions, Baked};
 use lipsync::coarticulation::{FastSpeech, Influence};
 use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
-use lipsync::plot::{plot_visemes, plot_visemes_with, PlotOptions};
 use lipsync::rig::Rig;
+use lipsync_tools::plot::{plot_visemes, plot_visemes_with, PlotOptions};
 
 fn bake_clip(name: &str, options: &BakeOptions) -> Result<Baked, Box<dyn Error>> {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/speech");

@@ -13,8 +13,8 @@ use std::path::Path;
 
 use lipsync::bake::{bake, BakeOptions};
 use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
-use lipsync::plot::plot_visemes;
 use lipsync::rig::Rig;
+use lipsync_tools::plot::plot_visemes;
 
 fn main() -> Result<(), Box<dyn Error>> {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/speech");

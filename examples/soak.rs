@@ -6,7 +6,7 @@
 //! cargo run --release --example soak -- --hours 24        # the full soak
 //! ```
 //!
-//! Audio is synthetic speech from `lipsync::synth` (voiced vowels with pitch glides, noise
+//! Audio is synthetic speech from `lipsync_testkit::synth` (voiced vowels with pitch glides, noise
 //! bursts, pauses; a pool of pre-rendered clips played in a random order at random levels) in
 //! random blocks of 64–2048 frames; random phonemes are pushed 1–3 s ahead of the audio, with
 //! an occasional barge-in (`clear_after`); the session is sampled at 60 fps of audio time.
@@ -20,7 +20,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use lipsync::stream::{Session, SessionConfig};
-use lipsync::synth::{render, Segment, Vowel};
+use lipsync_testkit::synth::{render, Segment, Vowel};
 
 struct Args {
     audio_s: f64,

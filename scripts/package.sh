@@ -13,7 +13,8 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 dist="${DIST:-$root/dist}"
 target_dir="${CARGO_TARGET_DIR:-$root/target}"
 
-cargo build --release --lib --manifest-path "$root/Cargo.toml"
+# The runtime only (`-p lipsync`): the tools crate is not shipped to the engines.
+cargo build --release -p lipsync --lib --manifest-path "$root/Cargo.toml"
 release="$target_dir/release"
 
 case "$(uname -s)-$(uname -m)" in

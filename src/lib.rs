@@ -16,11 +16,16 @@
 //! - [`schedule`]: the live phoneme set and its viseme timeline.
 //! - [`stream`]: the real-time session: audio ring, phoneme channel, `sample(t)`, worker mode.
 //! - [`formats`]: phoneme timing files (TextGrid, PocketSphinx JSON, Polly marks, TSV) and WAV.
-//! - [`synth`]: test signals with known F0, and a scorer for pitch tracks.
-//! - [`plot`]: viseme curves over time as a PNG, like the paper's Figure 5.
-//! - [`html`]: a self-contained browser preview page: player, curves, and a 2D mouth.
 //! - [`audio_only`]: visemes from audio alone (microphones), with a declared delay.
+//! - [`training`]: the audio-only classifier's network and optimiser (calibration runs it;
+//!   the profile trainer in `lipsync-tools` builds on it).
+//! - [`bake`]: the offline bake, a session fed the whole clip and sampled at a frame rate.
 //! - [`ffi`]: the C ABI (`include/lipsync.h`).
+//!
+//! This crate is what a game links, and nothing more. The offline tools (the `lipsync` CLI,
+//! batch baking, plots, the HTML preview, the audio-only profile trainer, the espeak-ng demo
+//! binding) are the workspace member `lipsync-tools`; synthetic voices and test helpers are
+//! `lipsync-testkit`.
 //!
 //! Thread safety is stated on each type. Nothing in this crate spawns a thread unless a type's
 //! documentation says so.
@@ -28,6 +33,11 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
+#[allow(
+    rustdoc::broken_intra_doc_links,
+    reason = "audio_only/mod.rs still links `Profiles::fit`, now `lipsync_tools::train::fit`; \
+              that file is being rewritten on another branch and gets the new link there"
+)]
 pub mod audio_only;
 pub mod bake;
 pub mod coarticulation;
@@ -35,13 +45,11 @@ pub mod expressive;
 #[allow(unsafe_code, reason = "the C ABI: every unsafe and no_mangle lives here")]
 pub mod ffi;
 pub mod formats;
-pub mod html;
 pub mod phoneme;
-pub mod plot;
 pub mod rig;
 pub mod schedule;
 pub mod stream;
-pub mod synth;
+pub mod training;
 pub mod viseme;
 
 /// The crate version, as in `Cargo.toml`.

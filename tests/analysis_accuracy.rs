@@ -4,7 +4,7 @@
 //! called voiced.
 
 use lipsync::analysis::{analyze_all, Analyzer, AnalyzerConfig};
-use lipsync::synth::{accuracy_battery, render, score, PitchScore, Segment, Vowel};
+use lipsync_testkit::synth::{accuracy_battery, render, score, PitchScore, Segment, Vowel};
 
 fn run(rate: u32, segments: &[Segment]) -> PitchScore {
     let signal = render(segments, rate, 7);

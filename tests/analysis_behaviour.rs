@@ -4,7 +4,7 @@
 use lipsync::analysis::{
     analyze_all, Analyzer, AnalyzerConfig, ConfigError, Frame, FrameHistory, StatsConfig, VoiceProfile,
 };
-use lipsync::synth::{render, score, Segment, Vowel};
+use lipsync_testkit::synth::{render, score, Segment, Vowel};
 
 fn config(rate: u32) -> AnalyzerConfig {
     AnalyzerConfig {

@@ -4,15 +4,11 @@
 //! `examples/audio_only_eval.rs` prints the per-voice table these thresholds sit under.
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
-use lipsync::audio_only::{
-    AudioOnly, AudioOnlyConfig, AudioOnlyError, CoarseClass, Label, LabelledRecording, Profiles,
-};
+use lipsync::audio_only::{AudioOnly, AudioOnlyConfig, AudioOnlyError, CoarseClass, Label, Profiles};
 use lipsync::stream::Session;
 use lipsync::viseme::Viseme;
 
-#[path = "support/audio_only_clips.rs"]
-mod clips;
-use clips::{cut, labels, speech_dir, take, Clip, VOICES};
+use lipsync_testkit::clips::{self, cut, labels, speech_dir, take, Clip, VOICES};
 
 #[global_allocator]
 static ALLOCATOR: AllocDisabler = AllocDisabler;
@@ -211,34 +207,6 @@ fn config_profiles_and_calibration_errors() {
         .expect("calibrate");
     assert!(cal.validate().is_ok());
     assert_ne!(cal, p);
-}
-
-#[test]
-fn fit_is_deterministic_and_learns_its_training_speech() {
-    let clips = [load("male_slow"), load("female_slow")];
-    let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
-    let recs: Vec<LabelledRecording<'_>> = clips.iter().zip(&labs).map(|(c, l)| c.recording(l)).collect();
-    let a = Profiles::fit(&recs).expect("fit");
-    let b = Profiles::fit(&recs).expect("fit again");
-    assert_eq!(a, b, "two fits of the same speech differ");
-    assert_ne!(a, Profiles::default());
-    let config = AudioOnlyConfig {
-        profiles: a,
-        ..AudioOnlyConfig::default()
-    };
-    let (agree, n) = score(&clips[0], &config);
-    let own = agree as f64 / n as f64;
-    assert!(own >= 0.75, "agreement on its own training clip {own:.3}");
-    let silent = vec![0.0f32; 16_000];
-    let none = [LabelledRecording {
-        samples: &silent,
-        sample_rate: 16_000,
-        labels: &labs[0],
-    }];
-    assert!(matches!(
-        Profiles::fit(&none),
-        Err(AudioOnlyError::Calibration(_))
-    ));
 }
 
 #[test]

@@ -17,8 +17,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
-use common::{lib_dir, require, root, run, scratch, stream_data};
+use lipsync_testkit::harness::{lib_dir, require, root, run, scratch, stream_data};
 
 /// The libraries rustc reports for the staticlib on Linux (as in `tests/c_abi.rs`).
 const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];

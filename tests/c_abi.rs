@@ -17,8 +17,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
-use common::{lib_dir, require, root, run, scratch, stream_data};
+use lipsync_testkit::harness::{lib_dir, require, root, run, scratch, stream_data};
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::ffi::*;

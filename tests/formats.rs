@@ -8,6 +8,7 @@ use lipsync::formats::{
     write_wav_mono_16, FormatErrorKind, Label, ParseOptions, PhonemeFormat, PhonemeTrack,
 };
 use lipsync::viseme::Viseme;
+use lipsync_testkit::Rng;
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -286,17 +287,6 @@ fn file_errors_name_the_path() {
     assert!(e.to_string().contains("bad.tsv:2: "), "{e}");
 }
 
-/// xorshift64*, so the fuzz cases are reproducible without a dependency.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-}
-
 #[test]
 fn no_input_panics() {
     let formats = [
@@ -329,9 +319,9 @@ fn no_input_panics() {
         // Random byte flips, through the byte entry point (invalid UTF-8 included).
         for _ in 0..300 {
             let mut b = bytes.to_vec();
-            for _ in 0..1 + rng.next() % 4 {
-                let i = (rng.next() % b.len() as u64) as usize;
-                b[i] = (rng.next() & 0xFF) as u8;
+            for _ in 0..1 + rng.next_u64() % 4 {
+                let i = (rng.next_u64() % b.len() as u64) as usize;
+                b[i] = (rng.next_u64() & 0xFF) as u8;
             }
             for f in formats {
                 if let Ok(t) = parse_phoneme_bytes(&b, f, &opts) {
@@ -341,7 +331,7 @@ fn no_input_panics() {
         }
     }
     // Garbage, deep nesting, huge lines.
-    let garbage: Vec<u8> = (0..4096).map(|_| (rng.next() & 0xFF) as u8).collect();
+    let garbage: Vec<u8> = (0..4096).map(|_| (rng.next_u64() & 0xFF) as u8).collect();
     let deep = format!("{}{}", "{\"w\":[".repeat(5000), "]}".repeat(5000));
     let huge = format!("0\t1\t{}\n", "A".repeat(1 << 20));
     let huge_grid = format!("File type = \"ooTextFile\"\n{}", "9".repeat(1 << 16));
@@ -450,11 +440,11 @@ fn wav_header_fuzz_never_panics() {
     let p = tmp("fuzz.wav");
     for _ in 0..400 {
         let mut b = bytes.clone();
-        for _ in 0..1 + rng.next() % 3 {
-            let i = (rng.next() % 44) as usize;
-            b[i] = (rng.next() & 0xFF) as u8;
+        for _ in 0..1 + rng.next_u64() % 3 {
+            let i = (rng.next_u64() % 44) as usize;
+            b[i] = (rng.next_u64() & 0xFF) as u8;
         }
-        let len = 1 + (rng.next() as usize % b.len());
+        let len = 1 + (rng.next_u64() as usize % b.len());
         std::fs::write(&p, &b[..len]).unwrap();
         if let Ok(a) = read_wav(&p) {
             assert!(a.channels > 0 && a.sample_rate > 0);

@@ -8,6 +8,7 @@ use lipsync::phoneme::{
     parse_symbol, split_ipa, Alphabet, Manner, Phone, PhonemeParser, Place, Stress, UnknownPolicy,
 };
 use lipsync::viseme::{visemes_for, Viseme};
+use lipsync_testkit::Rng;
 
 use Manner::{
     Affricate as Aff, Diphthong as Dip, Fricative as Fri, Glide as Gli, Liquid as Liq, Nasal as Nas,
@@ -209,18 +210,6 @@ fn unknown_symbols() {
     assert_eq!(lenient.last_unknown().map(|e| e.position()), Some(5));
 }
 
-/// A small deterministic generator (no dependency): xorshift64*.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-}
-
 #[test]
 fn garbage_never_panics() {
     let alphabet: Vec<char> = "aAeEiIoOuU@{}3:\"%=\\`?_#|<>+[]0123456789 \t\nˈˌːɪʊəɚɹʃʒθðŋɡg'\u{200D}\u{0329}\u{0361}\u{0303}ʰ˞-.,😀\u{FFFF}\u{10FFFF}ǅ"
@@ -230,9 +219,9 @@ fn garbage_never_panics() {
     let mut parser = PhonemeParser::new().with_unknown_policy(UnknownPolicy::Rest);
     let mut strict = PhonemeParser::new();
     for round in 0..20_000 {
-        let len = (rng.next() % 12) as usize;
+        let len = (rng.next_u64() % 12) as usize;
         let s: String = (0..len)
-            .filter_map(|_| alphabet.get((rng.next() % alphabet.len() as u64) as usize))
+            .filter_map(|_| alphabet.get((rng.next_u64() % alphabet.len() as u64) as usize))
             .collect();
         for a in Alphabet::ALL {
             if let Ok(p) = parse_symbol(&s, a) {

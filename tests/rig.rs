@@ -1,20 +1,14 @@
 //! Rig presets (exact names from `reference/rigs.md`), retargeting and JSON rigs.
 
-use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::rig::{Rig, Source, SOURCE_COUNT};
 use lipsync::viseme::Viseme;
+use lipsync_testkit::alloc::{allocations_in, AllocDisabler};
+use lipsync_testkit::Rng;
 
 // The allocation guard for this test binary, in the counting mode the crate's dev-dependency
 // enables (`warn_debug`, `warn_release`): a violation is counted per thread, not an abort.
 #[global_allocator]
 static ALLOC: AllocDisabler = AllocDisabler;
-
-/// Runs `f` with allocation forbidden; returns its result and this thread's violation count.
-fn allocations_in<R>(f: impl FnOnce() -> R) -> (R, u32) {
-    reset_violation_count();
-    let r = assert_no_alloc(f);
-    (r, violation_count())
-}
 
 const ARKIT_52: [&str; 52] = [
     "eyeBlinkLeft",
@@ -275,17 +269,6 @@ fn oculus_and_rhubarb_pick_the_expected_shape() {
         let s = one(Source::Viseme(v), 1.0);
         assert_eq!(argmax(&oculus, &out(&oculus, &s)), o, "{v}");
         assert_eq!(argmax(&rhubarb, &out(&rhubarb, &s)), r, "{v}");
-    }
-}
-
-/// xorshift64*, reproducible without a dependency.
-struct Rng(u64);
-impl Rng {
-    fn next_f32(&mut self) -> f32 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
     }
 }
 

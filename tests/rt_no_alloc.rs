@@ -5,20 +5,12 @@
 //! shipped library), in its counting mode (debug and release) so that a failure reports the
 //! path that allocated instead of aborting the whole run.
 
-use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::analysis::{Analyzer, AnalyzerConfig, FrameHistory, RunningStats, StatsConfig};
-use lipsync::synth::{accuracy_battery, render};
+use lipsync_testkit::alloc::{allocations_in, AllocDisabler};
+use lipsync_testkit::synth::{accuracy_battery, render};
 
 #[global_allocator]
 static ALLOCATOR: AllocDisabler = AllocDisabler;
-
-/// Runs `f` with allocation forbidden and returns how many (de)allocations it made on this
-/// thread (the counter is thread-local, so parallel tests do not interfere).
-fn allocations_in<R>(f: impl FnOnce() -> R) -> (R, u32) {
-    reset_violation_count();
-    let r = assert_no_alloc(f);
-    (r, violation_count())
-}
 
 #[test]
 fn the_guard_sees_allocations() {

@@ -1,6 +1,7 @@
 //! Mouth-shape profiles: the classifier over the normalised MFCC features (see [`super::mlp`]),
 //! class priors, each viseme's mean frame, and the speaker's expected cepstral mean and speech
-//! level. Fitting, calibration, and their JSON form.
+//! level. Calibration and the JSON form; fitting from scratch is `lipsync_tools::train::fit`,
+//! built on [`crate::training`].
 
 #![allow(
     clippy::needless_range_loop,
@@ -12,11 +13,10 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use super::features::{is_cep, FrontEnd, BASE, CENTRE, DIM, LEVEL_PRIOR_DB};
-use rayon::prelude::*;
-
-use super::mlp::{train, Network, Sample, TrainOptions, HIDDEN};
+use super::features::{is_cep, FrontEnd, BASE, CENTRE, DIM};
+use super::mlp::{train, Network, TrainOptions, HIDDEN};
 use super::{AudioOnlyError, CoarseClass, HOP_S, WINDOW_S};
+use crate::training::{label_at, labelled_frames, Frame, Normalisation};
 use crate::viseme::Viseme;
 
 /// The visemes that have a profile, in profile order. Tongue-only visemes (TTT, GK, L, N, RRR)
@@ -51,7 +51,8 @@ pub struct Label {
     pub end_s: f64,
 }
 
-/// A mono recording with its labels, for [`Profiles::fit`] and [`Profiles::calibrate`].
+/// A mono recording with its labels, for [`Profiles::calibrate`] (and the trainer in
+/// `lipsync-tools`).
 #[derive(Clone, Copy, Debug)]
 pub struct LabelledRecording<'a> {
     /// Mono samples.
@@ -77,9 +78,6 @@ struct Wire {
 /// The model the JSON describes (features, stacking, network shape).
 const FORMAT: &str = "lipsync-audio-only/2 mfcc12+level x5 mlp128";
 
-/// Networks in the built-in and fitted profiles: their average varies less with the random
-/// initialisation than any one of them.
-pub(crate) const ENSEMBLE: usize = 3;
 /// Most networks accepted in profiles JSON.
 const MAX_NETWORKS: usize = 8;
 
@@ -95,7 +93,7 @@ fn to_array<const N: usize>(v: &[f32]) -> Result<[f32; N], AudioOnlyError> {
 }
 
 /// Mouth-shape profiles for [`AudioOnly`](super::AudioOnly): built in ([`Profiles::default`]),
-/// fitted from labelled speech ([`Profiles::fit`]), or adapted to one speaker
+/// fitted from labelled speech (`lipsync_tools::train::fit`), or adapted to one speaker
 /// ([`Profiles::calibrate`]).
 ///
 /// They hold a small classifier (three perceptrons, each with one hidden layer of 128 units
@@ -139,95 +137,12 @@ impl Default for Profiles {
     }
 }
 
-fn profile_index(v: Viseme) -> Option<usize> {
-    PROFILED.iter().position(|&p| p == v)
-}
-
-fn label_at(labels: &[Label], t: f64) -> Option<usize> {
-    labels
-        .iter()
-        .find(|l| t >= l.start_s && t < l.end_s)
-        .and_then(|l| profile_index(l.viseme))
-}
-
 fn check(rec: &LabelledRecording<'_>) -> Result<(), AudioOnlyError> {
     if !super::SAMPLE_RATE_RANGE.contains(&rec.sample_rate) {
         return Err(AudioOnlyError::SampleRate(rec.sample_rate));
     }
     Ok(())
 }
-
-/// Cepstral mean normalisation in [`frames`].
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Cmn {
-    /// Raw features.
-    Off,
-    /// The runtime's running mean.
-    Running,
-    /// Fixed at the prior (calibration: takes of single mouth shapes).
-    Fixed,
-}
-
-/// Runs the front end over a recording; calls `f(frame_time_s, features)` per frame.
-fn frames(
-    rec: &LabelledRecording<'_>,
-    prior: &[f32; BASE],
-    level_db: f32,
-    cmn: Cmn,
-    mut f: impl FnMut(f64, &super::features::Features),
-) {
-    let mut fe = FrontEnd::new(rec.sample_rate, WINDOW_S, HOP_S, prior, level_db);
-    if cmn == Cmn::Fixed {
-        fe.freeze_mean();
-    }
-    let cmn = cmn != Cmn::Off;
-    let mut k = 0u64;
-    for &x in rec.samples {
-        if let Some(feat) = fe.push(x, cmn) {
-            f(k as f64 * f64::from(HOP_S), &feat);
-            k += 1;
-        }
-    }
-}
-
-/// Frames of every recording, with the profile index of each labelled speech frame: the
-/// stacked normalised features (`samples`, group = recording index) and the raw centre frame.
-fn labelled_frames(
-    recordings: &[LabelledRecording<'_>],
-    prior: &[f32; BASE],
-    level_db: f32,
-    cmn: Cmn,
-    mut raw_centre: impl FnMut(usize, &[f32]),
-) -> Vec<Sample> {
-    let mut out = Vec::new();
-    for (g, rec) in recordings.iter().enumerate() {
-        frames(rec, prior, level_db, cmn, |t, f| {
-            if let (true, Some(k)) = (f.speech, label_at(rec.labels, t)) {
-                raw_centre(k, &f.raw[CENTRE..CENTRE + BASE]);
-                out.push(Sample {
-                    x: f.normalised,
-                    label: k as u8,
-                    group: g as u32,
-                });
-            }
-        });
-    }
-    out
-}
-
-/// Training settings of [`Profiles::fit`]: a tenth of the recordings held out for early stopping.
-const FIT: TrainOptions<'static> = TrainOptions {
-    max_epochs: 60,
-    learning_rate: 1e-3,
-    batch: 256,
-    decay: 4e-4,
-    anchor: None,
-    hold_out_every: Some(10),
-    patience: 8,
-    max_steps: None,
-    classes: None,
-    seed: 1,
-};
 
 /// Speaker adaptation in [`Profiles::calibrate`]: a fixed number of gentle steps, whatever the
 /// length of the takes, pulled towards the profiles being adapted, with the loss over the
@@ -237,92 +152,41 @@ const CALIBRATION_LEARNING_RATE: f32 = 3e-4;
 const CALIBRATION_DECAY: f32 = 1e-2;
 
 impl Profiles {
-    /// Fits profiles from labelled speech of one or more speakers: the cepstral mean prior, the
-    /// speech level and each viseme's mean frame (pass 1), then the classifier on the stacked
-    /// normalised features (pass 2, through the same causal front end the runtime uses): three
-    /// networks from different seeds, trained in parallel on rayon's pool by minibatch Adam with
-    /// early stopping on every tenth recording. Deterministic. This is how the built-in profiles
-    /// were made. Allocates and takes seconds to minutes; not for the audio thread.
+    /// The front end over one recording, for [`crate::training::frames`] (which is the
+    /// documented way in: the front end is private to the audio-only mode).
     ///
     /// # Errors
-    /// [`AudioOnlyError::SampleRate`] for a rate outside 8–192 kHz,
-    /// [`AudioOnlyError::Calibration`] when no speech or too few labelled speech frames were
-    /// found.
-    pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyError> {
-        let mut prior = [0.0f64; BASE];
-        let mut level = 0.0f64;
-        let mut n_prior = 0usize;
-        for rec in recordings {
-            check(rec)?;
-            frames(rec, &[0.0; BASE], LEVEL_PRIOR_DB, Cmn::Off, |_, f| {
-                if f.speech {
-                    for (p, r) in prior.iter_mut().zip(&f.raw[CENTRE..]).take(BASE - 1) {
-                        *p += f64::from(*r);
-                    }
-                    level += f64::from(f.level_db);
-                    n_prior += 1;
-                }
-            });
+    /// [`AudioOnlyError::SampleRate`] for a rate outside 8–192 kHz.
+    #[doc(hidden)]
+    pub fn training_frames(
+        rec: &LabelledRecording<'_>,
+        prior: &[f32; BASE],
+        level_db: f32,
+        normalisation: Normalisation,
+        mut f: impl FnMut(&Frame),
+    ) -> Result<(), AudioOnlyError> {
+        check(rec)?;
+        let mut fe = FrontEnd::new(rec.sample_rate, WINDOW_S, HOP_S, prior, level_db);
+        if normalisation == Normalisation::Fixed {
+            fe.freeze_mean();
         }
-        if n_prior == 0 {
-            return Err(AudioOnlyError::Calibration("no speech in the recordings"));
-        }
-        let mut cepstral_mean = [0.0f32; BASE];
-        for (c, p) in cepstral_mean.iter_mut().zip(&prior) {
-            *c = (p / n_prior as f64) as f32;
-        }
-        let level_db = (level / n_prior as f64) as f32;
-        let mut sums = [[0.0f64; BASE]; PROFILE_COUNT];
-        let mut counts = [0usize; PROFILE_COUNT];
-        let samples = labelled_frames(recordings, &cepstral_mean, level_db, Cmn::Running, |k, raw| {
-            counts[k] += 1;
-            for (s, r) in sums[k].iter_mut().zip(raw) {
-                *s += f64::from(*r);
-            }
-        });
-        if samples.len() < DIM * 4 {
-            return Err(AudioOnlyError::Calibration("too few labelled speech frames"));
-        }
-        let total = samples.len() as f32;
-        let mut log_prior = [0.0f32; PROFILE_COUNT];
-        let mut class_means = [[0.0f32; BASE]; PROFILE_COUNT];
-        for k in 0..PROFILE_COUNT {
-            log_prior[k] = ((counts[k] as f32 + 1.0) / (total + PROFILE_COUNT as f32)).ln();
-            // A viseme never seen sits at the mean of all speech.
-            for i in 0..BASE {
-                class_means[k][i] = if counts[k] == 0 {
-                    cepstral_mean[i]
-                } else {
-                    (sums[k][i] / counts[k] as f64) as f32
-                };
+        let cmn = normalisation != Normalisation::Off;
+        let mut k = 0u64;
+        for &x in rec.samples {
+            if let Some(feat) = fe.push(x, cmn) {
+                let mut raw = [0.0; BASE];
+                raw.copy_from_slice(&feat.raw[CENTRE..CENTRE + BASE]);
+                f(&Frame {
+                    time_s: k as f64 * f64::from(HOP_S),
+                    speech: feat.speech,
+                    level_db: feat.level_db,
+                    raw,
+                    normalised: feat.normalised,
+                });
+                k += 1;
             }
         }
-        let hold_out = (recordings.len() >= 10).then_some(10);
-        let options = TrainOptions {
-            hold_out_every: hold_out,
-            max_epochs: if hold_out.is_some() { FIT.max_epochs } else { 20 },
-            ..FIT
-        };
-        let nets = (0..ENSEMBLE as u64)
-            .into_par_iter()
-            .map(|i| {
-                let seed = FIT.seed + i;
-                train(
-                    Network::init(&samples, seed),
-                    &samples,
-                    &TrainOptions { seed, ..options },
-                )
-            })
-            .collect();
-        let out = Profiles {
-            nets,
-            log_prior,
-            class_means,
-            cepstral_mean,
-            level_db,
-        };
-        out.validate()?;
-        Ok(out)
+        Ok(())
     }
 
     /// Adapts these profiles to one speaker from a short labelled recording ("say aaa, eee,
@@ -348,19 +212,18 @@ impl Profiles {
         let mut level = 0.0f64;
         let mut n_level = 0usize;
         for rec in recordings {
-            check(rec)?;
-            frames(rec, &self.cepstral_mean, self.level_db, Cmn::Off, |t, f| {
+            crate::training::frames(rec, &self.cepstral_mean, self.level_db, Normalisation::Off, |f| {
                 if f.speech {
                     level += f64::from(f.level_db);
                     n_level += 1;
-                    if let Some(k) = label_at(rec.labels, t) {
+                    if let Some(k) = label_at(rec.labels, f.time_s) {
                         n += 1;
                         for i in (0..BASE).filter(|&i| is_cep(i)) {
-                            offset[i] += f64::from(f.raw[CENTRE + i] - self.class_means[k][i]);
+                            offset[i] += f64::from(f.raw[i] - self.class_means[k][i]);
                         }
                     }
                 }
-            });
+            })?;
         }
         if n == 0 {
             return Err(AudioOnlyError::Calibration(
@@ -387,9 +250,9 @@ impl Profiles {
             recordings,
             &out.cepstral_mean,
             out.level_db,
-            Cmn::Fixed,
+            Normalisation::Fixed,
             |_, _| {},
-        );
+        )?;
         let recorded = samples.iter().fold(0u32, |m, s| m | 1 << s.label);
         let options = TrainOptions {
             max_epochs: usize::MAX,
@@ -397,8 +260,6 @@ impl Profiles {
             batch: 64,
             decay: CALIBRATION_DECAY,
             anchor: None,
-            hold_out_every: None,
-            patience: 0,
             max_steps: Some(CALIBRATION_STEPS),
             classes: Some(recorded),
             seed: 2,

@@ -41,10 +41,6 @@
 mod guard;
 mod calibration;
 mod cast;
-/// espeak-ng imports (feature `espeak`): Rust-side only, kept out of the header.
-/// cbindgen:ignore
-#[cfg(feature = "espeak")]
-pub mod espeak;
 mod result;
 mod session;
 

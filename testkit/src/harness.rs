@@ -1,7 +1,6 @@
-//! Shared by the cross-language tests (`tests/c_abi.rs`, `tests/bindings.rs`): where the built
-//! library is, tool checks, scratch dirs, command runs, and the clip-and-bake fixture they compare with.
-
-#![allow(dead_code, reason = "each test crate uses a different part of these helpers")]
+//! Shared by the cross-language and CLI tests (`tests/c_abi.rs`, `tests/bindings.rs`,
+//! `tools/tests/`): the repository root, where the built library is, tool checks, scratch dirs,
+//! command runs, and the clip-and-bake fixture they compare with.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -11,9 +10,11 @@ use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, Phonem
 use lipsync::phoneme::Alphabet;
 use lipsync::rig::Rig;
 
-/// The repository root.
+/// The repository (workspace) root: `tests/data`, `include`, `bindings` are under it.
 pub fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("testkit/ sits in the workspace root")
 }
 
 /// Where cargo put `liblipsync.{a,so}` for this test run: next to the test binary (cargo builds
@@ -43,9 +44,21 @@ pub fn require(tool: &str, version_arg: &str, package: &str) {
     );
 }
 
+/// Cargo's temp dir for tests, `target/tmp` (what `CARGO_TARGET_TMPDIR` gives an integration
+/// test), found from the running test binary (`target/<profile>/deps/…`).
+pub fn target_tmpdir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test binary path");
+    let profile_dir = exe
+        .ancestors()
+        .find(|d| d.file_name().is_some_and(|n| n == "deps" || n == "examples"))
+        .and_then(Path::parent)
+        .expect("the test binary runs from target/<profile>/deps");
+    profile_dir.parent().expect("target dir").join("tmp")
+}
+
 /// A fresh, empty scratch directory for `suite`/`name` under cargo's test temp dir.
 pub fn scratch(suite: &str, name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(suite).join(name);
+    let dir = target_tmpdir().join(suite).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch dir");
     dir
@@ -70,6 +83,7 @@ pub fn run(cmd: &mut Command, what: &str) -> String {
     check(out, what)
 }
 
+/// The phoneme symbol of a label, `_` for a pause.
 pub fn symbol(label: &Label) -> String {
     match label {
         Label::Phoneme { symbol, .. } => symbol.clone(),

@@ -24,9 +24,7 @@ const FORMATS: [PhonemeFormat; 5] = [
 ];
 
 fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
+    lipsync_testkit::harness::root().join("tests/data").join(name)
 }
 
 fn tmp(name: &str) -> PathBuf {

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lipsync::synth::{render, Segment, Vowel};
+use lipsync_testkit::synth::{render, Segment, Vowel};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_lipsync"))

@@ -13,7 +13,7 @@ fn bin() -> Command {
 }
 
 fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    lipsync_testkit::harness::root()
         .join("tests/data/speech")
         .join(name)
 }

@@ -6,11 +6,11 @@
 //! Run (Debian `libespeak-ng-dev`):
 //!
 //! ```sh
-//! cargo run --release --features espeak --example tts_npc -- "Halt! Who goes there?"
-//! cargo run --release --features espeak --example tts_npc -- --pitch 80 --amplitude 180 "Run!"
-//! cargo run --release --features espeak --example tts_npc -- --range-demo      # calm vs aroused
-//! cargo run --release --features espeak --example tts_npc -- --interrupt-at 1.0 "A long line…"
-//! cargo run --release --features espeak --example tts_npc -- --out curves.csv "Hello."
+//! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- "Halt! Who goes there?"
+//! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- --pitch 80 --amplitude 180 "Run!"
+//! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- --range-demo      # calm vs aroused
+//! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- --interrupt-at 1.0 "A long line…"
+//! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- --out curves.csv "Hello."
 //! ```
 //!
 //! Without a sound card it runs on a simulated playback clock (as fast as it can); with
@@ -24,9 +24,9 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use lipsync::ffi::espeak::{Espeak, TtsEvent, Voice};
 use lipsync::stream::{Session, SessionConfig};
 use lipsync::viseme::Viseme;
+use lipsync_tools::ffi::espeak::{Espeak, TtsEvent, Voice};
 
 /// Speak lines with espeak-ng and animate a mouth from them.
 #[derive(Parser, Debug)]

@@ -32,9 +32,9 @@
 
 use std::fmt::Write as _;
 
-use crate::bake::Baked;
-use crate::rig::SOURCE_COUNT;
-use crate::viseme::Viseme;
+use lipsync::bake::Baked;
+use lipsync::rig::SOURCE_COUNT;
+use lipsync::viseme::Viseme;
 
 /// The colour of each viseme's curve (indexed like [`Viseme::ALL`]), as in [`crate::plot`].
 const COLOURS: [&str; Viseme::COUNT] = [

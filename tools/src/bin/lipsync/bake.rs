@@ -13,10 +13,10 @@ use lipsync::analysis::VoiceProfile;
 use lipsync::bake::{bake, BakeError, BakeOptions, Baked, StatsSource};
 use lipsync::coarticulation::{FastSpeech, Influence};
 use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
-use lipsync::html::preview_html;
 use lipsync::phoneme::{Alphabet, UnknownPolicy};
-use lipsync::plot::plot_visemes;
 use lipsync::rig::Rig;
+use lipsync_tools::html::preview_html;
+use lipsync_tools::plot::plot_visemes;
 use rayon::prelude::*;
 
 use crate::CliError;

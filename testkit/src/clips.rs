@@ -1,6 +1,6 @@
 //! The held-out speech clips of the audio-only mode and how it is scored against the
-//! phoneme-driven output. One copy, included with `#[path]` by `tests/audio_only.rs` (the
-//! thresholds) and `examples/audio_only_eval.rs` (the table they sit under).
+//! phoneme-driven output. One copy, used by `tests/audio_only.rs` (the thresholds) and
+//! `examples/audio_only_eval.rs` (the table they sit under).
 
 use std::path::{Path, PathBuf};
 
@@ -32,8 +32,11 @@ pub const VOICES: [(&str, &[&str], &str); 4] = [
 
 /// A clip and its phoneme-driven reference, one source vector per 10 ms frame.
 pub struct Clip {
+    /// Mono samples.
     pub samples: Vec<f32>,
+    /// Their rate, Hz.
     pub rate: u32,
+    /// The phoneme-driven source weights per 10 ms frame.
     pub reference: Vec<[f32; SOURCE_COUNT]>,
 }
 
@@ -50,7 +53,7 @@ impl Clip {
 
 /// The committed clips: `tests/data/speech`.
 pub fn speech_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/speech")
+    crate::harness::root().join("tests/data/speech")
 }
 
 /// `dir/name.wav` and its reference: `bake` of `dir/name.tsv` at 100 fps on the paper rig.
@@ -107,9 +110,13 @@ pub fn labels(clip: &Clip) -> Vec<Label> {
 /// classes, an estimated rest counts as closed) and over every frame (rest merged into closed).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Score {
+    /// Speech frames whose coarse class agrees.
     pub speech_agree: usize,
+    /// Speech frames.
     pub speech: usize,
+    /// Frames that agree, rest merged into closed.
     pub all_agree: usize,
+    /// Frames.
     pub all: usize,
 }
 

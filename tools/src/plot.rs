@@ -17,9 +17,9 @@ use ab_glyph::{point, Font, FontRef, ScaleFont};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::bake::Baked;
-use crate::rig::SOURCE_COUNT;
-use crate::viseme::Viseme;
+use lipsync::bake::Baked;
+use lipsync::rig::SOURCE_COUNT;
+use lipsync::viseme::Viseme;
 
 /// Why a plot could not be written.
 #[derive(Debug)]

@@ -1,0 +1,46 @@
+//! The profile trainer (`lipsync_tools::train::fit`): deterministic, learns its training speech,
+//! refuses speechless input, and writes the one profiles JSON format the runtime loads.
+
+use lipsync::audio_only::{AudioOnlyConfig, AudioOnlyError, Label, LabelledRecording, Profiles};
+use lipsync_testkit::clips::{labels, load, score, speech_dir, Clip};
+use lipsync_tools::train::fit;
+
+fn clip(name: &str) -> Clip {
+    load(&speech_dir(), name)
+}
+
+#[test]
+fn fit_is_deterministic_and_learns_its_training_speech() {
+    let clips = [clip("male_slow"), clip("female_slow")];
+    let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
+    let recs: Vec<LabelledRecording<'_>> = clips.iter().zip(&labs).map(|(c, l)| c.recording(l)).collect();
+    let a = fit(&recs).expect("fit");
+    let b = fit(&recs).expect("fit again");
+    assert_eq!(a, b, "two fits of the same speech differ");
+    assert_ne!(a, Profiles::default());
+    // The runtime loads what the trainer fitted, unchanged, through the one JSON format.
+    assert_eq!(
+        Profiles::from_json(&a.to_json()).expect("fitted profiles parse"),
+        a
+    );
+    let config = AudioOnlyConfig {
+        profiles: a,
+        ..AudioOnlyConfig::default()
+    };
+    let s = score(&clips[0], &config);
+    let own = s.speech_agree as f64 / s.speech as f64;
+    assert!(own >= 0.75, "agreement on its own training clip {own:.3}");
+    let silent = vec![0.0f32; 16_000];
+    let none = [LabelledRecording {
+        samples: &silent,
+        sample_rate: 16_000,
+        labels: &labs[0],
+    }];
+    assert!(matches!(fit(&none), Err(AudioOnlyError::Calibration(_))));
+    let bad_rate = [LabelledRecording {
+        samples: &silent,
+        sample_rate: 1,
+        labels: &labs[0],
+    }];
+    assert!(matches!(fit(&bad_rate), Err(AudioOnlyError::SampleRate(1))));
+}

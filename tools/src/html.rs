@@ -30,7 +30,7 @@
 //! Thread safety: [`preview_html`] is a pure function; call it from any thread. It allocates
 //! (the page holds the whole WAV file): keep it off the audio thread.
 
-use std::fmt::Write as _;
+use serde::Serialize;
 
 use lipsync::bake::Baked;
 use lipsync::rig::SOURCE_COUNT;
@@ -92,10 +92,12 @@ fn escape_html(text: &str) -> String {
     out
 }
 
-/// A JSON value safe inside `<script>`: every `<` becomes `\u003c` (it only occurs in strings),
-/// so no `</script>` or `<!--` can end or confuse the script.
-fn script_json(value: &serde_json::Value) -> String {
-    value.to_string().replace('<', "\\u003c")
+/// `value` as JSON safe inside `<script>`: every `<` becomes `\u003c` (it only occurs in
+/// strings), so no `</script>` or `<!--` can end or confuse the script.
+fn script_json(value: &impl Serialize) -> String {
+    serde_json::to_string(value)
+        .unwrap_or_else(|_| "null".into())
+        .replace('<', "\\u003c")
 }
 
 /// A weight rounded to 4 decimals for the page (the curves do not need more).
@@ -104,35 +106,38 @@ fn round4(w: f32) -> f64 {
     (w * 1e4).round() / 1e4
 }
 
-/// The page's data: fps, duration, viseme names and colours, the source frames flattened
-/// (`SOURCE_COUNT` per frame), and the phonemes as `[start, end, label]` (silences left out).
-fn page_data(baked: &Baked) -> serde_json::Value {
-    let mut flat = String::with_capacity(baked.sources.len() * SOURCE_COUNT * 5 + 2);
-    flat.push('[');
-    for (i, w) in baked.sources.iter().flatten().enumerate() {
-        if i > 0 {
-            flat.push(',');
-        }
-        let _ = write!(flat, "{}", round4(*w));
+/// The page's data, read by its script as `DATA`.
+#[derive(Serialize)]
+struct PageData<'a> {
+    fps: f64,
+    duration: f64,
+    /// Sources per frame in `sources` (`SOURCE_COUNT`).
+    stride: usize,
+    /// Viseme names, in `Viseme::ALL` order, and their curve colours.
+    visemes: Vec<&'static str>,
+    colours: &'static [&'static str],
+    /// The source frames flattened, `stride` per frame.
+    sources: Vec<f64>,
+    /// `[start, end, label]` per phoneme (silences left out).
+    phonemes: Vec<(f64, f64, &'a str)>,
+}
+
+fn page_data(baked: &Baked) -> PageData<'_> {
+    PageData {
+        fps: baked.fps,
+        duration: baked.duration_s,
+        stride: SOURCE_COUNT,
+        visemes: Viseme::ALL.iter().map(|v| v.name()).collect(),
+        colours: &COLOURS,
+        sources: baked.sources.iter().flatten().map(|w| round4(*w)).collect(),
+        phonemes: baked
+            .units
+            .iter()
+            .zip(&baked.labels)
+            .filter(|(u, l)| l.as_str() != "_" && u.start_s.is_finite() && u.end_s.is_finite())
+            .map(|(u, l)| (u.start_s, u.end_s, l.as_str()))
+            .collect(),
     }
-    flat.push(']');
-    let sources: serde_json::Value = serde_json::from_str(&flat).unwrap_or_default();
-    let phonemes: Vec<serde_json::Value> = baked
-        .units
-        .iter()
-        .zip(&baked.labels)
-        .filter(|(u, l)| l.as_str() != "_" && u.start_s.is_finite() && u.end_s.is_finite())
-        .map(|(u, l)| serde_json::json!([u.start_s, u.end_s, l]))
-        .collect();
-    serde_json::json!({
-        "fps": baked.fps,
-        "duration": baked.duration_s,
-        "stride": SOURCE_COUNT,
-        "visemes": Viseme::ALL.iter().map(|v| v.name()).collect::<Vec<_>>(),
-        "colours": COLOURS,
-        "sources": sources,
-        "phonemes": phonemes,
-    })
 }
 
 /// The preview page of `baked` with `wav` (the WAV file's bytes, as read from disk) embedded

@@ -321,3 +321,45 @@ fn errors_are_one_line_naming_the_file() {
     let o = run(&[dir.as_os_str()]);
     assert_one_line_error(&o, "--out-dir");
 }
+
+#[test]
+fn csv_quotes_channel_names_with_commas_and_quotes() {
+    let dir = temp_dir("csv-quoting");
+    let rig = dir.join("rig.json");
+    std::fs::write(
+        &rig,
+        r#"{"channels": ["jaw, open", "say \"ah\"", "plain"],
+            "map": {"AAA": [["say \"ah\"", 1.0]], "MMM": [["plain", 1.0]], "jaw": [["jaw, open", 1.0]]}}"#,
+    )
+    .expect("rig");
+    let csv = dir.join("out.csv");
+    bake_kids(&csv, &["--rig", rig.to_str().expect("utf-8 path")]);
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    // RFC 4180: a field with a comma or a quote is quoted, and its quotes doubled.
+    assert_eq!(
+        text.lines().next(),
+        Some(r#"time_s,"jaw, open","say ""ah""",plain"#),
+        "header as written"
+    );
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .expect("header")
+        .iter()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(header, ["time_s", "jaw, open", "say \"ah\"", "plain"]);
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
+    let frames = (duration_s(&data("kids_door.wav")) * FPS).floor() as usize + 1;
+    assert_eq!(rows.len(), frames);
+    assert!(
+        rows.iter().all(|r| r.len() == 4),
+        "every row has the header's four fields"
+    );
+    // The jaw opens somewhere in speech: the quoted column carries the weights.
+    let jaw_max = rows
+        .iter()
+        .map(|r| r[1].parse::<f32>().expect("weight"))
+        .fold(0.0f32, f32::max);
+    assert!(jaw_max > 0.3, "jaw column peaks at {jaw_max}");
+}

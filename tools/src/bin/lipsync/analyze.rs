@@ -66,8 +66,8 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         }
         Some(out) => {
             let text = match extension(out).as_deref() {
-                Some("csv") => to_csv(&frames),
-                Some("json") => to_json(&frames, config, lookahead_s)?,
+                Some("csv") => to_csv(&frames)?,
+                Some("json") => to_json(&frames, config, lookahead_s)?.into_bytes(),
                 _ => return Err(CliError::at(out, "output must end in .csv or .json")),
             };
             std::fs::write(out, text).map_err(|e| CliError::at(out, format!("cannot write: {e}")))
@@ -82,32 +82,44 @@ fn extension(path: &Path) -> Option<String> {
 }
 
 /// CSV: the four required columns first, then confidence, validity and the running statistics.
-fn to_csv(frames: &[Frame]) -> String {
-    let mut s = String::with_capacity(frames.len() * 96);
-    s.push_str(
-        "time_s,f0_hz,voiced,rms_db,confidence,valid,\
-         f0_mean_hz,f0_low_hz,f0_high_hz,rms_mean_db,rms_low_db,rms_high_db\n",
-    );
+fn to_csv(frames: &[Frame]) -> Result<Vec<u8>, CliError> {
+    let mut w = csv::Writer::from_writer(Vec::with_capacity(frames.len() * 96));
+    let encode = |e: csv::Error| CliError::plain(format!("cannot encode CSV: {e}"));
+    w.write_record([
+        "time_s",
+        "f0_hz",
+        "voiced",
+        "rms_db",
+        "confidence",
+        "valid",
+        "f0_mean_hz",
+        "f0_low_hz",
+        "f0_high_hz",
+        "rms_mean_db",
+        "rms_low_db",
+        "rms_high_db",
+    ])
+    .map_err(encode)?;
     for f in frames {
         let st = &f.stats;
-        let _ = writeln!(
-            s,
-            "{:.3},{:.2},{},{:.2},{:.3},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.2}",
-            f.time_s,
-            f.f0_hz,
-            u8::from(f.voiced),
-            f.rms_db,
-            f.confidence,
-            u8::from(f.valid),
-            st.f0_mean_hz,
-            st.f0_low_hz,
-            st.f0_high_hz,
-            st.rms_mean_db,
-            st.rms_low_db,
-            st.rms_high_db
-        );
+        w.write_record([
+            format!("{:.3}", f.time_s),
+            format!("{:.2}", f.f0_hz),
+            u8::from(f.voiced).to_string(),
+            format!("{:.2}", f.rms_db),
+            format!("{:.3}", f.confidence),
+            u8::from(f.valid).to_string(),
+            format!("{:.2}", st.f0_mean_hz),
+            format!("{:.2}", st.f0_low_hz),
+            format!("{:.2}", st.f0_high_hz),
+            format!("{:.2}", st.rms_mean_db),
+            format!("{:.2}", st.rms_low_db),
+            format!("{:.2}", st.rms_high_db),
+        ])
+        .map_err(encode)?;
     }
-    s
+    w.into_inner()
+        .map_err(|e| CliError::plain(format!("cannot encode CSV: {e}")))
 }
 
 fn to_json(frames: &[Frame], config: AnalyzerConfig, lookahead_s: f64) -> Result<String, CliError> {

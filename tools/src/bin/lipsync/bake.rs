@@ -300,24 +300,28 @@ fn push_weight(s: &mut String, w: f32) {
     }
 }
 
-/// CSV: `time_s,<channel>,…`, one row per frame, frame `i` at `i / fps`.
-fn to_csv(baked: &Baked) -> String {
-    let mut s = String::with_capacity(baked.frames.len() * (10 + 3 * baked.channels.len()));
-    s.push_str("time_s");
-    for c in &baked.channels {
-        s.push(',');
-        s.push_str(c);
-    }
-    s.push('\n');
+/// CSV: `time_s,<channel>,…`, one row per frame, frame `i` at `i / fps`. Channel names are
+/// quoted as RFC 4180 asks (a custom rig may name a channel `jaw, open` or `say "ah"`).
+fn to_csv(baked: &Baked) -> Result<Vec<u8>, CliError> {
+    let buf = Vec::with_capacity(baked.frames.len() * (10 + 3 * baked.channels.len()));
+    let mut w = csv::Writer::from_writer(buf);
+    let encode = |e: csv::Error| CliError::plain(format!("cannot encode CSV: {e}"));
+    w.write_record(std::iter::once("time_s").chain(baked.channels.iter().map(String::as_str)))
+        .map_err(encode)?;
+    let mut field = String::new();
     for (i, row) in baked.frames.iter().enumerate() {
-        let _ = write!(s, "{:.6}", i as f64 / baked.fps);
-        for &w in row {
-            s.push(',');
-            push_weight(&mut s, w);
+        field.clear();
+        let _ = write!(field, "{:.6}", i as f64 / baked.fps);
+        w.write_field(&field).map_err(encode)?;
+        for &weight in row {
+            field.clear();
+            push_weight(&mut field, weight);
+            w.write_field(&field).map_err(encode)?;
         }
-        s.push('\n');
+        w.write_record(None::<&[u8]>).map_err(encode)?;
     }
-    s
+    w.into_inner()
+        .map_err(|e| CliError::plain(format!("cannot encode CSV: {e}")))
 }
 
 /// JSON: `{"fps": …, "channels": […], "frames": [[…], …]}`.
@@ -345,8 +349,8 @@ fn to_json(baked: &Baked) -> Result<String, CliError> {
 
 fn write_output(baked: &Baked, out: &Path, format: OutFormat) -> Result<(), CliError> {
     let text = match format {
-        OutFormat::Csv => to_csv(baked),
-        OutFormat::Json => to_json(baked)?,
+        OutFormat::Csv => to_csv(baked)?,
+        OutFormat::Json => to_json(baked)?.into_bytes(),
     };
     std::fs::write(out, text).map_err(|e| CliError::at(out, format!("cannot write: {e}")))
 }

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The README's test command: on a fresh Debian machine with only Rust, installs the Debian
+# packages the tests need (once; as root, or through sudo) and runs every test of the workspace.
+#
+#   bash scripts/test.sh              # install what is missing, then cargo test --workspace --release
+#   bash scripts/test.sh --install    # only install the packages (what .ci/run does before its gates)
+#   bash scripts/test.sh -- ARGS…     # extra arguments for cargo test (e.g. -- --test c_abi)
+#
+# Packages: ALSA headers (the cpal feature), espeak-ng and its headers (test clips, the TTS
+# example), sox (clip resampling), valgrind, gcc and g++ (the C ABI and C++ wrapper tests), Mono
+# (the Unity binding's tests), Chromium (the browser preview test).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(libasound2-dev libespeak-ng-dev espeak-ng sox valgrind gcc g++ mono-mcs mono-runtime chromium)
+
+install_packages() {
+  local missing=() pkg
+  for pkg in "${PACKAGES[@]}"; do
+    dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+  done
+  ((${#missing[@]})) || return 0
+  local sudo=()
+  if [[ $(id -u) -ne 0 ]]; then
+    if ! command -v sudo >/dev/null 2>&1; then
+      echo "scripts/test.sh: the tests need the Debian packages ${missing[*]}; installing them" >&2
+      echo "  needs root, and this is not root and has no sudo. Run as root, or install them:" >&2
+      echo "  apt-get install ${missing[*]}" >&2
+      exit 1
+    fi
+    sudo=(sudo)
+  fi
+  echo "==> apt-get install ${missing[*]}"
+  if ! "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq ||
+    ! "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null; then
+    echo "scripts/test.sh: could not install ${missing[*]} (root or sudo rights needed)" >&2
+    exit 1
+  fi
+}
+
+install_packages
+if [[ ${1:-} == --install ]]; then
+  exit 0
+fi
+[[ ${1:-} == -- ]] && shift
+echo "==> cargo test --workspace --release $*"
+exec cargo test --workspace --release "$@"

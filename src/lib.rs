@@ -33,11 +33,6 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
-#[allow(
-    rustdoc::broken_intra_doc_links,
-    reason = "audio_only/mod.rs still links `Profiles::fit`, now `lipsync_tools::train::fit`; \
-              that file is being rewritten on another branch and gets the new link there"
-)]
 pub mod audio_only;
 pub mod bake;
 pub mod coarticulation;

@@ -27,8 +27,9 @@
 //! silence, clipping): `process` is real-time safe and may run on the audio thread. An
 //! [`AudioOnly`] is `Send` and driven by one thread at a time (`&mut self`); to read the
 //! sources from another thread, copy them out of `on_frame` into your own hand-off (e.g. the
-//! session's triple buffer). [`Profiles`] are plain data (`Send + Sync`); [`Profiles::fit`] and
-//! [`Profiles::calibrate`] allocate and belong on a loading or worker thread.
+//! session's triple buffer). [`Profiles`] are plain data (`Send + Sync`); [`Profiles::calibrate`]
+//! (and the trainer, `lipsync_tools::train::fit`) allocate and belong on a loading or worker
+//! thread.
 
 mod features;
 mod mlp;

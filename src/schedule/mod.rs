@@ -159,7 +159,7 @@ impl Stored {
 
 /// What [`Scheduler::add`] did with a phoneme.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Added {
+pub(crate) enum Added {
     /// Scheduled in time.
     InTime,
     /// Scheduled, but its onset had passed: it rises from the current weight.

@@ -16,7 +16,7 @@ use crate::phoneme::{Alphabet, Phone, PhonemeError, PhonemeParser, Stress, Unkno
 use crate::rig::{Rig, SOURCE_COUNT};
 pub use crate::schedule::peak_weight;
 use crate::schedule::{Item, F0_WIDEN_S};
-use crate::stream::{Build, Session};
+use crate::stream::{Build, Session, SessionError};
 
 /// Where Eq. 1–2 take F̄, F_min, F_max, Ī, I_min, I_max from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -41,11 +41,40 @@ pub struct ModelConfig {
 
 impl ModelConfig {
     /// Checks every parameter.
-    pub fn validate(&self) -> Result<(), String> {
-        self.weights.validate().map_err(str::to_string)?;
-        self.coarticulation.validate()
+    ///
+    /// # Errors
+    /// [`ModelError`] naming the parameter at fault.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        self.weights.validate().map_err(ModelError::Weights)?;
+        self.coarticulation
+            .validate()
+            .map_err(|message| ModelError::Coarticulation { message })
     }
 }
+
+/// Why a model parameter was refused.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// The Eq. 1–2 weights are not `0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1`.
+    Weights(&'static str),
+    /// A coarticulation parameter is out of range (the message names it).
+    Coarticulation {
+        /// What is wrong, naming the parameter.
+        message: String,
+    },
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ModelError::Weights(m) => f.write_str(m),
+            ModelError::Coarticulation { message } => f.write_str(message),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
 
 /// Options of [`bake`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,13 +108,20 @@ impl Default for BakeOptions {
 
 /// Why a bake failed.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum BakeError {
     /// The analyzer refused the audio's format or its settings.
     Analyzer(ConfigError),
     /// A phoneme symbol is unknown (under [`UnknownPolicy::Error`]).
     Phoneme(PhonemeError),
-    /// A model parameter or option is invalid.
-    Config(String),
+    /// A model parameter is invalid.
+    Model(ModelError),
+    /// The frame rate is not within (0, 1000].
+    Fps(f64),
+    /// The session the bake runs refused (it names the setting).
+    Session(SessionError),
+    /// The track holds more phonemes than a session can (1 000 000).
+    TooManyPhonemes(usize),
 }
 
 impl fmt::Display for BakeError {
@@ -93,7 +129,10 @@ impl fmt::Display for BakeError {
         match self {
             BakeError::Analyzer(e) => write!(f, "{e}"),
             BakeError::Phoneme(e) => write!(f, "{e}"),
-            BakeError::Config(e) => f.write_str(e),
+            BakeError::Model(e) => write!(f, "{e}"),
+            BakeError::Fps(fps) => write!(f, "fps {fps} must be within (0, 1000]"),
+            BakeError::Session(e) => write!(f, "{e}"),
+            BakeError::TooManyPhonemes(n) => write!(f, "{n} phonemes is more than a session holds (1000000)"),
         }
     }
 }
@@ -246,12 +285,9 @@ pub fn bake(
     options: &BakeOptions,
 ) -> Result<Baked, BakeError> {
     if !(options.fps.is_finite() && options.fps > 0.0 && options.fps <= 1000.0) {
-        return Err(BakeError::Config(format!(
-            "fps {} must be within (0, 1000]",
-            options.fps
-        )));
+        return Err(BakeError::Fps(options.fps));
     }
-    options.model.validate().map_err(BakeError::Config)?;
+    options.model.validate().map_err(BakeError::Model)?;
     let analyzer = AnalyzerConfig {
         sample_rate,
         ..options.analyzer
@@ -290,7 +326,7 @@ pub fn bake(
         history_frames: 0,
         keep_past: true,
     })
-    .map_err(|e| BakeError::Config(e.to_string()))?;
+    .map_err(BakeError::Session)?;
     if let Some(stats) = fixed_stats {
         session.set_fixed_stats(stats);
     }
@@ -298,7 +334,7 @@ pub fn bake(
     session
         .phoneme_input()
         .push_items(&only_items)
-        .map_err(|e| BakeError::Config(e.to_string()))?;
+        .map_err(|_| BakeError::TooManyPhonemes(only_items.len()))?;
 
     // A frame is final once every phoneme whose curve reaches it has its audio analysed: the
     // longest onset, the longest phoneme, and the weight's settling time.

@@ -423,7 +423,7 @@ impl SessionConfig {
         };
         model
             .validate()
-            .map_err(|e| ConfigError::invalid("coarticulation", e))?;
+            .map_err(|e| ConfigError::invalid("coarticulation", e.to_string()))?;
         let audio_only = match self.mode {
             Mode::Phonemes => None,
             Mode::AudioOnly => {

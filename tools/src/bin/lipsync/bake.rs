@@ -227,7 +227,7 @@ fn job(args: &BakeArgs) -> Result<Job, CliError> {
         "never" => FastSpeech::Never,
         _ => FastSpeech::Auto,
     };
-    options.model.validate().map_err(CliError::plain)?;
+    options.model.validate().map_err(|e| CliError::plain(e.to_string()))?;
     let format = PhonemeFormat::from_name(&args.phoneme_format)
         .ok_or_else(|| CliError::plain(format!("unknown phoneme format '{}'", args.phoneme_format)))?;
     let parse = ParseOptions {
@@ -268,7 +268,7 @@ fn bake_file(wav: &Path, phonemes: &Path, job: &Job) -> Result<Baked, CliError> 
     .map_err(|e| match e {
         BakeError::Phoneme(p) => CliError::at(phonemes, format!("{p}{}", symbol_time(&track, p.position()))),
         BakeError::Analyzer(a) => CliError::at(wav, a.to_string()),
-        BakeError::Config(c) => CliError::plain(c),
+        other => CliError::plain(other.to_string()),
     })
 }
 

@@ -68,13 +68,12 @@ fn clip(rate: u32) -> Rendered {
 }
 
 fn lipsync_config(rate: u32) -> AnalyzerConfig {
-    AnalyzerConfig {
-        sample_rate: rate,
-        hop_s: HOP_S,
-        fmin_hz: FMIN_HZ,
-        fmax_hz: FMAX_HZ,
-        ..AnalyzerConfig::default()
-    }
+    let mut c = AnalyzerConfig::default();
+    c.sample_rate = rate;
+    c.hop_s = HOP_S;
+    c.fmin_hz = FMIN_HZ;
+    c.fmax_hz = FMAX_HZ;
+    c
 }
 
 /// lipsync over the whole clip, into `track`.

@@ -16,7 +16,7 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use lipsync::analysis::{analyze_all, AnalyzerConfig};
+use lipsync::analysis::analyze_all;
 use lipsync::bake::{bake, BakeOptions};
 use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat, PhonemeTrack, TimedLabel};
 use lipsync::rig::Rig;
@@ -102,9 +102,10 @@ fn main() -> Result<(), Box<dyn Error>> {
         let baked = bake(black_box(&samples), rate, &track, &rig, &options)?;
         total.push(t.elapsed());
         black_box(baked);
-        let config = AnalyzerConfig {
-            sample_rate: rate,
-            ..options.analyzer
+        let config = {
+            let mut c = options.analyzer;
+            c.sample_rate = rate;
+            c
         };
         let t = Instant::now();
         black_box(analyze_all(black_box(&samples), config)?);

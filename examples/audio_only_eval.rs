@@ -77,12 +77,14 @@ fn main() {
     let dir = speech_dir();
     // Spelled out (the defaults, with overrides for tuning) so that a fit never parses the
     // built-in profiles it replaces.
-    let base = AudioOnlyConfig {
-        sample_rate: 16_000,
-        lookahead_frames: env_or("AO_LOOKAHEAD", 0),
-        temperature: env_or("AO_TEMP", 1.0),
-        prior_weight: env_or("AO_PRIOR", 0.0),
-        profiles: fitted.unwrap_or_default(),
+    let base = {
+        let mut c = AudioOnlyConfig::default();
+        c.sample_rate = 16_000;
+        c.lookahead_frames = env_or("AO_LOOKAHEAD", 0);
+        c.temperature = env_or("AO_TEMP", 1.0);
+        c.prior_weight = env_or("AO_PRIOR", 0.0);
+        c.profiles = fitted.unwrap_or_default();
+        c
     };
     println!(
         "delay {:.1} ms (window/2 12.5 ms + context 40 ms + smoothing 30 ms + {} extra frames)",
@@ -116,9 +118,10 @@ fn main() {
             started.elapsed().as_secs_f64(),
             cal_clip.samples.len() as f64 / f64::from(cal_clip.rate),
         ));
-        let cal_config = AudioOnlyConfig {
-            profiles: calibrated,
-            ..base.clone()
+        let cal_config = {
+            let mut c = base.clone();
+            c.profiles = calibrated;
+            c
         };
         let (mut d, mut c) = (Score::default(), Score::default());
         for t in tests {
@@ -159,9 +162,10 @@ fn main() {
         for t in tests {
             let clip = load(&dir, t);
             for (r, p) in row.iter_mut().zip([&from_takes, &twice, &thrice]) {
-                let config = AudioOnlyConfig {
-                    profiles: p.clone(),
-                    ..base.clone()
+                let config = {
+                    let mut c = base.clone();
+                    c.profiles = p.clone();
+                    c
                 };
                 *r += score(&clip, &config);
             }

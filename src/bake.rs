@@ -78,6 +78,7 @@ impl std::error::Error for ModelError {}
 
 /// Options of [`bake`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct BakeOptions {
     /// Output frames per second.
     pub fps: f64,

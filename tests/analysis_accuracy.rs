@@ -8,9 +8,10 @@ use lipsync_testkit::synth::{accuracy_battery, render, score, PitchScore, Segmen
 
 fn run(rate: u32, segments: &[Segment]) -> PitchScore {
     let signal = render(segments, rate, 7);
-    let config = AnalyzerConfig {
-        sample_rate: rate,
-        ..AnalyzerConfig::default()
+    let config = {
+        let mut c = AnalyzerConfig::default();
+        c.sample_rate = rate;
+        c
     };
     let guard = Analyzer::new(config).map(|a| a.lookahead_s()).unwrap_or(0.03) + 0.01;
     let frames = analyze_all(&signal.samples, config).expect("valid config");

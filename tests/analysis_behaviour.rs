@@ -7,10 +7,9 @@ use lipsync::analysis::{
 use lipsync_testkit::synth::{render, score, Segment, Vowel};
 
 fn config(rate: u32) -> AnalyzerConfig {
-    AnalyzerConfig {
-        sample_rate: rate,
-        ..AnalyzerConfig::default()
-    }
+    let mut c = AnalyzerConfig::default();
+    c.sample_rate = rate;
+    c
 }
 
 fn frames(samples: &[f32], cfg: AnalyzerConfig) -> Vec<Frame> {
@@ -150,14 +149,16 @@ fn white_noise_is_unvoiced() {
 #[test]
 fn running_statistics_follow_the_speaker_and_start_from_the_profile() {
     let rate = 16_000;
-    let cfg = AnalyzerConfig {
-        sample_rate: rate,
-        stats: StatsConfig {
-            window_s: 3.0,
-            voice: VoiceProfile::MALE,
-            ..StatsConfig::default()
-        },
-        ..AnalyzerConfig::default()
+    let cfg = {
+        let mut c = AnalyzerConfig::default();
+        c.sample_rate = rate;
+        c.stats = {
+            let mut c = StatsConfig::default();
+            c.window_s = 3.0;
+            c.voice = VoiceProfile::MALE;
+            c
+        };
+        c
     };
     let sig = render(
         &[
@@ -255,22 +256,26 @@ fn bad_configurations_are_refused_with_the_reason() {
         assert!(err.to_string().contains(&rate.to_string()));
     }
     let bad = [
-        AnalyzerConfig {
-            fmin_hz: 20.0,
-            ..AnalyzerConfig::default()
+        {
+            let mut c = AnalyzerConfig::default();
+            c.fmin_hz = 20.0;
+            c
         },
-        AnalyzerConfig {
-            fmin_hz: 300.0,
-            fmax_hz: 200.0,
-            ..AnalyzerConfig::default()
+        {
+            let mut c = AnalyzerConfig::default();
+            c.fmin_hz = 300.0;
+            c.fmax_hz = 200.0;
+            c
         },
-        AnalyzerConfig {
-            hop_s: f64::NAN,
-            ..AnalyzerConfig::default()
+        {
+            let mut c = AnalyzerConfig::default();
+            c.hop_s = f64::NAN;
+            c
         },
-        AnalyzerConfig {
-            hop_s: 0.0,
-            ..AnalyzerConfig::default()
+        {
+            let mut c = AnalyzerConfig::default();
+            c.hop_s = 0.0;
+            c
         },
     ];
     for cfg in bad {
@@ -278,10 +283,11 @@ fn bad_configurations_are_refused_with_the_reason() {
     }
     // Any valid F0 floor keeps the lookahead within 30 ms.
     for rate in [8_000, 11_025, 16_000, 22_050, 44_100, 48_000, 96_000, 192_000] {
-        let a = Analyzer::new(AnalyzerConfig {
-            sample_rate: rate,
-            fmin_hz: 35.0,
-            ..AnalyzerConfig::default()
+        let a = Analyzer::new({
+            let mut c = AnalyzerConfig::default();
+            c.sample_rate = rate;
+            c.fmin_hz = 35.0;
+            c
         })
         .expect("valid");
         assert!(a.lookahead_s() <= 0.030, "{rate}: {}", a.lookahead_s());

@@ -36,9 +36,10 @@ fn measure() -> Measured {
             .profiles
             .calibrate(&[cal_clip.recording(&l)])
             .expect("calibrate");
-        let cal_config = AudioOnlyConfig {
-            profiles,
-            ..base.clone()
+        let cal_config = {
+            let mut c = base.clone();
+            c.profiles = profiles;
+            c
         };
         let (mut vd, mut vc) = ((0, 0), (0, 0));
         for t in tests {
@@ -78,10 +79,11 @@ fn coarse_classes_agree_with_the_phoneme_driven_output_on_held_out_voices() {
 fn process_does_not_allocate() {
     let clip = load("quickstart");
     for rate in [8_000u32, 16_000, 48_000] {
-        let mut ao = AudioOnly::new(AudioOnlyConfig {
-            sample_rate: rate,
-            lookahead_frames: 3,
-            ..AudioOnlyConfig::default()
+        let mut ao = AudioOnly::new({
+            let mut c = AudioOnlyConfig::default();
+            c.sample_rate = rate;
+            c.lookahead_frames = 3;
+            c
         })
         .expect("config");
         let mut frames = 0usize;
@@ -138,9 +140,10 @@ fn delay_and_interpolation() {
     let ao = AudioOnly::new(AudioOnlyConfig::default()).expect("config");
     assert!((ao.delay_s() - 0.0825).abs() < 1e-6, "{}", ao.delay_s());
     assert_eq!(ao.sources_at(0.3)[Viseme::Rest.index()], 1.0);
-    let mut ao = AudioOnly::new(AudioOnlyConfig {
-        lookahead_frames: 2,
-        ..AudioOnlyConfig::default()
+    let mut ao = AudioOnly::new({
+        let mut c = AudioOnlyConfig::default();
+        c.lookahead_frames = 2;
+        c
     })
     .expect("config");
     assert!((ao.delay_s() - 0.1025).abs() < 1e-6);
@@ -173,17 +176,20 @@ fn delay_and_interpolation() {
 #[test]
 fn config_profiles_and_calibration_errors() {
     let bad = |c: AudioOnlyConfig| AudioOnly::new(c).is_err();
-    assert!(bad(AudioOnlyConfig {
-        sample_rate: 4_000,
-        ..AudioOnlyConfig::default()
+    assert!(bad({
+        let mut c = AudioOnlyConfig::default();
+        c.sample_rate = 4_000;
+        c
     }));
-    assert!(bad(AudioOnlyConfig {
-        lookahead_frames: 9,
-        ..AudioOnlyConfig::default()
+    assert!(bad({
+        let mut c = AudioOnlyConfig::default();
+        c.lookahead_frames = 9;
+        c
     }));
-    assert!(bad(AudioOnlyConfig {
-        temperature: f32::NAN,
-        ..AudioOnlyConfig::default()
+    assert!(bad({
+        let mut c = AudioOnlyConfig::default();
+        c.temperature = f32::NAN;
+        c
     }));
     let p = Profiles::default();
     let back = Profiles::from_json(&p.to_json()).expect("round trip");
@@ -232,9 +238,10 @@ fn agreement_with(calibrate: impl Fn(&Clip, &[Label]) -> Profiles) -> f64 {
     let (mut agree, mut n) = (0, 0);
     for (_, tests, cal) in VOICES {
         let cal_clip = load(cal);
-        let config = AudioOnlyConfig {
-            profiles: calibrate(&cal_clip, &labels(&cal_clip)),
-            ..AudioOnlyConfig::default()
+        let config = {
+            let mut c = AudioOnlyConfig::default();
+            c.profiles = calibrate(&cal_clip, &labels(&cal_clip));
+            c
         };
         for t in tests {
             let (a, m) = score(&load(t), &config);
@@ -311,13 +318,11 @@ fn an_extreme_temperature_still_picks_the_best_viseme() {
     // A tiny temperature sharpens the posteriors to the argmax; overflow must not invert it.
     let clip = load("male_normal");
     let normal = score(&clip, &AudioOnlyConfig::default());
-    let sharp = score(
-        &clip,
-        &AudioOnlyConfig {
-            temperature: 1e-38,
-            ..AudioOnlyConfig::default()
-        },
-    );
+    let sharp = score(&clip, &{
+        let mut c = AudioOnlyConfig::default();
+        c.temperature = 1e-38;
+        c
+    });
     let (a, b) = (normal.0 as f64 / normal.1 as f64, sharp.0 as f64 / sharp.1 as f64);
     assert!(b >= a - 0.05, "temperature 1e-38: {b:.3} vs {a:.3} at 1");
 }

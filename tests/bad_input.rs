@@ -130,9 +130,10 @@ fn nan_and_infinite_samples_are_silence_and_never_reach_the_weights() {
         }
         run_signal(&v, &format!("{name} sprinkled"));
         // The analyzer marks the frames invalid and keeps its numbers finite.
-        let mut a = Analyzer::new(AnalyzerConfig {
-            sample_rate: RATE,
-            ..AnalyzerConfig::default()
+        let mut a = Analyzer::new({
+            let mut c = AnalyzerConfig::default();
+            c.sample_rate = RATE;
+            c
         })
         .expect("analyzer");
         let mut frames = 0;
@@ -269,9 +270,10 @@ fn impossible_sample_rates_are_refused_naming_sample_rate() {
         .expect_err("refused");
         assert!(err.to_string().contains("sample_rate"), "{rate}: {err}");
         assert!(err.to_string().contains(&rate.to_string()), "{rate}: {err}");
-        let e = Analyzer::new(AnalyzerConfig {
-            sample_rate: rate,
-            ..AnalyzerConfig::default()
+        let e = Analyzer::new({
+            let mut c = AnalyzerConfig::default();
+            c.sample_rate = rate;
+            c
         })
         .expect_err("refused");
         assert_eq!(e, ConfigError::SampleRate(rate));

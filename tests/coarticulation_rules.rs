@@ -186,10 +186,11 @@ fn influence_coefficients_shrink_onsets_only_in_fast_speech() {
     let slow: Vec<Unit> = seq(&[("s", 0.2), ("ɑ", 0.2), ("s", 0.2)]);
     assert!((onset_of_second(&slow, &auto) - 0.12).abs() < 1e-6);
     // Forced on, with the coefficients given: c = 1 keeps the raw timing.
-    let mut always = CoarticulationConfig {
-        fast_speech: FastSpeech::Always,
-        influence: Influence::uniform(1.0),
-        ..CoarticulationConfig::default()
+    let mut always = {
+        let mut c = CoarticulationConfig::default();
+        c.fast_speech = FastSpeech::Always;
+        c.influence = Influence::uniform(1.0);
+        c
     };
     assert!((onset_of_second(&slow, &always) - 0.12).abs() < 1e-6);
     always.influence = Influence::parse("cv=0.25").expect("valid");

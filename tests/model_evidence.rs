@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use lipsync::analysis::{StatsConfig, VoiceProfile};
+use lipsync::analysis::VoiceProfile;
 use lipsync::bake::{bake, BakeOptions, Baked, StatsSource};
 use lipsync::coarticulation::{Articulation, FastSpeech, Influence};
 use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat, PhonemeTrack};
@@ -29,14 +29,9 @@ fn load(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
 }
 
 fn options(voice: VoiceProfile) -> BakeOptions {
-    let mut o = BakeOptions {
-        fps: 1000.0, // 1 ms resolution for the measurements
-        ..BakeOptions::default()
-    };
-    o.analyzer.stats = StatsConfig {
-        voice,
-        ..StatsConfig::default()
-    };
+    let mut o = BakeOptions::default();
+    o.fps = 1000.0; // 1 ms resolution for the measurements
+    o.analyzer.stats.voice = voice;
     o
 }
 

@@ -58,9 +58,10 @@ fn config(rate: u32) -> SessionConfig {
 }
 
 fn baked(samples: &[f32], rate: u32, track: &PhonemeTrack) -> Baked {
-    let options = BakeOptions {
-        alphabet: Some(Alphabet::Ipa),
-        ..BakeOptions::default()
+    let options = {
+        let mut c = BakeOptions::default();
+        c.alphabet = Some(Alphabet::Ipa);
+        c
     };
     bake(
         samples,

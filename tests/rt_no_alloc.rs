@@ -23,9 +23,10 @@ fn the_guard_sees_allocations() {
 fn analyzer_hop_path_does_not_allocate() {
     for rate in [8_000, 16_000, 44_100, 48_000, 192_000] {
         let signal = render(&accuracy_battery(), rate, 3);
-        let config = AnalyzerConfig {
-            sample_rate: rate,
-            ..AnalyzerConfig::default()
+        let config = {
+            let mut c = AnalyzerConfig::default();
+            c.sample_rate = rate;
+            c
         };
         let mut analyzer = Analyzer::new(config).expect("valid config");
         let mut history = FrameHistory::new(analyzer.hop_s(), 4096);

@@ -44,9 +44,10 @@ fn symbol(label: &Label) -> String {
 }
 
 fn offline(samples: &[f32], rate: u32, track: &PhonemeTrack) -> Baked {
-    let options = BakeOptions {
-        alphabet: Some(Alphabet::Ipa),
-        ..BakeOptions::default()
+    let options = {
+        let mut c = BakeOptions::default();
+        c.alphabet = Some(Alphabet::Ipa);
+        c
     };
     bake(
         samples,
@@ -261,10 +262,11 @@ fn peak_weights_use_partial_audio_then_settle() {
             stress: None,
         },
     }]);
-    let mut options = BakeOptions {
-        alphabet: Some(Alphabet::Ipa),
-        fps: 100.0,
-        ..BakeOptions::default()
+    let mut options = {
+        let mut c = BakeOptions::default();
+        c.alphabet = Some(Alphabet::Ipa);
+        c.fps = 100.0;
+        c
     };
     options.analyzer.sample_rate = rate;
     let b = bake(

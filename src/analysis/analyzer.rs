@@ -26,6 +26,7 @@ static ZEROS: [f32; STAGE] = [0.0; STAGE];
 /// Configuration of an [`Analyzer`]. Defaults: 10 ms hop, F0 55–600 Hz.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive]
 pub struct AnalyzerConfig {
     /// Input sample rate in Hz, 8 000–192 000.
     pub sample_rate: u32,

@@ -44,6 +44,7 @@ pub enum StatsMode {
 /// Configuration of [`RunningStats`].
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive]
 pub struct StatsConfig {
     /// Seconds of voiced speech in the window (silence and unvoiced frames do not count).
     pub window_s: f32,

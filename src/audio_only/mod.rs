@@ -172,6 +172,7 @@ impl std::error::Error for AudioOnlyError {}
 
 /// Settings of [`AudioOnly`].
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct AudioOnlyConfig {
     /// Input sample rate, 8–192 kHz. Profiles are fitted at 16 kHz and use 100–7600 Hz, so any
     /// rate ≥ 16 kHz sees the same features; at 8–15 kHz the top bands are missing.

@@ -138,6 +138,7 @@ impl Default for Rules {
 /// The coarticulation model's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[non_exhaustive]
 pub struct CoarticulationConfig {
     /// Onset before a phoneme (Bailly: 120 ms).
     pub onset_s: f32,

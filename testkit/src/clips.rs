@@ -66,10 +66,11 @@ pub fn load(dir: &Path, name: &str) -> Clip {
     )
     .expect("tsv");
     let samples = audio.to_mono();
-    let options = BakeOptions {
-        fps: 100.0,
-        unknown: UnknownPolicy::Rest,
-        ..BakeOptions::default()
+    let options = {
+        let mut c = BakeOptions::default();
+        c.fps = 100.0;
+        c.unknown = UnknownPolicy::Rest;
+        c
     };
     let baked = bake(
         &samples,

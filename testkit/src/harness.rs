@@ -108,9 +108,10 @@ pub fn stream_data_of(dir: &Path, clip: &str) {
         &ParseOptions::default(),
     )
     .expect("track");
-    let options = BakeOptions {
-        alphabet: Some(Alphabet::Ipa),
-        ..BakeOptions::default()
+    let options = {
+        let mut c = BakeOptions::default();
+        c.alphabet = Some(Alphabet::Ipa);
+        c
     };
     let rig = Rig::preset("arkit").expect("rig");
     let baked = bake(&samples, wav.sample_rate, &track, &rig, &options).expect("bake");

@@ -23,9 +23,10 @@ fn fit_is_deterministic_and_learns_its_training_speech() {
         Profiles::from_json(&a.to_json()).expect("fitted profiles parse"),
         a
     );
-    let config = AudioOnlyConfig {
-        profiles: a,
-        ..AudioOnlyConfig::default()
+    let config = {
+        let mut c = AudioOnlyConfig::default();
+        c.profiles = a;
+        c
     };
     let s = score(&clips[0], &config);
     let own = s.speech_agree as f64 / s.speech as f64;

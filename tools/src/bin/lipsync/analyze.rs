@@ -39,16 +39,18 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     }
     let voice = VoiceProfile::from_name(&args.voice)
         .ok_or_else(|| CliError::plain(format!("unknown voice '{}'", args.voice)))?;
-    let config = AnalyzerConfig {
-        sample_rate: audio.sample_rate,
-        hop_s: args.hop_ms / 1000.0,
-        fmin_hz: args.fmin,
-        fmax_hz: args.fmax,
-        stats: StatsConfig {
-            voice,
-            ..StatsConfig::default()
-        },
-        ..AnalyzerConfig::default()
+    let config = {
+        let mut c = AnalyzerConfig::default();
+        c.sample_rate = audio.sample_rate;
+        c.hop_s = args.hop_ms / 1000.0;
+        c.fmin_hz = args.fmin;
+        c.fmax_hz = args.fmax;
+        c.stats = {
+            let mut c = StatsConfig::default();
+            c.voice = voice;
+            c
+        };
+        c
     };
     let lookahead_s = Analyzer::new(config)
         .map_err(|e| CliError::at(&args.input, e.to_string()))?
@@ -156,13 +158,14 @@ fn summary(
 ) -> String {
     let voiced: Vec<&Frame> = frames.iter().filter(|f| f.voiced).collect();
     let mut clip = lipsync::analysis::RunningStats::new(
-        StatsConfig {
-            mode: StatsMode::Unbounded,
-            voice: VoiceProfile {
+        {
+            let mut c = config.stats;
+            c.mode = StatsMode::Unbounded;
+            c.voice = VoiceProfile {
                 prior_weight_s: 0.0,
                 ..config.stats.voice
-            },
-            ..config.stats
+            };
+            c
         },
         config.hop_s as f32,
     );

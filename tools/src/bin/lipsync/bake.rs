@@ -227,7 +227,10 @@ fn job(args: &BakeArgs) -> Result<Job, CliError> {
         "never" => FastSpeech::Never,
         _ => FastSpeech::Auto,
     };
-    options.model.validate().map_err(|e| CliError::plain(e.to_string()))?;
+    options
+        .model
+        .validate()
+        .map_err(|e| CliError::plain(e.to_string()))?;
     let format = PhonemeFormat::from_name(&args.phoneme_format)
         .ok_or_else(|| CliError::plain(format!("unknown phoneme format '{}'", args.phoneme_format)))?;
     let parse = ParseOptions {

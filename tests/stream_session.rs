@@ -470,7 +470,8 @@ fn threads_push_and_sample_concurrently() {
             t += 1.0 / 240.0;
         }
     });
-    s.update();
+    // One `update` does a bounded amount of work (a ring's worth); `flush_audio` drains all.
+    s.flush_audio();
     let expected = dur * f64::from(repeats);
     // The producer runs far ahead of real time, so the ring may overflow; dropped frames are
     // counted and still advance the clock.

@@ -1,0 +1,1138 @@
+//! Speech-like test voices with exact F0 and voicing truth, and a scorer for pitch tracks.
+//!
+//! Self-contained (std only, its own seeded SplitMix64) so that tests, examples and benches can
+//! include it with `#[path = "support/speechlike.rs"] mod speechlike;`.
+//!
+//! A voice is rendered glottal cycle by cycle: each cycle's length comes from an F0 contour with
+//! jitter, its amplitude from an envelope with shimmer, its shape is a Rosenberg pulse whose
+//! open quotient and spectral tilt set the phonation (modal, breathy, creaky with alternating
+//! periods). Aspiration noise (breathy voice, /h/) joins the source before a cascade of four
+//! time-varying formant resonators; fricatives and stop bursts are band-shaped noise added after
+//! it; pauses carry room noise. The truth is per sample: the F0 of the glottal cycle the sample
+//! belongs to (`1 / its period`), or 0 where no cycle sounds (or the voicing envelope is below
+//! −20 dB of its part's level: the very first and last milliseconds of a ramped onset or offset).
+//!
+//! Scoring ([`score`]) follows the usual definitions: raw pitch accuracy is the share of truly
+//! voiced frames given an F0 within 50 cents (a frame called unvoiced counts as wrong), the gross
+//! error rate the share of truly voiced frames given an F0 more than 20 % off, the false-voiced
+//! rate the share of truly unvoiced frames called voiced. Frames centred within [`GUARD_S`] of a
+//! voicing change of the truth are not scored (their window straddles the change).
+
+#![allow(dead_code, reason = "each includer uses part of it")]
+
+use std::f64::consts::PI;
+
+/// Frames centred closer than this to a truth voicing change are not scored, in seconds.
+pub const GUARD_S: f64 = 0.010;
+
+/// SplitMix64: a small, seedable, good-enough PRNG.
+#[derive(Clone, Debug)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator from `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Log-uniform in [lo, hi).
+    pub fn log_range(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.unit()).exp()
+    }
+
+    /// True with probability `p`.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+
+    /// Standard normal (Box–Muller).
+    pub fn gauss(&mut self) -> f64 {
+        let u = self.unit().max(1e-300);
+        let v = self.unit();
+        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
+    }
+}
+
+/// Vowel (and nasal) formant targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Vowel {
+    /// /a/
+    A,
+    /// /e/
+    E,
+    /// /i/
+    I,
+    /// /o/
+    O,
+    /// /u/
+    U,
+    /// /æ/
+    Ae,
+    /// schwa
+    Schwa,
+    /// a nasal murmur (/m/, /n/): low F1, weak upper formants
+    Nasal,
+}
+
+const VOWELS: [Vowel; 7] = [
+    Vowel::A,
+    Vowel::E,
+    Vowel::I,
+    Vowel::O,
+    Vowel::U,
+    Vowel::Ae,
+    Vowel::Schwa,
+];
+
+impl Vowel {
+    /// (frequency, bandwidth) of F1–F4 for an adult male; scaled for other speakers.
+    fn formants(self) -> [(f64, f64); 4] {
+        match self {
+            Vowel::A => [(730.0, 90.0), (1090.0, 110.0), (2440.0, 160.0), (3400.0, 250.0)],
+            Vowel::E => [(530.0, 70.0), (1840.0, 100.0), (2480.0, 160.0), (3500.0, 250.0)],
+            Vowel::I => [(270.0, 60.0), (2290.0, 100.0), (3010.0, 160.0), (3700.0, 250.0)],
+            Vowel::O => [(570.0, 80.0), (840.0, 90.0), (2410.0, 160.0), (3400.0, 250.0)],
+            Vowel::U => [(300.0, 60.0), (870.0, 90.0), (2240.0, 160.0), (3300.0, 250.0)],
+            Vowel::Ae => [(660.0, 90.0), (1720.0, 110.0), (2410.0, 160.0), (3500.0, 250.0)],
+            Vowel::Schwa => [(500.0, 80.0), (1500.0, 100.0), (2500.0, 160.0), (3500.0, 250.0)],
+            Vowel::Nasal => [(250.0, 80.0), (1100.0, 300.0), (2300.0, 400.0), (3300.0, 400.0)],
+        }
+    }
+}
+
+/// How the glottis vibrates during a voiced part.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Phonation {
+    /// Cycle-to-cycle period perturbation (standard deviation, relative).
+    pub jitter: f64,
+    /// Cycle-to-cycle amplitude perturbation (standard deviation, relative).
+    pub shimmer: f64,
+    /// Aspiration noise relative to the pulse amplitude (0 modal, ~1 very breathy).
+    pub breath: f64,
+    /// Open quotient of the Rosenberg pulse (0.3 pressed/creaky … 0.8 breathy).
+    pub open_quotient: f64,
+    /// Extra spectral tilt: one-pole low-pass coefficient on the source (0 none).
+    pub tilt: f64,
+    /// Alternate long/short periods (and loud/soft cycles) by this fraction (creak,
+    /// diplophonia); 0 for none.
+    pub alternation: f64,
+}
+
+impl Phonation {
+    /// Modal voice with small, natural perturbation.
+    pub const MODAL: Phonation = Phonation {
+        jitter: 0.006,
+        shimmer: 0.04,
+        breath: 0.03,
+        open_quotient: 0.55,
+        tilt: 0.0,
+        alternation: 0.0,
+    };
+    /// Breathy voice: wide-open pulses, steep tilt, strong aspiration.
+    pub const BREATHY: Phonation = Phonation {
+        jitter: 0.01,
+        shimmer: 0.08,
+        breath: 0.7,
+        open_quotient: 0.75,
+        tilt: 0.6,
+        alternation: 0.0,
+    };
+    /// Creaky voice: pressed short pulses, large irregularity, alternating cycles.
+    pub const CREAKY: Phonation = Phonation {
+        jitter: 0.04,
+        shimmer: 0.2,
+        breath: 0.02,
+        open_quotient: 0.3,
+        tilt: 0.0,
+        alternation: 0.06,
+    };
+    /// Rough modal voice: large jitter and shimmer.
+    pub const ROUGH: Phonation = Phonation {
+        jitter: 0.025,
+        shimmer: 0.15,
+        breath: 0.05,
+        open_quotient: 0.55,
+        tilt: 0.0,
+        alternation: 0.0,
+    };
+}
+
+/// Fricative and burst noise shapes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fricative {
+    /// /s/: a resonance near 5 kHz.
+    S,
+    /// /ʃ/: a resonance near 2.8 kHz.
+    Sh,
+    /// /f/, /θ/: weak, flat.
+    F,
+    /// /h/: aspiration through the vocal tract of the neighbouring vowel.
+    H,
+    /// A stop burst: broadband, short.
+    Burst,
+}
+
+/// One stretch of a voice.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Part {
+    /// A pause: room noise only.
+    Pause {
+        /// Length in seconds.
+        dur_s: f64,
+    },
+    /// Unvoiced noise at `level_db` relative to the voice's vowel level.
+    Noise {
+        /// Length in seconds.
+        dur_s: f64,
+        /// The kind of noise.
+        kind: Fricative,
+        /// Level relative to the vowel level, dB.
+        level_db: f64,
+    },
+    /// A voiced stretch; consecutive voiced parts voice continuously.
+    Voiced {
+        /// Length in seconds.
+        dur_s: f64,
+        /// Formants at the start and the end (interpolated linearly).
+        from: Vowel,
+        /// Formants at the end.
+        to: Vowel,
+        /// F0 at the start, Hz (the contour is exponential in between).
+        f0_from: f64,
+        /// F0 at the end, Hz.
+        f0_to: f64,
+        /// Level relative to the vowel level, dB.
+        level_db: f64,
+        /// Raised-cosine amplitude ramp at the start, seconds (0: abrupt).
+        ramp_in_s: f64,
+        /// Raised-cosine amplitude ramp at the end, seconds.
+        ramp_out_s: f64,
+        /// Phonation.
+        phonation: Phonation,
+    },
+}
+
+impl Part {
+    fn dur_s(&self) -> f64 {
+        match *self {
+            Part::Pause { dur_s } | Part::Noise { dur_s, .. } | Part::Voiced { dur_s, .. } => dur_s,
+        }
+    }
+}
+
+/// Speaker-wide settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Speaker {
+    /// Formant frequency scale (1 adult male, ~1.17 female).
+    pub formant_scale: f64,
+    /// RMS of the voiced samples, dBFS.
+    pub vowel_db: f64,
+    /// RMS of the room noise, dBFS (everywhere, under the speech too).
+    pub room_db: f64,
+}
+
+/// A rendered voice with its truth.
+#[derive(Clone, Debug)]
+pub struct Voice {
+    /// What it exercises.
+    pub name: &'static str,
+    /// Sample rate in Hz.
+    pub sample_rate: u32,
+    /// Mono samples.
+    pub samples: Vec<f32>,
+    /// True F0 per sample, 0 where unvoiced.
+    pub f0_hz: Vec<f32>,
+    /// Times (s) where the truth changes between voiced and unvoiced.
+    pub transitions_s: Vec<f64>,
+}
+
+impl Voice {
+    /// True F0 at `t_s` (0 when unvoiced or outside).
+    pub fn f0_at(&self, t_s: f64) -> f32 {
+        let i = (t_s * f64::from(self.sample_rate)).round();
+        if i < 0.0 {
+            return 0.0;
+        }
+        self.f0_hz.get(i as usize).copied().unwrap_or(0.0)
+    }
+
+    /// Whether the frame at `t_s` is scored (not within [`GUARD_S`] of a voicing change).
+    pub fn scored(&self, t_s: f64) -> bool {
+        let i = self.transitions_s.partition_point(|&b| b < t_s);
+        let near = |j: usize| {
+            self.transitions_s
+                .get(j)
+                .is_some_and(|&b| (b - t_s).abs() < GUARD_S)
+        };
+        !(near(i) || (i > 0 && near(i - 1)))
+    }
+
+    /// Length in seconds.
+    pub fn duration_s(&self) -> f64 {
+        self.samples.len() as f64 / f64::from(self.sample_rate)
+    }
+}
+
+/// A two-pole resonator with unity gain at DC scaled by `1 − r` (as in `lipsync::synth`),
+/// retunable per sample.
+#[derive(Clone, Copy, Debug, Default)]
+struct Resonator {
+    y1: f64,
+    y2: f64,
+}
+
+impl Resonator {
+    fn process(&mut self, x: f64, freq: f64, bw: f64, rate: f64) -> f64 {
+        let r = (-PI * bw / rate).exp();
+        let theta = 2.0 * PI * freq.min(0.45 * rate) / rate;
+        let y = (1.0 - r) * x + 2.0 * r * theta.cos() * self.y1 - r * r * self.y2;
+        self.y2 = self.y1;
+        self.y1 = y;
+        y
+    }
+}
+
+/// Rosenberg glottal flow at phase `p` in [0, 1) with open quotient `oq` (opening 70 % of it).
+fn rosenberg(p: f64, oq: f64) -> f64 {
+    let open = 0.7 * oq;
+    let close = 0.3 * oq;
+    if p < open {
+        0.5 * (1.0 - (PI * p / open).cos())
+    } else if p < open + close {
+        (0.5 * PI * (p - open) / close).cos()
+    } else {
+        0.0
+    }
+}
+
+fn rms(xs: &[f64]) -> f64 {
+    if xs.is_empty() {
+        return 0.0;
+    }
+    (xs.iter().map(|x| x * x).sum::<f64>() / xs.len() as f64).sqrt()
+}
+
+fn db(x: f64) -> f64 {
+    10f64.powf(x / 20.0)
+}
+
+/// Renders `parts` back to back for `speaker` at `sample_rate`.
+pub fn render(name: &'static str, parts: &[Part], speaker: Speaker, sample_rate: u32, seed: u64) -> Voice {
+    let rate = f64::from(sample_rate);
+    let mut rng = SplitMix64::new(seed);
+    // Part boundaries in samples.
+    let mut starts = Vec::with_capacity(parts.len() + 1);
+    let mut total = 0usize;
+    for p in parts {
+        starts.push(total);
+        total += (p.dur_s() * rate).round() as usize;
+    }
+    starts.push(total);
+
+    let mut tract_in = vec![0.0f64; total]; // glottal source + aspiration, before the tract
+    let mut voiced_mask = vec![false; total];
+    let mut truth = vec![0.0f32; total];
+    let mut fric = vec![0.0f64; total]; // after the tract, unit level per part (scaled later)
+    let mut fric_level = vec![0.0f64; total];
+    // Formant targets per sample (male scale; speaker scale applied in the tract).
+    let mut formants = vec![Vowel::Schwa.formants(); total];
+
+    // Formants: voiced parts interpolate; other parts hold the nearest voiced part's formants
+    // (the next one for onsets, so /h/ is coloured by its vowel).
+    let mut last = Vowel::Schwa.formants();
+    let mut part_formants = Vec::with_capacity(parts.len());
+    for p in parts {
+        part_formants.push(match *p {
+            Part::Voiced { from, to, .. } => {
+                last = to.formants();
+                Some((from.formants(), to.formants()))
+            }
+            _ => None,
+        });
+    }
+    for k in 0..parts.len() {
+        let (s, e) = (starts[k], starts[k + 1]);
+        let (a, b) = match part_formants[k] {
+            Some(ab) => ab,
+            None => {
+                let next = part_formants[k..].iter().flatten().next().map(|&(f, _)| f);
+                let prev = part_formants[..k].iter().flatten().last().map(|&(_, t)| t);
+                let f = next.or(prev).unwrap_or(last);
+                (f, f)
+            }
+        };
+        let n = (e - s).max(1) as f64;
+        for (i, slot) in formants[s..e].iter_mut().enumerate() {
+            let u = i as f64 / n;
+            for (j, out) in slot.iter_mut().enumerate() {
+                out.0 = a[j].0 + (b[j].0 - a[j].0) * u;
+                out.1 = a[j].1 + (b[j].1 - a[j].1) * u;
+            }
+        }
+    }
+
+    // No formant jumps between parts (a retuned resonator would ring loudly): a 10 ms glide.
+    let a = (-1.0 / (10e-3 * rate)).exp();
+    let mut state = formants.first().copied().unwrap_or(last);
+    for f in &mut formants {
+        for (s, t) in state.iter_mut().zip(f.iter_mut()) {
+            s.0 = a * s.0 + (1.0 - a) * t.0;
+            s.1 = a * s.1 + (1.0 - a) * t.1;
+            *t = *s;
+        }
+    }
+
+    // Glottal source, cycle by cycle across runs of consecutive voiced parts.
+    let mut k = 0;
+    let mut cycle_index = 0u64;
+    let mut tilt_state = 0.0f64;
+    while k < parts.len() {
+        let Part::Voiced { .. } = parts[k] else {
+            k += 1;
+            continue;
+        };
+        let run_start = k;
+        while k < parts.len() && matches!(parts[k], Part::Voiced { .. }) {
+            k += 1;
+        }
+        let (s0, s1) = (starts[run_start], starts[k]);
+        let part_at = |i: usize| -> usize {
+            let mut j = run_start;
+            while j + 1 < k && starts[j + 1] <= i {
+                j += 1;
+            }
+            j
+        };
+        let mut t = s0 as f64; // cycle start, in samples (fractional)
+        let mut prev_flow = 0.0;
+        while (t as usize) < s1 {
+            let i0 = t as usize;
+            let j = part_at(i0);
+            let Part::Voiced {
+                f0_from,
+                f0_to,
+                phonation: ph,
+                ..
+            } = parts[j]
+            else {
+                break;
+            };
+            let (ps, pe) = (starts[j], starts[j + 1]);
+            let u = ((t - ps as f64) / (pe - ps).max(1) as f64).clamp(0.0, 1.0);
+            let f0 = f0_from * (f0_to / f0_from).powf(u);
+            let alt = if cycle_index % 2 == 0 { 1.0 } else { -1.0 } * ph.alternation;
+            let period_s = (1.0 + ph.jitter * rng.gauss().clamp(-3.0, 3.0) + alt) / f0;
+            let period = (period_s * rate).max(2.0);
+            let amp = (1.0 + ph.shimmer * rng.gauss().clamp(-3.0, 3.0) - 2.0 * alt).max(0.05);
+            let cycle_f0 = (1.0 / period_s) as f32;
+            let end = ((t + period).ceil() as usize).min(s1);
+            for i in i0..end {
+                let jj = if i >= pe { part_at(i) } else { j };
+                let Part::Voiced {
+                    dur_s: d2,
+                    ramp_in_s: ri,
+                    ramp_out_s: ro,
+                    ..
+                } = parts[jj]
+                else {
+                    break;
+                };
+                let (ps2, _) = (starts[jj], starts[jj + 1]);
+                let tin = (i - ps2) as f64 / rate;
+                let tout = d2 - tin;
+                let ramp = |x: f64, r: f64| {
+                    if r <= 0.0 || x >= r {
+                        1.0
+                    } else {
+                        0.5 * (1.0 - (PI * (x / r).max(0.0)).cos())
+                    }
+                };
+                let env = ramp(tin, ri) * ramp(tout, ro);
+                let p = ((i as f64 - t) / period).clamp(0.0, 0.999_999);
+                let flow = rosenberg(p, ph.open_quotient) * amp * env;
+                let mut x = flow - prev_flow; // lip radiation
+                prev_flow = flow;
+                x = (1.0 - ph.tilt) * x + ph.tilt * tilt_state;
+                tilt_state = x;
+                // Aspiration: noise gated by the flow (pulsed), scaled to the pulse derivative.
+                let asp = ph.breath * rng.gauss() * 0.12 * amp * env * (0.3 + rosenberg(p, ph.open_quotient));
+                tract_in[i] += x + asp * 0.25;
+                if env >= 0.1 {
+                    voiced_mask[i] = true;
+                    truth[i] = cycle_f0;
+                }
+            }
+            t += period;
+            cycle_index += 1;
+        }
+    }
+
+    // Fricatives, /h/ and bursts.
+    let mut shape = [Resonator::default(); 2];
+    for (k, p) in parts.iter().enumerate() {
+        let Part::Noise { kind, level_db, .. } = *p else {
+            continue;
+        };
+        let (s, e) = (starts[k], starts[k + 1]);
+        let n = e - s;
+        let mut buf = vec![0.0f64; n];
+        for (i, b) in buf.iter_mut().enumerate() {
+            let w = rng.gauss();
+            // A short raised-cosine ramp (5 ms) at each end, so noise does not click.
+            let edge = (5e-3 * rate).max(1.0);
+            let g = ((i as f64 + 0.5) / edge).min((n - i) as f64 / edge).min(1.0);
+            *b = g * match kind {
+                Fricative::S => shape[0].process(w, 5000.0, 1500.0, rate) + 0.1 * w,
+                Fricative::Sh => shape[1].process(w, 2800.0, 900.0, rate) + 0.1 * w,
+                Fricative::F | Fricative::Burst | Fricative::H => w,
+            };
+        }
+        let r = rms(&buf).max(1e-12);
+        if kind == Fricative::H {
+            // Through the tract, like aspiration; levelled after the tract below.
+            for (i, b) in buf.iter().enumerate() {
+                tract_in[s + i] += b / r * 0.05;
+            }
+        } else {
+            for (i, b) in buf.iter().enumerate() {
+                fric[s + i] = b / r;
+                fric_level[s + i] = db(level_db);
+            }
+        }
+    }
+
+    // The vocal tract: four resonators, formants scaled for the speaker.
+    let mut tract = [Resonator::default(); 4];
+    let mut out = vec![0.0f64; total];
+    for (i, (o, &x)) in out.iter_mut().zip(&tract_in).enumerate() {
+        let mut y = x;
+        for (r, &(f, b)) in tract.iter_mut().zip(&formants[i]) {
+            y = r.process(y, f * speaker.formant_scale, b * speaker.formant_scale, rate) * 4.0;
+        }
+        *o = y;
+    }
+    // Levels. Each voiced part is scaled to its own level (its voiced samples' RMS), each /h/
+    // part likewise; pauses and fricatives keep the gain of the voiced part before them (the
+    // tract's ringing), and the gain is smoothed over about 5 ms so that no step clicks.
+    let mut gain = vec![f64::NAN; total];
+    for (k, p) in parts.iter().enumerate() {
+        let (s, e) = (starts[k], starts[k + 1]);
+        let target = match *p {
+            Part::Voiced { level_db, .. } => {
+                let v: Vec<f64> = (s..e).filter(|&i| voiced_mask[i]).map(|i| out[i]).collect();
+                Some((db(speaker.vowel_db + level_db), rms(&v)))
+            }
+            Part::Noise {
+                kind: Fricative::H,
+                level_db,
+                ..
+            } => Some((db(speaker.vowel_db + level_db), rms(&out[s..e]))),
+            _ => None,
+        };
+        if let Some((target, r)) = target {
+            if r > 0.0 {
+                gain[s..e].fill(target / r);
+            }
+        }
+    }
+    let mut held = gain.iter().copied().find(|g| !g.is_nan()).unwrap_or(1.0);
+    for g in &mut gain {
+        if g.is_nan() {
+            *g = held;
+        } else {
+            held = *g;
+        }
+    }
+    let a = (-1.0 / (2.5e-3 * rate)).exp();
+    for pass in 0..2 {
+        let mut state = if pass == 0 {
+            gain[0]
+        } else {
+            gain[total.saturating_sub(1)]
+        };
+        let mut smooth = |g: &mut f64| {
+            state = a * state + (1.0 - a) * *g;
+            *g = state;
+        };
+        if pass == 0 {
+            gain.iter_mut().for_each(&mut smooth);
+        } else {
+            gain.iter_mut().rev().for_each(&mut smooth);
+        }
+    }
+    let room_scale = db(speaker.room_db);
+    let mut room_lp = 0.0f64;
+    let samples: Vec<f32> = (0..total)
+        .map(|i| {
+            // Room noise: white noise through a gentle one-pole low-pass (unit RMS, then scaled).
+            let w = rng.gauss();
+            room_lp = 0.7 * room_lp + 0.3 * w;
+            let room = room_lp * room_scale * 2.38;
+            let f = fric[i] * fric_level[i] * db(speaker.vowel_db);
+            (out[i] * gain[i] + f + room) as f32
+        })
+        .collect();
+
+    let mut transitions = Vec::new();
+    for i in 1..total {
+        if (truth[i] > 0.0) != (truth[i - 1] > 0.0) {
+            transitions.push(i as f64 / rate);
+        }
+    }
+    Voice {
+        name,
+        sample_rate,
+        samples,
+        f0_hz: truth,
+        transitions_s: transitions,
+    }
+}
+
+/// Accuracy of a pitch track on a [`Voice`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Score {
+    /// Truly voiced frames scored.
+    pub voiced_frames: usize,
+    /// Truly unvoiced frames scored.
+    pub unvoiced_frames: usize,
+    /// Share of truly voiced frames given an F0 within 50 cents.
+    pub raw_pitch_accuracy: f64,
+    /// Share of truly voiced frames given an F0 more than 20 % off.
+    pub gross_errors: f64,
+    /// Share of truly voiced frames called unvoiced.
+    pub voiced_missed: f64,
+    /// Share of truly unvoiced frames called voiced.
+    pub false_voiced: f64,
+}
+
+/// Scores `(time_s, f0_hz or 0)` frames against `voice`.
+pub fn score(voice: &Voice, track: &[(f64, f32)]) -> Score {
+    let mut s = Score::default();
+    let (mut ok, mut gross, mut missed, mut fv) = (0usize, 0usize, 0usize, 0usize);
+    for &(t, f0) in track {
+        if t < 0.0 || t > voice.duration_s() || !voice.scored(t) {
+            continue;
+        }
+        let truth = voice.f0_at(t);
+        if truth > 0.0 {
+            s.voiced_frames += 1;
+            if f0 <= 0.0 {
+                missed += 1;
+                continue;
+            }
+            let cents = 1200.0 * f64::from(f0 / truth).log2();
+            if cents.abs() <= 50.0 {
+                ok += 1;
+            }
+            if (f64::from(f0) / f64::from(truth) - 1.0).abs() > 0.2 {
+                gross += 1;
+            }
+        } else {
+            s.unvoiced_frames += 1;
+            if f0 > 0.0 {
+                fv += 1;
+            }
+        }
+    }
+    let v = s.voiced_frames.max(1) as f64;
+    s.raw_pitch_accuracy = ok as f64 / v;
+    s.gross_errors = gross as f64 / v;
+    s.voiced_missed = missed as f64 / v;
+    s.false_voiced = fv as f64 / s.unvoiced_frames.max(1) as f64;
+    s
+}
+
+// ---------------------------------------------------------------------------------------------
+// The test voices.
+
+fn pick<T: Copy>(rng: &mut SplitMix64, xs: &[T]) -> T {
+    xs[(rng.next_u64() % xs.len() as u64) as usize]
+}
+
+fn vowel(rng: &mut SplitMix64) -> Vowel {
+    pick(rng, &VOWELS)
+}
+
+fn voiced(dur_s: f64, from: Vowel, to: Vowel, f0: (f64, f64), ramps: (f64, f64), ph: Phonation) -> Part {
+    Part::Voiced {
+        dur_s,
+        from,
+        to,
+        f0_from: f0.0,
+        f0_to: f0.1,
+        level_db: 0.0,
+        ramp_in_s: ramps.0,
+        ramp_out_s: ramps.1,
+        phonation: ph,
+    }
+}
+
+fn with_level(mut p: Part, level: f64) -> Part {
+    if let Part::Voiced { ref mut level_db, .. } = p {
+        *level_db = level;
+    }
+    p
+}
+
+const MALE: Speaker = Speaker {
+    formant_scale: 1.0,
+    vowel_db: -22.0,
+    room_db: -62.0,
+};
+const FEMALE: Speaker = Speaker {
+    formant_scale: 1.17,
+    vowel_db: -22.0,
+    room_db: -62.0,
+};
+
+/// The kind of voice for [`sentences`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    /// F0 about 160–300 Hz; breathy phrase ends.
+    Female,
+    /// F0 about 85–160 Hz; some creaky phrase ends.
+    Male,
+    /// F0 57–87 Hz; creaky phrase ends.
+    LowMale,
+    /// Large, fast glides anywhere in 60–400 Hz.
+    Glides,
+}
+
+/// Sentence-like speech: syllables with fricative, /h/, stop and nasal onsets and codas,
+/// declining phrase intonation with accents, ramped onsets and offsets, pauses between phrases,
+/// phrase-final creak or breathiness, about `dur_s` long.
+pub fn sentences(kind: Kind, dur_s: f64, rng: &mut SplitMix64) -> (Vec<Part>, Speaker) {
+    let (lo, hi, speaker) = match kind {
+        Kind::Female => (165.0, 300.0, FEMALE),
+        Kind::Male => (85.0, 160.0, MALE),
+        Kind::LowMale => (57.0, 87.0, MALE),
+        Kind::Glides => (60.0, 400.0, MALE),
+    };
+    let mut parts = vec![Part::Pause { dur_s: 0.3 }];
+    let mut t = 0.3;
+    while t < dur_s {
+        // One phrase of 3–8 syllables.
+        let syllables = 3 + (rng.next_u64() % 6) as usize;
+        let base = rng.log_range(lo, (lo * hi).sqrt());
+        let span = (hi / lo).ln();
+        for s in 0..syllables {
+            let last = s + 1 == syllables;
+            let progress = s as f64 / syllables as f64;
+            // Declination from the top third of the range down to its bottom.
+            let decl = (0.5 - 0.6 * progress) * span * 0.5;
+            let accent = if rng.chance(0.4) {
+                rng.range(0.05, 0.25) * span
+            } else {
+                0.0
+            };
+            let mut f_start = (base * (decl + accent).exp()).clamp(lo, hi);
+            let mut f_end = (f_start * rng.range(0.85, 1.08)).clamp(lo, hi);
+            if kind == Kind::Glides {
+                f_start = rng.log_range(lo, hi);
+                f_end = rng.log_range(lo, hi);
+            }
+            let mut ph = Phonation::MODAL;
+            if last {
+                match kind {
+                    Kind::Female if rng.chance(0.6) => ph = Phonation::BREATHY,
+                    Kind::Male | Kind::LowMale if rng.chance(0.5) => {
+                        ph = Phonation::CREAKY;
+                        f_end = (f_end * 0.8).max(if kind == Kind::LowMale { 57.0 } else { 62.0 });
+                    }
+                    _ => {}
+                }
+            }
+            // Onset consonant.
+            let mut prev_voiced = matches!(parts.last(), Some(Part::Voiced { .. }));
+            let onset = rng.unit();
+            if onset < 0.15 {
+                parts.push(Part::Noise {
+                    dur_s: rng.range(0.08, 0.16),
+                    kind: Fricative::S,
+                    level_db: rng.range(-16.0, -8.0),
+                });
+                prev_voiced = false;
+            } else if onset < 0.23 {
+                parts.push(Part::Noise {
+                    dur_s: rng.range(0.08, 0.15),
+                    kind: Fricative::Sh,
+                    level_db: rng.range(-14.0, -8.0),
+                });
+                prev_voiced = false;
+            } else if onset < 0.31 {
+                parts.push(Part::Noise {
+                    dur_s: rng.range(0.06, 0.12),
+                    kind: Fricative::F,
+                    level_db: rng.range(-26.0, -18.0),
+                });
+                prev_voiced = false;
+            } else if onset < 0.41 {
+                parts.push(Part::Noise {
+                    dur_s: rng.range(0.05, 0.1),
+                    kind: Fricative::H,
+                    level_db: rng.range(-22.0, -14.0),
+                });
+                prev_voiced = false;
+            } else if onset < 0.6 {
+                // A voiceless stop: closure, burst, aspiration.
+                parts.push(Part::Pause {
+                    dur_s: rng.range(0.04, 0.08),
+                });
+                parts.push(Part::Noise {
+                    dur_s: rng.range(0.008, 0.015),
+                    kind: Fricative::Burst,
+                    level_db: rng.range(-14.0, -6.0),
+                });
+                parts.push(Part::Noise {
+                    dur_s: rng.range(0.015, 0.05),
+                    kind: Fricative::H,
+                    level_db: rng.range(-22.0, -16.0),
+                });
+                prev_voiced = false;
+            } else if onset < 0.75 {
+                // A nasal: voiced, weak, continuous into the vowel.
+                parts.push(with_level(
+                    voiced(
+                        rng.range(0.05, 0.09),
+                        Vowel::Nasal,
+                        Vowel::Nasal,
+                        (f_start, f_start),
+                        (if prev_voiced { 0.0 } else { rng.range(0.01, 0.03) }, 0.0),
+                        Phonation::MODAL,
+                    ),
+                    rng.range(-10.0, -5.0),
+                ));
+                prev_voiced = true;
+            }
+            let ramp_in = if prev_voiced { 0.0 } else { rng.range(0.005, 0.04) };
+            let coda = rng.unit();
+            let ramp_out = if last || coda < 0.45 {
+                rng.range(0.015, 0.06)
+            } else {
+                0.0
+            };
+            let v = vowel(rng);
+            let w = if rng.chance(0.5) { vowel(rng) } else { v };
+            let dur = if kind == Kind::Glides || last {
+                rng.range(0.15, 0.3)
+            } else {
+                rng.range(0.08, 0.2)
+            };
+            parts.push(with_level(
+                voiced(dur, v, w, (f_start, f_end), (ramp_in, ramp_out), ph),
+                rng.range(-6.0, 2.0) - if last { 4.0 } else { 0.0 },
+            ));
+            if ramp_out > 0.0 && !last {
+                // A voiceless coda.
+                if coda < 0.2 {
+                    parts.push(Part::Noise {
+                        dur_s: rng.range(0.06, 0.14),
+                        kind: pick(rng, &[Fricative::S, Fricative::F, Fricative::Sh]),
+                        level_db: rng.range(-20.0, -8.0),
+                    });
+                } else {
+                    parts.push(Part::Pause {
+                        dur_s: rng.range(0.03, 0.07),
+                    });
+                }
+            }
+        }
+        // A pause between phrases, sometimes with an audible breath.
+        parts.push(Part::Pause {
+            dur_s: rng.range(0.15, 0.4),
+        });
+        if rng.chance(0.3) {
+            parts.push(Part::Noise {
+                dur_s: rng.range(0.15, 0.3),
+                kind: Fricative::H,
+                level_db: rng.range(-34.0, -26.0),
+            });
+            parts.push(Part::Pause {
+                dur_s: rng.range(0.1, 0.2),
+            });
+        }
+        t = parts.iter().map(Part::dur_s).sum();
+    }
+    (parts, speaker)
+}
+
+/// One voice of the [`conditions`] battery.
+fn condition(name: &'static str, rate: u32, seed: u64) -> Voice {
+    let mut rng = SplitMix64::new(seed ^ 0x5EED_0000);
+    let mut parts = vec![Part::Pause { dur_s: 0.2 }];
+    let mut speaker = MALE;
+    let gap = |rng: &mut SplitMix64| Part::Pause {
+        dur_s: rng.range(0.12, 0.3),
+    };
+    match name {
+        "onsets_offsets" => {
+            // Isolated syllables: ramps from abrupt to 60 ms, falling and rising F0.
+            for i in 0..24 {
+                let f0 = rng.log_range(90.0, 260.0);
+                let ramp_in = [0.0, 0.005, 0.015, 0.03, 0.06][i % 5];
+                let ramp_out = [0.06, 0.0, 0.03, 0.01, 0.045, 0.02][i % 6];
+                let dur = rng.range(0.12, 0.25);
+                let v = vowel(&mut rng);
+                let w = vowel(&mut rng);
+                parts.push(voiced(
+                    dur,
+                    v,
+                    w,
+                    (f0, f0 * rng.range(0.8, 1.15)),
+                    (ramp_in, ramp_out),
+                    Phonation::MODAL,
+                ));
+                parts.push(gap(&mut rng));
+            }
+        }
+        "breathy" => {
+            speaker = FEMALE;
+            for _ in 0..20 {
+                let f0 = rng.log_range(150.0, 290.0);
+                if rng.chance(0.5) {
+                    parts.push(Part::Noise {
+                        dur_s: rng.range(0.05, 0.1),
+                        kind: Fricative::H,
+                        level_db: -18.0,
+                    });
+                }
+                let mut ph = Phonation::BREATHY;
+                ph.breath = rng.range(0.5, 1.0);
+                parts.push(voiced(
+                    rng.range(0.15, 0.3),
+                    vowel(&mut rng),
+                    vowel(&mut rng),
+                    (f0, f0 * rng.range(0.85, 1.1)),
+                    (rng.range(0.01, 0.04), rng.range(0.02, 0.06)),
+                    ph,
+                ));
+                parts.push(gap(&mut rng));
+            }
+        }
+        "creaky" => {
+            for _ in 0..20 {
+                let f0 = rng.range(58.0, 80.0);
+                let mut ph = Phonation::CREAKY;
+                ph.jitter = rng.range(0.03, 0.06);
+                // A modal start falling into creak, as at the end of a phrase.
+                parts.push(voiced(
+                    rng.range(0.08, 0.15),
+                    Vowel::Schwa,
+                    Vowel::A,
+                    (f0 * 1.5, f0 * 1.2),
+                    (0.02, 0.0),
+                    Phonation::MODAL,
+                ));
+                parts.push(voiced(
+                    rng.range(0.15, 0.3),
+                    Vowel::A,
+                    vowel(&mut rng),
+                    (f0 * 1.1, f0),
+                    (0.0, rng.range(0.02, 0.06)),
+                    ph,
+                ));
+                parts.push(gap(&mut rng));
+            }
+        }
+        "jitter_shimmer" => {
+            for _ in 0..20 {
+                let f0 = rng.log_range(95.0, 230.0);
+                let mut ph = Phonation::ROUGH;
+                ph.jitter = rng.range(0.015, 0.03);
+                ph.shimmer = rng.range(0.1, 0.2);
+                parts.push(voiced(
+                    rng.range(0.2, 0.35),
+                    vowel(&mut rng),
+                    vowel(&mut rng),
+                    (f0, f0 * rng.range(0.85, 1.15)),
+                    (0.02, 0.03),
+                    ph,
+                ));
+                parts.push(gap(&mut rng));
+            }
+        }
+        "low_male" => {
+            for _ in 0..20 {
+                let f0 = rng.range(58.0, 87.0);
+                parts.push(voiced(
+                    rng.range(0.2, 0.35),
+                    vowel(&mut rng),
+                    vowel(&mut rng),
+                    (f0, (f0 * rng.range(0.9, 1.1)).clamp(55.0, 87.0)),
+                    (0.02, 0.04),
+                    Phonation::MODAL,
+                ));
+                parts.push(gap(&mut rng));
+            }
+        }
+        "fast_glides" => {
+            for _ in 0..16 {
+                // One octave or more in 100–200 ms, continuing through two or three glides.
+                let mut f = rng.log_range(60.0, 400.0);
+                let n = 2 + (rng.next_u64() % 2) as usize;
+                for g in 0..n {
+                    let up = f < 155.0 || (f < 250.0 && rng.chance(0.5));
+                    let target = if up {
+                        (f * rng.range(2.0, 2.6)).min(400.0)
+                    } else {
+                        (f / rng.range(2.0, 2.6)).max(60.0)
+                    };
+                    parts.push(voiced(
+                        rng.range(0.1, 0.2),
+                        vowel(&mut rng),
+                        vowel(&mut rng),
+                        (f, target),
+                        (
+                            if g == 0 { 0.02 } else { 0.0 },
+                            if g + 1 == n { 0.03 } else { 0.0 },
+                        ),
+                        Phonation::MODAL,
+                    ));
+                    f = target;
+                }
+                parts.push(gap(&mut rng));
+            }
+        }
+        "fricatives" => {
+            for _ in 0..20 {
+                let kind = pick(
+                    &mut rng,
+                    &[
+                        Fricative::S,
+                        Fricative::Sh,
+                        Fricative::F,
+                        Fricative::H,
+                        Fricative::Burst,
+                    ],
+                );
+                let (dur, level) = match kind {
+                    Fricative::S => (rng.range(0.1, 0.2), rng.range(-14.0, -4.0)),
+                    Fricative::Sh => (rng.range(0.1, 0.2), rng.range(-12.0, -4.0)),
+                    Fricative::F => (rng.range(0.08, 0.15), rng.range(-26.0, -16.0)),
+                    Fricative::H => (rng.range(0.06, 0.12), rng.range(-20.0, -12.0)),
+                    Fricative::Burst => (rng.range(0.01, 0.02), rng.range(-10.0, -2.0)),
+                };
+                parts.push(Part::Noise {
+                    dur_s: dur,
+                    kind,
+                    level_db: level,
+                });
+                let f0 = rng.log_range(90.0, 260.0);
+                parts.push(voiced(
+                    rng.range(0.12, 0.22),
+                    vowel(&mut rng),
+                    vowel(&mut rng),
+                    (f0, f0 * rng.range(0.85, 1.1)),
+                    (0.01, 0.02),
+                    Phonation::MODAL,
+                ));
+                parts.push(Part::Noise {
+                    dur_s: rng.range(0.1, 0.2),
+                    kind: pick(&mut rng, &[Fricative::S, Fricative::Sh, Fricative::F]),
+                    level_db: rng.range(-16.0, -6.0),
+                });
+                parts.push(Part::Pause {
+                    dur_s: rng.range(0.04, 0.1),
+                });
+            }
+        }
+        "pauses" => {
+            // Vowels from −12 to −45 dBFS between pauses with room noise at −50 dBFS and breaths.
+            speaker.room_db = -50.0;
+            for i in 0..20 {
+                let f0 = rng.log_range(90.0, 260.0);
+                let level = [0.0, -8.0, -16.0, -23.0][i % 4] + 10.0;
+                parts.push(with_level(
+                    voiced(
+                        rng.range(0.15, 0.3),
+                        vowel(&mut rng),
+                        vowel(&mut rng),
+                        (f0, f0 * rng.range(0.85, 1.1)),
+                        (0.02, 0.04),
+                        Phonation::MODAL,
+                    ),
+                    level,
+                ));
+                parts.push(Part::Pause {
+                    dur_s: rng.range(0.2, 0.5),
+                });
+                if i % 3 == 0 {
+                    parts.push(Part::Noise {
+                        dur_s: rng.range(0.2, 0.35),
+                        kind: Fricative::H,
+                        level_db: -30.0,
+                    });
+                    parts.push(Part::Pause { dur_s: 0.15 });
+                }
+            }
+        }
+        _ => {}
+    }
+    parts.push(Part::Pause { dur_s: 0.2 });
+    render(name, &parts, speaker, rate, seed)
+}
+
+/// Names of the [`conditions`], in order.
+pub const CONDITIONS: [&str; 8] = [
+    "onsets_offsets",
+    "breathy",
+    "creaky",
+    "jitter_shimmer",
+    "low_male",
+    "fast_glides",
+    "fricatives",
+    "pauses",
+];
+
+/// One clip per condition (each 5–9 s): voicing onsets and offsets with ramps of 0–60 ms;
+/// breathy, creaky and rough (jitter and shimmer) phonation; a low male voice 58–87 Hz; fast
+/// octave glides within 60–400 Hz; fricatives, bursts and /h/ at speech levels; quiet vowels
+/// between pauses with room noise and breaths.
+pub fn conditions(rate: u32, seed: u64) -> Vec<Voice> {
+    CONDITIONS
+        .iter()
+        .enumerate()
+        .map(|(i, &name)| condition(name, rate, seed.wrapping_add(i as u64 * 7919)))
+        .collect()
+}
+
+/// Names of the [`speakers`], in order.
+pub const SPEAKERS: [(&str, Kind); 4] = [
+    ("speech_female", Kind::Female),
+    ("speech_male", Kind::Male),
+    ("speech_low_male", Kind::LowMale),
+    ("speech_glides", Kind::Glides),
+];
+
+/// Sentence-like speech ([`sentences`]) of about `dur_s` per kind: female, male, low male
+/// (57–87 Hz) and glides (60–400 Hz).
+pub fn speakers(rate: u32, seed: u64, dur_s: f64) -> Vec<Voice> {
+    SPEAKERS
+        .iter()
+        .enumerate()
+        .map(|(i, &(name, kind))| {
+            let mut rng = SplitMix64::new(seed.wrapping_mul(31).wrapping_add(i as u64));
+            let (parts, speaker) = sentences(kind, dur_s, &mut rng);
+            render(name, &parts, speaker, rate, seed.wrapping_add(100 + i as u64))
+        })
+        .collect()
+}

@@ -40,7 +40,7 @@ use crate::viseme::Viseme;
 pub const F0_WIDEN_S: f64 = 0.05;
 
 /// Phonemes the timeline is built from at once: the window around the sampling time.
-pub const WINDOW_PHONEMES: usize = 384;
+pub const WINDOW_PHONEMES: usize = 256;
 
 /// The window's exact zone reaches this far behind its centre...
 const WINDOW_BACK_S: f64 = 2.0;

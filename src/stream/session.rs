@@ -356,7 +356,10 @@ impl Session {
     /// that may call `sample`.
     pub fn flush_audio(&mut self) {
         self.now_s = self.now_s.max(self.shared.now_s());
-        while self.drain_audio() {}
+        // Everything pushed before this call, and no more: a producer that keeps pushing
+        // faster than the drain cannot keep the call from returning.
+        let pushed = self.shared.clock_frames.load(Ordering::Acquire);
+        while self.drain_audio() && self.analysed_frames() < pushed {}
         self.drain_phonemes();
         self.engine.flush();
         self.engine.settle_and_refresh(self.now_s);

@@ -63,6 +63,7 @@ impl Default for AnalyzerConfig {
 
 /// Why a configuration was refused. `Copy`, so it can be returned from any thread cheaply.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ConfigError {
     /// The sample rate is outside [`SAMPLE_RATE_RANGE`].
     SampleRate(u32),

@@ -146,6 +146,7 @@ impl fmt::Display for CoarseClass {
 
 /// Why an [`AudioOnly`] or a [`Profiles`] could not be made.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum AudioOnlyError {
     /// The sample rate is outside [`SAMPLE_RATE_RANGE`].
     SampleRate(u32),

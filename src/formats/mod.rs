@@ -213,6 +213,7 @@ impl Default for ParseOptions {
 
 /// The broad class of a [`FormatError`], for callers that branch on it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum FormatErrorKind {
     /// The file could not be read (missing, permission, I/O failure).
     Io,

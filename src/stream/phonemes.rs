@@ -79,6 +79,7 @@ impl Budget {
 
 /// Why a phoneme (or a barge-in) was refused. Nothing was scheduled.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum PushError {
     /// An unknown symbol (with its position in the batch).
     Phoneme(PhonemeError),

@@ -58,6 +58,7 @@ impl From<ConfigError> for SessionError {
 
 /// Why `sample` refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum SampleError {
     /// The output holds fewer values than the rig has channels.
     BufferTooSmall {

@@ -23,6 +23,7 @@ use lipsync::viseme::Viseme;
 
 /// Why a plot could not be written.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum PlotError {
     /// The output path does not end in `.png`.
     NotPng,

@@ -12,12 +12,11 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use lipsync::bake::{bake, BakeOptions, Baked};
 use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
 use lipsync::phoneme::Alphabet;
-use lipsync::rig::Rig;
 use lipsync::stream::{Mode, PushError, Session, SessionConfig, DEFAULT_MAX_PHONEMES};
 use lipsync::viseme::Viseme;
+use lipsync_testkit::frames::{bake_ipa_arkit as baked, max_diff};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -55,36 +54,6 @@ fn config(rate: u32) -> SessionConfig {
     c.alphabet = Some(Alphabet::Ipa);
     c.ring_s = 8.0;
     c
-}
-
-fn baked(samples: &[f32], rate: u32, track: &PhonemeTrack) -> Baked {
-    let options = {
-        let mut c = BakeOptions::default();
-        c.alphabet = Some(Alphabet::Ipa);
-        c
-    };
-    bake(
-        samples,
-        rate,
-        track,
-        &Rig::preset("arkit").expect("rig"),
-        &options,
-    )
-    .expect("bake")
-}
-
-fn max_diff(a: &[Vec<f32>], b: &[Vec<f32>]) -> (f32, usize) {
-    assert_eq!(a.len(), b.len(), "frame counts");
-    let mut worst = (0.0f32, 0usize);
-    for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        for (p, q) in x.iter().zip(y) {
-            let d = (p - q).abs();
-            if d > worst.0 || d.is_nan() {
-                worst = (if d.is_nan() { f32::INFINITY } else { d }, i);
-            }
-        }
-    }
-    worst
 }
 
 /// When the phonemes reach the session, relative to their audio.

@@ -3,12 +3,13 @@
 
 use std::path::PathBuf;
 
-use lipsync::bake::{bake, BakeOptions, Baked};
+use lipsync::bake::{bake, BakeOptions};
 use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
 use lipsync::phoneme::Alphabet;
 use lipsync::rig::Rig;
 use lipsync::stream::{AudioInput, Session, SessionConfig};
 use lipsync::viseme::Viseme;
+use lipsync_testkit::frames::{bake_ipa_arkit, max_diff};
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -41,22 +42,6 @@ fn symbol(label: &Label) -> String {
         Label::Phoneme { symbol, .. } => symbol.clone(),
         _ => String::new(),
     }
-}
-
-fn offline(samples: &[f32], rate: u32, track: &PhonemeTrack) -> Baked {
-    let options = {
-        let mut c = BakeOptions::default();
-        c.alphabet = Some(Alphabet::Ipa);
-        c
-    };
-    bake(
-        samples,
-        rate,
-        track,
-        &Rig::preset("arkit").expect("rig"),
-        &options,
-    )
-    .expect("bake")
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -149,23 +134,10 @@ fn stream(samples: &[f32], rate: u32, track: &PhonemeTrack, block: usize, order:
     out
 }
 
-fn max_diff(a: &[Vec<f32>], b: &[Vec<f32>]) -> (f32, usize) {
-    let mut worst = (0.0f32, 0usize);
-    for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        for (p, q) in x.iter().zip(y) {
-            let d = (p - q).abs();
-            if d > worst.0 {
-                worst = (d, i);
-            }
-        }
-    }
-    worst
-}
-
 #[test]
 fn streaming_equals_offline_bake_for_any_block_size_and_arrival_order() {
     let (samples, rate, track) = clip("male_normal");
-    let baked = offline(&samples, rate, &track);
+    let baked = bake_ipa_arkit(&samples, rate, &track);
     for block in [64, 256, 441, 1024, 4096] {
         for order in [Order::Forward, Order::Reversed, Order::RandomChunks(block as u64)] {
             let streamed = stream(&samples, rate, &track, block, order);

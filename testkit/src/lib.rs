@@ -16,6 +16,7 @@
 
 pub mod alloc;
 pub mod clips;
+pub mod frames;
 pub mod harness;
 pub mod synth;
 

@@ -9,8 +9,8 @@
 use std::fmt;
 
 use crate::analysis::{analyze_all, AnalyzerConfig, ConfigError, Frame, FrameHistory, StatsSnapshot};
-use crate::coarticulation::{Articulation, CoarticulationConfig, Timeline, Unit};
-use crate::expressive::WeightRange;
+use crate::coarticulation::{Articulation, CoarticulationConfig, CoarticulationError, Timeline, Unit};
+use crate::expressive::{WeightRange, WeightRangeError};
 use crate::formats::{Label, PhonemeTrack};
 use crate::phoneme::{Alphabet, Phone, PhonemeError, PhonemeParser, Stress, UnknownPolicy};
 use crate::rig::{Rig, SOURCE_COUNT};
@@ -46,9 +46,7 @@ impl ModelConfig {
     /// [`ModelError`] naming the parameter at fault.
     pub fn validate(&self) -> Result<(), ModelError> {
         self.weights.validate().map_err(ModelError::Weights)?;
-        self.coarticulation
-            .validate()
-            .map_err(|message| ModelError::Coarticulation { message })
+        self.coarticulation.validate().map_err(ModelError::Coarticulation)
     }
 }
 
@@ -57,24 +55,28 @@ impl ModelConfig {
 #[non_exhaustive]
 pub enum ModelError {
     /// The Eq. 1–2 weights are not `0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1`.
-    Weights(&'static str),
-    /// A coarticulation parameter is out of range (the message names it).
-    Coarticulation {
-        /// What is wrong, naming the parameter.
-        message: String,
-    },
+    Weights(WeightRangeError),
+    /// A coarticulation parameter is out of range.
+    Coarticulation(CoarticulationError),
 }
 
 impl fmt::Display for ModelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            ModelError::Weights(m) => f.write_str(m),
-            ModelError::Coarticulation { message } => f.write_str(message),
+            ModelError::Weights(e) => e.fmt(f),
+            ModelError::Coarticulation(e) => e.fmt(f),
         }
     }
 }
 
-impl std::error::Error for ModelError {}
+impl std::error::Error for ModelError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ModelError::Weights(e) => Some(e),
+            ModelError::Coarticulation(e) => Some(e),
+        }
+    }
+}
 
 /// Options of [`bake`].
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -32,7 +32,11 @@ impl Default for WeightRange {
 
 impl WeightRange {
     /// Checks `0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1`.
-    pub fn validate(&self) -> Result<(), &'static str> {
+    ///
+    /// # Errors
+    ///
+    /// [`WeightRangeError::NotOrdered`] with the three values.
+    pub fn validate(&self) -> Result<(), WeightRangeError> {
         let ok = [self.w_min, self.w_neutral, self.w_max]
             .iter()
             .all(|w| w.is_finite())
@@ -43,10 +47,46 @@ impl WeightRange {
         if ok {
             Ok(())
         } else {
-            Err("weights need 0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1")
+            Err(WeightRangeError::NotOrdered {
+                w_min: self.w_min,
+                w_neutral: self.w_neutral,
+                w_max: self.w_max,
+            })
         }
     }
 }
+
+/// Eq. 1–2 weights that were refused.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum WeightRangeError {
+    /// Not `0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1` (or not finite).
+    NotOrdered {
+        /// W_min given.
+        w_min: f32,
+        /// W̄_p given.
+        w_neutral: f32,
+        /// W_max given.
+        w_max: f32,
+    },
+}
+
+impl std::fmt::Display for WeightRangeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WeightRangeError::NotOrdered {
+                w_min,
+                w_neutral,
+                w_max,
+            } => write!(
+                f,
+                "weights need 0 ≤ w_min ≤ w_neutral ≤ w_max ≤ 1 (got {w_min}, {w_neutral}, {w_max})"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for WeightRangeError {}
 
 /// The piecewise-linear map of Eq. 1 (and 2): through (low, w_min), (mean, w_neutral),
 /// (high, w_max), clamped to [w_min, w_max].

@@ -4,6 +4,7 @@ use std::fmt;
 
 use super::filters::{DcBlocker, LowPass4};
 use super::pitch::PeriodDetector;
+use super::profile::ProfileError;
 use super::stats::{RunningStats, StatsConfig, StatsSnapshot};
 
 /// Lowest and highest input sample rates accepted, in Hz.
@@ -88,7 +89,7 @@ pub enum ConfigError {
         high: f32,
     },
     /// The voice profile is inconsistent.
-    VoiceProfile(&'static str),
+    VoiceProfile(ProfileError),
     /// The silence gate is not finite.
     SilenceDb(f32),
 }
@@ -111,13 +112,20 @@ impl fmt::Display for ConfigError {
             ConfigError::Percentiles { low, high } => {
                 write!(f, "percentiles {low}/{high} must satisfy 0 ≤ low < high ≤ 1")
             }
-            ConfigError::VoiceProfile(why) => f.write_str(why),
+            ConfigError::VoiceProfile(why) => why.fmt(f),
             ConfigError::SilenceDb(d) => write!(f, "silence gate {d} dB is not finite"),
         }
     }
 }
 
-impl std::error::Error for ConfigError {}
+impl std::error::Error for ConfigError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ConfigError::VoiceProfile(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 impl AnalyzerConfig {
     /// Checks every field; [`Analyzer::new`] calls this.

@@ -33,5 +33,5 @@ pub use analyzer::{
     SAMPLE_RATE_RANGE,
 };
 pub use history::{FrameHistory, IntervalMeans};
-pub use profile::VoiceProfile;
+pub use profile::{ProfileError, VoiceProfile};
 pub use stats::{Extremes, RunningStats, StatsConfig, StatsMode, StatsSnapshot};

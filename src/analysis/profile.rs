@@ -87,28 +87,40 @@ impl VoiceProfile {
         }
     }
 
-    /// Checks that every field is finite and each low ≤ mean ≤ high.
-    pub fn validate(&self) -> Result<(), &'static str> {
-        let all = [
-            self.f0_mean_hz,
-            self.f0_low_hz,
-            self.f0_high_hz,
-            self.rms_mean_db,
-            self.rms_low_db,
-            self.rms_high_db,
-            self.prior_weight_s,
+    /// Checks that every field is finite and each low < mean < high.
+    ///
+    /// # Errors
+    ///
+    /// [`ProfileError`] naming the field or ordering at fault.
+    pub fn validate(&self) -> Result<(), ProfileError> {
+        let fields = [
+            ("f0_mean_hz", self.f0_mean_hz),
+            ("f0_low_hz", self.f0_low_hz),
+            ("f0_high_hz", self.f0_high_hz),
+            ("rms_mean_db", self.rms_mean_db),
+            ("rms_low_db", self.rms_low_db),
+            ("rms_high_db", self.rms_high_db),
+            ("prior_weight_s", self.prior_weight_s),
         ];
-        if all.iter().any(|v| !v.is_finite()) {
-            return Err("voice profile values must be finite");
+        if let Some(&(field, value)) = fields.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(ProfileError::NotFinite { field, value });
         }
         if !(self.f0_low_hz > 0.0 && self.f0_low_hz < self.f0_mean_hz && self.f0_mean_hz < self.f0_high_hz) {
-            return Err("voice profile needs 0 < f0_low_hz < f0_mean_hz < f0_high_hz");
+            return Err(ProfileError::PitchOrder {
+                low_hz: self.f0_low_hz,
+                mean_hz: self.f0_mean_hz,
+                high_hz: self.f0_high_hz,
+            });
         }
         if !(self.rms_low_db < self.rms_mean_db && self.rms_mean_db < self.rms_high_db) {
-            return Err("voice profile needs rms_low_db < rms_mean_db < rms_high_db");
+            return Err(ProfileError::LevelOrder {
+                low_db: self.rms_low_db,
+                mean_db: self.rms_mean_db,
+                high_db: self.rms_high_db,
+            });
         }
         if self.prior_weight_s < 0.0 {
-            return Err("voice profile prior_weight_s must be ≥ 0");
+            return Err(ProfileError::NegativePriorWeight(self.prior_weight_s));
         }
         Ok(())
     }
@@ -119,3 +131,67 @@ impl Default for VoiceProfile {
         Self::AUTO
     }
 }
+
+/// A voice profile that was refused.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ProfileError {
+    /// A field is NaN or infinite.
+    NotFinite {
+        /// The field, e.g. `f0_mean_hz`.
+        field: &'static str,
+        /// Its value.
+        value: f32,
+    },
+    /// Not `0 < f0_low_hz < f0_mean_hz < f0_high_hz`.
+    PitchOrder {
+        /// `f0_low_hz`.
+        low_hz: f32,
+        /// `f0_mean_hz`.
+        mean_hz: f32,
+        /// `f0_high_hz`.
+        high_hz: f32,
+    },
+    /// Not `rms_low_db < rms_mean_db < rms_high_db`.
+    LevelOrder {
+        /// `rms_low_db`.
+        low_db: f32,
+        /// `rms_mean_db`.
+        mean_db: f32,
+        /// `rms_high_db`.
+        high_db: f32,
+    },
+    /// `prior_weight_s` is negative.
+    NegativePriorWeight(f32),
+}
+
+impl std::fmt::Display for ProfileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ProfileError::NotFinite { field, value } => {
+                write!(f, "voice profile {field} = {value} must be finite")
+            }
+            ProfileError::PitchOrder {
+                low_hz,
+                mean_hz,
+                high_hz,
+            } => write!(
+                f,
+                "voice profile needs 0 < f0_low_hz < f0_mean_hz < f0_high_hz (got {low_hz}, {mean_hz}, {high_hz})"
+            ),
+            ProfileError::LevelOrder {
+                low_db,
+                mean_db,
+                high_db,
+            } => write!(
+                f,
+                "voice profile needs rms_low_db < rms_mean_db < rms_high_db (got {low_db}, {mean_db}, {high_db})"
+            ),
+            ProfileError::NegativePriorWeight(v) => {
+                write!(f, "voice profile prior_weight_s = {v} must be ≥ 0")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ProfileError {}

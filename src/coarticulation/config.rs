@@ -49,26 +49,46 @@ impl Influence {
     }
 
     /// Parses `vv=0.8,vc=0.4,cc=0.2,cv=0.4` (any subset; the rest keep their defaults).
-    pub fn parse(text: &str) -> Result<Self, String> {
+    ///
+    /// # Errors
+    ///
+    /// [`CoarticulationError`]: a part that is not `KEY=VALUE`, an unknown pair, a value that
+    /// is not a number or is outside [0, 1].
+    pub fn parse(text: &str) -> Result<Self, CoarticulationError> {
         let mut out = Self::default();
         for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
             let (key, value) = part
                 .split_once('=')
-                .ok_or_else(|| format!("influence '{part}' is not KEY=VALUE"))?;
+                .ok_or_else(|| CoarticulationError::NotKeyValue {
+                    part: part.to_string(),
+                })?;
+            let key = key.trim();
+            let slot = match key {
+                "vv" => &mut out.vv,
+                "vc" => &mut out.vc,
+                "cc" => &mut out.cc,
+                "cv" => &mut out.cv,
+                other => {
+                    return Err(CoarticulationError::UnknownPair {
+                        key: other.to_string(),
+                    })
+                }
+            };
             let v: f32 = value
                 .trim()
                 .parse()
-                .map_err(|_| format!("influence {key}: '{value}' is not a number"))?;
+                .map_err(|_| CoarticulationError::NotANumber {
+                    key: key.to_string(),
+                    value: value.trim().to_string(),
+                })?;
             if !(0.0..=1.0).contains(&v) {
-                return Err(format!("influence {key}={v} is outside [0, 1]"));
+                return Err(CoarticulationError::OutOfRange {
+                    parameter: influence_parameter(key),
+                    value: v,
+                    range: "[0, 1]",
+                });
             }
-            match key.trim() {
-                "vv" => out.vv = v,
-                "vc" => out.vc = v,
-                "cc" => out.cc = v,
-                "cv" => out.cv = v,
-                other => return Err(format!("unknown influence pair '{other}' (use vv, vc, cc, cv)")),
-            }
+            *slot = v;
         }
         Ok(out)
     }
@@ -197,45 +217,112 @@ impl Default for CoarticulationConfig {
 
 impl CoarticulationConfig {
     /// Checks that every duration is finite and non-negative and every fraction in range.
-    pub fn validate(&self) -> Result<(), String> {
-        let durations = [
-            ("onset_s", self.onset_s),
-            ("offset_s", self.offset_s),
-            ("lip_heavy_onset_s", self.lip_heavy_onset_s),
-            ("lip_heavy_offset_s", self.lip_heavy_offset_s),
-            ("rate_window_s", self.rate_window_s),
-            ("reduction_threshold_s", self.reduction_threshold_s),
-            ("pause_min_s", self.pause_min_s),
-        ];
-        for (name, v) in durations {
-            if !(v.is_finite() && (0.0..=2.0).contains(&v)) {
-                return Err(format!("{name} = {v} must be within 0–2 s"));
-            }
-        }
+    ///
+    /// # Errors
+    ///
+    /// [`CoarticulationError::OutOfRange`] naming the first parameter at fault.
+    pub fn validate(&self) -> Result<(), CoarticulationError> {
         let i = &self.influence;
-        for (name, v) in [("vv", i.vv), ("vc", i.vc), ("cc", i.cc), ("cv", i.cv)] {
-            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                return Err(format!("influence {name} = {v} must be within [0, 1]"));
+        let checks = [
+            ("onset_s", self.onset_s, 0.0, 2.0, "0–2 s"),
+            ("offset_s", self.offset_s, 0.0, 2.0, "0–2 s"),
+            ("lip_heavy_onset_s", self.lip_heavy_onset_s, 0.0, 2.0, "0–2 s"),
+            ("lip_heavy_offset_s", self.lip_heavy_offset_s, 0.0, 2.0, "0–2 s"),
+            ("rate_window_s", self.rate_window_s, 0.0, 2.0, "0–2 s"),
+            (
+                "reduction_threshold_s",
+                self.reduction_threshold_s,
+                0.0,
+                2.0,
+                "0–2 s",
+            ),
+            ("pause_min_s", self.pause_min_s, 0.0, 2.0, "0–2 s"),
+            ("influence vv", i.vv, 0.0, 1.0, "[0, 1]"),
+            ("influence vc", i.vc, 0.0, 1.0, "[0, 1]"),
+            ("influence cc", i.cc, 0.0, 1.0, "[0, 1]"),
+            ("influence cv", i.cv, 0.0, 1.0, "[0, 1]"),
+            ("apex_fraction", self.apex_fraction, 0.0, 1.0, "[0, 1]"),
+            ("fast_rate", self.fast_rate, f32::MIN_POSITIVE, f32::MAX, "(0, ∞)"),
+            ("stress_gain", self.stress_gain, 0.5, 2.0, "0.5–2"),
+            (
+                "tongue_only_lip_share",
+                self.tongue_only_lip_share,
+                0.0,
+                1.0,
+                "[0, 1]",
+            ),
+        ];
+        for (parameter, value, min, max, range) in checks {
+            if !(value.is_finite() && (min..=max).contains(&value)) {
+                return Err(CoarticulationError::OutOfRange {
+                    parameter,
+                    value,
+                    range,
+                });
             }
-        }
-        if !(self.apex_fraction.is_finite() && (0.0..=1.0).contains(&self.apex_fraction)) {
-            return Err(format!(
-                "apex_fraction = {} must be within [0, 1]",
-                self.apex_fraction
-            ));
-        }
-        if !(self.fast_rate.is_finite() && self.fast_rate > 0.0) {
-            return Err(format!("fast_rate = {} must be positive", self.fast_rate));
-        }
-        if !(self.stress_gain.is_finite() && (0.5..=2.0).contains(&self.stress_gain)) {
-            return Err(format!("stress_gain = {} must be within 0.5–2", self.stress_gain));
-        }
-        if !(self.tongue_only_lip_share.is_finite() && (0.0..=1.0).contains(&self.tongue_only_lip_share)) {
-            return Err(format!(
-                "tongue_only_lip_share = {} must be within [0, 1]",
-                self.tongue_only_lip_share
-            ));
         }
         Ok(())
     }
 }
+
+fn influence_parameter(key: &str) -> &'static str {
+    match key {
+        "vv" => "influence vv",
+        "vc" => "influence vc",
+        "cc" => "influence cc",
+        _ => "influence cv",
+    }
+}
+
+/// A coarticulation parameter that was refused.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum CoarticulationError {
+    /// A parameter is not finite or outside its range.
+    OutOfRange {
+        /// The parameter, e.g. `onset_s` or `influence vc`.
+        parameter: &'static str,
+        /// The value given.
+        value: f32,
+        /// The range it must lie in, as text (`0–2 s`, `[0, 1]`).
+        range: &'static str,
+    },
+    /// A part of an influence list is not `KEY=VALUE`.
+    NotKeyValue {
+        /// The part as given.
+        part: String,
+    },
+    /// An influence key is not `vv`, `vc`, `cc` or `cv`.
+    UnknownPair {
+        /// The key as given.
+        key: String,
+    },
+    /// An influence value is not a number.
+    NotANumber {
+        /// The key.
+        key: String,
+        /// The value as given.
+        value: String,
+    },
+}
+
+impl std::fmt::Display for CoarticulationError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CoarticulationError::OutOfRange {
+                parameter,
+                value,
+                range,
+            } => write!(f, "{parameter} = {value} must be within {range}"),
+            CoarticulationError::NotKeyValue { part } => write!(f, "influence '{part}' is not KEY=VALUE"),
+            CoarticulationError::UnknownPair { key } => {
+                write!(f, "unknown influence pair '{key}' (use vv, vc, cc, cv)")
+            }
+            CoarticulationError::NotANumber { key, value } => {
+                write!(f, "influence {key}: '{value}' is not a number")
+            }
+        }
+    }
+}
+
+impl std::error::Error for CoarticulationError {}

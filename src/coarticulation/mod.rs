@@ -12,5 +12,5 @@
 mod config;
 mod timeline;
 
-pub use config::{CoarticulationConfig, CurveShape, FastSpeech, Influence, Rules};
+pub use config::{CoarticulationConfig, CoarticulationError, CurveShape, FastSpeech, Influence, Rules};
 pub use timeline::{Articulation, Instance, Timeline, Unit};

@@ -396,22 +396,77 @@ impl fmt::Display for Phone {
     }
 }
 
-/// Bytes of the offending symbol kept in a [`PhonemeError`]; longer symbols are cut.
+/// Bytes of the offending symbol kept in an [`UnknownSymbol`]; longer symbols are cut.
 const ERROR_SYMBOL_BYTES: usize = 40;
+
+/// A phoneme symbol that could not be read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum PhonemeError {
+    /// The symbol is in no inventory of its alphabet (or of any alphabet, when none was set).
+    UnknownSymbol(UnknownSymbol),
+}
+
+impl PhonemeError {
+    fn new(symbol: &str, position: usize, alphabet: Option<Alphabet>) -> Self {
+        PhonemeError::UnknownSymbol(UnknownSymbol::new(symbol, position, alphabet))
+    }
+
+    fn unknown(&self) -> &UnknownSymbol {
+        match self {
+            PhonemeError::UnknownSymbol(u) => u,
+        }
+    }
+
+    /// The symbol as given (possibly cut, see [`PhonemeError::is_truncated`]).
+    pub fn symbol(&self) -> &str {
+        self.unknown().symbol()
+    }
+
+    /// Whether [`PhonemeError::symbol`] was cut short.
+    pub fn is_truncated(&self) -> bool {
+        self.unknown().truncated
+    }
+
+    /// Index of the symbol in its sequence (0 for [`parse_symbol`]).
+    pub fn position(&self) -> usize {
+        self.unknown().position
+    }
+
+    /// This error, moved to `position`.
+    pub fn at(self, position: usize) -> Self {
+        match self {
+            PhonemeError::UnknownSymbol(u) => PhonemeError::UnknownSymbol(UnknownSymbol { position, ..u }),
+        }
+    }
+
+    /// The alphabet the symbol was read in; `None` when no alphabet was set and none matched.
+    pub fn alphabet(&self) -> Option<Alphabet> {
+        self.unknown().alphabet
+    }
+}
+
+impl fmt::Display for PhonemeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PhonemeError::UnknownSymbol(u) => u.fmt(f),
+        }
+    }
+}
 
 /// An unknown phoneme symbol: which symbol, where, and in which alphabet.
 ///
 /// `Copy`, no allocation: the symbol is stored inline, cut at a character boundary after
-/// 40 bytes ([`PhonemeError::is_truncated`]).
+/// 40 bytes ([`UnknownSymbol::is_truncated`]).
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
-pub struct PhonemeError {
+pub struct UnknownSymbol {
     symbol: SmallStr<ERROR_SYMBOL_BYTES>,
     truncated: bool,
     position: usize,
     alphabet: Option<Alphabet>,
 }
 
-impl PhonemeError {
+impl UnknownSymbol {
     fn new(symbol: &str, position: usize, alphabet: Option<Alphabet>) -> Self {
         let (symbol, truncated) = SmallStr::truncated(symbol);
         Self {
@@ -422,12 +477,12 @@ impl PhonemeError {
         }
     }
 
-    /// The symbol as given (possibly cut, see [`PhonemeError::is_truncated`]).
+    /// The symbol as given (possibly cut, see [`UnknownSymbol::is_truncated`]).
     pub fn symbol(&self) -> &str {
         self.symbol.as_str()
     }
 
-    /// Whether [`PhonemeError::symbol`] was cut short.
+    /// Whether [`UnknownSymbol::symbol`] was cut short.
     pub const fn is_truncated(&self) -> bool {
         self.truncated
     }
@@ -437,20 +492,15 @@ impl PhonemeError {
         self.position
     }
 
-    /// This error, moved to `position`.
-    pub const fn at(self, position: usize) -> Self {
-        Self { position, ..self }
-    }
-
     /// The alphabet the symbol was read in; `None` when no alphabet was set and none matched.
     pub const fn alphabet(&self) -> Option<Alphabet> {
         self.alphabet
     }
 }
 
-impl fmt::Debug for PhonemeError {
+impl fmt::Debug for UnknownSymbol {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("PhonemeError")
+        f.debug_struct("UnknownSymbol")
             .field("symbol", &self.symbol())
             .field("truncated", &self.truncated)
             .field("position", &self.position)
@@ -459,7 +509,7 @@ impl fmt::Debug for PhonemeError {
     }
 }
 
-impl fmt::Display for PhonemeError {
+impl fmt::Display for UnknownSymbol {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "unknown phoneme symbol {:?}", self.symbol())?;
         if self.truncated {

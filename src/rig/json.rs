@@ -111,11 +111,9 @@ impl Rig {
     /// `channels`, an empty `map`, or no channels at all. [`RigError::at`] names the JSON path,
     /// e.g. `map.AAA[1][1]`.
     pub fn from_json(text: &str) -> Result<Rig, RigError> {
-        let root: Value = serde_json::from_str(text).map_err(|e| {
-            RigError::new(
-                format!("line {} column {}", e.line(), e.column()),
-                format!("invalid JSON: {e}"),
-            )
+        let root: Value = serde_json::from_str(text).map_err(|e| RigError::Json {
+            at: format!("line {} column {}", e.line(), e.column()),
+            message: e.to_string(),
         })?;
         let Value::Object(root) = root else {
             return Err(RigError::new(

@@ -104,16 +104,49 @@ impl fmt::Display for Source {
     }
 }
 
-/// A rig that could not be built: the JSON path or preset involved and what was wrong.
+/// A rig that could not be built: which step failed, where, and what was wrong.
+///
+/// [`RigError::at`] and [`RigError::message`] give the location and reason of any variant.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct RigError {
-    at: String,
-    message: String,
+#[non_exhaustive]
+pub enum RigError {
+    /// `name` is not a preset ([`Rig::preset`]).
+    UnknownPreset {
+        /// The name given.
+        name: String,
+    },
+    /// [`Rig::from_preset_or_file`]: `arg` names neither a preset nor an existing file.
+    NotFound {
+        /// The argument given.
+        arg: String,
+    },
+    /// The rig file exists but could not be read.
+    Read {
+        /// The file.
+        path: String,
+        /// The operating system's reason.
+        message: String,
+    },
+    /// The rig text is not JSON.
+    Json {
+        /// `line L column C`, prefixed by the file when read from one.
+        at: String,
+        /// serde_json's message.
+        message: String,
+    },
+    /// The JSON is well formed but a field is wrong.
+    Invalid {
+        /// The JSON path, such as `map.AAA[1][1]`, prefixed by the file when read from one;
+        /// empty for the document itself.
+        at: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 impl RigError {
     pub(crate) fn new(at: impl Into<String>, message: impl Into<String>) -> Self {
-        RigError {
+        RigError::Invalid {
             at: at.into(),
             message: message.into(),
         }
@@ -121,21 +154,62 @@ impl RigError {
 
     /// Where: a JSON path such as `map.AAA[1][1]`, a file path, or empty.
     pub fn at(&self) -> &str {
-        &self.at
+        match self {
+            RigError::UnknownPreset { .. } => "",
+            RigError::NotFound { arg } => arg,
+            RigError::Read { path, .. } => path,
+            RigError::Json { at, .. } | RigError::Invalid { at, .. } => at,
+        }
     }
 
     /// What was wrong.
-    pub fn message(&self) -> &str {
-        &self.message
+    pub fn message(&self) -> String {
+        match self {
+            RigError::UnknownPreset { name } => {
+                format!(
+                    "unknown rig preset {name:?}; presets: {}",
+                    presets::NAMES.join(", ")
+                )
+            }
+            RigError::NotFound { .. } => {
+                format!("not a preset ({}) and no such file", presets::NAMES.join(", "))
+            }
+            RigError::Read { message, .. } => format!("cannot read: {message}"),
+            RigError::Json { message, .. } => format!("invalid JSON: {message}"),
+            RigError::Invalid { message, .. } => message.clone(),
+        }
+    }
+
+    /// The same error located inside the file `path`.
+    fn in_file(self, path: &str) -> Self {
+        let prefix = |at: String| {
+            if at.is_empty() {
+                path.to_string()
+            } else {
+                format!("{path}: {at}")
+            }
+        };
+        match self {
+            RigError::Json { at, message } => RigError::Json {
+                at: prefix(at),
+                message,
+            },
+            RigError::Invalid { at, message } => RigError::Invalid {
+                at: prefix(at),
+                message,
+            },
+            other => other,
+        }
     }
 }
 
 impl fmt::Display for RigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.at.is_empty() {
-            f.write_str(&self.message)
+        let at = self.at();
+        if at.is_empty() {
+            f.write_str(&self.message())
         } else {
-            write!(f, "{}: {}", self.at, self.message)
+            write!(f, "{at}: {}", self.message())
         }
     }
 }
@@ -210,21 +284,13 @@ impl Rig {
         }
         let path = Path::new(arg);
         if !path.exists() {
-            return Err(RigError::new(
-                arg,
-                format!("not a preset ({}) and no such file", presets::NAMES.join(", ")),
-            ));
+            return Err(RigError::NotFound { arg: arg.to_string() });
         }
-        let text =
-            std::fs::read_to_string(path).map_err(|e| RigError::new(arg, format!("cannot read: {e}")))?;
-        Rig::from_json(&text).map_err(|e| {
-            let at = if e.at.is_empty() {
-                arg.to_string()
-            } else {
-                format!("{arg}: {}", e.at)
-            };
-            RigError::new(at, e.message)
-        })
+        let text = std::fs::read_to_string(path).map_err(|e| RigError::Read {
+            path: arg.to_string(),
+            message: e.to_string(),
+        })?;
+        Rig::from_json(&text).map_err(|e| e.in_file(arg))
     }
 
     /// The rig's name (the preset name, or the JSON `name`).

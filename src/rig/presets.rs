@@ -349,9 +349,8 @@ pub(crate) fn build(name: &str) -> Result<Rig, RigError> {
         "preston-blair" | "prestonblair" | "preston_blair" => {
             from_rows("preston-blair", &PRESTON_BLAIR, PRESTON_BLAIR_MAP, None)
         }
-        _ => Err(RigError::new(
-            "",
-            format!("unknown rig preset {name:?}; presets: {}", NAMES.join(", ")),
-        )),
+        _ => Err(RigError::UnknownPreset {
+            name: name.to_string(),
+        }),
     }
 }

@@ -90,11 +90,44 @@ pub enum TtsEvent {
 
 /// A failure of espeak-ng.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct EspeakError(pub String);
+#[non_exhaustive]
+pub enum EspeakError {
+    /// Another [`Espeak`] is alive (espeak-ng keeps global state).
+    InUse,
+    /// `espeak_Initialize` failed (its return value; usually missing voice data).
+    Initialise(i32),
+    /// A voice name or text holds a NUL byte.
+    Nul {
+        /// Which argument: `voice name` or `text`.
+        what: &'static str,
+    },
+    /// espeak-ng does not know the voice.
+    UnknownVoice(String),
+    /// espeak-ng refused a prosody parameter.
+    Parameter {
+        /// espeak-ng's parameter number.
+        param: i32,
+        /// The value refused.
+        value: i32,
+    },
+    /// The chunk callback panicked; synthesis stopped.
+    CallbackPanicked,
+    /// `espeak_Synth` returned an error status.
+    Synthesis(i32),
+}
 
 impl fmt::Display for EspeakError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "espeak-ng: {}", self.0)
+        f.write_str("espeak-ng: ")?;
+        match self {
+            EspeakError::InUse => f.write_str("another Espeak instance is alive"),
+            EspeakError::Initialise(rate) => write!(f, "initialisation failed ({rate})"),
+            EspeakError::Nul { what } => write!(f, "{what} holds a NUL"),
+            EspeakError::UnknownVoice(name) => write!(f, "unknown voice '{name}'"),
+            EspeakError::Parameter { param, value } => write!(f, "parameter {param} = {value} refused"),
+            EspeakError::CallbackPanicked => f.write_str("the chunk callback panicked"),
+            EspeakError::Synthesis(status) => write!(f, "synthesis failed ({status})"),
+        }
     }
 }
 
@@ -229,7 +262,7 @@ impl Espeak {
     /// Another instance exists, or espeak-ng could not find its data.
     pub fn new() -> Result<Espeak, EspeakError> {
         if IN_USE.swap(true, Ordering::AcqRel) {
-            return Err(EspeakError("another Espeak instance is alive".into()));
+            return Err(EspeakError::InUse);
         }
         // SAFETY: plain C call; NULL path means the default data directory.
         let rate = unsafe {
@@ -242,7 +275,7 @@ impl Espeak {
         };
         if rate <= 0 {
             IN_USE.store(false, Ordering::Release);
-            return Err(EspeakError(format!("initialisation failed ({rate})")));
+            return Err(EspeakError::Initialise(rate));
         }
         // SAFETY: `callback` matches `t_espeak_callback`.
         unsafe { espeak_SetSynthCallback(callback) };
@@ -261,11 +294,10 @@ impl Espeak {
     /// # Errors
     /// An unknown voice name, or a rejected parameter.
     pub fn set_voice(&mut self, voice: &Voice) -> Result<(), EspeakError> {
-        let name =
-            CString::new(voice.name.as_str()).map_err(|_| EspeakError("voice name holds a NUL".into()))?;
+        let name = CString::new(voice.name.as_str()).map_err(|_| EspeakError::Nul { what: "voice name" })?;
         // SAFETY: `name` is a valid NUL-terminated string for the call's duration.
         if unsafe { espeak_SetVoiceByName(name.as_ptr()) } != 0 {
-            return Err(EspeakError(format!("unknown voice '{}'", voice.name)));
+            return Err(EspeakError::UnknownVoice(voice.name.clone()));
         }
         // Parameters after the voice: selecting a voice resets them.
         for (param, value) in [
@@ -276,7 +308,7 @@ impl Espeak {
         ] {
             // SAFETY: plain C call with integer arguments.
             if unsafe { espeak_SetParameter(param, value, 0) } != 0 {
-                return Err(EspeakError(format!("parameter {param} = {value} refused")));
+                return Err(EspeakError::Parameter { param, value });
             }
         }
         Ok(())
@@ -293,7 +325,7 @@ impl Espeak {
         text: &str,
         mut on_chunk: impl FnMut(&[i16], &[TtsEvent]) -> bool,
     ) -> Result<bool, EspeakError> {
-        let text = CString::new(text).map_err(|_| EspeakError("text holds a NUL".into()))?;
+        let text = CString::new(text).map_err(|_| EspeakError::Nul { what: "text" })?;
         let mut sink = Sink {
             on_chunk: &mut on_chunk,
             events: Vec::with_capacity(64),
@@ -316,13 +348,13 @@ impl Espeak {
             )
         };
         if sink.panicked {
-            return Err(EspeakError("the chunk callback panicked".into()));
+            return Err(EspeakError::CallbackPanicked);
         }
         if sink.stopped {
             return Ok(false);
         }
         if status != 0 {
-            return Err(EspeakError(format!("synthesis failed ({status})")));
+            return Err(EspeakError::Synthesis(status));
         }
         Ok(true)
     }

@@ -211,9 +211,13 @@ fn bilabial_closes_the_lips() {
     let mmm = one(Source::Viseme(Viseme::Mmm), 1.0);
     let arkit = Rig::preset("arkit").unwrap();
     let w = out(&arkit, &mmm);
-    assert!(ch(&arkit, &w, "mouthClose") > 0.5);
+    // ARKit's mouthClose closes the lips relative to the jaw: it comes with as much jawOpen
+    // (lips sealed, jaw barely dropped), pressed (tests/rig_conventions.rs holds it for any input).
+    assert!(ch(&arkit, &w, "mouthClose") > 0.1);
+    assert!(ch(&arkit, &w, "mouthClose") <= ch(&arkit, &w, "jawOpen"));
+    assert!(ch(&arkit, &w, "jawOpen") - ch(&arkit, &w, "mouthClose") <= 0.0);
+    assert!(ch(&arkit, &w, "jawOpen") <= 0.2);
     assert!(ch(&arkit, &w, "mouthPressLeft") > 0.3 && ch(&arkit, &w, "mouthPressRight") > 0.3);
-    assert_eq!(ch(&arkit, &w, "jawOpen"), 0.0);
     for (rig, shape) in [
         ("oculus", "PP"),
         ("rpm", "viseme_PP"),

@@ -157,11 +157,17 @@ const ARKIT_MAP: Rows = &[
         v(V::Schwa),
         &[("jawOpen", 0.3), ("mouthLowerDown_", 0.1), ("mouthStretch_", 0.1)],
     ),
-    // Bilabial closure: lips pressed, jaw shut.
+    // Bilabial closure: lips pressed over a jaw that is nearly shut. ARKit's `mouthClose`
+    // closes the lips *relative to the jaw* (Apple: "closure of the lips independent of jaw
+    // position"): on a conforming rig it only cancels `jawOpen`, and above it the lips pass
+    // through each other. So it comes with the same `jawOpen`, and the press and roll shapes
+    // carry the seal. Every row keeps `mouthClose <= jawOpen`, so any blend of rows does
+    // (`tests/rig_conventions.rs`).
     (
         v(V::Mmm),
         &[
-            ("mouthClose", 0.7),
+            ("jawOpen", 0.15),
+            ("mouthClose", 0.15),
             ("mouthPress_", 0.6),
             ("mouthRollLower", 0.15),
             ("mouthRollUpper", 0.15),
@@ -214,7 +220,9 @@ const ARKIT_MAP: Rows = &[
         &[("jawOpen", 0.15), ("mouthFunnel", 0.3), ("mouthPucker", 0.3)],
     ),
     (Source::Jaw, &[("jawOpen", 1.0)]),
-    (Source::Lip, &[("mouthUpperUp_", 0.3), ("mouthLowerDown_", 0.3)]),
+    // No row for the JALI lip channel: it is lip *activity* (1 at a bilabial closure), which the
+    // viseme rows already carry; as mouthUpperUp/mouthLowerDown it parted the lips at every
+    // p/b/m (`tests/rig_conventions.rs`).
 ];
 
 /// Oculus names; the RPM preset reuses it by index.

@@ -210,7 +210,7 @@ int main(int argc, char **argv) {
         });
 
         std::vector<float> row(session.channel_count());
-        double worst = 0.0, min_close = 1.0, max_jaw = 0.0;
+        double worst = 0.0, min_close = 1.0, max_jaw = 0.0, close_over_jaw = -1.0;
         std::size_t bilabials = 0, next = 0;
         for (std::size_t i = 0; i < reference.size(); i++) {
             const double t = static_cast<double>(i) / kFps;
@@ -223,10 +223,11 @@ int main(int argc, char **argv) {
                 if (!is_bilabial(phonemes[next].symbol)) continue;
                 session.sample((phonemes[next].start_s + phonemes[next].end_s) / 2, row.data(), row.size());
                 min_close = std::fmin(min_close, row[close]);
-                max_jaw = std::fmax(max_jaw, row[jaw]);
+                max_jaw = std::fmax(max_jaw, static_cast<double>(row[jaw]) - row[close]);
                 bilabials++;
             }
             session.sample(t, row.data(), row.size());
+            close_over_jaw = std::fmax(close_over_jaw, static_cast<double>(row[close]) - row[jaw]);
             for (std::size_t c = 0; c < row.size() && c < reference[i].size(); c++) {
                 worst = std::fmax(worst, std::fabs(static_cast<double>(row[c]) - reference[i][c]));
             }
@@ -238,12 +239,13 @@ int main(int argc, char **argv) {
         const lipsync_counters counters = session.counters();
         expect(worst <= kTolerance, "every frame matches the bake within 1e-4");
         expect(bilabials > 0, "the clip has bilabials");
-        expect(min_close >= 0.63, "mouthClose >= 0.63 (0.7 x a closure of 0.9) at every p/b/m midpoint");
-        expect(max_jaw <= 0.1, "jawOpen <= 0.1 at every p/b/m midpoint");
+        expect(min_close >= 0.12, "mouthClose >= 0.12 (0.15 x a closure of 0.9: it seals the jaw it comes with) at every p/b/m midpoint");
+        expect(max_jaw <= 0.1, "lips apart by at most 0.1 (jawOpen - mouthClose) at every p/b/m midpoint");
+        expect(close_over_jaw <= 0.0, "mouthClose <= jawOpen at every frame (ARKit)");
         expect(counters.dropped_frames == 0 && counters.late_phonemes == 0 && counters.rejected_phonemes == 0,
                "nothing dropped, late or rejected");
         std::printf("lipsync %s: frames %zu, channels %zu, max diff %.3g; %zu bilabials, min mouthClose %.3f, "
-                    "max jawOpen %.3f; dropped %llu late %llu: %s\n",
+                    "max lip gap %.3f; dropped %llu late %llu: %s\n",
                     lipsync::version(), reference.size(), row.size(), worst, bilabials, min_close, max_jaw,
                     static_cast<unsigned long long>(counters.dropped_frames),
                     static_cast<unsigned long long>(counters.late_phonemes), failures ? "FAIL" : "ok");

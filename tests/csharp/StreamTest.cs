@@ -64,6 +64,9 @@ static class StreamTest
                     line.Append(i > 0 ? ";" : "").Append(renames[i].Channel).Append('=').Append(renames[i].BlendShape);
                 }
                 Console.WriteLine(line);
+                var driven = new List<string>();
+                foreach (string ch in s.ChannelNames) if (LipsyncCharacters.Drives(c, ch)) driven.Add(ch);
+                Console.WriteLine("driven " + c + "|" + rig + "|" + string.Join(";", driven.ToArray()));
             }
         }
         Console.WriteLine("characters: " + (failures == 0 ? "ok" : "FAIL"));
@@ -227,7 +230,7 @@ static class StreamTest
             audioThread.Start();
 
             float[] row = new float[session.ChannelCount];
-            double worst = 0, minClose = 1, maxJaw = 0;
+            double worst = 0, minClose = 1, maxJaw = 0, closeOverJaw = -1;
             int bilabials = 0, next = 0;
             long allocated = 0;
             for (int i = 1; i < csv.Length; i++)
@@ -241,13 +244,14 @@ static class StreamTest
                     if (sym != "p" && sym != "b" && sym != "m") continue;
                     session.Sample((phonemes[next].StartS + phonemes[next].EndS) / 2, row);
                     minClose = Math.Min(minClose, row[close]);
-                    maxJaw = Math.Max(maxJaw, row[jaw]);
+                    maxJaw = Math.Max(maxJaw, row[jaw] - row[close]);
                     bilabials++;
                 }
                 long before = GC.GetAllocatedBytesForCurrentThread();
                 LipsyncStatus s = session.TrySample(t, row);
                 if (i > 10) allocated += GC.GetAllocatedBytesForCurrentThread() - before;
                 Expect(s == LipsyncStatus.Ok, "sample " + s);
+                closeOverJaw = Math.Max(closeOverJaw, row[close] - row[jaw]);
                 string[] cells = csv[i].Split(',');
                 for (int c = 0; c < row.Length && c < cells.Length; c++)
                     worst = Math.Max(worst, Math.Abs(row[c] - double.Parse(cells[c], CultureInfo.InvariantCulture)));
@@ -265,13 +269,14 @@ static class StreamTest
             LipsyncCounters counters = session.Counters;
             Expect(worst <= Tolerance, "every frame matches the bake within 1e-4 (worst " + worst + ")");
             Expect(bilabials > 0, "the clip has bilabials");
-            Expect(minClose >= 0.63, "mouthClose >= 0.63 (0.7 x a closure of 0.9) at every p/b/m midpoint");
-            Expect(maxJaw <= 0.1, "jawOpen <= 0.1 at every p/b/m midpoint");
+            Expect(minClose >= 0.12, "mouthClose >= 0.12 (0.15 x a closure of 0.9: it seals the jaw it comes with) at every p/b/m midpoint");
+            Expect(maxJaw <= 0.1, "lips apart by at most 0.1 (jawOpen - mouthClose) at every p/b/m midpoint");
+            Expect(closeOverJaw <= 0, "mouthClose <= jawOpen at every frame (ARKit), by up to " + closeOverJaw);
             Expect(allocated == 0, "TrySample allocated " + allocated + " bytes");
             Expect(pushAllocated == 0, "TryPushPhoneme allocated " + pushAllocated + " bytes");
             Expect(counters.DroppedFrames == 0 && counters.LatePhonemes == 0 && counters.RejectedPhonemes == 0, "nothing dropped, late or rejected");
             Console.WriteLine(string.Format(CultureInfo.InvariantCulture,
-                "lipsync {0} (C#): frames {1}, channels {2}, max diff {3:G3}; {4} bilabials, min mouthClose {5:F3}, max jawOpen {6:F3}; sample allocated {7} B, push_phoneme {8} B: {9}",
+                "lipsync {0} (C#): frames {1}, channels {2}, max diff {3:G3}; {4} bilabials, min mouthClose {5:F3}, max lip gap {6:F3}; sample allocated {7} B, push_phoneme {8} B: {9}",
                 LipsyncSession.Version, csv.Length - 1, row.Length, worst, bilabials, minClose, maxJaw, allocated, pushAllocated, failures == 0 ? "ok" : "FAIL"));
         }
         return failures == 0 ? 0 : 1;

@@ -191,6 +191,8 @@ public:
     void clear_after(double t_s) { detail::check(try_clear_after(t_s)); }
     void sample(double t_s, float *out, std::size_t len) { detail::check(try_sample(t_s, out, len)); }
     void update() { detail::check(try_update()); }
+    void flush_audio() { detail::check(try_flush_audio()); }
+    void start_worker(double poll_s) { detail::check(try_start_worker(poll_s)); }
     lipsync_counters counters() const {
         lipsync_counters c{};
         detail::check(try_counters(c));

@@ -54,6 +54,51 @@ fn cpp_wrapper_streams_a_clip_matching_the_bake_and_closes_the_lips() {
     assert_ok(&run(Command::new(&exe).arg(&dir), "stream (C++)"), "stream.cpp");
 }
 
+/// Builds `tests/cpp/playback.cpp` (the Unreal plugin's engine-free timing logic,
+/// `include/lipsync_playback.hpp`, against a simulated mixer and tap) and runs one case.
+fn cpp_playback(case: &str) -> String {
+    let dir = scratch("bindings", &format!("cpp_playback_{case}"));
+    stream_data(&dir);
+    let exe = dir.join("playback");
+    gxx(&["tests/cpp/playback.cpp"], &["-pthread"], &exe);
+    let out = run(
+        Command::new(&exe).arg(&dir).arg(case),
+        &format!("playback {case} (C++)"),
+    );
+    assert_ok(&out, &format!("playback.cpp {case}"));
+    out
+}
+
+#[test]
+fn cpp_a_ten_minute_line_given_at_once_plays_from_its_first_phoneme() {
+    cpp_playback("long-line");
+}
+
+#[test]
+fn cpp_pause_holds_the_mouth_and_resume_is_in_sync_within_a_frame() {
+    cpp_playback("pause");
+}
+
+#[test]
+fn cpp_seeks_forwards_and_backwards_are_in_sync_within_a_frame() {
+    cpp_playback("seek");
+}
+
+#[test]
+fn cpp_stop_relaxes_the_mouth() {
+    cpp_playback("stop");
+}
+
+#[test]
+fn cpp_a_21_ms_tap_clock_gives_a_smooth_monotonic_mouth_time_at_120_hz() {
+    cpp_playback("smooth");
+}
+
+#[test]
+fn cpp_a_sound_starting_buffers_after_play_closes_within_a_frame_of_its_audio() {
+    cpp_playback("late-start");
+}
+
 #[test]
 fn cpp_wrapper_compiles_without_exceptions() {
     require("g++", "--version", "g++");
@@ -128,6 +173,7 @@ const ENGINE_FREE: &[&str] = &[
     "LipsyncSession.cs",
     "LipsyncCharacters.cs",
     "LipsyncAlignment.cs",
+    "LipsyncPlayback.cs",
 ];
 
 fn mcs(sources: &[PathBuf], target: &str, out: &Path, refs: &[PathBuf]) {
@@ -166,6 +212,56 @@ fn mono(exe: &Path, args: &[&Path]) -> String {
     run(&mut cmd, &format!("mono {}", exe.display()))
 }
 
+/// Builds `tests/csharp/PlaybackTest.cs` (the driver's engine-free timing logic against a
+/// simulated engine) once per case directory and runs one case.
+fn csharp_playback(case: &str) -> String {
+    let dir = scratch("bindings", &format!("csharp_playback_{case}"));
+    stream_data(&dir);
+    let mut sources = runtime_sources(ENGINE_FREE);
+    sources.push(root().join("tests/csharp/PlaybackTest.cs"));
+    let exe = dir.join("PlaybackTest.exe");
+    mcs(&sources, "exe", &exe, &[]);
+    std::fs::copy(lib_dir().join("liblipsync.so"), dir.join("liblipsync.so")).expect("copy liblipsync.so");
+    let out = mono(&exe, &[&dir, Path::new(case)]);
+    assert_ok(&out, &format!("PlaybackTest.exe {case}"));
+    out
+}
+
+#[test]
+fn csharp_a_ten_minute_line_given_at_once_plays_from_its_first_phoneme() {
+    csharp_playback("long-line");
+}
+
+#[test]
+fn csharp_pause_holds_the_mouth_and_resume_is_in_sync_within_a_frame() {
+    csharp_playback("pause");
+}
+
+#[test]
+fn csharp_seeks_forwards_and_backwards_are_in_sync_within_a_frame() {
+    csharp_playback("seek");
+}
+
+#[test]
+fn csharp_stop_relaxes_the_mouth() {
+    csharp_playback("stop");
+}
+
+#[test]
+fn csharp_a_21_ms_audio_clock_gives_a_smooth_monotonic_mouth_time_at_120_hz() {
+    csharp_playback("smooth");
+}
+
+#[test]
+fn csharp_a_sound_starting_buffers_after_play_closes_within_a_frame_of_its_audio() {
+    csharp_playback("late-start");
+}
+
+#[test]
+fn csharp_per_frame_playback_allocates_nothing() {
+    csharp_playback("alloc");
+}
+
 #[test]
 fn csharp_session_streams_a_clip_matching_the_bake_and_closes_the_lips() {
     let dir = scratch("bindings", "csharp_stream");
@@ -185,6 +281,47 @@ fn csharp_and_cpp_character_tables_agree() {
         cpp_characters(),
         "the C# and C++ character tables differ"
     );
+}
+
+/// The default Unity mapping binds exactly the channels the character's rig writes (so the
+/// driver never sets eye, brow or cheek shapes the animator owns).
+#[test]
+fn unity_default_mappings_bind_only_the_channels_each_rig_drives() {
+    let dir = scratch("bindings", "csharp_driven");
+    let exe = mono_test_exe(&dir);
+    let out = mono(&exe, &[Path::new("--characters")]);
+    let mut checked = 0;
+    for line in out.lines().filter_map(|l| l.strip_prefix("driven ")) {
+        let mut parts = line.splitn(3, '|');
+        let (name, rig_json, driven) = (
+            parts.next().expect("name"),
+            parts.next().expect("rig"),
+            parts.next().unwrap_or(""),
+        );
+        let rig = match rig_json.strip_prefix('"').and_then(|r| r.strip_suffix('"')) {
+            Some(preset) => lipsync::rig::Rig::preset(preset).expect("preset"),
+            None => lipsync::rig::Rig::from_json(rig_json).expect("inline rig"),
+        };
+        let mut want: Vec<&str> = rig
+            .channels()
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| rig.entries().iter().any(|e| e.channel == *i && e.weight > 0.0))
+            .map(|(_, c)| c.as_str())
+            .collect();
+        let mut got: Vec<&str> = driven.split(';').filter(|s| !s.is_empty()).collect();
+        want.sort_unstable();
+        got.sort_unstable();
+        assert_eq!(
+            got, want,
+            "{name}: the C# mapping binds other channels than the rig drives"
+        );
+        if name == "ARKit" {
+            assert!(!got.contains(&"eyeBlinkLeft") && !got.contains(&"browInnerUp"));
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 8, "one driven line per character:\n{out}");
 }
 
 #[test]
@@ -289,4 +426,233 @@ fn character_enums_list_the_tables_in_order() {
     );
     assert_eq!(unreal, table, "ELipsyncCharacter differs from kCharacters");
     assert_eq!(unity, table, "C# LipsyncCharacter differs from kCharacters");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The Unity package's .meta files
+
+/// The native plugin slots: path under the package, then (platform entry, CPU) pairs that must
+/// be enabled; every other platform entry must be disabled.
+const UNITY_PLUGIN_SLOTS: &[(&str, &[(&str, &str)])] = &[
+    (
+        "Plugins/x86_64/liblipsync.so",
+        &[("Editor: Editor", "x86_64"), ("Standalone: Linux64", "x86_64")],
+    ),
+    (
+        "Plugins/x86_64/lipsync.dll",
+        &[("Editor: Editor", "x86_64"), ("Standalone: Win64", "x86_64")],
+    ),
+    (
+        "Plugins/macOS/liblipsync.dylib",
+        &[
+            ("Editor: Editor", "AnyCPU"),
+            ("Standalone: OSXUniversal", "AnyCPU"),
+        ],
+    ),
+    (
+        "Plugins/Android/arm64-v8a/liblipsync.so",
+        &[("Android: Android", "ARM64")],
+    ),
+    (
+        "Plugins/Android/armeabi-v7a/liblipsync.so",
+        &[("Android: Android", "ARMv7")],
+    ),
+    ("Plugins/iOS/liblipsync.a", &[("iPhone: iOS", "ARM64")]),
+];
+
+/// The `platformData` entries of a PluginImporter .meta: (first, enabled, CPU, OS).
+fn plugin_platforms(meta: &str) -> Vec<(String, bool, String, String)> {
+    let mut out = Vec::new();
+    let lines: Vec<&str> = meta.lines().collect();
+    let mut i = 0;
+    while i < lines.len() {
+        if lines[i] == "  - first:" && i + 1 < lines.len() {
+            let first = lines[i + 1].trim().to_owned();
+            let (mut enabled, mut cpu, mut os) = (false, String::new(), String::new());
+            let mut j = i + 2;
+            while j < lines.len() && lines[j] != "  - first:" && !lines[j].starts_with("  userData") {
+                let l = lines[j].trim();
+                if let Some(v) = l.strip_prefix("enabled: ") {
+                    enabled = v == "1";
+                } else if let Some(v) = l.strip_prefix("CPU: ") {
+                    cpu = v.to_owned();
+                } else if let Some(v) = l.strip_prefix("OS: ") {
+                    os = v.to_owned();
+                }
+                j += 1;
+            }
+            out.push((first, enabled, cpu, os));
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Every problem of the package's .meta files, as lines.
+fn unity_meta_problems(package: &Path) -> Vec<String> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("read_dir") {
+            let path = entry.expect("entry").path();
+            out.push(path.clone());
+            if path.is_dir() {
+                walk(&path, out);
+            }
+        }
+    }
+    let mut all = Vec::new();
+    walk(package, &mut all);
+    all.sort();
+    let mut problems = Vec::new();
+    let mut guids = std::collections::HashMap::new();
+    let rel = |p: &Path| {
+        p.strip_prefix(package)
+            .expect("inside")
+            .to_string_lossy()
+            .replace('\\', "/")
+    };
+    for path in &all {
+        let name = path.file_name().expect("name").to_string_lossy().into_owned();
+        if name.ends_with(".meta") {
+            let asset = path.with_file_name(name.trim_end_matches(".meta"));
+            let asset_rel = rel(&asset);
+            let slot = UNITY_PLUGIN_SLOTS.iter().find(|(p, _)| *p == asset_rel);
+            if !asset.exists() && slot.is_none() {
+                problems.push(format!("{}: no asset beside it", rel(path)));
+            }
+            let text = std::fs::read_to_string(path).unwrap_or_default();
+            let mut lines = text.lines();
+            if lines.next() != Some("fileFormatVersion: 2") {
+                problems.push(format!("{}: does not start with fileFormatVersion: 2", rel(path)));
+            }
+            match lines.next().and_then(|l| l.strip_prefix("guid: ")) {
+                Some(g)
+                    if g.len() == 32
+                        && g.bytes()
+                            .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b)) =>
+                {
+                    if let Some(other) = guids.insert(g.to_owned(), rel(path)) {
+                        problems.push(format!("{}: guid {g} also in {other}", rel(path)));
+                    }
+                }
+                _ => problems.push(format!("{}: second line is not a 32-hex-digit guid", rel(path))),
+            }
+            let folder = text.lines().any(|l| l == "folderAsset: yes");
+            if asset.is_dir() != folder {
+                problems.push(format!("{}: folderAsset does not match the asset", rel(path)));
+            }
+            if !text
+                .lines()
+                .any(|l| !l.starts_with(' ') && l.ends_with("Importer:"))
+            {
+                problems.push(format!("{}: names no importer", rel(path)));
+            }
+            if let Some((_, enabled)) = slot {
+                if !text.contains("\nPluginImporter:\n") {
+                    problems.push(format!("{}: a native plugin needs a PluginImporter", rel(path)));
+                }
+                let platforms = plugin_platforms(&text);
+                for (first, on, cpu, _) in &platforms {
+                    let want = enabled.iter().find(|(f, _)| f == first);
+                    match want {
+                        Some((_, want_cpu)) if !on || cpu != want_cpu => problems.push(format!(
+                            "{}: {first} must be enabled with CPU {want_cpu} (enabled {on}, CPU {cpu})",
+                            rel(path)
+                        )),
+                        None if *on => problems.push(format!("{}: {first} must be disabled", rel(path))),
+                        _ => {}
+                    }
+                }
+                for (f, _) in enabled.iter() {
+                    if !platforms.iter().any(|(first, ..)| first == f) {
+                        problems.push(format!("{}: no {f} entry", rel(path)));
+                    }
+                }
+                let editor_os = platforms
+                    .iter()
+                    .find(|(f, ..)| f == "Editor: Editor")
+                    .map(|p| p.3.clone());
+                let want_os = match asset_rel.as_str() {
+                    "Plugins/x86_64/liblipsync.so" => Some("Linux"),
+                    "Plugins/x86_64/lipsync.dll" => Some("Windows"),
+                    "Plugins/macOS/liblipsync.dylib" => Some("OSX"),
+                    _ => None,
+                };
+                if let Some(os) = want_os {
+                    if editor_os.as_deref() != Some(os) {
+                        problems.push(format!("{}: the editor entry must set OS {os}", rel(path)));
+                    }
+                }
+                if asset_rel.ends_with(".a") && !text.contains("Exclude iOS: 0") {
+                    problems.push(format!(
+                        "{}: the static library must be included on iOS",
+                        rel(path)
+                    ));
+                }
+            }
+        } else if !(path.is_dir() && name.ends_with('~')) {
+            // Unity skips folders ending in '~' (Samples~) but their files are imported into a
+            // project with the sample, so they carry .meta files too.
+            let meta = path.with_file_name(format!("{name}.meta"));
+            if !meta.is_file() {
+                problems.push(format!("{}: no .meta", rel(path)));
+            }
+        }
+    }
+    for (slot, _) in UNITY_PLUGIN_SLOTS {
+        if !package.join(format!("{slot}.meta")).is_file() {
+            problems.push(format!("{slot}.meta: missing"));
+        }
+    }
+    problems
+}
+
+#[test]
+fn every_unity_package_file_has_a_well_formed_meta_and_plugins_set_their_platforms() {
+    let package = root().join("bindings/unity");
+    let problems = unity_meta_problems(&package);
+    assert!(
+        problems.is_empty(),
+        "Unity package .meta problems:\n{}",
+        problems.join("\n")
+    );
+
+    // The check fails on what it names: a file without a .meta, a broken guid, a plugin
+    // enabled for the wrong CPU.
+    let copy = scratch("bindings", "unity_meta_mutants");
+    let _ = std::fs::remove_dir_all(&copy);
+    copy_tree(&package, &copy);
+    std::fs::write(copy.join("Runtime/Unmetad.cs"), "// no meta\n").expect("write");
+    let arm = copy.join("Plugins/Android/arm64-v8a/liblipsync.so.meta");
+    let text = std::fs::read_to_string(&arm).expect("meta");
+    std::fs::write(&arm, text.replace("CPU: ARM64", "CPU: ARMv7")).expect("write");
+    let pkg = copy.join("package.json.meta");
+    let text = std::fs::read_to_string(&pkg).expect("meta");
+    let guid_line = text.lines().nth(1).expect("guid line").to_owned();
+    std::fs::write(&pkg, text.replace(&guid_line, "guid: not-a-guid")).expect("write");
+    let problems = unity_meta_problems(&copy).join("\n");
+    for expected in [
+        "Runtime/Unmetad.cs: no .meta",
+        "arm64-v8a/liblipsync.so.meta: Android: Android must be enabled with CPU ARM64",
+        "package.json.meta: second line is not a 32-hex-digit guid",
+    ] {
+        assert!(
+            problems.contains(expected),
+            "the check missed {expected:?}:\n{problems}"
+        );
+    }
+}
+
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for entry in std::fs::read_dir(from).expect("read_dir") {
+        let path = entry.expect("entry").path();
+        let dest = to.join(path.file_name().expect("name"));
+        if path.is_dir() {
+            copy_tree(&path, &dest);
+        } else {
+            std::fs::copy(&path, &dest).expect("copy");
+        }
+    }
 }

@@ -69,6 +69,8 @@ namespace UnityEngine
         public int timeSamples { get; set; }
         public float time { get; set; }
         public void Play() { }
+        public void Pause() { }
+        public void UnPause() { }
         public void Stop() { }
     }
 
@@ -98,6 +100,7 @@ namespace UnityEngine
     public static class Time
     {
         public static float deltaTime { get { return 0f; } }
+        public static double unscaledTimeAsDouble { get { return 0.0; } }
     }
 
     [AttributeUsage(AttributeTargets.Field)]

@@ -115,6 +115,24 @@ namespace Lipsync
             }
         }
 
+        // The ARKit channels the core's "arkit" preset drives (the mouth, jaw and tongue); the eyes,
+        // brows, cheeks and nose stay the animator's. tests/bindings.rs checks this against the
+        // preset's table.
+        static readonly string[] ArkitDriven = {
+                "jawOpen", "mouthClose", "mouthFunnel", "mouthPucker", "mouthSmileLeft", "mouthSmileRight",
+                "mouthStretchLeft", "mouthStretchRight", "mouthRollLower", "mouthRollUpper", "mouthShrugLower",
+                "mouthShrugUpper", "mouthPressLeft", "mouthPressRight", "mouthLowerDownLeft", "mouthLowerDownRight",
+                "mouthUpperUpLeft", "mouthUpperUpRight", "tongueOut",
+        };
+
+        /// <summary>Whether the character's rig ever writes a channel (the default mapping binds
+        /// only these, so the driver leaves every other blend shape to the animator).</summary>
+        public static bool Drives(LipsyncCharacter c, string channel)
+        {
+            if (c != LipsyncCharacter.ARKit) return true;
+            return Array.IndexOf(ArkitDriven, channel) >= 0;
+        }
+
         /// <summary>The blendshape name for a channel under a character's renames.</summary>
         public static string BlendShapeFor(LipsyncCharacter c, string channel)
         {

@@ -1,19 +1,21 @@
-// LipsyncDriver: makes a character talk. Owns a LipsyncSession, feeds it audio, accepts
-// phonemes, and in LateUpdate writes SkinnedMeshRenderer blend-shape weights (0-100).
+// LipsyncDriver: makes a character talk. A thin shell: it reads the engine (AudioSource,
+// AudioClip, unscaled time, the DSP buffer size), hands it to the engine-free logic in
+// LipsyncPlayback.cs (tested under Mono against simulated engine clocks) and writes the blend
+// shapes its mapping names (0-100), nothing else.
 //
 // Audio, one of:
 //   ClipStreaming    PlayClip(clip, alignmentTsv): the driver reads the clip's samples itself
 //                    (AudioClip.GetData, main thread) a little ahead of the AudioSource's
-//                    playback position, so sampling is exact and never waits for the mixer.
-//                    The clip must be "Decompress On Load". Works on WebGL.
+//                    playback position. The mouth follows the source's own position
+//                    (timeSamples, smoothed with unscaled time), so it holds through Pause,
+//                    follows seeks and starts when the sound does. "Decompress On Load" clips.
 //   AudioFilterRead  live audio (VoIP, streamed TTS) through this component's OnAudioFilterRead,
 //                    on Unity's audio thread: put the driver on the AudioSource's GameObject.
-//                    Not available on WebGL (no audio thread there).
 // Threads: OnAudioFilterRead runs on the audio thread and only calls TryPushAudio (no
 // allocation, no lock, no exception). PushPhoneme/ClearAfter may come from any thread (a TTS
-// callback). Everything else (PlayClip, SetVoice, LateUpdate) is the main thread.
-// Times: the driver clock is seconds of audio fed since the driver started (continuous across
-// SetVoice); PushPhoneme takes driver-clock times; AudioClockS tells where the clock is.
+// callback). Everything else (PlayClip, Pause, SetVoice, LateUpdate) is the main thread.
+// Times: AudioFilterRead's clock is seconds of audio fed since the driver started (continuous
+// across SetVoice); PushPhoneme takes such times; AudioClockS tells where the clock is.
 using System;
 using System.Collections.Generic;
 using System.Threading;
@@ -74,30 +76,38 @@ namespace Lipsync
         // Read by the audio thread: swapped only through Interlocked, see SwapSession.
         LipsyncSession session;
         int audioInFlight;
-        long framesPushed;     // into the current session
         int audioFailures;
         double clockOffsetS;   // driver clock at the current session's start
         int sampleRate;
         float[] weights = new float[0];
         float[] audioMono = new float[0];   // the audio thread's downmix buffer
-        float[] clipChunk = new float[0];   // the main thread's clip buffer (interleaved)
-        float[] clipMono = new float[0];
 
-        // ClipStreaming state.
+        // ClipStreaming: the engine-free player and the clip it plays.
+        LipsyncClipPlayer player;
         AudioClip clip;
-        int clipPos;
-        double clipStartS;
-        LipsyncPhoneme[] clipPhonemes;
+        ClipData clipData;
+        LipsyncPhoneme[] clipPhonemes;       // line-relative
+        // AudioFilterRead: the fed clock, smoothed.
+        readonly LipsyncInterpolatedClock liveClock = new LipsyncInterpolatedClock();
 
-        // Resolved mapping: binding i adds weights[bindChannel[i]] * bindGain[i] into target bindTarget[i].
-        int[] bindChannel = new int[0];
-        int[] bindTarget = new int[0];
-        float[] bindGain = new float[0];
+        // Resolved mapping: only the (mesh, shape) targets a binding names are ever written.
+        LipsyncWeightMap weightMap;
         SkinnedMeshRenderer[] targetMesh = new SkinnedMeshRenderer[0];
         int[] targetShape = new int[0];
-        float[] targetSum = new float[0];
+        float[] targetValue = new float[0];
         bool mappingDirty = true;
         bool warnedSample;
+
+        // AudioClip as the engine-free player reads it.
+        sealed class ClipData : ILipsyncClipData
+        {
+            readonly AudioClip clip;
+            public ClipData(AudioClip clip) { this.clip = clip; }
+            public int Frequency { get { return clip.frequency; } }
+            public int Channels { get { return clip.channels; } }
+            public int Frames { get { return clip.samples; } }
+            public bool GetData(float[] data, int offsetFrames) { return clip.GetData(data, offsetFrames); }
+        }
 
         public LipsyncSession Session { get { return session; } }
         public LipsyncCharacter Character { get { return character; } }
@@ -105,7 +115,11 @@ namespace Lipsync
         /// <summary>The driver clock: seconds of audio fed so far. Any thread.</summary>
         public double AudioClockS
         {
-            get { return sampleRate > 0 ? clockOffsetS + (double)Interlocked.Read(ref framesPushed) / sampleRate : 0.0; }
+            get
+            {
+                LipsyncSession s = Volatile.Read(ref session);
+                return clockOffsetS + (s != null ? s.AudioClockS : 0.0);
+            }
         }
 
         /// <summary>Audio blocks the session refused (wrong state, busy); counted, never thrown.</summary>
@@ -142,7 +156,7 @@ namespace Lipsync
             using (var probe = new LipsyncSession("{\"rig\": " + LipsyncCharacters.RigJson(character) + "}"))
             {
                 foreach (string channel in probe.ChannelNames)
-                    mapping.Add(new LipsyncBlendShapeBinding(channel, LipsyncCharacters.BlendShapeFor(character, channel)));
+                    if (LipsyncCharacters.Drives(character, channel)) mapping.Add(new LipsyncBlendShapeBinding(channel, LipsyncCharacters.BlendShapeFor(character, channel)));
             }
             mappingDirty = true;
         }
@@ -169,22 +183,47 @@ namespace Lipsync
         public void PlayClip(AudioClip audioClip, string alignmentTsv)
         {
             if (feed != AudioFeed.ClipStreaming) throw new InvalidOperationException("PlayClip needs the ClipStreaming feed");
-            clipPhonemes = null;
-            if (audioClip.frequency != sampleRate) SwapSession(audioClip.frequency);
+            clipPhonemes = LipsyncAlignment.ParseTsv(alignmentTsv, 0.0);
             clip = audioClip;
-            clipPos = 0;
-            clipStartS = AudioClockS;
-            int chunkFrames = 4096;
-            clipChunk = new float[chunkFrames * Math.Max(audioClip.channels, 1)];
-            clipMono = new float[chunkFrames];
-            clipPhonemes = LipsyncAlignment.ParseTsv(alignmentTsv, clipStartS);
-            PushDriverPhonemes(clipPhonemes);
-            StreamClip(clipLookaheadS);
+            clipData = new ClipData(audioClip);
+            if (audioClip.frequency != sampleRate) SwapSession(audioClip.frequency);
+            player.Play(clipData, clipPhonemes, Time.unscaledTimeAsDouble);
             if (source != null)
             {
                 source.clip = audioClip;
                 source.Play();
             }
+        }
+
+        /// <summary>Pauses the line (AudioSource.Pause; pausing the source directly works too).</summary>
+        public void Pause()
+        {
+            if (source != null) source.Pause();
+            if (player != null) player.Pause();
+        }
+
+        /// <summary>Resumes a paused line (AudioSource.UnPause).</summary>
+        public void Resume()
+        {
+            if (source != null) source.UnPause();
+            if (player != null) player.Resume();
+        }
+
+        /// <summary>Moves the line to positionS seconds from its start (setting the source's
+        /// timeSamples directly works too).</summary>
+        public void Seek(double positionS)
+        {
+            if (clip == null || player == null) return;
+            if (source != null && source.clip == clip)
+                source.timeSamples = Math.Max(0, Math.Min(clip.samples - 1, (int)(positionS * clip.frequency)));
+            player.Seek(positionS, Time.unscaledTimeAsDouble);
+        }
+
+        /// <summary>Stops the line; the mouth relaxes.</summary>
+        public void StopClip()
+        {
+            if (source != null) source.Stop();
+            if (player != null) player.Stop(Time.unscaledTimeAsDouble);
         }
 
         /// <summary>One phoneme, driver-clock seconds (e.g. AudioClockS + the TTS's offset).
@@ -201,7 +240,6 @@ namespace Lipsync
         {
             LipsyncSession s = Volatile.Read(ref session);
             if (s != null) s.ClearAfter(Math.Max(0.0, tS - clockOffsetS));
-            clipPhonemes = null;
         }
 
         void LateUpdate()
@@ -209,22 +247,33 @@ namespace Lipsync
             LipsyncSession s = session;
             if (s == null) return;
             if (mappingDirty) ResolveMapping(s);
-            if (feed == AudioFeed.ClipStreaming) StreamClip(clipLookaheadS);
-
-            double t = SampleTimeS() + syncOffsetS - clockOffsetS;
-            LipsyncStatus status = s.TrySample(Math.Max(0.0, t), weights);
+            double wall = Time.unscaledTimeAsDouble;
+            LipsyncStatus status;
+            if (feed == AudioFeed.ClipStreaming)
+            {
+                bool ours = clip != null && source != null && source.clip == clip;
+                player.SyncOffsetS = syncOffsetS;
+                player.LookaheadS = clipLookaheadS;
+                status = player.Tick(wall, ours && source.isPlaying, ours ? (double)source.timeSamples / clip.frequency : 0.0, weights);
+            }
+            else
+            {
+                // The filter runs ahead of the speaker by the DSP buffers in flight.
+                int bufferLength, numBuffers;
+                AudioSettings.GetDSPBufferSize(out bufferLength, out numBuffers);
+                double heard = AudioClockS - (double)bufferLength * numBuffers / Math.Max(sampleRate, 1);
+                double t = liveClock.Update(heard, wall, true) + syncOffsetS - clockOffsetS;
+                status = s.TrySample(Math.Max(0.0, t), weights);
+            }
             if (status != LipsyncStatus.Ok)
             {
                 if (!warnedSample) Debug.LogWarning("lipsync: sample failed: " + LipsyncSession.StatusString(status), this);
                 warnedSample = true;
                 return;
             }
-            Array.Clear(targetSum, 0, targetSum.Length);
-            for (int i = 0; i < bindChannel.Length; i++)
-                targetSum[bindTarget[i]] += weights[bindChannel[i]] * bindGain[i];
-            float scale = fullWeight * intensity;
+            weightMap.Apply(weights, fullWeight * intensity, fullWeight, targetValue);
             for (int k = 0; k < targetMesh.Length; k++)
-                targetMesh[k].SetBlendShapeWeight(targetShape[k], Mathf.Clamp(targetSum[k] * scale, 0f, fullWeight));
+                targetMesh[k].SetBlendShapeWeight(targetShape[k], targetValue[k]);
         }
 
         // The audio thread. Touches only the session (through TryPushAudio) and preallocated buffers.
@@ -258,67 +307,9 @@ namespace Lipsync
                     for (int c = 0; c < channels; c++) sum += data[at + c];
                     mono[f] = sum * inv;
                 }
-                if (s.TryPushAudio(mono, 0, n, 1) == LipsyncStatus.Ok) Interlocked.Add(ref framesPushed, n);
-                else Interlocked.Increment(ref audioFailures);
+                if (s.TryPushAudio(mono, 0, n, 1) != LipsyncStatus.Ok) Interlocked.Increment(ref audioFailures);
                 done += n;
             }
-        }
-
-        // Main thread: reads the clip up to the playback position plus the lookahead, then
-        // silence for the lookahead after its end, so the last phonemes settle.
-        void StreamClip(double lookaheadS)
-        {
-            LipsyncSession s = session;
-            if (clip == null || s == null) return;
-            int playPos = source != null && source.isPlaying && source.clip == clip ? source.timeSamples : clipPos;
-            int target = playPos + (int)(lookaheadS * clip.frequency);
-            int end = clip.samples + (int)(lookaheadS * clip.frequency);
-            int channels = Math.Max(clip.channels, 1);
-            int chunk = clipMono.Length;
-            while (clipPos < Math.Min(target, end))
-            {
-                int n = Math.Min(chunk, Math.Min(target, end) - clipPos);
-                if (clipPos < clip.samples)
-                {
-                    n = Math.Min(n, clip.samples - clipPos);
-                    clip.GetData(clipChunk, clipPos);
-                    PushDownmixed(s, clipChunk, n, channels, clipMono);
-                }
-                else
-                {
-                    Array.Clear(clipMono, 0, n);
-                    if (s.TryPushAudio(clipMono, 0, n, 1) == LipsyncStatus.Ok) Interlocked.Add(ref framesPushed, n);
-                }
-                clipPos += n;
-            }
-            if (clipPos >= end) clip = null;
-        }
-
-        double SampleTimeS()
-        {
-            if (feed == AudioFeed.AudioFilterRead)
-            {
-                // The filter runs ahead of the speaker by the DSP buffers in flight.
-                int bufferLength, numBuffers;
-                AudioSettings.GetDSPBufferSize(out bufferLength, out numBuffers);
-                return AudioClockS - (double)bufferLength * numBuffers / Math.Max(sampleRate, 1);
-            }
-            if (clip != null && source != null && source.isPlaying && source.clip == clip)
-                return clipStartS + (double)source.timeSamples / clip.frequency;
-            return AudioClockS;
-        }
-
-        void PushDriverPhonemes(LipsyncPhoneme[] items)
-        {
-            LipsyncSession s = session;
-            if (items == null || s == null) return;
-            var rebased = new List<LipsyncPhoneme>(items.Length);
-            foreach (LipsyncPhoneme p in items)
-            {
-                double start = Math.Max(p.StartS, clockOffsetS) - clockOffsetS, end = p.EndS - clockOffsetS;
-                if (end > start) rebased.Add(new LipsyncPhoneme(p.Symbol, start, end));
-            }
-            s.PushPhonemes(rebased.ToArray(), 0, rebased.Count);
         }
 
         // Takes the session away from the audio thread and waits until no push is running, so
@@ -334,8 +325,11 @@ namespace Lipsync
         void SwapSession(int rate)
         {
             LipsyncSession old = DetachSession();
-            if (old != null) old.Dispose();
-            if (sampleRate > 0) clockOffsetS += (double)Interlocked.Exchange(ref framesPushed, 0) / sampleRate;
+            if (old != null)
+            {
+                clockOffsetS += old.AudioClockS;
+                old.Dispose();
+            }
             sampleRate = rate;
             var config = new LipsyncConfig
             {
@@ -351,7 +345,17 @@ namespace Lipsync
             weights = new float[fresh.ChannelCount];
             mappingDirty = true;
             Interlocked.Exchange(ref session, fresh);
-            PushDriverPhonemes(clipPhonemes);
+            // The clip line goes on where it was, in the new session.
+            LipsyncClipPlayer old2 = player;
+            player = new LipsyncClipPlayer(fresh) { LookaheadS = clipLookaheadS, SyncOffsetS = syncOffsetS };
+            if (old2 != null && old2.State != LipsyncPlayState.Stopped && clipData != null)
+            {
+                double wall = Time.unscaledTimeAsDouble;
+                double at = old2.LinePositionS;
+                player.Play(clipData, clipPhonemes, wall);
+                player.Seek(at, wall);
+                if (old2.State == LipsyncPlayState.Paused) player.Pause();
+            }
         }
 
         void ResolveMapping(LipsyncSession s)
@@ -387,12 +391,10 @@ namespace Lipsync
                     gains.Add(b.Gain);
                 }
             }
-            bindChannel = channels.ToArray();
-            bindTarget = targets.ToArray();
-            bindGain = gains.ToArray();
+            weightMap = new LipsyncWeightMap(channels.ToArray(), targets.ToArray(), gains.ToArray(), meshOf.Count);
             targetMesh = meshOf.ToArray();
             targetShape = shapeOf.ToArray();
-            targetSum = new float[targetMesh.Length];
+            targetValue = new float[targetMesh.Length];
         }
 
         /// <summary>The blend shape called `name`, or one whose name ends with "__name" or

@@ -1,6 +1,6 @@
 // The P/Invoke layer: one declaration per export of include/lipsync.h, nothing else.
 // Blittable signatures only (pointers, size_t as UIntPtr, uint statuses), so no call marshals,
-// copies or allocates. iOS, tvOS and WebGL link the static library into the player
+// copies or allocates. iOS and tvOS link the static library into the player
 // ("__Internal"); every other platform loads liblipsync.{so,dylib} / lipsync.dll.
 using System;
 using System.Runtime.InteropServices;
@@ -78,7 +78,7 @@ namespace Lipsync
 
     public static unsafe class LipsyncNative
     {
-#if (UNITY_IOS || UNITY_TVOS || UNITY_WEBGL) && !UNITY_EDITOR
+#if (UNITY_IOS || UNITY_TVOS) && !UNITY_EDITOR
         public const string Library = "__Internal";
 #else
         public const string Library = "lipsync";

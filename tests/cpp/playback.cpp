@@ -1,0 +1,396 @@
+// The Unreal plugin's timing logic (include/lipsync_playback.hpp) against a simulated engine: a
+// mixer that renders the sound in 21 ms blocks and hands each to the tap (the source buffer
+// listener) as it renders it, queued buffers between the tap and the speaker, a sound that
+// starts at a block boundary buffers after Play, and game frames on a jittered clock. One case
+// per run (tests/bindings.rs has one #[test] per case):
+//
+//   g++ -std=c++17 -Iinclude tests/cpp/playback.cpp target/release/liblipsync.a -lpthread -ldl -lm
+//   ./playback DIR CASE        CASE: long-line pause seek stop smooth late-start
+//
+// DIR holds audio.f32 (16 kHz mono) and phonemes.tsv (from tests/bindings.rs). The rig is
+// "paper", so a closure is the MMM channel. "In sync" compares the line position the mouth
+// shows with the position the simulated listener hears.
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iterator>
+#include <fstream>
+#include <new>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lipsync_playback.hpp"
+
+static std::atomic<long> g_allocations{0};
+void *operator new(std::size_t n) {
+    g_allocations++;
+    if (void *p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept { std::free(p); }
+void operator delete(void *p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+constexpr int kRate = 16000;
+constexpr int kBlock = 336;  // 21 ms
+constexpr double kBlockS = static_cast<double>(kBlock) / kRate;
+constexpr int kQueued = 2;   // buffers between the tap and the speaker
+const char *kConfig = R"({"sample_rate": 16000, "alphabet": "ipa", "rig": "paper", "ring_s": 4.0})";
+
+int failures = 0;
+std::vector<float> audio;
+std::vector<lipsync::LinePhoneme> phonemes;
+double clip_s = 0;
+std::size_t mmm = 0, jaw = 0, rest_channel = 0;
+unsigned rng = 12345;
+
+void expect(bool ok, const std::string &what) {
+    if (!ok) {
+        std::fprintf(stderr, "FAIL: %s\n", what.c_str());
+        failures++;
+    }
+}
+
+double jitter() {
+    rng = rng * 1664525u + 1013904223u;
+    return ((rng >> 8) / static_cast<double>(1 << 24) - 0.5) * 0.2;
+}
+
+bool is_bilabial(const std::string &s) { return s == "p" || s == "b" || s == "m"; }
+
+std::vector<lipsync::LinePhoneme> line_of(double line_s) {
+    std::vector<lipsync::LinePhoneme> line;
+    for (double at = 0; at + clip_s <= line_s + 1e-9; at += clip_s) {
+        for (const auto &p : phonemes) line.push_back({p.symbol, p.start_s + at, p.end_s + at});
+    }
+    return line;
+}
+
+float sample_at(std::size_t i) { return audio[i % audio.size()]; }
+
+/** The mixer, the sound and the tap. */
+struct Engine {
+    lipsync::Session session{kConfig};
+    lipsync::TapPlayer player{session};
+    std::vector<float> weights;
+    double fps;
+    double wall = 1.0;
+    double line_s;
+    // The sound: rendering from `pos` (line seconds) from block `next_block` on, if playing.
+    bool playing = false;
+    long next_block = 0;   // the next block boundary index the mixer renders at
+    long start_block = 0;  // the sound renders from this boundary on
+    double pos = 0;
+    // Rendered blocks: (wall at render, line position) for the heard position.
+    std::vector<std::pair<double, double>> rendered;
+    double idle_heard = 0;  // heard position before anything was rendered
+    std::vector<float> block;
+
+    Engine(double line_length_s, double frames_per_s) : fps(frames_per_s), line_s(line_length_s), block(kBlock) {
+        player.set_output_latency_s((kQueued + 1) * kBlockS);
+        weights.resize(session.channel_count());
+        rendered.reserve(1 << 16);
+        next_block = static_cast<long>(std::floor(wall / kBlockS)) + 1;
+    }
+
+    /** The game starts (or restarts) the sound at position `at`, `delay` blocks late. */
+    void play(const std::vector<lipsync::LinePhoneme> &line, double at, int delay) {
+        player.play(line.data(), line.size(), at);
+        start_sound(at, delay);
+    }
+    void start_sound(double at, int delay) {
+        playing = true;
+        pos = at;
+        start_block = static_cast<long>(std::floor(wall / kBlockS)) + 1 + delay;
+    }
+    void pause() { playing = false; }
+    void resume(int delay) { start_sound(pos, delay); }
+
+    double heard(double w) const {
+        for (auto it = rendered.rbegin(); it != rendered.rend(); ++it) {
+            const double from = it->first + kQueued * kBlockS;
+            if (from <= w) return it->second + std::min(w - from, kBlockS);
+        }
+        return idle_heard;
+    }
+
+    /** Runs the mixer up to wall time w: every block boundary renders the sound into the tap. */
+    void mix_until(double w) {
+        while (next_block * kBlockS <= w) {
+            const double at = next_block * kBlockS;
+            if (playing && next_block >= start_block && pos < line_s) {
+                const std::size_t first = static_cast<std::size_t>(std::llround(pos * kRate));
+                for (int i = 0; i < kBlock; i++) block[i] = first + i < static_cast<std::size_t>(line_s * kRate) ? sample_at(first + i) : 0.0f;
+                player.on_audio(block.data(), block.size());
+                rendered.emplace_back(at, pos);
+                pos += kBlockS;
+            }
+            next_block++;
+        }
+    }
+
+    /** One game frame; returns mouth - heard (line seconds). */
+    double frame() {
+        wall += (1.0 + jitter()) / fps;
+        mix_until(wall);
+        const lipsync_status st = player.tick(wall, weights.data(), weights.size());
+        if (st != LIPSYNC_STATUS_OK) expect(false, std::string("tick: ") + lipsync::status_str(st));
+        return player.line_position_s() - heard(wall);
+    }
+
+    /** Frames until the heard position reaches until_s; returns the worst |sync error| over
+     *  the frames once the heard position is past `from_s` (the line or the seek has begun). */
+    double run_to(double until_s, double from_s = 0.0) {
+        double worst = 0;
+        for (int k = 0; k < 2000000 && heard(wall) < until_s; k++) {
+            const double err = frame();
+            if (heard(wall) > from_s + 1e-9) worst = std::max(worst, std::fabs(err));
+        }
+        return worst;
+    }
+};
+
+const lipsync::LinePhoneme &bilabial_after(const std::vector<lipsync::LinePhoneme> &line, double t) {
+    for (const auto &p : line) {
+        if (is_bilabial(p.symbol) && p.start_s >= t && p.end_s - p.start_s >= 0.04) return p;
+    }
+    std::fprintf(stderr, "no bilabial after %f\n", t);
+    std::exit(2);
+}
+
+/** Plays on to the bilabial's middle (as heard): MMM on the closest frame. */
+float closure_at(Engine &e, const lipsync::LinePhoneme &p) {
+    const double mid = (p.start_s + p.end_s) / 2;
+    float best = 0;
+    double best_dist = 1e9;
+    for (int k = 0; k < 200000 && e.heard(e.wall) < mid + 0.05; k++) {
+        e.frame();
+        const double d = std::fabs(e.heard(e.wall) - mid);
+        if (d < best_dist) {
+            best_dist = d;
+            best = e.weights[mmm];
+        }
+    }
+    return best;
+}
+
+void long_line() {
+    const double line_s = 600.0;
+    const auto line = line_of(line_s);
+    expect(line.size() >= 5000, "a 10-minute line has thousands of phonemes");
+    Engine e(line_s, 60.0);
+    e.play(line, 0.0, 1);
+    const auto &first = bilabial_after(line, 0.0);
+    const float close = closure_at(e, first);
+    expect(close >= 0.9f, "the first p/b/m closes the mouth (MMM " + std::to_string(close) + ")");
+    expect(e.player.refused() == 0, "the whole line went in at once");
+    const lipsync::LinePhoneme *last = &line[0];
+    for (const auto &p : line) {
+        if (is_bilabial(p.symbol) && p.end_s - p.start_s >= 0.04) last = &p;
+    }
+    e.play(line, last->start_s - 1.0, 1);   // UAudioComponent::Play(StartTime): a seek
+    const float close_last = closure_at(e, *last);
+    expect(close_last >= 0.9f, "the last p/b/m of the line closes (MMM " + std::to_string(close_last) + ")");
+    std::printf("long line: %zu phonemes over %.0f s; first closure %.3f at %.3f s, last %.3f at %.1f s\n", line.size(),
+                line_s, close, first.start_s, close_last, last->start_s);
+}
+
+void pause() {
+    Engine e(clip_s, 60.0);
+    e.play(phonemes, 0.0, 1);
+    double worst = e.run_to(clip_s * 0.4);
+    e.pause();   // UAudioComponent::SetPaused(true): the tap stops; nothing to tell the player
+    const double paused_at = e.heard(e.wall + 1.0);
+    double held_from = 0, moved = 0;
+    std::vector<float> held;
+    for (const double until = e.wall + 2.0; e.wall < until;) {
+        worst = std::max(worst, std::fabs(e.frame()));
+        if (e.wall > until - 1.5) {
+            if (held.empty()) {
+                held = e.weights;
+                held_from = e.player.mouth_s();
+            }
+            moved = std::max(moved, std::fabs(e.player.mouth_s() - held_from));
+            for (std::size_t i = 0; i < held.size(); i++) moved = std::max(moved, static_cast<double>(std::fabs(e.weights[i] - held[i])));
+        }
+    }
+    expect(moved == 0.0, "the mouth holds through the pause (moved " + std::to_string(moved) + ")");
+    expect(std::fabs(e.player.line_position_s() - paused_at) <= 1.0 / e.fps, "it holds where the audio stopped");
+    e.resume(1);
+    const auto &next = bilabial_after(phonemes, paused_at + 0.2);
+    worst = std::max(worst, e.run_to(next.start_s));
+    const float close = closure_at(e, next);
+    expect(worst <= 1.0 / e.fps, "in sync within one frame through pause and resume (worst " + std::to_string(worst * 1000) + " ms)");
+    expect(close >= 0.9f, "the first closure after resume closes (MMM " + std::to_string(close) + ")");
+    std::printf("pause: held (moved %g), worst sync %.2f ms, next closure %.3f\n", moved, worst * 1000, close);
+}
+
+void seek() {
+    const double line_s = clip_s * 4;
+    const auto line = line_of(line_s);
+    Engine e(line_s, 60.0);
+    e.play(line, 0.0, 1);
+    e.run_to(1.0);
+    for (const double to : {clip_s * 2.5, clip_s * 0.6, clip_s * 3.1, 0.2}) {
+        e.play(line, to, 0);
+        const auto &next = bilabial_after(line, to + 0.15);
+        // Until the new position is heard the old blocks in flight still play: count from then.
+        bool reached = false;
+        for (int k = 0; k < 100 && !reached; k++) {
+            e.frame();
+            const double h = e.heard(e.wall);
+            reached = h >= to && h - to < 0.05;
+        }
+        double worst = 0;
+        for (int k = 0; k < 100000 && e.heard(e.wall) < next.start_s; k++) worst = std::max(worst, std::fabs(e.frame()));
+        const float close = closure_at(e, next);
+        expect(reached, "the new position is heard");
+        expect(worst <= 1.0 / e.fps, "in sync within one frame after a seek to " + std::to_string(to) + " s (worst " +
+                                         std::to_string(worst * 1000) + " ms)");
+        expect(close >= 0.9f, "the closure after a seek to " + std::to_string(to) + " s closes");
+        std::printf("seek to %.2f s: worst sync %.2f ms, closure %.3f\n", to, worst * 1000, close);
+    }
+}
+
+void stop() {
+    Engine e(clip_s, 60.0);
+    e.play(phonemes, 0.0, 1);
+    const lipsync::LinePhoneme *vowel = &phonemes[0];
+    for (const auto &p : phonemes) {
+        if (p.symbol == "ɑː" && p.start_s > 0.5) {
+            vowel = &p;
+            break;
+        }
+    }
+    e.run_to((vowel->start_s + vowel->end_s) / 2);
+    float open_jaw = 0;
+    for (std::size_t i = 0; i < e.weights.size(); i++) {
+        if (i != rest_channel) open_jaw = std::max(open_jaw, e.weights[i]);
+    }
+    e.player.stop(e.wall);
+    e.pause();
+    for (const double until = e.wall + 0.45; e.wall < until;) e.frame();
+    float most = 0;
+    for (std::size_t i = 0; i < e.weights.size(); i++) {
+        if (i != rest_channel) most = std::max(most, e.weights[i]);
+    }
+    expect(open_jaw > 0.5f, "the mouth is open before the stop (largest weight " + std::to_string(open_jaw) + ")");
+    expect(most <= 0.02f, "0.45 s after the stop the mouth is at rest (largest weight " + std::to_string(most) + ")");
+    std::printf("stop: largest weight %.3f before, %.4f after\n", open_jaw, most);
+}
+
+void smooth() {
+    const double line_s = clip_s * 3;
+    Engine e(line_s, 120.0);
+    e.play(line_of(line_s), 0.0, 1);
+    e.run_to(0.3);
+    const double frame = 1.0 / 120.0;
+    double prev = e.player.line_position_s(), prev_raw = e.session.audio_clock_s();
+    double largest = 0, smallest = 1e9, largest_raw = 0, worst = 0;
+    int counted = 0;
+    const long before = g_allocations.load();
+    while (e.heard(e.wall) < line_s - 0.5) {
+        worst = std::max(worst, std::fabs(e.frame()));
+        const double t = e.player.line_position_s(), raw = e.session.audio_clock_s();
+        largest = std::max(largest, t - prev);
+        smallest = std::min(smallest, t - prev);
+        largest_raw = std::max(largest_raw, raw - prev_raw);
+        prev = t;
+        prev_raw = raw;
+        counted++;
+    }
+    const long allocated = g_allocations.load() - before;
+    expect(counted > 500, "frames counted");
+    expect(smallest > 0, "the mouth time is monotonic (smallest step " + std::to_string(smallest * 1000) + " ms)");
+    expect(largest <= 1.5 * frame, "no step over 1.5 frames (largest " + std::to_string(largest / frame) + " frames)");
+    expect(largest_raw > 1.5 * frame, "the tap's clock does step: the test can fail");
+    expect(worst <= frame, "within one frame of the heard position (worst " + std::to_string(worst * 1000) + " ms)");
+    expect(allocated == 0, "tick and the tap allocate nothing per frame (" + std::to_string(allocated) + ")");
+    std::printf("smooth: %d frames at 120 Hz, steps %.2f..%.2f frames (tap clock up to %.2f), worst sync %.2f ms, %ld allocations\n",
+                counted, smallest / frame, largest / frame, largest_raw / frame, worst * 1000, allocated);
+}
+
+constexpr float kClosing = 0.9f;
+
+void late_start(int buffers) {
+    Engine e(clip_s, 60.0);
+    lipsync::Session reference(kConfig);
+    std::vector<lipsync_phoneme> items;
+    for (const auto &p : phonemes) items.push_back({p.symbol.c_str(), p.start_s, p.end_s});
+    reference.push_phonemes(items.data(), items.size());
+    std::vector<float> padded(audio);
+    padded.resize(audio.size() + kRate / 2, 0.0f);
+    reference.push_audio(padded.data(), padded.size());
+    reference.flush_audio();
+    std::vector<float> ideal(reference.channel_count()), naive(reference.channel_count());
+    const double play_wall = e.wall;
+    e.play(phonemes, 0.0, buffers);
+    int mouth_frame = -1, ideal_frame = -1, naive_frame = -1;
+    for (int k = 0; k < 600 && (mouth_frame < 0 || ideal_frame < 0 || naive_frame < 0); k++) {
+        e.frame();
+        reference.sample(e.heard(e.wall), ideal.data(), ideal.size());
+        reference.sample(std::max(0.0, e.wall - play_wall), naive.data(), naive.size());
+        if (mouth_frame < 0 && e.weights[mmm] >= kClosing) mouth_frame = k;
+        if (ideal_frame < 0 && ideal[mmm] >= kClosing) ideal_frame = k;
+        if (naive_frame < 0 && naive[mmm] >= kClosing) naive_frame = k;
+    }
+    expect(mouth_frame >= 0 && ideal_frame >= 0, "both close");
+    expect(std::abs(mouth_frame - ideal_frame) <= 1, std::to_string(buffers) + " buffers late: first closure at frame " +
+                                                         std::to_string(mouth_frame) + ", the audio's at " + std::to_string(ideal_frame));
+    if (buffers >= 3) expect(ideal_frame - naive_frame >= 2, "stamping at Play would be early: the test can fail");
+    std::printf("late start by %d buffers: first closure at frame %d, the audio's at %d, stamped-at-Play at %d\n", buffers,
+                mouth_frame, ideal_frame, naive_frame);
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: playback DIR CASE\n");
+        return 2;
+    }
+    const std::string dir = argv[1], name = argv[2];
+    {
+        std::ifstream f(dir + "/audio.f32", std::ios::binary);
+        std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        audio.resize(bytes.size() / 4);
+        std::memcpy(audio.data(), bytes.data(), audio.size() * 4);
+    }
+    {
+        std::ifstream f(dir + "/phonemes.tsv");
+        std::string line;
+        while (std::getline(f, line)) {
+            std::istringstream in(line);
+            lipsync::LinePhoneme p;
+            if (in >> p.start_s >> p.end_s >> p.symbol) phonemes.push_back(p);
+        }
+    }
+    clip_s = static_cast<double>(audio.size()) / kRate;
+    {
+        lipsync::Session probe(kConfig);
+        for (std::size_t i = 0; i < probe.channel_count(); i++) {
+            const std::string n = probe.channel_name(i);
+            if (n == "MMM") mmm = i;
+            if (n == "jaw") jaw = i;
+            if (n == "Rest") rest_channel = i;
+        }
+    }
+    if (name == "long-line") long_line();
+    else if (name == "pause") pause();
+    else if (name == "seek") seek();
+    else if (name == "stop") stop();
+    else if (name == "smooth") smooth();
+    else if (name == "late-start") {
+        late_start(1);
+        late_start(3);
+    } else {
+        std::fprintf(stderr, "unknown case %s\n", name.c_str());
+        return 2;
+    }
+    std::printf("playback %s (C++): %s\n", name.c_str(), failures ? "FAIL" : "ok");
+    return failures ? 1 : 0;
+}

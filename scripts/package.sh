@@ -40,7 +40,7 @@ mkdir -p "$unreal"
 cp -R "$root/bindings/unreal/Lipsync/." "$unreal/"
 third="$unreal/Source/ThirdParty/LipsyncLibrary"
 mkdir -p "$third/include" "$third/lib/$ue_platform"
-cp "$root/include/lipsync.h" "$root/include/lipsync.hpp" "$third/include/"
+cp "$root/include/lipsync.h" "$root/include/lipsync.hpp" "$root/include/lipsync_playback.hpp" "$third/include/"
 for lib in $ue_libs; do
   cp "$release/$lib" "$third/lib/$ue_platform/"
 done

@@ -656,3 +656,136 @@ fn copy_tree(from: &Path, to: &Path) {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Linking the shared and static libraries from an engine
+
+#[test]
+fn the_shared_library_has_a_soname() {
+    require("readelf", "--version", "binutils");
+    let out = run(
+        Command::new("readelf")
+            .arg("-d")
+            .arg(lib_dir().join("liblipsync.so")),
+        "readelf -d liblipsync.so",
+    );
+    assert!(
+        out.lines()
+            .any(|l| l.contains("(SONAME)") && l.contains("[liblipsync.so]")),
+        "no SONAME liblipsync.so (build.rs sets it):\n{out}"
+    );
+}
+
+/// The Unreal ThirdParty module links the static library on Linux with every library rustc
+/// lists for it (the same list this file links the C++ tests with).
+#[test]
+fn unreal_links_the_linux_static_library_with_rustcs_native_libs() {
+    let build = std::fs::read_to_string(
+        root().join("bindings/unreal/Lipsync/Source/ThirdParty/LipsyncLibrary/LipsyncLibrary.Build.cs"),
+    )
+    .expect("Build.cs");
+    let linux = &build[build.find("UnrealTargetPlatform.Linux").expect("Linux branch")..];
+    let static_part = &linux[linux.find("else").expect("static branch")..];
+    let line = static_part
+        .lines()
+        .find(|l| l.contains("PublicSystemLibraries"))
+        .expect("PublicSystemLibraries");
+    let listed: Vec<&str> = line.split('"').skip(1).step_by(2).collect();
+    let want: Vec<&str> = NATIVE_STATIC_LIBS
+        .iter()
+        .map(|l| l.trim_start_matches("-l"))
+        .collect();
+    assert_eq!(listed, want, "LipsyncLibrary.Build.cs Linux static libraries");
+}
+
+/// Each Unreal source includes the header of what it uses, so it compiles without the shared
+/// PCH (`-NoPCH -NoUnity`); the list covers the engine types the plugin touches.
+#[test]
+fn unreal_sources_include_what_they_use() {
+    const USES: &[(&str, &str)] = &[
+        ("FPlatformProcess::", "HAL/PlatformProcess.h"),
+        ("FPlatformTime::", "HAL/PlatformTime.h"),
+        ("FPaths::", "Misc/Paths.h"),
+        ("IPluginManager::", "Interfaces/IPluginManager.h"),
+        ("UAudioComponent*", "Components/AudioComponent.h"),
+        ("USkeletalMeshComponent*", "Components/SkeletalMeshComponent.h"),
+        ("FAudioDevice", "AudioDevice.h"),
+        ("ISourceBufferListener", "Audio.h"),
+        ("ISubmixBufferListener", "ISubmixBufferListener.h"),
+        ("lipsync::TapPlayer", "lipsync_playback.hpp"),
+        ("IMPLEMENT_MODULE", "Modules/ModuleManager.h"),
+    ];
+    let dir = root().join("bindings/unreal/Lipsync/Source/Lipsync");
+    let mut problems = Vec::new();
+    for sub in ["Private", "Public"] {
+        for entry in std::fs::read_dir(dir.join(sub)).expect("dir") {
+            let path = entry.expect("entry").path();
+            let text = std::fs::read_to_string(&path).expect("source");
+            // Each line with its #if nesting depth.
+            let mut depth = 0usize;
+            let lines: Vec<(usize, &str)> = text
+                .lines()
+                .map(|l| {
+                    let t = l.trim_start();
+                    if t.starts_with("#endif") {
+                        depth = depth.saturating_sub(1);
+                    }
+                    let at = depth;
+                    if t.starts_with("#if") {
+                        depth += 1;
+                    }
+                    (at, l)
+                })
+                .collect();
+            // What this file includes unconditionally, plus what its own header (X.cpp -> X.h) does.
+            let mut unconditional: Vec<String> = lines
+                .iter()
+                .filter(|(d, l)| *d == 0 && l.contains("#include"))
+                .map(|(_, l)| l.trim().to_owned())
+                .collect();
+            let conditional: Vec<String> = lines
+                .iter()
+                .filter(|(d, l)| *d > 0 && l.contains("#include"))
+                .map(|(_, l)| l.trim().to_owned())
+                .collect();
+            if path.extension().is_some_and(|e| e == "cpp") {
+                let header = dir
+                    .join("Public")
+                    .join(path.with_extension("h").file_name().expect("name"));
+                let own = std::fs::read_to_string(header).unwrap_or_default();
+                unconditional.extend(
+                    own.lines()
+                        .filter(|l| l.contains("#include"))
+                        .map(|l| l.trim().to_owned()),
+                );
+            }
+            for (token, header) in USES {
+                let include = format!("#include \"{header}\"");
+                let uses: Vec<usize> = lines
+                    .iter()
+                    .filter(|(_, l)| {
+                        !l.trim_start().starts_with("//") && !l.contains("#include") && l.contains(token)
+                    })
+                    .map(|(d, _)| *d)
+                    .collect();
+                let name = token
+                    .trim_end_matches(['*', ':'])
+                    .rsplit("::")
+                    .next()
+                    .unwrap_or(token);
+                if uses.is_empty() || text.contains(&format!("class {name};")) {
+                    continue;
+                }
+                let ok = unconditional.iter().any(|l| l.starts_with(&include))
+                    || (uses.iter().all(|&d| d > 0) && conditional.iter().any(|l| l.starts_with(&include)));
+                if !ok {
+                    problems.push(format!(
+                        "{}: uses {token} without #include \"{header}\"",
+                        path.display()
+                    ));
+                }
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}

@@ -5,6 +5,9 @@ public class Lipsync : ModuleRules
 	public Lipsync(ReadOnlyTargetRules Target) : base(Target)
 	{
 		PCHUsage = PCHUsageMode.UseExplicitOrSharedPCHs;
+		// Every file includes what it uses, so -NoPCH -NoUnity builds compile too
+		// (IWYUSupport replaced bEnforceIWYU in UE 5.2).
+		IWYUSupport = IWYUSupport.Full;
 		// Unreal builds without exceptions by default; the module uses lipsync.hpp's try_* forms.
 		bEnableExceptions = false;
 

@@ -1,23 +1,27 @@
 #include "LipsyncAudioSink.h"
 
+#include "HAL/PlatformProcess.h"
+#include "Math/UnrealMathUtility.h"
+#include "Misc/AssertionMacros.h"
+#include "CoreGlobals.h"
+
 THIRD_PARTY_INCLUDES_START
-#include "lipsync.hpp"
+#include "lipsync_playback.hpp"
 THIRD_PARTY_INCLUDES_END
 
-void FLipsyncAudioSink::Attach(lipsync::Session* InSession, int32 InSampleRate)
+void FLipsyncAudioSink::Attach(lipsync::TapPlayer* InPlayer, int32 InSampleRate)
 {
 	check(IsInGameThread());
-	Frames.store(0, std::memory_order_release);
 	Rate.store(InSampleRate, std::memory_order_release);
-	Session.store(InSession, std::memory_order_seq_cst);
+	Player.store(InPlayer, std::memory_order_seq_cst);
 }
 
 void FLipsyncAudioSink::Detach()
 {
 	check(IsInGameThread());
-	Session.store(nullptr, std::memory_order_seq_cst);
+	Player.store(nullptr, std::memory_order_seq_cst);
 	// A push that loaded the old pointer has raised InFlight first (both seq_cst), so once it is
-	// zero nobody can still be inside the session. The wait is one audio callback at most.
+	// zero nobody can still be inside the player. The wait is one audio callback at most.
 	while (InFlight.load(std::memory_order_seq_cst) != 0)
 	{
 		FPlatformProcess::Yield();
@@ -31,7 +35,7 @@ void FLipsyncAudioSink::PushInterleaved(const float* Data, int32 NumFrames, int3
 		return;
 	}
 	InFlight.fetch_add(1, std::memory_order_seq_cst);
-	lipsync::Session* Current = Session.load(std::memory_order_seq_cst);
+	lipsync::TapPlayer* Current = Player.load(std::memory_order_seq_cst);
 	if (Current != nullptr && SampleRate == Rate.load(std::memory_order_acquire))
 	{
 		const float Scale = 1.0f / static_cast<float>(NumChannels);
@@ -48,11 +52,7 @@ void FLipsyncAudioSink::PushInterleaved(const float* Data, int32 NumFrames, int3
 				}
 				Mono[F] = Sum * Scale;
 			}
-			if (Current->try_push_audio(Mono, static_cast<size_t>(N)) == LIPSYNC_STATUS_OK)
-			{
-				Frames.fetch_add(N, std::memory_order_release);
-			}
-			else
+			if (Current->on_audio(Mono, static_cast<size_t>(N)) != LIPSYNC_STATUS_OK)
 			{
 				Dropped.fetch_add(1, std::memory_order_relaxed);
 			}
@@ -64,6 +64,15 @@ void FLipsyncAudioSink::PushInterleaved(const float* Data, int32 NumFrames, int3
 		Dropped.fetch_add(1, std::memory_order_relaxed);
 	}
 	InFlight.fetch_sub(1, std::memory_order_seq_cst);
+}
+
+void FLipsyncAudioSink::OnNewBuffer(const ISourceBufferListener::FOnNewBufferParams& InParams)
+{
+	// The source's own buffer (before spatialisation and the submix graph), interleaved.
+	if (InParams.NumChannels > 0)
+	{
+		PushInterleaved(InParams.AudioData, InParams.NumSamples / InParams.NumChannels, InParams.NumChannels, InParams.SampleRate);
+	}
 }
 
 void FLipsyncAudioSink::OnNewSubmixBuffer(const USoundSubmix* OwningSubmix, float* AudioData, int32 NumSamples, int32 NumChannels, const int32 SampleRate, double AudioClock)

@@ -1,13 +1,19 @@
 #include "LipsyncComponent.h"
 
-#include "AudioDevice.h"
 #include "Animation/MorphTarget.h"
+#include "AudioDevice.h"
+#include "Components/AudioComponent.h"
 #include "Components/SkeletalMeshComponent.h"
 #include "Engine/SkeletalMesh.h"
 #include "Engine/World.h"
 #include "GameFramework/Actor.h"
+#include "HAL/PlatformTime.h"
 #include "LipsyncAudioSink.h"
+#include "Sound/SoundBase.h"
 #include "Sound/SoundSubmix.h"
+
+#include <string>
+#include <vector>
 
 DEFINE_LOG_CATEGORY_STATIC(LogLipsync, Log, All);
 
@@ -21,6 +27,29 @@ const TCHAR* VoiceName(ELipsyncVoice Voice)
 	case ELipsyncVoice::Female: return TEXT("female");
 	case ELipsyncVoice::Child: return TEXT("child");
 	default: return TEXT("auto");
+	}
+}
+
+// Aligner TSV/CSV lines (start_s, end_s, phoneme[, stress]); comments and a header are skipped.
+template <typename F>
+void ForEachTsvPhoneme(const FString& Tsv, F&& Emit)
+{
+	TArray<FString> Lines;
+	Tsv.ParseIntoArrayLines(Lines);
+	for (const FString& Line : Lines)
+	{
+		TArray<FString> Fields;
+		Line.ParseIntoArray(Fields, Line.Contains(TEXT("\t")) ? TEXT("\t") : TEXT(","), false);
+		if (Fields.Num() < 2 || Line.StartsWith(TEXT("#")) || !Fields[0].TrimStartAndEnd().IsNumeric())
+		{
+			continue;
+		}
+		FString Symbol = Fields.Num() > 2 ? Fields[2].TrimStartAndEnd() : FString();
+		if (Fields.Num() > 3 && Fields[3].TrimStartAndEnd().Len() == 1 && FChar::IsDigit(Fields[3].TrimStartAndEnd()[0]))
+		{
+			Symbol += Fields[3].TrimStartAndEnd();  // ARPAbet stress column: AA + 1 -> AA1
+		}
+		Emit(Symbol, FCString::Atod(*Fields[0]), FCString::Atod(*Fields[1]));
 	}
 }
 
@@ -47,8 +76,10 @@ FName ResolveMorph(const USkeletalMesh* Asset, FName Wanted)
 ULipsyncComponent::ULipsyncComponent()
 {
 	PrimaryComponentTick.bCanEverTick = true;
-	// After animation, so the weights written here are the ones rendered this frame.
-	PrimaryComponentTick.TickGroup = TG_PostUpdateWork;
+	// Before the mesh animates (BeginPlay makes the mesh's tick wait for this one), so the morph
+	// targets set here and the curves an Animation Blueprint reads are this frame's. (Ticking in
+	// TG_PostUpdateWork landed them one frame late.)
+	PrimaryComponentTick.TickGroup = TG_PrePhysics;
 }
 
 ULipsyncComponent::~ULipsyncComponent() = default;
@@ -61,6 +92,10 @@ void ULipsyncComponent::BeginPlay()
 	{
 		Mesh = GetOwner()->FindComponentByClass<USkeletalMeshComponent>();
 	}
+	if (Mesh.IsValid())
+	{
+		Mesh->AddTickPrerequisiteComponent(this);  // the mesh animates after this tick
+	}
 	if (MorphMap.Num() == 0)
 	{
 		ResetMorphMap();
@@ -71,18 +106,47 @@ void ULipsyncComponent::BeginPlay()
 		if (FAudioDeviceHandle Device = World->GetAudioDevice())
 		{
 			SampleRate = FMath::RoundToInt(Device->GetSampleRate());
-			if (VoiceSubmix)
+			if (Capture == ELipsyncCapture::Submix && VoiceSubmix)
 			{
+				// The TSharedRef overload: UE 5.4+ (the raw-pointer one is deprecated there).
 				Device->RegisterSubmixBufferListener(Sink.ToSharedRef(), *VoiceSubmix);
 			}
+		}
+	}
+	if (Capture == ELipsyncCapture::AudioComponent)
+	{
+		Audio = FindVoiceAudio();
+		if (Audio.IsValid())
+		{
+			// Taps this one source (UAudioComponent::SetSourceBufferListener, UE 5.0+), so no
+			// submix per character is needed and other sounds do not move the mouth.
+			Audio->SetSourceBufferListener(Sink, false);
+		}
+		else
+		{
+			UE_LOG(LogLipsync, Warning, TEXT("%s: no UAudioComponent for Lipsync to hear"), *GetNameSafe(GetOwner()));
 		}
 	}
 	CreateSession();
 }
 
+UAudioComponent* ULipsyncComponent::FindVoiceAudio() const
+{
+	UAudioComponent* Found = Cast<UAudioComponent>(VoiceAudio.GetComponent(GetOwner()));
+	if (Found == nullptr && GetOwner())
+	{
+		Found = GetOwner()->FindComponentByClass<UAudioComponent>();
+	}
+	return Found;
+}
+
 void ULipsyncComponent::EndPlay(const EEndPlayReason::Type EndPlayReason)
 {
-	if (Sink.IsValid() && VoiceSubmix)
+	if (Audio.IsValid())
+	{
+		Audio->SetSourceBufferListener(nullptr, false);
+	}
+	if (Sink.IsValid() && Capture == ELipsyncCapture::Submix && VoiceSubmix)
 	{
 		if (UWorld* World = GetWorld())
 		{
@@ -112,11 +176,13 @@ void ULipsyncComponent::CreateSession()
 		return;
 	}
 	Session = MoveTemp(Fresh);
+	Player = MakeUnique<lipsync::TapPlayer>(*Session);
+	Player->set_output_latency_s(OutputLatencySeconds);
 	Weights.SetNumZeroed(static_cast<int32>(Session->channel_count()));
 	ResolveMorphs();
 	if (Sink.IsValid())
 	{
-		Sink->Attach(Session.Get(), SampleRate);
+		Sink->Attach(Player.Get(), SampleRate);
 	}
 	// Re-schedule what has not ended yet, on the new session's clock.
 	const double Now = GetAudioClockSeconds();
@@ -135,8 +201,12 @@ void ULipsyncComponent::DestroySession()
 		// After Detach no audio push can be inside the session (freeing it here is safe) and the
 		// frame count is final.
 		Sink->Detach();
-		ClockOffsetSeconds += static_cast<double>(Sink->FramesPushed()) / FMath::Max(SampleRate, 1);
 	}
+	if (Session)
+	{
+		ClockOffsetSeconds += Session->audio_clock_s();
+	}
+	Player.Reset();
 	Session.Reset();
 }
 
@@ -149,26 +219,45 @@ void ULipsyncComponent::ResolveMorphs()
 	{
 		const FName Channel(UTF8_TO_TCHAR(Session->channel_name(static_cast<size_t>(C))));
 		const FName* Mapped = MorphMap.Find(Channel);
-		const FName Morph = Mapped ? *Mapped : Channel;
-		if (Morph.IsNone())
+		if (Mapped == nullptr || Mapped->IsNone())
 		{
-			continue;  // mapped to None: not driven
+			continue;  // not in the map: the animator's
 		}
+		const FName Morph = *Mapped;
 		ChannelToMorph[C] = MorphNames.AddUnique(ResolveMorph(Asset, Morph));
 	}
 	MorphSums.SetNumZeroed(MorphNames.Num());
+	CurveWeights.Reset();
+	for (const FName& Name : MorphNames)
+	{
+		CurveWeights.Add(Name, 0.0f);
+	}
+}
+
+double ULipsyncComponent::SmoothClockSeconds() const
+{
+	// The audio device's clock interpolated between mixer callbacks (FAudioDevice, UE 5.x; the
+	// mixer's override interpolates with platform time), so the mouth moves every frame.
+	if (const UWorld* World = GetWorld())
+	{
+		if (const FAudioDevice* Device = World->GetAudioDeviceRaw())
+		{
+			return Device->GetInterpolatedAudioClock();
+		}
+	}
+	return FPlatformTime::Seconds();
 }
 
 void ULipsyncComponent::TickComponent(float DeltaTime, ELevelTick TickType, FActorComponentTickFunction* ThisTickFunction)
 {
 	Super::TickComponent(DeltaTime, TickType, ThisTickFunction);
-	if (!Session || !Mesh.IsValid())
+	if (!Player)
 	{
 		return;
 	}
-	// Session-relative seconds: the audio fed so far, less what is still in the mixer's buffers.
-	const double T = static_cast<double>(Sink->FramesPushed()) / SampleRate - OutputLatencySeconds + SyncOffsetSeconds;
-	const lipsync_status Status = Session->try_sample(FMath::Max(0.0, T), Weights.GetData(), static_cast<size_t>(Weights.Num()));
+	Player->set_output_latency_s(OutputLatencySeconds);
+	Player->sync_offset_s = SyncOffsetSeconds;
+	const lipsync_status Status = Player->tick(SmoothClockSeconds(), Weights.GetData(), static_cast<size_t>(Weights.Num()));
 	if (Status != LIPSYNC_STATUS_OK)
 	{
 		if (!bWarned)
@@ -186,9 +275,56 @@ void ULipsyncComponent::TickComponent(float DeltaTime, ELevelTick TickType, FAct
 			MorphSums[ChannelToMorph[C]] += Weights[C];
 		}
 	}
+	USkeletalMeshComponent* Target = Mesh.Get();
 	for (int32 M = 0; M < MorphNames.Num(); ++M)
 	{
-		Mesh->SetMorphTarget(MorphNames[M], FMath::Clamp(MorphSums[M] * Intensity, 0.0f, 1.0f));
+		const float W = FMath::Clamp(MorphSums[M] * Intensity, 0.0f, 1.0f);
+		CurveWeights.FindOrAdd(MorphNames[M]) = W;
+		if (bApplyMorphTargets && Target != nullptr)
+		{
+			Target->SetMorphTarget(MorphNames[M], W);
+		}
+	}
+}
+
+bool ULipsyncComponent::PlayLine(USoundBase* Sound, const FString& AlignmentTsv, float StartTime)
+{
+	check(IsInGameThread());
+	if (!Player || !Audio.IsValid() || Sound == nullptr)
+	{
+		return false;
+	}
+	std::vector<lipsync::LinePhoneme> Line;
+	ForEachTsvPhoneme(AlignmentTsv, [&Line](const FString& Symbol, double Start, double End)
+	{
+		Line.push_back({std::string(TCHAR_TO_UTF8(*Symbol)), Start, End});
+	});
+	Player->play(Line.data(), Line.size(), StartTime);
+	Audio->SetSound(Sound);
+	Audio->Play(StartTime);
+	return true;
+}
+
+void ULipsyncComponent::SeekLine(float Seconds)
+{
+	check(IsInGameThread());
+	if (Player && Audio.IsValid())
+	{
+		Player->seek(Seconds);
+		Audio->Play(Seconds);
+	}
+}
+
+void ULipsyncComponent::StopLine()
+{
+	check(IsInGameThread());
+	if (Audio.IsValid())
+	{
+		Audio->Stop();
+	}
+	if (Player)
+	{
+		Player->stop(SmoothClockSeconds());
 	}
 }
 
@@ -222,24 +358,11 @@ bool ULipsyncComponent::PushPhoneme(const FString& Symbol, double StartSeconds, 
 
 int32 ULipsyncComponent::PushAlignmentTsv(const FString& Tsv, double OffsetSeconds)
 {
-	TArray<FString> Lines;
-	Tsv.ParseIntoArrayLines(Lines);
 	int32 Queued = 0;
-	for (const FString& Line : Lines)
+	ForEachTsvPhoneme(Tsv, [this, &Queued, OffsetSeconds](const FString& Symbol, double Start, double End)
 	{
-		TArray<FString> Fields;
-		Line.ParseIntoArray(Fields, Line.Contains(TEXT("\t")) ? TEXT("\t") : TEXT(","), false);
-		if (Fields.Num() < 2 || Line.StartsWith(TEXT("#")) || !Fields[0].TrimStartAndEnd().IsNumeric())
-		{
-			continue;  // comments, a header line
-		}
-		FString Symbol = Fields.Num() > 2 ? Fields[2].TrimStartAndEnd() : FString();
-		if (Fields.Num() > 3 && Fields[3].TrimStartAndEnd().Len() == 1 && FChar::IsDigit(Fields[3].TrimStartAndEnd()[0]))
-		{
-			Symbol += Fields[3].TrimStartAndEnd();  // ARPAbet stress column: AA + 1 -> AA1
-		}
-		Queued += PushPhoneme(Symbol, OffsetSeconds + FCString::Atod(*Fields[0]), OffsetSeconds + FCString::Atod(*Fields[1])) ? 1 : 0;
-	}
+		Queued += PushPhoneme(Symbol, OffsetSeconds + Start, OffsetSeconds + End) ? 1 : 0;
+	});
 	return Queued;
 }
 
@@ -285,8 +408,7 @@ void ULipsyncComponent::ResetMorphMap()
 
 double ULipsyncComponent::GetAudioClockSeconds() const
 {
-	const int64 Frames = Sink.IsValid() ? Sink->FramesPushed() : 0;
-	return ClockOffsetSeconds + static_cast<double>(Frames) / FMath::Max(SampleRate, 1);
+	return ClockOffsetSeconds + (Session ? Session->audio_clock_s() : 0.0);
 }
 
 TMap<FName, FName> ULipsyncComponent::GetCharacterMorphMap(ELipsyncCharacter InCharacter)

@@ -1,11 +1,14 @@
-// ULipsyncComponent: makes a skeletal mesh talk. Owns a lipsync session, takes the voice audio
-// from a submix (or a capture callback through PushAudio) and phoneme events (Blueprint or C++),
-// and each tick writes the session's weights to morph targets with SetMorphTarget.
+// ULipsyncComponent: makes a skeletal mesh talk. A thin shell over lipsync::TapPlayer
+// (include/lipsync_playback.hpp: the timing logic, compiled and tested outside the engine by
+// tests/cpp/playback.cpp): it taps the voice audio, hands phonemes over, and each frame, before
+// the mesh animates, writes the weights as morph targets and as curve values an Animation
+// Blueprint can apply (Modify Curve, for MetaHumans, whose face ignores morph targets set here).
 //
-// Threads: PushAudio / the submix listener run on the audio thread and only reach the session
+// Threads: the audio listeners and PushAudio run on the audio thread and only reach the player
 // through FLipsyncAudioSink (wait-free, no allocation). Everything else, Blueprint calls
-// included, is the game thread. Times are seconds on the component's audio clock: audio fed
-// since BeginPlay (GetAudioClockSeconds), continuous across SetVoiceProfile.
+// included, is the game thread. Times given to PushPhoneme are seconds on the component's audio
+// clock (GetAudioClockSeconds: audio tapped since BeginPlay); PlayLine takes them from the line's
+// start and stamps them on the sound's first buffer.
 #pragma once
 
 #include "Components/ActorComponent.h"
@@ -15,15 +18,17 @@
 #include "Templates/SharedPointer.h"
 #include "Templates/UniquePtr.h"
 
-// The complete type, so the generated code can destroy the TUniquePtr<lipsync::Session>.
+// The complete types, so the generated code can destroy the TUniquePtrs.
 THIRD_PARTY_INCLUDES_START
-#include "lipsync.hpp"
+#include "lipsync_playback.hpp"
 THIRD_PARTY_INCLUDES_END
 
 #include "LipsyncComponent.generated.h"
 
 class FLipsyncAudioSink;
+class UAudioComponent;
 class USkeletalMeshComponent;
+class USoundBase;
 class USoundSubmix;
 
 UCLASS(ClassGroup = (Animation), meta = (BlueprintSpawnableComponent))
@@ -43,13 +48,22 @@ public:
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync", meta = (UseComponentPicker, AllowedClasses = "/Script/Engine.SkeletalMeshComponent"))
 	FComponentReference TargetMesh;
 
-	/** Session channel -> morph target. Empty: filled from Character (ResetMorphMap).
-	 *  Channels without an entry drive the morph of the same name. */
+	/** Session channel -> morph target (or curve). Empty: filled from Character (ResetMorphMap).
+	 *  Only the channels listed are written; every other morph and curve stays the animator's. */
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync")
 	TMap<FName, FName> MorphMap;
 
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync", meta = (ClampMin = "0.0", ClampMax = "2.0"))
 	float Intensity = 1.0f;
+
+	/** Write the weights with SetMorphTarget. Off for MetaHumans: apply CurveWeights in the
+	 *  Animation Blueprint instead (Modify Curve, Apply Mode Replace, the Curve Map pin). */
+	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync")
+	bool bApplyMorphTargets = true;
+
+	/** This frame's weights by morph/curve name (MorphMap's values), 0-1. */
+	UPROPERTY(VisibleInstanceOnly, BlueprintReadOnly, Transient, Category = "Lipsync")
+	TMap<FName, float> CurveWeights;
 
 	UPROPERTY(EditAnywhere, BlueprintReadOnly, Category = "Lipsync|Session")
 	ELipsyncVoice Voice = ELipsyncVoice::Auto;
@@ -62,35 +76,59 @@ public:
 	UPROPERTY(EditAnywhere, BlueprintReadOnly, Category = "Lipsync|Session")
 	FString ExtraConfigJson;
 
-	/** The submix carrying this character's voice (route its sounds there). None: no listener;
-	 *  feed audio with PushAudio from a capture callback instead. */
+	/** Where the voice is heard: the character's own audio component (default), a submix, or
+	 *  PushAudio. */
+	UPROPERTY(EditAnywhere, BlueprintReadOnly, Category = "Lipsync|Audio")
+	ELipsyncCapture Capture = ELipsyncCapture::AudioComponent;
+
+	/** Capture = AudioComponent: the component that plays the voice; empty: the owner's first
+	 *  UAudioComponent. */
+	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Audio", meta = (UseComponentPicker, AllowedClasses = "/Script/Engine.AudioComponent"))
+	FComponentReference VoiceAudio;
+
+	/** Capture = Submix: the submix carrying this character's voice. */
 	UPROPERTY(EditAnywhere, BlueprintReadOnly, Category = "Lipsync|Audio")
 	TObjectPtr<USoundSubmix> VoiceSubmix;
 
-	/** How far the submix runs ahead of the speakers (mixer buffers in flight). */
+	/** Seconds from the end of a tapped buffer to the speaker: (the mixer's queued buffers + 1)
+	 *  x callback frames / sample rate; 0.064 is 1024 frames x 3 at 48 kHz. */
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Audio", meta = (ClampMin = "0.0"))
-	float OutputLatencySeconds = 0.04f;
+	float OutputLatencySeconds = 0.064f;
 
 	/** Added to the sampling time: positive shows the mouth later. */
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Audio")
 	float SyncOffsetSeconds = 0.0f;
 
+	/** Plays a line on VoiceAudio with its aligner TSV (start_s, end_s, phoneme per line, times
+	 *  from the sound's start), from StartTime seconds in. The phonemes are stamped on the
+	 *  sound's first buffer, so a late start stays in sync. Capture = AudioComponent. */
+	UFUNCTION(BlueprintCallable, Category = "Lipsync")
+	bool PlayLine(USoundBase* Sound, const FString& AlignmentTsv, float StartTime = 0.0f);
+
+	/** Moves the current line to Seconds (restarts VoiceAudio there). */
+	UFUNCTION(BlueprintCallable, Category = "Lipsync")
+	void SeekLine(float Seconds);
+
+	/** Stops the line (barge-in): the rest is cancelled and the mouth relaxes. Pausing needs
+	 *  nothing here: UAudioComponent::SetPaused stops the tap and the mouth holds. */
+	UFUNCTION(BlueprintCallable, Category = "Lipsync")
+	void StopLine();
+
 	/** Schedules one phoneme (ARPAbet, SAMPA or IPA) on the audio clock. False if refused. */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync")
 	bool PushPhoneme(const FString& Symbol, double StartSeconds, double EndSeconds);
 
-	/** Schedules an aligner TSV (start_s, end_s, phoneme per line), offset by OffsetSeconds
-	 *  (usually GetAudioClockSeconds() when its audio starts). Returns the phonemes queued. */
+	/** Schedules an aligner TSV offset by OffsetSeconds on the audio clock (live audio pushed
+	 *  with PushAudio or through a submix). Returns the phonemes queued. */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync")
 	int32 PushAlignmentTsv(const FString& Tsv, double OffsetSeconds);
 
-	/** Barge-in: cancels every phoneme after Seconds; the mouth relaxes smoothly. */
+	/** Barge-in on the audio clock: cancels every phoneme after Seconds. */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync")
 	void ClearAfter(double Seconds);
 
-	/** The C ABI has no voice setter, so this re-creates the session on the game thread (the
-	 *  audio thread is detached first), keeps the audio clock and re-schedules the phonemes
-	 *  pushed here that have not ended. Analysis statistics restart: call it between lines. */
+	/** Re-creates the session with another voice profile (the C ABI has no setter). Call it
+	 *  between lines: a line playing now loses its remaining phonemes. */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync")
 	void SetVoiceProfile(ELipsyncVoice NewVoice);
 
@@ -105,12 +143,16 @@ public:
 	UFUNCTION(BlueprintPure, Category = "Lipsync")
 	double GetAudioClockSeconds() const;
 
+	/** CurveWeights, for an Animation Blueprint's Modify Curve node. */
+	UFUNCTION(BlueprintPure, Category = "Lipsync")
+	TMap<FName, float> GetCurveWeights() const { return CurveWeights; }
+
 	UFUNCTION(BlueprintPure, Category = "Lipsync")
 	static TMap<FName, FName> GetCharacterMorphMap(ELipsyncCharacter InCharacter);
 
-	/** C++, from one audio thread (e.g. an Audio::FAudioCapture callback): interleaved float
-	 *  audio at the mixer's sample rate. Wait-free; never touches UObjects. Stop the callback
-	 *  before EndPlay (the sink it reaches is released there). */
+	/** C++, from one audio thread (Capture = Manual, e.g. an Audio::FAudioCapture callback):
+	 *  interleaved float audio at the mixer's sample rate. Wait-free; never touches UObjects.
+	 *  Stop the callback before EndPlay (the sink it reaches is released there). */
 	void PushAudio(const float* Interleaved, int32 NumFrames, int32 NumChannels, int32 SampleRate);
 
 protected:
@@ -130,16 +172,20 @@ private:
 	void DestroySession();
 	void ResolveMorphs();
 	bool PushToSession(const FString& Symbol, double StartSeconds, double EndSeconds);
+	double SmoothClockSeconds() const;
+	UAudioComponent* FindVoiceAudio() const;
 
 	TUniquePtr<lipsync::Session> Session;
+	TUniquePtr<lipsync::TapPlayer> Player;
 	TSharedPtr<FLipsyncAudioSink, ESPMode::ThreadSafe> Sink;
 	TWeakObjectPtr<USkeletalMeshComponent> Mesh;
+	TWeakObjectPtr<UAudioComponent> Audio;
 	int32 SampleRate = 48000;
 	double ClockOffsetSeconds = 0.0;  // the audio clock at the current session's start
 	TArray<float> Weights;
 	TArray<int32> ChannelToMorph;     // per channel: index into MorphNames, or INDEX_NONE
 	TArray<FName> MorphNames;
 	TArray<float> MorphSums;
-	TArray<FScheduled> Scheduled;     // pushed here and not ended: re-pushed on a new session
+	TArray<FScheduled> Scheduled;     // pushed with PushPhoneme and not ended: re-pushed on a new session
 	bool bWarned = false;
 };

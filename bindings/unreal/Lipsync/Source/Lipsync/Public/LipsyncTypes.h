@@ -19,6 +19,18 @@ enum class ELipsyncCharacter : uint8
 	DazGenesis8,
 };
 
+/** Where the component hears the voice. */
+UENUM(BlueprintType)
+enum class ELipsyncCapture : uint8
+{
+	/** The character's own UAudioComponent (VoiceAudio), tapped with a source buffer listener. */
+	AudioComponent,
+	/** A submix the character's dialogue is routed to (VoiceSubmix). */
+	Submix,
+	/** PushAudio from C++ (a capture or VoIP callback). */
+	Manual,
+};
+
 UENUM(BlueprintType)
 enum class ELipsyncVoice : uint8
 {

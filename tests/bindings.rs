@@ -283,6 +283,47 @@ fn csharp_and_cpp_character_tables_agree() {
     );
 }
 
+/// Each character's default mapping, under the shared name rule (a prefix ending in '.', '_' or
+/// '__'), resolves every renamed channel to exactly one of the shape names its exporter writes
+/// (`tests/data/shapes/exporter_shapes.tsv`: VRoid 0.x in Unity and Unreal, VRoid 1.x, Daz
+/// Genesis 8, VRChat), in C# and in C++ alike.
+#[test]
+fn character_mappings_resolve_against_the_exporters_shape_names() {
+    let shapes = root().join("tests/data/shapes/exporter_shapes.tsv");
+    let dir = scratch("bindings", "csharp_shapes");
+    let exe = mono_test_exe(&dir);
+    let cs = mono(&exe, &[Path::new("--shapes"), &shapes]);
+    assert!(cs.contains("shapes: ok"), "{cs}");
+    let cpp_dir = scratch("bindings", "cpp_shapes");
+    let cpp_exe = cpp_dir.join("characters");
+    gxx(&["tests/cpp/characters.cpp"], &[], &cpp_exe);
+    let cpp = run(
+        Command::new(&cpp_exe).arg("--shapes").arg(&shapes),
+        "characters --shapes",
+    );
+    assert!(cpp.contains("shapes: ok"), "{cpp}");
+    let lines = |out: &str| -> Vec<String> {
+        out.lines()
+            .filter(|l| l.starts_with("resolve "))
+            .map(str::to_owned)
+            .collect()
+    };
+    assert_eq!(
+        lines(&cs),
+        lines(&cpp),
+        "the C# and C++ name rules resolve differently"
+    );
+    assert_eq!(lines(&cs).len(), 5, "one line per exporter:\n{cs}");
+    let vroid_unreal = lines(&cs)
+        .into_iter()
+        .find(|l| l.contains("vroid-0.x-unreal"))
+        .expect("VRoid in Unreal");
+    assert!(
+        vroid_unreal.contains("aa=Face_M_F00_000_00_Fcl_MTH_A"),
+        "{vroid_unreal}"
+    );
+}
+
 /// The default Unity mapping binds exactly the channels the character's rig writes (so the
 /// driver never sets eye, brow or cheek shapes the animator owns).
 #[test]

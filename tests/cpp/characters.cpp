@@ -7,14 +7,76 @@
  *       tests/cpp/characters.cpp target/release/liblipsync.a -lpthread -ldl -lm -o characters
  */
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "LipsyncCharacterTables.h"
 #include "lipsync.hpp"
 
-int main() {
+// Resolves each character's mapping against the shape names an exporter writes
+// (tests/data/shapes/exporter_shapes.tsv): every renamed channel must match exactly one. The
+// default mapping's channels are all of the rig's but ARKit's undriven ones (no listed exporter
+// is ARKit). Prints the same lines as StreamTest.exe --shapes.
+static int shapes(const char *file) {
+    int failures = 0;
+    std::map<std::string, std::vector<std::string>> groups;
+    std::ifstream in(file);
+    std::string raw;
+    while (std::getline(in, raw)) {
+        if (raw.empty() || raw[0] == '#') continue;
+        std::istringstream fields(raw);
+        std::string character, exporter, shape;
+        std::getline(fields, character, '\t');
+        std::getline(fields, exporter, '\t');
+        std::getline(fields, shape);
+        groups[character + "|" + exporter].push_back(shape);
+    }
+    for (const auto &[key, list] : groups) {
+        const std::string name = key.substr(0, key.find('|'));
+        const lipsync::characters::Character *character = nullptr;
+        for (const auto &c : lipsync::characters::kCharacters) {
+            if (name == c.name) character = &c;
+        }
+        if (character == nullptr) {
+            std::fprintf(stderr, "FAIL: no character %s\n", name.c_str());
+            failures++;
+            continue;
+        }
+        lipsync::Session session;
+        const std::string config = std::string("{\"rig\": ") + character->rig + "}";
+        if (lipsync::Session::try_create(config.c_str(), session) != LIPSYNC_STATUS_OK) return 1;
+        std::string line = "resolve " + key + "|";
+        bool first = true;
+        for (const std::string &channel : session.channel_names()) {
+            std::string wanted = channel;
+            for (std::size_t i = 0; i < character->rename_count; i++) {
+                if (channel == character->renames[i].channel) wanted = character->renames[i].morph;
+            }
+            std::vector<std::string> hits;
+            for (const std::string &shape : list) {
+                if (lipsync::characters::shape_name_matches(shape, wanted)) hits.push_back(shape);
+            }
+            if (hits.size() > 1 || (wanted != channel && hits.size() != 1)) {
+                std::fprintf(stderr, "FAIL %s: %s (%s) matches %zu shapes\n", key.c_str(), channel.c_str(), wanted.c_str(), hits.size());
+                failures++;
+            }
+            if (hits.size() != 1) continue;
+            line += std::string(first ? "" : ";") + channel + "=" + hits[0];
+            first = false;
+        }
+        std::printf("%s\n", line.c_str());
+    }
+    std::printf("shapes: %s\n", failures ? "FAIL" : "ok");
+    return failures ? 1 : 0;
+}
+
+int main(int argc, char **argv) {
+    if (argc == 3 && std::strcmp(argv[1], "--shapes") == 0) return shapes(argv[2]);
     int failures = 0;
     for (const auto &character : lipsync::characters::kCharacters) {
         const std::string config = std::string("{\"rig\": ") + character.rig + "}";

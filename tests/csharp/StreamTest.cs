@@ -33,6 +33,7 @@ static class StreamTest
     static int Main(string[] args)
     {
         if (args.Length == 1 && args[0] == "--characters") return Characters();
+        if (args.Length == 2 && args[0] == "--shapes") return Shapes(args[1]);
         if (args.Length != 1)
         {
             Console.Error.WriteLine("usage: StreamTest.exe DIR | --characters");
@@ -70,6 +71,45 @@ static class StreamTest
             }
         }
         Console.WriteLine("characters: " + (failures == 0 ? "ok" : "FAIL"));
+        return failures == 0 ? 0 : 1;
+    }
+
+    // Resolves each character's mapping against the shape names an exporter writes
+    // (tests/data/shapes/exporter_shapes.tsv): every renamed channel must match exactly one.
+    static int Shapes(string file)
+    {
+        var groups = new SortedDictionary<string, List<string>>(StringComparer.Ordinal);
+        foreach (string raw in File.ReadAllLines(file))
+        {
+            if (raw.Length == 0 || raw[0] == '#') continue;
+            string[] f = raw.Split('\t');
+            string key = f[0] + "|" + f[1];
+            if (!groups.ContainsKey(key)) groups[key] = new List<string>();
+            groups[key].Add(f[2]);
+        }
+        foreach (KeyValuePair<string, List<string>> g in groups)
+        {
+            var c = (LipsyncCharacter)Enum.Parse(typeof(LipsyncCharacter), g.Key.Split('|')[0]);
+            var line = new StringBuilder("resolve " + g.Key + "|");
+            using (var s = new LipsyncSession("{\"rig\": " + LipsyncCharacters.RigJson(c) + "}"))
+            {
+                bool first = true;
+                foreach (string channel in s.ChannelNames)
+                {
+                    if (!LipsyncCharacters.Drives(c, channel)) continue;
+                    string wanted = LipsyncCharacters.BlendShapeFor(c, channel);
+                    var hits = g.Value.FindAll(shape => LipsyncCharacters.ShapeNameMatches(shape, wanted));
+                    bool renamed = wanted != channel;
+                    Expect(hits.Count <= 1, g.Key + ": " + channel + " matches " + hits.Count + " shapes");
+                    Expect(!renamed || hits.Count == 1, g.Key + ": " + channel + " (" + wanted + ") matches no shape");
+                    if (hits.Count != 1) continue;
+                    line.Append(first ? "" : ";").Append(channel).Append('=').Append(hits[0]);
+                    first = false;
+                }
+            }
+            Console.WriteLine(line);
+        }
+        Console.WriteLine("shapes: " + (failures == 0 ? "ok" : "FAIL"));
         return failures == 0 ? 0 : 1;
     }
 

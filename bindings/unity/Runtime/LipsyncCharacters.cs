@@ -133,6 +133,20 @@ namespace Lipsync
             return Array.IndexOf(ArkitDriven, channel) >= 0;
         }
 
+        /// <summary>Whether a mesh's blend shape called `shape` is the one named `wanted`: the same
+        /// name, or one that ends in it after a separator ('.', '_' or '__'), as exporters prefix
+        /// them: "Body.jawOpen", "Genesis8Female__eCTRLvAA", VRoid 0.x
+        /// "Face.M_F00_000_00_Fcl_MTH_A" (and "Face_M_F00_000_00_Fcl_MTH_A" once imported into
+        /// Unreal).</summary>
+        public static bool ShapeNameMatches(string shape, string wanted)
+        {
+            if (string.IsNullOrEmpty(shape) || string.IsNullOrEmpty(wanted)) return false;
+            if (shape == wanted) return true;
+            if (shape.Length <= wanted.Length || !shape.EndsWith(wanted, StringComparison.Ordinal)) return false;
+            char sep = shape[shape.Length - wanted.Length - 1];
+            return sep == '.' || sep == '_';
+        }
+
         /// <summary>The blendshape name for a channel under a character's renames.</summary>
         public static string BlendShapeFor(LipsyncCharacter c, string channel)
         {

@@ -397,23 +397,15 @@ namespace Lipsync
             targetValue = new float[targetMesh.Length];
         }
 
-        /// <summary>The blend shape called `name`, or one whose name ends with "__name" or
-        /// ".name" (DCC exports prefix the mesh name); -1 if none.</summary>
+        /// <summary>The blend shape called `name`, or one whose name ends with it after '.', '_' or
+        /// '__' (exporters prefix it: LipsyncCharacters.ShapeNameMatches); -1 if none.</summary>
         public static int FindBlendShape(Mesh mesh, string name)
         {
             if (string.IsNullOrEmpty(name)) return -1;
             int exact = mesh.GetBlendShapeIndex(name);
             if (exact >= 0) return exact;
             for (int i = 0; i < mesh.blendShapeCount; i++)
-            {
-                string n = mesh.GetBlendShapeName(i);
-                if (n.Length > name.Length && n.EndsWith(name, StringComparison.Ordinal))
-                {
-                    char sep = n[n.Length - name.Length - 1];
-                    if (sep == '.' || (sep == '_' && n.Length > name.Length + 1 && n[n.Length - name.Length - 2] == '_'))
-                        return i;
-                }
-            }
+                if (LipsyncCharacters.ShapeNameMatches(mesh.GetBlendShapeName(i), name)) return i;
             return -1;
         }
     }

@@ -9,6 +9,7 @@
 #include "GameFramework/Actor.h"
 #include "HAL/PlatformTime.h"
 #include "LipsyncAudioSink.h"
+#include "LipsyncCharacterTables.h"
 #include "Sound/SoundBase.h"
 #include "Sound/SoundSubmix.h"
 
@@ -53,18 +54,22 @@ void ForEachTsvPhoneme(const FString& Tsv, F&& Emit)
 	}
 }
 
-// The morph called Wanted, or one whose name ends in "__Wanted" / ".Wanted" (DCC prefixes).
+// The morph called Wanted, or one whose name ends in it after '.', '_' or '__' (exporter prefixes).
 FName ResolveMorph(const USkeletalMesh* Asset, FName Wanted)
 {
 	if (Asset == nullptr || Asset->FindMorphTarget(Wanted) != nullptr)
 	{
 		return Wanted;
 	}
-	const FString Suffix = Wanted.ToString();
+	const FTCHARToUTF8 WantedUtf8(*Wanted.ToString());
 	for (const UMorphTarget* Morph : Asset->GetMorphTargets())
 	{
-		const FString Name = Morph ? Morph->GetName() : FString();
-		if (Name.EndsWith(TEXT("__") + Suffix, ESearchCase::CaseSensitive) || Name.EndsWith(TEXT(".") + Suffix, ESearchCase::CaseSensitive))
+		if (Morph == nullptr)
+		{
+			continue;
+		}
+		const FTCHARToUTF8 Name(*Morph->GetName());
+		if (lipsync::characters::shape_name_matches(std::string_view(Name.Get(), Name.Length()), std::string_view(WantedUtf8.Get(), WantedUtf8.Length())))
 		{
 			return Morph->GetFName();
 		}

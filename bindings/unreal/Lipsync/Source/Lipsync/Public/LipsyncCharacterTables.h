@@ -8,9 +8,22 @@
 #pragma once
 
 #include <cstddef>
+#include <string_view>
 
 namespace lipsync {
 namespace characters {
+
+/** Whether a mesh's shape called `shape` is the one named `wanted`: the same name, or one that
+ *  ends in it after '.', '_' or '__', as exporters prefix them ("Body.jawOpen",
+ *  "Genesis8Female__eCTRLvAA", VRoid 0.x "Face.M_F00_000_00_Fcl_MTH_A", and
+ *  "Face_M_F00_000_00_Fcl_MTH_A" once Unreal has imported it). C#: ShapeNameMatches. */
+inline bool shape_name_matches(std::string_view shape, std::string_view wanted) noexcept {
+    if (shape.empty() || wanted.empty()) return false;
+    if (shape == wanted) return true;
+    if (shape.size() <= wanted.size() || shape.substr(shape.size() - wanted.size()) != wanted) return false;
+    const char sep = shape[shape.size() - wanted.size() - 1];
+    return sep == '.' || sep == '_';
+}
 
 struct Rename {
     const char *channel;  // the session's output channel

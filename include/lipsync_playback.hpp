@@ -213,7 +213,17 @@ public:
                 push_line();
             }
         }
-        double t = clock_.update(session_.audio_clock_s(), wall_s, true) - output_latency_s_;
+        // In audio-only mode (a microphone) the estimate itself runs output_delay_s behind the
+        // newest audio: never sample closer to the tap than that (the clock runs up to one block
+        // past the last one tapped, so keep a block more, and clamp).
+        const double raw = session_.audio_clock_s();
+        if (raw > last_raw_s_) last_block_s_ = raw - last_raw_s_;
+        last_raw_s_ = raw;
+        const double delay = session_.output_delay_s();
+        const double behind = delay > 0.0 ? std::max(output_latency_s_, delay + last_block_s_) : output_latency_s_;
+        clock_.max_extrapolation_s = behind;
+        double t = clock_.update(raw, wall_s, true) - behind;
+        if (delay > 0.0) t = std::min(t, raw - delay);
         if (stopped_) t = std::max(t, stop_mouth_s_ + std::min(std::max(0.0, wall_s - stop_wall_s_), relax_s));
         mouth_s_ = std::max(0.0, t + sync_offset_s);
         return session_.try_sample(mouth_s_, out, len);
@@ -262,9 +272,11 @@ private:
     double start_pos_s_ = 0.0;
     double origin_s_ = 0.0;
     double mouth_s_ = 0.0;
+    double last_raw_s_ = 0.0;
+    double last_block_s_ = 0.0;
     double stop_mouth_s_ = 0.0;
     double stop_wall_s_ = 0.0;
-    bool stopped_ = true;
+    bool stopped_ = false;  // stop() was called: the mouth relaxes
     bool pushed_ = false;
     std::size_t refused_ = 0;
 };

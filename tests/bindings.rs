@@ -85,6 +85,11 @@ fn cpp_seeks_forwards_and_backwards_are_in_sync_within_a_frame() {
 }
 
 #[test]
+fn cpp_audio_only_mode_samples_its_declared_delay_behind_the_tap() {
+    cpp_playback("audio-only");
+}
+
+#[test]
 fn cpp_stop_relaxes_the_mouth() {
     cpp_playback("stop");
 }

@@ -346,6 +346,35 @@ void late_start(int buffers) {
                 mouth_frame, ideal_frame, naive_frame);
 }
 
+// Audio-only mode (a microphone through the tap): the mouth never samples closer to the newest
+// audio than the estimator's declared delay (82.5 ms, more than the 64 ms output latency), and
+// it moves.
+void audio_only() {
+    lipsync::Session session(R"({"sample_rate": 16000, "mode": "audio_only", "ring_s": 4.0})");
+    lipsync::TapPlayer player(session);
+    player.set_output_latency_s((kQueued + 1) * kBlockS);
+    const double delay = session.output_delay_s();
+    std::vector<float> w(session.channel_count()), block(kBlock);
+    double wall = 1.0, closest = 1e9, most = 0;
+    std::size_t pos = 0;
+    for (long b = 0; pos + kBlock <= audio.size(); b++) {
+        for (int i = 0; i < kBlock; i++) block[i] = audio[pos + i];
+        player.on_audio(block.data(), block.size());
+        pos += kBlock;
+        for (double until = (b + 1) * kBlockS + 1.0; wall < until;) {
+            wall += (1.0 + jitter()) / 60.0;
+            expect(player.tick(wall, w.data(), w.size()) == LIPSYNC_STATUS_OK, "tick");
+            // (Until the tap has that much audio the mouth waits at 0.)
+            if (session.audio_clock_s() > delay) closest = std::min(closest, session.audio_clock_s() - player.mouth_s());
+            for (float x : w) most = std::max(most, static_cast<double>(x));
+        }
+    }
+    expect(delay > 0.08, "audio-only mode declares its delay (" + std::to_string(delay) + " s)");
+    expect(closest >= delay - 1e-9, "the mouth stays output_delay_s behind the tap (closest " + std::to_string(closest) + " s)");
+    expect(most > 0.3, "the mouth moves (largest weight " + std::to_string(most) + ")");
+    std::printf("audio-only: delay %.4f s, mouth at least %.4f s behind the tap, largest weight %.3f\n", delay, closest, most);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -384,6 +413,7 @@ int main(int argc, char **argv) {
     else if (name == "seek") seek();
     else if (name == "stop") stop();
     else if (name == "smooth") smooth();
+    else if (name == "audio-only") audio_only();
     else if (name == "late-start") {
         late_start(1);
         late_start(3);

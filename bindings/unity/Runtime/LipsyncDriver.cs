@@ -261,8 +261,13 @@ namespace Lipsync
                 // The filter runs ahead of the speaker by the DSP buffers in flight.
                 int bufferLength, numBuffers;
                 AudioSettings.GetDSPBufferSize(out bufferLength, out numBuffers);
-                double heard = AudioClockS - (double)bufferLength * numBuffers / Math.Max(sampleRate, 1);
-                double t = liveClock.Update(heard, wall, true) + syncOffsetS - clockOffsetS;
+                // In audio-only mode (a microphone) the estimate runs OutputDelayS behind the
+                // newest audio: never sample closer than that.
+                double behind = Math.Max((double)bufferLength * numBuffers / Math.Max(sampleRate, 1), s.OutputDelayS);
+                double heard = AudioClockS - behind;
+                double smooth = liveClock.Update(heard, wall, true);
+                if (s.OutputDelayS > 0) smooth = Math.Min(smooth, AudioClockS - s.OutputDelayS);
+                double t = smooth + syncOffsetS - clockOffsetS;
                 status = s.TrySample(Math.Max(0.0, t), weights);
             }
             if (status != LipsyncStatus.Ok)

@@ -142,7 +142,7 @@ namespace Lipsync
         double originS;          // session time of the clip's frame 0
         double lastPositionS;    // the position the clock gave last frame (line seconds)
         double stopLineS;        // where the line was when it stopped
-        double stopWallS;
+        double stopWallS = double.PositiveInfinity;   // no stop yet: the mouth does not run on
         double lastWallS;
         int feedFailures;
 

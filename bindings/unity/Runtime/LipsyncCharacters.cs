@@ -115,6 +115,38 @@ namespace Lipsync
             }
         }
 
+        // The ARKit channels the core's "arkit" preset drives (the mouth, jaw and tongue); the eyes,
+        // brows, cheeks and nose stay the animator's. tests/bindings.rs checks this against the
+        // preset's table.
+        static readonly string[] ArkitDriven = {
+                "jawOpen", "mouthClose", "mouthFunnel", "mouthPucker", "mouthSmileLeft", "mouthSmileRight",
+                "mouthStretchLeft", "mouthStretchRight", "mouthRollLower", "mouthRollUpper", "mouthShrugLower",
+                "mouthShrugUpper", "mouthPressLeft", "mouthPressRight", "mouthLowerDownLeft", "mouthLowerDownRight",
+                "mouthUpperUpLeft", "mouthUpperUpRight", "tongueOut",
+        };
+
+        /// <summary>Whether the character's rig ever writes a channel (the default mapping binds
+        /// only these, so the driver leaves every other blend shape to the animator).</summary>
+        public static bool Drives(LipsyncCharacter c, string channel)
+        {
+            if (c != LipsyncCharacter.ARKit) return true;
+            return Array.IndexOf(ArkitDriven, channel) >= 0;
+        }
+
+        /// <summary>Whether a mesh's blend shape called `shape` is the one named `wanted`: the same
+        /// name, or one that ends in it after a separator ('.', '_' or '__'), as exporters prefix
+        /// them: "Body.jawOpen", "Genesis8Female__eCTRLvAA", VRoid 0.x
+        /// "Face.M_F00_000_00_Fcl_MTH_A" (and "Face_M_F00_000_00_Fcl_MTH_A" once imported into
+        /// Unreal).</summary>
+        public static bool ShapeNameMatches(string shape, string wanted)
+        {
+            if (string.IsNullOrEmpty(shape) || string.IsNullOrEmpty(wanted)) return false;
+            if (shape == wanted) return true;
+            if (shape.Length <= wanted.Length || !shape.EndsWith(wanted, StringComparison.Ordinal)) return false;
+            char sep = shape[shape.Length - wanted.Length - 1];
+            return sep == '.' || sep == '_';
+        }
+
         /// <summary>The blendshape name for a channel under a character's renames.</summary>
         public static string BlendShapeFor(LipsyncCharacter c, string channel)
         {

@@ -255,7 +255,7 @@ impl Clone for Timeline {
 #[derive(Clone, Debug, Default)]
 struct Scratch {
     units: Vec<Unit>,
-    speech: Vec<(f64, f64)>,
+    speech: Vec<(f64, f64, f64)>,
     rates: Vec<f32>,
     parts: Vec<Part>,
 }
@@ -272,24 +272,43 @@ struct Part {
     not_before: f64,
 }
 
-/// Phonemes per second of speech around each unit (silence excluded), into `rates`.
-fn speech_rates(units: &[Unit], window_s: f64, speech: &mut Vec<(f64, f64)>, rates: &mut Vec<f32>) {
+/// Windows of up to this many phonemes are summed one by one (bit-identical to a plain fold);
+/// larger ones (only overlapping phonemes make them) from prefix sums, so a pile of N
+/// overlapping phonemes costs O(N log N), not O(N²).
+const RATE_FOLD_MAX: usize = 64;
+
+/// Phonemes per second of speech around each unit (silence excluded), into `rates`: the
+/// speech units whose midpoints lie within `window_s` around the unit's midpoint, over their
+/// total duration. `speech` holds (midpoint, duration, running total of durations). O(N log N)
+/// for any overlap; no allocation within the capacities.
+fn speech_rates(units: &[Unit], window_s: f64, speech: &mut Vec<(f64, f64, f64)>, rates: &mut Vec<f32>) {
     speech.clear();
     speech.extend(
         units
             .iter()
             .filter(|u| !u.is_silence())
-            .map(|u| (0.5 * (u.start_s + u.end_s), u.end_s - u.start_s)),
+            .map(|u| (0.5 * (u.start_s + u.end_s), u.end_s - u.start_s, 0.0)),
     );
+    // By midpoint (already so unless phonemes overlap), so each window is one run.
+    speech.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut total = 0.0f64;
+    for s in speech.iter_mut() {
+        total += s.1;
+        s.2 = total;
+    }
+    let total_before = |i: usize| i.checked_sub(1).and_then(|j| speech.get(j)).map_or(0.0, |s| s.2);
     rates.clear();
     rates.extend(units.iter().map(|u| {
         let mid = 0.5 * (u.start_s + u.end_s);
         let (lo, hi) = (mid - 0.5 * window_s, mid + 0.5 * window_s);
-        let first = speech.partition_point(|&(m, _)| m < lo);
-        let (count, dur) = speech[first..]
-            .iter()
-            .take_while(|&&(m, _)| m <= hi)
-            .fold((0usize, 0.0f64), |(c, d), &(_, len)| (c + 1, d + len));
+        let first = speech.partition_point(|s| s.0 < lo);
+        let end = first + speech[first..].partition_point(|s| s.0 <= hi);
+        let count = end - first;
+        let dur = if count <= RATE_FOLD_MAX {
+            speech[first..end].iter().fold(0.0f64, |d, s| d + s.1)
+        } else {
+            total_before(end) - total_before(first)
+        };
         if dur > 0.0 {
             (count as f64 / dur) as f32
         } else {

@@ -312,7 +312,8 @@ const char *lipsync_status_str(lipsync_status status);
  * The string is owned by the library and stays valid until the next failing lipsync call on
  * the same thread (or the thread's exit); copy it to keep it. Any thread; audio-thread safe.
  * Failures of `lipsync_session_push_audio` and `lipsync_session_channel_name` store a static
- * message without allocating.
+ * message without allocating. A message is at most about 1 KiB: one that would quote more of
+ * the input (a huge config key, say) is cut and ends with `… (N more bytes not shown)`.
  */
 const char *lipsync_last_error(void);
 
@@ -351,7 +352,9 @@ const char *lipsync_last_error(void);
  * Every buffer the session will need is allocated here. On success `*out` holds a new handle
  * the caller owns and releases with `lipsync_session_free`; on failure `*out` is untouched.
  * `config_json` is borrowed for the call only. NULL `out` gives
- * `LIPSYNC_STATUS_NULL_ARGUMENT`; text that is not UTF-8 `LIPSYNC_STATUS_INVALID_ARGUMENT`.
+ * `LIPSYNC_STATUS_NULL_ARGUMENT`; text that is not UTF-8 `LIPSYNC_STATUS_INVALID_ARGUMENT`; a
+ * rig channel name containing NUL (`\u0000` in the JSON), which a C string cannot hold,
+ * `LIPSYNC_STATUS_INVALID_CONFIG` naming the channel.
  * Any thread; not audio-thread safe (allocates).
  *
  * # Safety
@@ -422,9 +425,12 @@ lipsync_status lipsync_session_push_phoneme(struct lipsync_session *session,
 
 /**
  * Schedules `count` phonemes at once, all or nothing: every item is checked (and the alphabet
- * detected from the whole batch) before any is queued. Errors as for
- * `lipsync_session_push_phoneme` (an item's NULL symbol → `LIPSYNC_STATUS_NULL_ARGUMENT`);
- * the last error names the item's index. NULL `items` is `LIPSYNC_STATUS_NULL_ARGUMENT` even
+ * detected from the whole batch), then room for the whole batch is reserved in one atomic
+ * step before any is queued, so under any concurrency a call queues all its items or none.
+ * Errors as for `lipsync_session_push_phoneme` (an item's NULL symbol →
+ * `LIPSYNC_STATUS_NULL_ARGUMENT`); the last error names the item's index. A `count` above
+ * `max_phonemes` is `LIPSYNC_STATUS_QUEUE_FULL` before any item is read or any memory is
+ * allocated. NULL `items` is `LIPSYNC_STATUS_NULL_ARGUMENT` even
  * with `count == 0`; `count == 0` with non-NULL `items` queues nothing and succeeds.
  *
  * Any thread, concurrently with every call but `free`. Not audio-thread safe (allocates).
@@ -442,8 +448,9 @@ lipsync_status lipsync_session_push_phonemes(struct lipsync_session *session,
  * mouth relaxes smoothly from its current shape. Takes effect at the next `sample`/`update`.
  *
  * Errors: NULL `session` → `LIPSYNC_STATUS_NULL_ARGUMENT`; `t_s` not finite →
- * `LIPSYNC_STATUS_INVALID_ARGUMENT`; the queue full → `LIPSYNC_STATUS_QUEUE_FULL`.
- * Any thread, concurrently with every call but `free`. Not audio-thread safe.
+ * `LIPSYNC_STATUS_INVALID_ARGUMENT` ("invalid barge-in time"); the queue full →
+ * `LIPSYNC_STATUS_QUEUE_FULL`. Any thread, concurrently with every call but `free`. Not
+ * audio-thread safe.
  *
  * # Safety
  * `session` is NULL or a live handle.
@@ -455,6 +462,15 @@ lipsync_status lipsync_session_clear_after(struct lipsync_session *session, doub
  * position) into `out`: exactly `lipsync_session_channel_count()` floats, each 0–1, in
  * `lipsync_session_channel_name` order. Any frame rate, variable steps, and backwards
  * (scrubbing). It first drains the pending audio and phonemes (`lipsync_session_update`).
+ *
+ * The clock: the latest sampling time is the session's "now", against which later phonemes
+ * are judged late and past ones forgotten, but "now" never runs more than 0.5 s
+ * (`CLOCK_LEAD_S`) ahead of the audio clock (`lipsync_session_audio_clock_s`) and never moves
+ * back. Any finite `t_s` is answered, yet a wrong one (1e300, a frame time in milliseconds,
+ * 60 s while the audio is at 1 s) cannot silence the session: phonemes that start more than
+ * 0.5 s plus `lipsync_latency.phoneme_lead_s` ahead of the audio clock animate exactly as in
+ * a fresh session. Sample at the playback position, which trails the audio pushed; a session
+ * that is never given audio keeps "now" at 0.5 s and forgets no phonemes.
  *
  * Errors: NULL `session`/`out` → `LIPSYNC_STATUS_NULL_ARGUMENT`; `len` below the channel
  * count → `LIPSYNC_STATUS_BUFFER_TOO_SMALL`; `t_s` not finite →
@@ -472,57 +488,6 @@ lipsync_status lipsync_session_sample(struct lipsync_session *session,
                                       double t_s,
                                       float *out,
                                       size_t len);
-
-/**
- * Drains pending audio and phonemes and runs the analysis, without sampling; `sample` does
- * it too. Call it to spread the work (e.g. once per engine tick, before `sample`) or to keep
- * the audio ring from overflowing while not sampling. Same thread rules and errors as
- * `lipsync_session_sample`. No lock, no allocation.
- *
- * # Safety
- * `session` is NULL or a live handle.
- */
-lipsync_status lipsync_session_update(struct lipsync_session *session);
-
-/**
- * Declares the audio pushed so far complete: drains it and analyses it to its end, as
- * `lipsync bake` does at a clip's end, so the last phonemes of an utterance settle and its last
- * frames equal the bake's. Later audio continues on the same clock (a session can speak many
- * utterances); the end-of-audio analysis it supersedes is redone. Call it after pushing an
- * utterance's last block (from any thread but the audio thread, once that block is pushed).
- * In worker mode the worker does it on its next poll. Same thread rules and errors as
- * `lipsync_session_update`. No lock, no allocation.
- *
- * # Safety
- * `session` is NULL or a live handle.
- */
-lipsync_status lipsync_session_flush_audio(struct lipsync_session *session);
-
-/**
- * Seconds of audio the output includes: analysed so far in direct mode (what `update` or
- * `sample` has drained), analysed and published by the worker in worker mode. A caller that
- * needs exact weights at `t` waits until this passes `t` plus the lead in `lipsync_latency`
- * (see the README's latency section). 0 for a NULL `session`. Same thread rules as
- * `lipsync_session_sample`; no lock, no allocation.
- *
- * # Safety
- * `session` is NULL or a live handle.
- */
-double lipsync_session_analysed_s(struct lipsync_session *session);
-
-/**
- * Moves the draining and analysis onto a worker thread that polls every `poll_s` seconds
- * (0.001–0.1; a few milliseconds is plenty for 60 fps). Afterwards `sample` only reads what
- * the worker published (no analysis on the calling thread), `update` does nothing, and
- * `flush_audio` is done on the worker's next poll. Both modes work this way. The thread stops
- * in `lipsync_session_free`. A second call, or a poll outside the range, is
- * `LIPSYNC_STATUS_INVALID_ARGUMENT`. Same thread rules as `lipsync_session_sample`; allocates
- * (spawns a thread): not for the audio thread.
- *
- * # Safety
- * `session` is NULL or a live handle.
- */
-lipsync_status lipsync_session_start_worker(struct lipsync_session *session, double poll_s);
 
 /**
  * Writes the session's counters to `*out` (untouched on failure). Same thread rules as
@@ -589,6 +554,60 @@ size_t lipsync_session_channel_count(const struct lipsync_session *session);
  * `session` is NULL or a live handle.
  */
 const char *lipsync_session_channel_name(const struct lipsync_session *session, size_t index);
+
+/**
+ * Drains pending audio and phonemes and runs the analysis, without sampling; `sample` does
+ * it too. Call it to spread the work (e.g. once per engine tick, before `sample`) or to keep
+ * the audio ring from overflowing while not sampling. One call analyses at most 48 000 audio
+ * frames (1 s at 48 kHz; `MAX_DRAIN_FRAMES`, twice that when dropped frames are filled in),
+ * so its cost is bounded whatever `ring_s` and the rate; a larger backlog is analysed over the
+ * next calls. Same thread rules and errors as `lipsync_session_sample`. No lock, no
+ * allocation.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+lipsync_status lipsync_session_update(struct lipsync_session *session);
+
+/**
+ * Declares the audio pushed so far complete: drains it and analyses it to its end, as
+ * `lipsync bake` does at a clip's end, so the last phonemes of an utterance settle and its last
+ * frames equal the bake's. Later audio continues on the same clock (a session can speak many
+ * utterances); the end-of-audio analysis it supersedes is redone. Call it after pushing an
+ * utterance's last block (from any thread but the audio thread, once that block is pushed).
+ * In worker mode the worker does it on its next poll. Same thread rules and errors as
+ * `lipsync_session_update`. No lock, no allocation.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+lipsync_status lipsync_session_flush_audio(struct lipsync_session *session);
+
+/**
+ * Seconds of audio the output includes: analysed so far in direct mode (what `update` or
+ * `sample` has drained), analysed and published by the worker in worker mode. A caller that
+ * needs exact weights at `t` waits until this passes `t` plus the lead in `lipsync_latency`
+ * (see the README's latency section). 0 for a NULL `session`. Same thread rules as
+ * `lipsync_session_sample`; no lock, no allocation.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+double lipsync_session_analysed_s(struct lipsync_session *session);
+
+/**
+ * Moves the draining and analysis onto a worker thread that polls every `poll_s` seconds
+ * (0.001–0.1; a few milliseconds is plenty for 60 fps). Afterwards `sample` only reads what
+ * the worker published (no analysis on the calling thread), `update` does nothing, and
+ * `flush_audio` is done on the worker's next poll. Both modes work this way. The thread stops
+ * in `lipsync_session_free`. A second call, or a poll outside the range, is
+ * `LIPSYNC_STATUS_INVALID_ARGUMENT`. Same thread rules as `lipsync_session_sample`; allocates
+ * (spawns a thread): not for the audio thread.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+lipsync_status lipsync_session_start_worker(struct lipsync_session *session, double poll_s);
 
 #ifdef __cplusplus
 }  // extern "C"

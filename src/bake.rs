@@ -326,6 +326,7 @@ pub fn bake(
         history_s: 10.0,
         history_frames: 0,
         keep_past: true,
+        max_drain_frames: step,
     })
     .map_err(BakeError::Session)?;
     if let Some(stats) = fixed_stats {

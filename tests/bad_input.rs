@@ -8,7 +8,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use lipsync::analysis::{Analyzer, AnalyzerConfig, ConfigError};
-use lipsync::stream::{AudioInput, PhonemeInput, PushError, SampleError, Session, SessionConfig, MAX_TIME_S};
+use lipsync::stream::{
+    AudioInput, Mode, PhonemeInput, PushError, SampleError, Session, SessionConfig, CLOCK_LEAD_S,
+    MAX_DRAIN_FRAMES, MAX_TIME_S,
+};
 
 const RATE: u32 = 16_000;
 
@@ -413,6 +416,16 @@ fn bad_phonemes_are_refused_with_the_reason_and_counted() {
         );
         let e = input.clear_after(a);
         assert!(a.is_finite() == e.is_ok(), "clear_after({a}): {e:?}");
+        if let Err(e) = e {
+            // A barge-in time is one time, not a phoneme's span ("invalid phoneme times NaN–NaN").
+            let msg = e.to_string();
+            assert!(
+                matches!(e, PushError::InvalidClearTime { .. })
+                    && msg.contains("clear_after")
+                    && !msg.contains("phoneme times"),
+                "clear_after({a}): {msg}"
+            );
+        }
     }
     assert_eq!(s.counters().rejected_phonemes - before, 2 * bad.len() as u64);
     // Days ahead (but within MAX_TIME_S) is accepted and harmless.
@@ -509,7 +522,7 @@ fn the_budget_refuses_beyond_max_phonemes_exactly_and_never_evicts_the_future() 
         c.max_phonemes = 32;
         c
     };
-    let (mut s, _audio) = session(&cfg);
+    let (mut s, mut audio) = session(&cfg);
     let input = s.phoneme_input();
     for i in 0..32 {
         input.push_phoneme("a", i as f64, i as f64 + 0.5).expect("fits");
@@ -528,11 +541,16 @@ fn the_budget_refuses_beyond_max_phonemes_exactly_and_never_evicts_the_future() 
     let mut out = vec![0.0; s.channel_count()];
     s.sample(0.3, &mut out).expect("sample");
     let first = s.last_sources()[1..18].iter().sum::<f32>(); // visemes, Rest excluded
+                                                             // The audio clock reaches 32 s ("now" runs at most CLOCK_LEAD_S ahead of it).
+    let silence = vec![0.0f32; RATE as usize];
+    for _ in 0..32 {
+        audio.push_audio(&silence);
+    }
     s.sample(31.3, &mut out).expect("sample");
     let last = s.last_sources()[1..18].iter().sum::<f32>();
     assert!(first > 0.1 && last > 0.1, "first {first}, last {last}");
-    // Sampling at 31.3 s puts phonemes wholly behind the history (10 s) out of the budget,
-    // so the queue takes more again.
+    // Sampling at 31.3 s (with the audio there) puts phonemes wholly behind the history
+    // (10 s) out of the budget, so the queue takes more again.
     input
         .push_phoneme("a", 200.0, 200.5)
         .expect("after the past was forgotten");
@@ -598,5 +616,200 @@ fn a_million_phonemes_in_a_burst_keep_memory_bounded() {
     for t in [0.0, 5.0, 9_000.0, 10_000.5] {
         s.sample(t, &mut out).expect("sample");
         check(&out, "after the burst");
+    }
+}
+
+/// The weights over a line, sampled at 60 fps from 0.3 s before it to 0.3 s after it.
+fn weights_over_line(
+    sample: &mut dyn FnMut(f64, &mut [f32]),
+    channels: usize,
+    from: f64,
+    to: f64,
+) -> Vec<f32> {
+    let mut out = vec![0.0; channels];
+    let mut all = Vec::new();
+    let mut k = 0;
+    while from - 0.3 + k as f64 / 60.0 <= to + 0.3 {
+        sample(from - 0.3 + k as f64 / 60.0, &mut out);
+        all.extend_from_slice(&out);
+        k += 1;
+    }
+    all
+}
+
+/// "ma pi" starting at `start`.
+fn line_at(start: f64) -> Vec<(&'static str, f64, f64)> {
+    ["m", "a", "p", "i"]
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (p, start + i as f64 * 0.1, start + (i + 1) as f64 * 0.1))
+        .collect()
+}
+
+#[test]
+fn a_wrong_sampling_time_never_silences_later_phonemes() {
+    // The audio is at 1 s. Each wrong time: far future, a day, a minute ahead, the frame time
+    // in milliseconds, the largest float. The old rule (the largest time ever sampled is "now")
+    // made every later phoneme late, and the mouth never moved again.
+    for wrong in [1.0e300, 1.0e9, 86_400.0, 60.0, 1000.0, f64::MAX] {
+        let run = |wrong: Option<f64>| {
+            let (mut s, mut audio) = session(&config());
+            audio.push_audio(&voice(RATE as usize));
+            let mut out = vec![0.0; s.channel_count()];
+            s.sample(0.5, &mut out).expect("sample");
+            if let Some(t) = wrong {
+                s.sample(t, &mut out).expect("a finite time is sampled");
+                check(&out, "the wrong time");
+            }
+            let start = 1.0 + CLOCK_LEAD_S + s.latency().phoneme_lead_s + 0.01;
+            let line = line_at(start);
+            s.phoneme_input().push_phonemes(&line).expect("push");
+            let channels = s.channel_count();
+            let w = weights_over_line(
+                &mut |t, out| {
+                    s.sample(t, out).expect("sample");
+                },
+                channels,
+                start,
+                start + 0.4,
+            );
+            (w, s.counters().late_phonemes)
+        };
+        let (fresh, _) = run(None);
+        let (after, late) = run(Some(wrong));
+        assert_eq!(late, 0, "after sampling {wrong}: phonemes judged late");
+        assert!(fresh.iter().any(|&w| w > 0.3), "the line animates");
+        assert!(
+            fresh.iter().zip(&after).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "after sampling {wrong} the line does not animate as in a fresh session"
+        );
+    }
+}
+
+#[test]
+fn a_wrong_sampling_time_in_worker_mode_never_silences_later_phonemes() {
+    let wait_covered = |sampler: &mut lipsync::stream::Sampler, t: f64| {
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+        let mut out = vec![0.0; sampler.channel_count()];
+        // Sampling moves the worker's window to `t`; wait until it has published it.
+        while !sampler.covers(t) {
+            sampler.sample(t, &mut out).expect("sample");
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the worker never covered {t}"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+    };
+    let run = |wrong: Option<f64>| {
+        let (s, mut audio) = session(&config());
+        audio.push_audio(&voice(RATE as usize));
+        let input = s.phoneme_input();
+        let lead = s.latency().phoneme_lead_s;
+        let (_worker, mut sampler) = s
+            .into_worker(std::time::Duration::from_millis(1))
+            .expect("worker");
+        let mut out = vec![0.0; sampler.channel_count()];
+        sampler.sample(0.5, &mut out).expect("sample");
+        if let Some(t) = wrong {
+            sampler.sample(t, &mut out).expect("a finite time is sampled");
+        }
+        // Let the worker drain with that "now".
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        let start = 1.0 + CLOCK_LEAD_S + lead + 0.01;
+        let line = line_at(start);
+        let before = sampler.counters().late_phonemes;
+        input.push_phonemes(&line).expect("push");
+        // Wait until the worker has scheduled the line (its window moved to the line).
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+        loop {
+            wait_covered(&mut sampler, start + 0.2);
+            sampler.sample(start + 0.15, &mut out).expect("sample");
+            if sampler.last_sources()[1..18].iter().any(|&w| w > 0.3) {
+                break;
+            }
+            assert!(
+                std::time::Instant::now() < deadline,
+                "after sampling {wrong:?} the worker never animated the line"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        (sampler.counters().late_phonemes - before, *sampler.last_sources())
+    };
+    let (_, fresh) = run(None);
+    for wrong in [1.0e300, 1.0e9, 60.0, 1000.0] {
+        let (late, after) = run(Some(wrong));
+        assert_eq!(late, 0, "after sampling {wrong}: phonemes judged late");
+        assert_eq!(after, fresh, "after sampling {wrong}");
+    }
+}
+
+#[test]
+fn a_wrong_sampling_time_in_audio_only_mode_changes_nothing_later() {
+    let cfg = {
+        let mut c = config();
+        c.mode = Mode::AudioOnly;
+        c
+    };
+    let run = |wrong: Option<f64>| {
+        let (mut s, mut audio) = session(&cfg);
+        let mut out = vec![0.0; s.channel_count()];
+        audio.push_audio(&voice(RATE as usize / 2));
+        if let Some(t) = wrong {
+            s.sample(t, &mut out).expect("a finite time is sampled");
+        }
+        audio.push_audio(&voice(RATE as usize));
+        let mut all = Vec::new();
+        for k in 0..90 {
+            s.sample(k as f64 / 60.0, &mut out).expect("sample");
+            all.extend_from_slice(&out);
+        }
+        all
+    };
+    let fresh = run(None);
+    assert!(fresh.iter().any(|&w| w > 0.05), "the voice moves the mouth");
+    for wrong in [1.0e300, 1.0e9, 60.0, -1.0e9] {
+        let after = run(Some(wrong));
+        assert!(
+            fresh.iter().zip(&after).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "audio-only output after sampling {wrong} differs"
+        );
+    }
+}
+
+#[test]
+fn one_update_analyses_a_bounded_amount_of_audio_however_large_the_ring() {
+    // 192 kHz audio-only with a 30 s ring: one update used to analyse the whole ring (about
+    // 0.3 s of work on the game thread). Now at most MAX_DRAIN_FRAMES (twice that with drops
+    // filled in) per call; the backlog goes over the next calls, and nothing is lost.
+    for mode in [Mode::AudioOnly, Mode::Phonemes] {
+        let mut c = config();
+        c.sample_rate = 192_000;
+        c.ring_s = 30.0;
+        c.mode = mode;
+        let (mut s, mut audio) = session(&c);
+        let block = vec![0.01f32; 192_000];
+        for _ in 0..30 {
+            audio.push_audio(&block);
+        }
+        assert_eq!(s.counters().dropped_frames, 0);
+        let mut calls = 0u64;
+        let mut last = 0u64;
+        while s.analysed_frames() < 30 * 192_000 {
+            s.update();
+            calls += 1;
+            let step = s.analysed_frames() - last;
+            assert!(
+                step <= MAX_DRAIN_FRAMES as u64,
+                "{mode:?}: one update analysed {step} frames"
+            );
+            assert!(step > 0, "{mode:?}: every call makes progress");
+            last = s.analysed_frames();
+        }
+        assert_eq!(
+            calls,
+            (30 * 192_000u64).div_ceil(MAX_DRAIN_FRAMES as u64),
+            "{mode:?}"
+        );
     }
 }

@@ -176,6 +176,20 @@ fn c_bad_input_under_valgrind() {
 }
 
 #[test]
+fn c_concurrent_batches_go_in_whole_or_not_at_all() {
+    let dir = scratch("c_abi", "concurrent_batches_plain");
+    let exe = compile("tests/c/concurrent_batches.c", &dir, Build::Plain);
+    run(&mut Command::new(&exe), "concurrent_batches (plain)");
+}
+
+#[test]
+fn c_concurrent_batches_under_asan_and_ubsan() {
+    let dir = scratch("c_abi", "concurrent_batches_sanitized");
+    let exe = compile("tests/c/concurrent_batches.c", &dir, Build::Sanitized);
+    run(&mut sanitized(&exe), "concurrent_batches (ASan+UBSan)");
+}
+
+#[test]
 fn header_compiles_as_c99_and_cpp17() {
     require("cc", "--version", "gcc");
     require("g++", "--version", "g++");

@@ -434,7 +434,7 @@ fn a_line_beyond_the_budget_is_refused_whole_and_loses_nothing() {
     let line = long_line();
     let mut cfg = config(16_000);
     cfg.max_phonemes = 4096;
-    let (mut s, _audio) = Session::new(&cfg).expect("session");
+    let (mut s, mut audio) = Session::new(&cfg).expect("session");
     let input = s.phoneme_input();
     input.push_phonemes(&line[..100]).expect("a first sentence");
     assert_eq!(input.push_phonemes(&line[100..]), Err(PushError::QueueFull));
@@ -455,7 +455,12 @@ fn a_line_beyond_the_budget_is_refused_whole_and_loses_nothing() {
     assert_eq!(s.scheduled_phonemes(), 4096);
     let (closed, _) = first_closure_and_last_vowel(&mut s, &line[..4096]);
     assert!(closed >= 0.9, "the first m still closes the lips ({closed})");
-    // Once the sampling time has passed the first ones by the history, there is room again.
+    // Once the sampling time (and the audio clock: "now" runs at most CLOCK_LEAD_S ahead of
+    // it) has passed the first ones by the history, there is room again.
+    let silence = vec![0.0f32; 16_000];
+    for _ in 0..=(line[2000].1 as usize) {
+        audio.push_audio(&silence);
+    }
     let mut row = vec![0.0; s.channel_count()];
     s.sample(line[2000].1, &mut row).expect("sample");
     input
@@ -522,6 +527,90 @@ fn concurrent_batches_go_in_whole_or_not_at_all_and_the_counters_add_up() {
             "round {round}"
         );
     }
+}
+
+/// Several producers push batches of different sizes at once, round after round, while the
+/// session drains: each call queues all its items or none. Checked per call, not only in
+/// total: every batch has its own stretch of the timeline, and after the round the mouth
+/// moves at every phoneme of each accepted batch and at none of each refused one. The
+/// counters add up: scheduled = the accepted sizes, refused = the refused sizes, the budget
+/// held = what is scheduled.
+#[test]
+fn every_concurrent_batch_goes_in_whole_or_not_at_all_checked_per_call() {
+    const SIZES: [usize; 5] = [90, 170, 260, 410, 530];
+    const ROUNDS: usize = 60;
+    let (mut some, mut all_in) = (0, 0);
+    for round in 0..ROUNDS {
+        let mut cfg = config(16_000);
+        cfg.max_phonemes = 1024;
+        let (mut s, _audio) = Session::new(&cfg).expect("session");
+        let go = Arc::new(AtomicBool::new(false));
+        // Thread k's batch: "m ɑ m ɑ …" 0.1 s apart from 1 + 100·k s on.
+        let batch = |k: usize| -> Vec<(&'static str, f64, f64)> {
+            (0..SIZES[k])
+                .map(|i| {
+                    let t = 1.0 + 100.0 * k as f64 + i as f64 * 0.1;
+                    (if i % 2 == 0 { "m" } else { "ɑ" }, t, t + 0.08)
+                })
+                .collect()
+        };
+        let handles: Vec<_> = (0..SIZES.len())
+            .map(|k| {
+                let input = s.phoneme_input();
+                let go = Arc::clone(&go);
+                let items = batch(k);
+                std::thread::spawn(move || {
+                    while !go.load(Ordering::Acquire) {
+                        std::hint::spin_loop();
+                    }
+                    match input.push_phonemes(&items) {
+                        Ok(()) => true,
+                        Err(PushError::QueueFull) => false,
+                        Err(e) => panic!("{e}"),
+                    }
+                })
+            })
+            .collect();
+        go.store(true, Ordering::Release);
+        for _ in 0..20 {
+            s.update();
+        }
+        let accepted: Vec<bool> = handles.into_iter().map(|h| h.join().expect("pusher")).collect();
+        s.update();
+        let in_sum: usize = (0..SIZES.len()).filter(|&k| accepted[k]).map(|k| SIZES[k]).sum();
+        let out_sum: usize = (0..SIZES.len()).filter(|&k| !accepted[k]).map(|k| SIZES[k]).sum();
+        assert!(in_sum <= 1024, "round {round}: {in_sum} queued beyond the budget");
+        // Greedy in any order fills at least until the smallest refused batch no longer fits.
+        if let Some(k) = (0..SIZES.len()).find(|&k| !accepted[k]) {
+            assert!(
+                in_sum + SIZES[k] > 1024,
+                "round {round}: batch {k} refused though it fits"
+            );
+        }
+        assert_eq!(s.scheduled_phonemes(), in_sum, "round {round}: {accepted:?}");
+        assert_eq!(s.phonemes_held(), in_sum, "round {round}");
+        let c = s.counters();
+        assert_eq!(c.rejected_phonemes as usize, out_sum, "round {round}: {c:?}");
+        assert_eq!(c.evicted_phonemes, 0);
+        let mut out = vec![0.0; s.channel_count()];
+        for (k, &ok) in accepted.iter().enumerate() {
+            for (i, &(_, a, b)) in batch(k).iter().enumerate() {
+                s.sample(0.5 * (a + b), &mut out).expect("sample");
+                let open = s.last_sources()[1..18].iter().fold(0.0f32, |m, &w| m.max(w));
+                assert!(
+                    (open > 0.3) == ok,
+                    "round {round}: batch {k} (accepted {ok}) item {i}: mouth {open}"
+                );
+            }
+        }
+        some += usize::from(accepted.iter().any(|&a| !a));
+        all_in += usize::from(accepted.iter().filter(|&&a| a).count() >= 2);
+    }
+    // The rounds did race: refusals happened, and several batches went in together.
+    assert!(
+        some > 0 && all_in > 0,
+        "refused in {some} rounds, ≥ 2 accepted in {all_in}"
+    );
 }
 
 #[test]

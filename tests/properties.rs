@@ -314,3 +314,86 @@ proptest! {
         }
     }
 }
+
+/// Any finite sampling time: huge, negative, tiny, or a frame time in milliseconds.
+fn any_finite_time() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        any::<f64>().prop_filter("finite", |t| t.is_finite()),
+        -1.0e3f64..1.0e3,
+        0.0f64..1.0e12,
+        (0u32..100_000).prop_map(f64::from), // milliseconds passed as seconds
+        Just(f64::MAX),
+        Just(-f64::MAX),
+        Just(lipsync::stream::MAX_TIME_S),
+    ]
+}
+
+/// The weights of `s` at the middle and edges of every phoneme of `line`, and a grid around.
+fn weights_over(s: &mut Session, line: &[(&str, f64, f64)]) -> Vec<f32> {
+    let (first, last) = (line[0].1, line[line.len() - 1].2);
+    let mut out = vec![0.0; s.channel_count()];
+    let mut all = Vec::new();
+    let mut t = first - 0.3;
+    while t <= last + 0.3 {
+        s.sample(t, &mut out).expect("sample");
+        all.extend_from_slice(&out);
+        t += 1.0 / 60.0;
+    }
+    all
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 192, ..ProptestConfig::default() })]
+
+    /// Item 1 of issue 14: after any sequence of `sample` calls with arbitrary finite times
+    /// (and audio between them), phonemes pushed ahead of the audio clock animate exactly as
+    /// in a fresh session that got the same audio. Without the clock rule ("now" at most
+    /// `CLOCK_LEAD_S` ahead of the audio clock) one time of 1e9 makes them all late.
+    #[test]
+    fn no_sampling_time_poisons_the_clock(
+        audio_s in 0.0f64..2.0,
+        times in proptest::collection::vec(any_finite_time(), 1..24),
+        split in 0usize..24,
+        seed in any::<u32>(),
+    ) {
+        let samples = audio(audio_s, seed);
+        let half = samples.len() * split.min(times.len()) / times.len();
+        let (mut fresh, mut fresh_audio) = Session::new(&test_config(512)).expect("session");
+        let (mut s, mut s_audio) = Session::new(&test_config(512)).expect("session");
+        let mut out = vec![0.0; s.channel_count()];
+        // The poisoned session: wrong times before, between and after its audio.
+        for (i, &t) in times.iter().enumerate() {
+            if i == split.min(times.len()) {
+                s_audio.push_audio(&samples[..half]);
+            }
+            s.sample(t, &mut out).expect("any finite time is sampled");
+            check(&out)?;
+        }
+        if split >= times.len() {
+            s_audio.push_audio(&samples[..half]);
+        }
+        s_audio.push_audio(&samples[half..]);
+        fresh_audio.push_audio(&samples);
+        s.update();
+        fresh.update();
+        // A line starting beyond the clock plus the lead (the longest onset and half the
+        // rate window) plus the clock rule's margin.
+        let clock = samples.len() as f64 / f64::from(RATE);
+        let start = clock + lipsync::stream::CLOCK_LEAD_S + fresh.latency().phoneme_lead_s + 0.01;
+        let line: Vec<(&str, f64, f64)> = ["m", "a", "p", "i", "f", "u", "s", "o"]
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (p, start + i as f64 * 0.09, start + (i + 1) as f64 * 0.09))
+            .collect();
+        s.phoneme_input().push_phonemes(&line).expect("push");
+        fresh.phoneme_input().push_phonemes(&line).expect("push");
+        let a = weights_over(&mut s, &line);
+        let b = weights_over(&mut fresh, &line);
+        prop_assert_eq!(s.counters().late_phonemes, 0, "{:?}", s.counters());
+        prop_assert_eq!(s.scheduled_phonemes(), line.len());
+        prop_assert!(a.iter().any(|&w| w > 0.3), "the line animates");
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            prop_assert!(x.to_bits() == y.to_bits(), "frame {} channel {}: {} vs fresh {}", i / 52, i % 52, x, y);
+        }
+    }
+}

@@ -44,6 +44,7 @@ mod calibration;
 mod cast;
 mod result;
 mod session;
+mod worker;
 
 pub use calibration::{
     lipsync_audio_only_calibrate, lipsync_calibration_take, lipsync_profiles, lipsync_profiles_free,
@@ -51,12 +52,15 @@ pub use calibration::{
 };
 pub use result::{lipsync_last_error, lipsync_status, lipsync_status_str};
 pub use session::{
-    lipsync_counters, lipsync_latency, lipsync_phoneme, lipsync_session, lipsync_session_analysed_s,
-    lipsync_session_audio_clock_s, lipsync_session_channel_count, lipsync_session_channel_name,
-    lipsync_session_clear_after, lipsync_session_counters, lipsync_session_flush_audio, lipsync_session_free,
-    lipsync_session_latency, lipsync_session_new, lipsync_session_output_delay_s, lipsync_session_push_audio,
-    lipsync_session_push_phoneme, lipsync_session_push_phonemes, lipsync_session_sample,
-    lipsync_session_start_worker, lipsync_session_update,
+    lipsync_counters, lipsync_latency, lipsync_phoneme, lipsync_session, lipsync_session_audio_clock_s,
+    lipsync_session_channel_count, lipsync_session_channel_name, lipsync_session_clear_after,
+    lipsync_session_counters, lipsync_session_free, lipsync_session_latency, lipsync_session_new,
+    lipsync_session_output_delay_s, lipsync_session_push_audio, lipsync_session_push_phoneme,
+    lipsync_session_push_phonemes, lipsync_session_sample,
+};
+pub use worker::{
+    lipsync_session_analysed_s, lipsync_session_flush_audio, lipsync_session_start_worker,
+    lipsync_session_update,
 };
 
 use std::ffi::c_char;

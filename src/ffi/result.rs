@@ -95,7 +95,8 @@ pub extern "C" fn lipsync_status_str(status: lipsync_status_code) -> *const c_ch
 /// The string is owned by the library and stays valid until the next failing lipsync call on
 /// the same thread (or the thread's exit); copy it to keep it. Any thread; audio-thread safe.
 /// Failures of `lipsync_session_push_audio` and `lipsync_session_channel_name` store a static
-/// message without allocating.
+/// message without allocating. A message is at most about 1 KiB: one that would quote more of
+/// the input (a huge config key, say) is cut and ends with `… (N more bytes not shown)`.
 #[no_mangle]
 pub extern "C" fn lipsync_last_error() -> *const c_char {
     let fixed = LAST_FIXED.with(Cell::get);
@@ -115,6 +116,27 @@ thread_local! {
     static LAST_FIXED: Cell<Option<&'static CStr>> = const { Cell::new(None) };
     /// The last failure when its message was formatted. Only read when `LAST_FIXED` is `None`.
     static LAST_OWNED: RefCell<Option<CString>> = const { RefCell::new(None) };
+}
+
+/// The most bytes of a formatted message kept as the last error (before the export's name).
+/// A longer one (a config string that echoes a huge key, say) is cut at a character boundary
+/// and ends with how much was left out, so a failure never copies an unbounded input.
+pub(crate) const MAX_ERROR_BYTES: usize = 1024;
+
+/// `msg`, or its first [`MAX_ERROR_BYTES`] (at a character boundary) and a note of the rest.
+fn bounded(msg: &str) -> Cow<'_, str> {
+    if msg.len() <= MAX_ERROR_BYTES {
+        return Cow::Borrowed(msg);
+    }
+    let mut cut = MAX_ERROR_BYTES;
+    while !msg.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    Cow::Owned(format!(
+        "{}… ({} more bytes not shown)",
+        &msg[..cut],
+        msg.len() - cut
+    ))
 }
 
 /// Why an export failed: the status and a message.
@@ -173,7 +195,7 @@ impl Failure {
         match self.message {
             Message::Fixed(msg) => LAST_FIXED.with(|m| m.set(Some(msg))),
             Message::Owned(msg) => {
-                let text = format!("{export}: {msg}").replace('\0', "\\0");
+                let text = format!("{export}: {}", bounded(&msg)).replace('\0', "\\0");
                 let c = CString::new(text).unwrap_or_default();
                 // During thread teardown the slot may be gone; the status still tells.
                 let _ = LAST_OWNED.try_with(|m| *m.borrow_mut() = Some(c));

@@ -11,7 +11,7 @@ use crate::stream::{AudioInput, Counters, PhonemeInput, PushError, SampleError, 
 
 /// How the session half runs: on the caller's thread, or on a worker thread
 /// (`lipsync_session_start_worker`).
-pub(crate) enum Runner {
+pub(super) enum Runner {
     /// `sample` and `update` drain and analyse on the calling thread.
     Direct(Session),
     /// A worker thread drains and analyses; `sample` only reads what it published.
@@ -27,7 +27,7 @@ pub(crate) enum Runner {
     Gone,
 }
 
-const GONE: Failure = Failure::fixed(
+pub(super) const GONE: Failure = Failure::fixed(
     lipsync_status::InvalidArgument,
     c"the session's worker thread could not be started and the session is gone; free it",
 );
@@ -223,7 +223,10 @@ pub struct lipsync_phoneme {
 ///
 /// # Safety
 /// `ptr` is NULL or a live handle from `lipsync_session_new`.
-unsafe fn handle<'a>(ptr: *const lipsync_session, null: &'static CStr) -> Result<&'a Handle, Failure> {
+pub(super) unsafe fn handle<'a>(
+    ptr: *const lipsync_session,
+    null: &'static CStr,
+) -> Result<&'a Handle, Failure> {
     // SAFETY: forwarded from the caller.
     unsafe { lipsync_session::as_ref(ptr) }.ok_or(Failure::fixed(lipsync_status::NullArgument, null))
 }
@@ -246,7 +249,7 @@ pub(crate) unsafe fn utf8<'a>(ptr: *const c_char, what: &str) -> Result<&'a str,
 fn push_failure(e: PushError) -> Failure {
     let status = match e {
         PushError::Phoneme(_) => lipsync_status::UnknownPhoneme,
-        PushError::InvalidTime { .. } => lipsync_status::InvalidArgument,
+        PushError::InvalidTime { .. } | PushError::InvalidClearTime { .. } => lipsync_status::InvalidArgument,
         PushError::QueueFull => lipsync_status::QueueFull,
         PushError::Disconnected => lipsync_status::Poisoned,
     };
@@ -287,7 +290,9 @@ fn push_failure(e: PushError) -> Failure {
 /// Every buffer the session will need is allocated here. On success `*out` holds a new handle
 /// the caller owns and releases with `lipsync_session_free`; on failure `*out` is untouched.
 /// `config_json` is borrowed for the call only. NULL `out` gives
-/// `LIPSYNC_STATUS_NULL_ARGUMENT`; text that is not UTF-8 `LIPSYNC_STATUS_INVALID_ARGUMENT`.
+/// `LIPSYNC_STATUS_NULL_ARGUMENT`; text that is not UTF-8 `LIPSYNC_STATUS_INVALID_ARGUMENT`; a
+/// rig channel name containing NUL (`\u0000` in the JSON), which a C string cannot hold,
+/// `LIPSYNC_STATUS_INVALID_CONFIG` naming the channel.
 /// Any thread; not audio-thread safe (allocates).
 ///
 /// # Safety
@@ -309,12 +314,22 @@ pub unsafe extern "C" fn lipsync_session_new(
         let (session, audio) = Session::from_json(json)
             .map_err(|e| Failure::new(lipsync_status::InvalidConfig, e.to_string()))?;
         let rig = session.rig();
+        // C strings cannot hold a NUL: such a name is refused, never altered (stripping it
+        // could give two channels one name).
         let channel_names = (0..rig.channel_count())
             .map(|i| {
                 let name = rig.channel_name(i).unwrap_or_default();
-                CString::new(name.replace('\0', "")).unwrap_or_default()
+                CString::new(name).map_err(|_| {
+                    Failure::new(
+                        lipsync_status::InvalidConfig,
+                        format!(
+                            "rig: channel {i} name {:?} contains a NUL character, which a C string cannot hold",
+                            name.chars().take(64).collect::<String>()
+                        ),
+                    )
+                })
             })
-            .collect();
+            .collect::<Result<Box<[CString]>, Failure>>()?;
         let l = session.latency();
         let handle = Handle {
             phonemes: session.phoneme_input(),
@@ -453,9 +468,12 @@ pub unsafe extern "C" fn lipsync_session_push_phoneme(
 }
 
 /// Schedules `count` phonemes at once, all or nothing: every item is checked (and the alphabet
-/// detected from the whole batch) before any is queued. Errors as for
-/// `lipsync_session_push_phoneme` (an item's NULL symbol → `LIPSYNC_STATUS_NULL_ARGUMENT`);
-/// the last error names the item's index. NULL `items` is `LIPSYNC_STATUS_NULL_ARGUMENT` even
+/// detected from the whole batch), then room for the whole batch is reserved in one atomic
+/// step before any is queued, so under any concurrency a call queues all its items or none.
+/// Errors as for `lipsync_session_push_phoneme` (an item's NULL symbol →
+/// `LIPSYNC_STATUS_NULL_ARGUMENT`); the last error names the item's index. A `count` above
+/// `max_phonemes` is `LIPSYNC_STATUS_QUEUE_FULL` before any item is read or any memory is
+/// allocated. NULL `items` is `LIPSYNC_STATUS_NULL_ARGUMENT` even
 /// with `count == 0`; `count == 0` with non-NULL `items` queues nothing and succeeds.
 ///
 /// Any thread, concurrently with every call but `free`. Not audio-thread safe (allocates).
@@ -480,6 +498,9 @@ pub unsafe extern "C" fn lipsync_session_push_phonemes(
         {
             return Err(Failure::new(lipsync_status::InvalidArgument, "count overflows"));
         }
+        // Bounded before anything proportional to `count` is read or allocated: a batch larger
+        // than `max_phonemes` can never fit.
+        h.phonemes.check_batch_len(count).map_err(push_failure)?;
         // SAFETY: non-NULL, `count` readable items by the caller's contract; the size fits in
         // `isize` (checked above).
         let items = unsafe { std::slice::from_raw_parts(items, count) };
@@ -508,8 +529,9 @@ pub unsafe extern "C" fn lipsync_session_push_phonemes(
 /// mouth relaxes smoothly from its current shape. Takes effect at the next `sample`/`update`.
 ///
 /// Errors: NULL `session` → `LIPSYNC_STATUS_NULL_ARGUMENT`; `t_s` not finite →
-/// `LIPSYNC_STATUS_INVALID_ARGUMENT`; the queue full → `LIPSYNC_STATUS_QUEUE_FULL`.
-/// Any thread, concurrently with every call but `free`. Not audio-thread safe.
+/// `LIPSYNC_STATUS_INVALID_ARGUMENT` ("invalid barge-in time"); the queue full →
+/// `LIPSYNC_STATUS_QUEUE_FULL`. Any thread, concurrently with every call but `free`. Not
+/// audio-thread safe.
 ///
 /// # Safety
 /// `session` is NULL or a live handle.
@@ -530,6 +552,15 @@ pub unsafe extern "C" fn lipsync_session_clear_after(
 /// position) into `out`: exactly `lipsync_session_channel_count()` floats, each 0–1, in
 /// `lipsync_session_channel_name` order. Any frame rate, variable steps, and backwards
 /// (scrubbing). It first drains the pending audio and phonemes (`lipsync_session_update`).
+///
+/// The clock: the latest sampling time is the session's "now", against which later phonemes
+/// are judged late and past ones forgotten, but "now" never runs more than 0.5 s
+/// (`CLOCK_LEAD_S`) ahead of the audio clock (`lipsync_session_audio_clock_s`) and never moves
+/// back. Any finite `t_s` is answered, yet a wrong one (1e300, a frame time in milliseconds,
+/// 60 s while the audio is at 1 s) cannot silence the session: phonemes that start more than
+/// 0.5 s plus `lipsync_latency.phoneme_lead_s` ahead of the audio clock animate exactly as in
+/// a fresh session. Sample at the playback position, which trails the audio pushed; a session
+/// that is never given audio keeps "now" at 0.5 s and forgets no phonemes.
 ///
 /// Errors: NULL `session`/`out` → `LIPSYNC_STATUS_NULL_ARGUMENT`; `len` below the channel
 /// count → `LIPSYNC_STATUS_BUFFER_TOO_SMALL`; `t_s` not finite →
@@ -580,135 +611,6 @@ pub unsafe extern "C" fn lipsync_session_sample(
                 };
                 Failure::new(status, e.to_string())
             })
-        })
-    })
-}
-
-/// Drains pending audio and phonemes and runs the analysis, without sampling; `sample` does
-/// it too. Call it to spread the work (e.g. once per engine tick, before `sample`) or to keep
-/// the audio ring from overflowing while not sampling. Same thread rules and errors as
-/// `lipsync_session_sample`. No lock, no allocation.
-///
-/// # Safety
-/// `session` is NULL or a live handle.
-#[no_mangle]
-pub unsafe extern "C" fn lipsync_session_update(session: *mut lipsync_session) -> lipsync_status {
-    ffi_guard!("lipsync_session_update", {
-        // SAFETY: NULL or a live handle by the caller's contract.
-        let h = unsafe { handle(session, cstr!("lipsync_session_update: session is NULL"))? };
-        h.with_session(|r| match r {
-            Runner::Direct(s) => {
-                s.update();
-                Ok(())
-            }
-            // The worker drains on its own.
-            Runner::Worker(..) => Ok(()),
-            Runner::Gone => Err(GONE),
-        })
-    })
-}
-
-/// Declares the audio pushed so far complete: drains it and analyses it to its end, as
-/// `lipsync bake` does at a clip's end, so the last phonemes of an utterance settle and its last
-/// frames equal the bake's. Later audio continues on the same clock (a session can speak many
-/// utterances); the end-of-audio analysis it supersedes is redone. Call it after pushing an
-/// utterance's last block (from any thread but the audio thread, once that block is pushed).
-/// In worker mode the worker does it on its next poll. Same thread rules and errors as
-/// `lipsync_session_update`. No lock, no allocation.
-///
-/// # Safety
-/// `session` is NULL or a live handle.
-#[no_mangle]
-pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_session) -> lipsync_status {
-    ffi_guard!("lipsync_session_flush_audio", {
-        // SAFETY: NULL or a live handle by the caller's contract.
-        let h = unsafe { handle(session, cstr!("lipsync_session_flush_audio: session is NULL"))? };
-        h.with_session(|r| match r {
-            Runner::Direct(s) => {
-                s.flush_audio();
-                Ok(())
-            }
-            Runner::Worker(_, sampler) => {
-                // Wait for the worker's next poll (at most a poll period, by design a few ms),
-                // so that a sample after this call sees the flushed end.
-                sampler.flush_audio();
-                let deadline = std::time::Instant::now() + std::time::Duration::from_secs(2);
-                while !sampler.flush_done() {
-                    if std::time::Instant::now() > deadline {
-                        return Err(Failure::fixed(
-                            lipsync_status::Busy,
-                            c"lipsync_session_flush_audio: the worker did not flush within 2 s (it flushes on its next poll)",
-                        ));
-                    }
-                    std::thread::sleep(std::time::Duration::from_micros(200));
-                }
-                Ok(())
-            }
-            Runner::Gone => Err(GONE),
-        })
-    })
-}
-
-/// Seconds of audio the output includes: analysed so far in direct mode (what `update` or
-/// `sample` has drained), analysed and published by the worker in worker mode. A caller that
-/// needs exact weights at `t` waits until this passes `t` plus the lead in `lipsync_latency`
-/// (see the README's latency section). 0 for a NULL `session`. Same thread rules as
-/// `lipsync_session_sample`; no lock, no allocation.
-///
-/// # Safety
-/// `session` is NULL or a live handle.
-#[no_mangle]
-pub unsafe extern "C" fn lipsync_session_analysed_s(session: *mut lipsync_session) -> f64 {
-    ffi_guard_or!("lipsync_session_analysed_s", 0.0, {
-        // SAFETY: NULL or a live handle by the caller's contract.
-        let h = unsafe { handle(session, cstr!("lipsync_session_analysed_s: session is NULL"))? };
-        h.with_session(|r| match r {
-            Runner::Direct(s) => Ok(s.analysed_s()),
-            Runner::Worker(_, sampler) => Ok(sampler.analysed_s()),
-            Runner::Gone => Err(GONE),
-        })
-    })
-}
-
-/// Moves the draining and analysis onto a worker thread that polls every `poll_s` seconds
-/// (0.001–0.1; a few milliseconds is plenty for 60 fps). Afterwards `sample` only reads what
-/// the worker published (no analysis on the calling thread), `update` does nothing, and
-/// `flush_audio` is done on the worker's next poll. Both modes work this way. The thread stops
-/// in `lipsync_session_free`. A second call, or a poll outside the range, is
-/// `LIPSYNC_STATUS_INVALID_ARGUMENT`. Same thread rules as `lipsync_session_sample`; allocates
-/// (spawns a thread): not for the audio thread.
-///
-/// # Safety
-/// `session` is NULL or a live handle.
-#[no_mangle]
-pub unsafe extern "C" fn lipsync_session_start_worker(
-    session: *mut lipsync_session,
-    poll_s: f64,
-) -> lipsync_status {
-    ffi_guard!("lipsync_session_start_worker", {
-        // SAFETY: NULL or a live handle by the caller's contract.
-        let h = unsafe { handle(session, cstr!("lipsync_session_start_worker: session is NULL"))? };
-        if !(0.001..=0.1).contains(&poll_s) {
-            return Err(Failure::new(
-                lipsync_status::InvalidArgument,
-                format!("poll_s {poll_s} is not within 0.001–0.1"),
-            ));
-        }
-        h.with_session(|r| {
-            if !matches!(r, Runner::Direct(_)) {
-                return Err(Failure::fixed(
-                    lipsync_status::InvalidArgument,
-                    c"lipsync_session_start_worker: the session already runs a worker",
-                ));
-            }
-            let Runner::Direct(session) = std::mem::replace(r, Runner::Gone) else {
-                return Err(GONE);
-            };
-            let (worker, sampler) = session
-                .into_worker(std::time::Duration::from_secs_f64(poll_s))
-                .map_err(|e| Failure::new(lipsync_status::InvalidArgument, format!("worker thread: {e}")))?;
-            *r = Runner::Worker(worker, sampler);
-            Ok(())
         })
     })
 }

@@ -8,7 +8,7 @@ use ringbuf::HeapProd;
 
 /// Counters shared between the session's halves. Relaxed atomics: they are statistics, not
 /// synchronisation (the ring itself orders the samples).
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(crate) struct Shared {
     /// Frames (per-channel sample groups) handed to `push_audio`, dropped ones included: the
     /// audio sample clock.
@@ -23,20 +23,53 @@ pub(crate) struct Shared {
     pub rejected_phonemes: AtomicU64,
     /// Phonemes dropped because more than `max_phonemes` were scheduled.
     pub evicted_phonemes: AtomicU64,
-    /// The latest time sampled (`f64` bits; starts at −∞): "now" for late phonemes, also when
-    /// a worker thread schedules while another thread samples.
+    /// "Now" (`f64` bits; starts at −∞): the latest time sampled, but never more than
+    /// [`CLOCK_LEAD_S`] ahead of the audio clock at the moment it was sampled (see
+    /// [`Shared::note_sampled`]). Late phonemes and the forgetting of the past are judged
+    /// against it, also when a worker thread schedules while another thread samples.
     pub now_bits: AtomicU64,
+    /// The input sample rate, for the audio clock in seconds.
+    sample_rate: f64,
 }
 
+/// How far ahead of the audio clock (frames pushed over the sample rate) a sampling time may
+/// move the session's "now": the time against which phonemes are judged late and the past is
+/// forgotten.
+///
+/// `sample(t)` answers for any finite `t`, but "now" becomes at most
+/// `min(t, audio clock + CLOCK_LEAD_S)` and never moves back. A wrong time (1e300, a frame
+/// time in milliseconds, 60 s while the audio is at 1 s) therefore cannot make later phonemes
+/// late or forget phonemes scheduled ahead of the audio: "now" ends at most this far ahead of
+/// the audio pushed so far, and phonemes that start more than `CLOCK_LEAD_S` plus the longest
+/// onset ahead of the audio clock animate exactly as in a fresh session. A game samples at
+/// its playback position, which trails the audio it has pushed, so in normal use "now" is the
+/// latest sampling time; a session that is never given audio keeps "now" at `CLOCK_LEAD_S`,
+/// so it forgets no past phonemes (push the audio, or silence, to move its clock).
+pub const CLOCK_LEAD_S: f64 = 0.5;
+
 impl Shared {
-    pub fn new() -> Self {
+    pub fn new(sample_rate: u32) -> Self {
         Self {
+            clock_frames: AtomicU64::new(0),
+            dropped_frames: AtomicU64::new(0),
+            late_phonemes: AtomicU64::new(0),
+            unknown_symbols: AtomicU64::new(0),
+            rejected_phonemes: AtomicU64::new(0),
+            evicted_phonemes: AtomicU64::new(0),
             now_bits: AtomicU64::new(f64::NEG_INFINITY.to_bits()),
-            ..Self::default()
+            sample_rate: f64::from(sample_rate.max(1)),
         }
     }
 
+    /// The audio clock in seconds: frames pushed (dropped ones included) over the rate.
+    pub fn clock_s(&self) -> f64 {
+        self.clock_frames.load(Ordering::Acquire) as f64 / self.sample_rate
+    }
+
+    /// Moves "now" to `t`, but no further than [`CLOCK_LEAD_S`] ahead of the audio clock and
+    /// never back. Lock-free, no allocation.
     pub fn note_sampled(&self, t: f64) {
+        let t = t.min(self.clock_s() + CLOCK_LEAD_S);
         let mut cur = self.now_bits.load(Ordering::Relaxed);
         while f64::from_bits(cur) < t {
             match self

@@ -30,10 +30,10 @@ mod phonemes;
 mod session;
 mod worker;
 
-pub use audio::{AudioClock, AudioInput};
+pub use audio::{AudioClock, AudioInput, CLOCK_LEAD_S};
 pub(crate) use config::Resolved;
 pub use config::{ConfigError, SessionConfig, VoiceSpec, DEFAULT_MAX_PHONEMES};
 pub use phonemes::{PhonemeInput, PushError, MAX_TIME_S};
 pub(crate) use session::Build;
-pub use session::{Counters, Latency, Mode, SampleError, Session, SessionError};
+pub use session::{Counters, Latency, Mode, SampleError, Session, SessionError, MAX_DRAIN_FRAMES};
 pub use worker::{Sampler, Worker};

@@ -90,6 +90,11 @@ pub enum PushError {
         /// End as given.
         end_s: f64,
     },
+    /// The barge-in time given to `clear_after` is NaN or infinite.
+    InvalidClearTime {
+        /// The time as given.
+        t_s: f64,
+    },
     /// The session's phoneme budget (`max_phonemes`: phonemes held plus those queued) has no
     /// room for the whole batch; nothing was queued. The session makes room as the sampling
     /// time passes phonemes (they are forgotten once behind the history).
@@ -106,6 +111,12 @@ impl fmt::Display for PushError {
                 f,
                 "invalid phoneme times {start_s}–{end_s} s (need finite 0 ≤ start < end ≤ {MAX_TIME_S})"
             ),
+            PushError::InvalidClearTime { t_s } => {
+                write!(
+                    f,
+                    "invalid barge-in time {t_s} s for clear_after (need a finite time)"
+                )
+            }
             PushError::QueueFull => f.write_str(
                 "phoneme queue full: max_phonemes are held or queued (nothing of this call was queued)",
             ),
@@ -252,6 +263,24 @@ impl PhonemeInput {
         self.send_reserved(Message::Phoneme(Item::new(what, start_s, end_s)))
     }
 
+    /// The most phonemes held or queued at once (`max_phonemes`): no batch larger than this
+    /// can ever fit.
+    pub fn max_phonemes(&self) -> usize {
+        self.budget.capacity()
+    }
+
+    /// Refuses a batch of `n` that can never fit (more than `max_phonemes`), counting it,
+    /// before anything proportional to `n` is read or allocated.
+    pub(crate) fn check_batch_len(&self, n: usize) -> Result<(), PushError> {
+        if n > self.budget.capacity() {
+            self.shared
+                .rejected_phonemes
+                .fetch_add(n as u64, Ordering::Relaxed);
+            return Err(PushError::QueueFull);
+        }
+        Ok(())
+    }
+
     /// Schedules a batch of `(symbol, start_s, end_s)`, all or nothing: every item is checked,
     /// then room for the whole batch is reserved in one step before any is queued, so under
     /// any concurrency a call queues all of its items or none. The alphabet is detected from
@@ -261,12 +290,7 @@ impl PhonemeInput {
     /// # Errors
     /// The first [`PushError`], naming the item's position for an unknown symbol.
     pub fn push_phonemes<S: AsRef<str>>(&self, items: &[(S, f64, f64)]) -> Result<(), PushError> {
-        if items.len() > self.budget.capacity() {
-            self.shared
-                .rejected_phonemes
-                .fetch_add(items.len() as u64, Ordering::Relaxed);
-            return Err(PushError::QueueFull);
-        }
+        self.check_batch_len(items.len())?;
         let symbols: Vec<&str> = items.iter().map(|(s, _, _)| s.as_ref()).collect();
         let alphabet = self.resolve_alphabet(&symbols);
         let mut parsed = Vec::with_capacity(items.len());
@@ -315,13 +339,10 @@ impl PhonemeInput {
     /// `t_s`); the mouth relaxes smoothly from wherever it is.
     ///
     /// # Errors
-    /// [`PushError::InvalidTime`] for a non-finite time, or the queue errors.
+    /// [`PushError::InvalidClearTime`] for a non-finite time, or the queue errors.
     pub fn clear_after(&self, t_s: f64) -> Result<(), PushError> {
         if !t_s.is_finite() {
-            return Err(PushError::InvalidTime {
-                start_s: t_s,
-                end_s: t_s,
-            });
+            return Err(PushError::InvalidClearTime { t_s });
         }
         self.reserve(1)?;
         self.send_reserved(Message::ClearAfter(t_s.max(0.0)))

@@ -18,6 +18,15 @@ use crate::rig::{Rig, SOURCE_COUNT};
 /// Frames popped from the ring per analysis step (stack-free: a preallocated buffer).
 const DRAIN_CHUNK: usize = 1024;
 
+/// The most audio frames one drain (`update`, or `sample`'s drain) analyses, dropped frames
+/// filled in included: 1 s at 48 kHz, 0.25 s at 192 kHz. The analysis costs about the same
+/// per frame whatever the rate, so this bounds the work of one call (a few milliseconds in
+/// audio-only mode at 192 kHz, the costliest case) however large the ring (`ring_s` up to
+/// 30 s): a backlog is analysed over the next calls, at many times real time. (Frames the
+/// audio thread dropped are filled in within the same bound again, so one call analyses at
+/// most twice this.) `flush_audio` drains everything pushed before it.
+pub const MAX_DRAIN_FRAMES: usize = 48_000;
+
 /// Why a session could not be made.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
@@ -157,6 +166,9 @@ pub(crate) struct Build {
     pub history_frames: usize,
     /// Never forget past phonemes (the bake reports them all).
     pub keep_past: bool,
+    /// Most frames one drain analyses ([`MAX_DRAIN_FRAMES`] for a live session; the bake
+    /// drains its whole one-second ring per step).
+    pub max_drain_frames: usize,
 }
 
 /// The game thread's half of a live session.
@@ -173,7 +185,8 @@ pub struct Session {
     phonemes: PhonemeInput,
     drain: Vec<f32>,
     filled_frames: u64,
-    /// Most audio frames analysed (or dropped frames filled in) per drain: one ring's worth.
+    /// Most audio frames analysed (or dropped frames filled in) per drain: one ring's worth,
+    /// at most [`MAX_DRAIN_FRAMES`].
     fill_budget: u64,
     rig: Rig,
     engine: Engine,
@@ -213,6 +226,7 @@ impl Session {
             history_s,
             history_frames: 0,
             keep_past: false,
+            max_drain_frames: MAX_DRAIN_FRAMES,
         })
     }
 
@@ -226,10 +240,11 @@ impl Session {
             history_s,
             history_frames,
             keep_past,
+            max_drain_frames,
         } = b;
         let engine = Engine::new(&r, max_phonemes, history_s, history_frames)?;
         let latency = engine.latency(&r.model);
-        let shared = Arc::new(Shared::new());
+        let shared = Arc::new(Shared::new(sample_rate));
         let budget = Arc::new(Budget::new(max_phonemes));
         let (producer, consumer) = HeapRb::<f32>::new(ring_frames).split();
         // The budget bounds what is queued, so the channel is never full.
@@ -249,7 +264,7 @@ impl Session {
             phonemes,
             drain: vec![0.0; DRAIN_CHUNK],
             filled_frames: 0,
-            fill_budget: ring_frames as u64,
+            fill_budget: ring_frames.min(max_drain_frames).max(1) as u64,
             rig: r.rig,
             engine,
             latency,
@@ -341,7 +356,8 @@ impl Session {
 
     /// The drain/analysis step: analyses the audio that arrived, schedules the phonemes that
     /// arrived, settles peak weights whose audio is now complete. Runs inside `sample`; call it
-    /// on its own to spread the work. No allocation, no lock.
+    /// on its own to spread the work. One call analyses at most [`MAX_DRAIN_FRAMES`] of audio
+    /// (the rest waits for the next call). No allocation, no lock.
     pub fn update(&mut self) {
         self.now_s = self.now_s.max(self.shared.now_s());
         self.drain_audio();
@@ -448,6 +464,11 @@ impl Session {
     /// 0–1: any frame rate, variable steps, and backwards (scrubbing; pure for a given state).
     /// Returns the number of channels written. Drains pending input first. No allocation.
     ///
+    /// `t` also moves the session's "now" (what later phonemes are judged late against and
+    /// the past is forgotten behind), but at most [`CLOCK_LEAD_S`](super::CLOCK_LEAD_S) ahead
+    /// of the audio clock and never back: no finite `t` can leave a session that ignores new
+    /// phonemes (see [`CLOCK_LEAD_S`](super::CLOCK_LEAD_S)).
+    ///
     /// # Errors
     /// [`SampleError`]; `out` is untouched then.
     pub fn sample(&mut self, t: f64, out: &mut [f32]) -> Result<usize, SampleError> {
@@ -464,8 +485,9 @@ impl Session {
         // Phonemes that arrived before this call are judged against the frames already shown
         // (the previous sampling time), so the drain comes first.
         self.update();
-        self.now_s = self.now_s.max(t);
+        // "Now" follows `t` up to `CLOCK_LEAD_S` ahead of the audio clock (see there).
         self.shared.note_sampled(t);
+        self.now_s = self.now_s.max(self.shared.now_s());
         self.forget_past();
         self.engine.sources_at(t, &mut self.sources);
         Ok(self.rig.apply(&self.sources, out))

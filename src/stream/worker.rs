@@ -169,7 +169,9 @@ impl Sampler {
         self.progress.analysed_frames.load(Ordering::Acquire) as f64 / self.sample_rate
     }
 
-    /// As [`Session::sample`], from the newest published schedule. Never blocks or allocates.
+    /// As [`Session::sample`], from the newest published schedule, with the same clock rule
+    /// ("now" at most [`CLOCK_LEAD_S`](super::CLOCK_LEAD_S) ahead of the audio clock). Never
+    /// blocks or allocates.
     ///
     /// # Errors
     /// [`SampleError`]; `out` is untouched then.

@@ -4,6 +4,8 @@
  * Exit status 0 when every check passes; each failed check is printed.
  */
 #include <math.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -118,6 +120,114 @@ static void calibration(void) {
         free(config);
     }
     lipsync_profiles_free(p);
+}
+
+/* The jawOpen weights of a fresh 16 kHz ARPAbet session given 1 s of audio, then optionally
+ * sampled at `wrong`, then "M AA1 P IY1" from `start` on, sampled at 60 fps over the line. */
+static size_t line_after(double wrong, int sample_wrong, double start, float *jaw_out, size_t max) {
+    lipsync_session *s = NULL;
+    if (lipsync_session_new("{\"sample_rate\": 16000, \"alphabet\": \"arpabet\"}", &s) != LIPSYNC_STATUS_OK) {
+        return 0;
+    }
+    static float second[16000];
+    for (size_t i = 0; i < 16000; i++) {
+        second[i] = 0.1f * (float)((i / 53) % 2) - 0.05f;
+    }
+    CHECK_STATUS(lipsync_session_push_audio(s, second, 16000), LIPSYNC_STATUS_OK);
+    float out[64];
+    CHECK_STATUS(lipsync_session_sample(s, 0.5, out, 64), LIPSYNC_STATUS_OK);
+    if (sample_wrong) {
+        /* Any finite time is sampled (OK), but "now" stops 0.5 s ahead of the audio clock. */
+        CHECK_STATUS(lipsync_session_sample(s, wrong, out, 64), LIPSYNC_STATUS_OK);
+    }
+    lipsync_phoneme line[4] = {
+        {"M", start, start + 0.1}, {"AA1", start + 0.1, start + 0.2}, {"P", start + 0.2, start + 0.3},
+        {"IY1", start + 0.3, start + 0.4}};
+    CHECK_STATUS(lipsync_session_push_phonemes(s, line, 4), LIPSYNC_STATUS_OK);
+    size_t n = lipsync_session_channel_count(s), jaw = 0, k = 0;
+    while (jaw < n && strcmp(lipsync_session_channel_name(s, jaw), "jawOpen") != 0) {
+        jaw++;
+    }
+    for (double t = start - 0.2; t < start + 0.6 && k < max && jaw < n; t += 1.0 / 60.0) {
+        CHECK_STATUS(lipsync_session_sample(s, t, out, 64), LIPSYNC_STATUS_OK);
+        jaw_out[k++] = out[jaw];
+    }
+    lipsync_counters c;
+    CHECK_STATUS(lipsync_session_counters(s, &c), LIPSYNC_STATUS_OK);
+    CHECK(c.late_phonemes == 0);
+    lipsync_session_free(s);
+    return k;
+}
+
+/* Issue 14: one wrong sampling time (far future, milliseconds for seconds) used to make every
+ * later phoneme late for good; hostile sizes (a 10 MB config, a huge batch count) and a rig
+ * channel name with a NUL. */
+static void hostile_clock_and_sizes(void) {
+    lipsync_latency latency;
+    lipsync_session *probe = NULL;
+    CHECK_STATUS(lipsync_session_new("{\"sample_rate\": 16000}", &probe), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_latency(probe, &latency), LIPSYNC_STATUS_OK);
+    lipsync_session_free(probe);
+    /* The audio clock is at 1 s; the line starts beyond it plus the 0.5 s margin and the lead. */
+    double start = 1.0 + 0.5 + latency.phoneme_lead_s + 0.01;
+    float fresh[64], after[64];
+    size_t nf = line_after(0.0, 0, start, fresh, 64);
+    CHECK(nf > 30);
+    float peak = 0.0f;
+    for (size_t i = 0; i < nf; i++) {
+        peak = fresh[i] > peak ? fresh[i] : peak;
+    }
+    CHECK(peak > 0.2f); /* the AA1 opens the jaw */
+    const double wrong[] = {1e300, 1e9, 60.0, 1000.0 /* ms for s */, 1.7976931348623157e308};
+    for (size_t w = 0; w < sizeof wrong / sizeof wrong[0]; w++) {
+        size_t na = line_after(wrong[w], 1, start, after, 64);
+        CHECK(na == nf);
+        for (size_t i = 0; i < na && i < nf; i++) {
+            if (after[i] != fresh[i]) {
+                fprintf(stderr, "after sampling %g: frame %zu jawOpen %f, fresh %f\n", wrong[w], i, (double)after[i],
+                        (double)fresh[i]);
+                failures++;
+                break;
+            }
+        }
+    }
+
+    /* A 10 MB config: refused naming the key, but the last error is bounded (not 10 MB). */
+    size_t big = 10u << 20;
+    char *config = malloc(big + 16);
+    CHECK(config != NULL);
+    if (config != NULL) {
+        memcpy(config, "{\"", 2);
+        memset(config + 2, 'x', big);
+        memcpy(config + 2 + big, "\": 1}", 6);
+        lipsync_session *s = NULL;
+        CHECK_STATUS(lipsync_session_new(config, &s), LIPSYNC_STATUS_INVALID_CONFIG);
+        CHECK(s == NULL);
+        CHECK(strlen(lipsync_last_error()) <= 1200);
+        CHECK(error_mentions("more bytes not shown"));
+        free(config);
+    }
+
+    /* A count far beyond max_phonemes is refused before anything is read or allocated (it
+     * used to reserve `count` items first: a huge count aborted the host). */
+    lipsync_session *s = NULL;
+    CHECK_STATUS(lipsync_session_new("{\"sample_rate\": 16000, \"max_phonemes\": 64}", &s), LIPSYNC_STATUS_OK);
+    lipsync_phoneme one[1] = {{"AA1", 1.0, 1.1}};
+    CHECK_STATUS(lipsync_session_push_phonemes(s, one, (size_t)PTRDIFF_MAX / sizeof(lipsync_phoneme)),
+                 LIPSYNC_STATUS_QUEUE_FULL);
+    CHECK(error_mentions("queue full"));
+    CHECK_STATUS(lipsync_session_push_phonemes(s, one, 65), LIPSYNC_STATUS_QUEUE_FULL);
+    CHECK_STATUS(lipsync_session_push_phonemes(s, one, 1), LIPSYNC_STATUS_OK);
+    lipsync_session_free(s);
+
+    /* A rig channel name with a NUL: refused, never silently stripped (two channels "ab"). */
+    s = NULL;
+    CHECK_STATUS(lipsync_session_new("{\"rig\": {\"name\": \"x\", \"channels\": [\"a\\u0000b\", \"ab\"], "
+                                     "\"map\": {\"AAA\": [[\"ab\", 0.5]]}}}",
+                                     &s),
+                 LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(error_mentions("NUL") && error_mentions("channel 0"));
+    CHECK(s == NULL);
 }
 
 int main(void) {
@@ -236,6 +346,9 @@ int main(void) {
     CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", 0.0, INFINITY), LIPSYNC_STATUS_INVALID_ARGUMENT);
     CHECK_STATUS(lipsync_session_push_phoneme(s, "AA1", 0.0, 1e8), LIPSYNC_STATUS_INVALID_ARGUMENT);
     CHECK_STATUS(lipsync_session_clear_after(s, NAN), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("clear_after") && error_mentions("barge-in time") && !error_mentions("phoneme times"));
+    CHECK_STATUS(lipsync_session_clear_after(s, -INFINITY), LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("barge-in time"));
     lipsync_phoneme bad_items[3] = {{"AA1", 0.0, 0.1}, {NULL, 0.1, 0.2}, {"B", 0.2, 0.3}};
     CHECK_STATUS(lipsync_session_push_phonemes(s, bad_items, 3), LIPSYNC_STATUS_NULL_ARGUMENT);
     CHECK(error_mentions("items[1]"));
@@ -278,16 +391,24 @@ int main(void) {
     CHECK(pushed == 16);
     CHECK(st == LIPSYNC_STATUS_QUEUE_FULL);
     CHECK(error_mentions("queue full"));
-    /* Nothing queued is dropped: sampling past the history (10 s) gives the room back. */
+    /* Nothing queued is dropped: sampling past the history (10 s) gives the room back, once
+     * the audio clock is there too ("now" runs at most 0.5 s ahead of the audio pushed). */
     float qout[64];
     CHECK_STATUS(lipsync_session_update(q), LIPSYNC_STATUS_OK);
     CHECK_STATUS(lipsync_session_push_phoneme(q, "B", 5.0, 5.1), LIPSYNC_STATUS_QUEUE_FULL);
+    CHECK_STATUS(lipsync_session_sample(q, 20.0, qout, 64), LIPSYNC_STATUS_OK);
+    CHECK_STATUS(lipsync_session_push_phoneme(q, "B", 25.0, 25.1), LIPSYNC_STATUS_QUEUE_FULL);
+    static float silence[48000];
+    for (int i = 0; i < 20; i++) {
+        CHECK_STATUS(lipsync_session_push_audio(q, silence, 48000), LIPSYNC_STATUS_OK);
+    }
     CHECK_STATUS(lipsync_session_sample(q, 20.0, qout, 64), LIPSYNC_STATUS_OK);
     CHECK_STATUS(lipsync_session_push_phoneme(q, "B", 25.0, 25.1), LIPSYNC_STATUS_OK);
     lipsync_session_free(q);
 
     lipsync_session_free(s);
     calibration();
+    hostile_clock_and_sizes();
     if (failures) {
         fprintf(stderr, "%d check(s) failed\n", failures);
         return 1;

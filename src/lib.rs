@@ -41,6 +41,8 @@ pub mod expressive;
 pub mod ffi;
 pub mod formats;
 pub mod phoneme;
+#[cfg(feature = "pocketsphinx")]
+pub mod recognise;
 pub mod rig;
 pub mod schedule;
 pub mod stream;

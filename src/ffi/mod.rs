@@ -42,6 +42,9 @@
 mod guard;
 mod calibration;
 mod cast;
+/// The PocketSphinx phone decoder behind `crate::recognise` (feature `pocketsphinx`).
+#[cfg(feature = "pocketsphinx")]
+pub(crate) mod pocketsphinx;
 mod result;
 mod session;
 

@@ -1,0 +1,251 @@
+//! A minimal safe binding of the PocketSphinx C API (feature `pocketsphinx`), used by
+//! [`crate::recognise`]: a phone decoder (allphone search) fed 16-bit audio, whose current
+//! best phone segmentation can be read at any time.
+//!
+//! Links the system library: Debian `libpocketsphinx-dev` (PocketSphinx 5prealpha, with
+//! sphinxbase) and its model, `pocketsphinx-en-us`. The calls used (`ps_args`, `ps_init`,
+//! `ps_start_utt`, `ps_process_raw`, `ps_end_utt`, `ps_seg_iter`/`_next`/`_word`/`_frames`,
+//! `ps_free`, `cmd_ln_parse_r`, `cmd_ln_free_r`, `err_set_logfp`) exist with the same
+//! signatures in 5prealpha; 5.x renamed the configuration calls (`ps_config_*`), so this
+//! binding targets the Debian library.
+//!
+//! Every `unsafe` of the crate lives under `src/ffi/`; the rest of the crate sees only
+//! [`Decoder`].
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::fmt;
+
+#[repr(C)]
+struct ps_decoder_t {
+    _private: [u8; 0],
+}
+#[repr(C)]
+struct cmd_ln_t {
+    _private: [u8; 0],
+}
+#[repr(C)]
+struct arg_t {
+    _private: [u8; 0],
+}
+#[repr(C)]
+struct ps_seg_t {
+    _private: [u8; 0],
+}
+
+#[link(name = "pocketsphinx")]
+#[link(name = "sphinxbase")]
+extern "C" {
+    fn ps_args() -> *const arg_t;
+    fn ps_init(config: *mut cmd_ln_t) -> *mut ps_decoder_t;
+    fn ps_free(ps: *mut ps_decoder_t) -> c_int;
+    fn ps_start_utt(ps: *mut ps_decoder_t) -> c_int;
+    fn ps_process_raw(
+        ps: *mut ps_decoder_t,
+        data: *const i16,
+        n_samples: usize,
+        no_search: c_int,
+        full_utt: c_int,
+    ) -> c_int;
+    fn ps_end_utt(ps: *mut ps_decoder_t) -> c_int;
+    fn ps_seg_iter(ps: *mut ps_decoder_t) -> *mut ps_seg_t;
+    fn ps_seg_next(seg: *mut ps_seg_t) -> *mut ps_seg_t;
+    fn ps_seg_word(seg: *mut ps_seg_t) -> *const c_char;
+    fn ps_seg_frames(seg: *mut ps_seg_t, out_sf: *mut c_int, out_ef: *mut c_int);
+    fn cmd_ln_parse_r(
+        inout: *mut cmd_ln_t,
+        defn: *const arg_t,
+        argc: i32,
+        argv: *mut *mut c_char,
+        strict: i32,
+    ) -> *mut cmd_ln_t;
+    fn cmd_ln_free_r(cmdln: *mut cmd_ln_t) -> c_int;
+    fn err_set_logfp(stream: *mut c_void);
+}
+
+/// Why the decoder could not be made or refused a call.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DecoderError {
+    /// An argument holds a NUL byte.
+    Nul(String),
+    /// `cmd_ln_parse_r` refused the arguments (an unknown flag or bad value).
+    Arguments(String),
+    /// `ps_init` failed: usually a model path that does not exist.
+    Init(String),
+    /// A decoding call returned an error code.
+    Call(&'static str, i32),
+}
+
+impl fmt::Display for DecoderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DecoderError::Nul(a) => write!(f, "pocketsphinx argument holds a NUL byte: {a:?}"),
+            DecoderError::Arguments(a) => write!(f, "pocketsphinx refused the arguments {a}"),
+            DecoderError::Init(a) => write!(
+                f,
+                "pocketsphinx could not start with {a} (is Debian `pocketsphinx-en-us` installed?)"
+            ),
+            DecoderError::Call(call, code) => write!(f, "pocketsphinx {call} returned {code}"),
+        }
+    }
+}
+
+impl std::error::Error for DecoderError {}
+
+/// One decoded segment: a phone (or `SIL`, or a noise phone such as `+NSN+`) over frames
+/// `start..=end` (10 ms frames at the default frame rate) of the current utterance.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Segment {
+    /// The phone as the model's phone set spells it (CMU ARPAbet without stress: `AH`, `M`).
+    pub phone: String,
+    /// First frame.
+    pub start: i32,
+    /// Last frame (inclusive).
+    pub end: i32,
+}
+
+/// A PocketSphinx decoder. Allocates and decodes: run it on a worker thread, never the audio
+/// thread. `Send` (the library keeps no thread-local state per decoder), not `Sync`.
+pub struct Decoder {
+    ps: *mut ps_decoder_t,
+    in_utt: bool,
+}
+
+// SAFETY: a `ps_decoder_t` is a heap object owned by this value alone; PocketSphinx has no
+// thread affinity, so moving it to another thread is sound. `&self` methods do not exist for
+// the C calls, so no two threads can use it at once.
+unsafe impl Send for Decoder {}
+
+impl fmt::Debug for Decoder {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Decoder")
+            .field("in_utt", &self.in_utt)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Decoder {
+    /// Makes a decoder from command-line style arguments (`[("-hmm", dir), ("-allphone",
+    /// lm), ("-lw", "2")]`). PocketSphinx's log output is switched off (process-wide).
+    ///
+    /// # Errors
+    /// [`DecoderError`] when an argument is refused or the model cannot be loaded.
+    pub fn new(args: &[(&str, &str)]) -> Result<Decoder, DecoderError> {
+        let shown = format!("{args:?}");
+        let mut owned: Vec<CString> = Vec::with_capacity(args.len() * 2);
+        for (k, v) in args {
+            for s in [k, v] {
+                owned.push(CString::new(*s).map_err(|_| DecoderError::Nul(s.to_string()))?);
+            }
+        }
+        let mut argv: Vec<*mut c_char> = owned.iter().map(|s| s.as_ptr().cast_mut()).collect();
+        // SAFETY: NULL is the documented way to disable logging.
+        unsafe { err_set_logfp(std::ptr::null_mut()) };
+        // SAFETY: `argv` holds `argc` valid NUL-terminated strings that outlive the call
+        // (`cmd_ln_parse_r` copies what it keeps); `ps_args()` is a static definition table.
+        let config = unsafe {
+            cmd_ln_parse_r(
+                std::ptr::null_mut(),
+                ps_args(),
+                argv.len() as i32,
+                argv.as_mut_ptr(),
+                1,
+            )
+        };
+        if config.is_null() {
+            return Err(DecoderError::Arguments(shown));
+        }
+        // SAFETY: `config` is a valid configuration; `ps_init` retains it on success.
+        let ps = unsafe { ps_init(config) };
+        // SAFETY: drops our reference to `config` (the decoder holds its own).
+        unsafe { cmd_ln_free_r(config) };
+        if ps.is_null() {
+            return Err(DecoderError::Init(shown));
+        }
+        Ok(Decoder { ps, in_utt: false })
+    }
+
+    /// Starts an utterance (frame numbers restart at 0).
+    ///
+    /// # Errors
+    /// [`DecoderError::Call`] if the library refuses.
+    pub fn start_utt(&mut self) -> Result<(), DecoderError> {
+        // SAFETY: `self.ps` is a live decoder.
+        let r = unsafe { ps_start_utt(self.ps) };
+        if r < 0 {
+            return Err(DecoderError::Call("ps_start_utt", r));
+        }
+        self.in_utt = true;
+        Ok(())
+    }
+
+    /// Decodes `samples` (16-bit mono at the configured `-samprate`); returns the frames
+    /// searched.
+    ///
+    /// # Errors
+    /// [`DecoderError::Call`] if no utterance is open or the library refuses.
+    pub fn process(&mut self, samples: &[i16]) -> Result<i32, DecoderError> {
+        if !self.in_utt {
+            return Err(DecoderError::Call("ps_process_raw (no utterance)", -1));
+        }
+        // SAFETY: `samples` is a valid slice of `len` i16 for the duration of the call.
+        let r = unsafe { ps_process_raw(self.ps, samples.as_ptr(), samples.len(), 0, 0) };
+        if r < 0 {
+            return Err(DecoderError::Call("ps_process_raw", r));
+        }
+        Ok(r)
+    }
+
+    /// Ends the utterance (the final search pass); the segments stay readable.
+    ///
+    /// # Errors
+    /// [`DecoderError::Call`] if the library refuses.
+    pub fn end_utt(&mut self) -> Result<(), DecoderError> {
+        if !self.in_utt {
+            return Ok(());
+        }
+        self.in_utt = false;
+        // SAFETY: `self.ps` is a live decoder with an open utterance.
+        let r = unsafe { ps_end_utt(self.ps) };
+        if r < 0 {
+            return Err(DecoderError::Call("ps_end_utt", r));
+        }
+        Ok(())
+    }
+
+    /// The current best segmentation of the utterance (partial while it is open), into `out`
+    /// (cleared first).
+    pub fn segments(&mut self, out: &mut Vec<Segment>) {
+        out.clear();
+        // SAFETY: `self.ps` is a live decoder; the iterator is walked to its end (where
+        // `ps_seg_next` frees it and returns NULL) or freed explicitly, and the word pointer
+        // is copied before the next call.
+        unsafe {
+            let mut seg = ps_seg_iter(self.ps);
+            while !seg.is_null() {
+                let word = ps_seg_word(seg);
+                let (mut sf, mut ef) = (0, 0);
+                ps_seg_frames(seg, &mut sf, &mut ef);
+                if !word.is_null() {
+                    out.push(Segment {
+                        phone: CStr::from_ptr(word).to_string_lossy().into_owned(),
+                        start: sf,
+                        end: ef,
+                    });
+                }
+                seg = ps_seg_next(seg);
+            }
+        }
+    }
+}
+
+impl Drop for Decoder {
+    fn drop(&mut self) {
+        if self.in_utt {
+            // SAFETY: live decoder with an open utterance.
+            unsafe { ps_end_utt(self.ps) };
+        }
+        // SAFETY: `self.ps` came from `ps_init` and is released exactly once.
+        unsafe { ps_free(self.ps) };
+    }
+}

@@ -1,0 +1,484 @@
+//! Microphone mode through a phone recogniser (feature `pocketsphinx`): PocketSphinx's en-us
+//! acoustic model, trained on human speech, decodes phones without a transcript (allphone
+//! search), and each phone enters the phoneme-driven model of an ordinary phoneme-mode
+//! [`Session`] as a TTS's phonemes do, so the scheduler, the coarticulation rules (bilabials
+//! close, pauses rest) and the pitch/energy weights all apply to the microphone.
+//!
+//! ```text
+//!  audio thread ──MicAudio::push_audio──┬─▶ session's SPSC ring ─▶ pitch/energy analysis ─┐
+//!                                       └─▶ decoder's SPSC ring ─▶ decoder thread          │
+//!  decoder thread: PocketSphinx allphone, every chunk ─▶ PhonemeInput (push / clear_after) ┤
+//!  game thread ──MicSession::sample(t)───────────────────────────────────────────────────┴▶ weights
+//! ```
+//!
+//! | call | thread | real-time safe |
+//! |---|---|---|
+//! | [`MicAudio::push_audio`] | the one audio thread | yes: two wait-free ring copies, no allocation, lock, log or panic |
+//! | [`MicSession::sample`], [`MicSession::update`] | the game thread | as [`Session::sample`] |
+//! | [`MicSession::new`], [`MicSession::flush_audio`], [`MicSession::wait_decoded`] | a game or loading thread | no (allocate, spawn, wait) |
+//!
+//! **Revisions.** The decoder runs on its own thread in chunks of [`RecogniserConfig::chunk_s`].
+//! After each chunk it reads the current best phone sequence of the open utterance; phones
+//! that are new are pushed, and where the sequence changed (the growing last phone always
+//! does) the old tail is cut with [`crate::stream::PhonemeInput::clear_after`] and the new
+//! tail pushed, so late and revised phones follow the scheduler's own rules.
+//!
+//! **Delay.** A phone is known about one chunk after its audio, and stops changing a little
+//! later, so the output is sampled [`RecogniserConfig::output_delay_s`] (200 ms by default)
+//! behind the newest audio ([`MicSession::latency`]'s `output_delay_s`).
+//!
+//! **Model.** Debian `pocketsphinx-en-us` (`/usr/share/pocketsphinx/model/en-us`, BSD-2-Clause
+//! like the library): the acoustic model `en-us/` (6.4 MB) and the phone language model
+//! `en-us-phone.lm.bin` (0.8 MB); the word LM and dictionary are not used.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use ringbuf::traits::{Consumer, Observer, Producer, Split};
+use ringbuf::{HeapCons, HeapProd, HeapRb};
+
+use crate::ffi::pocketsphinx::{Decoder, DecoderError, Segment};
+use crate::phoneme::{Alphabet, UnknownPolicy};
+use crate::stream::{
+    AudioInput, Latency, Mode, PhonemeInput, SampleError, Session, SessionConfig, SessionError,
+};
+
+/// Where Debian's `pocketsphinx-en-us` installs the model.
+pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
+
+/// Settings of the recogniser; the rest of the session is an ordinary [`SessionConfig`].
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct RecogniserConfig {
+    /// The model directory (holding `en-us/` and `en-us-phone.lm.bin`).
+    pub model_dir: PathBuf,
+    /// Phone language-model weight of the allphone search (PocketSphinx's `-lw`): 2 (its
+    /// default, 6.5, makes the search stick to frequent phone sequences).
+    pub phone_lm_weight: f32,
+    /// Audio decoded per step, seconds (the decoder thread's period).
+    pub chunk_s: f64,
+    /// The declared output delay: sample this far behind the newest audio.
+    pub output_delay_s: f64,
+    /// An utterance is ended (and the search's history dropped) at the first pause of at
+    /// least `pause_s` after this long, or at twice this long in any case.
+    pub max_utterance_s: f64,
+    /// A silence of at least this long ends an utterance past `max_utterance_s`.
+    pub pause_s: f64,
+}
+
+impl Default for RecogniserConfig {
+    fn default() -> Self {
+        Self {
+            model_dir: PathBuf::from(DEBIAN_MODEL_DIR),
+            phone_lm_weight: 2.0,
+            chunk_s: 0.1,
+            output_delay_s: 0.2,
+            max_utterance_s: 10.0,
+            pause_s: 0.3,
+        }
+    }
+}
+
+/// Why a recognising session could not be made.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum RecogniserError {
+    /// The session refused its configuration.
+    Session(SessionError),
+    /// PocketSphinx refused its arguments or model.
+    Decoder(DecoderError),
+    /// A setting is out of range (named).
+    Config(&'static str),
+}
+
+impl std::fmt::Display for RecogniserError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RecogniserError::Session(e) => write!(f, "{e}"),
+            RecogniserError::Decoder(e) => write!(f, "{e}"),
+            RecogniserError::Config(k) => write!(f, "recogniser setting `{k}` is out of range"),
+        }
+    }
+}
+
+impl std::error::Error for RecogniserError {}
+
+/// State shared by the audio half, the decoder thread and the session half.
+#[derive(Debug, Default)]
+struct Shared {
+    /// Mono frames the decoder has decoded and whose phones are queued.
+    decoded: AtomicU64,
+    /// Mono frames the audio thread could not fit into the decoder's ring.
+    dropped: AtomicU64,
+    /// Ask the decoder to decode what it has and end the utterance.
+    flush: AtomicBool,
+    /// Stop the thread.
+    stop: AtomicBool,
+    /// Decoding time in nanoseconds (for the cost figure).
+    busy_ns: AtomicU64,
+}
+
+/// The audio thread's half: feeds the session and the decoder. `Send`.
+pub struct MicAudio {
+    audio: AudioInput,
+    ring: HeapProd<f32>,
+    channels: usize,
+    shared: Arc<Shared>,
+}
+
+impl std::fmt::Debug for MicAudio {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MicAudio")
+            .field("channels", &self.channels)
+            .finish_non_exhaustive()
+    }
+}
+
+impl MicAudio {
+    /// Pushes an interleaved block. Wait-free: two ring copies, no allocation, lock or log;
+    /// what does not fit is dropped and counted.
+    pub fn push_audio(&mut self, interleaved: &[f32]) {
+        self.audio.push_audio(interleaved);
+        let ch = self.channels.max(1);
+        let mut dropped = 0u64;
+        if ch == 1 {
+            let n = self.ring.push_slice(interleaved);
+            dropped = (interleaved.len() - n) as u64;
+        } else {
+            for frame in interleaved.chunks_exact(ch) {
+                let mono = frame.iter().sum::<f32>() / ch as f32;
+                if self.ring.try_push(mono).is_err() {
+                    dropped += 1;
+                }
+            }
+        }
+        if dropped > 0 {
+            self.shared.dropped.fetch_add(dropped, Ordering::Relaxed);
+        }
+    }
+}
+
+/// A phoneme-mode session whose phonemes come from the recogniser. The game thread's half.
+pub struct MicSession {
+    session: Session,
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+    config: RecogniserConfig,
+    rate: u32,
+}
+
+impl std::fmt::Debug for MicSession {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MicSession")
+            .field("session", &self.session)
+            .field("config", &self.config)
+            .finish_non_exhaustive()
+    }
+}
+
+impl MicSession {
+    /// A phoneme-mode session built from `session` (its mode and alphabet are set here:
+    /// phonemes, ARPAbet) and a decoder thread loaded with the model. Allocates everything
+    /// and spawns the thread; loading the model takes about 0.2 s.
+    ///
+    /// # Errors
+    /// [`RecogniserError`] when the session or the decoder refuses its settings or the
+    /// model is missing.
+    pub fn new(
+        session: &SessionConfig,
+        recogniser: &RecogniserConfig,
+    ) -> Result<(MicSession, MicAudio), RecogniserError> {
+        let r = recogniser;
+        if !(r.chunk_s >= 0.01 && r.chunk_s <= 1.0) {
+            return Err(RecogniserError::Config("chunk_s"));
+        }
+        if !(r.output_delay_s >= 0.0 && r.output_delay_s <= 5.0) {
+            return Err(RecogniserError::Config("output_delay_s"));
+        }
+        if !(r.phone_lm_weight.is_finite() && r.phone_lm_weight > 0.0) {
+            return Err(RecogniserError::Config("phone_lm_weight"));
+        }
+        if !(r.max_utterance_s >= 1.0 && r.pause_s > 0.0) {
+            return Err(RecogniserError::Config("max_utterance_s"));
+        }
+        let mut config = session.clone();
+        config.mode = Mode::Phonemes;
+        config.alphabet = Some(Alphabet::Arpabet);
+        config.unknown_symbols = UnknownPolicy::Rest;
+        let rate = config.sample_rate;
+        let (s, audio) = Session::new(&config).map_err(RecogniserError::Session)?;
+        let args = decoder_args(r, rate);
+        let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
+        let decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;
+        let ring_frames = ((f64::from(config.ring_s) * f64::from(rate)) as usize).max(4096);
+        let (producer, consumer) = HeapRb::<f32>::new(ring_frames).split();
+        let shared = Arc::new(Shared::default());
+        let worker = DecoderThread {
+            decoder,
+            consumer,
+            phonemes: s.phoneme_input(),
+            shared: Arc::clone(&shared),
+            rate,
+            chunk: ((r.chunk_s * f64::from(rate)) as usize).max(1),
+            config: r.clone(),
+        };
+        let thread = std::thread::Builder::new()
+            .name("lipsync-recogniser".into())
+            .spawn(move || worker.run())
+            .map_err(|_| RecogniserError::Config("thread"))?;
+        let mic = MicAudio {
+            audio,
+            ring: producer,
+            channels: usize::from(config.channels),
+            shared: Arc::clone(&shared),
+        };
+        Ok((
+            MicSession {
+                session: s,
+                shared,
+                thread: Some(thread),
+                config: r.clone(),
+                rate,
+            },
+            mic,
+        ))
+    }
+
+    /// The session's delays, with the recogniser's declared `output_delay_s`.
+    pub fn latency(&self) -> Latency {
+        let mut l = self.session.latency();
+        l.output_delay_s = self.config.output_delay_s;
+        l
+    }
+
+    /// The underlying phoneme-mode session.
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+
+    /// Channels `sample` writes.
+    pub fn channel_count(&self) -> usize {
+        self.session.channel_count()
+    }
+
+    /// Drains audio and the recognised phonemes, then samples at `t` (see
+    /// [`Session::sample`]); sample at most `latency().output_delay_s` behind the newest audio.
+    ///
+    /// # Errors
+    /// As [`Session::sample`].
+    pub fn sample(&mut self, t: f64, out: &mut [f32]) -> Result<usize, SampleError> {
+        self.session.sample(t, out)
+    }
+
+    /// Drains audio and phonemes without sampling.
+    pub fn update(&mut self) {
+        self.session.update();
+    }
+
+    /// Seconds of audio the recogniser has decoded and queued the phones of.
+    pub fn decoded_s(&self) -> f64 {
+        self.shared.decoded.load(Ordering::Acquire) as f64 / f64::from(self.rate)
+    }
+
+    /// Seconds the decoder thread has spent decoding (its CPU cost).
+    pub fn decoding_busy_s(&self) -> f64 {
+        self.shared.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
+
+    /// Waits (up to `timeout`) until the decoder has decoded `frames` mono frames' worth of
+    /// audio (whole chunks only: the last partial chunk waits for more audio or a flush) and
+    /// queued their phones. For offline evaluation that plays a clip faster than real time:
+    /// live, the decoder keeps up on its own (it needs a few percent of a core). Returns
+    /// whether it got there.
+    pub fn wait_decoded(&self, frames: u64, timeout: Duration) -> bool {
+        let chunk = ((self.config.chunk_s * f64::from(self.rate)) as u64).max(1);
+        let target = frames / chunk * chunk;
+        let until = Instant::now() + timeout;
+        while self.shared.decoded.load(Ordering::Acquire) < target {
+            if Instant::now() > until {
+                return false;
+            }
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        true
+    }
+
+    /// The utterance has ended: the decoder decodes what it holds, ends its utterance (the
+    /// final pass) and queues the final phones, and the session analyses its audio to the end
+    /// ([`Session::flush_audio`]). Waits (up to 2 s) for the decoder.
+    pub fn flush_audio(&mut self) {
+        self.shared.flush.store(true, Ordering::Release);
+        let until = Instant::now() + Duration::from_secs(2);
+        while self.shared.flush.load(Ordering::Acquire) && Instant::now() < until {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        self.session.flush_audio();
+    }
+}
+
+impl Drop for MicSession {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Release);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> {
+    let nfft = (0.025625 * f64::from(rate)).ceil() as u32;
+    vec![
+        ("-hmm", r.model_dir.join("en-us").to_string_lossy().into_owned()),
+        (
+            "-allphone",
+            r.model_dir
+                .join("en-us-phone.lm.bin")
+                .to_string_lossy()
+                .into_owned(),
+        ),
+        ("-lw", r.phone_lm_weight.to_string()),
+        ("-samprate", rate.to_string()),
+        ("-nfft", nfft.next_power_of_two().to_string()),
+        ("-beam", "1e-20".into()),
+        ("-pbeam", "1e-20".into()),
+        ("-backtrace", "no".into()),
+    ]
+}
+
+/// A recognised phone on the audio clock.
+#[derive(Clone, Debug, PartialEq)]
+struct Phone {
+    symbol: String,
+    start_s: f64,
+    end_s: f64,
+}
+
+struct DecoderThread {
+    decoder: Decoder,
+    consumer: HeapCons<f32>,
+    phonemes: PhonemeInput,
+    shared: Arc<Shared>,
+    rate: u32,
+    chunk: usize,
+    config: RecogniserConfig,
+}
+
+/// The speech phones of `segs`, on the audio clock from `offset_s`: silence and the model's
+/// noise phones (`SIL`, `+NSN+` …) are pauses.
+fn phones_of(segs: &[Segment], offset_s: f64, out: &mut Vec<Phone>) {
+    out.clear();
+    for s in segs {
+        if s.phone == "SIL" || s.phone.starts_with('+') || s.end < s.start {
+            continue;
+        }
+        out.push(Phone {
+            symbol: s.phone.clone(),
+            start_s: offset_s + f64::from(s.start) * 0.01,
+            end_s: offset_s + f64::from(s.end + 1) * 0.01,
+        });
+    }
+}
+
+impl DecoderThread {
+    fn run(mut self) {
+        let mut block = vec![0.0f32; self.chunk];
+        let mut pcm = vec![0i16; self.chunk];
+        let mut segs: Vec<Segment> = Vec::new();
+        let mut current: Vec<Phone> = Vec::new();
+        let mut pushed: Vec<Phone> = Vec::new();
+        let mut frames: u64 = 0;
+        let mut seen_dropped: u64 = 0;
+        let mut utt_start: u64 = 0;
+        let mut in_utt = false;
+        let rate = f64::from(self.rate);
+        while !self.shared.stop.load(Ordering::Acquire) {
+            let flush = self.shared.flush.load(Ordering::Acquire);
+            let avail = self.consumer.occupied_len();
+            if avail < self.chunk && !flush {
+                std::thread::sleep(Duration::from_millis(2));
+                continue;
+            }
+            let started = Instant::now();
+            if !in_utt {
+                if self.decoder.start_utt().is_err() {
+                    return;
+                }
+                in_utt = true;
+                utt_start = frames;
+                pushed.clear();
+            }
+            // Frames the audio thread dropped are decoded as silence, so the clocks stay equal.
+            let dropped = self.shared.dropped.load(Ordering::Relaxed);
+            let n = if dropped > seen_dropped {
+                let n = ((dropped - seen_dropped) as usize).min(self.chunk);
+                seen_dropped += n as u64;
+                block[..n].fill(0.0);
+                n
+            } else {
+                self.consumer.pop_slice(&mut block[..avail.min(self.chunk)])
+            };
+            for (p, x) in pcm.iter_mut().zip(&block[..n]) {
+                let v = if x.is_finite() { *x } else { 0.0 };
+                *p = (v.clamp(-1.0, 1.0) * 32767.0) as i16;
+            }
+            if n > 0 && self.decoder.process(&pcm[..n]).is_err() {
+                return;
+            }
+            frames += n as u64;
+            let utt_s = (frames - utt_start) as f64 / rate;
+            let drained = self.consumer.occupied_len() < self.chunk;
+            let end = (flush && drained) || self.should_end(&segs, utt_s);
+            if end {
+                let _ = self.decoder.end_utt();
+                in_utt = false;
+            }
+            self.decoder.segments(&mut segs);
+            phones_of(&segs, utt_start as f64 / rate, &mut current);
+            self.publish(&current, &mut pushed);
+            if end {
+                segs.clear();
+            }
+            self.shared
+                .busy_ns
+                .fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+            self.shared.decoded.store(frames, Ordering::Release);
+            if flush && drained {
+                self.shared.flush.store(false, Ordering::Release);
+            }
+        }
+        if in_utt {
+            let _ = self.decoder.end_utt();
+        }
+    }
+
+    /// End the utterance at a long enough pause once it is long, or when it is very long.
+    fn should_end(&self, segs: &[Segment], utt_s: f64) -> bool {
+        let c = &self.config;
+        if utt_s >= 2.0 * c.max_utterance_s {
+            return true;
+        }
+        utt_s >= c.max_utterance_s
+            && segs
+                .last()
+                .is_some_and(|s| s.phone == "SIL" && f64::from(s.end - s.start + 1) * 0.01 >= c.pause_s)
+    }
+
+    /// Pushes what is new in `current` against `pushed` (the phones of this utterance the
+    /// session holds): the first difference and everything after it is cut and pushed again.
+    fn publish(&mut self, current: &[Phone], pushed: &mut Vec<Phone>) {
+        let same = pushed.iter().zip(current).take_while(|(a, b)| a == b).count();
+        if same < pushed.len() {
+            // Cut from the first phone that changed (its successors go with it).
+            let _ = self.phonemes.clear_after(pushed[same].start_s);
+            pushed.truncate(same);
+        }
+        for p in &current[same..] {
+            if self.phonemes.push_phoneme(&p.symbol, p.start_s, p.end_s).is_ok() {
+                pushed.push(p.clone());
+            }
+        }
+    }
+}

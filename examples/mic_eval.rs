@@ -355,16 +355,21 @@ fn main() {
         std::process::exit(2)
     });
     let mut clips: Vec<(Clip, String)> = Vec::new();
+    // MIC_EVAL_ONLY=SUBSTRING: only the clips whose name holds it (quick looks).
+    let only = std::env::var("MIC_EVAL_ONLY").unwrap_or_default();
     for line in manifest.lines() {
         let f: Vec<&str> = line.split('\t').collect();
         if let [set, speaker, name, labels] = f[..] {
+            if !name.contains(&only) {
+                continue;
+            }
             let clip = load(&dir.join(set), set, speaker, name);
             clips.push((clip, labels.to_string()));
         }
     }
     let speech = root.join("tests/data/speech");
     for (voice, tests, _) in lipsync_testkit::clips::VOICES {
-        for t in tests {
+        for t in tests.iter().filter(|t| t.contains(&only)) {
             clips.push((load(&speech, "espeak-ng", voice, t), "espeak-ng events".into()));
         }
     }
@@ -416,14 +421,30 @@ fn main() {
 fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, String)) {
     use lipsync::recognise::{MicSession, RecogniserConfig};
     let declared = RecogniserConfig::default().output_delay_s;
-    for delay in [0.1, 0.2, 0.3] {
+    // MIC_EVAL_BEAM: the search beam (default: the recogniser's); MIC_EVAL_DELAYS=0.2,0.3.
+    let beam = std::env::var("MIC_EVAL_BEAM").ok().and_then(|b| b.parse().ok());
+    let delays: Vec<f64> = std::env::var("MIC_EVAL_DELAYS")
+        .ok()
+        .map(|d| d.split(',').filter_map(|x| x.parse().ok()).collect())
+        .unwrap_or_else(|| vec![0.1, 0.2, 0.3]);
+    for delay in delays {
         let mut rows: BTreeMap<(String, String), Tally> = BTreeMap::new();
         let mut busy = 0.0;
         let mut audio = 0.0;
+        let cpu0 = process_cpu_s();
         for (clip, labels) in clips {
             let rc = {
                 let mut r = RecogniserConfig::default();
                 r.output_delay_s = delay;
+                if let Some(b) = beam {
+                    r.beam = b;
+                }
+                if let Some(u) = std::env::var("MIC_EVAL_MAX_UTT")
+                    .ok()
+                    .and_then(|u| u.parse().ok())
+                {
+                    r.max_utterance_s = u;
+                }
                 r
             };
             let (m, a) = MicSession::new(&config(clip.rate, Mode::Phonemes), &rc).expect("recogniser");
@@ -437,6 +458,7 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
                 eprintln!("recogniser {delay} {} {}: {}", clip.set, clip.name, pct(a));
             }
         }
+        let cpu = process_cpu_s() - cpu0;
         let note = if (delay - declared).abs() < 1e-9 {
             " (the declared delay)"
         } else {
@@ -444,8 +466,9 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
         };
         print_table(
             &format!(
-                "recogniser (PocketSphinx allphone → phoneme-driven model), sampled {:.0} ms behind{note}; decoder thread {:.1} ms CPU per s of audio",
+                "recogniser (PocketSphinx allphone → phoneme-driven model), sampled {:.0} ms behind{note}; process CPU {:.1} ms per s of audio (scoring and model loads included), decoder thread busy {:.1} ms (wall) per s",
                 delay * 1e3,
+                1e3 * cpu / audio,
                 1e3 * busy / audio
             ),
             &rows,
@@ -474,6 +497,7 @@ fn cost_at_48k(clips: &[(Clip, String)]) {
         }
     }
     let rate = 48_000u32;
+    let cpu0 = process_cpu_s();
     let (mut m, mut a) =
         MicSession::new(&config(rate, Mode::Phonemes), &RecogniserConfig::default()).expect("recogniser");
     let mut out = vec![0.0f32; m.channel_count()];
@@ -496,11 +520,24 @@ fn cost_at_48k(clips: &[(Clip, String)]) {
     }
     let audio_s = up.len() as f64 / f64::from(rate);
     let decoder = m.decoding_busy_s();
+    drop((m, a));
+    let cpu = process_cpu_s() - cpu0;
     println!(
-        "\ncost at 48 kHz ({} upsampled, {audio_s:.1} s): decoder thread {:.2} % of one core, game thread (drain, analysis, 100 fps sampling) {:.2} %, whole mode {:.2} %",
+        "\ncost at 48 kHz ({} upsampled, {audio_s:.1} s): process CPU (all threads, model load included) {:.2} % of one core; wall time busy: decoder thread {:.2} %, game thread (drain, analysis, 100 fps sampling) {:.2} % (wall times include waiting for a core on a loaded machine)",
         clip.name,
+        100.0 * cpu / audio_s,
         100.0 * decoder / audio_s,
         100.0 * game / audio_s,
-        100.0 * (decoder + game) / audio_s
     );
+}
+
+/// CPU seconds (user + system, all threads) of this process so far, from `/proc/self/stat`.
+#[cfg(feature = "pocketsphinx")]
+fn process_cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name (which is in parentheses): utime is the 12th, stime the 13th.
+    let rest = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
 }

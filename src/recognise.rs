@@ -58,6 +58,10 @@ pub struct RecogniserConfig {
     /// Phone language-model weight of the allphone search (PocketSphinx's `-lw`): 2 (its
     /// default, 6.5, makes the search stick to frequent phone sequences).
     pub phone_lm_weight: f32,
+    /// Search beams (PocketSphinx's `-beam`, `-pbeam`): narrower is cheaper. The allphone
+    /// search of the Debian library scores the phone LM for every active phone pair, so the
+    /// beam decides the cost.
+    pub beam: f64,
     /// Audio decoded per step, seconds (the decoder thread's period).
     pub chunk_s: f64,
     /// The declared output delay: sample this far behind the newest audio.
@@ -74,6 +78,7 @@ impl Default for RecogniserConfig {
         Self {
             model_dir: PathBuf::from(DEBIAN_MODEL_DIR),
             phone_lm_weight: 2.0,
+            beam: 1e-20,
             chunk_s: 0.1,
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
@@ -200,6 +205,9 @@ impl MicSession {
         }
         if !(r.phone_lm_weight.is_finite() && r.phone_lm_weight > 0.0) {
             return Err(RecogniserError::Config("phone_lm_weight"));
+        }
+        if !(r.beam > 0.0 && r.beam < 1.0) {
+            return Err(RecogniserError::Config("beam"));
         }
         if !(r.max_utterance_s >= 1.0 && r.pause_s > 0.0) {
             return Err(RecogniserError::Config("max_utterance_s"));
@@ -339,11 +347,14 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
                 .to_string_lossy()
                 .into_owned(),
         ),
+        // Context-independent phone models (5.x's default; Debian's 5prealpha defaults to
+        // triphones, which cost about 2 s of CPU per second of audio here).
+        ("-allphone_ci", "yes".into()),
         ("-lw", r.phone_lm_weight.to_string()),
         ("-samprate", rate.to_string()),
         ("-nfft", nfft.next_power_of_two().to_string()),
-        ("-beam", "1e-20".into()),
-        ("-pbeam", "1e-20".into()),
+        ("-beam", format!("{:e}", r.beam)),
+        ("-pbeam", format!("{:e}", r.beam)),
         ("-backtrace", "no".into()),
     ]
 }

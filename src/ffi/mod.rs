@@ -42,7 +42,10 @@
 mod guard;
 mod calibration;
 mod cast;
-/// The PocketSphinx phone decoder behind `crate::recognise` (feature `pocketsphinx`).
+/// The PocketSphinx phone decoder behind `crate::recognise` (feature `pocketsphinx`): imports
+/// only, nothing exported, so it stays out of the header.
+///
+/// cbindgen:ignore
 #[cfg(feature = "pocketsphinx")]
 pub(crate) mod pocketsphinx;
 mod result;

@@ -15,50 +15,36 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::fmt;
 
-#[repr(C)]
-struct ps_decoder_t {
-    _private: [u8; 0],
-}
-#[repr(C)]
-struct cmd_ln_t {
-    _private: [u8; 0],
-}
-#[repr(C)]
-struct arg_t {
-    _private: [u8; 0],
-}
-#[repr(C)]
-struct ps_seg_t {
-    _private: [u8; 0],
-}
+// The library's handles are opaque: `ps_decoder_t`, `cmd_ln_t`, `arg_t` and `ps_seg_t` are all
+// passed as `void` pointers here (no `repr(C)` types or aliases, which cbindgen would export).
 
 #[link(name = "pocketsphinx")]
 #[link(name = "sphinxbase")]
 extern "C" {
-    fn ps_args() -> *const arg_t;
-    fn ps_init(config: *mut cmd_ln_t) -> *mut ps_decoder_t;
-    fn ps_free(ps: *mut ps_decoder_t) -> c_int;
-    fn ps_start_utt(ps: *mut ps_decoder_t) -> c_int;
+    fn ps_args() -> *const c_void;
+    fn ps_init(config: *mut c_void) -> *mut c_void;
+    fn ps_free(ps: *mut c_void) -> c_int;
+    fn ps_start_utt(ps: *mut c_void) -> c_int;
     fn ps_process_raw(
-        ps: *mut ps_decoder_t,
+        ps: *mut c_void,
         data: *const i16,
         n_samples: usize,
         no_search: c_int,
         full_utt: c_int,
     ) -> c_int;
-    fn ps_end_utt(ps: *mut ps_decoder_t) -> c_int;
-    fn ps_seg_iter(ps: *mut ps_decoder_t) -> *mut ps_seg_t;
-    fn ps_seg_next(seg: *mut ps_seg_t) -> *mut ps_seg_t;
-    fn ps_seg_word(seg: *mut ps_seg_t) -> *const c_char;
-    fn ps_seg_frames(seg: *mut ps_seg_t, out_sf: *mut c_int, out_ef: *mut c_int);
+    fn ps_end_utt(ps: *mut c_void) -> c_int;
+    fn ps_seg_iter(ps: *mut c_void) -> *mut c_void;
+    fn ps_seg_next(seg: *mut c_void) -> *mut c_void;
+    fn ps_seg_word(seg: *mut c_void) -> *const c_char;
+    fn ps_seg_frames(seg: *mut c_void, out_sf: *mut c_int, out_ef: *mut c_int);
     fn cmd_ln_parse_r(
-        inout: *mut cmd_ln_t,
-        defn: *const arg_t,
+        inout: *mut c_void,
+        defn: *const c_void,
         argc: i32,
         argv: *mut *mut c_char,
         strict: i32,
-    ) -> *mut cmd_ln_t;
-    fn cmd_ln_free_r(cmdln: *mut cmd_ln_t) -> c_int;
+    ) -> *mut c_void;
+    fn cmd_ln_free_r(cmdln: *mut c_void) -> c_int;
     fn err_set_logfp(stream: *mut c_void);
 }
 
@@ -107,11 +93,11 @@ pub struct Segment {
 /// A PocketSphinx decoder. Allocates and decodes: run it on a worker thread, never the audio
 /// thread. `Send` (the library keeps no thread-local state per decoder), not `Sync`.
 pub struct Decoder {
-    ps: *mut ps_decoder_t,
+    ps: *mut c_void,
     in_utt: bool,
 }
 
-// SAFETY: a `ps_decoder_t` is a heap object owned by this value alone; PocketSphinx has no
+// SAFETY: a `c_void` is a heap object owned by this value alone; PocketSphinx has no
 // thread affinity, so moving it to another thread is sound. `&self` methods do not exist for
 // the C calls, so no two threads can use it at once.
 unsafe impl Send for Decoder {}

@@ -42,6 +42,12 @@
 mod guard;
 mod calibration;
 mod cast;
+/// The PocketSphinx phone decoder behind `crate::recognise` (feature `pocketsphinx`): imports
+/// only, nothing exported, so it stays out of the header.
+///
+/// cbindgen:ignore
+#[cfg(feature = "pocketsphinx")]
+pub(crate) mod pocketsphinx;
 mod result;
 mod session;
 mod worker;

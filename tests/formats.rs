@@ -452,3 +452,80 @@ fn wav_header_fuzz_never_panics() {
         }
     }
 }
+
+/// A reader that counts the bytes taken from it.
+struct Counting<R> {
+    inner: R,
+    taken: std::rc::Rc<std::cell::Cell<usize>>,
+}
+
+impl<R: std::io::Read> std::io::Read for Counting<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.taken.set(self.taken.get() + n);
+        Ok(n)
+    }
+}
+
+/// `WavStream` streams: a block of samples costs about a block of the file, not the file, and
+/// its blocks, in mono or interleaved, equal `read_wav`'s samples.
+#[test]
+fn wav_stream_reads_only_what_it_is_asked_for() {
+    let p = tmp("stream.wav");
+    let samples: Vec<f32> = (0..160_000).map(|i| (i as f32 * 0.01).sin() * 0.5).collect();
+    write_wav_mono_16(&p, 16000, &samples).unwrap();
+    let bytes = std::fs::read(&p).unwrap();
+    let taken = std::rc::Rc::new(std::cell::Cell::new(0));
+    let reader = Counting {
+        inner: std::io::Cursor::new(bytes.clone()),
+        taken: taken.clone(),
+    };
+    let mut stream = lipsync::formats::WavStream::from_reader(reader, None).unwrap();
+    assert_eq!(stream.declared_frames(), 160_000);
+    let mut block = vec![0.0f32; 1000];
+    assert_eq!(stream.read_mono(&mut block).unwrap(), 1000);
+    assert!(
+        taken.get() <= 44 + 2 * 1000 + 8192,
+        "read {} bytes of {} for 1000 samples",
+        taken.get(),
+        bytes.len()
+    );
+    let whole = read_wav(&p).unwrap().samples;
+    let mut streamed = block.clone();
+    loop {
+        let n = stream.read_mono(&mut block).unwrap();
+        if n == 0 {
+            break;
+        }
+        streamed.extend_from_slice(&block[..n]);
+    }
+    assert_eq!(streamed, whole);
+    assert_eq!(taken.get(), bytes.len());
+    // Stereo: read_mono averages each frame; read gives whole frames only.
+    let mut st = write_stereo(&tmp("stereo.wav"));
+    let mut three = [0.0f32; 3];
+    assert_eq!(
+        st.read(&mut three).unwrap(),
+        2,
+        "one whole stereo frame fits in 3"
+    );
+    let mut mono = [0.0f32; 4];
+    assert_eq!(st.read_mono(&mut mono).unwrap(), 3, "the remaining three frames");
+    assert!((mono[0] - 0.5 * (0.25 + -0.25)).abs() < 1e-4);
+}
+
+fn write_stereo(p: &Path) -> lipsync::formats::WavStream {
+    let spec = hound::WavSpec {
+        channels: 2,
+        sample_rate: 8000,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut w = hound::WavWriter::create(p, spec).unwrap();
+    for _ in 0..4 {
+        w.write_sample(8192i16).unwrap();
+        w.write_sample(-8192i16).unwrap();
+    }
+    w.finalize().unwrap();
+    lipsync::formats::WavStream::open(p).unwrap()
+}

@@ -17,8 +17,12 @@
 //! for non-speech (see [`is_silence_marker`]) become [`Label::Silence`], kept as explicit
 //! intervals because the animation relaxes the mouth in pauses.
 //!
-//! Errors are one type, [`FormatError`], carrying the file (when known), the 1-based line
-//! (when known) and a message. No input makes these readers panic.
+//! Errors are one enum, [`FormatError`], whose variants carry the file (when known), the
+//! 1-based line (when known) and what was wrong. No input makes these readers panic.
+//!
+//! Files are read only if they are regular files within a size bound ([`open_regular_file`]):
+//! a FIFO, a device or a directory is refused before it is opened, a phoneme file over
+//! [`MAX_PHONEME_FILE_BYTES`] before it is read. WAVs stream ([`WavStream`]).
 //!
 //! Thread safety: everything here is plain data and free functions; any thread may use them.
 //! They allocate and may do file I/O, so keep them off the audio thread.
@@ -34,7 +38,7 @@ pub mod textgrid;
 pub mod tsv;
 pub mod wav;
 
-pub use wav::{read_wav, write_wav_mono_16, Audio};
+pub use wav::{read_wav, write_wav_mono_16, Audio, WavStream};
 
 /// What a timed interval holds.
 #[derive(Clone, Debug, PartialEq)]
@@ -217,6 +221,10 @@ impl Default for ParseOptions {
 pub enum FormatErrorKind {
     /// The file could not be read (missing, permission, I/O failure).
     Io,
+    /// The path is not a regular file (a directory, a FIFO, a device, a socket).
+    NotAFile,
+    /// The file is larger than the reader accepts.
+    TooLarge,
     /// The bytes are not UTF-8 (or BOM-marked UTF-16) text.
     NotText,
     /// The text does not follow the format.
@@ -228,22 +236,87 @@ pub enum FormatErrorKind {
 }
 
 /// A file that could not be read or parsed: where (file, 1-based line) and what was wrong.
+///
+/// Every variant names the file once it is known ([`FormatError::with_path`]); the parsers
+/// return errors without one and [`parse_phoneme_file`] and the WAV readers add it. `Display`
+/// prints `FILE:LINE: message` (or the parts known).
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct FormatError {
-    kind: FormatErrorKind,
-    path: Option<PathBuf>,
-    line: Option<usize>,
-    message: String,
+#[non_exhaustive]
+pub enum FormatError {
+    /// The file could not be opened or read.
+    Io {
+        /// The file.
+        path: Option<PathBuf>,
+        /// What failed (the operating system's reason).
+        message: String,
+    },
+    /// The path names something other than a regular file; it was not opened for reading
+    /// (so a FIFO without a writer cannot block the reader).
+    NotAFile {
+        /// The path.
+        path: Option<PathBuf>,
+        /// What it is: `"a directory"`, `"a FIFO"`, `"a character device"`, ….
+        found: &'static str,
+    },
+    /// The file is larger than the reader's bound (see [`MAX_PHONEME_FILE_BYTES`]).
+    TooLarge {
+        /// The file.
+        path: Option<PathBuf>,
+        /// Its size in bytes (at least `max + 1` when it grew while being read).
+        len: u64,
+        /// The bound in bytes.
+        max: u64,
+    },
+    /// The bytes are not UTF-8 (or UTF-16) text.
+    NotText {
+        /// The file.
+        path: Option<PathBuf>,
+        /// The 1-based line of the first invalid byte, when known.
+        line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The text does not follow the format.
+    Syntax {
+        /// The file.
+        path: Option<PathBuf>,
+        /// The 1-based line of the problem, when known.
+        line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
+    /// A TextGrid without the requested or a default phone tier.
+    NoPhoneTier {
+        /// The file.
+        path: Option<PathBuf>,
+        /// The 1-based line of the tier, when one was found but is unusable.
+        line: Option<usize>,
+        /// Which tier was wanted and which exist.
+        message: String,
+    },
+    /// A WAV file that cannot be decoded or whose content is unusable.
+    Wav {
+        /// The file.
+        path: Option<PathBuf>,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 impl FormatError {
-    /// An error of `kind` at `line` (1-based) with `message`.
+    /// An error of `kind` at `line` (1-based) with `message`. For [`FormatErrorKind::NotAFile`]
+    /// and [`FormatErrorKind::TooLarge`], whose fields are not a message, build the variant.
     pub fn new(kind: FormatErrorKind, line: Option<usize>, message: impl Into<String>) -> Self {
-        FormatError {
-            kind,
-            path: None,
-            line,
-            message: message.into(),
+        let message = message.into();
+        let path = None;
+        match kind {
+            FormatErrorKind::Io | FormatErrorKind::NotAFile | FormatErrorKind::TooLarge => {
+                FormatError::Io { path, message }
+            }
+            FormatErrorKind::NotText => FormatError::NotText { path, line, message },
+            FormatErrorKind::Syntax => FormatError::Syntax { path, line, message },
+            FormatErrorKind::NoPhoneTier => FormatError::NoPhoneTier { path, line, message },
+            FormatErrorKind::Wav => FormatError::Wav { path, message },
         }
     }
 
@@ -254,43 +327,191 @@ impl FormatError {
 
     /// The same error, naming `path`.
     pub fn with_path(mut self, path: impl Into<PathBuf>) -> Self {
-        self.path = Some(path.into());
+        let slot = match &mut self {
+            FormatError::Io { path, .. }
+            | FormatError::NotAFile { path, .. }
+            | FormatError::TooLarge { path, .. }
+            | FormatError::NotText { path, .. }
+            | FormatError::Syntax { path, .. }
+            | FormatError::NoPhoneTier { path, .. }
+            | FormatError::Wav { path, .. } => path,
+        };
+        *slot = Some(path.into());
         self
     }
 
     /// The class of error.
     pub fn kind(&self) -> FormatErrorKind {
-        self.kind
+        match self {
+            FormatError::Io { .. } => FormatErrorKind::Io,
+            FormatError::NotAFile { .. } => FormatErrorKind::NotAFile,
+            FormatError::TooLarge { .. } => FormatErrorKind::TooLarge,
+            FormatError::NotText { .. } => FormatErrorKind::NotText,
+            FormatError::Syntax { .. } => FormatErrorKind::Syntax,
+            FormatError::NoPhoneTier { .. } => FormatErrorKind::NoPhoneTier,
+            FormatError::Wav { .. } => FormatErrorKind::Wav,
+        }
     }
 
     /// The file, if the error came from one.
     pub fn path(&self) -> Option<&Path> {
-        self.path.as_deref()
+        match self {
+            FormatError::Io { path, .. }
+            | FormatError::NotAFile { path, .. }
+            | FormatError::TooLarge { path, .. }
+            | FormatError::NotText { path, .. }
+            | FormatError::Syntax { path, .. }
+            | FormatError::NoPhoneTier { path, .. }
+            | FormatError::Wav { path, .. } => path.as_deref(),
+        }
     }
 
     /// The 1-based line, if the error has one.
     pub fn line(&self) -> Option<usize> {
-        self.line
+        match self {
+            FormatError::NotText { line, .. }
+            | FormatError::Syntax { line, .. }
+            | FormatError::NoPhoneTier { line, .. } => *line,
+            _ => None,
+        }
     }
 
     /// What was wrong, without the file and line.
-    pub fn message(&self) -> &str {
-        &self.message
+    pub fn message(&self) -> std::borrow::Cow<'_, str> {
+        match self {
+            FormatError::Io { message, .. }
+            | FormatError::NotText { message, .. }
+            | FormatError::Syntax { message, .. }
+            | FormatError::NoPhoneTier { message, .. }
+            | FormatError::Wav { message, .. } => message.as_str().into(),
+            FormatError::NotAFile { found, .. } => format!("is {found}, not a regular file").into(),
+            FormatError::TooLarge { len, max, .. } => format!(
+                "too large: {len} bytes, over the limit of {max} bytes ({} MiB)",
+                max >> 20
+            )
+            .into(),
+        }
     }
 }
 
 impl fmt::Display for FormatError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match (&self.path, self.line) {
-            (Some(p), Some(l)) => write!(f, "{}:{}: {}", p.display(), l, self.message),
-            (Some(p), None) => write!(f, "{}: {}", p.display(), self.message),
-            (None, Some(l)) => write!(f, "line {}: {}", l, self.message),
-            (None, None) => f.write_str(&self.message),
+        let message = self.message();
+        match (self.path(), self.line()) {
+            (Some(p), Some(l)) => write!(f, "{}:{}: {}", p.display(), l, message),
+            (Some(p), None) => write!(f, "{}: {}", p.display(), message),
+            (None, Some(l)) => write!(f, "line {}: {}", l, message),
+            (None, None) => f.write_str(&message),
         }
     }
 }
 
 impl std::error::Error for FormatError {}
+
+/// The largest phoneme timing file [`parse_phoneme_file`] reads: 256 MiB (a 1 000 000-phone
+/// TextGrid is about 100 MB). Larger files are refused before they are read.
+pub const MAX_PHONEME_FILE_BYTES: u64 = 256 << 20;
+
+/// What a path names, for messages: `"a directory"`, `"a FIFO"`, ….
+fn file_type_name(t: std::fs::FileType) -> &'static str {
+    if t.is_dir() {
+        return "a directory";
+    }
+    if t.is_symlink() {
+        return "a symbolic link";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "not a regular file"
+}
+
+fn io_error(path: &Path, what: &str, e: &std::io::Error) -> FormatError {
+    FormatError::Io {
+        path: Some(path.to_path_buf()),
+        message: format!("cannot {what}: {e}"),
+    }
+}
+
+/// Opens `path` for reading if it is a regular file (symbolic links followed) of at most
+/// `max_bytes`, and returns it with its length.
+///
+/// The type and size are checked on the path's metadata *before* opening, so a FIFO, a device
+/// (`/dev/zero`, `/dev/urandom`), a socket or a directory is refused without being opened and
+/// cannot block or stream forever; they are checked again on the opened file, in case the
+/// path was replaced in between. Callers read at most `max_bytes` (the file may still grow).
+///
+/// # Errors
+///
+/// [`FormatError::Io`] (missing, permission), [`FormatError::NotAFile`],
+/// [`FormatError::TooLarge`], each naming `path`.
+pub fn open_regular_file(path: &Path, max_bytes: u64) -> Result<(std::fs::File, u64), FormatError> {
+    let check = |meta: &std::fs::Metadata| {
+        if !meta.is_file() {
+            return Err(FormatError::NotAFile {
+                path: Some(path.to_path_buf()),
+                found: file_type_name(meta.file_type()),
+            });
+        }
+        if meta.len() > max_bytes {
+            return Err(FormatError::TooLarge {
+                path: Some(path.to_path_buf()),
+                len: meta.len(),
+                max: max_bytes,
+            });
+        }
+        Ok(meta.len())
+    };
+    let meta = std::fs::metadata(path).map_err(|e| io_error(path, "read", &e))?;
+    check(&meta)?;
+    let file = std::fs::File::open(path).map_err(|e| io_error(path, "read", &e))?;
+    let meta = file.metadata().map_err(|e| io_error(path, "read", &e))?;
+    let len = check(&meta)?;
+    Ok((file, len))
+}
+
+/// Reads a whole regular file of at most `max_bytes` (see [`open_regular_file`]). The buffer
+/// is reserved fallibly, so a file too big for the memory available is an error, not an abort.
+///
+/// # Errors
+///
+/// As [`open_regular_file`]; [`FormatError::TooLarge`] also when the file grows past
+/// `max_bytes` while it is read, [`FormatError::Io`] when memory or a read fails.
+pub fn read_regular_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>, FormatError> {
+    use std::io::Read;
+    let (file, len) = open_regular_file(path, max_bytes)?;
+    let mut bytes = Vec::new();
+    bytes
+        .try_reserve_exact(usize::try_from(len).unwrap_or(usize::MAX).saturating_add(1))
+        .map_err(|_| FormatError::Io {
+            path: Some(path.to_path_buf()),
+            message: format!("cannot read: not enough memory for {len} bytes"),
+        })?;
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| io_error(path, "read", &e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(FormatError::TooLarge {
+            path: Some(path.to_path_buf()),
+            len: bytes.len() as u64,
+            max: max_bytes,
+        });
+    }
+    Ok(bytes)
+}
 
 /// Guesses the format from the content: `File type = "ooTextFile"` → TextGrid; a JSON object
 /// whose first value has `"type"` → Polly; one with `"w"` (or `"b"` and `"d"`) → PocketSphinx;
@@ -307,12 +528,14 @@ pub fn detect_format(text: &str) -> Result<PhonemeFormat, FormatError> {
     if !t.starts_with('{') {
         return Ok(PhonemeFormat::Tsv);
     }
-    let mut stream = serde_json::Deserializer::from_str(t).into_iter::<serde_json::Value>();
+    // Only the first object's top-level keys matter: its values are skipped, not built into a
+    // tree (a one-utterance alignment is one object as large as the file).
+    let mut stream = serde_json::Deserializer::from_str(t).into_iter::<TopKeys>();
     match stream.next() {
-        Some(Ok(serde_json::Value::Object(obj))) => {
-            if obj.contains_key("type") {
+        Some(Ok(keys)) => {
+            if keys.kind {
                 Ok(PhonemeFormat::Polly)
-            } else if obj.contains_key("w") || (obj.contains_key("b") && obj.contains_key("d")) {
+            } else if keys.words || (keys.begin && keys.duration) {
                 Ok(PhonemeFormat::PocketSphinx)
             } else {
                 Err(FormatError::syntax(
@@ -324,6 +547,46 @@ pub fn detect_format(text: &str) -> Result<PhonemeFormat, FormatError> {
         }
         Some(Err(e)) => Err(json_error(&e, 0)),
         _ => Err(FormatError::syntax(1, "expected a JSON object")),
+    }
+}
+
+/// Which of the keys [`detect_format`] looks for an object has (its values skipped).
+#[derive(Default)]
+struct TopKeys {
+    /// `"type"` (Polly).
+    kind: bool,
+    /// `"w"` (PocketSphinx).
+    words: bool,
+    /// `"b"`.
+    begin: bool,
+    /// `"d"`.
+    duration: bool,
+}
+
+impl<'de> serde::Deserialize<'de> for TopKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = TopKeys;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<TopKeys, A::Error> {
+                let mut keys = TopKeys::default();
+                while let Some(k) = map.next_key::<std::borrow::Cow<'de, str>>()? {
+                    match k.as_ref() {
+                        "type" => keys.kind = true,
+                        "w" => keys.words = true,
+                        "b" => keys.begin = true,
+                        "d" => keys.duration = true,
+                        _ => {}
+                    }
+                    map.next_value::<serde::de::IgnoredAny>()?;
+                }
+                Ok(keys)
+            }
+        }
+        d.deserialize_map(V)
     }
 }
 
@@ -434,19 +697,97 @@ pub fn parse_phoneme_bytes(
 
 /// Reads and parses a timing file; errors name `path`.
 ///
+/// The file must be a regular file of at most [`MAX_PHONEME_FILE_BYTES`] (checked before it
+/// is opened: see [`open_regular_file`]). With [`PhonemeFormat::Auto`], the extension decides
+/// when the content does not: a `.TextGrid` is read as a TextGrid and a `.json` or `.marks`
+/// as JSON, so their errors are that format's, not a TSV column count.
+///
 /// # Errors
 ///
-/// [`FormatErrorKind::Io`] when the file cannot be read, else as [`parse_phoneme_bytes`].
+/// [`FormatError::Io`], [`FormatError::NotAFile`] or [`FormatError::TooLarge`] when the file
+/// cannot be read, else as [`parse_phoneme_bytes`].
 pub fn parse_phoneme_file(
     path: impl AsRef<Path>,
     format: PhonemeFormat,
     options: &ParseOptions,
 ) -> Result<PhonemeTrack, FormatError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| {
-        FormatError::new(FormatErrorKind::Io, None, format!("cannot read: {e}")).with_path(path)
-    })?;
-    parse_phoneme_bytes(&bytes, format, options).map_err(|e| e.with_path(path))
+    let bytes = read_regular_file(path, MAX_PHONEME_FILE_BYTES)?;
+    parse_phoneme_file_bytes(bytes, path, format, options)
+}
+
+/// What [`parse_phoneme_file`] does once the file is read: `bytes` are the file's, `path`
+/// names it (its extension guides [`PhonemeFormat::Auto`]) and is named by the errors.
+///
+/// # Errors
+///
+/// As [`parse_phoneme_bytes`].
+pub fn parse_phoneme_file_bytes(
+    bytes: Vec<u8>,
+    path: &Path,
+    format: PhonemeFormat,
+    options: &ParseOptions,
+) -> Result<PhonemeTrack, FormatError> {
+    let text = decode_text_owned(bytes).map_err(|e| e.with_path(path))?;
+    let format = match format {
+        PhonemeFormat::Auto => detect_format_for(path, &text).map_err(|e| e.with_path(path))?,
+        f => f,
+    };
+    parse_phonemes(&text, format, options).map_err(|e| e.with_path(path))
+}
+
+/// [`detect_format`], with the file's extension deciding where the content looks like TSV:
+/// `.TextGrid` → TextGrid, `.json`/`.marks` → the JSON format the content names (an error
+/// about the JSON when it names none).
+fn detect_format_for(path: &Path, text: &str) -> Result<PhonemeFormat, FormatError> {
+    let detected = detect_format(text)?;
+    if detected != PhonemeFormat::Tsv {
+        return Ok(detected);
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("textgrid") => Ok(PhonemeFormat::TextGrid),
+        Some("json") | Some("marks") => {
+            let t = strip_bom(text).trim_start();
+            if t.is_empty() {
+                // An empty JSON file is an empty track, as for the JSON readers themselves.
+                return Ok(PhonemeFormat::PocketSphinx);
+            }
+            let mut stream = serde_json::Deserializer::from_str(t).into_iter::<serde::de::IgnoredAny>();
+            match stream.next() {
+                Some(Err(e)) => Err(json_error(&e, 0)),
+                _ => {
+                    let found = match t.as_bytes().first() {
+                        Some(b'[') => "an array",
+                        Some(b'"') => "a string",
+                        Some(b'-' | b'0'..=b'9') => "a number",
+                        _ => "another value",
+                    };
+                    Err(FormatError::syntax(
+                        1,
+                        format!(
+                            "expected a JSON object (PocketSphinx alignment or Polly speech marks), \
+                             found {found}"
+                        ),
+                    ))
+                }
+            }
+        }
+        _ => Ok(detected),
+    }
+}
+
+/// [`decode_text`] on an owned buffer: UTF-8 is taken without a copy.
+fn decode_text_owned(bytes: Vec<u8>) -> Result<String, FormatError> {
+    let utf16 = matches!(bytes.as_slice(), [0xFF, 0xFE, ..] | [0xFE, 0xFF, ..])
+        || matches!(bytes.as_slice(), [a, 0, b, 0, ..] | [0, a, 0, b, ..] if *a != 0 && *b != 0);
+    if utf16 {
+        return decode_text(&bytes);
+    }
+    String::from_utf8(bytes).or_else(|e| decode_text(e.as_bytes()))
 }
 
 fn strip_bom(text: &str) -> &str {
@@ -457,6 +798,11 @@ fn strip_bom(text: &str) -> &str {
 pub(crate) fn json_error(e: &serde_json::Error, line_offset: usize) -> FormatError {
     let line = e.line().max(1) + line_offset;
     let msg = e.to_string();
+    if e.classify() == serde_json::error::Category::Data {
+        // A reader's own message (a wrong type or value): the JSON itself is well-formed.
+        let msg = msg.rfind(" at line ").map_or(msg.as_str(), |i| &msg[..i]);
+        return FormatError::syntax(line, msg);
+    }
     // serde_json appends " at line L column C"; keep the column, the line goes in the field.
     let msg = match msg.rfind(" at line ") {
         Some(i) => format!("invalid JSON: {} (column {})", &msg[..i], e.column()),

@@ -8,7 +8,9 @@
 
 use std::fmt;
 
-use crate::analysis::{analyze_all, AnalyzerConfig, ConfigError, Frame, FrameHistory, StatsSnapshot};
+#[cfg(test)]
+use crate::analysis::{analyze_all, FrameHistory};
+use crate::analysis::{AnalyzerConfig, ConfigError, Frame, StatsSnapshot};
 use crate::coarticulation::{Articulation, CoarticulationConfig, Timeline, Unit};
 use crate::expressive::WeightRange;
 use crate::formats::{Label, PhonemeTrack};
@@ -227,7 +229,9 @@ pub fn articulations(
     })
 }
 
-/// The paper's whole-clip statistics.
+/// The paper's whole-clip statistics from every frame and a history of them all: the
+/// reference [`ClipStats`] must equal (it holds O(phonemes), not O(frames)).
+#[cfg(test)]
 fn clip_stats(frames: &[Frame], items: &[(Articulation, f64, f64)], history: &FrameHistory) -> StatsSnapshot {
     let voiced: Vec<&Frame> = frames.iter().filter(|f| f.voiced).collect();
     let (mut f0s, mut dbs) = (Vec::new(), Vec::new());
@@ -275,6 +279,7 @@ const BAKE_STEP_S: f64 = 1.0;
 
 /// Bakes a clip: analysis, expressive weights, coarticulation, rig — by running a [`Session`]
 /// over it (see the module docs). Frames run from 0 to the end of the audio at `options.fps`.
+/// The clip and every frame are in memory; [`bake_streaming`] is the same bake with neither.
 ///
 /// # Errors
 /// [`BakeError`] for an unsupported sample rate, invalid options or an unknown phoneme.
@@ -285,8 +290,95 @@ pub fn bake(
     rig: &Rig,
     options: &BakeOptions,
 ) -> Result<Baked, BakeError> {
+    let mut frames = Vec::new();
+    let mut sources = Vec::new();
+    let summary = bake_streaming(
+        sample_rate,
+        |feed: &mut dyn FnMut(&[f32]) -> Result<(), BakeError>| feed(samples),
+        track,
+        rig,
+        options,
+        |frame: BakedFrame<'_>| {
+            frames.push(frame.weights.to_vec());
+            sources.push(*frame.sources);
+            Ok(())
+        },
+    )?;
+    Ok(Baked {
+        fps: summary.fps,
+        channels: summary.channels,
+        frames,
+        sources,
+        units: summary.units,
+        labels: summary.labels,
+        timeline: summary.timeline,
+        unknown_symbols: summary.unknown_symbols,
+        duration_s: summary.duration_s,
+    })
+}
+
+/// One frame of a [`bake_streaming`] run, lent to its sink.
+#[derive(Clone, Copy, Debug)]
+pub struct BakedFrame<'a> {
+    /// Frame number, from 0; the frame is at `index / fps` seconds.
+    pub index: usize,
+    /// `index / fps`.
+    pub time_s: f64,
+    /// The rig's channel weights.
+    pub weights: &'a [f32],
+    /// The model's source weights (18 visemes, jaw, lip), before the rig.
+    pub sources: &'a [f32; SOURCE_COUNT],
+}
+
+/// What a [`bake_streaming`] run reports besides its frames: a [`Baked`] without `frames`
+/// and `sources`.
+#[derive(Clone, Debug)]
+pub struct BakeSummary {
+    /// Frames per second.
+    pub fps: f64,
+    /// The rig's channel names.
+    pub channels: Vec<String>,
+    /// Frames handed to the sink: `floor(duration_s · fps) + 1`.
+    pub frames: usize,
+    /// The scheduled phonemes with their expressive weights.
+    pub units: Vec<Unit>,
+    /// The phoneme labels, as given, parallel to `units`.
+    pub labels: Vec<String>,
+    /// The scheduled viseme curves.
+    pub timeline: Timeline,
+    /// Unknown symbols mapped to rest (under [`UnknownPolicy::Rest`]).
+    pub unknown_symbols: usize,
+    /// The audio's duration in seconds.
+    pub duration_s: f64,
+}
+
+/// [`bake`] with the audio streamed in and the frames streamed out, so memory does not grow
+/// with the clip: a second of audio, the session, and the phoneme track (plus, for
+/// [`StatsSource::Clip`], a few numbers per phoneme).
+///
+/// `clip` plays the whole mono clip through the callback it is given, in blocks of any size,
+/// and returns the callback's first error (or its own, e.g. a read error). It is called once,
+/// or twice with [`StatsSource::Clip`]: the paper's whole-clip statistics need a pass over
+/// the clip before the first frame. `sink` receives every frame in order, once, as soon as it
+/// is final. The frames equal [`bake`]'s, which is this function collecting them.
+///
+/// # Errors
+/// [`BakeError`] (converted into `E`) as [`bake`]; `clip`'s and `sink`'s errors as they are.
+pub fn bake_streaming<E, C, S>(
+    sample_rate: u32,
+    mut clip: C,
+    track: &PhonemeTrack,
+    rig: &Rig,
+    options: &BakeOptions,
+    sink: S,
+) -> Result<BakeSummary, E>
+where
+    E: From<BakeError>,
+    C: FnMut(&mut dyn FnMut(&[f32]) -> Result<(), E>) -> Result<(), E>,
+    S: FnMut(BakedFrame<'_>) -> Result<(), E>,
+{
     if !(options.fps.is_finite() && options.fps > 0.0 && options.fps <= 1000.0) {
-        return Err(BakeError::Fps(options.fps));
+        return Err(BakeError::Fps(options.fps).into());
     }
     options.model.validate().map_err(BakeError::Model)?;
     let analyzer = AnalyzerConfig {
@@ -307,10 +399,18 @@ pub fn bake(
         .map(|(i, &(what, s, e))| (Item::new(what, s, e), i))
         .collect();
     queued.sort_by(|a, b| Item::order(&a.0, &b.0));
-    let fixed_stats = (options.stats == StatsSource::Clip).then(|| clip_stats_of(samples, analyzer, &items));
-    let fixed_stats = fixed_stats.transpose().map_err(BakeError::Analyzer)?;
+    let fixed_stats = if options.stats == StatsSource::Clip {
+        let mut pass = ClipStats::new(analyzer, &items).map_err(BakeError::Analyzer)?;
+        clip(&mut |block: &[f32]| {
+            pass.push(block);
+            Ok(())
+        })?;
+        Some(pass.finish(&items))
+    } else {
+        None
+    };
     let step = ((BAKE_STEP_S * f64::from(sample_rate)) as usize).max(256);
-    let (mut session, mut audio) = Session::build(Build {
+    let (mut session, audio) = Session::build(Build {
         resolved: crate::stream::Resolved {
             analyzer,
             model: options.model,
@@ -336,6 +436,7 @@ pub fn bake(
         .phoneme_input()
         .push_items(&only_items)
         .map_err(|_| BakeError::TooManyPhonemes(only_items.len()))?;
+    drop(only_items);
 
     // A frame is final once every phoneme whose curve reaches it has its audio analysed: the
     // longest onset, the longest phoneme, and the weight's settling time.
@@ -346,44 +447,42 @@ pub fn bake(
         .map(|(_, s, e)| e - s)
         .fold(0.0f64, f64::max);
     let audio_lead = latency.max_onset_s + longest + latency.weight_settle_s + F0_WIDEN_S;
+    drop(items);
 
-    let duration_s = samples.len() as f64 / f64::from(sample_rate);
-    let count = (duration_s * options.fps).floor() as usize + 1;
-    let mut sources = Vec::with_capacity(count);
-    let mut rows = Vec::with_capacity(count);
-    let channels = rig.channel_count();
-    let mut next = 0usize;
-    let mut sample_until = |session: &mut Session, until_s: f64, next: &mut usize| {
-        while *next < count && (*next as f64 / options.fps) <= until_s {
-            let mut row = vec![0.0; channels];
-            // The time is finite and the row fits the rig: sampling cannot fail.
-            let _ = session.sample(*next as f64 / options.fps, &mut row);
-            sources.push(*session.last_sources());
-            rows.push(row);
-            *next += 1;
-        }
+    let mut run = Run {
+        row: vec![0.0; rig.channel_count()],
+        session,
+        audio,
+        sink,
+        next: 0,
+        fps: options.fps,
+        sample_rate,
+        audio_lead,
+        pending: Vec::with_capacity(step),
+        step,
+        pushed: 0,
     };
-    for chunk in samples.chunks(step) {
-        audio.push_audio(chunk);
-        session.update();
-        let analysed = session.analysed_s();
-        sample_until(&mut session, analysed - audio_lead, &mut next);
+    clip(&mut |block: &[f32]| run.feed(block))?;
+    let pending = std::mem::take(&mut run.pending);
+    if !pending.is_empty() {
+        run.push(&pending)?;
     }
-    session.flush_audio();
-    sample_until(&mut session, f64::INFINITY, &mut next);
+    run.session.flush_audio();
+    let duration_s = run.pushed as f64 / f64::from(sample_rate);
+    let count = (duration_s * options.fps).floor() as usize + 1;
+    run.sample_until(f64::INFINITY, count)?;
 
     // The report: every phoneme with its final weight, in the scheduler's order.
-    let units = session.units();
+    let units = run.session.units();
     let labels: Vec<String> = queued
         .iter()
         .map(|(_, i)| labels.get(*i).cloned().unwrap_or_default())
         .collect();
     let timeline = Timeline::build(&units, &options.model.coarticulation);
-    Ok(Baked {
+    Ok(BakeSummary {
         fps: options.fps,
         channels: rig.channels().to_vec(),
-        frames: rows,
-        sources,
+        frames: run.next,
         units,
         labels,
         timeline,
@@ -392,16 +491,403 @@ pub fn bake(
     })
 }
 
-/// The paper's whole-clip statistics of a clip (a pre-pass: the whole clip must be known).
-fn clip_stats_of(
-    samples: &[f32],
-    analyzer: AnalyzerConfig,
-    items: &[(Articulation, f64, f64)],
-) -> Result<StatsSnapshot, ConfigError> {
-    let frames = analyze_all(samples, analyzer)?;
-    let mut history = FrameHistory::new(analyzer.hop_s, frames.len() + 1);
-    for f in &frames {
-        history.push(f);
+/// The session of a streaming bake, fed in steps of `step` samples (as a whole slice was fed
+/// before streaming: the same pushes, so the same frames), with its sink.
+struct Run<S> {
+    session: Session,
+    audio: crate::stream::AudioInput,
+    sink: S,
+    row: Vec<f32>,
+    /// The next frame to sample.
+    next: usize,
+    fps: f64,
+    sample_rate: u32,
+    audio_lead: f64,
+    /// Samples waiting for a whole step.
+    pending: Vec<f32>,
+    step: usize,
+    /// Samples pushed into the session.
+    pushed: u64,
+}
+
+impl<S> Run<S> {
+    fn feed<E>(&mut self, mut block: &[f32]) -> Result<(), E>
+    where
+        S: FnMut(BakedFrame<'_>) -> Result<(), E>,
+    {
+        while !block.is_empty() {
+            if self.pending.is_empty() && block.len() >= self.step {
+                let (head, rest) = block.split_at(self.step);
+                self.push(head)?;
+                block = rest;
+            } else {
+                let take = (self.step - self.pending.len()).min(block.len());
+                let (head, rest) = block.split_at(take);
+                self.pending.extend_from_slice(head);
+                block = rest;
+                if self.pending.len() == self.step {
+                    let pending = std::mem::take(&mut self.pending);
+                    let result = self.push(&pending);
+                    self.pending = pending;
+                    self.pending.clear();
+                    result?;
+                }
+            }
+        }
+        Ok(())
     }
-    Ok(clip_stats(&frames, items, &history))
+
+    /// One step of audio into the session, then every frame that is final.
+    fn push<E>(&mut self, chunk: &[f32]) -> Result<(), E>
+    where
+        S: FnMut(BakedFrame<'_>) -> Result<(), E>,
+    {
+        self.audio.push_audio(chunk);
+        self.pushed += chunk.len() as u64;
+        self.session.update();
+        // Frames past the audio pushed so far wait for the end (their count is not known).
+        let until = (self.session.analysed_s() - self.audio_lead)
+            .min(self.pushed as f64 / f64::from(self.sample_rate));
+        self.sample_until(until, usize::MAX)
+    }
+
+    /// Samples every frame at or before `until_s`, below frame `count`.
+    fn sample_until<E>(&mut self, until_s: f64, count: usize) -> Result<(), E>
+    where
+        S: FnMut(BakedFrame<'_>) -> Result<(), E>,
+    {
+        while self.next < count && (self.next as f64 / self.fps) <= until_s {
+            let time_s = self.next as f64 / self.fps;
+            // The time is finite and the row fits the rig: sampling cannot fail.
+            let _ = self.session.sample(time_s, &mut self.row);
+            (self.sink)(BakedFrame {
+                index: self.next,
+                time_s,
+                weights: &self.row,
+                sources: self.session.last_sources(),
+            })?;
+            self.next += 1;
+        }
+        Ok(())
+    }
+}
+
+/// Running prefix sums of one clip's analysis, as [`crate::analysis::FrameHistory`] keeps them.
+#[derive(Clone, Copy, Debug, Default)]
+struct Totals {
+    f0: f64,
+    voiced: u64,
+    db: f64,
+    valid: u64,
+}
+
+/// The paper's whole-clip statistics in one streaming pass, holding a few numbers per phoneme
+/// instead of every frame: the prefix sums are kept only at the frames where a phoneme's
+/// interval starts or ends, and each phoneme's means are their differences, exactly as
+/// [`crate::analysis::FrameHistory::interval`] computes them from a history of the whole clip.
+struct ClipStats {
+    analyzer: crate::analysis::Analyzer,
+    acc: ClipTotals,
+}
+
+/// What [`ClipStats`] keeps of the frames.
+struct ClipTotals {
+    hop_s: f64,
+    /// Sorted, distinct frame indices whose totals are wanted (each interval's last frame and
+    /// the one before its first).
+    wanted: Vec<u64>,
+    /// The totals at `wanted[..kept.len()]`.
+    kept: Vec<Totals>,
+    totals: Totals,
+    frames: u64,
+    voiced_frames: u64,
+    /// Lowest and highest F0 and intensity of the voiced frames.
+    voiced: Option<[f32; 4]>,
+    last: Option<StatsSnapshot>,
+}
+
+/// The frames `[first, last]` [`crate::analysis::FrameHistory::interval`] averages for `[t0_s, t1_s]`.
+fn interval_frames(hop_s: f64, t0_s: f64, t1_s: f64) -> Option<(u64, u64)> {
+    if !(t0_s.is_finite() && t1_s.is_finite()) || hop_s <= 0.0 {
+        return None;
+    }
+    let (t0, t1) = if t0_s <= t1_s { (t0_s, t1_s) } else { (t1_s, t0_s) };
+    let mut first = (t0 / hop_s).ceil().max(0.0);
+    let mut last = (t1 / hop_s).floor();
+    if last < first {
+        let mid = ((0.5 * (t0 + t1)) / hop_s).round().max(0.0);
+        first = mid;
+        last = mid;
+    }
+    Some((first.min(9.0e15) as u64, last.clamp(0.0, 9.0e15) as u64))
+}
+
+fn is_pause(what: &Articulation) -> bool {
+    matches!(what, Articulation::Phone(p) if p.is_silence())
+}
+
+impl ClipStats {
+    fn new(analyzer: AnalyzerConfig, items: &[(Articulation, f64, f64)]) -> Result<Self, ConfigError> {
+        let hop_s = analyzer.hop_s;
+        let mut wanted = Vec::with_capacity(2 * items.len());
+        for (_, s, e) in items.iter().filter(|(w, _, _)| !is_pause(w)) {
+            if let Some((first, last)) = interval_frames(hop_s, *s, *e) {
+                if let Some(before) = first.checked_sub(1) {
+                    wanted.push(before);
+                }
+                wanted.push(last);
+            }
+        }
+        wanted.sort_unstable();
+        wanted.dedup();
+        Ok(ClipStats {
+            analyzer: crate::analysis::Analyzer::new(analyzer)?,
+            acc: ClipTotals {
+                hop_s,
+                kept: Vec::with_capacity(wanted.len()),
+                wanted,
+                totals: Totals::default(),
+                frames: 0,
+                voiced_frames: 0,
+                voiced: None,
+                last: None,
+            },
+        })
+    }
+
+    fn push(&mut self, block: &[f32]) {
+        let acc = &mut self.acc;
+        self.analyzer.process(block, |f| acc.frame(f));
+    }
+
+    fn finish(mut self, items: &[(Articulation, f64, f64)]) -> StatsSnapshot {
+        let acc = &mut self.acc;
+        self.analyzer.flush(|f| acc.frame(f));
+        self.acc.snapshot(items)
+    }
+}
+
+impl ClipTotals {
+    fn frame(&mut self, f: &Frame) {
+        let t = &mut self.totals;
+        if f.valid {
+            t.valid += 1;
+            t.db += f64::from(f.rms_db);
+            if f.voiced {
+                t.voiced += 1;
+                t.f0 += f64::from(f.f0_hz);
+            }
+        }
+        if f.voiced {
+            self.voiced_frames += 1;
+            self.voiced = Some(match self.voiced {
+                None => [f.f0_hz, f.f0_hz, f.rms_db, f.rms_db],
+                Some([f0_lo, f0_hi, db_lo, db_hi]) => [
+                    f0_lo.min(f.f0_hz),
+                    f0_hi.max(f.f0_hz),
+                    db_lo.min(f.rms_db),
+                    db_hi.max(f.rms_db),
+                ],
+            });
+        }
+        self.last = Some(f.stats);
+        if self.wanted.get(self.kept.len()) == Some(&self.frames) {
+            self.kept.push(self.totals);
+        }
+        self.frames += 1;
+    }
+
+    /// The totals after frame `index` (< `frames`).
+    fn at(&self, index: u64) -> Totals {
+        if index + 1 >= self.frames {
+            return self.totals;
+        }
+        match self.wanted.binary_search(&index) {
+            Ok(i) => self.kept.get(i).copied().unwrap_or(self.totals),
+            Err(_) => self.totals,
+        }
+    }
+
+    fn snapshot(&self, items: &[(Articulation, f64, f64)]) -> StatsSnapshot {
+        let profile = self.last.unwrap_or_default();
+        let Some([f0_low, f0_high, db_low, db_high]) = self.voiced else {
+            return profile;
+        };
+        let (mut f0s, mut dbs) = (Vec::new(), Vec::new());
+        for (_, s, e) in items.iter().filter(|(w, _, _)| !is_pause(w)) {
+            let Some((first, last)) = interval_frames(self.hop_s, *s, *e) else {
+                continue;
+            };
+            if self.frames == 0 || first >= self.frames {
+                continue;
+            }
+            let end = self.at(last.min(self.frames - 1));
+            let base = match first.checked_sub(1) {
+                Some(before) => self.at(before),
+                None => Totals::default(),
+            };
+            let voiced = end.voiced.saturating_sub(base.voiced);
+            let valid = end.valid.saturating_sub(base.valid);
+            if voiced > 0 {
+                f0s.push(((end.f0 - base.f0) / voiced as f64) as f32);
+            }
+            if valid > 0 {
+                dbs.push(((end.db - base.db) / valid as f64) as f32);
+            }
+        }
+        let mean = |v: &[f32], fallback: f32| {
+            if v.is_empty() {
+                fallback
+            } else {
+                v.iter().sum::<f32>() / v.len() as f32
+            }
+        };
+        StatsSnapshot {
+            f0_mean_hz: mean(&f0s, profile.f0_mean_hz),
+            f0_low_hz: f0_low,
+            f0_high_hz: f0_high,
+            rms_mean_db: mean(&dbs, profile.rms_mean_db),
+            rms_low_db: db_low,
+            rms_high_db: db_high,
+            speech_s: self.voiced_frames as f32 * 0.01,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::phoneme::Phone;
+
+    /// The streaming whole-clip statistics equal the reference built from every frame and a
+    /// history of the whole clip, on intervals of every shape: shorter than a hop, reversed,
+    /// past the end, before the start, overlapping.
+    #[test]
+    fn streaming_clip_stats_equal_the_whole_history() {
+        let rate = 16_000u32;
+        let samples: Vec<f32> = (0..rate as usize * 3)
+            .map(|i| {
+                let t = i as f32 / rate as f32;
+                let level = if (t * 2.0).fract() < 0.6 { 0.3 } else { 0.001 };
+                level * (2.0 * std::f32::consts::PI * (120.0 + 40.0 * t) * t).sin()
+            })
+            .collect();
+        let config = AnalyzerConfig {
+            sample_rate: rate,
+            ..AnalyzerConfig::default()
+        };
+        let a = Articulation::Phone(Phone::SILENCE);
+        let mut items = vec![(a, 0.0, 0.5)];
+        let v = articulations(
+            &PhonemeTrack::from_items(vec![crate::formats::TimedLabel {
+                start_s: 0.0,
+                end_s: 1.0,
+                label: crate::formats::Label::from_symbol("AA1", None),
+            }]),
+            None,
+            UnknownPolicy::Error,
+        )
+        .expect("AA")
+        .items[0]
+            .0;
+        for (s, e) in [
+            (0.0, 0.2),
+            (0.101, 0.104),
+            (0.5, 0.3),
+            (1.0, 2.5),
+            (2.9, 4.0),
+            (5.0, 6.0),
+            (-1.0, 0.05),
+            (0.2, 2.2),
+            (0.005, 0.005),
+            (f64::NAN, 1.0),
+        ] {
+            items.push((v, s, e));
+        }
+        let frames = analyze_all(&samples, config).expect("frames");
+        let mut history = FrameHistory::new(config.hop_s, frames.len() + 1);
+        for f in &frames {
+            history.push(f);
+        }
+        let reference = clip_stats(&frames, &items, &history);
+        for block in [samples.len(), 1000, 333] {
+            let mut pass = ClipStats::new(config, &items).expect("config");
+            for b in samples.chunks(block) {
+                pass.push(b);
+            }
+            assert_eq!(pass.finish(&items), reference, "blocks of {block}");
+        }
+    }
+
+    /// A streaming bake hands frames out while the clip is still being fed (so its memory does
+    /// not hold the clip's frames), in any block size, and gives exactly `bake`'s frames, with
+    /// running and with whole-clip statistics (whose pre-pass plays the clip twice).
+    #[test]
+    fn streaming_bake_emits_frames_early_and_equals_bake() {
+        let rate = 16_000u32;
+        let seconds = 8usize;
+        let samples: Vec<f32> = (0..rate as usize * seconds)
+            .map(|i| {
+                let t = i as f32 / rate as f32;
+                0.3 * (2.0 * std::f32::consts::PI * 140.0 * t).sin() * (t * 3.0).sin().abs()
+            })
+            .collect();
+        let items: Vec<crate::formats::TimedLabel> = (0..seconds * 4)
+            .map(|k| crate::formats::TimedLabel {
+                start_s: k as f64 * 0.25,
+                end_s: k as f64 * 0.25 + 0.2,
+                label: crate::formats::Label::from_symbol(["M", "AA1", "S", "IY1"][k % 4], None),
+            })
+            .collect();
+        let track = PhonemeTrack::from_items(items);
+        let rig = Rig::preset("arkit").expect("arkit");
+        for stats in [StatsSource::Running, StatsSource::Clip] {
+            let options = BakeOptions {
+                stats,
+                ..BakeOptions::default()
+            };
+            let whole = bake(&samples, rate, &track, &rig, &options).expect("bake");
+            for block in [1000usize, 16_000, 37_777] {
+                let mut frames: Vec<Vec<f32>> = Vec::new();
+                let mut fed = 0usize;
+                let mut passes = 0;
+                // Frames already out when the clip's second half starts, in the last pass.
+                let mut out_at_half = 0usize;
+                let frames_len = std::cell::Cell::new(0usize);
+                let summary = bake_streaming(
+                    rate,
+                    |feed: &mut dyn FnMut(&[f32]) -> Result<(), BakeError>| {
+                        passes += 1;
+                        fed = 0;
+                        for b in samples.chunks(block) {
+                            if fed >= samples.len() / 2 && out_at_half == 0 {
+                                out_at_half = frames_len.get();
+                            }
+                            feed(b)?;
+                            fed += b.len();
+                        }
+                        Ok(())
+                    },
+                    &track,
+                    &rig,
+                    &options,
+                    |f: BakedFrame<'_>| {
+                        assert_eq!(f.index, frames.len());
+                        frames.push(f.weights.to_vec());
+                        frames_len.set(frames.len());
+                        Ok(())
+                    },
+                )
+                .expect("streaming bake");
+                let want_passes = if stats == StatsSource::Clip { 2 } else { 1 };
+                assert_eq!(passes, want_passes, "{stats:?}");
+                assert!(
+                    out_at_half > 60 * seconds / 4,
+                    "{stats:?}, blocks of {block}: frames stream out before the clip ends ({out_at_half})"
+                );
+                assert_eq!(summary.frames, whole.frames.len());
+                assert_eq!(frames, whole.frames, "{stats:?}, blocks of {block}");
+            }
+        }
+    }
 }

@@ -125,7 +125,18 @@ fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> P
     let text = e.to_string();
     let inner = text.strip_prefix("backend error: ").unwrap_or(&text);
     let inner = inner.strip_prefix("Drawing backend error: ").unwrap_or(inner);
-    PlotError::Draw(inner.to_string())
+    PlotError::Draw(clean_backend_message(inner))
+}
+
+/// plotters prints the bitmap backend's errors in `Debug` form
+/// (`ImageError(IoError(Os { code: 2, kind: NotFound, message: "No such file or directory" }))`):
+/// the operating system's message is the part worth a line.
+fn clean_backend_message(text: &str) -> String {
+    const KEY: &str = "message: \"";
+    match text.find(KEY).map(|i| &text[i + KEY.len()..]) {
+        Some(rest) => rest.split('"').next().unwrap_or(rest).to_string(),
+        None => text.to_string(),
+    }
 }
 
 /// Text drawn with ab_glyph, pixel by pixel with coverage as alpha.
@@ -301,6 +312,9 @@ pub fn plot_visemes_with(
     let columns = shown.len().div_ceil(per_column).max(1) as u32;
     let legend_w = (COLUMN_W * columns + 8).min(w / 3);
 
+    // The file is created first so that a missing folder or a read-only place is the
+    // operating system's message, not the image encoder's nested one.
+    std::fs::File::create(path).map_err(|e| PlotError::Draw(e.to_string()))?;
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(draw_err)?;
     let (plot_area, legend_area) = root.split_horizontally(w - legend_w);
@@ -457,6 +471,14 @@ pub fn plot_visemes_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn backend_errors_are_one_clean_line() {
+        let debug =
+            r#"ImageError(IoError(Os { code: 2, kind: NotFound, message: "No such file or directory" }))"#;
+        assert_eq!(clean_backend_message(debug), "No such file or directory");
+        assert_eq!(clean_backend_message("plain"), "plain");
+    }
 
     #[test]
     fn tick_steps_are_round() {

@@ -514,3 +514,413 @@ fn fuzz_regressions() {
         Rig::from_json(r#"{"channels":["a","b"],"map":{"AAA":[["a",0.5]],"MMM":[]}}"#).expect("one entry");
     assert!(Rig::from_json(&rig.to_json()).is_ok());
 }
+
+/// Runs `cmd`, killing it after `secs` seconds (a reader blocked on a FIFO, or one streaming
+/// `/dev/zero` into memory, would otherwise never return): a timeout fails the test.
+fn run_bounded(mut cmd: Command, secs: u64) -> Output {
+    use std::process::Stdio;
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run lipsync");
+    let start = std::time::Instant::now();
+    loop {
+        if child.try_wait().expect("wait").is_some() {
+            return child.wait_with_output().expect("output");
+        }
+        if start.elapsed().as_secs() >= secs {
+            let _ = child.kill();
+            let o = child.wait_with_output().expect("output");
+            panic!(
+                "still running after {secs} s (blocked or reading forever): {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+fn lipsync(args: &[&std::ffi::OsStr]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lipsync"));
+    c.args(args);
+    c
+}
+
+fn os(s: &(impl AsRef<std::ffi::OsStr> + ?Sized)) -> &std::ffi::OsStr {
+    s.as_ref()
+}
+
+/// A FIFO with no writer (opening it for reading would block forever).
+#[cfg(unix)]
+fn fifo(name: &str) -> PathBuf {
+    let p = tmp(name);
+    let _ = std::fs::remove_file(&p);
+    let ok = Command::new("mkfifo").arg(&p).status().expect("mkfifo").success();
+    assert!(ok, "mkfifo {}", p.display());
+    p
+}
+
+/// Devices, FIFOs and directories as every input the CLI reads: exit 2 with one line naming
+/// the file and what it is, at once (never blocking on the FIFO, never reading the device).
+#[cfg(unix)]
+#[test]
+fn special_files_as_inputs_are_refused_by_type() {
+    let wav = speech_wav();
+    let tsv = fixture("speech/kids_door.tsv");
+    let dir = tmp("special_dir");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let pipe = fifo("special.fifo");
+    let out = tmp("special_out.csv");
+    let cases: Vec<(PathBuf, &str)> = vec![
+        (PathBuf::from("/dev/zero"), "character device"),
+        (PathBuf::from("/dev/urandom"), "character device"),
+        (pipe.clone(), "FIFO"),
+        (dir.clone(), "directory"),
+    ];
+    for (special, what) in &cases {
+        // As the phoneme file, forced to each format and auto-detected.
+        for format in ["auto", "tsv", "textgrid", "pocketsphinx"] {
+            let o = run_bounded(
+                lipsync(&[
+                    os("bake"),
+                    os(&wav),
+                    os("--phonemes"),
+                    os(special),
+                    os("--phoneme-format"),
+                    os(format),
+                    os("-o"),
+                    os(&out),
+                ]),
+                20,
+            );
+            assert_one_line_error(&o, special, what);
+        }
+        // As the rig table.
+        let o = run_bounded(
+            lipsync(&[
+                os("bake"),
+                os(&wav),
+                os("--phonemes"),
+                os(&tsv),
+                os("--rig"),
+                os(special),
+                os("-o"),
+                os(&out),
+            ]),
+            20,
+        );
+        assert_one_line_error(&o, special, what);
+        // As the WAV, for analyze and bake: the reason, not "empty file".
+        let o = run_bounded(lipsync(&[os("analyze"), os(special)]), 20);
+        assert_one_line_error(&o, special, what);
+        assert!(!String::from_utf8_lossy(&o.stderr).contains("empty"));
+        if special != &dir {
+            let o = run_bounded(
+                lipsync(&[
+                    os("bake"),
+                    os(special),
+                    os("--phonemes"),
+                    os(&tsv),
+                    os("-o"),
+                    os(&out),
+                ]),
+                20,
+            );
+            assert_one_line_error(&o, special, what);
+        }
+        // The readers themselves, by kind.
+        let err = read_wav(special).expect_err("special wav");
+        assert_eq!(err.kind(), FormatErrorKind::NotAFile, "{err}");
+        let err = parse_phoneme_file(special, PhonemeFormat::Auto, &ParseOptions::default())
+            .expect_err("special phonemes");
+        assert_eq!(err.kind(), FormatErrorKind::NotAFile, "{err}");
+    }
+    // A batch list that is a FIFO (a `.txt` path).
+    let list = fifo("special_list.txt");
+    let o = run_bounded(
+        lipsync(&[os("bake"), os(&list), os("--out-dir"), os(&tmp("special_batch"))]),
+        20,
+    );
+    assert_one_line_error(&o, &list, "FIFO");
+}
+
+/// Phoneme files over 256 MiB and rig tables or batch lists over 16 MiB are refused by
+/// size before a byte is read (the files here are sparse: instant, no disk used).
+#[test]
+fn oversized_inputs_are_refused_by_size() {
+    let sparse = |name: &str, len: u64| {
+        let p = tmp(name);
+        let f = std::fs::File::create(&p).expect("create");
+        f.set_len(len).expect("set_len");
+        p
+    };
+    let wav = speech_wav();
+    let tsv = fixture("speech/kids_door.tsv");
+    let out = tmp("oversized.csv");
+    let big = sparse("oversized.tsv", (256 << 20) + 1);
+    let o = run_bounded(
+        lipsync(&[
+            os("bake"),
+            os(&wav),
+            os("--phonemes"),
+            os(&big),
+            os("-o"),
+            os(&out),
+        ]),
+        20,
+    );
+    assert_one_line_error(&o, &big, "too large");
+    let err = parse_phoneme_file(&big, PhonemeFormat::Auto, &ParseOptions::default()).expect_err("big");
+    assert_eq!(err.kind(), FormatErrorKind::TooLarge, "{err}");
+    // Exactly at the bound is read (and is then just a file of NUL bytes).
+    let at_bound = lipsync::formats::read_regular_file(&sparse("at_bound.tsv", 4096), 4096);
+    assert_eq!(at_bound.map(|b| b.len()).ok(), Some(4096));
+    let over = lipsync::formats::read_regular_file(&sparse("over_bound.tsv", 4097), 4096).expect_err("over");
+    assert_eq!(over.kind(), FormatErrorKind::TooLarge);
+    let rig = sparse("oversized_rig.json", (16 << 20) + 1);
+    let o = run_bounded(
+        lipsync(&[
+            os("bake"),
+            os(&wav),
+            os("--phonemes"),
+            os(&tsv),
+            os("--rig"),
+            os(&rig),
+            os("-o"),
+            os(&out),
+        ]),
+        20,
+    );
+    assert_one_line_error(&o, &rig, "too large");
+    let list = sparse("oversized_list.txt", (16 << 20) + 1);
+    let o = run_bounded(
+        lipsync(&[
+            os("bake"),
+            os(&list),
+            os("--out-dir"),
+            os(&tmp("oversized_batch")),
+        ]),
+        20,
+    );
+    assert_one_line_error(&o, &list, "too large");
+}
+
+/// A 16 kHz mono 16-bit WAV of `seconds` of silence with a tone burst, written sparse: the
+/// header, one second of tone, then zeros the file system does not store.
+fn long_wav(name: &str, seconds: u64) -> PathBuf {
+    let samples = seconds * 16_000;
+    let data = (samples * 2) as u32;
+    let p = tmp(name);
+    let mut bytes = wav_header(16_000, 1, 16, 1, data, 36 + data);
+    bytes.extend(pcm(16_000));
+    std::fs::write(&p, &bytes).expect("write");
+    let f = std::fs::OpenOptions::new().write(true).open(&p).expect("open");
+    f.set_len(44 + u64::from(data)).expect("set_len");
+    p
+}
+
+/// Under a 200 MB address-space limit, a 64 MB WAV (34 minutes) still analyses and bakes:
+/// the reader streams. Reading it whole took 4.3× its size and aborted with "memory
+/// allocation of … bytes failed" (exit 134) under such a limit; whatever happens now, it is
+/// never an abort.
+#[cfg(unix)]
+#[test]
+fn a_wav_larger_than_the_memory_limit_streams() {
+    let wav = long_wav("long.wav", 2048);
+    let tsv = write("long.tsv", b"0.1\t0.3\tAA1\n1000.0\t1000.2\tM\n");
+    let limited = |args: &[&std::ffi::OsStr]| {
+        let mut c = Command::new("sh");
+        c.arg("-c")
+            .arg("ulimit -v 200000 && exec \"$@\"")
+            .arg("sh")
+            .arg(env!("CARGO_BIN_EXE_lipsync"))
+            .args(args);
+        run_bounded(c, 300)
+    };
+    let frames = tmp("long_frames.csv");
+    let o = limited(&[os("analyze"), os(&wav), os("-o"), os(&frames)]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = std::fs::read_to_string(&frames).expect("frames").lines().count();
+    assert_eq!(rows, 1 + 204_801, "a frame every 10 ms, the header first");
+    let baked = tmp("long_baked.csv");
+    let o = limited(&[
+        os("bake"),
+        os(&wav),
+        os("--phonemes"),
+        os(&tsv),
+        os("--fps"),
+        os("10"),
+        os("-o"),
+        os(&baked),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = std::fs::read_to_string(&baked).expect("baked").lines().count();
+    assert_eq!(rows, 1 + 20_481, "a frame every 0.1 s to the end");
+    let _ = std::fs::remove_file(&wav);
+}
+
+/// A WAV whose data ends early is found out at its end, after frames were streamed: the
+/// output file is not left behind half-written (and an existing one is kept).
+#[test]
+fn a_truncated_wav_leaves_no_partial_output() {
+    let mut w = wav_header(16_000, 1, 16, 1, 16_000 * 2 * 5, 36 + 16_000 * 2 * 5);
+    w.extend(pcm(16_000 * 3));
+    let p = write("truncated_5s.wav", &w);
+    let out = tmp("truncated_5s.csv");
+    std::fs::write(&out, b"keep me").expect("write");
+    let o = bake_to(&p, &fixture("speech/kids_door.tsv"), &out);
+    assert_one_line_error(&o, &p, "truncated");
+    assert_eq!(std::fs::read(&out).expect("kept"), b"keep me");
+    let o = run_bounded(lipsync(&[os("analyze"), os(&p), os("-o"), os(&out)]), 60);
+    assert_one_line_error(&o, &p, "truncated");
+    assert_eq!(std::fs::read(&out).expect("kept"), b"keep me");
+}
+
+fn bake_to(wav: &Path, phonemes: &Path, out: &Path) -> Output {
+    run_bounded(
+        lipsync(&[
+            os("bake"),
+            os(wav),
+            os("--phonemes"),
+            os(phonemes),
+            os("-o"),
+            os(out),
+        ]),
+        60,
+    )
+}
+
+/// No output may be an input of the same run: by name, through a hard or symbolic link, in
+/// single and batch mode. Each is exit 2 with one line, and the input is untouched.
+#[test]
+fn outputs_never_overwrite_inputs() {
+    let dir = tmp("same_dir");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let wav = dir.join("a.wav");
+    std::fs::copy(speech_wav(), &wav).expect("wav");
+    let csv = dir.join("a.csv");
+    let phonemes = std::fs::read(fixture("speech/kids_door.tsv")).expect("tsv");
+    std::fs::write(&csv, &phonemes).expect("csv");
+    // Single mode: -o is the phoneme file.
+    let o = bake_to(&wav, &csv, &csv);
+    assert_one_line_error(&o, &csv, "input");
+    assert_eq!(
+        std::fs::read(&csv).expect("csv"),
+        phonemes,
+        "the phonemes survive"
+    );
+    // Through a hard link and a symbolic link.
+    let hard = dir.join("hard.csv");
+    std::fs::hard_link(&csv, &hard).expect("hard link");
+    assert_one_line_error(&bake_to(&wav, &csv, &hard), &hard, "same file");
+    #[cfg(unix)]
+    {
+        let soft = dir.join("soft.csv");
+        std::os::unix::fs::symlink(&csv, &soft).expect("symlink");
+        assert_one_line_error(&bake_to(&wav, &csv, &soft), &soft, "same file");
+        let soft_wav = dir.join("soft_wav.csv");
+        std::os::unix::fs::symlink(&wav, &soft_wav).expect("symlink");
+        let o = run_bounded(lipsync(&[os("analyze"), os(&wav), os("-o"), os(&soft_wav)]), 60);
+        assert_one_line_error(&o, &soft_wav, "same file");
+        std::fs::remove_file(&soft).expect("rm");
+        std::fs::remove_file(&soft_wav).expect("rm");
+    }
+    std::fs::remove_file(&hard).expect("rm");
+    // --plot and --html over an input.
+    let png = dir.join("a.png");
+    std::fs::write(&png, b"not a plot").expect("png");
+    let o = run_bounded(
+        lipsync(&[
+            os("bake"),
+            os(&wav),
+            os("--phonemes"),
+            os(&png),
+            os("--phoneme-format"),
+            os("tsv"),
+            os("--plot"),
+            os(&png),
+        ]),
+        60,
+    );
+    assert_one_line_error(&o, &png, "input");
+    assert_eq!(std::fs::read(&png).expect("png"), b"not a plot");
+    std::fs::remove_file(&png).expect("rm");
+    // Batch mode: --out-dir is the input folder, and a.csv is a.wav's phoneme file.
+    let o = run_bounded(lipsync(&[os("bake"), os(&dir), os("--out-dir"), os(&dir)]), 60);
+    assert_one_line_error(&o, &csv, "input");
+    assert_eq!(
+        std::fs::read(&csv).expect("csv"),
+        phonemes,
+        "the phonemes survive"
+    );
+    // With JSON output there is no clash: the batch bakes.
+    let o = run_bounded(
+        lipsync(&[
+            os("bake"),
+            os(&dir),
+            os("--out-dir"),
+            os(&dir),
+            os("--format"),
+            os("json"),
+        ]),
+        60,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("a.json").is_file());
+    assert_eq!(std::fs::read(&csv).expect("csv"), phonemes);
+}
+
+/// A `.json` or `.TextGrid` that fails to parse reports that format's error, not a TSV
+/// column count.
+#[test]
+fn json_and_textgrid_errors_are_their_format_s() {
+    let wav = speech_wav();
+    for (name, body, needle) in [
+        ("array.json", &b"[1, 2, 3]"[..], "JSON object"),
+        ("broken.json", b"{\"b\": 0, \"d\": ", "JSON"),
+        ("numbers.json", b"0.0 0.1 AA", "JSON"),
+        ("broken.marks", b"[{\"time\": 0}]", "JSON object"),
+        (
+            "header.TextGrid",
+            b"File typ = \"ooTextFile\"\nxmin = 0\n",
+            "TextGrid",
+        ),
+        ("words.TextGrid", b"just some words\n", "TextGrid"),
+    ] {
+        let p = write(name, body);
+        let o = bake(&wav, &p, &[]);
+        assert_one_line_error(&o, &p, needle);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("columns"), "{name}: {err}");
+    }
+    // Forced TSV still reads a TSV named .json (the flag wins over the extension).
+    let p = write("tsv_named.json", b"0.0\t0.2\tAA1\n");
+    let o = bake(&wav, &p, &["--phoneme-format", "tsv"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// A plot that cannot be written is one clean line: the operating system's reason, not the
+/// image encoder's `Debug` form.
+#[test]
+fn plot_write_errors_are_one_clean_line() {
+    let png = tmp("no_such_dir").join("deeper").join("x.png");
+    let o = run_bounded(
+        lipsync(&[
+            os("bake"),
+            os(&speech_wav()),
+            os("--phonemes"),
+            os(&fixture("speech/kids_door.tsv")),
+            os("--plot"),
+            os(&png),
+        ]),
+        60,
+    );
+    assert_one_line_error(&o, &png, "No such file or directory");
+    let err = String::from_utf8_lossy(&o.stderr);
+    for debug in ["ImageError", "IoError", "Os {", "kind:"] {
+        assert!(!err.contains(debug), "{err}");
+    }
+}

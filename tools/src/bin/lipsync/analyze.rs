@@ -1,12 +1,16 @@
 //! `lipsync analyze IN.wav [-o OUT.csv|OUT.json] [--voice …] [--fmin HZ] [--fmax HZ] [--hop-ms MS]`
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use lipsync::analysis::{analyze_all, Analyzer, AnalyzerConfig, Frame, StatsConfig, StatsMode, VoiceProfile};
-use lipsync::formats::wav::read_wav;
+use lipsync::analysis::{
+    Analyzer, AnalyzerConfig, Frame, RunningStats, StatsConfig, StatsMode, VoiceProfile,
+};
+use lipsync::formats::WavStream;
 
+use crate::files::{write_atomically, write_error, Inputs};
 use crate::CliError;
 
 /// Arguments of `lipsync analyze`.
@@ -31,17 +35,33 @@ pub struct AnalyzeArgs {
     hop_ms: f64,
 }
 
-/// Runs the subcommand.
+/// Samples read from the WAV per block (mono frames).
+const BLOCK: usize = 1 << 15;
+
+/// Runs the subcommand. The WAV is streamed: memory does not grow with its length.
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
-    let audio = read_wav(&args.input).map_err(|e| CliError::plain(e.to_string()))?;
-    if audio.frames() == 0 {
+    let format = match &args.output {
+        None => None,
+        Some(out) => match extension(out).as_deref() {
+            Some("csv") => Some(Format::Csv),
+            Some("json") => Some(Format::Json),
+            _ => return Err(CliError::at(out, "output must end in .csv or .json")),
+        },
+    };
+    let mut inputs = Inputs::default();
+    inputs.add(&args.input);
+    if let Some(out) = &args.output {
+        inputs.check_output(out)?;
+    }
+    let mut wav = WavStream::open(&args.input).map_err(|e| CliError::plain(e.to_string()))?;
+    if wav.declared_frames() == 0 {
         return Err(CliError::at(&args.input, "the WAV file holds no audio samples"));
     }
     let voice = VoiceProfile::from_name(&args.voice)
         .ok_or_else(|| CliError::plain(format!("unknown voice '{}'", args.voice)))?;
     let config = {
         let mut c = AnalyzerConfig::default();
-        c.sample_rate = audio.sample_rate;
+        c.sample_rate = wav.sample_rate();
         c.hop_s = args.hop_ms / 1000.0;
         c.fmin_hz = args.fmin;
         c.fmax_hz = args.fmax;
@@ -52,29 +72,97 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         };
         c
     };
-    let lookahead_s = Analyzer::new(config)
-        .map_err(|e| CliError::at(&args.input, e.to_string()))?
-        .lookahead_s();
-    let mono = audio.to_mono();
-    let frames = analyze_all(&mono, config).map_err(|e| CliError::at(&args.input, e.to_string()))?;
+    let mut analyzer = Analyzer::new(config).map_err(|e| CliError::at(&args.input, e.to_string()))?;
+    let lookahead_s = analyzer.lookahead_s();
 
-    match &args.output {
-        None => {
-            print!(
-                "{}",
-                summary(&args.input, audio.duration_s(), &frames, config, lookahead_s)
-            );
+    match (&args.output, format) {
+        (Some(out), Some(Format::Csv)) => write_atomically(out, |w| {
+            let mut csv = csv::Writer::from_writer(w);
+            csv.write_record(CSV_HEADER).map_err(encode(out))?;
+            stream_frames(&mut wav, &mut analyzer, |f| {
+                csv.write_record(csv_row(f)).map_err(encode(out))
+            })?;
+            csv.flush().map_err(write_error(out))
+        }),
+        (Some(out), _) => write_atomically(out, |w| {
+            write!(
+                w,
+                "{{\n  \"sample_rate\": {},\n  \"hop_s\": {},\n  \"lookahead_s\": {},\n  \"frames\": [",
+                config.sample_rate, config.hop_s, lookahead_s
+            )
+            .map_err(write_error(out))?;
+            let mut first = true;
+            stream_frames(&mut wav, &mut analyzer, |f| {
+                w.write_all(if first { b"\n    " } else { b",\n    " })
+                    .map_err(write_error(out))?;
+                first = false;
+                serde_json::to_writer(&mut *w, &json_frame(f))
+                    .map_err(|e| CliError::at(out, format!("cannot write: {e}")))
+            })?;
+            w.write_all(b"\n  ]\n}\n").map_err(write_error(out))
+        }),
+        (None, _) => {
+            let mut summary = Summary::new(config);
+            let samples = stream_frames(&mut wav, &mut analyzer, |f| {
+                summary.push(f);
+                Ok(())
+            })?;
+            let duration_s = samples as f64 / f64::from(config.sample_rate);
+            print!("{}", summary.text(&args.input, duration_s, config, lookahead_s));
             Ok(())
         }
-        Some(out) => {
-            let text = match extension(out).as_deref() {
-                Some("csv") => to_csv(&frames)?,
-                Some("json") => to_json(&frames, config, lookahead_s)?.into_bytes(),
-                _ => return Err(CliError::at(out, "output must end in .csv or .json")),
-            };
-            std::fs::write(out, text).map_err(|e| CliError::at(out, format!("cannot write: {e}")))
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Format {
+    Csv,
+    Json,
+}
+
+/// Streams the WAV through the analyzer, handing each frame to `on_frame`; returns the mono
+/// samples read. A WAV found truncated at its end is an error after its frames went out
+/// (the caller's output is then discarded).
+fn stream_frames(
+    wav: &mut WavStream,
+    analyzer: &mut Analyzer,
+    mut on_frame: impl FnMut(&Frame) -> Result<(), CliError>,
+) -> Result<u64, CliError> {
+    let mut buf = vec![0.0f32; BLOCK];
+    let mut failed: Option<CliError> = None;
+    let mut samples = 0u64;
+    loop {
+        let n = wav
+            .read_mono(&mut buf)
+            .map_err(|e| CliError::plain(e.to_string()))?;
+        if n == 0 {
+            break;
+        }
+        samples += n as u64;
+        analyzer.process(&buf[..n], |f| {
+            if failed.is_none() {
+                failed = on_frame(f).err();
+            }
+        });
+        if failed.is_some() {
+            break;
         }
     }
+    if failed.is_none() {
+        analyzer.flush(|f| {
+            if failed.is_none() {
+                failed = on_frame(f).err();
+            }
+        });
+    }
+    match failed {
+        Some(e) => Err(e),
+        None => Ok(samples),
+    }
+}
+
+fn encode(out: &Path) -> impl Fn(csv::Error) -> CliError + '_ {
+    move |e| CliError::at(out, format!("cannot write CSV: {e}"))
 }
 
 fn extension(path: &Path) -> Option<String> {
@@ -84,122 +172,118 @@ fn extension(path: &Path) -> Option<String> {
 }
 
 /// CSV: the four required columns first, then confidence, validity and the running statistics.
-fn to_csv(frames: &[Frame]) -> Result<Vec<u8>, CliError> {
-    let mut w = csv::Writer::from_writer(Vec::with_capacity(frames.len() * 96));
-    let encode = |e: csv::Error| CliError::plain(format!("cannot encode CSV: {e}"));
-    w.write_record([
-        "time_s",
-        "f0_hz",
-        "voiced",
-        "rms_db",
-        "confidence",
-        "valid",
-        "f0_mean_hz",
-        "f0_low_hz",
-        "f0_high_hz",
-        "rms_mean_db",
-        "rms_low_db",
-        "rms_high_db",
-    ])
-    .map_err(encode)?;
-    for f in frames {
-        let st = &f.stats;
-        w.write_record([
-            format!("{:.3}", f.time_s),
-            format!("{:.2}", f.f0_hz),
-            u8::from(f.voiced).to_string(),
-            format!("{:.2}", f.rms_db),
-            format!("{:.3}", f.confidence),
-            u8::from(f.valid).to_string(),
-            format!("{:.2}", st.f0_mean_hz),
-            format!("{:.2}", st.f0_low_hz),
-            format!("{:.2}", st.f0_high_hz),
-            format!("{:.2}", st.rms_mean_db),
-            format!("{:.2}", st.rms_low_db),
-            format!("{:.2}", st.rms_high_db),
-        ])
-        .map_err(encode)?;
-    }
-    w.into_inner()
-        .map_err(|e| CliError::plain(format!("cannot encode CSV: {e}")))
+const CSV_HEADER: [&str; 12] = [
+    "time_s",
+    "f0_hz",
+    "voiced",
+    "rms_db",
+    "confidence",
+    "valid",
+    "f0_mean_hz",
+    "f0_low_hz",
+    "f0_high_hz",
+    "rms_mean_db",
+    "rms_low_db",
+    "rms_high_db",
+];
+
+fn csv_row(f: &Frame) -> [String; 12] {
+    let st = &f.stats;
+    [
+        format!("{:.3}", f.time_s),
+        format!("{:.2}", f.f0_hz),
+        u8::from(f.voiced).to_string(),
+        format!("{:.2}", f.rms_db),
+        format!("{:.3}", f.confidence),
+        u8::from(f.valid).to_string(),
+        format!("{:.2}", st.f0_mean_hz),
+        format!("{:.2}", st.f0_low_hz),
+        format!("{:.2}", st.f0_high_hz),
+        format!("{:.2}", st.rms_mean_db),
+        format!("{:.2}", st.rms_low_db),
+        format!("{:.2}", st.rms_high_db),
+    ]
 }
 
-fn to_json(frames: &[Frame], config: AnalyzerConfig, lookahead_s: f64) -> Result<String, CliError> {
-    let frames: Vec<serde_json::Value> = frames
-        .iter()
-        .map(|f| {
-            serde_json::json!({
-                "time_s": f.time_s,
-                "f0_hz": f.f0_hz,
-                "voiced": f.voiced,
-                "rms_db": f.rms_db,
-                "confidence": f.confidence,
-                "valid": f.valid,
-                "stats": f.stats,
-            })
-        })
-        .collect();
-    let doc = serde_json::json!({
-        "sample_rate": config.sample_rate,
-        "hop_s": config.hop_s,
-        "lookahead_s": lookahead_s,
-        "frames": frames,
-    });
-    serde_json::to_string_pretty(&doc).map_err(|e| CliError::plain(format!("cannot encode JSON: {e}")))
+fn json_frame(f: &Frame) -> serde_json::Value {
+    serde_json::json!({
+        "time_s": f.time_s,
+        "f0_hz": f.f0_hz,
+        "voiced": f.voiced,
+        "rms_db": f.rms_db,
+        "confidence": f.confidence,
+        "valid": f.valid,
+        "stats": f.stats,
+    })
 }
 
-/// Whole-file summary: statistics over every voiced frame (unbounded window, no prior).
-fn summary(
-    path: &Path,
-    duration_s: f64,
-    frames: &[Frame],
-    config: AnalyzerConfig,
-    lookahead_s: f64,
-) -> String {
-    let voiced: Vec<&Frame> = frames.iter().filter(|f| f.voiced).collect();
-    let mut clip = lipsync::analysis::RunningStats::new(
-        {
-            let mut c = config.stats;
-            c.mode = StatsMode::Unbounded;
-            c.voice = VoiceProfile {
-                prior_weight_s: 0.0,
-                ..config.stats.voice
-            };
-            c
-        },
-        config.hop_s as f32,
-    );
-    for f in &voiced {
-        clip.push(f.f0_hz, f.rms_db);
-    }
-    let mut s = String::new();
-    let _ = writeln!(s, "file         {}", path.display());
-    let _ = writeln!(
-        s,
-        "duration     {duration_s:.2} s at {} Hz, {} frames every {:.0} ms (lookahead {:.1} ms)",
-        config.sample_rate,
-        frames.len(),
-        config.hop_s * 1000.0,
-        lookahead_s * 1000.0
-    );
-    let share = voiced.len() as f64 / frames.len().max(1) as f64;
-    let _ = writeln!(s, "voiced       {:.1} % of frames", share * 100.0);
-    match clip.observed() {
-        Some(o) => {
-            let _ = writeln!(
-                s,
-                "F0           mean {:.1} Hz, low {:.1} Hz, high {:.1} Hz (5th/95th percentile)",
-                o.f0_mean_hz, o.f0_low_hz, o.f0_high_hz
-            );
-            let _ = writeln!(
-                s,
-                "intensity    mean {:.1} dBFS, low {:.1} dBFS, high {:.1} dBFS (voiced frames)",
-                o.rms_mean_db, o.rms_low_db, o.rms_high_db
-            );
-        }
-        None => {
-            let _ = writeln!(s, "F0           no voiced frames");
+/// Whole-file summary: statistics over every voiced frame (unbounded window, no prior),
+/// gathered as the frames stream by.
+struct Summary {
+    clip: RunningStats,
+    frames: u64,
+    voiced: u64,
+}
+
+impl Summary {
+    fn new(config: AnalyzerConfig) -> Self {
+        let clip = RunningStats::new(
+            {
+                let mut c = config.stats;
+                c.mode = StatsMode::Unbounded;
+                c.voice = VoiceProfile {
+                    prior_weight_s: 0.0,
+                    ..config.stats.voice
+                };
+                c
+            },
+            config.hop_s as f32,
+        );
+        Summary {
+            clip,
+            frames: 0,
+            voiced: 0,
         }
     }
-    s
+
+    fn push(&mut self, f: &Frame) {
+        self.frames += 1;
+        if f.voiced {
+            self.voiced += 1;
+            self.clip.push(f.f0_hz, f.rms_db);
+        }
+    }
+
+    fn text(&mut self, path: &Path, duration_s: f64, config: AnalyzerConfig, lookahead_s: f64) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "file         {}", path.display());
+        let _ = writeln!(
+            s,
+            "duration     {duration_s:.2} s at {} Hz, {} frames every {:.0} ms (lookahead {:.1} ms)",
+            config.sample_rate,
+            self.frames,
+            config.hop_s * 1000.0,
+            lookahead_s * 1000.0
+        );
+        let share = self.voiced as f64 / self.frames.max(1) as f64;
+        let _ = writeln!(s, "voiced       {:.1} % of frames", share * 100.0);
+        match self.clip.observed() {
+            Some(o) => {
+                let _ = writeln!(
+                    s,
+                    "F0           mean {:.1} Hz, low {:.1} Hz, high {:.1} Hz (5th/95th percentile)",
+                    o.f0_mean_hz, o.f0_low_hz, o.f0_high_hz
+                );
+                let _ = writeln!(
+                    s,
+                    "intensity    mean {:.1} dBFS, low {:.1} dBFS, high {:.1} dBFS (voiced frames)",
+                    o.rms_mean_db, o.rms_low_db, o.rms_high_db
+                );
+            }
+            None => {
+                let _ = writeln!(s, "F0           no voiced frames");
+            }
+        }
+        s
+    }
 }

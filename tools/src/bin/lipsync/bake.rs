@@ -3,6 +3,7 @@
 //! csv|json] [--plot] [--html]`.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -10,16 +11,22 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lipsync::analysis::VoiceProfile;
-use lipsync::bake::{bake, BakeError, BakeOptions, Baked, StatsSource};
+use lipsync::bake::{bake_streaming, BakeError, BakeOptions, BakeSummary, Baked, BakedFrame, StatsSource};
 use lipsync::coarticulation::{FastSpeech, Influence};
-use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::formats::{parse_phoneme_file, Label, ParseOptions, PhonemeFormat, PhonemeTrack, WavStream};
 use lipsync::phoneme::{Alphabet, UnknownPolicy};
-use lipsync::rig::Rig;
+use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync_tools::html::preview_html;
 use lipsync_tools::plot::plot_visemes;
 use rayon::prelude::*;
 
+use crate::files::{
+    load_rig, read_bounded, write_atomically, write_error, Inputs, MAX_HTML_WAV_BYTES, MAX_SMALL_FILE_BYTES,
+};
 use crate::CliError;
+
+/// Mono samples read from a WAV per block.
+const BLOCK: usize = 1 << 15;
 
 /// Phoneme files looked for beside each WAV in batch mode, in this order.
 const PHONEME_EXTENSIONS: [&str; 6] = ["TextGrid", "json", "tsv", "csv", "marks", "txt"];
@@ -95,6 +102,8 @@ struct Job {
     parse: ParseOptions,
     format: PhonemeFormat,
     rig: Rig,
+    /// The rig table's file, when `--rig` named one (an input: never overwritten).
+    rig_file: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -152,16 +161,37 @@ pub fn run(args: &BakeArgs) -> Result<ExitCode, CliError> {
             return Err(CliError::at(p, "a preview must be written to a .html file"));
         }
     }
-    let baked = bake_file(&args.input, phonemes, &job)?;
+    let mut inputs = Inputs::default();
+    inputs.add(&args.input);
+    inputs.add(phonemes);
+    if let Some(rig) = &job.rig_file {
+        inputs.add(rig);
+    }
+    for out in out
+        .iter()
+        .map(|(o, _)| o.as_path())
+        .chain(plot.as_deref())
+        .chain(html.as_deref())
+    {
+        inputs.check_output(out)?;
+    }
+    if html.is_some() {
+        check_html_size(&args.input)?;
+    }
+    let keep = plot.is_some() || html.is_some();
+    let baked = bake_file(
+        &args.input,
+        phonemes,
+        &job,
+        out.map(|(o, f)| (o.as_path(), f)),
+        keep,
+    )?;
     if baked.unknown_symbols > 0 {
         eprintln!(
             "lipsync: {}: warning: {} unknown phoneme symbol(s) read as rest",
             phonemes.display(),
             baked.unknown_symbols
         );
-    }
-    if let Some((out, format)) = out {
-        write_output(&baked, out, format)?;
     }
     if let Some(p) = plot {
         write_plot(&baked, &p, &args.input)?;
@@ -170,6 +200,22 @@ pub fn run(args: &BakeArgs) -> Result<ExitCode, CliError> {
         write_html(&baked, &p, &args.input)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Refuses, before the bake, a WAV too large for `--html` to embed.
+fn check_html_size(wav: &Path) -> Result<(), CliError> {
+    match std::fs::metadata(wav) {
+        Ok(m) if m.len() > MAX_HTML_WAV_BYTES => Err(CliError::at(
+            wav,
+            format!(
+                "too large to embed in an HTML preview: {} bytes, over the limit of {} MiB \
+                 (bake it without --html)",
+                m.len(),
+                MAX_HTML_WAV_BYTES >> 20
+            ),
+        )),
+        _ => Ok(()),
+    }
 }
 
 fn has_extension(path: &Path, ext: &str) -> bool {
@@ -237,21 +283,50 @@ fn job(args: &BakeArgs) -> Result<Job, CliError> {
         tier: args.tier.clone(),
         ..ParseOptions::default()
     };
-    let rig = Rig::from_preset_or_file(&args.rig).map_err(|e| CliError::plain(e.to_string()))?;
+    let (rig, rig_file) = load_rig(&args.rig)?;
     Ok(Job {
         options,
         parse,
         format,
         rig,
+        rig_file,
     })
 }
 
-/// Reads, parses and bakes one WAV with its phoneme file; errors name the file at fault.
-fn bake_file(wav: &Path, phonemes: &Path, job: &Job) -> Result<Baked, CliError> {
-    let audio = read_wav(wav).map_err(|e| CliError::plain(e.to_string()))?;
-    if audio.frames() == 0 {
+/// A bake's failure: the bake's own (mapped to the file at fault afterwards) or the CLI's.
+enum Fail {
+    Bake(BakeError),
+    Cli(CliError),
+}
+
+impl From<BakeError> for Fail {
+    fn from(e: BakeError) -> Self {
+        Fail::Bake(e)
+    }
+}
+
+impl From<CliError> for Fail {
+    fn from(e: CliError) -> Self {
+        Fail::Cli(e)
+    }
+}
+
+/// Reads, parses and bakes one WAV with its phoneme file, streaming the WAV (twice for
+/// `--stats clip`) and the frames into `out`; errors name the file at fault. The frames are
+/// also kept, and returned, when `keep` is set (for a plot or a preview): only then does
+/// memory grow with the clip's length.
+fn bake_file(
+    wav: &Path,
+    phonemes: &Path,
+    job: &Job,
+    out: Option<(&Path, OutFormat)>,
+    keep: bool,
+) -> Result<Baked, CliError> {
+    let stream = WavStream::open(wav).map_err(|e| CliError::plain(e.to_string()))?;
+    if stream.declared_frames() == 0 {
         return Err(CliError::at(wav, "the WAV file holds no audio samples"));
     }
+    let rate = stream.sample_rate();
     let track =
         parse_phoneme_file(phonemes, job.format, &job.parse).map_err(|e| CliError::plain(e.to_string()))?;
     if track.items.iter().all(|i| i.label.is_silence()) {
@@ -261,17 +336,73 @@ fn bake_file(wav: &Path, phonemes: &Path, job: &Job) -> Result<Baked, CliError> 
             phonemes.display()
         );
     }
-    bake(
-        &audio.to_mono(),
-        audio.sample_rate,
-        &track,
-        &job.rig,
-        &job.options,
-    )
-    .map_err(|e| match e {
-        BakeError::Phoneme(p) => CliError::at(phonemes, format!("{p}{}", symbol_time(&track, p.position()))),
-        BakeError::Analyzer(a) => CliError::at(wav, a.to_string()),
-        other => CliError::plain(other.to_string()),
+    let mut opened = Some(stream);
+    let mut buf = vec![0.0f32; BLOCK];
+    let mut clip = |feed: &mut dyn FnMut(&[f32]) -> Result<(), Fail>| -> Result<(), Fail> {
+        let mut stream = match opened.take() {
+            Some(s) => s,
+            None => WavStream::open(wav).map_err(|e| CliError::plain(e.to_string()))?,
+        };
+        loop {
+            let n = stream
+                .read_mono(&mut buf)
+                .map_err(|e| CliError::plain(e.to_string()))?;
+            if n == 0 {
+                return Ok(());
+            }
+            feed(&buf[..n])?;
+        }
+    };
+    let (mut frames, mut sources) = (Vec::new(), Vec::<[f32; SOURCE_COUNT]>::new());
+    let mut run = |mut writer: Option<&mut FrameWriter<'_>>| {
+        bake_streaming(
+            rate,
+            &mut clip,
+            &track,
+            &job.rig,
+            &job.options,
+            |frame: BakedFrame<'_>| -> Result<(), Fail> {
+                if let Some(w) = writer.as_deref_mut() {
+                    w.frame(&frame)?;
+                }
+                if keep {
+                    frames.push(frame.weights.to_vec());
+                    sources.push(*frame.sources);
+                }
+                Ok(())
+            },
+        )
+        .map_err(|e| match e {
+            Fail::Cli(e) => e,
+            Fail::Bake(BakeError::Phoneme(p)) => {
+                CliError::at(phonemes, format!("{p}{}", symbol_time(&track, p.position())))
+            }
+            Fail::Bake(BakeError::Analyzer(a)) => CliError::at(wav, a.to_string()),
+            Fail::Bake(other) => CliError::plain(other.to_string()),
+        })
+    };
+    let summary: BakeSummary = match out {
+        Some((path, format)) => {
+            let mut summary = None;
+            write_atomically(path, |w| {
+                let mut writer = FrameWriter::new(w, path, format, &job.rig, job.options.fps)?;
+                summary = Some(run(Some(&mut writer))?);
+                writer.finish()
+            })?;
+            summary.ok_or_else(|| CliError::plain("the bake produced nothing"))?
+        }
+        None => run(None)?,
+    };
+    Ok(Baked {
+        fps: summary.fps,
+        channels: summary.channels,
+        frames,
+        sources,
+        units: summary.units,
+        labels: summary.labels,
+        timeline: summary.timeline,
+        unknown_symbols: summary.unknown_symbols,
+        duration_s: summary.duration_s,
     })
 }
 
@@ -303,59 +434,96 @@ fn push_weight(s: &mut String, w: f32) {
     }
 }
 
-/// CSV: `time_s,<channel>,…`, one row per frame, frame `i` at `i / fps`. Channel names are
-/// quoted as RFC 4180 asks (a custom rig may name a channel `jaw, open` or `say "ah"`).
-fn to_csv(baked: &Baked) -> Result<Vec<u8>, CliError> {
-    let buf = Vec::with_capacity(baked.frames.len() * (10 + 3 * baked.channels.len()));
-    let mut w = csv::Writer::from_writer(buf);
-    let encode = |e: csv::Error| CliError::plain(format!("cannot encode CSV: {e}"));
-    w.write_record(std::iter::once("time_s").chain(baked.channels.iter().map(String::as_str)))
-        .map_err(encode)?;
-    let mut field = String::new();
-    for (i, row) in baked.frames.iter().enumerate() {
-        field.clear();
-        let _ = write!(field, "{:.6}", i as f64 / baked.fps);
-        w.write_field(&field).map_err(encode)?;
-        for &weight in row {
-            field.clear();
-            push_weight(&mut field, weight);
-            w.write_field(&field).map_err(encode)?;
-        }
-        w.write_record(None::<&[u8]>).map_err(encode)?;
-    }
-    w.into_inner()
-        .map_err(|e| CliError::plain(format!("cannot encode CSV: {e}")))
+/// Writes baked frames as they come. CSV: `time_s,<channel>,…`, one row per frame, frame `i`
+/// at `i / fps`, channel names quoted as RFC 4180 asks (a custom rig may name a channel
+/// `jaw, open` or `say "ah"`). JSON: `{"fps": …, "channels": […], "frames": [[…], …]}`.
+enum FrameWriter<'w> {
+    Csv {
+        w: Box<csv::Writer<&'w mut std::io::BufWriter<std::fs::File>>>,
+        out: &'w Path,
+        field: String,
+    },
+    Json {
+        w: &'w mut std::io::BufWriter<std::fs::File>,
+        out: &'w Path,
+        line: String,
+    },
 }
 
-/// JSON: `{"fps": …, "channels": […], "frames": [[…], …]}`.
-fn to_json(baked: &Baked) -> Result<String, CliError> {
-    let mut s = String::with_capacity(baked.frames.len() * (4 + 3 * baked.channels.len()));
-    let channels = serde_json::to_string(&baked.channels)
-        .map_err(|e| CliError::plain(format!("cannot encode JSON: {e}")))?;
-    let _ = write!(s, "{{\"fps\":{},\"channels\":{channels},\"frames\":[", baked.fps);
-    for (i, row) in baked.frames.iter().enumerate() {
-        if i > 0 {
-            s.push(',');
-        }
-        s.push_str("\n[");
-        for (k, &w) in row.iter().enumerate() {
-            if k > 0 {
-                s.push(',');
+impl<'w> FrameWriter<'w> {
+    fn new(
+        w: &'w mut std::io::BufWriter<std::fs::File>,
+        out: &'w Path,
+        format: OutFormat,
+        rig: &Rig,
+        fps: f64,
+    ) -> Result<Self, CliError> {
+        match format {
+            OutFormat::Csv => {
+                let mut w = csv::Writer::from_writer(w);
+                w.write_record(std::iter::once("time_s").chain(rig.channels().iter().map(String::as_str)))
+                    .map_err(csv_error(out))?;
+                Ok(FrameWriter::Csv {
+                    w: Box::new(w),
+                    out,
+                    field: String::new(),
+                })
             }
-            push_weight(&mut s, w);
+            OutFormat::Json => {
+                let channels = serde_json::to_string(rig.channels())
+                    .map_err(|e| CliError::plain(format!("cannot encode JSON: {e}")))?;
+                write!(w, "{{\"fps\":{fps},\"channels\":{channels},\"frames\":[")
+                    .map_err(write_error(out))?;
+                Ok(FrameWriter::Json {
+                    w,
+                    out,
+                    line: String::new(),
+                })
+            }
         }
-        s.push(']');
     }
-    s.push_str("\n]}\n");
-    Ok(s)
+
+    fn frame(&mut self, frame: &BakedFrame<'_>) -> Result<(), CliError> {
+        match self {
+            FrameWriter::Csv { w, out, field } => {
+                field.clear();
+                let _ = write!(field, "{:.6}", frame.time_s);
+                w.write_field(&*field).map_err(csv_error(out))?;
+                for &weight in frame.weights {
+                    field.clear();
+                    push_weight(field, weight);
+                    w.write_field(&*field).map_err(csv_error(out))?;
+                }
+                w.write_record(None::<&[u8]>).map_err(csv_error(out))
+            }
+            FrameWriter::Json { w, out, line } => {
+                line.clear();
+                if frame.index > 0 {
+                    line.push(',');
+                }
+                line.push_str("\n[");
+                for (k, &weight) in frame.weights.iter().enumerate() {
+                    if k > 0 {
+                        line.push(',');
+                    }
+                    push_weight(line, weight);
+                }
+                line.push(']');
+                w.write_all(line.as_bytes()).map_err(write_error(out))
+            }
+        }
+    }
+
+    fn finish(self) -> Result<(), CliError> {
+        match self {
+            FrameWriter::Csv { mut w, out, .. } => w.flush().map_err(write_error(out)),
+            FrameWriter::Json { w, out, .. } => w.write_all(b"\n]}\n").map_err(write_error(out)),
+        }
+    }
 }
 
-fn write_output(baked: &Baked, out: &Path, format: OutFormat) -> Result<(), CliError> {
-    let text = match format {
-        OutFormat::Csv => to_csv(baked)?,
-        OutFormat::Json => to_json(baked)?.into_bytes(),
-    };
-    std::fs::write(out, text).map_err(|e| CliError::at(out, format!("cannot write: {e}")))
+fn csv_error(out: &Path) -> impl Fn(csv::Error) -> CliError + '_ {
+    move |e| CliError::at(out, format!("cannot write CSV: {e}"))
 }
 
 fn write_plot(baked: &Baked, png: &Path, wav: &Path) -> Result<(), CliError> {
@@ -365,14 +533,16 @@ fn write_plot(baked: &Baked, png: &Path, wav: &Path) -> Result<(), CliError> {
     plot_visemes(baked, png, &format!("{name}: viseme curves")).map_err(|e| CliError::at(png, e.to_string()))
 }
 
-/// The preview page of one baked WAV, with the WAV file's bytes embedded as its audio.
+/// The preview page of one baked WAV, with the WAV file's bytes embedded as its audio (at
+/// most [`MAX_HTML_WAV_BYTES`]).
 fn write_html(baked: &Baked, page: &Path, wav: &Path) -> Result<(), CliError> {
-    let bytes = std::fs::read(wav).map_err(|e| CliError::at(wav, format!("cannot read: {e}")))?;
+    check_html_size(wav)?;
+    let bytes = read_bounded(wav, MAX_HTML_WAV_BYTES)?;
     let name = wav
         .file_name()
         .map_or_else(|| wav.display().to_string(), |n| n.to_string_lossy().into_owned());
-    std::fs::write(page, preview_html(baked, &bytes, &name))
-        .map_err(|e| CliError::at(page, format!("cannot write: {e}")))
+    let text = preview_html(baked, &bytes, &name);
+    write_atomically(page, |w| w.write_all(text.as_bytes()).map_err(write_error(page)))
 }
 
 /// The WAV files of a directory (sorted) or of a list file.
@@ -391,8 +561,16 @@ fn batch_inputs(input: &Path) -> Result<Vec<PathBuf>, CliError> {
         }
         return Ok(wavs);
     }
-    let text =
-        std::fs::read_to_string(input).map_err(|e| CliError::at(input, format!("cannot read: {e}")))?;
+    let bytes = read_bounded(input, MAX_SMALL_FILE_BYTES)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        CliError::at(
+            input,
+            format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })?;
     let base = input.parent().unwrap_or(Path::new(""));
     let wavs: Vec<PathBuf> = text
         .lines()
@@ -480,6 +658,37 @@ fn batch(args: &BakeArgs, job: &Job) -> Result<ExitCode, CliError> {
         })
         .collect();
 
+    // No output may be an input of the run (`--out-dir` the input folder, `a.csv` the
+    // phonemes of `a.wav`): refused before anything is written.
+    let mut inputs = Inputs::default();
+    if is_list(&args.input) {
+        inputs.add(&args.input);
+    }
+    if let Some(rig) = &job.rig_file {
+        inputs.add(rig);
+    }
+    for wav in &wavs {
+        inputs.add(wav);
+        if let Ok(p) = phoneme_file_for(wav) {
+            inputs.add(&p);
+        }
+    }
+    let ext = match format {
+        OutFormat::Csv => "csv",
+        OutFormat::Json => "json",
+    };
+    let plot = args.plot.is_some();
+    let html = args.html.is_some();
+    for stem in stems.iter().flatten() {
+        inputs.check_output(&out_dir.join(format!("{stem}.{ext}")))?;
+        if plot {
+            inputs.check_output(&out_dir.join(format!("{stem}.png")))?;
+        }
+        if html {
+            inputs.check_output(&out_dir.join(format!("{stem}.html")))?;
+        }
+    }
+
     let bar = ProgressBar::with_draw_target(Some(wavs.len() as u64), ProgressDrawTarget::stderr());
     if let Ok(style) =
         ProgressStyle::with_template("{bar:40} {pos}/{len} files, {elapsed} (ETA {eta}) {wide_msg}")
@@ -487,20 +696,14 @@ fn batch(args: &BakeArgs, job: &Job) -> Result<ExitCode, CliError> {
         bar.set_style(style);
     }
     let failed = AtomicUsize::new(0);
-    let plot = args.plot.is_some();
-    let html = args.html.is_some();
-    let ext = match format {
-        OutFormat::Csv => "csv",
-        OutFormat::Json => "json",
-    };
     let results: Vec<Result<(), CliError>> = pool.install(|| {
         wavs.par_iter()
             .zip(stems.par_iter())
             .map(|(wav, stem)| {
                 let result = stem.as_ref().map_err(clone_err).and_then(|stem| {
                     let phonemes = phoneme_file_for(wav)?;
-                    let baked = bake_file(wav, &phonemes, job)?;
-                    write_output(&baked, &out_dir.join(format!("{stem}.{ext}")), format)?;
+                    let out = out_dir.join(format!("{stem}.{ext}"));
+                    let baked = bake_file(wav, &phonemes, job, Some((&out, format)), plot || html)?;
                     if plot {
                         write_plot(&baked, &out_dir.join(format!("{stem}.png")), wav)?;
                     }

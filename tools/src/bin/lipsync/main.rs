@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 
 mod analyze;
 mod bake;
+mod files;
 
 /// Real-time emotional lip sync: analysis and baking tools.
 #[derive(Parser, Debug)]

@@ -61,3 +61,98 @@ pub fn rig(data: &[u8]) {
         assert_eq!(rig.channels(), again.channels());
     }
 }
+
+/// The CLI's phoneme-file path after the read: the bytes as a file with each extension the
+/// CLI meets (`.TextGrid`, `.json`, `.marks`, `.tsv`), auto-detected, so the extension-guided
+/// detection and its JSON probe are fuzzed too.
+pub fn phoneme_files(data: &[u8]) {
+    for name in ["x.TextGrid", "x.json", "x.marks", "x.tsv"] {
+        let path = std::path::Path::new(name);
+        match lipsync::formats::parse_phoneme_file_bytes(
+            data.to_vec(),
+            path,
+            PhonemeFormat::Auto,
+            &ParseOptions::default(),
+        ) {
+            Ok(track) => {
+                for i in &track.items {
+                    assert!(i.end_s >= i.start_s, "{name}: {i:?}");
+                }
+            }
+            Err(e) => assert_eq!(e.path(), Some(path), "{e}"),
+        }
+    }
+}
+
+/// The streaming WAV reader the CLI uses (`lipsync analyze`, `lipsync bake`): any bytes give
+/// samples or an error, never a panic; mono and interleaved reads agree on the frame count;
+/// every sample is finite.
+pub fn wav(data: &[u8]) {
+    use lipsync::formats::WavStream;
+    let Ok(mut interleaved) = WavStream::from_reader(std::io::Cursor::new(data), None) else {
+        return;
+    };
+    let channels = usize::from(interleaved.channels());
+    let mut buf = vec![0.0f32; channels * 64];
+    let mut samples = 0usize;
+    while let Ok(n) = interleaved.read(&mut buf) {
+        if n == 0 {
+            break;
+        }
+        assert_eq!(n % channels, 0, "whole frames");
+        for x in &buf[..n] {
+            assert!(x.is_finite(), "{x}");
+        }
+        samples += n;
+    }
+    let Ok(mut mono) = WavStream::from_reader(std::io::Cursor::new(data), None) else {
+        panic!("opened once, must open again");
+    };
+    let mut out = [0.0f32; 50];
+    let mut frames = 0usize;
+    while let Ok(n) = mono.read_mono(&mut out) {
+        if n == 0 {
+            break;
+        }
+        frames += n;
+    }
+    assert_eq!(
+        frames,
+        samples / channels,
+        "mono frames = interleaved samples / channels"
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every target's body on its seeds (`cargo test --lib` here): the seeds are valid inputs
+    /// the bodies accept, so a broken body shows before a fuzzing run.
+    #[test]
+    fn bodies_run_on_their_seeds() {
+        let seeds = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("seeds");
+        let targets: [(&str, fn(&[u8])); 5] = [
+            ("phonemes", super::phonemes),
+            ("phonemes", super::phoneme_files),
+            ("wav", super::wav),
+            ("config", super::config),
+            ("rig", super::rig),
+        ];
+        for (dir, body) in targets {
+            let mut n = 0;
+            for entry in std::fs::read_dir(seeds.join(dir)).expect("seed dir") {
+                let bytes = std::fs::read(entry.expect("entry").path()).expect("seed");
+                body(&bytes);
+                n += 1;
+            }
+            assert!(n > 0, "{dir}: no seeds");
+        }
+        // The WAV seeds open and hold samples.
+        for entry in std::fs::read_dir(seeds.join("wav")).expect("wav seeds") {
+            let bytes = std::fs::read(entry.expect("entry").path()).expect("seed");
+            let mut s = lipsync::formats::WavStream::from_reader(std::io::Cursor::new(bytes), None)
+                .expect("a valid seed");
+            let mut buf = [0.0f32; 256];
+            assert!(s.read(&mut buf).expect("samples") > 0);
+        }
+    }
+}

@@ -4,7 +4,9 @@
 //! `examples/audio_only_eval.rs` prints the per-voice table these thresholds sit under.
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
-use lipsync::audio_only::{AudioOnly, AudioOnlyConfig, AudioOnlyError, CoarseClass, Label, Profiles};
+use lipsync::audio_only::{
+    AudioOnly, AudioOnlyConfig, AudioOnlyError, CoarseClass, Label, Profiles, ProfilesProblem,
+};
 use lipsync::stream::Session;
 use lipsync::viseme::Viseme;
 
@@ -220,7 +222,9 @@ fn profiles_json_of_another_model_is_refused_with_a_clear_error() {
     let json = Profiles::default().to_json();
     let old = json.replacen("lipsync-audio-only/2", "lipsync-audio-only/1", 1);
     match Profiles::from_json(&old) {
-        Err(AudioOnlyError::Profiles(m)) => assert!(m.contains("another audio-only model"), "{m}"),
+        Err(AudioOnlyError::Profiles(ProfilesProblem::OtherModel { format })) => {
+            assert!(format.starts_with("lipsync-audio-only/1 "), "{format}")
+        }
         other => panic!("accepted profiles of another model: {other:?}"),
     }
     let short = json.replacen("\"b2\":[", "\"b2\":[0.5,", 1);

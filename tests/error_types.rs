@@ -168,3 +168,20 @@ fn phoneme_errors_locate_the_symbol() {
     assert_eq!(e.at(7).position(), 7);
     assert_eq!(e.alphabet(), Some(Alphabet::Arpabet));
 }
+
+#[test]
+fn audio_only_errors_name_the_field_or_the_problem() {
+    let mut config = lipsync::audio_only::AudioOnlyConfig::default();
+    config.temperature = f32::NAN;
+    assert!(matches!(
+        config.validate(),
+        Err(AudioOnlyError::Config {
+            parameter: "temperature",
+            ..
+        })
+    ));
+    assert_eq!(
+        lipsync::audio_only::Profiles::from_json("{").unwrap_err(),
+        AudioOnlyError::Profiles(lipsync::audio_only::ProfilesProblem::Malformed)
+    );
+}

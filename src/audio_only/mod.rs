@@ -145,26 +145,110 @@ impl fmt::Display for CoarseClass {
 }
 
 /// Why an [`AudioOnly`] or a [`Profiles`] could not be made.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum AudioOnlyError {
     /// The sample rate is outside [`SAMPLE_RATE_RANGE`].
     SampleRate(u32),
     /// A configuration value is out of range.
-    Config(&'static str),
+    Config {
+        /// The field, e.g. `temperature`.
+        parameter: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must be, as text.
+        expected: &'static str,
+    },
     /// Profiles are invalid.
-    Profiles(&'static str),
+    Profiles(ProfilesProblem),
     /// Fitting or calibration found nothing usable.
-    Calibration(&'static str),
+    Calibration(CalibrationProblem),
+}
+
+/// What is wrong with a set of [`Profiles`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ProfilesProblem {
+    /// The text is not profiles JSON.
+    Malformed,
+    /// The JSON was saved by another audio-only model (its `format` string): calibrate again.
+    OtherModel {
+        /// The format the JSON declares.
+        format: String,
+    },
+    /// An array has the wrong length.
+    WrongLength,
+    /// Not 1–8 networks.
+    NetworkCount(usize),
+    /// A classifier of the wrong shape or with a non-finite weight.
+    NetworkShape,
+    /// A non-finite number outside the networks.
+    NonFinite,
+}
+
+impl fmt::Display for ProfilesProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ProfilesProblem::Malformed => f.write_str("malformed profiles JSON"),
+            ProfilesProblem::OtherModel { format } => write!(
+                f,
+                "profiles JSON is for another audio-only model ({format:?}); calibrate again"
+            ),
+            ProfilesProblem::WrongLength => f.write_str("profiles JSON has arrays of the wrong length"),
+            ProfilesProblem::NetworkCount(n) => write!(f, "profiles need 1–8 networks, not {n}"),
+            ProfilesProblem::NetworkShape => {
+                f.write_str("profiles have a classifier of the wrong shape or a non-finite weight")
+            }
+            ProfilesProblem::NonFinite => f.write_str("profiles contain a non-finite number"),
+        }
+    }
+}
+
+/// Why fitting or calibrating found nothing usable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum CalibrationProblem {
+    /// No frame of the recordings is speech.
+    NoSpeech,
+    /// No speech frame carries a label.
+    NoLabelledSpeech,
+    /// Fewer labelled speech frames than fitting needs.
+    TooFewFrames {
+        /// Labelled speech frames found.
+        found: usize,
+        /// The least fitting needs.
+        needed: usize,
+    },
+}
+
+impl fmt::Display for CalibrationProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CalibrationProblem::NoSpeech => f.write_str("no speech in the recordings"),
+            CalibrationProblem::NoLabelledSpeech => {
+                f.write_str("no labelled speech frames in the calibration recording")
+            }
+            CalibrationProblem::TooFewFrames { found, needed } => {
+                write!(
+                    f,
+                    "too few labelled speech frames ({found}; at least {needed} needed)"
+                )
+            }
+        }
+    }
 }
 
 impl fmt::Display for AudioOnlyError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             AudioOnlyError::SampleRate(r) => write!(f, "sample rate {r} Hz is outside 8000–192000"),
-            AudioOnlyError::Config(m) | AudioOnlyError::Profiles(m) | AudioOnlyError::Calibration(m) => {
-                f.write_str(m)
-            }
+            AudioOnlyError::Config {
+                parameter,
+                value,
+                expected,
+            } => write!(f, "{parameter} = {value} must be {expected}"),
+            AudioOnlyError::Profiles(p) => p.fmt(f),
+            AudioOnlyError::Calibration(c) => c.fmt(f),
         }
     }
 }
@@ -214,13 +298,25 @@ impl AudioOnlyConfig {
             return Err(AudioOnlyError::SampleRate(self.sample_rate));
         }
         if self.lookahead_frames > MAX_LOOKAHEAD_FRAMES {
-            return Err(AudioOnlyError::Config("lookahead_frames must be at most 8"));
+            return Err(AudioOnlyError::Config {
+                parameter: "lookahead_frames",
+                value: self.lookahead_frames as f64,
+                expected: "at most 8",
+            });
         }
         if !(self.temperature.is_finite() && self.temperature > 0.0) {
-            return Err(AudioOnlyError::Config("temperature must be finite and > 0"));
+            return Err(AudioOnlyError::Config {
+                parameter: "temperature",
+                value: f64::from(self.temperature),
+                expected: "finite and > 0",
+            });
         }
         if !(self.prior_weight.is_finite() && self.prior_weight >= 0.0) {
-            return Err(AudioOnlyError::Config("prior_weight must be finite and >= 0"));
+            return Err(AudioOnlyError::Config {
+                parameter: "prior_weight",
+                value: f64::from(self.prior_weight),
+                expected: "finite and >= 0",
+            });
         }
         self.profiles.validate()
     }

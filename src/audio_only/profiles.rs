@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::features::{is_cep, FrontEnd, BASE, CENTRE, DIM};
 use super::mlp::{train, Network, TrainOptions, HIDDEN};
-use super::{AudioOnlyError, CoarseClass, HOP_S, WINDOW_S};
+use super::{AudioOnlyError, CalibrationProblem, CoarseClass, ProfilesProblem, HOP_S, WINDOW_S};
 use crate::training::{label_at, labelled_frames, Frame, Normalisation};
 use crate::viseme::Viseme;
 
@@ -89,7 +89,7 @@ const DEFAULT_JSON: &str = include_str!("default_profiles.json");
 
 fn to_array<const N: usize>(v: &[f32]) -> Result<[f32; N], AudioOnlyError> {
     v.try_into()
-        .map_err(|_| AudioOnlyError::Profiles("profiles JSON has arrays of the wrong length"))
+        .map_err(|_| AudioOnlyError::Profiles(ProfilesProblem::WrongLength))
 }
 
 /// Mouth-shape profiles for [`AudioOnly`](super::AudioOnly): built in ([`Profiles::default`]),
@@ -226,9 +226,7 @@ impl Profiles {
             })?;
         }
         if n == 0 {
-            return Err(AudioOnlyError::Calibration(
-                "no labelled speech frames in the calibration recording",
-            ));
+            return Err(AudioOnlyError::Calibration(CalibrationProblem::NoLabelledSpeech));
         }
         // The speaker's frames sit `offset` away from these profiles' mean frames; move both the
         // normalisation's start and the mean frames, so that calibrating again from the same
@@ -335,16 +333,14 @@ impl Profiles {
     /// `lipsync`), arrays of the wrong length or non-finite numbers.
     pub fn from_json(json: &str) -> Result<Profiles, AudioOnlyError> {
         let w: Wire =
-            serde_json::from_str(json).map_err(|_| AudioOnlyError::Profiles("malformed profiles JSON"))?;
+            serde_json::from_str(json).map_err(|_| AudioOnlyError::Profiles(ProfilesProblem::Malformed))?;
         if w.format != FORMAT {
-            return Err(AudioOnlyError::Profiles(
-                "profiles JSON is for another audio-only model; calibrate again",
-            ));
+            return Err(AudioOnlyError::Profiles(ProfilesProblem::OtherModel {
+                format: w.format,
+            }));
         }
         if w.class_means.len() != PROFILE_COUNT {
-            return Err(AudioOnlyError::Profiles(
-                "profiles JSON has arrays of the wrong length",
-            ));
+            return Err(AudioOnlyError::Profiles(ProfilesProblem::WrongLength));
         }
         let mut class_means = [[0.0f32; BASE]; PROFILE_COUNT];
         for (d, s) in class_means.iter_mut().zip(&w.class_means) {
@@ -367,12 +363,12 @@ impl Profiles {
     /// [`AudioOnlyError::Profiles`] naming the problem.
     pub fn validate(&self) -> Result<(), AudioOnlyError> {
         if self.nets.is_empty() || self.nets.len() > MAX_NETWORKS {
-            return Err(AudioOnlyError::Profiles("profiles need 1–8 networks"));
+            return Err(AudioOnlyError::Profiles(ProfilesProblem::NetworkCount(
+                self.nets.len(),
+            )));
         }
         if !self.nets.iter().all(Network::is_valid) {
-            return Err(AudioOnlyError::Profiles(
-                "profiles have a classifier of the wrong shape or a non-finite weight",
-            ));
+            return Err(AudioOnlyError::Profiles(ProfilesProblem::NetworkShape));
         }
         let finite = self.log_prior.iter().all(|v| v.is_finite())
             && self.class_means.iter().flatten().all(|v| v.is_finite())
@@ -381,7 +377,7 @@ impl Profiles {
         if finite {
             Ok(())
         } else {
-            Err(AudioOnlyError::Profiles("profiles contain a non-finite number"))
+            Err(AudioOnlyError::Profiles(ProfilesProblem::NonFinite))
         }
     }
 

@@ -11,7 +11,7 @@
 //! Thread safety: [`fit`] may run on any thread (it uses rayon's global pool); it allocates and
 //! takes seconds to minutes: never on the audio thread.
 
-use lipsync::audio_only::{AudioOnlyError, LabelledRecording, Profiles, PROFILE_COUNT};
+use lipsync::audio_only::{AudioOnlyError, CalibrationProblem, LabelledRecording, Profiles, PROFILE_COUNT};
 use lipsync::training::{
     assemble, frames, labelled_frames, Network, Normalisation, Sample, SplitMix, TrainOptions, Trainer,
     FEATURES, FRAME_FEATURES, HIDDEN, LEVEL_PRIOR_DB,
@@ -71,7 +71,7 @@ pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyEr
         )?;
     }
     if n_prior == 0 {
-        return Err(AudioOnlyError::Calibration("no speech in the recordings"));
+        return Err(AudioOnlyError::Calibration(CalibrationProblem::NoSpeech));
     }
     let mut cepstral_mean = [0.0f32; FRAME_FEATURES];
     for (c, p) in cepstral_mean.iter_mut().zip(&prior) {
@@ -93,7 +93,10 @@ pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyEr
         },
     )?;
     if samples.len() < FEATURES * 4 {
-        return Err(AudioOnlyError::Calibration("too few labelled speech frames"));
+        return Err(AudioOnlyError::Calibration(CalibrationProblem::TooFewFrames {
+            found: samples.len(),
+            needed: FEATURES * 4,
+        }));
     }
     let total = samples.len() as f32;
     let mut log_prior = [0.0f32; PROFILE_COUNT];

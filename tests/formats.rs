@@ -529,3 +529,29 @@ fn write_stereo(p: &Path) -> lipsync::formats::WavStream {
     w.finalize().unwrap();
     lipsync::formats::WavStream::open(p).unwrap()
 }
+
+#[test]
+fn a_file_with_more_intervals_than_the_bound_is_refused_at_the_first_one_over() {
+    use lipsync::formats::MAX_PHONEME_INTERVALS;
+    let options = ParseOptions::default();
+    let tsv = "0 0 a\n".repeat(MAX_PHONEME_INTERVALS + 1);
+    let e = parse_phonemes(&tsv, PhonemeFormat::Tsv, &options).unwrap_err();
+    assert_eq!(e.kind(), FormatErrorKind::Syntax, "{e}");
+    assert_eq!(e.line(), Some(MAX_PHONEME_INTERVALS + 1), "{e}");
+    assert!(e.to_string().contains("intervals"), "{e}");
+    // Exactly the bound is still read.
+    let at_bound = &tsv[..tsv.len() - "0 0 a\n".len()];
+    let track = parse_phonemes(at_bound, PhonemeFormat::Tsv, &options).unwrap();
+    assert_eq!(track.len(), MAX_PHONEME_INTERVALS);
+    // Polly marks and PocketSphinx phones have the same bound.
+    let polly = "{\"time\":0,\"type\":\"viseme\",\"value\":\"p\"}\n".repeat(MAX_PHONEME_INTERVALS + 1);
+    let e = parse_phonemes(&polly, PhonemeFormat::Polly, &options).unwrap_err();
+    assert!(e.to_string().contains("intervals"), "{e}");
+    let phones = "{\"b\":0.0,\"d\":0.1,\"t\":\"AH\"},".repeat(MAX_PHONEME_INTERVALS + 1);
+    let ps = format!(
+        "{{\"b\":0.0,\"d\":1.0,\"t\":\"x\",\"w\":[{{\"b\":0.0,\"d\":1.0,\"t\":\"x\",\"w\":[{}]}}]}}",
+        phones.trim_end_matches(',')
+    );
+    let e = parse_phonemes(&ps, PhonemeFormat::PocketSphinx, &options).unwrap_err();
+    assert!(e.to_string().contains("intervals"), "{e}");
+}

@@ -412,6 +412,16 @@ impl std::error::Error for FormatError {}
 /// TextGrid is about 100 MB). Larger files are refused before they are read.
 pub const MAX_PHONEME_FILE_BYTES: u64 = 256 << 20;
 
+/// The most intervals (or marks) a phoneme timing file may hold: 2 000 000, twice what a bake
+/// takes. The byte bound alone does not bound the parse: 256 MiB of `0 0 a` lines are 45 M
+/// intervals, gigabytes once parsed, so the readers stop here with an error instead.
+pub const MAX_PHONEME_INTERVALS: usize = 2_000_000;
+
+/// The message of a file that holds more than [`MAX_PHONEME_INTERVALS`].
+pub(crate) fn too_many_intervals() -> String {
+    format!("more than {MAX_PHONEME_INTERVALS} intervals, the most a phoneme file may hold")
+}
+
 /// What a path names, for messages: `"a directory"`, `"a FIFO"`, ….
 fn file_type_name(t: std::fs::FileType) -> &'static str {
     if t.is_dir() {

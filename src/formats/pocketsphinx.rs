@@ -424,6 +424,9 @@ impl<'de> Visitor<'de> for Element<'_> {
                             truncate(&t, 30)
                         )));
                     }
+                    if self.items.len() >= super::MAX_PHONEME_INTERVALS {
+                        return Err(de::Error::custom(super::too_many_intervals()));
+                    }
                     self.items.push(TimedLabel {
                         start_s: b,
                         end_s: e,
@@ -436,6 +439,9 @@ impl<'de> Visitor<'de> for Element<'_> {
                 // A phone; its own `w` (from `-state_align`) is skipped.
                 let seg = read_object(map, at, |m| m.next_value::<IgnoredAny>().map(|_| ()))?;
                 let (b, e, t) = seg.check(at).map_err(de::Error::custom)?;
+                if self.items.len() >= super::MAX_PHONEME_INTERVALS {
+                    return Err(de::Error::custom(super::too_many_intervals()));
+                }
                 self.items.push(TimedLabel {
                     start_s: b,
                     end_s: e,

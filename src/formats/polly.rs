@@ -121,6 +121,9 @@ pub fn parse(text: &str, last_duration_s: f64) -> Result<PhonemeTrack, FormatErr
             }
             None => return Err(FormatError::syntax(line_no, "viseme mark has no \"value\"")),
         };
+        if marks.len() >= super::MAX_PHONEME_INTERVALS {
+            return Err(FormatError::syntax(line_no, super::too_many_intervals()));
+        }
         marks.push((ms / 1000.0, viseme));
     }
     marks.sort_by(|a, b| a.0.total_cmp(&b.0));

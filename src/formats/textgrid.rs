@@ -281,9 +281,15 @@ fn read_tiers(text: &str) -> Result<Vec<Tier>, FormatError> {
                         format!("tier {ti} interval {k}: xmax {xmax} is before xmin {xmin}"),
                     ));
                 }
+                if items.len() >= super::MAX_PHONEME_INTERVALS {
+                    return Err(FormatError::syntax(l, super::too_many_intervals()));
+                }
                 items.push((xmin, xmax, text));
             } else {
-                let (t, _) = r.num(&format!("tier {ti} point {k} time"))?;
+                let (t, l) = r.num(&format!("tier {ti} point {k} time"))?;
+                if items.len() >= super::MAX_PHONEME_INTERVALS {
+                    return Err(FormatError::syntax(l, super::too_many_intervals()));
+                }
                 let (mark, _) = r.string(&format!("tier {ti} point {k} mark"))?;
                 items.push((t, t, mark));
             }

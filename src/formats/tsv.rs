@@ -68,6 +68,9 @@ pub fn parse(text: &str) -> Result<PhonemeTrack, FormatError> {
             Some(s) if n == 4 => Some(stress(s, line_no)?),
             _ => None,
         };
+        if items.len() >= super::MAX_PHONEME_INTERVALS {
+            return Err(FormatError::syntax(line_no, super::too_many_intervals()));
+        }
         items.push(TimedLabel {
             start_s,
             end_s,

@@ -20,6 +20,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+#[cfg(feature = "pocketsphinx")]
 use std::time::Instant;
 
 use lipsync::bake::{bake, BakeOptions};

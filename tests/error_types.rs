@@ -185,3 +185,17 @@ fn audio_only_errors_name_the_field_or_the_problem() {
         AudioOnlyError::Profiles(lipsync::audio_only::ProfilesProblem::Malformed)
     );
 }
+
+#[test]
+fn a_rig_path_that_is_not_a_regular_file_is_refused_without_reading_it() {
+    // /dev/zero would read forever; a directory is not a table.
+    for special in ["/dev/zero", "/tmp"] {
+        match Rig::from_preset_or_file(special) {
+            Err(RigError::Read { path, message }) => {
+                assert_eq!(path, special);
+                assert!(message.contains("not a regular file"), "{message}");
+            }
+            other => panic!("{special}: expected a Read error, got {other:?}"),
+        }
+    }
+}

@@ -104,6 +104,10 @@ impl fmt::Display for Source {
     }
 }
 
+/// The largest rig table [`Rig::from_preset_or_file`] reads: 16 MiB (a full ARKit table is
+/// about 10 KB).
+pub const MAX_RIG_FILE_BYTES: u64 = 16 << 20;
+
 /// A rig that could not be built: which step failed, where, and what was wrong.
 ///
 /// [`RigError::at`] and [`RigError::message`] give the location and reason of any variant.
@@ -277,7 +281,8 @@ impl Rig {
     ///
     /// # Errors
     ///
-    /// Neither a preset nor a readable file, or the file's JSON is invalid.
+    /// Neither a preset nor a readable file (a regular file of at most
+    /// [`MAX_RIG_FILE_BYTES`]), or the file's JSON is invalid.
     pub fn from_preset_or_file(arg: &str) -> Result<Rig, RigError> {
         if let Ok(rig) = Rig::preset(arg) {
             return Ok(rig);
@@ -286,10 +291,14 @@ impl Rig {
         if !path.exists() {
             return Err(RigError::NotFound { arg: arg.to_string() });
         }
-        let text = std::fs::read_to_string(path).map_err(|e| RigError::Read {
+        // A regular file of bounded size: `/dev/zero` or a FIFO must not read forever.
+        let read_error = |message: String| RigError::Read {
             path: arg.to_string(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let bytes = crate::formats::read_regular_file(path, MAX_RIG_FILE_BYTES)
+            .map_err(|e| read_error(e.message().into_owned()))?;
+        let text = String::from_utf8(bytes).map_err(|_| read_error("not UTF-8 text".into()))?;
         Rig::from_json(&text).map_err(|e| e.in_file(arg))
     }
 

@@ -16,7 +16,7 @@ use lipsync::rig::Rig;
 use crate::CliError;
 
 /// The largest rig table (`--rig MAP.json`) or batch list (`LIST.txt`) read: 16 MiB.
-pub const MAX_SMALL_FILE_BYTES: u64 = 16 << 20;
+pub const MAX_SMALL_FILE_BYTES: u64 = lipsync::rig::MAX_RIG_FILE_BYTES;
 
 /// The largest WAV `--html` embeds in its page: 64 MiB (about 35 minutes of 16 kHz 16-bit
 /// mono). The bake itself takes WAVs of any size.

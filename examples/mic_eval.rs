@@ -23,9 +23,7 @@ use std::path::{Path, PathBuf};
 #[cfg(feature = "pocketsphinx")]
 use std::time::Instant;
 
-use lipsync::bake::{bake, BakeOptions};
-use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
-use lipsync::phoneme::UnknownPolicy;
+use lipsync::formats::Label;
 use lipsync::rig::{Rig, Source, SOURCE_COUNT};
 use lipsync::stream::{Mode, Session, SessionConfig};
 use lipsync::viseme::Viseme;
@@ -82,29 +80,10 @@ fn is_pause(symbol: &str) -> bool {
 }
 
 fn load(dir: &Path, set: &str, speaker: &str, name: &str) -> Clip {
-    let audio = read_wav(dir.join(format!("{name}.wav"))).expect("wav");
-    let track: PhonemeTrack = parse_phoneme_file(
-        dir.join(format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("tsv");
-    let samples = audio.to_mono();
-    let options = {
-        let mut c = BakeOptions::default();
-        c.fps = 100.0;
-        c.unknown = UnknownPolicy::Rest;
-        c
-    };
-    let baked = bake(
-        &samples,
-        audio.sample_rate,
-        &track,
-        &Rig::preset("paper").expect("rig"),
-        &options,
-    )
-    .expect("bake");
-    let n = baked.sources.len();
+    // The reference: the phoneme-driven bake at 100 fps on the paper rig, as the espeak-ng
+    // scoring does.
+    let (reference, track) = lipsync_testkit::clips::load_with_track(dir, name);
+    let n = reference.reference.len();
     let mut speech = vec![false; n];
     let mut bilabials = Vec::new();
     for item in &track.items {
@@ -131,9 +110,9 @@ fn load(dir: &Path, set: &str, speaker: &str, name: &str) -> Clip {
         set: set.into(),
         speaker: speaker.into(),
         name: name.into(),
-        samples,
-        rate: audio.sample_rate,
-        reference: baked.sources,
+        samples: reference.samples,
+        rate: reference.rate,
+        reference: reference.reference,
         speech,
         bilabials,
     }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use lipsync::audio_only::{AudioOnly, AudioOnlyConfig, CoarseClass, Label, LabelledRecording, PROFILED};
 use lipsync::bake::{bake, BakeOptions};
-use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat};
+use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat, PhonemeTrack};
 use lipsync::phoneme::UnknownPolicy;
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::viseme::Viseme;
@@ -58,6 +58,11 @@ pub fn speech_dir() -> PathBuf {
 
 /// `dir/name.wav` and its reference: `bake` of `dir/name.tsv` at 100 fps on the paper rig.
 pub fn load(dir: &Path, name: &str) -> Clip {
+    load_with_track(dir, name).0
+}
+
+/// [`load`], with the phoneme track the reference was baked from.
+pub fn load_with_track(dir: &Path, name: &str) -> (Clip, PhonemeTrack) {
     let audio = read_wav(dir.join(format!("{name}.wav"))).expect("wav");
     let track = parse_phoneme_file(
         dir.join(format!("{name}.tsv")),
@@ -80,11 +85,12 @@ pub fn load(dir: &Path, name: &str) -> Clip {
         &options,
     )
     .expect("bake");
-    Clip {
+    let clip = Clip {
         samples,
         rate: audio.sample_rate,
         reference: baked.sources,
-    }
+    };
+    (clip, track)
 }
 
 /// Per-frame training/calibration labels: the dominant profiled viseme of the reference.

@@ -393,17 +393,7 @@ fn bake_file(
         }
         None => run(None)?,
     };
-    Ok(Baked {
-        fps: summary.fps,
-        channels: summary.channels,
-        frames,
-        sources,
-        units: summary.units,
-        labels: summary.labels,
-        timeline: summary.timeline,
-        unknown_symbols: summary.unknown_symbols,
-        duration_s: summary.duration_s,
-    })
+    Ok(Baked::from_summary(summary, frames, sources))
 }
 
 /// ", at START–END s" for the `position`-th phoneme symbol of the track (0-based).

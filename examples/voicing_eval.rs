@@ -9,7 +9,7 @@
 //! cargo run --release --example voicing_eval -- [--out DIR] [--rate HZ] [--seconds S] [--dev DIR] [--no-praat] [--dump]
 //! ```
 //!
-//! It renders the speech-like voices of `tests/support/speechlike.rs` (one clip per condition,
+//! It renders the speech-like voices of `lipsync_testkit::speechlike` (one clip per condition,
 //! and sentence-like speech per kind of voice, `--seconds` each, default 20) at `--rate` (default
 //! 16 000 Hz), writes them as float WAVs to `--out` (default `target/voicing_eval`), analyses
 //! them with `lipsync::analysis::analyze_all` (default configuration) and with Praat through
@@ -21,16 +21,13 @@
 //! `--dump` also writes `NAME.frames.csv` per voice: time, true F0 (NaN for real speech), lipsync's
 //! F0, confidence and intensity, Praat's F0.
 
-#[path = "../tests/support/speechlike.rs"]
-mod speechlike;
-
 use std::error::Error;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
 use lipsync::analysis::{analyze_all, AnalyzerConfig, Frame};
-use speechlike::{conditions, score, speakers, Score, Voice};
+use lipsync_testkit::speechlike::{conditions, score, speakers, Score, Voice};
 
 struct Args {
     out: PathBuf,

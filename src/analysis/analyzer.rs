@@ -3,9 +3,10 @@
 use std::fmt;
 
 use super::filters::{DcBlocker, LowPass4};
-use super::pitch::PeriodDetector;
+use super::pitch::{LagParams, PeriodDetector};
 use super::profile::ProfileError;
 use super::stats::{RunningStats, StatsConfig, StatsSnapshot};
+use super::voicing::{VoicingParams, VoicingTracker};
 
 /// Lowest and highest input sample rates accepted, in Hz.
 pub const SAMPLE_RATE_RANGE: (u32, u32) = (8_000, 192_000);
@@ -37,9 +38,12 @@ pub struct AnalyzerConfig {
     pub fmin_hz: f32,
     /// Highest F0 searched, Hz.
     pub fmax_hz: f32,
-    /// YIN's absolute threshold: the first lag whose normalised difference dips below it wins.
+    /// Aperiodicity threshold: voicing starts only where YIN's normalised difference at the
+    /// period is at most this (a little more is allowed while voicing continues).
     pub yin_threshold: f32,
-    /// A frame is voiced when its normalised difference is below this (and it is not silent).
+    /// Strength threshold: voicing starts only where the normalised autocorrelation at the
+    /// period is at least this (a little less is enough while voicing continues), and the frame
+    /// is neither silent nor far below the loudest recent frame.
     pub voicing_threshold: f32,
     /// Frames quieter than this (dBFS RMS) are unvoiced.
     pub silence_db: f32,
@@ -54,8 +58,8 @@ impl Default for AnalyzerConfig {
             hop_s: 0.010,
             fmin_hz: 55.0,
             fmax_hz: 600.0,
-            yin_threshold: 0.15,
-            voicing_threshold: 0.35,
+            yin_threshold: 0.6,
+            voicing_threshold: 0.6,
             silence_db: -75.0,
             stats: StatsConfig::default(),
         }
@@ -181,7 +185,8 @@ pub struct Frame {
     pub f0_hz: f32,
     /// Whether the frame is voiced.
     pub voiced: bool,
-    /// Voicing confidence, 0–1 (1 − YIN's normalised difference at the chosen lag).
+    /// Voicing confidence, 0–1: the normalised autocorrelation at the chosen period (0 when the
+    /// frame was silent or invalid).
     pub confidence: f32,
     /// Intensity: RMS of the window in dBFS, floored at −120.
     pub rms_db: f32,
@@ -200,7 +205,8 @@ pub struct Frame {
 /// drives it at a time.
 ///
 /// Causality: frame `k` (centred at `t = k · hop`) uses input up to `t + lookahead_s()` and
-/// nothing later; the filters are causal and there is no smoothing across frames.
+/// nothing later; the filters are causal, and the voicing decision and the period choice look
+/// back at earlier frames only (hysteresis, a decaying loudness reference, F0 continuity).
 pub struct Analyzer {
     config: AnalyzerConfig,
     decimation: usize,
@@ -224,6 +230,7 @@ pub struct Analyzer {
     pitch_pos: usize,
     segment: Vec<f32>,
     detector: PeriodDetector,
+    voicing: VoicingTracker,
     stats: RunningStats,
     flushed_until: Option<u64>,
 }
@@ -248,11 +255,16 @@ impl Analyzer {
         let rate = config.sample_rate;
         let decimation = (rate / PITCH_RATE_MIN).max(1) as usize;
         let pitch_rate = rate as f32 / decimation as f32;
+        let voicing = VoicingParams {
+            onset_strength: config.voicing_threshold,
+            onset_aperiodicity: config.yin_threshold,
+            ..VoicingParams::DEFAULT
+        };
         let detector = PeriodDetector::new(
             pitch_rate,
             config.fmin_hz,
             config.fmax_hz.min(pitch_rate / 4.0),
-            config.yin_threshold,
+            LagParams::DEFAULT,
         );
         let segment_len = detector.segment_len();
         let half_window = (segment_len / 2 * decimation) as u64;
@@ -275,6 +287,7 @@ impl Analyzer {
             pitch_pos: 0,
             segment: vec![0.0; segment_len],
             detector,
+            voicing: VoicingTracker::new(voicing),
             stats: RunningStats::new(config.stats, config.hop_s as f32),
             flushed_until: None,
         };
@@ -297,6 +310,7 @@ impl Analyzer {
         self.pitch_ring.fill(0.0);
         self.pitch_pos = 0;
         self.stats.reset();
+        self.voicing.reset();
         self.flushed_until = None;
         // Pre-roll: half a window of silence before the first sample, so frame 0 is centred
         // on t = 0. It emits no frame (the first one completes half a window later).
@@ -329,6 +343,7 @@ impl Analyzer {
         self.window_pos = other.window_pos;
         self.pitch_pos = other.pitch_pos;
         self.stats.copy_from(&other.stats);
+        self.voicing = other.voicing;
         self.flushed_until = other.flushed_until;
     }
 
@@ -523,18 +538,23 @@ impl Analyzer {
             a.copy_from_slice(older);
             b.copy_from_slice(newer);
         }
-        let mut f0_hz = 0.0;
         let mut confidence = 0.0;
-        let mut voiced = false;
+        let mut est = None;
         if valid && rms_db > self.config.silence_db {
-            let est = self.detector.estimate(&self.segment);
-            confidence = (1.0 - est.aperiodicity).clamp(0.0, 1.0);
-            let in_range = est.f0_hz >= self.config.fmin_hz * 0.97 && est.f0_hz <= self.config.fmax_hz * 1.03;
-            if est.aperiodicity < self.config.voicing_threshold && in_range && est.f0_hz.is_finite() {
-                voiced = true;
-                f0_hz = est.f0_hz;
-            }
+            let e = self.detector.estimate(&self.segment, self.voicing.prev_f0_hz());
+            confidence = e.strength;
+            est = Some(e);
         }
+        let in_range = est.is_some_and(|e| {
+            e.f0_hz.is_finite()
+                && e.f0_hz >= self.config.fmin_hz * 0.97
+                && e.f0_hz <= self.config.fmax_hz * 1.03
+        });
+        let decided = self
+            .voicing
+            .decide(est, rms_db, self.config.hop_s as f32, in_range);
+        let voiced = decided.is_some();
+        let f0_hz = decided.unwrap_or(0.0);
         if voiced {
             self.stats.push(f0_hz, rms_db);
         }

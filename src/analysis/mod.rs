@@ -27,6 +27,7 @@ mod history;
 mod pitch;
 mod profile;
 mod stats;
+mod voicing;
 
 pub use analyzer::{
     analyze_all, downmix_into, Analyzer, AnalyzerConfig, ConfigError, Frame, FMIN_FLOOR_HZ, RMS_FLOOR_DB,

@@ -24,6 +24,15 @@ pub(crate) struct PeriodEstimate {
     /// The normalised difference at the chosen lag: 0 for a perfectly periodic segment,
     /// about 1 for noise.
     pub aperiodicity: f32,
+    /// The normalised autocorrelation at the chosen lag, `2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)`
+    /// over the overlapping parts: 1 for a perfectly periodic segment, about 0 for noise. Unlike
+    /// `aperiodicity` it does not fall when part of the segment is silent, nor with a change of
+    /// amplitude (onsets, offsets, shimmer).
+    pub strength: f32,
+    /// The same at twice the chosen lag (1 when that lies beyond the longest lag): a periodic
+    /// segment scores there about as high as at the period, narrow-band noise (a formant
+    /// ringing, /h/, fricatives) much lower.
+    pub strength_at_double: f32,
 }
 
 /// Preallocated YIN state for segments of a fixed length.
@@ -32,7 +41,7 @@ pub(crate) struct PeriodDetector {
     tau_min: usize,
     tau_max: usize,
     segment_len: usize,
-    threshold: f32,
+    lag_params: LagParams,
     /// Complex FFTs of half the padded length `n`.
     forward: Arc<dyn Fft<f32>>,
     inverse: Arc<dyn Fft<f32>>,
@@ -59,6 +68,11 @@ pub(crate) struct PeriodDetector {
     /// Running sum of the per-lag differences (YIN's cumulative mean, times τ).
     running: Vec<f32>,
     cmndf: Vec<f32>,
+    /// The normalised autocorrelation per lag (see [`PeriodEstimate::strength`]); first the
+    /// correlation, divided by `energies` in a pass that vectorises.
+    nacf: Vec<f32>,
+    /// The energy of the two overlapping parts per lag.
+    energies: Vec<f32>,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -119,7 +133,7 @@ fn split_powers(zk: Complex<f32>, zj: Complex<f32>, c: f32, s: f32) -> (f32, f32
 
 impl PeriodDetector {
     /// `rate` is the decimated sample rate; lags cover `fmin..=fmax`.
-    pub(crate) fn new(rate: f32, fmin_hz: f32, fmax_hz: f32, threshold: f32) -> Self {
+    pub(crate) fn new(rate: f32, fmin_hz: f32, fmax_hz: f32, lag_params: LagParams) -> Self {
         let tau_min = ((rate / fmax_hz).floor() as usize).max(2);
         let tau_max = ((rate / fmin_hz).ceil() as usize).max(tau_min + 2);
         let segment_len = 2 * tau_max;
@@ -152,7 +166,7 @@ impl PeriodDetector {
             tau_min,
             tau_max,
             segment_len,
-            threshold,
+            lag_params,
             forward,
             inverse,
             packed: vec![Complex::new(0.0, 0.0); half],
@@ -170,6 +184,8 @@ impl PeriodDetector {
             taus: (0..=tau_max).map(|tau| tau as f64).collect(),
             running: vec![0.0; tau_max + 2],
             cmndf: vec![1.0; tau_max + 2],
+            nacf: vec![0.0; tau_max + 2],
+            energies: vec![0.0; tau_max + 2],
         }
     }
 
@@ -266,12 +282,15 @@ impl PeriodDetector {
         self.segment_len
     }
 
-    /// Estimates the period of `segment` (exactly [`Self::segment_len`] samples). No allocation.
-    pub(crate) fn estimate(&mut self, segment: &[f32]) -> PeriodEstimate {
+    /// Estimates the period of `segment` (exactly [`Self::segment_len`] samples), preferring a
+    /// period near `prev_f0_hz` (the previous frame's F0, 0 when it was unvoiced). No allocation.
+    pub(crate) fn estimate(&mut self, segment: &[f32], prev_f0_hz: f32) -> PeriodEstimate {
         let len = self.segment_len;
         let unvoiced = PeriodEstimate {
             f0_hz: 0.0,
             aperiodicity: 1.0,
+            strength: 0.0,
+            strength_at_double: 0.0,
         };
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
@@ -288,55 +307,63 @@ impl PeriodDetector {
 
         // d(τ)/terms (YIN step 2 with the bias removed) and its running sum. The energy of the
         // two overlapping parts, Σ_{j<len−τ} x² + Σ_{j≥τ} x², loses two squares per lag. The
-        // two serial chains (energy, running sum) stay in f64; the division is a later pass.
+        // two serial chains (energy, running sum) stay in f64; the divisions are later passes.
         let tau_max = self.tau_max;
-        let (Some(r), Some(inv), Some(taus), Some(dtau), Some(running)) = (
+        let (Some(r), Some(inv), Some(taus), Some(dtau), Some(running), Some(corrs), Some(energies)) = (
             self.autocorr.get(1..=tau_max),
             self.inv_terms.get(1..=tau_max),
             self.taus.get(1..=tau_max),
             self.cmndf.get_mut(1..=tau_max),
             self.running.get_mut(1..=tau_max),
+            self.nacf.get_mut(1..=tau_max),
+            self.energies.get_mut(1..=tau_max),
         ) else {
             return unvoiced;
         };
         let mut energy = 2.0 * total;
         let mut sum = 0.0f64;
         let ends = segment.iter().zip(segment.iter().rev());
-        for (((((&r, &inv), &tau), dt), run), (&a, &b)) in
-            r.iter().zip(inv).zip(taus).zip(dtau).zip(running).zip(ends)
+        for (((((((&r, &inv), &tau), dt), run), corr), en), (&a, &b)) in r
+            .iter()
+            .zip(inv)
+            .zip(taus)
+            .zip(dtau)
+            .zip(running)
+            .zip(corrs)
+            .zip(energies)
+            .zip(ends)
         {
             let (a, b) = (f64::from(a), f64::from(b));
             energy -= a * a + b * b;
-            let d = ((energy - 2.0 * f64::from(r) * scale) * inv).max(0.0);
+            let c = 2.0 * f64::from(r) * scale;
+            let d = ((energy - c) * inv).max(0.0);
             sum += d;
             *dt = (d * tau) as f32;
             *run = sum as f32;
+            *corr = c as f32;
+            *en = energy as f32;
         }
-        // Cumulative-mean normalisation (YIN step 3): d(τ)·τ / Σ_{k≤τ} d(k), vectorised.
+        // Cumulative-mean normalisation (YIN step 3): d(τ)·τ / Σ_{k≤τ} d(k), and the normalised
+        // autocorrelation, each a division per lag in a pass that vectorises.
         self.cmndf[0] = 1.0;
         for (c, &run) in self.cmndf[1..=tau_max].iter_mut().zip(&self.running[1..=tau_max]) {
             *c = if run > 0.0 { *c / run } else { 1.0 };
         }
-
-        // Absolute threshold (YIN step 4): first dip under the threshold, then its local minimum;
-        // otherwise the global minimum, reported with its (high) aperiodicity.
-        let mut best = None;
-        let mut tau = self.tau_min;
-        while tau <= self.tau_max {
-            if self.cmndf[tau] < self.threshold {
-                while tau < self.tau_max && self.cmndf[tau + 1] < self.cmndf[tau] {
-                    tau += 1;
-                }
-                best = Some(tau);
-                break;
-            }
-            tau += 1;
+        for (nc, &en) in self.nacf[1..=tau_max].iter_mut().zip(&self.energies[1..=tau_max]) {
+            *nc = if en > 0.0 { *nc / en } else { 0.0 };
         }
-        let best = best.unwrap_or_else(|| {
-            (self.tau_min..=self.tau_max)
-                .min_by(|&a, &b| self.cmndf[a].total_cmp(&self.cmndf[b]))
-                .unwrap_or(self.tau_min)
-        });
+
+        let Some(chosen) = self.choose_lag(prev_f0_hz) else {
+            return unvoiced;
+        };
+        // The local minimum of the normalised difference next to the chosen peak.
+        let mut best = chosen;
+        while best > self.tau_min && self.cmndf[best - 1] < self.cmndf[best] {
+            best -= 1;
+        }
+        while best < self.tau_max && self.cmndf[best + 1] < self.cmndf[best] {
+            best += 1;
+        }
 
         // Parabolic interpolation around the minimum (YIN step 5).
         let y0 = self.cmndf[best];
@@ -349,12 +376,98 @@ impl PeriodDetector {
                 period += (0.5 * (ym - yp) / denom).clamp(-1.0, 1.0);
             }
         }
+        // The strength at the period: the best of the lag and its neighbours (the true period
+        // lies between two lags).
+        let strength = self.nacf[best - 1..=(best + 1).min(self.tau_max)]
+            .iter()
+            .fold(-1.0f32, |m, &v| m.max(v));
+        let double = 2 * best;
+        let strength_at_double = self
+            .nacf
+            .get(double - 1..=(double + 1).min(self.tau_max))
+            .filter(|_| double < self.tau_max)
+            .map_or(1.0, |near| near.iter().fold(-1.0f32, |m, &v| m.max(v)));
         PeriodEstimate {
             f0_hz: self.rate / period,
             aperiodicity: y0.clamp(0.0, 1.0),
+            strength: strength.clamp(0.0, 1.0),
+            strength_at_double: strength_at_double.clamp(0.0, 1.0),
         }
     }
+
+    /// The lag of the period: a peak of the normalised autocorrelation, `None` when there is
+    /// none. The shortest peak within `peak_tolerance` of the highest wins (a multiple of the
+    /// period scores as high as the period itself; half of it, when the second harmonic
+    /// dominates, scores lower). A peak at a half or a third of that lag within
+    /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
+    /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
+    /// that beats the winner by `continuity_margin` continues the contour there.
+    fn choose_lag(&self, prev_f0_hz: f32) -> Option<usize> {
+        let (lo, hi) = (self.tau_min, self.tau_max);
+        let nacf = self.nacf.as_slice();
+        let is_peak = |tau: usize| nacf[tau] >= nacf[tau - 1] && nacf[tau] > nacf[tau + 1];
+        // The highest interior peak at lags lo..hi within [from, to].
+        let best_in = |from: usize, to: usize| {
+            (from.max(lo)..=to.min(hi - 1))
+                .filter(|&tau| is_peak(tau))
+                .max_by(|&a, &b| nacf[a].total_cmp(&nacf[b]))
+        };
+        let highest = best_in(lo, hi).map(|tau| nacf[tau])?;
+        let p = &self.lag_params;
+        let mut tau = (lo..hi).find(|&tau| is_peak(tau) && nacf[tau] >= highest - p.peak_tolerance)?;
+        'shorter: loop {
+            for k in [2.0f32, 3.0] {
+                let centre = tau as f32 / k;
+                let reach = (centre * 0.04).max(1.0);
+                let (from, to) = (
+                    (centre - reach).floor() as usize,
+                    (centre + reach).ceil() as usize,
+                );
+                if let Some(t) = best_in(from, to).filter(|&t| nacf[t] >= nacf[tau] - p.submultiple_tolerance)
+                {
+                    tau = t;
+                    continue 'shorter;
+                }
+            }
+            break;
+        }
+        if prev_f0_hz > 0.0 {
+            let prev_tau = self.rate / prev_f0_hz;
+            let spread = NEAR_OCTAVES.exp2();
+            let (from, to) = (
+                (prev_tau / spread).ceil() as usize,
+                (prev_tau * spread).floor() as usize,
+            );
+            if let Some(t) = best_in(from, to).filter(|&t| nacf[t] >= nacf[tau] + p.continuity_margin) {
+                return Some(t);
+            }
+        }
+        Some(tau)
+    }
 }
+
+/// The constants of the period choice ([`PeriodDetector::choose_lag`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct LagParams {
+    /// A peak of the normalised autocorrelation this close to the highest may be the period.
+    pub peak_tolerance: f32,
+    /// A peak at a half or a third of the chosen lag this close to it is the period.
+    pub submultiple_tolerance: f32,
+    /// A peak near the previous frame's F0 that beats the choice by this much continues the
+    /// contour (the choice is then likely half the period, a dominant second harmonic).
+    pub continuity_margin: f32,
+}
+
+impl LagParams {
+    pub(crate) const DEFAULT: LagParams = LagParams {
+        peak_tolerance: 0.04,
+        submultiple_tolerance: 0.1,
+        continuity_margin: 0.02,
+    };
+}
+
+/// "Near the previous F0": within this many octaves.
+const NEAR_OCTAVES: f32 = 0.25;
 
 #[cfg(test)]
 mod tests {
@@ -363,7 +476,7 @@ mod tests {
     #[test]
     fn finds_the_period_of_a_harmonic_tone() {
         let rate = 8000.0;
-        let mut det = PeriodDetector::new(rate, 55.0, 600.0, 0.15);
+        let mut det = PeriodDetector::new(rate, 55.0, 600.0, LagParams::DEFAULT);
         for f0 in [60.0f32, 110.0, 220.0, 400.0, 590.0] {
             let seg: Vec<f32> = (0..det.segment_len())
                 .map(|i| {
@@ -373,7 +486,7 @@ mod tests {
                         .sum()
                 })
                 .collect();
-            let est = det.estimate(&seg);
+            let est = det.estimate(&seg, 0.0);
             let cents = 1200.0 * (est.f0_hz / f0).log2();
             assert!(cents.abs() < 10.0, "f0 {f0}: got {} ({cents} cents)", est.f0_hz);
             assert!(est.aperiodicity < 0.1);
@@ -384,7 +497,7 @@ mod tests {
     fn packed_autocorrelation_equals_the_direct_sum() {
         // The two-for-one FFT path against Σ x[j]·x[j+τ] computed directly, on a segment
         // with an odd-harmonic tone, an offset and a deterministic pseudo-random part.
-        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, 0.15);
+        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
         let len = det.segment_len();
         let mut state = 0x2545_f491u32;
         let seg: Vec<f32> = (0..len)
@@ -412,9 +525,9 @@ mod tests {
 
     #[test]
     fn silence_is_aperiodic() {
-        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, 0.15);
+        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
         let seg = vec![0.0; det.segment_len()];
-        assert_eq!(det.estimate(&seg).aperiodicity, 1.0);
+        assert_eq!(det.estimate(&seg, 0.0).aperiodicity, 1.0);
     }
 
     #[test]

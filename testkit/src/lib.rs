@@ -5,6 +5,9 @@
 //!
 //! - [`synth`]: test signals with known F0 (Rosenberg pulses through formants, glides,
 //!   vibrato, noise, silence) and a scorer for pitch tracks.
+//! - [`speechlike`]: speech-like voices with exact F0 and voicing truth (onsets and offsets,
+//!   breathy, creaky, rough, low and gliding voices, fricatives, pauses, sentences) and the
+//!   raw-pitch-accuracy / gross-error / false-voiced scorer.
 //! - [`clips`]: the held-out espeak-ng clips of the audio-only mode and how it is scored.
 //! - [`harness`]: the repository root, the built library, tool lookup (naming the Debian
 //!   package), scratch directories, command runs, and the clip-and-bake fixture of the
@@ -20,6 +23,7 @@ pub mod alloc;
 pub mod clips;
 pub mod frames;
 pub mod harness;
+pub mod speechlike;
 pub mod synth;
 
 /// A small seeded generator: xorshift64*. The same seed gives the same stream on every

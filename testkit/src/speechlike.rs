@@ -1,7 +1,7 @@
 //! Speech-like test voices with exact F0 and voicing truth, and a scorer for pitch tracks.
 //!
-//! Self-contained (std only, its own seeded SplitMix64) so that tests, examples and benches can
-//! include it with `#[path = "support/speechlike.rs"] mod speechlike;`.
+//! Self-contained (std only, its own seeded SplitMix64): the tests, examples and benches use it
+//! as `lipsync_testkit::speechlike`.
 //!
 //! A voice is rendered glottal cycle by cycle: each cycle's length comes from an F0 contour with
 //! jitter, its amplitude from an envelope with shimmer, its shape is a Rosenberg pulse whose
@@ -17,8 +17,6 @@
 //! error rate the share of truly voiced frames given an F0 more than 20 % off, the false-voiced
 //! rate the share of truly unvoiced frames called voiced. Frames centred within [`GUARD_S`] of a
 //! voicing change of the truth are not scored (their window straddles the change).
-
-#![allow(dead_code, reason = "each includer uses part of it")]
 
 use std::f64::consts::PI;
 

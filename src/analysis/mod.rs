@@ -2,9 +2,10 @@
 //!
 //! - [`Analyzer`] takes mono `f32` blocks of any size at 8–192 kHz and emits one [`Frame`] per
 //!   hop (default 10 ms): time on the input clock, F0 or unvoiced, voicing confidence, RMS in
-//!   dB, and the running statistics after the frame. Pitch is YIN's cumulative-mean-normalised
-//!   difference, computed with a realfft autocorrelation on a signal low-passed at 2 kHz and
-//!   decimated to 8–16 kHz.
+//!   dB, and the running statistics after the frame. Pitch and voicing come from the normalised
+//!   autocorrelation and YIN's cumulative-mean-normalised difference, both from one FFT
+//!   autocorrelation of the signal low-passed at 2 kHz and decimated to 8–16 kHz; the voicing
+//!   decision looks back at earlier frames only (hysteresis, a decaying loudness reference).
 //! - [`RunningStats`] replaces the paper's whole-clip F̄, F_min, F_max, Ī, I_min, I_max with a
 //!   sliding window of recent voiced speech blended with a [`VoiceProfile`].
 //! - [`FrameHistory`] answers "mean F0 and intensity over `[t0, t1]`" in O(1), also while the
@@ -19,7 +20,8 @@
 //! # Causality
 //! Frame `k` is centred at `k · hop` and uses input up to [`Analyzer::lookahead_s`] later
 //! (`≈ 1/fmin`: 18.3 ms with the default 55 Hz floor at 16 kHz; at most 30 ms for any valid
-//! configuration). There is no smoothing that looks further ahead.
+//! configuration). There is no smoothing that looks further ahead: the voicing hysteresis and
+//! the F0 continuity use earlier frames only.
 
 mod analyzer;
 mod filters;

@@ -1,10 +1,21 @@
 //! Shared bodies of the fuzz targets, so that `tests/bad_input_files.rs` and the targets run the
 //! same code on a crash input.
 
-use lipsync::formats::{parse_phoneme_bytes, ParseOptions, PhonemeFormat};
+use lipsync::formats::{parse_phoneme_bytes, ParseOptions, PhonemeFormat, SharedPronouncer};
+use lipsync::phoneme::UnknownPolicy;
+
+/// One rules-only pronouncer for the whole fuzzing process.
+fn rules_pronouncer() -> SharedPronouncer {
+    static SHARED: std::sync::OnceLock<SharedPronouncer> = std::sync::OnceLock::new();
+    SHARED
+        .get_or_init(|| SharedPronouncer::new(lipsync::g2p::Pronouncer::rules_only()))
+        .clone()
+}
 
 /// Every phoneme-file reader on `data`: auto-detection and each format forced. The first byte
-/// picks the TextGrid tier option so that the tier lookup is fuzzed too.
+/// picks the TextGrid tier option so that the tier lookup is fuzzed too. The word and character
+/// formats get the rules-only pronouncer (no dictionary file), so a crash input reproduces on
+/// any machine.
 pub fn phonemes(data: &[u8]) {
     let (tier, body) = match data.split_first() {
         Some((&b, rest)) if b < 8 => (Some(b.to_string()), rest),
@@ -13,6 +24,12 @@ pub fn phonemes(data: &[u8]) {
     };
     let options = ParseOptions {
         tier,
+        pronouncer: Some(rules_pronouncer()),
+        unpronounced: if data.len() % 2 == 0 {
+            UnknownPolicy::Error
+        } else {
+            UnknownPolicy::Rest
+        },
         ..ParseOptions::default()
     };
     for f in [
@@ -21,6 +38,9 @@ pub fn phonemes(data: &[u8]) {
         PhonemeFormat::PocketSphinx,
         PhonemeFormat::Polly,
         PhonemeFormat::Tsv,
+        PhonemeFormat::Azure,
+        PhonemeFormat::ElevenLabs,
+        PhonemeFormat::Words,
     ] {
         if let Ok(track) = parse_phoneme_bytes(body, f, &options) {
             for i in &track.items {
@@ -145,6 +165,21 @@ mod tests {
                 n += 1;
             }
             assert!(n > 0, "{dir}: no seeds");
+        }
+        // The timing-service seeds parse in their own format, so those arms of `phonemes` reach
+        // the word and character readers rather than failing at the first byte.
+        for (seed, format) in [
+            ("hello_world.azure.json", super::PhonemeFormat::Azure),
+            ("halt.elevenlabs.json", super::PhonemeFormat::ElevenLabs),
+            ("halt.openai.words.json", super::PhonemeFormat::Words),
+        ] {
+            let bytes = std::fs::read(seeds.join("phonemes").join(seed)).expect("seed");
+            let options = super::ParseOptions {
+                pronouncer: Some(super::rules_pronouncer()),
+                ..super::ParseOptions::default()
+            };
+            let track = super::parse_phoneme_bytes(&bytes, format, &options).expect(seed);
+            assert!(!track.items.is_empty(), "{seed}: no phonemes");
         }
         // The WAV seeds open and hold samples.
         for entry in std::fs::read_dir(seeds.join("wav")).expect("wav seeds") {

@@ -25,7 +25,7 @@ pub fn phonemes(data: &[u8]) {
     let options = ParseOptions {
         tier,
         pronouncer: Some(rules_pronouncer()),
-        unpronounced: if data.len() % 2 == 0 {
+        unpronounced: if data.len().is_multiple_of(2) {
             UnknownPolicy::Error
         } else {
             UnknownPolicy::Rest
@@ -150,7 +150,8 @@ mod tests {
     #[test]
     fn bodies_run_on_their_seeds() {
         let seeds = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("seeds");
-        let targets: [(&str, fn(&[u8])); 5] = [
+        type Body = fn(&[u8]);
+        let targets: [(&str, Body); 5] = [
             ("phonemes", super::phonemes),
             ("phonemes", super::phoneme_files),
             ("wav", super::wav),

@@ -363,3 +363,89 @@ fn csv_quotes_channel_names_with_commas_and_quotes() {
         .fold(0.0f32, f32::max);
     assert!(jaw_max > 0.3, "jaw column peaks at {jaw_max}");
 }
+
+/// Bakes `wav` with the timing file `fixture` of `tests/data/formats` to JSON (paper rig,
+/// 100 fps), `format` forced or auto-detected when `None`; returns the frames.
+fn bake_timing(name: &str, fixture: &str, format: Option<&str>) -> Vec<Vec<f64>> {
+    let dir = temp_dir(name);
+    let json = dir.join("out.json");
+    let wav = data("kids_door.wav");
+    let timing = lipsync_testkit::harness::root()
+        .join("tests/data/formats")
+        .join(fixture);
+    let mut args: Vec<&std::ffi::OsStr> = vec![wav.as_os_str(), "--phonemes".as_ref(), timing.as_os_str()];
+    if let Some(f) = format {
+        args.extend(["--phoneme-format", f].map(std::ffi::OsStr::new));
+    }
+    args.extend(["--rig", "paper", "--fps", "100", "-o"].map(std::ffi::OsStr::new));
+    args.push(json.as_os_str());
+    let o = run(&args);
+    assert!(o.status.success(), "{fixture} as {format:?}: {}", stderr(&o));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parse");
+    doc["frames"]
+        .as_array()
+        .expect("frames")
+        .iter()
+        .map(|f| {
+            f.as_array()
+                .expect("row")
+                .iter()
+                .map(|w| w.as_f64().expect("number"))
+                .collect()
+        })
+        .collect()
+}
+
+/// The strongest non-rest weight of the frames in `[from_s, to_s]` at 100 fps.
+fn peak_viseme(frames: &[Vec<f64>], from_s: f64, to_s: f64) -> f64 {
+    let (a, b) = ((from_s * 100.0) as usize, (to_s * 100.0) as usize);
+    frames[a..=b.min(frames.len() - 1)]
+        .iter()
+        .flat_map(|f| f[1..].iter().copied())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn tts_timing_formats_bake_from_the_cli_forced_or_detected() {
+    // (fixture, --phoneme-format, a span inside the first word, a span of the pause after it)
+    let cases = [
+        ("hello_world.azure.json", "azure", (0.12, 0.2), (0.0, 0.03)),
+        ("halt.elevenlabs.json", "elevenlabs", (0.1, 0.25), (1.45, 1.5)),
+        ("halt.openai.words.json", "words", (0.2, 0.45), (0.6, 0.65)),
+    ];
+    for (fixture, format, word, pause) in cases {
+        let forced = bake_timing(&format!("timing-{format}"), fixture, Some(format));
+        let detected = bake_timing(&format!("timing-{format}-auto"), fixture, None);
+        assert_eq!(forced, detected, "{fixture}: auto-detection picks {format}");
+        let speaking = peak_viseme(&forced, word.0, word.1);
+        let resting = peak_viseme(&forced, pause.0, pause.1);
+        assert!(
+            speaking > 0.2,
+            "{fixture}: the first word moves the mouth ({speaking})"
+        );
+        assert!(
+            resting < speaking * 0.5,
+            "{fixture}: the pause rests ({resting} vs {speaking} in the word)"
+        );
+    }
+}
+
+#[test]
+fn a_timing_file_in_the_wrong_format_is_a_one_line_error() {
+    let dir = temp_dir("timing-wrong");
+    let out = dir.join("out.csv");
+    let wav = data("kids_door.wav");
+    let words = lipsync_testkit::harness::root().join("tests/data/formats/halt.openai.words.json");
+    let o = run(&[
+        wav.as_os_str(),
+        "--phonemes".as_ref(),
+        words.as_os_str(),
+        "--phoneme-format".as_ref(),
+        "azure".as_ref(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert_one_line_error(&o, "halt.openai.words.json");
+    assert!(!out.exists(), "no output after an error");
+}

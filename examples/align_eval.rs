@@ -9,12 +9,16 @@
 //! cargo run --release --features pocketsphinx --example align_eval -- MANIFEST.tsv
 //! ```
 //!
-//! `ALIGN_FRATE=200` runs the aligner at another frame rate; `ALIGN_DUMP=NAME` prints the
-//! alignment of the clip whose path ends in NAME.
+//! `ALIGN_FRATE=200` runs the aligner at another frame rate; `ALIGN_REFINE=0` without the
+//! p/b/m closure widening (`AlignerConfig::refine_closures`); `ALIGN_DUMP=NAME` prints the alignment of the clip whose path ends
+//! in NAME; `ALIGN_WRITE=1` writes each clip's alignment to `base.ours.tsv`;
+//! `ALIGN_DEBUG_CLOSURE=1` prints each missed p/b/m closure.
 //!
 //! The manifest has one clip per line: `group<TAB>base<TAB>reference`, where `base.wav` is the
 //! audio, `base.txt` its text (else the words of `base.words.tsv`), `base.tsv` the reference
-//! timings and `base.ps5.tsv` PocketSphinx 5.1.1's alignment (optional). `reference` names
+//! timings, `base.ps5.tsv` PocketSphinx 5.1.1's alignment (optional) and `base.dtw.tsv` the
+//! espeak-ng + DTW alignment of `scripts/dtw_reference.py` (optional: scored as a third aligner,
+//! to measure that reference method where exact timings exist). `reference` names
 //! where `base.tsv` comes from: `espeak` (espeak-ng's own phoneme events: exact), or another
 //! aligner's name (human speech has no exact timings).
 //!
@@ -149,6 +153,16 @@ fn checks(b: &Baked, reference: &[Seg]) -> Checks {
             c.closure.1 += 1;
             let ok = w[Viseme::Mmm.index()] >= 0.9 && VOWEL_VISEMES.iter().all(|v| w[v.index()] <= 0.1);
             c.closure.0 += usize::from(ok);
+            if std::env::var("ALIGN_DEBUG_CLOSURE").is_ok() && !ok {
+                eprintln!(
+                    "closure missed: {} ref {:.3}-{:.3} checked at {:.3}: MMM {:.2}",
+                    s.phone.ipa(),
+                    s.start,
+                    s.end,
+                    mid,
+                    w[Viseme::Mmm.index()]
+                );
+            }
         }
         if s.phone.is_labiodental() {
             c.labiodental.1 += 1;
@@ -254,6 +268,26 @@ fn thread_cpu_s() -> f64 {
         .map_or(0.0, |ns| ns * 1e-9)
 }
 
+/// The aligners compared: the name in the table and the suffix of its timing file beside each
+/// clip (`base.SUFFIX.tsv`; none for ours, which runs here).
+const ALIGNERS: [(&str, &str); 3] = [
+    ("lipsync::align", ""),
+    ("PocketSphinx 5.1.1", "ps5"),
+    ("espeak-ng + DTW", "dtw"),
+];
+
+fn write_tsv(path: &str, track: &PhonemeTrack) -> std::io::Result<()> {
+    let mut out = String::new();
+    for it in &track.items {
+        let label = match &it.label {
+            Label::Phoneme { symbol, .. } => symbol.as_str(),
+            _ => "sil",
+        };
+        out.push_str(&format!("{:.3}\t{:.3}\t{label}\n", it.start_s, it.end_s));
+    }
+    std::fs::write(path, out)
+}
+
 fn read_track(path: &Path) -> Option<PhonemeTrack> {
     parse_phoneme_file(path, PhonemeFormat::Tsv, &ParseOptions::default()).ok()
 }
@@ -299,6 +333,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Ok(f) = std::env::var("ALIGN_FRATE") {
         config.frame_rate = f.parse()?;
     }
+    if std::env::var("ALIGN_REFINE").is_ok_and(|v| v == "0") {
+        config.refine_closures = false;
+    }
     let t0 = Instant::now();
     let mut aligner = Aligner::new(&config)?;
     aligner.prepare(16_000)?;
@@ -306,8 +343,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rig = Rig::preset("paper")?;
     let mut options = BakeOptions::default();
     options.fps = 1000.0;
-    // (group, reference kind) → (ours, PocketSphinx 5.1.1)
-    let mut tallies: BTreeMap<(String, String), (Tally, Tally)> = BTreeMap::new();
+    // (group, reference kind) → a tally per aligner of ALIGNERS
+    let mut tallies: BTreeMap<(String, String), [Tally; 3]> = BTreeMap::new();
     let (mut audio_s, mut align_s) = (0.0, Vec::new());
     let mut unknown_words = 0usize;
     let mut words_total = 0usize;
@@ -324,9 +361,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let seconds = samples.len() as f64 / f64::from(audio.sample_rate);
         let text = text_of(base).ok_or_else(|| format!("{base}: no .txt or .words.tsv"))?;
         let refs = segments(&read_track(Path::new(&format!("{base}.tsv"))).ok_or("reference")?);
-        let (ours, ps5) = tallies
+        let tally = tallies
             .entry((group.to_string(), reference.to_string()))
             .or_default();
+        let score = |t: &mut Tally, track: &PhonemeTrack| -> Result<(), Box<dyn std::error::Error>> {
+            let b = bake(&samples, audio.sample_rate, track, &rig, &options)?;
+            t.add(
+                &boundary_errors(&starts(&refs), &starts(&segments(track))),
+                checks(&b, &refs),
+            );
+            Ok(())
+        };
         let started = Instant::now();
         let cpu0 = thread_cpu_s();
         let result = aligner.align(&samples, audio.sample_rate, &text);
@@ -344,58 +389,63 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         eprintln!("{:.3}\t{:.3}\t{:?}", it.start_s, it.end_s, it.label);
                     }
                 }
-                let b = bake(&samples, audio.sample_rate, &track, &rig, &options)?;
-                ours.add(
-                    &boundary_errors(&starts(&refs), &starts(&segments(&track))),
-                    checks(&b, &refs),
-                );
+                if std::env::var("ALIGN_WRITE").is_ok() {
+                    write_tsv(&format!("{base}.ours.tsv"), &track)?;
+                }
+                if std::env::var("ALIGN_DEBUG_CLOSURE").is_ok() {
+                    eprintln!("{base}:");
+                }
+                score(&mut tally[0], &track)?;
             }
             Err(e) => {
                 eprintln!("{base}: {e}");
-                ours.failed += 1;
+                tally[0].failed += 1;
             }
         }
-        if reference != "pocketsphinx-5.1.1" {
-            if let Some(t) = read_track(Path::new(&format!("{base}.ps5.tsv"))) {
-                let b = bake(&samples, audio.sample_rate, &t, &rig, &options)?;
-                ps5.add(
-                    &boundary_errors(&starts(&refs), &starts(&segments(&t))),
-                    checks(&b, &refs),
-                );
-            } else {
-                ps5.failed += 1;
+        for (k, (_, suffix)) in ALIGNERS.iter().enumerate().skip(1) {
+            if suffix == &"ps5" && reference == "pocketsphinx-5.1.1" {
+                continue;
+            }
+            match read_track(Path::new(&format!("{base}.{suffix}.tsv"))) {
+                Some(t) => score(&mut tally[k], &t)?,
+                // No comparison file: PocketSphinx 5.1.1 failed on the clip (it lacks a word);
+                // the DTW reference is made only for some sets.
+                None if suffix == &"ps5" => tally[k].failed += 1,
+                None => {}
             }
         }
     }
     println!("Boundary error against the reference, and the checks of tests/model_evidence.rs on the aligned bake (paper rig, 1 ms frames), at the reference's phones.\n");
     println!("| group | reference | aligner | median | ≤ 20 ms | ≤ 50 ms | p/b/m closed | labiodental | vowel apex | boundaries |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
-    let mut all: BTreeMap<String, (Tally, Tally)> = BTreeMap::new();
-    for ((group, reference), (ours, ps5)) in &mut tallies {
-        println!("| {group} | {reference} | lipsync::align {}", ours.row());
-        if ps5.clips > 0 || ps5.failed > 0 {
-            println!("| {group} | {reference} | PocketSphinx 5.1.1 {}", ps5.row());
+    let mut all: BTreeMap<String, [Tally; 3]> = BTreeMap::new();
+    for ((group, reference), tally) in &mut tallies {
+        for (k, t) in tally.iter_mut().enumerate() {
+            if k == 0 || t.clips > 0 || t.failed > 0 {
+                println!("| {group} | {reference} | {} {}", ALIGNERS[k].0, t.row());
+            }
         }
-        let (a, b) = all.entry(reference.clone()).or_default();
-        a.errors.extend_from_slice(&ours.errors);
-        b.errors.extend_from_slice(&ps5.errors);
-        a.failed += ours.failed;
-        b.failed += ps5.failed;
-        for (dst, src) in [(&mut a.checks, ours.checks), (&mut b.checks, ps5.checks)] {
-            dst.closure.0 += src.closure.0;
-            dst.closure.1 += src.closure.1;
-            dst.labiodental.0 += src.labiodental.0;
-            dst.labiodental.1 += src.labiodental.1;
-            dst.apex.0 += src.apex.0;
-            dst.apex.1 += src.apex.1;
+        let sum = all.entry(reference.clone()).or_default();
+        for (a, t) in sum.iter_mut().zip(tally.iter()) {
+            a.errors.extend_from_slice(&t.errors);
+            a.failed += t.failed;
+            a.clips += t.clips;
+            let (dst, src) = (&mut a.checks, t.checks);
+            for (d, s) in [
+                (&mut dst.closure, src.closure),
+                (&mut dst.labiodental, src.labiodental),
+                (&mut dst.apex, src.apex),
+            ] {
+                d.0 += s.0;
+                d.1 += s.1;
+            }
         }
-        a.clips += ours.clips;
-        b.clips += ps5.clips;
     }
-    for (reference, (ours, ps5)) in &mut all {
-        println!("| **all** | {reference} | lipsync::align {}", ours.row());
-        if ps5.clips > 0 {
-            println!("| **all** | {reference} | PocketSphinx 5.1.1 {}", ps5.row());
+    for (reference, tally) in &mut all {
+        for (k, t) in tally.iter_mut().enumerate() {
+            if k == 0 || t.clips > 0 {
+                println!("| **all** | {reference} | {} {}", ALIGNERS[k].0, t.row());
+            }
         }
     }
     let mut rt: Vec<f64> = align_s.iter().map(|(_, s, c)| s / c.max(1e-9)).collect();

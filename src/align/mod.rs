@@ -21,7 +21,9 @@
 //! runs a finite-state grammar search over exactly that phone sequence: a dictionary word per
 //! phone (`ph_aa` … `ph_zh`), each text word a JSGF alternative of its pronunciations, an
 //! optional silence (`ph_sil`) between words and at both ends, and no filler insertion. The
-//! search's best path is the alignment; its segments give each phone's frames.
+//! search's best path is the alignment; its segments give each phone's frames. A p, b or m
+//! shorter than 60 ms is then held on past its aligned end up to 60 ms
+//! ([`AlignerConfig::refine_closures`]), so the bake's closure covers the recording's.
 //!
 //! **Model.** The recogniser's ([`crate::recognise::DEBIAN_MODEL_DIR`]): the acoustic model
 //! `en-us/` and the dictionary `cmudict-en-us.dict`, both BSD-2-Clause (Debian
@@ -35,6 +37,8 @@ use crate::formats::{Label, PhonemeTrack, TimedLabel};
 use crate::g2p::{with_stress, G2pError, Pronouncer, Source, WordPronunciation, PHONES};
 use crate::recognise::DEBIAN_MODEL_DIR;
 
+mod refine;
+
 /// Settings of an [`Aligner`].
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
@@ -46,6 +50,11 @@ pub struct AlignerConfig {
     /// Feature frames per second (PocketSphinx's `-frate`): the time resolution of the
     /// boundaries.
     pub frame_rate: u32,
+    /// Lengthen each p, b and m shorter than 60 ms to 60 ms after the search, by holding it
+    /// past its aligned end (taking the time from the phone after it), so that a closure the
+    /// 10 ms frame grid put early still covers the recording's (on by default; `false` gives
+    /// the search's own boundaries). Measured in the README ("From a WAV and its text").
+    pub refine_closures: bool,
 }
 
 impl Default for AlignerConfig {
@@ -54,6 +63,7 @@ impl Default for AlignerConfig {
             model_dir: PathBuf::from(DEBIAN_MODEL_DIR),
             dictionary: None,
             frame_rate: 100,
+            refine_closures: true,
         }
     }
 }
@@ -356,7 +366,7 @@ impl Aligner {
             .map(|&x| (if x.is_finite() { x } else { 0.0 }.clamp(-1.0, 1.0) * 32767.0) as i16)
             .collect();
         let first = self.decode(rate, &grammar, &pcm, frate, words, seconds);
-        match first {
+        let mut aligned = match first {
             // The 5prealpha search sometimes ends outside the grammar's final state and returns
             // nothing (3 % of the espeak-ng evaluation clips at 100 frames/s, fast and slow
             // speech alike); such a clip is decoded again at twice the frame rate, which finds
@@ -375,7 +385,18 @@ impl Aligner {
                 r
             }
             other => other,
+        }?;
+        if self.config.refine_closures {
+            refine::widen_closures(&mut aligned.phones, refine::MIN_CLOSURE_S, refine::LEAD, seconds);
+            for (wi, w) in aligned.words.iter_mut().enumerate() {
+                let mut span = aligned.phones.iter().filter(|p| p.word == wi);
+                if let Some(first) = span.next() {
+                    w.start_s = first.start_s;
+                    w.end_s = span.last().map_or(first.end_s, |p| p.end_s);
+                }
+            }
         }
+        Ok(aligned)
     }
 
     fn decode(

@@ -392,7 +392,7 @@ impl Aligner {
                 let mut span = aligned.phones.iter().filter(|p| p.word == wi);
                 if let Some(first) = span.next() {
                     w.start_s = first.start_s;
-                    w.end_s = span.last().map_or(first.end_s, |p| p.end_s);
+                    w.end_s = span.next_back().map_or(first.end_s, |p| p.end_s);
                 }
             }
         }

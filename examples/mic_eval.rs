@@ -436,6 +436,27 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
             if std::env::var("MIC_EVAL_CLIPS").is_ok() {
                 let (a, _, _) = score(clip, &est).agreement();
                 eprintln!("recogniser {delay} {} {}: {}", clip.set, clip.name, pct(a));
+                // Long clips: agreement per 5 s window (a clock drift shows as a decline).
+                if clip.reference.len() > 1000 {
+                    let windows: Vec<String> = (0..clip.reference.len())
+                        .step_by(500)
+                        .map(|a| {
+                            let b = (a + 500).min(clip.reference.len());
+                            let part = Clip {
+                                set: String::new(),
+                                speaker: String::new(),
+                                name: String::new(),
+                                samples: Vec::new(),
+                                rate: clip.rate,
+                                reference: clip.reference[a..b].to_vec(),
+                                speech: clip.speech[a..b].to_vec(),
+                                bilabials: Vec::new(),
+                            };
+                            pct(score(&part, &est[a..b]).agreement().0)
+                        })
+                        .collect();
+                    eprintln!("  per 5 s: {}", windows.join(", "));
+                }
             }
         }
         let cpu = process_cpu_s() - cpu0;

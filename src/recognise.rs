@@ -356,6 +356,10 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         ("-beam", format!("{:e}", r.beam)),
         ("-pbeam", format!("{:e}", r.beam)),
         ("-backtrace", "no".into()),
+        // The front end's voice-activity detection (5prealpha's default) drops the frames it
+        // takes for silence, so every later phone time of the utterance would come early by
+        // the silence dropped before it (the aligner measured up to 380 ms): keep every frame.
+        ("-remove_silence", "no".into()),
     ]
 }
 
@@ -377,18 +381,25 @@ struct DecoderThread {
     config: RecogniserConfig,
 }
 
-/// The speech phones of `segs`, on the audio clock from `offset_s`: silence and the model's
-/// noise phones (`SIL`, `+NSN+` …) are pauses.
+/// The speech phones of `segs`, the segmentation of an utterance that began at `offset_s` on
+/// the audio clock: silence and the model's noise phones (`SIL`, `+NSN+` …) are pauses.
+///
+/// Frames are counted from the utterance's first segment, which always starts at its first
+/// frame: Debian's 5prealpha allphone search does not restart its frame count with an
+/// utterance (the second utterance's first frame is numbered after the first's last), which
+/// put every phone after the first utterance restart late by the whole of the audio before it.
 fn phones_of(segs: &[Segment], offset_s: f64, out: &mut Vec<Phone>) {
     out.clear();
+    let first = segs.first().map_or(0, |s| s.start);
     for s in segs {
-        if s.phone == "SIL" || s.phone.starts_with('+') || s.end < s.start {
+        let (start, end) = (s.start - first, s.end - first);
+        if s.phone == "SIL" || s.phone.starts_with('+') || end < start {
             continue;
         }
         out.push(Phone {
             symbol: s.phone.clone(),
-            start_s: offset_s + f64::from(s.start) * 0.01,
-            end_s: offset_s + f64::from(s.end + 1) * 0.01,
+            start_s: offset_s + f64::from(start) * 0.01,
+            end_s: offset_s + f64::from(end + 1) * 0.01,
         });
     }
 }

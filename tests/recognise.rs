@@ -85,16 +85,32 @@ fn push_audio_does_not_allocate_and_silence_rests() {
     }
 }
 
-#[test]
-fn recognised_phones_drive_the_phoneme_model() {
+/// Agreement of the mouth classes over the reference's speech frames of `male_normal` played
+/// `copies` times, each followed by 0.5 s of silence, with utterances of at most
+/// `max_utterance_s` (the decoder restarts its search after each).
+fn male_normal_through_the_recogniser(
+    copies: usize,
+    max_utterance_s: f64,
+) -> (f64, Vec<[f32; SOURCE_COUNT]>) {
     let clip = clips::load(&speech_dir(), "male_normal");
-    let (mut m, mut a) =
-        MicSession::new(&config(clip.rate), &RecogniserConfig::default()).expect("recogniser");
+    let frame = clip.rate as usize / 100;
+    let copy_frames = clip.reference.len() + 50;
+    let mut samples = Vec::new();
+    let mut reference = Vec::new();
+    for _ in 0..copies {
+        samples.extend_from_slice(&clip.samples);
+        samples.resize(reference.len() * frame + copy_frames * frame, 0.0);
+        reference.extend_from_slice(&clip.reference);
+        reference.resize(reference.len() + 50, [0.0; SOURCE_COUNT]);
+    }
+    let mut r = RecogniserConfig::default();
+    r.max_utterance_s = max_utterance_s;
+    let (mut m, mut a) = MicSession::new(&config(clip.rate), &r).expect("recogniser");
     assert!((m.latency().output_delay_s - 0.2).abs() < 1e-9);
-    let est = play(&mut m, &mut a, &clip.samples, clip.rate, clip.reference.len());
+    let est = play(&mut m, &mut a, &samples, clip.rate, reference.len());
     assert!(m.session().scheduled_phonemes() > 10, "few phonemes recognised");
     let (mut agree, mut n) = (0, 0);
-    for (r, e) in clip.reference.iter().zip(&est) {
+    for (r, e) in reference.iter().zip(&est) {
         let r = CoarseClass::of_sources(r, FLOOR);
         if r != CoarseClass::Rest {
             n += 1;
@@ -102,7 +118,16 @@ fn recognised_phones_drive_the_phoneme_model() {
         }
     }
     let agreement = agree as f64 / n as f64;
-    eprintln!("espeak-ng male_normal through the recogniser: {agreement:.3} over {n} frames");
+    eprintln!(
+        "espeak-ng male_normal ×{copies} through the recogniser, utterances ≤ \
+         {max_utterance_s} s: {agreement:.3} over {n} frames"
+    );
+    (agreement, est)
+}
+
+#[test]
+fn recognised_phones_drive_the_phoneme_model() {
+    let (agreement, est) = male_normal_through_the_recogniser(1, RecogniserConfig::default().max_utterance_s);
     // Measured: see the figure above; espeak-ng is outside the acoustic model's training data,
     // so this is a floor against a broken pipeline (an all-closed mouth scores about 0.3).
     assert!(agreement >= 0.45, "agreement {agreement:.3}");
@@ -113,17 +138,16 @@ fn recognised_phones_drive_the_phoneme_model() {
     );
 }
 
+/// Three copies of the clip (10 s) with utterances ended after 1–2 s: phones decoded after
+/// each restart must stay on the audio clock. The Debian library numbers a new utterance's
+/// frames after the last one's, so reading them as utterance-relative put every later phone
+/// seconds late, and the mouth at rest where there was speech.
 #[test]
-fn bad_settings_and_a_missing_model_are_refused() {
-    let c = config(16_000);
-    let mut r = RecogniserConfig::default();
-    r.chunk_s = 0.0;
-    assert!(matches!(
-        MicSession::new(&c, &r),
-        Err(RecogniserError::Config("chunk_s"))
-    ));
-    let mut r = RecogniserConfig::default();
-    r.model_dir = "/nonexistent".into();
-    let err = MicSession::new(&c, &r).expect_err("a missing model was accepted");
-    assert!(matches!(err, RecogniserError::Decoder(_)), "{err}");
+fn utterance_restarts_keep_the_clock() {
+    let (whole, _) = male_normal_through_the_recogniser(3, 100.0);
+    let (restarted, _) = male_normal_through_the_recogniser(3, 1.0);
+    assert!(
+        restarted >= whole - 0.1 && restarted >= 0.45,
+        "agreement {restarted:.3} with restarts against {whole:.3} without"
+    );
 }

@@ -337,10 +337,16 @@ fn main() {
     let mut clips: Vec<(Clip, String)> = Vec::new();
     // MIC_EVAL_ONLY=SUBSTRING: only the clips whose name holds it (quick looks).
     let only = std::env::var("MIC_EVAL_ONLY").unwrap_or_default();
+    // MIC_EVAL_SETS=dev,espeak-ng: only these sets (tuning runs look at dev only).
+    let sets: Vec<String> = std::env::var("MIC_EVAL_SETS")
+        .unwrap_or_else(|_| "dev,heldout,espeak-ng".into())
+        .split(',')
+        .map(str::to_string)
+        .collect();
     for line in manifest.lines() {
         let f: Vec<&str> = line.split('\t').collect();
         if let [set, speaker, name, labels] = f[..] {
-            if !name.contains(&only) {
+            if !name.contains(&only) || !sets.iter().any(|s| s == set) {
                 continue;
             }
             let clip = load(&dir.join(set), set, speaker, name);
@@ -348,7 +354,10 @@ fn main() {
         }
     }
     let speech = root.join("tests/data/speech");
-    for (voice, tests, _) in lipsync_testkit::clips::VOICES {
+    for (voice, tests, _) in lipsync_testkit::clips::VOICES
+        .iter()
+        .filter(|_| sets.iter().any(|s| s == "espeak-ng"))
+    {
         for t in tests.iter().filter(|t| t.contains(&only)) {
             clips.push((load(&speech, "espeak-ng", voice, t), "espeak-ng events".into()));
         }
@@ -414,16 +423,10 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
         let cpu0 = process_cpu_s();
         for (clip, labels) in clips {
             let rc = {
-                let mut r = RecogniserConfig::default();
+                let mut r = recogniser_config();
                 r.output_delay_s = delay;
                 if let Some(b) = beam {
                     r.beam = b;
-                }
-                if let Some(u) = std::env::var("MIC_EVAL_MAX_UTT")
-                    .ok()
-                    .and_then(|u| u.parse().ok())
-                {
-                    r.max_utterance_s = u;
                 }
                 r
             };
@@ -478,11 +481,62 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
     cost_at_48k(clips);
 }
 
+/// The recogniser's defaults with the tuning overrides of the environment (`MIC_EVAL_MAX_UTT`,
+/// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_LW`).
+#[cfg(feature = "pocketsphinx")]
+fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
+    fn var<T: std::str::FromStr>(k: &str) -> Option<T> {
+        std::env::var(k).ok().and_then(|v| v.parse().ok())
+    }
+    let mut r = lipsync::recognise::RecogniserConfig::default();
+    if let Some(u) = var("MIC_EVAL_MAX_UTT") {
+        r.max_utterance_s = u;
+    }
+    if let Some(d) = var("MIC_EVAL_DS") {
+        r.frame_downsampling = d;
+    }
+    if let Some(t) = var("MIC_EVAL_TOPN") {
+        r.top_gaussians = t;
+    }
+    if let Some(m) = var("MIC_EVAL_MAXHMMPF") {
+        r.max_hmms_per_frame = m;
+    }
+    if let Some(w) = var("MIC_EVAL_LW") {
+        r.phone_lm_weight = w;
+    }
+    r
+}
+
+/// CPU seconds the recogniser's decoder thread (named `lipsync-recogniser`, which Linux cuts to
+/// 15 bytes) has used, from
+/// `/proc/self/task/*/schedstat` (nanoseconds on a CPU); None when it is not found.
+#[cfg(feature = "pocketsphinx")]
+fn decoder_thread_cpu_s() -> Option<f64> {
+    for task in std::fs::read_dir("/proc/self/task").ok()?.flatten() {
+        let comm = std::fs::read_to_string(task.path().join("comm")).unwrap_or_default();
+        if "lipsync-recogniser".starts_with(comm.trim()) && !comm.trim().is_empty() {
+            let stat = std::fs::read_to_string(task.path().join("schedstat")).ok()?;
+            let ns: f64 = stat.split_whitespace().next()?.parse().ok()?;
+            return Some(ns * 1e-9);
+        }
+    }
+    None
+}
+
+/// CPU seconds the calling thread has used (`/proc/thread-self/schedstat`).
+#[cfg(feature = "pocketsphinx")]
+fn this_thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(0.0, |ns| ns * 1e-9)
+}
+
 /// Whole-mode CPU at 48 kHz: the longest clip upsampled ×3 (linear), played block by block;
 /// the game-thread time (drain, analysis, sampling at 100 fps) plus the decoder thread's.
 #[cfg(feature = "pocketsphinx")]
 fn cost_at_48k(clips: &[(Clip, String)]) {
-    use lipsync::recognise::{MicSession, RecogniserConfig};
+    use lipsync::recognise::MicSession;
     let Some((clip, _)) = clips
         .iter()
         .filter(|(c, _)| c.rate == 16_000)
@@ -499,8 +553,10 @@ fn cost_at_48k(clips: &[(Clip, String)]) {
     }
     let rate = 48_000u32;
     let cpu0 = process_cpu_s();
+    let load0 = this_thread_cpu_s();
     let (mut m, mut a) =
-        MicSession::new(&config(rate, Mode::Phonemes), &RecogniserConfig::default()).expect("recogniser");
+        MicSession::new(&config(rate, Mode::Phonemes), &recogniser_config()).expect("recogniser");
+    let load_s = this_thread_cpu_s() - load0;
     let mut out = vec![0.0f32; m.channel_count()];
     let mut game = 0.0;
     let mut pushed = 0u64;
@@ -521,14 +577,17 @@ fn cost_at_48k(clips: &[(Clip, String)]) {
     }
     let audio_s = up.len() as f64 / f64::from(rate);
     let decoder = m.decoding_busy_s();
+    let decoder_cpu = decoder_thread_cpu_s().unwrap_or(f64::NAN);
     drop((m, a));
     let cpu = process_cpu_s() - cpu0;
     println!(
-        "\ncost at 48 kHz ({} upsampled, {audio_s:.1} s): process CPU (all threads, model load included) {:.2} % of one core; wall time busy: decoder thread {:.2} %, game thread (drain, analysis, 100 fps sampling) {:.2} % (wall times include waiting for a core on a loaded machine)",
+        "\ncost at 48 kHz ({} upsampled, {audio_s:.1} s): decoder thread CPU {:.2} % of one core (after the model load); game thread (drain, analysis, 100 fps sampling) {:.2} % (wall time busy); model load {:.0} ms CPU; process CPU, all threads, load included, {:.2} %; decoder wall time busy {:.2} %",
         clip.name,
+        100.0 * decoder_cpu / audio_s,
+        100.0 * game / audio_s,
+        1e3 * load_s,
         100.0 * cpu / audio_s,
         100.0 * decoder / audio_s,
-        100.0 * game / audio_s,
     );
 }
 

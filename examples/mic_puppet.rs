@@ -1,16 +1,22 @@
-//! Microphone puppet: the audio-only mode (no phonemes) drives a mouth from a live input device
-//! or a WAV file played in real time, drawn in the terminal, with the mode's delay shown.
+//! Microphone puppet: a mouth driven from a live input device or a WAV file played in real time,
+//! without phonemes, drawn in the terminal, with the mode's delay shown. Built with the
+//! `pocketsphinx` feature it uses the recogniser ([`lipsync::recognise::MicSession`]:
+//! PocketSphinx's phones into the phoneme-driven model, 200 ms behind); without it, or with
+//! `--classifier`, the audio-only classifier (`Mode::AudioOnly`).
 //!
-//! Run (Linux: Debian `libasound2-dev`):
+//! Run (Linux: Debian `libasound2-dev`; for the recogniser also `libpocketsphinx-dev` and
+//! `pocketsphinx-en-us`):
 //!
 //! ```sh
 //! cargo run --release --features cpal --example mic_puppet                      # default input device
 //! cargo run --release --features cpal --example mic_puppet -- --device null --seconds 2   # ALSA's null device, headless
 //! cargo run --release --features cpal --example mic_puppet -- --input tests/data/speech/female_normal.wav
+//! cargo run --release --features cpal,pocketsphinx --example mic_puppet -- --input .cache/human_speech/labelled/dev/librivox_0870.wav
 //! ```
 //!
-//! The audio callback only pushes into the session's wait-free ring (`AudioInput::push_audio`);
-//! the main thread samples the session at 60 fps, `delay` behind the audio clock.
+//! The audio callback only pushes into the session's wait-free rings (`AudioInput::push_audio`,
+//! or `MicAudio::push_audio`, which also feeds the decoder thread); the main thread samples the
+//! session at 60 fps, `delay` behind the audio clock.
 
 use std::error::Error;
 use std::io::{IsTerminal, Write};
@@ -37,6 +43,77 @@ struct Args {
     /// Stop after this many seconds.
     #[arg(long)]
     seconds: Option<f64>,
+    /// Use the audio-only classifier even when the recogniser is built in.
+    #[arg(long)]
+    classifier: bool,
+}
+
+/// The mouth's source: the classifier's session, or the recogniser's.
+enum Mouth {
+    Classifier(Session),
+    #[cfg(feature = "pocketsphinx")]
+    Recogniser(lipsync::recognise::MicSession),
+}
+
+/// The audio thread's half of either.
+enum Feed {
+    Classifier(lipsync::stream::AudioInput),
+    #[cfg(feature = "pocketsphinx")]
+    Recogniser(lipsync::recognise::MicAudio),
+}
+
+impl Feed {
+    /// Wait-free, no allocation: the rings' pushes.
+    fn push_audio(&mut self, interleaved: &[f32]) {
+        match self {
+            Feed::Classifier(a) => {
+                // What does not fit is dropped and counted by the session.
+                let _ = a.push_audio(interleaved);
+            }
+            #[cfg(feature = "pocketsphinx")]
+            Feed::Recogniser(a) => a.push_audio(interleaved),
+        }
+    }
+}
+
+impl Mouth {
+    fn new(config: &SessionConfig, classifier: bool) -> Result<(Mouth, Feed, &'static str), Box<dyn Error>> {
+        #[cfg(feature = "pocketsphinx")]
+        if !classifier {
+            let mut c = config.clone();
+            c.mode = lipsync::stream::Mode::Phonemes;
+            let (m, a) =
+                lipsync::recognise::MicSession::new(&c, &lipsync::recognise::RecogniserConfig::default())?;
+            return Ok((Mouth::Recogniser(m), Feed::Recogniser(a), "recogniser"));
+        }
+        let _ = classifier;
+        let (s, a) = Session::new(config)?;
+        Ok((Mouth::Classifier(s), Feed::Classifier(a), "classifier"))
+    }
+
+    fn session(&self) -> &Session {
+        match self {
+            Mouth::Classifier(s) => s,
+            #[cfg(feature = "pocketsphinx")]
+            Mouth::Recogniser(m) => m.session(),
+        }
+    }
+
+    fn update(&mut self) {
+        match self {
+            Mouth::Classifier(s) => s.update(),
+            #[cfg(feature = "pocketsphinx")]
+            Mouth::Recogniser(m) => m.update(),
+        }
+    }
+
+    fn sample(&mut self, t: f64, out: &mut [f32]) -> Result<usize, lipsync::stream::SampleError> {
+        match self {
+            Mouth::Classifier(s) => s.sample(t, out),
+            #[cfg(feature = "pocketsphinx")]
+            Mouth::Recogniser(m) => m.sample(t, out),
+        }
+    }
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -128,8 +205,9 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
             None
         }
     };
-    let (mut session, audio) = Session::new(&config)?;
-    let delay = session.latency().output_delay_s;
+    let (mut mouth, audio, path) = Mouth::new(&config, args.classifier)?;
+    // Both sessions declare their delay (the recogniser's phones arrive behind the audio).
+    let delay = mouth.session().latency().output_delay_s;
     let stop = Arc::new(AtomicBool::new(false));
 
     // The audio thread: a device callback, or a file player paced to the wall clock.
@@ -175,7 +253,7 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
     if tty {
         print!("{}", "\n".repeat(7));
     }
-    let mut weights = vec![0.0f32; session.channel_count()];
+    let mut weights = vec![0.0f32; mouth.session().channel_count()];
     let start = Instant::now();
     let mut frames = 0u64;
     let mut open_frames = 0u64;
@@ -185,15 +263,15 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
             break;
         }
         if let Some(p) = &player {
-            if p.is_finished() && wall > 0.5 + session.analysed_s() {
+            if p.is_finished() && wall > 0.5 + mouth.session().analysed_s() {
                 break;
             }
         }
         // Sample the newest time whose estimate exists: the audio clock minus the delay.
-        session.update();
-        let t = (session.analysed_s() - delay).max(0.0);
-        session.sample(t, &mut weights)?;
-        let src = session.last_sources();
+        mouth.update();
+        let t = (mouth.session().analysed_s() - delay).max(0.0);
+        mouth.sample(t, &mut weights)?;
+        let src = mouth.session().last_sources();
         let opening = src[Viseme::COUNT];
         let spread = src[Viseme::Iee.index()] + src[Viseme::Ehh.index()];
         let round = src[Viseme::Uuu.index()] + src[Viseme::Ohh.index()];
@@ -208,9 +286,10 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
     if let Some(p) = player {
         let _ = p.join();
     }
+    let session = mouth.session();
     let c = session.counters();
     println!(
-        "mic_puppet: {:.2} s of audio analysed at {} Hz, {frames} frames drawn ({open_frames} open), delay {:.0} ms, {} frames dropped",
+        "mic_puppet ({path}): {:.2} s of audio analysed at {} Hz, {frames} frames drawn ({open_frames} open), delay {:.0} ms, {} frames dropped",
         session.analysed_s(),
         config.sample_rate,
         delay * 1000.0,

@@ -62,6 +62,15 @@ pub struct RecogniserConfig {
     /// search of the Debian library scores the phone LM for every active phone pair, so the
     /// beam decides the cost.
     pub beam: f64,
+    /// Compute the acoustic scores of every `frame_downsampling`-th frame only and reuse them
+    /// in between (PocketSphinx's `-ds`): 2 halves the Gaussian evaluation.
+    pub frame_downsampling: u32,
+    /// Gaussians per codebook scored in full (PocketSphinx's `-topn`, 4 by default): fewer is
+    /// cheaper.
+    pub top_gaussians: u32,
+    /// At most this many phone models active per frame (PocketSphinx's `-maxhmmpf`; the
+    /// library's default is 30000, which the allphone search of a 42-phone set never reaches).
+    pub max_hmms_per_frame: u32,
     /// Audio decoded per step, seconds (the decoder thread's period).
     pub chunk_s: f64,
     /// The declared output delay: sample this far behind the newest audio.
@@ -79,6 +88,9 @@ impl Default for RecogniserConfig {
             model_dir: PathBuf::from(DEBIAN_MODEL_DIR),
             phone_lm_weight: 2.0,
             beam: 1e-20,
+            frame_downsampling: 1,
+            top_gaussians: 4,
+            max_hmms_per_frame: 30_000,
             chunk_s: 0.1,
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
@@ -212,12 +224,24 @@ impl MicSession {
         if !(r.max_utterance_s >= 1.0 && r.pause_s > 0.0) {
             return Err(RecogniserError::Config("max_utterance_s"));
         }
+        if !(1..=4).contains(&r.frame_downsampling) {
+            return Err(RecogniserError::Config("frame_downsampling"));
+        }
+        if !(1..=64).contains(&r.top_gaussians) {
+            return Err(RecogniserError::Config("top_gaussians"));
+        }
+        if r.max_hmms_per_frame < 10 {
+            return Err(RecogniserError::Config("max_hmms_per_frame"));
+        }
         let mut config = session.clone();
         config.mode = Mode::Phonemes;
         config.alphabet = Some(Alphabet::Arpabet);
         config.unknown_symbols = UnknownPolicy::Rest;
         let rate = config.sample_rate;
-        let (s, audio) = Session::new(&config).map_err(RecogniserError::Session)?;
+        let (mut s, audio) = Session::new(&config).map_err(RecogniserError::Session)?;
+        // The phones arrive behind the audio: the session itself declares the delay, so a
+        // caller that only sees the `Session` (the C ABI) samples far enough behind.
+        s.declare_output_delay(r.output_delay_s);
         let args = decoder_args(r, rate);
         let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
         let decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;
@@ -255,11 +279,10 @@ impl MicSession {
         ))
     }
 
-    /// The session's delays, with the recogniser's declared `output_delay_s`.
+    /// The session's delays, with the recogniser's declared `output_delay_s` (the same as
+    /// `session().latency()`).
     pub fn latency(&self) -> Latency {
-        let mut l = self.session.latency();
-        l.output_delay_s = self.config.output_delay_s;
-        l
+        self.session.latency()
     }
 
     /// The underlying phoneme-mode session.
@@ -356,6 +379,9 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         ("-beam", format!("{:e}", r.beam)),
         ("-pbeam", format!("{:e}", r.beam)),
         ("-backtrace", "no".into()),
+        ("-ds", r.frame_downsampling.to_string()),
+        ("-topn", r.top_gaussians.to_string()),
+        ("-maxhmmpf", r.max_hmms_per_frame.to_string()),
         // The front end's voice-activity detection (5prealpha's default) drops the frames it
         // takes for silence, so every later phone time of the utterance would come early by
         // the silence dropped before it (the aligner measured up to 380 ms): keep every frame.

@@ -107,6 +107,8 @@ fn male_normal_through_the_recogniser(
     r.max_utterance_s = max_utterance_s;
     let (mut m, mut a) = MicSession::new(&config(clip.rate), &r).expect("recogniser");
     assert!((m.latency().output_delay_s - 0.2).abs() < 1e-9);
+    // The session itself declares it (what the C ABI reports).
+    assert!((m.session().latency().output_delay_s - 0.2).abs() < 1e-9);
     let est = play(&mut m, &mut a, &samples, clip.rate, reference.len());
     assert!(m.session().scheduled_phonemes() > 10, "few phonemes recognised");
     let (mut agree, mut n) = (0, 0);

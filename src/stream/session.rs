@@ -339,6 +339,13 @@ impl Session {
         self.latency
     }
 
+    /// Declares the delay of a phoneme source that lags the audio (the microphone
+    /// recogniser's): [`Session::latency`] then reports it as `output_delay_s`.
+    #[cfg(feature = "pocketsphinx")]
+    pub(crate) fn declare_output_delay(&mut self, output_delay_s: f64) {
+        self.latency.output_delay_s = output_delay_s;
+    }
+
     /// Audio frames analysed so far.
     pub fn analysed_frames(&self) -> u64 {
         self.engine.samples_seen()

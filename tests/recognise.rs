@@ -153,3 +153,24 @@ fn utterance_restarts_keep_the_clock() {
         "agreement {restarted:.3} with restarts against {whole:.3} without"
     );
 }
+
+#[test]
+fn bad_settings_and_a_missing_model_are_refused() {
+    let c = config(16_000);
+    let mut r = RecogniserConfig::default();
+    r.chunk_s = 0.0;
+    assert!(matches!(
+        MicSession::new(&c, &r),
+        Err(RecogniserError::Config("chunk_s"))
+    ));
+    let mut r = RecogniserConfig::default();
+    r.frame_downsampling = 0;
+    assert!(matches!(
+        MicSession::new(&c, &r),
+        Err(RecogniserError::Config("frame_downsampling"))
+    ));
+    let mut r = RecogniserConfig::default();
+    r.model_dir = "/nonexistent".into();
+    let err = MicSession::new(&c, &r).expect_err("a missing model was accepted");
+    assert!(matches!(err, RecogniserError::Decoder(_)), "{err}");
+}

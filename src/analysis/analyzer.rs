@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use super::filters::{DcBlocker, LowPass4};
+use super::filters::PitchFilters;
 use super::pitch::PeriodDetector;
 use super::profile::ProfileError;
 use super::stats::{RunningStats, StatsConfig, StatsSnapshot};
@@ -213,8 +213,7 @@ pub struct Analyzer {
     next_frame: u64,
     next_emit: u64,
     last_bad: Option<u64>,
-    dc: DcBlocker,
-    lowpass: LowPass4,
+    filters: PitchFilters,
     decimate_phase: usize,
     /// The DC-blocked input of the current window (a ring; `window_pos` is the oldest slot).
     /// Its sum of squares is taken fresh for each frame, so no rounding accumulates.
@@ -266,8 +265,7 @@ impl Analyzer {
             next_frame: 0,
             next_emit: 0,
             last_bad: None,
-            dc: DcBlocker::new(rate as f32),
-            lowpass: LowPass4::new(rate as f32, PITCH_LOWPASS_HZ),
+            filters: PitchFilters::new(rate as f32, PITCH_LOWPASS_HZ),
             decimate_phase: 0,
             window_ring: vec![0.0; 2 * half_window as usize],
             window_pos: 0,
@@ -289,8 +287,7 @@ impl Analyzer {
         self.next_frame = 0;
         self.next_emit = 2 * self.half_window - 1;
         self.last_bad = None;
-        self.dc.reset();
-        self.lowpass.reset();
+        self.filters.reset();
         self.decimate_phase = 0;
         self.window_ring.fill(0.0);
         self.window_pos = 0;
@@ -317,8 +314,7 @@ impl Analyzer {
         self.next_frame = other.next_frame;
         self.next_emit = other.next_emit;
         self.last_bad = other.last_bad;
-        self.dc = other.dc;
-        self.lowpass = other.lowpass;
+        self.filters = other.filters;
         self.decimate_phase = other.decimate_phase;
         if self.window_ring.len() == other.window_ring.len()
             && self.pitch_ring.len() == other.pitch_ring.len()
@@ -436,16 +432,23 @@ impl Analyzer {
     /// Filters `run` (which emits no frame before its last sample) into the window and pitch
     /// rings. Filter state lives in locals for the run and is flushed of denormals once at
     /// its end.
+    ///
+    /// Each loop does one thing, over stages of at most [`STAGE`] samples: [`sanitize`]
+    /// cleans the input (it vectorises), [`PitchFilters::process_into`] runs the DC blocker
+    /// into the window ring and the low-pass into a stage buffer, and every `decimation`-th
+    /// low-passed sample goes to the pitch ring. The arithmetic per sample is the per-sample
+    /// filters', so the frames are bit-identical to filtering one sample at a time.
     fn filter_run(&mut self, run: &[f32]) {
-        let mut dc = self.dc;
-        let mut lowpass = self.lowpass;
-        let decimation = self.decimation;
+        let mut filters = self.filters;
+        let decimation = self.decimation.max(1);
         let mut phase = self.decimate_phase;
         let mut pitch_pos = self.pitch_pos;
         let mut window_pos = self.window_pos;
         let mut last_bad = None;
         let pitch = self.pitch_ring.as_mut_slice();
         let window = self.window_ring.as_mut_slice();
+        let mut clean = [0.0f32; STAGE];
+        let mut low = [0.0f32; STAGE];
         let mut done = 0;
         let mut rest = run;
         while !rest.is_empty() {
@@ -454,46 +457,38 @@ impl Analyzer {
                 window_pos = 0;
             }
             let slots = window.get_mut(window_pos..).unwrap_or_default();
-            if slots.is_empty() {
+            let n = slots.len().min(rest.len()).min(STAGE);
+            if n == 0 {
                 break;
             }
-            let n = slots.len().min(rest.len());
             let (chunk, later) = rest.split_at(n);
-            for (i, (slot, &raw)) in slots.iter_mut().zip(chunk).enumerate() {
-                let finite = raw.is_finite();
-                if !finite {
-                    last_bad = Some(done + i);
+            let (Some(slots), Some(clean), Some(low)) =
+                (slots.get_mut(..n), clean.get_mut(..n), low.get_mut(..n))
+            else {
+                break;
+            };
+            if let Some(i) = sanitize(chunk, clean) {
+                last_bad = Some(done + i);
+            }
+            filters.process_into(clean, slots, low);
+            // The kept samples: the first at the phase's next zero, then every `decimation`th.
+            let lead = (decimation - phase) % decimation;
+            for &y in low.get(lead..).unwrap_or_default().iter().step_by(decimation) {
+                if let Some(p) = pitch.get_mut(pitch_pos) {
+                    *p = y;
                 }
-                let x = if finite && raw.abs() >= INPUT_FLUSH {
-                    raw.clamp(-8.0, 8.0)
-                } else {
-                    0.0
-                };
-                let y = dc.process(x);
-                *slot = y;
-                let lp = lowpass.process(y);
-                if phase == 0 {
-                    if let Some(p) = pitch.get_mut(pitch_pos) {
-                        *p = lp;
-                    }
-                    pitch_pos += 1;
-                    if pitch_pos >= pitch.len() {
-                        pitch_pos = 0;
-                    }
-                }
-                phase += 1;
-                if phase >= decimation {
-                    phase = 0;
+                pitch_pos += 1;
+                if pitch_pos >= pitch.len() {
+                    pitch_pos = 0;
                 }
             }
+            phase = (phase + n) % decimation;
             done += n;
             window_pos += n;
             rest = later;
         }
-        dc.flush_denormals();
-        lowpass.flush_denormals();
-        self.dc = dc;
-        self.lowpass = lowpass;
+        filters.flush_denormals();
+        self.filters = filters;
         self.decimate_phase = phase;
         self.pitch_pos = pitch_pos;
         self.window_pos = window_pos;
@@ -548,6 +543,29 @@ impl Analyzer {
             valid,
             stats: self.stats.snapshot(),
         }
+    }
+}
+
+/// Copies `input` into `out` as the filters take it: NaN and ±∞ become 0 (so do values below
+/// [`INPUT_FLUSH`], which would go denormal), the rest is clamped to ±8. Returns the index of
+/// the last non-finite sample, if any. Branch-free, so it vectorises.
+fn sanitize(input: &[f32], out: &mut [f32]) -> Option<usize> {
+    let mut any_bad = false;
+    for (o, &raw) in out.iter_mut().zip(input) {
+        let magnitude = raw.abs();
+        // False for NaN as well as for ±∞.
+        let finite = magnitude < f32::INFINITY;
+        any_bad |= !finite;
+        *o = if finite && magnitude >= INPUT_FLUSH {
+            raw.clamp(-8.0, 8.0)
+        } else {
+            0.0
+        };
+    }
+    if any_bad {
+        input.iter().rposition(|x| !x.is_finite())
+    } else {
+        None
     }
 }
 

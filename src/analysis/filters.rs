@@ -37,7 +37,8 @@ impl DcBlocker {
         }
     }
 
-    #[inline(always)]
+    /// One sample: the reference [`PitchFilters::process_into`] is tested against.
+    #[cfg(test)]
     pub(crate) fn process(&mut self, x: f32) -> f32 {
         // The recursive term last: the loop-carried chain is one multiply and one add.
         let y = (x - self.x1) + self.r * self.y1;
@@ -90,7 +91,7 @@ impl Biquad {
         }
     }
 
-    #[inline(always)]
+    #[cfg(test)]
     fn process(&mut self, x: f32) -> f32 {
         // Everything but `a1·y1` is known a sample early, so the loop-carried chain is one
         // multiply and one subtract.
@@ -136,7 +137,8 @@ impl LowPass4 {
         }
     }
 
-    #[inline(always)]
+    /// One sample: the reference [`PitchFilters::process_into`] is tested against.
+    #[cfg(test)]
     pub(crate) fn process(&mut self, x: f32) -> f32 {
         let [a, b] = &mut self.stages;
         b.process(a.process(x))
@@ -153,6 +155,103 @@ impl LowPass4 {
         for s in &mut self.stages {
             s.reset();
         }
+    }
+}
+
+/// The DC blocker followed by the low-pass, run over blocks: the analyzer's whole filter
+/// chain. Its output is bit-identical to calling [`DcBlocker::process`] and
+/// [`LowPass4::process`] per sample; it is faster because a cascade of direct-form-I stages
+/// shares its state (each stage's input history is the previous stage's output history), so
+/// the loop carries 7 values instead of 11, and the loop is unrolled by two so that the
+/// history shifts are register renames instead of moves.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PitchFilters {
+    pub(crate) dc: DcBlocker,
+    pub(crate) lowpass: LowPass4,
+}
+
+impl PitchFilters {
+    pub(crate) fn new(sample_rate: f32, cutoff_hz: f32) -> Self {
+        Self {
+            dc: DcBlocker::new(sample_rate),
+            lowpass: LowPass4::new(sample_rate, cutoff_hz),
+        }
+    }
+
+    /// Filters `input` into `dc_out` (the DC-blocked input) and `lp_out` (that, low-passed),
+    /// sample for sample, over the shortest of the three. Never allocates.
+    pub(crate) fn process_into(&mut self, input: &[f32], dc_out: &mut [f32], lp_out: &mut [f32]) {
+        let r = self.dc.r;
+        let [p, q] = self.lowpass.stages;
+        // The shared history: the raw input, the DC output (= first biquad's input), the first
+        // biquad's output (= second biquad's input) and the second biquad's output.
+        let mut raw1 = self.dc.x1;
+        let (mut d1, mut d2) = (p.x1, p.x2);
+        let (mut e1, mut e2) = (p.y1, p.y2);
+        let (mut f1, mut f2) = (q.y1, q.y2);
+        // One sample through the chain, in exactly the operations (and order) of the
+        // per-sample `process` methods.
+        macro_rules! step {
+            ($x:expr, $raw1:ident, $d1:ident, $d2:ident, $e1:ident, $e2:ident, $f1:ident, $f2:ident) => {{
+                let x = $x;
+                let d = (x - $raw1) + r * $d1;
+                let t = p.b0 * d + p.b1 * $d1 + p.b2 * $d2 - p.a2 * $e2;
+                let e = t - p.a1 * $e1;
+                let u = q.b0 * e + q.b1 * $e1 + q.b2 * $e2 - q.a2 * $f2;
+                let f = u - q.a1 * $f1;
+                $raw1 = x;
+                $d2 = $d1;
+                $d1 = d;
+                $e2 = $e1;
+                $e1 = e;
+                $f2 = $f1;
+                $f1 = f;
+                (d, f)
+            }};
+        }
+        let n = input.len().min(dc_out.len()).min(lp_out.len());
+        let (Some(input), Some(dc_out), Some(lp_out)) =
+            (input.get(..n), dc_out.get_mut(..n), lp_out.get_mut(..n))
+        else {
+            return;
+        };
+        let pairs = input.chunks_exact(2);
+        let tail = pairs.remainder();
+        let mut dc_pairs = dc_out.chunks_exact_mut(2);
+        let mut lp_pairs = lp_out.chunks_exact_mut(2);
+        for ((x, dp), lp) in pairs.zip(&mut dc_pairs).zip(&mut lp_pairs) {
+            if let ([xa, xb], [da, db], [la, lb]) = (x, dp, lp) {
+                let (d, f) = step!(*xa, raw1, d1, d2, e1, e2, f1, f2);
+                *da = d;
+                *la = f;
+                let (d, f) = step!(*xb, raw1, d1, d2, e1, e2, f1, f2);
+                *db = d;
+                *lb = f;
+            }
+        }
+        let dc_tail = dc_pairs.into_remainder();
+        let lp_tail = lp_pairs.into_remainder();
+        for ((&x, dt), lt) in tail.iter().zip(dc_tail).zip(lp_tail) {
+            let (d, f) = step!(x, raw1, d1, d2, e1, e2, f1, f2);
+            *dt = d;
+            *lt = f;
+        }
+        self.dc.x1 = raw1;
+        self.dc.y1 = d1;
+        let [sp, sq] = &mut self.lowpass.stages;
+        (sp.x1, sp.x2, sp.y1, sp.y2) = (d1, d2, e1, e2);
+        (sq.x1, sq.x2, sq.y1, sq.y2) = (e1, e2, f1, f2);
+    }
+
+    /// Zeroes state that has decayed below the denormal guard.
+    pub(crate) fn flush_denormals(&mut self) {
+        self.dc.flush_denormals();
+        self.lowpass.flush_denormals();
+    }
+
+    pub(crate) fn reset(&mut self) {
+        self.dc.reset();
+        self.lowpass.reset();
     }
 }
 
@@ -178,6 +277,35 @@ mod tests {
     fn lowpass_passes_speech_f0_and_cuts_above_nyquist_of_decimated_rate() {
         assert!((gain(200.0, 48_000.0) - 1.0).abs() < 0.02);
         assert!(gain(4_000.0, 48_000.0) < 0.07, "{}", gain(4_000.0, 48_000.0));
+    }
+
+    #[test]
+    fn the_block_chain_equals_the_per_sample_filters_bit_for_bit() {
+        let rate = 16_000.0;
+        let input: Vec<f32> = (0..1001)
+            .map(|i| {
+                let t = i as f32 / rate;
+                0.4 * (2.0 * std::f32::consts::PI * 190.0 * t).sin() + 0.05 * ((i * 7919) % 13) as f32 - 0.3
+            })
+            .collect();
+        let (mut dc, mut lp) = (DcBlocker::new(rate), LowPass4::new(rate, 2000.0));
+        let mut chain = PitchFilters::new(rate, 2000.0);
+        let (mut dc_out, mut lp_out) = (vec![0.0; input.len()], vec![0.0; input.len()]);
+        // Odd block lengths, so both the unrolled pairs and the tail run.
+        let mut at = 0;
+        for len in [1, 2, 7, 160, 255, 256].iter().cycle() {
+            if at >= input.len() {
+                break;
+            }
+            let end = (at + len).min(input.len());
+            chain.process_into(&input[at..end], &mut dc_out[at..end], &mut lp_out[at..end]);
+            at = end;
+        }
+        for (i, &x) in input.iter().enumerate() {
+            let y = dc.process(x);
+            assert_eq!(y.to_bits(), dc_out[i].to_bits(), "dc {i}");
+            assert_eq!(lp.process(y).to_bits(), lp_out[i].to_bits(), "low-pass {i}");
+        }
     }
 
     #[test]

@@ -240,7 +240,24 @@ pub struct Rig {
     channels: Vec<String>,
     /// Sorted by (source, channel); one entry per pair.
     table: Vec<Entry>,
+    /// `table` regrouped for [`Rig::apply`]: channel `c`'s terms are
+    /// `terms[spans[c]..spans[c + 1]]`, in ascending source order (the table's order within a
+    /// channel, so each sum adds in the same order and gives the same bits).
+    terms: Vec<Term>,
+    spans: Vec<usize>,
 }
+
+/// One source's share of a channel, as [`Rig::apply`] reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Term {
+    source: usize,
+    weight: f32,
+}
+
+/// Room for the clamped sources, a power of two so that `source & (CLAMPED - 1)` needs no
+/// bounds check.
+const CLAMPED: usize = 32;
+const _: () = assert!(SOURCE_COUNT <= CLAMPED);
 
 impl Rig {
     /// The preset names [`Rig::preset`] accepts.
@@ -341,15 +358,22 @@ impl Rig {
     /// Real-time safe: no allocation, no locks, no panics; any thread.
     pub fn apply(&self, sources: &[f32; SOURCE_COUNT], out: &mut [f32]) -> usize {
         let n = out.len().min(self.channels.len());
-        let out = &mut out[..n];
-        out.fill(0.0);
-        for e in &self.table {
-            if let (Some(o), Some(&s)) = (out.get_mut(e.channel), sources.get(e.source.index())) {
-                *o += clamp01(s) * e.weight;
-            }
+        // Each source clamped once, not once per table entry that reads it.
+        let mut clamped = [0.0f32; CLAMPED];
+        for (c, &s) in clamped.iter_mut().zip(sources) {
+            *c = clamp01(s);
         }
-        for o in out.iter_mut() {
-            *o = clamp01(*o);
+        // One channel at a time, its sum in a register.
+        for (o, span) in out.iter_mut().zip(self.spans.windows(2)) {
+            let (from, to) = (
+                span.first().copied().unwrap_or(0),
+                span.last().copied().unwrap_or(0),
+            );
+            let mut sum = 0.0f32;
+            for t in self.terms.get(from..to).unwrap_or_default() {
+                sum += clamped[t.source & (CLAMPED - 1)] * t.weight;
+            }
+            *o = clamp01(sum);
         }
         n
     }
@@ -449,10 +473,30 @@ impl Builder {
             return Err(RigError::new("channels", "the rig has no channels"));
         }
         self.table.sort_by_key(|e| (e.source.index(), e.channel));
+        // Grouped by channel; a stable sort keeps each channel's terms in source order.
+        let mut by_channel: Vec<&Entry> = self.table.iter().collect();
+        by_channel.sort_by_key(|e| e.channel);
+        let terms = by_channel
+            .iter()
+            .map(|e| Term {
+                source: e.source.index(),
+                weight: e.weight,
+            })
+            .collect();
+        let mut spans = Vec::with_capacity(self.channels.len() + 1);
+        let mut at = 0;
+        for c in 0..=self.channels.len() {
+            while by_channel.get(at).is_some_and(|e| e.channel < c) {
+                at += 1;
+            }
+            spans.push(at);
+        }
         Ok(Rig {
             name: self.name,
             channels: self.channels,
             table: self.table,
+            terms,
+            spans,
         })
     }
 }
@@ -470,6 +514,39 @@ pub(crate) fn check_weight(at: &str, w: f64) -> Result<(), RigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn apply_equals_the_table_summed_in_order_bit_for_bit() {
+        // The table's own definition: every entry added in table order, then clamped.
+        let reference = |rig: &Rig, sources: &[f32; SOURCE_COUNT]| {
+            let mut out = vec![0.0f32; rig.channel_count()];
+            for e in rig.entries() {
+                out[e.channel] += clamp01(sources[e.source.index()]) * e.weight;
+            }
+            out.iter().map(|&o| clamp01(o).to_bits()).collect::<Vec<_>>()
+        };
+        let mut state = 0x2545_f491_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state % 1400) as f32 / 1000.0 - 0.2
+        };
+        for name in Rig::preset_names() {
+            let rig = Rig::preset(name).expect("preset");
+            for round in 0..50 {
+                let mut sources = [0.0f32; SOURCE_COUNT];
+                sources.iter_mut().for_each(|s| *s = next());
+                if round == 0 {
+                    sources[3] = f32::NAN;
+                }
+                let mut out = vec![0.0f32; rig.channel_count()];
+                rig.apply(&sources, &mut out);
+                let got: Vec<u32> = out.iter().map(|o| o.to_bits()).collect();
+                assert_eq!(got, reference(&rig, &sources), "{name}, round {round}");
+            }
+        }
+    }
 
     #[test]
     fn sources_round_trip() {

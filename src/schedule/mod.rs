@@ -189,6 +189,12 @@ pub struct Scheduler {
     complete: bool,
     /// Whole-clip statistics in place of the running ones (the offline `--stats clip` mode).
     fixed_stats: Option<StatsSnapshot>,
+    /// The history's `next_index` at the last [`Scheduler::settle`] that ran, while nothing
+    /// else it reads has changed since (every mutation clears it): a settle with the same
+    /// frames and the same phonemes computes the same weights, so it is skipped. Sampling
+    /// between two drains (every bake frame, a game sampling faster than the hop) then costs
+    /// nothing here.
+    settled_for: Option<u64>,
 }
 
 impl Scheduler {
@@ -210,6 +216,7 @@ impl Scheduler {
             generation: 0,
             complete: false,
             fixed_stats: None,
+            settled_for: None,
         }
     }
 
@@ -275,6 +282,7 @@ impl Scheduler {
         self.store.push(stored);
         self.unsorted += 1;
         self.dirty = true;
+        self.settled_for = None;
         added
     }
 
@@ -338,6 +346,7 @@ impl Scheduler {
         self.store.sort_unstable_by(Stored::order);
         self.settled_upto = 0;
         self.dirty = true;
+        self.settled_for = None;
         before - self.store.len()
     }
 
@@ -373,6 +382,7 @@ impl Scheduler {
                 .map(|s| f64::from(s.dur_s))
                 .fold(0.0, f64::max);
             self.dirty = true;
+            self.settled_for = None;
         }
         removed
     }
@@ -380,6 +390,9 @@ impl Scheduler {
     /// Declares the audio complete (`true`: every weight is final with the frames that exist)
     /// or continuing (`false`).
     pub fn set_complete(&mut self, complete: bool) {
+        if complete != self.complete {
+            self.settled_for = None;
+        }
         self.complete = complete;
     }
 
@@ -409,11 +422,15 @@ impl Scheduler {
             }
         }
         self.settled_upto = self.settled_upto.min(from);
+        self.settled_for = None;
     }
 
     /// Recomputes the peak weights whose audio was incomplete, from `history`.
     pub fn settle(&mut self, history: &FrameHistory, hop_s: f64) {
         self.sort();
+        if self.settled_for == Some(history.next_index()) {
+            return;
+        }
         let Some(latest) = history.latest_time_s() else {
             return;
         };
@@ -440,6 +457,7 @@ impl Scheduler {
             self.settled_upto += 1;
         }
         self.dirty |= changed;
+        self.settled_for = Some(history.next_index());
     }
 
     /// Rebuilds the timeline if anything changed or `now_s` nears the edge of the window;

@@ -240,24 +240,17 @@ pub struct Rig {
     channels: Vec<String>,
     /// Sorted by (source, channel); one entry per pair.
     table: Vec<Entry>,
-    /// `table` regrouped for [`Rig::apply`]: channel `c`'s terms are
-    /// `terms[spans[c]..spans[c + 1]]`, in ascending source order (the table's order within a
-    /// channel, so each sum adds in the same order and gives the same bits).
-    terms: Vec<Term>,
-    spans: Vec<usize>,
+    /// `table` with each source as its index, what [`Rig::apply`] runs (no `match` per entry).
+    mix: Vec<Mix>,
 }
 
-/// One source's share of a channel, as [`Rig::apply`] reads it.
+/// An [`Entry`] as [`Rig::apply`] reads it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Term {
+struct Mix {
     source: usize,
+    channel: usize,
     weight: f32,
 }
-
-/// Room for the clamped sources, a power of two so that `source & (CLAMPED - 1)` needs no
-/// bounds check.
-const CLAMPED: usize = 32;
-const _: () = assert!(SOURCE_COUNT <= CLAMPED);
 
 impl Rig {
     /// The preset names [`Rig::preset`] accepts.
@@ -358,22 +351,17 @@ impl Rig {
     /// Real-time safe: no allocation, no locks, no panics; any thread.
     pub fn apply(&self, sources: &[f32; SOURCE_COUNT], out: &mut [f32]) -> usize {
         let n = out.len().min(self.channels.len());
+        let out = &mut out[..n];
+        out.fill(0.0);
         // Each source clamped once, not once per table entry that reads it.
-        let mut clamped = [0.0f32; CLAMPED];
-        for (c, &s) in clamped.iter_mut().zip(sources) {
-            *c = clamp01(s);
-        }
-        // One channel at a time, its sum in a register.
-        for (o, span) in out.iter_mut().zip(self.spans.windows(2)) {
-            let (from, to) = (
-                span.first().copied().unwrap_or(0),
-                span.last().copied().unwrap_or(0),
-            );
-            let mut sum = 0.0f32;
-            for t in self.terms.get(from..to).unwrap_or_default() {
-                sum += clamped[t.source & (CLAMPED - 1)] * t.weight;
+        let clamped = sources.map(clamp01);
+        for m in &self.mix {
+            if let (Some(o), Some(&s)) = (out.get_mut(m.channel), clamped.get(m.source)) {
+                *o += s * m.weight;
             }
-            *o = clamp01(sum);
+        }
+        for o in out.iter_mut() {
+            *o = clamp01(*o);
         }
         n
     }
@@ -473,30 +461,20 @@ impl Builder {
             return Err(RigError::new("channels", "the rig has no channels"));
         }
         self.table.sort_by_key(|e| (e.source.index(), e.channel));
-        // Grouped by channel; a stable sort keeps each channel's terms in source order.
-        let mut by_channel: Vec<&Entry> = self.table.iter().collect();
-        by_channel.sort_by_key(|e| e.channel);
-        let terms = by_channel
+        let mix = self
+            .table
             .iter()
-            .map(|e| Term {
+            .map(|e| Mix {
                 source: e.source.index(),
+                channel: e.channel,
                 weight: e.weight,
             })
             .collect();
-        let mut spans = Vec::with_capacity(self.channels.len() + 1);
-        let mut at = 0;
-        for c in 0..=self.channels.len() {
-            while by_channel.get(at).is_some_and(|e| e.channel < c) {
-                at += 1;
-            }
-            spans.push(at);
-        }
         Ok(Rig {
             name: self.name,
             channels: self.channels,
             table: self.table,
-            terms,
-            spans,
+            mix,
         })
     }
 }

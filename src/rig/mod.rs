@@ -240,6 +240,16 @@ pub struct Rig {
     channels: Vec<String>,
     /// Sorted by (source, channel); one entry per pair.
     table: Vec<Entry>,
+    /// `table` with each source as its index, what [`Rig::apply`] runs (no `match` per entry).
+    mix: Vec<Mix>,
+}
+
+/// An [`Entry`] as [`Rig::apply`] reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Mix {
+    source: usize,
+    channel: usize,
+    weight: f32,
 }
 
 impl Rig {
@@ -343,9 +353,11 @@ impl Rig {
         let n = out.len().min(self.channels.len());
         let out = &mut out[..n];
         out.fill(0.0);
-        for e in &self.table {
-            if let (Some(o), Some(&s)) = (out.get_mut(e.channel), sources.get(e.source.index())) {
-                *o += clamp01(s) * e.weight;
+        // Each source clamped once, not once per table entry that reads it.
+        let clamped = sources.map(clamp01);
+        for m in &self.mix {
+            if let (Some(o), Some(&s)) = (out.get_mut(m.channel), clamped.get(m.source)) {
+                *o += s * m.weight;
             }
         }
         for o in out.iter_mut() {
@@ -449,10 +461,20 @@ impl Builder {
             return Err(RigError::new("channels", "the rig has no channels"));
         }
         self.table.sort_by_key(|e| (e.source.index(), e.channel));
+        let mix = self
+            .table
+            .iter()
+            .map(|e| Mix {
+                source: e.source.index(),
+                channel: e.channel,
+                weight: e.weight,
+            })
+            .collect();
         Ok(Rig {
             name: self.name,
             channels: self.channels,
             table: self.table,
+            mix,
         })
     }
 }
@@ -470,6 +492,39 @@ pub(crate) fn check_weight(at: &str, w: f64) -> Result<(), RigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn apply_equals_the_table_summed_in_order_bit_for_bit() {
+        // The table's own definition: every entry added in table order, then clamped.
+        let reference = |rig: &Rig, sources: &[f32; SOURCE_COUNT]| {
+            let mut out = vec![0.0f32; rig.channel_count()];
+            for e in rig.entries() {
+                out[e.channel] += clamp01(sources[e.source.index()]) * e.weight;
+            }
+            out.iter().map(|&o| clamp01(o).to_bits()).collect::<Vec<_>>()
+        };
+        let mut state = 0x2545_f491_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state % 1400) as f32 / 1000.0 - 0.2
+        };
+        for name in Rig::preset_names() {
+            let rig = Rig::preset(name).expect("preset");
+            for round in 0..50 {
+                let mut sources = [0.0f32; SOURCE_COUNT];
+                sources.iter_mut().for_each(|s| *s = next());
+                if round == 0 {
+                    sources[3] = f32::NAN;
+                }
+                let mut out = vec![0.0f32; rig.channel_count()];
+                rig.apply(&sources, &mut out);
+                let got: Vec<u32> = out.iter().map(|o| o.to_bits()).collect();
+                assert_eq!(got, reference(&rig, &sources), "{name}, round {round}");
+            }
+        }
+    }
 
     #[test]
     fn sources_round_trip() {

@@ -35,6 +35,8 @@ use crate::formats::{Label, PhonemeTrack, TimedLabel};
 use crate::g2p::{with_stress, G2pError, Pronouncer, Source, WordPronunciation, PHONES};
 use crate::recognise::DEBIAN_MODEL_DIR;
 
+pub mod live;
+
 /// Settings of an [`Aligner`].
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
@@ -215,9 +217,9 @@ impl fmt::Debug for Aligner {
     }
 }
 
-const SIL_WORD: &str = "ph_sil";
+pub(crate) const SIL_WORD: &str = "ph_sil";
 
-fn phone_word(phone: &str) -> String {
+pub(crate) fn phone_word(phone: &str) -> String {
     format!("ph_{}", phone.to_ascii_lowercase())
 }
 
@@ -399,7 +401,7 @@ impl Aligner {
 }
 
 /// The JSGF grammar of exactly `words` in order, optional silence between and around them.
-fn grammar(words: &[WordPronunciation]) -> String {
+pub(crate) fn grammar(words: &[WordPronunciation]) -> String {
     let mut g = String::from("#JSGF V1.0;\ngrammar align;\npublic <line> = [ ");
     g.push_str(SIL_WORD);
     g.push_str(" ]");

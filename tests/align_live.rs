@@ -1,0 +1,392 @@
+//! Live text alignment (feature `pocketsphinx`; Debian `libpocketsphinx-dev` and
+//! `pocketsphinx-en-us`): a line's text given as its audio starts drives the phoneme model as
+//! the audio arrives. On the committed espeak-ng clips, whose phoneme times are espeak-ng's own
+//! events (exact): the sampled mouth agrees with the event-driven bake (the coarse classes of
+//! `../shared/reference/mic-metric.md`) and the aligned boundaries are close, the wrong text
+//! does worse, the block size does not change the phones, a second line on the same clock
+//! (given late) lands in its own span, the audio thread's push does not allocate, and bad input
+//! is refused. The figures (agreement, boundary error, how late phones stop changing, the
+//! aligner's time per second of audio) are printed with `--nocapture`.
+#![cfg(feature = "pocketsphinx")]
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
+use lipsync::align::live::{LiveAlignError, LiveAlignerConfig, LiveLine, TextAudio, TextSession};
+use lipsync::audio_only::CoarseClass;
+use lipsync::formats::{parse_phoneme_file, Label, ParseOptions, PhonemeFormat};
+use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
+use lipsync::rig::{Rig, SOURCE_COUNT};
+use lipsync::stream::SessionConfig;
+use lipsync_testkit::alignment::boundary_errors;
+use lipsync_testkit::clips::{self, speech_dir, FLOOR};
+
+#[global_allocator]
+static ALLOCATOR: AllocDisabler = AllocDisabler;
+
+const TEXT: &str = "Bob brought five big maps of the far valley back home.";
+
+fn session_config(rate: u32) -> SessionConfig {
+    let mut c = SessionConfig::default();
+    c.sample_rate = rate;
+    c.rig = Rig::preset("paper").expect("rig");
+    c
+}
+
+fn new_session(rate: u32) -> (TextSession, TextAudio) {
+    TextSession::new(&session_config(rate), &LiveAlignerConfig::default()).expect("Debian pocketsphinx-en-us")
+}
+
+/// The words of a committed clip.
+fn text_of(name: &str) -> String {
+    let words = std::fs::read_to_string(speech_dir().join(format!("{name}.words.tsv"))).expect("words");
+    words
+        .lines()
+        .filter_map(|l| l.split('\t').nth(2))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// An espeak-ng row's phone (a row of several symbols: its first).
+fn ipa(symbol: &str) -> Phone {
+    (1..=symbol.len())
+        .rev()
+        .filter_map(|n| symbol.get(..n))
+        .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
+        .unwrap_or(Phone::SILENCE)
+}
+
+/// The exact phone starts of a clip (espeak-ng's events), shifted by `offset_s`.
+fn exact_starts(name: &str, offset_s: f64) -> Vec<(Phone, f64)> {
+    let track = parse_phoneme_file(
+        speech_dir().join(format!("{name}.tsv")),
+        PhonemeFormat::Tsv,
+        &ParseOptions::default(),
+    )
+    .expect("tsv");
+    track
+        .items
+        .iter()
+        .map(|it| {
+            let p = match &it.label {
+                Label::Phoneme { symbol, .. } if symbol != "_" => ipa(symbol),
+                _ => Phone::SILENCE,
+            };
+            (p, it.start_s + offset_s)
+        })
+        .collect()
+}
+
+/// The aligned phone starts of a line, pauses as silence.
+fn aligned_starts(line: &LiveLine) -> Vec<(Phone, f64)> {
+    line.alignment
+        .to_track()
+        .items
+        .iter()
+        .map(|it| {
+            let p = match &it.label {
+                Label::Phoneme { symbol, .. } => parse_symbol(symbol, Alphabet::Arpabet).expect("arpabet"),
+                _ => Phone::SILENCE,
+            };
+            (p, it.start_s)
+        })
+        .collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+/// What a live run gives: the sampled sources per 10 ms frame, the finished lines, and the
+/// aligner's time.
+struct Run {
+    sources: Vec<[f32; SOURCE_COUNT]>,
+    lines: Vec<LiveLine>,
+    busy_s: f64,
+    audio_s: f64,
+}
+
+/// Gives `text` at 0, then pushes `samples` plus 1 s of silence in `block`-frame blocks, as an
+/// audio thread would (waiting for the aligner so the test runs faster than real time without
+/// overrunning its ring); samples frame k·10 ms once the audio reaches it plus the declared
+/// delay, and flushes at the end.
+fn play(samples: &[f32], rate: u32, text: &str, block: usize, frames: usize) -> Run {
+    let (mut t, mut a) = new_session(rate);
+    t.push_text_at(text, 0.0).expect("text");
+    let delay = t.latency().output_delay_s;
+    let mut audio = samples.to_vec();
+    audio.extend(std::iter::repeat_n(0.0, rate as usize));
+    let mut out = [0.0f32; SOURCE_COUNT];
+    let mut sources = Vec::with_capacity(frames);
+    let mut pushed = 0u64;
+    for b in audio.chunks(block) {
+        a.push_audio(b);
+        pushed += b.len() as u64;
+        assert!(t.wait_decoded(pushed, Duration::from_secs(30)), "aligner stalled");
+        while sources.len() < frames && sources.len() as f64 * 0.01 + delay <= pushed as f64 / f64::from(rate)
+        {
+            t.sample(sources.len() as f64 * 0.01, &mut out).expect("sample");
+            sources.push(out);
+        }
+    }
+    t.flush_audio();
+    while sources.len() < frames {
+        t.sample(sources.len() as f64 * 0.01, &mut out).expect("sample");
+        sources.push(out);
+    }
+    Run {
+        sources,
+        lines: t.finished_lines(),
+        busy_s: t.decoding_busy_s(),
+        audio_s: audio.len() as f64 / f64::from(rate),
+    }
+}
+
+/// mic-metric.md's agreement: over the reference's speech frames, the share whose coarse class
+/// (rest counted as closed) is the reference's.
+fn agreement(reference: &[[f32; SOURCE_COUNT]], estimate: &[[f32; SOURCE_COUNT]]) -> (usize, usize) {
+    let (mut agree, mut n) = (0, 0);
+    for (r, e) in reference.iter().zip(estimate) {
+        let r = CoarseClass::of_sources(r, FLOOR);
+        if r != CoarseClass::Rest {
+            n += 1;
+            agree += usize::from(r.mouth() == CoarseClass::of_sources(e, FLOOR).mouth());
+        }
+    }
+    (agree, n)
+}
+
+#[test]
+fn push_audio_does_not_allocate_and_audio_without_text_rests() {
+    for (rate, channels) in [(16_000u32, 1u16), (48_000, 2)] {
+        let mut c = session_config(rate);
+        c.channels = channels;
+        let (mut t, mut a) = TextSession::new(&c, &LiveAlignerConfig::default()).expect("aligner");
+        // Speech-like noise, no text: nothing to align, so the mouth rests.
+        let mut rng = lipsync_testkit::Rng(7);
+        let block: Vec<f32> = (0..256 * usize::from(channels))
+            .map(|_| 0.3 * (rng.next_f32() - 0.5))
+            .collect();
+        let blocks = 2 * rate as usize / 256;
+        reset_violation_count();
+        assert_no_alloc(|| {
+            for _ in 0..blocks {
+                a.push_audio(&block);
+            }
+        });
+        assert_eq!(violation_count(), 0, "push_audio allocated at {rate} Hz");
+        assert!(t.wait_decoded((blocks * 256) as u64, Duration::from_secs(20)));
+        let mut out = vec![0.0f32; t.channel_count()];
+        for k in 0..150 {
+            t.sample(k as f64 * 0.01, &mut out).expect("sample");
+            let s: [f32; SOURCE_COUNT] = out[..SOURCE_COUNT].try_into().expect("paper rig");
+            assert_eq!(
+                CoarseClass::of_sources(&s, FLOOR),
+                CoarseClass::Rest,
+                "frame {k} at {rate} Hz"
+            );
+        }
+        assert!(t.finished_lines().is_empty());
+    }
+}
+
+const CLIPS: [&str; 6] = [
+    "male_normal",
+    "male_fast",
+    "male_slow",
+    "female_normal",
+    "female_fast",
+    "kids_door",
+];
+
+#[test]
+fn live_alignment_in_10_ms_blocks_follows_the_espeak_ng_events() {
+    let (mut agree, mut n) = (0, 0);
+    let mut errors = Vec::new();
+    let mut late = Vec::new();
+    let (mut busy, mut audio) = (0.0, 0.0);
+    for name in CLIPS {
+        let clip = clips::load(&speech_dir(), name);
+        let run = play(
+            &clip.samples,
+            clip.rate,
+            &text_of(name),
+            clip.rate as usize / 100,
+            clip.reference.len(),
+        );
+        let (a, m) = agreement(&clip.reference, &run.sources);
+        assert_eq!(run.lines.len(), 1, "{name}: one line");
+        let line = &run.lines[0];
+        let e = boundary_errors(&exact_starts(name, 0.0), &aligned_starts(line));
+        let lags: Vec<f64> = line
+            .settled_s
+            .iter()
+            .zip(&line.alignment.phones)
+            .map(|(s, p)| s - p.end_s)
+            .collect();
+        eprintln!(
+            "{name}: agreement {:.3} ({a}/{m}), boundary median {:.1} ms over {} phones, complete {}, \
+             settled after the phone's end: median {:.0} ms, 90th percentile {:.0} ms; busy {:.1} ms per s",
+            a as f64 / m as f64,
+            1000.0 * median(e.clone()),
+            e.len(),
+            line.complete,
+            1000.0 * median(lags.clone()),
+            1000.0 * percentile(lags.clone(), 0.9),
+            1000.0 * run.busy_s / run.audio_s,
+        );
+        assert!(e.len() >= 15, "{name}: only {} phones matched", e.len());
+        agree += a;
+        n += m;
+        errors.extend(e);
+        late.extend(lags);
+        busy += run.busy_s;
+        audio += run.audio_s;
+    }
+    let overall = agree as f64 / n as f64;
+    let med = median(errors.clone());
+    let within = errors.iter().filter(|&&x| x <= 0.05).count() as f64 / errors.len() as f64;
+    eprintln!(
+        "all: agreement {overall:.3} over {n} frames; boundary median {:.1} ms, {:.1} % within 50 ms; \
+         settled: median {:.0} ms, 90th percentile {:.0} ms after the phone's end; busy {:.1} ms per s of audio",
+        1000.0 * med,
+        100.0 * within,
+        1000.0 * median(late.clone()),
+        1000.0 * percentile(late.clone(), 0.9),
+        1000.0 * busy / audio
+    );
+    assert!(overall >= 0.6, "agreement {overall:.3}");
+    assert!(
+        med <= 0.03 && within >= 0.75,
+        "boundaries: median {med:.3} s, {within:.2} within 50 ms"
+    );
+}
+
+#[test]
+fn the_wrong_text_does_worse() {
+    // The mutation check of the test above: another sentence of similar length.
+    let clip = clips::load(&speech_dir(), "male_normal");
+    let frames = clip.reference.len();
+    let right = play(&clip.samples, clip.rate, TEXT, 160, frames);
+    let wrong = play(
+        &clip.samples,
+        clip.rate,
+        "Kids are talking by the door of the small green house.",
+        160,
+        frames,
+    );
+    let (ra, rn) = agreement(&clip.reference, &right.sources);
+    let (wa, wn) = agreement(&clip.reference, &wrong.sources);
+    let (r, w) = (ra as f64 / rn as f64, wa as f64 / wn as f64);
+    eprintln!("male_normal: right text {r:.3}, wrong text {w:.3}");
+    assert!(r >= w + 0.1, "right text {r:.3}, wrong text {w:.3}");
+}
+
+#[test]
+fn the_block_size_does_not_change_the_phones() {
+    let clip = clips::load(&speech_dir(), "female_normal");
+    let frames = clip.reference.len();
+    let runs: Vec<Run> = [160usize, 256, 1000, 4096]
+        .iter()
+        .map(|&b| play(&clip.samples, clip.rate, TEXT, b, frames))
+        .collect();
+    let first = &runs[0].lines[0].alignment;
+    assert!(first.phones.len() >= 30, "{} phones", first.phones.len());
+    for r in &runs[1..] {
+        assert_eq!(&r.lines[0].alignment, first);
+    }
+}
+
+#[test]
+fn a_second_line_given_late_lands_in_its_own_span() {
+    // male_normal, 0.6 s of silence, kids_door; the second text is given 0.3 s after its audio
+    // started (the aligner still has that audio), the first line ends at its pause.
+    let a = clips::load(&speech_dir(), "male_normal");
+    let b = clips::load(&speech_dir(), "kids_door");
+    let rate = a.rate;
+    let (mut t, mut audio) = new_session(rate);
+    t.push_text_at(TEXT, 0.0).expect("text");
+    let second_start = a.samples.len() + (0.6 * f64::from(rate)) as usize;
+    let mut all = a.samples.clone();
+    all.resize(second_start, 0.0);
+    all.extend(&b.samples);
+    all.extend(std::iter::repeat_n(0.0, rate as usize));
+    let given_at = second_start + (0.3 * f64::from(rate)) as usize;
+    let mut pushed = 0usize;
+    let mut id = None;
+    for block in all.chunks(160) {
+        audio.push_audio(block);
+        pushed += block.len();
+        assert!(t.wait_decoded(pushed as u64, Duration::from_secs(30)));
+        if id.is_none() && pushed >= given_at {
+            let start = second_start as f64 / f64::from(rate);
+            id = Some(t.push_text_at(&text_of("kids_door"), start).expect("text"));
+        }
+    }
+    t.flush_audio();
+    let lines = t.finished_lines();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(lines[0].complete, "the first line ends at its pause, complete");
+    assert!(lines[0].end_s < second_start as f64 / f64::from(rate));
+    assert_eq!(Some(lines[1].id), id);
+    let offset = second_start as f64 / f64::from(rate);
+    assert!(
+        (lines[1].start_s - offset).abs() < 1e-9,
+        "starts at its audio: {}",
+        lines[1].start_s
+    );
+    let e = boundary_errors(&exact_starts("kids_door", offset), &aligned_starts(&lines[1]));
+    let med = median(e.clone());
+    eprintln!(
+        "second line, given 0.3 s late: boundary median {:.1} ms",
+        1000.0 * med
+    );
+    assert!(
+        e.len() >= 10 && med <= 0.03,
+        "{} phones, median {med:.3}",
+        e.len()
+    );
+    assert!(lines[1].alignment.phones[0].start_s >= offset - 0.02);
+}
+
+#[test]
+fn bad_input_is_refused() {
+    let (t, _a) = new_session(16_000);
+    assert!(matches!(t.push_text("?! ... —"), Err(LiveAlignError::NoWords)));
+    assert!(matches!(
+        t.push_text_at("hello", -1.0),
+        Err(LiveAlignError::InvalidTime { .. })
+    ));
+    assert!(matches!(
+        t.push_text_at("hello", f64::NAN),
+        Err(LiveAlignError::InvalidTime { .. })
+    ));
+    let c = session_config(16_000);
+    let mut r = LiveAlignerConfig::default();
+    r.chunk_s = 0.0;
+    assert!(matches!(
+        TextSession::new(&c, &r),
+        Err(LiveAlignError::Config("chunk_s"))
+    ));
+    let mut r = LiveAlignerConfig::default();
+    r.model_dir = PathBuf::from("/nonexistent");
+    let err = TextSession::new(&c, &r).expect_err("a missing model was accepted");
+    assert!(
+        matches!(err, LiveAlignError::Dictionary(_) | LiveAlignError::Decoder(_)),
+        "{err}"
+    );
+    let mut r = LiveAlignerConfig::default();
+    r.dictionary = Some(PathBuf::from(
+        "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict",
+    ));
+    r.model_dir = PathBuf::from("/nonexistent");
+    let err = TextSession::new(&c, &r).expect_err("a missing model was accepted");
+    assert!(matches!(err, LiveAlignError::Decoder(_)), "{err}");
+}

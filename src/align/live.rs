@@ -75,6 +75,10 @@ pub struct LiveAlignerConfig {
     pub frame_rate: u32,
     /// Search beam (PocketSphinx's `-beam` and `-pbeam`; `-wbeam` is its square root).
     pub beam: f64,
+    /// Acoustic scores are computed for one frame in this many (PocketSphinx's `-ds`): 2.
+    pub score_every: u32,
+    /// Gaussians per codebook scored (PocketSphinx's `-topn`): 4, the library's default.
+    pub top_gaussians: u32,
     /// Audio searched per step, seconds (the aligner thread's period).
     pub chunk_s: f64,
     /// The declared output delay: sample this far behind the newest audio.
@@ -96,6 +100,8 @@ impl Default for LiveAlignerConfig {
             dictionary: None,
             frame_rate: 200,
             beam: 1e-40,
+            score_every: 2,
+            top_gaussians: 4,
             chunk_s: 0.05,
             output_delay_s: 0.15,
             end_pause_s: 0.3,
@@ -376,6 +382,12 @@ impl TextSession {
         if !(a.beam > 0.0 && a.beam < 1.0) {
             return Err(LiveAlignError::Config("beam"));
         }
+        if !(1..=4).contains(&a.score_every) {
+            return Err(LiveAlignError::Config("score_every"));
+        }
+        if !(1..=16).contains(&a.top_gaussians) {
+            return Err(LiveAlignError::Config("top_gaussians"));
+        }
         if !(a.end_pause_s > 0.0 && a.max_line_s >= 1.0 && a.max_line_s.is_finite()) {
             return Err(LiveAlignError::Config("end_pause_s"));
         }
@@ -393,7 +405,9 @@ impl TextSession {
         config.unknown_symbols = UnknownPolicy::Rest;
         let rate = config.sample_rate;
         let (s, audio) = Session::new(&config).map_err(LiveAlignError::Session)?;
-        let mut decoder = Decoder::new(&borrow(&decoder_args(a, rate))).map_err(LiveAlignError::Decoder)?;
+        let decimation = decimation(rate);
+        let mut decoder = Decoder::new(&borrow(&decoder_args(a, rate / decimation as u32)))
+            .map_err(LiveAlignError::Decoder)?;
         for p in PHONES {
             decoder
                 .add_word(&phone_word(p), p)
@@ -421,6 +435,7 @@ impl TextSession {
             history: VecDeque::with_capacity((a.text_lag_s * f64::from(rate)) as usize + chunk),
             history_cap: (a.text_lag_s * f64::from(rate)) as usize,
             frames: 0,
+            decimator: Decimator::new(decimation),
             config: a.clone(),
         };
         let thread = std::thread::Builder::new()
@@ -582,6 +597,89 @@ fn borrow<'a>(args: &'a [(&'static str, String)]) -> Vec<(&'static str, &'a str)
     args.iter().map(|(k, v)| (*k, v.as_str())).collect()
 }
 
+/// The factor by which audio is decimated for the decoder: rates that are whole multiples of
+/// the model's 16 kHz go to 16 kHz (its front end at 48 kHz costs about a third more); other
+/// rates are searched as they are.
+fn decimation(rate: u32) -> usize {
+    if rate > 16_000 && rate % 16_000 == 0 {
+        (rate / 16_000) as usize
+    } else {
+        1
+    }
+}
+
+/// A windowed-sinc low-pass (7.2 kHz) evaluated at every `factor`-th input sample. Its state
+/// starts with half the filter's length of zeros, so output sample `k` is centred on input
+/// sample `k * factor`: the decimated audio keeps the input's times.
+struct Decimator {
+    factor: usize,
+    taps: Vec<f32>,
+    buf: Vec<f32>,
+    out: Vec<f32>,
+}
+
+impl Decimator {
+    fn new(factor: usize) -> Decimator {
+        let taps = if factor <= 1 {
+            vec![1.0]
+        } else {
+            let n = 16 * factor + 1;
+            let mid = (n / 2) as f64;
+            let fc = 7200.0 / (16_000.0 * factor as f64);
+            let mut t: Vec<f64> = (0..n)
+                .map(|i| {
+                    let x = i as f64 - mid;
+                    let sinc = if x == 0.0 {
+                        2.0 * fc
+                    } else {
+                        (2.0 * std::f64::consts::PI * fc * x).sin() / (std::f64::consts::PI * x)
+                    };
+                    let w = 0.42 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / (n - 1) as f64).cos()
+                        + 0.08 * (4.0 * std::f64::consts::PI * i as f64 / (n - 1) as f64).cos();
+                    sinc * w
+                })
+                .collect();
+            let sum: f64 = t.iter().sum();
+            t.iter_mut().for_each(|x| *x /= sum);
+            t.into_iter().map(|x| x as f32).collect()
+        };
+        let mut d = Decimator {
+            factor: factor.max(1),
+            buf: Vec::new(),
+            out: Vec::new(),
+            taps,
+        };
+        d.reset();
+        d
+    }
+
+    /// A new utterance: the filter forgets the audio before it.
+    fn reset(&mut self) {
+        self.buf.clear();
+        self.buf.resize(self.taps.len() / 2, 0.0);
+    }
+
+    fn process(&mut self, input: impl Iterator<Item = f32>) -> &[f32] {
+        self.buf
+            .extend(input.map(|x| if x.is_finite() { x } else { 0.0 }));
+        self.out.clear();
+        let n = self.taps.len();
+        let mut pos = 0;
+        while pos + n <= self.buf.len() {
+            let y: f32 = self
+                .taps
+                .iter()
+                .zip(&self.buf[pos..pos + n])
+                .map(|(a, b)| a * b)
+                .sum();
+            self.out.push(y);
+            pos += self.factor;
+        }
+        self.buf.drain(..pos);
+        &self.out
+    }
+}
+
 fn decoder_args(a: &LiveAlignerConfig, rate: u32) -> Vec<(&'static str, String)> {
     let nfft = (0.025625 * f64::from(rate)).ceil() as u32;
     vec![
@@ -595,8 +693,10 @@ fn decoder_args(a: &LiveAlignerConfig, rate: u32) -> Vec<(&'static str, String)>
         ("-cmn", "live".into()),
         // Every frame keeps its time (the front end's voice-activity detection drops frames).
         ("-remove_silence", "no".into()),
-        // Acoustic scores of every other frame (the rest reuse them): half the cost.
-        ("-ds", "2".into()),
+        // Acoustic scores of one frame in `score_every` (the rest reuse them): at 2, half the
+        // cost for the same stability.
+        ("-ds", a.score_every.to_string()),
+        ("-topn", a.top_gaussians.to_string()),
         ("-fsgusefiller", "no".into()),
         ("-fsgusealtpron", "no".into()),
         ("-bestpath", "no".into()),
@@ -713,6 +813,8 @@ struct Worker {
     history_cap: usize,
     /// Mono frames consumed so far: the aligner's audio clock.
     frames: u64,
+    /// The decoder's input: 16 kHz from whole multiples of it.
+    decimator: Decimator,
     config: LiveAlignerConfig,
 }
 
@@ -791,8 +893,11 @@ impl Worker {
             self.frames += n as u64;
             self.remember(&block[..n]);
             if let Some(a) = active.as_mut() {
-                to_pcm(block[..n].iter().copied(), &mut pcm);
-                if self.decoder.process(&pcm).is_err() {
+                to_pcm(
+                    self.decimator.process(block[..n].iter().copied()).iter().copied(),
+                    &mut pcm,
+                );
+                if !pcm.is_empty() && self.decoder.process(&pcm).is_err() {
                     return self.fail();
                 }
                 self.decoder.segments(&mut segs);
@@ -840,9 +945,19 @@ impl Worker {
         let start_frame = self.frames - back as u64;
         self.decoder.set_jsgf_search("live", &line.grammar)?;
         self.decoder.start_utt()?;
+        self.decimator.reset();
         if back > 0 {
-            to_pcm(self.history.range(self.history.len() - back..).copied(), pcm);
-            self.decoder.process(pcm)?;
+            let from = self.history.len() - back;
+            to_pcm(
+                self.decimator
+                    .process(self.history.range(from..).copied())
+                    .iter()
+                    .copied(),
+                pcm,
+            );
+            if !pcm.is_empty() {
+                self.decoder.process(pcm)?;
+            }
         }
         Ok(Active {
             line,

@@ -11,7 +11,16 @@
 //! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- --range-demo      # calm vs aroused
 //! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- --interrupt-at 1.0 "A long line…"
 //! cargo run --release -p lipsync-tools --features espeak --example tts_npc -- --out curves.csv "Hello."
+//! cargo run --release -p lipsync-tools --features espeak,pocketsphinx --example tts_npc -- --text-only
 //! ```
+//!
+//! `--text-only` drives the mouth from espeak-ng's audio and the line's text alone, as for a
+//! TTS that gives no phoneme events: the text is given as the line starts and aligned live as
+//! the audio arrives (`lipsync::align::live`, feature `pocketsphinx`); espeak-ng's phoneme
+//! events still feed a second, event-driven session on the same audio, and the summary says how
+//! well the two agree (the coarse-class agreement of `../shared/reference/mic-metric.md` over the
+//! event-driven run's speech frames, and the boundary error of the aligned phones against the
+//! events), with the aligner thread's CPU time per second of audio.
 //!
 //! Without a sound card it runs on a simulated playback clock (as fast as it can); with
 //! `--realtime` it paces the game loop to the wall clock. The terminal shows a meter per mouth
@@ -60,6 +69,10 @@ struct Args {
     /// Speak one line calm, neutral and aroused, and print how strongly each articulates.
     #[arg(long)]
     range_demo: bool,
+    /// Drive the mouth from the audio and the text only (espeak-ng's phoneme events are
+    /// ignored but for the comparison); needs the `pocketsphinx` feature.
+    #[arg(long)]
+    text_only: bool,
 }
 
 /// How far the TTS may run ahead of playback: enough lead for exact weights (see
@@ -80,6 +93,7 @@ fn speak_line(
     args: &Args,
     csv: &mut Option<std::fs::File>,
     clock_offset: f64,
+    live: Option<&mut (text_only::Live, text_only::Audio)>,
 ) -> Result<LineResult, Box<dyn Error>> {
     let rate = tts.sample_rate();
     let config = {
@@ -125,13 +139,24 @@ fn speak_line(
     };
     let mut speech_frames = 0usize;
     let mut articulation_sum = 0.0f64;
+    let (mut text_live, mut text_audio) = match live {
+        Some(pair) => {
+            let (l, a) = pair;
+            // The text-driven session runs on one clock for every line: this line starts at
+            // `clock_offset` on it.
+            a.pad_to(clock_offset);
+            l.start_line(text, clock_offset)?;
+            (Some(l), Some(a))
+        }
+        None => (None, None),
+    };
 
     std::thread::scope(|scope| -> Result<(), Box<dyn Error>> {
         // The TTS thread: the one producer of audio (as an audio thread would be) and of
         // phoneme events, paced to stay TTS_LEAD_S ahead of playback.
-        let tts_thread = scope.spawn(|| -> Result<usize, String> {
+        let tts_thread = scope.spawn(|| -> Result<Vec<(String, f64, f64)>, String> {
             let mut pending: Option<(String, f64)> = None;
-            let mut count = 0usize;
+            let mut heard = Vec::new();
             let mut mono = Vec::with_capacity(4096);
             let r = tts.speak(text, |chunk, events| {
                 for ev in events {
@@ -148,7 +173,7 @@ fn speak_line(
                             if let Err(e) = phonemes.push_phoneme(&p, start, t) {
                                 eprintln!("tts_npc: phoneme {p:?} at {start:.3}: {e}");
                             }
-                            count += 1;
+                            heard.push((p, start, t));
                         }
                     }
                     pending = ipa.map(|p| (p, t));
@@ -156,6 +181,9 @@ fn speak_line(
                 mono.clear();
                 mono.extend(chunk.iter().map(|&s| f32::from(s) / 32768.0));
                 audio.push_audio(&mono);
+                if let Some(a) = text_audio.as_mut() {
+                    a.push(&mono);
+                }
                 let made = produced.fetch_add(chunk.len() as u64, Ordering::Relaxed) + chunk.len() as u64;
                 let made_s = made as f64 / f64::from(rate);
                 while made_s - f64::from_bits(playback.load(Ordering::Relaxed)) > TTS_LEAD_S {
@@ -167,7 +195,7 @@ fn speak_line(
                 !stop.load(Ordering::Relaxed)
             });
             finished.store(true, Ordering::Release);
-            r.map(|_| count).map_err(|e| e.to_string())
+            r.map(|_| heard).map_err(|e| e.to_string())
         });
 
         // The game loop: 60 fps at the playback position.
@@ -180,6 +208,9 @@ fn speak_line(
                 if t >= at - clock_offset && !stop.load(Ordering::Relaxed) {
                     stop.store(true, Ordering::Relaxed);
                     phonemes.clear_after(t)?;
+                    if let Some(l) = text_live.as_mut() {
+                        l.clear_after(clock_offset + t)?;
+                    }
                     result.interrupted = true;
                 }
             }
@@ -194,7 +225,13 @@ fn speak_line(
                 break;
             }
             session.sample(t, &mut weights)?;
-            let src = session.last_sources();
+            let mut src = session.last_sources();
+            if let Some(l) = text_live.as_mut() {
+                // The aligner needs the audio up to its declared delay past `t`.
+                l.wait_for(clock_offset + t, finished.load(Ordering::Acquire));
+                let reference = *src;
+                src = l.sample(clock_offset + t, &reference, &mut weights)?;
+            }
             let mouth = src[1..Viseme::COUNT].iter().copied().fold(0.0f32, f32::max);
             if mouth > 0.05 {
                 speech_frames += 1;
@@ -227,8 +264,12 @@ fn speak_line(
         if live_view {
             println!();
         }
-        result.phonemes = tts_thread.join().map_err(|_| "TTS thread panicked")??;
+        let events = tts_thread.join().map_err(|_| "TTS thread panicked")??;
+        result.phonemes = events.len();
         result.seconds = frame as f64 / 60.0;
+        if let Some(l) = text_live.as_mut() {
+            l.end_line(&events, clock_offset);
+        }
         Ok(())
     })?;
     result.mean_articulation = articulation_sum / speech_frames.max(1) as f64;
@@ -261,7 +302,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 range: 50,
                 amplitude: amp,
             })?;
-            let r = speak_line(&mut tts, line, &args, &mut None, 0.0)?;
+            let r = speak_line(&mut tts, line, &args, &mut None, 0.0, None)?;
             println!(
                 "| {style} | {pitch} | {amp} | {:.3} | {:.3} |",
                 r.mean_articulation, r.peak_jaw
@@ -293,9 +334,14 @@ fn main() -> Result<(), Box<dyn Error>> {
     } else {
         args.lines.clone()
     };
+    let mut live = if args.text_only {
+        Some(text_only::new(tts.sample_rate(), &args)?)
+    } else {
+        None
+    };
     let mut offset = 0.0;
     for line in &lines {
-        let r = speak_line(&mut tts, line, &args, &mut csv, offset)?;
+        let r = speak_line(&mut tts, line, &args, &mut csv, offset, live.as_mut())?;
         println!(
             "\"{line}\": {:.2} s, {} phonemes, mean articulation {:.3}, peak jaw {:.3}{}",
             r.seconds,
@@ -309,8 +355,289 @@ fn main() -> Result<(), Box<dyn Error>> {
             break;
         }
     }
+    if let Some((l, _)) = &live {
+        println!("{}", l.summary());
+    }
     if let Some(p) = &args.out {
         println!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// `--text-only`: a text-aligning session beside the event-driven one, and the comparison.
+#[cfg(feature = "pocketsphinx")]
+mod text_only {
+    use std::error::Error;
+    use std::time::Duration;
+
+    use lipsync::align::live::{LiveAlignerConfig, TextAudio, TextSession};
+    use lipsync::audio_only::CoarseClass;
+    use lipsync::formats::Label;
+    use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
+    use lipsync::rig::SOURCE_COUNT;
+    use lipsync_testkit::alignment::boundary_errors;
+
+    use super::Args;
+
+    /// mic-metric.md: a strongest weight below this is rest.
+    const FLOOR: f32 = 0.15;
+
+    /// The audio half, on the TTS thread.
+    pub struct Audio {
+        audio: TextAudio,
+        pushed: u64,
+        rate: u32,
+    }
+
+    /// The game thread's half and the running scores.
+    pub struct Live {
+        session: TextSession,
+        rate: u32,
+        flushed: bool,
+        agree: usize,
+        scored: usize,
+        boundary_errors: Vec<f64>,
+        incomplete_lines: usize,
+    }
+
+    pub fn new(rate: u32, args: &Args) -> Result<(Live, Audio), Box<dyn Error>> {
+        let mut c = lipsync::stream::SessionConfig::default();
+        c.sample_rate = rate;
+        c.rig = lipsync::rig::Rig::preset(&args.rig)?;
+        c.voice = if args.voice.contains("+f") {
+            lipsync::stream::VoiceSpec::Female
+        } else {
+            lipsync::stream::VoiceSpec::Male
+        };
+        c.ring_s = 4.0;
+        let (session, audio) = TextSession::new(&c, &LiveAlignerConfig::default())?;
+        Ok((
+            Live {
+                session,
+                rate,
+                flushed: false,
+                agree: 0,
+                scored: 0,
+                boundary_errors: Vec::new(),
+                incomplete_lines: 0,
+            },
+            Audio {
+                audio,
+                pushed: 0,
+                rate,
+            },
+        ))
+    }
+
+    impl Audio {
+        pub fn push(&mut self, mono: &[f32]) {
+            self.audio.push_audio(mono);
+            self.pushed += mono.len() as u64;
+        }
+
+        /// Silence up to `t_s` on the session's clock (between lines).
+        pub fn pad_to(&mut self, t_s: f64) {
+            let to = (t_s * f64::from(self.rate)).round() as u64;
+            let zeros = [0.0f32; 256];
+            while self.pushed < to {
+                let n = ((to - self.pushed) as usize).min(zeros.len());
+                self.push(&zeros[..n]);
+            }
+        }
+    }
+
+    fn ipa(symbol: &str) -> Phone {
+        (1..=symbol.len())
+            .rev()
+            .filter_map(|n| symbol.get(..n))
+            .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
+            .unwrap_or(Phone::SILENCE)
+    }
+
+    impl Live {
+        pub fn start_line(&mut self, text: &str, at_s: f64) -> Result<(), Box<dyn Error>> {
+            self.flushed = false;
+            self.session.push_text_at(text, at_s)?;
+            Ok(())
+        }
+
+        pub fn clear_after(&mut self, t_s: f64) -> Result<(), Box<dyn Error>> {
+            Ok(self.session.clear_after(t_s)?)
+        }
+
+        /// Waits until the aligner has the audio up to `t_s` plus its declared delay (once
+        /// the TTS has finished, until it has all of it).
+        pub fn wait_for(&mut self, t_s: f64, tts_finished: bool) {
+            if tts_finished {
+                if !self.flushed {
+                    self.session.flush_audio();
+                    self.flushed = true;
+                }
+                return;
+            }
+            let need = t_s + self.session.latency().output_delay_s;
+            while self.session.decoded_s() < need && !self.session.failed() {
+                std::thread::sleep(Duration::from_micros(200));
+            }
+        }
+
+        /// Samples the text-driven mouth at `t_s` into `weights` and scores its coarse class
+        /// against the event-driven run's `reference` sources.
+        pub fn sample(
+            &mut self,
+            t_s: f64,
+            reference: &[f32; SOURCE_COUNT],
+            weights: &mut [f32],
+        ) -> Result<&[f32; SOURCE_COUNT], Box<dyn Error>> {
+            self.session.sample(t_s, weights)?;
+            let src = self.session.session().last_sources();
+            let r = CoarseClass::of_sources(reference, FLOOR);
+            if r != CoarseClass::Rest {
+                self.scored += 1;
+                self.agree += usize::from(r.mouth() == CoarseClass::of_sources(src, FLOOR).mouth());
+            }
+            Ok(src)
+        }
+
+        /// The line is over: its aligned phones against espeak-ng's `events`.
+        pub fn end_line(&mut self, events: &[(String, f64, f64)], offset_s: f64) {
+            if !self.flushed {
+                self.session.flush_audio();
+                self.flushed = true;
+            }
+            let mut reference: Vec<(Phone, f64)> = Vec::with_capacity(events.len() + 1);
+            let mut t = 0.0;
+            for (p, start, end) in events {
+                if *start > t + 1e-6 {
+                    reference.push((Phone::SILENCE, offset_s + t));
+                }
+                reference.push((ipa(p), offset_s + start));
+                t = *end;
+            }
+            for line in self.session.finished_lines() {
+                self.incomplete_lines += usize::from(!line.complete);
+                let aligned: Vec<(Phone, f64)> = line
+                    .alignment
+                    .to_track()
+                    .items
+                    .iter()
+                    .filter(|it| it.start_s >= line.start_s - 1e-9)
+                    .map(|it| {
+                        let p = match &it.label {
+                            Label::Phoneme { symbol, .. } => {
+                                parse_symbol(symbol, Alphabet::Arpabet).unwrap_or(Phone::SILENCE)
+                            }
+                            _ => Phone::SILENCE,
+                        };
+                        (p, it.start_s)
+                    })
+                    .collect();
+                self.boundary_errors.extend(boundary_errors(&reference, &aligned));
+            }
+        }
+
+        pub fn summary(&self) -> String {
+            let mut e = self.boundary_errors.clone();
+            e.sort_by(f64::total_cmp);
+            let (median_ms, within) = if e.is_empty() {
+                (f64::NAN, f64::NAN)
+            } else {
+                (
+                    1000.0 * e[e.len() / 2],
+                    100.0 * e.iter().filter(|&&x| x <= 0.05).count() as f64 / e.len() as f64,
+                )
+            };
+            let audio_s = self.session.decoded_s();
+            let cpu = thread_cpu_s("lipsync-livetex")
+                .map(|s| format!("{:.1} ms per s of audio (thread CPU time)", 1000.0 * s / audio_s))
+                .unwrap_or_else(|| {
+                    format!(
+                        "{:.1} ms per s of audio (wall time of its steps)",
+                        1000.0 * self.session.decoding_busy_s() / audio_s
+                    )
+                });
+            format!(
+                "text only (espeak-ng audio + text; its phoneme events ignored), declared delay {:.0} ms:\n  \
+                 coarse-class agreement with the event-driven run {:.1} % over {} speech frames (mic-metric.md)\n  \
+                 boundary error against espeak-ng's events: median {median_ms:.1} ms, {within:.1} % within 50 ms over {} phones{}\n  \
+                 aligner: {cpu} at {} Hz",
+                1000.0 * self.session.latency().output_delay_s,
+                100.0 * self.agree as f64 / self.scored.max(1) as f64,
+                self.scored,
+                e.len(),
+                if self.incomplete_lines > 0 {
+                    format!(" ({} lines cut short)", self.incomplete_lines)
+                } else {
+                    String::new()
+                },
+                self.rate,
+            )
+        }
+    }
+
+    /// CPU time of this process's thread called `name` (Linux: `/proc/self/task/*/schedstat`,
+    /// nanoseconds on the CPU).
+    fn thread_cpu_s(name: &str) -> Option<f64> {
+        for task in std::fs::read_dir("/proc/self/task").ok()?.flatten() {
+            let comm = std::fs::read_to_string(task.path().join("comm")).ok()?;
+            if comm.trim() == name {
+                let stat = std::fs::read_to_string(task.path().join("schedstat")).ok()?;
+                let ns: f64 = stat.split_whitespace().next()?.parse().ok()?;
+                return Some(ns * 1e-9);
+            }
+        }
+        None
+    }
+}
+
+/// `--text-only` without the `pocketsphinx` feature: refused.
+#[cfg(not(feature = "pocketsphinx"))]
+mod text_only {
+    use std::error::Error;
+
+    use lipsync::rig::SOURCE_COUNT;
+
+    use super::Args;
+
+    pub enum Audio {}
+    pub enum Live {}
+
+    pub fn new(_rate: u32, _args: &Args) -> Result<(Live, Audio), Box<dyn Error>> {
+        Err("--text-only needs the live aligner: build with --features espeak,pocketsphinx".into())
+    }
+
+    impl Audio {
+        pub fn push(&mut self, _mono: &[f32]) {
+            match *self {}
+        }
+        pub fn pad_to(&mut self, _t_s: f64) {
+            match *self {}
+        }
+    }
+
+    impl Live {
+        pub fn start_line(&mut self, _text: &str, _at_s: f64) -> Result<(), Box<dyn Error>> {
+            match *self {}
+        }
+        pub fn clear_after(&mut self, _t_s: f64) -> Result<(), Box<dyn Error>> {
+            match *self {}
+        }
+        pub fn wait_for(&mut self, _t_s: f64, _tts_finished: bool) {
+            match *self {}
+        }
+        pub fn sample(
+            &mut self,
+            _t_s: f64,
+            _reference: &[f32; SOURCE_COUNT],
+            _weights: &mut [f32],
+        ) -> Result<&[f32; SOURCE_COUNT], Box<dyn Error>> {
+            match *self {}
+        }
+        pub fn end_line(&mut self, _events: &[(String, f64, f64)], _offset_s: f64) {
+            match *self {}
+        }
+        pub fn summary(&self) -> String {
+            match *self {}
+        }
+    }
 }

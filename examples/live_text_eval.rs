@@ -1,0 +1,318 @@
+//! The live text aligner (`lipsync::align::live`) on the committed espeak-ng clips, whose
+//! phoneme times are espeak-ng's own events: the coarse-class agreement of the sampled mouth
+//! with the event-driven bake (`../shared/reference/mic-metric.md`) at several declared
+//! delays, the boundary error of the aligned phones, how late phones stop changing, and the
+//! aligner thread's CPU time per second of audio, at 16 kHz and at 48 kHz (the clips
+//! upsampled ×3 by linear interpolation), beside the offline aligner's bake.
+//!
+//! ```sh
+//! cargo run --release --features pocketsphinx --example live_text_eval
+//! LIVE_SCORE_EVERY=1 LIVE_TOPN=2 LIVE_CHUNK_S=0.1 cargo run --release --features pocketsphinx --example live_text_eval
+//! ```
+//!
+//! The figures are espeak-ng speech only. CPU is the thread's own time
+//! (`/proc/self/task/*/schedstat`, Linux), so a loaded machine inflates it less than wall
+//! time, but does not leave it untouched (shared caches).
+
+use std::error::Error;
+use std::time::Duration;
+
+use lipsync::align::live::{LiveAlignerConfig, LiveLine, TextSession};
+use lipsync::align::{Aligner, AlignerConfig};
+use lipsync::audio_only::CoarseClass;
+use lipsync::bake::{bake, BakeOptions};
+use lipsync::formats::{parse_phoneme_file, Label, ParseOptions, PhonemeFormat};
+use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
+use lipsync::rig::{Rig, SOURCE_COUNT};
+use lipsync::stream::SessionConfig;
+use lipsync_testkit::alignment::boundary_errors;
+use lipsync_testkit::clips::{self, speech_dir, FLOOR};
+
+const CLIPS: [&str; 9] = [
+    "male_normal",
+    "male_fast",
+    "male_slow",
+    "female_normal",
+    "female_fast",
+    "female_slow",
+    "kids_door",
+    "ao_m3_test",
+    "ao_f5_test",
+];
+
+const DELAYS: [f64; 4] = [0.1, 0.15, 0.2, 0.3];
+
+fn text_of(name: &str) -> Result<String, Box<dyn Error>> {
+    let words = std::fs::read_to_string(speech_dir().join(format!("{name}.words.tsv")))?;
+    Ok(words
+        .lines()
+        .filter_map(|l| l.split('\t').nth(2))
+        .collect::<Vec<_>>()
+        .join(" "))
+}
+
+fn ipa(symbol: &str) -> Phone {
+    (1..=symbol.len())
+        .rev()
+        .filter_map(|n| symbol.get(..n))
+        .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
+        .unwrap_or(Phone::SILENCE)
+}
+
+fn exact_starts(name: &str) -> Result<Vec<(Phone, f64)>, Box<dyn Error>> {
+    let track = parse_phoneme_file(
+        speech_dir().join(format!("{name}.tsv")),
+        PhonemeFormat::Tsv,
+        &ParseOptions::default(),
+    )?;
+    Ok(track
+        .items
+        .iter()
+        .map(|it| {
+            let p = match &it.label {
+                Label::Phoneme { symbol, .. } if symbol != "_" => ipa(symbol),
+                _ => Phone::SILENCE,
+            };
+            (p, it.start_s)
+        })
+        .collect())
+}
+
+fn track_starts(track: &lipsync::formats::PhonemeTrack) -> Vec<(Phone, f64)> {
+    track
+        .items
+        .iter()
+        .map(|it| {
+            let p = match &it.label {
+                Label::Phoneme { symbol, .. } => {
+                    parse_symbol(symbol, Alphabet::Arpabet).unwrap_or(Phone::SILENCE)
+                }
+                _ => Phone::SILENCE,
+            };
+            (p, it.start_s)
+        })
+        .collect()
+}
+
+fn agreement(reference: &[[f32; SOURCE_COUNT]], estimate: &[[f32; SOURCE_COUNT]]) -> (usize, usize) {
+    let (mut agree, mut n) = (0, 0);
+    for (r, e) in reference.iter().zip(estimate) {
+        let r = CoarseClass::of_sources(r, FLOOR);
+        if r != CoarseClass::Rest {
+            n += 1;
+            agree += usize::from(r.mouth() == CoarseClass::of_sources(e, FLOOR).mouth());
+        }
+    }
+    (agree, n)
+}
+
+fn thread_cpu_s(name: &str) -> Option<f64> {
+    for task in std::fs::read_dir("/proc/self/task").ok()?.flatten() {
+        let comm = std::fs::read_to_string(task.path().join("comm")).ok()?;
+        if comm.trim() == name {
+            let stat = std::fs::read_to_string(task.path().join("schedstat")).ok()?;
+            return Some(stat.split_whitespace().next()?.parse::<f64>().ok()? * 1e-9);
+        }
+    }
+    None
+}
+
+fn env<T: std::str::FromStr>(key: &str) -> Option<T> {
+    std::env::var(key).ok().and_then(|v| v.parse().ok())
+}
+
+fn config(delay: f64) -> LiveAlignerConfig {
+    let mut c = LiveAlignerConfig::default();
+    c.output_delay_s = delay;
+    if let Some(v) = env("LIVE_SCORE_EVERY") {
+        c.score_every = v;
+    }
+    if let Some(v) = env("LIVE_TOPN") {
+        c.top_gaussians = v;
+    }
+    if let Some(v) = env("LIVE_CHUNK_S") {
+        c.chunk_s = v;
+    }
+    if let Some(v) = env("LIVE_BEAM") {
+        c.beam = v;
+    }
+    if let Some(v) = env("LIVE_FRAME_RATE") {
+        c.frame_rate = v;
+    }
+    c
+}
+
+struct Run {
+    sources: Vec<[f32; SOURCE_COUNT]>,
+    line: Option<LiveLine>,
+    cpu_s: Option<f64>,
+    audio_s: f64,
+}
+
+/// The clip in 10 ms blocks plus 1 s of silence, each 10 ms frame sampled once the audio has
+/// reached it plus the delay; `factor` upsamples it (linear interpolation).
+fn play(
+    samples: &[f32],
+    rate: u32,
+    factor: usize,
+    text: &str,
+    frames: usize,
+    delay: f64,
+) -> Result<Run, Box<dyn Error>> {
+    let mut audio: Vec<f32> = Vec::with_capacity(samples.len() * factor);
+    for (i, &x) in samples.iter().enumerate() {
+        let next = samples.get(i + 1).copied().unwrap_or(0.0);
+        for k in 0..factor {
+            audio.push(x + (next - x) * k as f32 / factor as f32);
+        }
+    }
+    let rate = rate * factor as u32;
+    audio.extend(std::iter::repeat_n(0.0, rate as usize));
+    let mut c = SessionConfig::default();
+    c.sample_rate = rate;
+    c.rig = Rig::preset("paper")?;
+    let (mut t, mut a) = TextSession::new(&c, &config(delay))?;
+    t.push_text_at(text, 0.0)?;
+    let mut out = [0.0f32; SOURCE_COUNT];
+    let mut sources = Vec::with_capacity(frames);
+    let mut pushed = 0u64;
+    for b in audio.chunks(rate as usize / 100) {
+        a.push_audio(b);
+        pushed += b.len() as u64;
+        if !t.wait_decoded(pushed, Duration::from_secs(30)) {
+            return Err("the aligner stalled".into());
+        }
+        while sources.len() < frames && sources.len() as f64 * 0.01 + delay <= pushed as f64 / f64::from(rate)
+        {
+            t.sample(sources.len() as f64 * 0.01, &mut out)?;
+            sources.push(out);
+        }
+    }
+    t.flush_audio();
+    while sources.len() < frames {
+        t.sample(sources.len() as f64 * 0.01, &mut out)?;
+        sources.push(out);
+    }
+    let cpu_s = thread_cpu_s("lipsync-livetex");
+    Ok(Run {
+        sources,
+        line: t.finished_lines().into_iter().next(),
+        cpu_s,
+        audio_s: audio.len() as f64 / f64::from(rate),
+    })
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(((v.len().max(1) - 1) as f64 * p).round() as usize)
+        .copied()
+        .unwrap_or(f64::NAN)
+}
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let c = config(0.15);
+    println!(
+        "live aligner: {} frames/s, scores every {} frame(s), top {} Gaussians, beam {:e}, chunk {} ms; espeak-ng clips: {}",
+        c.frame_rate,
+        c.score_every,
+        c.top_gaussians,
+        c.beam,
+        1000.0 * c.chunk_s,
+        CLIPS.len()
+    );
+    println!();
+    println!("| input | declared delay | agreement (mic-metric) | boundary median | ≤ 20 ms | ≤ 50 ms | phones settle after their end: median / 90th pct | aligner CPU per s of audio |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for (factor, label) in [(1usize, "16 kHz"), (3, "48 kHz (×3)")] {
+        for delay in DELAYS {
+            let (mut agree, mut n) = (0, 0);
+            let mut errors = Vec::new();
+            let mut late = Vec::new();
+            let (mut cpu, mut audio, mut incomplete) = (0.0, 0.0, 0);
+            for name in CLIPS {
+                let clip = clips::load(&speech_dir(), name);
+                let run = play(
+                    &clip.samples,
+                    clip.rate,
+                    factor,
+                    &text_of(name)?,
+                    clip.reference.len(),
+                    delay,
+                )?;
+                let (a, m) = agreement(&clip.reference, &run.sources);
+                agree += a;
+                n += m;
+                if let Some(line) = &run.line {
+                    incomplete += usize::from(!line.complete);
+                    errors.extend(boundary_errors(
+                        &exact_starts(name)?,
+                        &track_starts(&line.alignment.to_track()),
+                    ));
+                    late.extend(
+                        line.settled_s
+                            .iter()
+                            .zip(&line.alignment.phones)
+                            .map(|(s, p)| s - p.end_s),
+                    );
+                } else {
+                    incomplete += 1;
+                }
+                cpu += run.cpu_s.unwrap_or(f64::NAN);
+                audio += run.audio_s;
+            }
+            let boundary_median = median(&mut errors);
+            let within = |x: f64| {
+                100.0 * errors.iter().filter(|&&e| e <= x).count() as f64 / errors.len().max(1) as f64
+            };
+            println!(
+                "| {label} | {:.0} ms | {:.1} % of {n} | {:.1} ms | {:.1} % | {:.1} % | {:.0} / {:.0} ms | {:.1} ms ({:.1} % of a core){} |",
+                1000.0 * delay,
+                100.0 * agree as f64 / n as f64,
+                1000.0 * boundary_median,
+                within(0.02),
+                within(0.05),
+                1000.0 * median(&mut late),
+                1000.0 * percentile(&mut late, 0.9),
+                1000.0 * cpu / audio,
+                100.0 * cpu / audio,
+                if incomplete > 0 { format!("; {incomplete} lines incomplete") } else { String::new() }
+            );
+        }
+    }
+    // The ceiling for the same metric: the offline aligner's bake of the whole clip.
+    let mut aligner = Aligner::new(&AlignerConfig::default())?;
+    let (mut agree, mut n) = (0, 0);
+    let mut errors = Vec::new();
+    let mut options = BakeOptions::default();
+    options.fps = 100.0;
+    for name in CLIPS {
+        let clip = clips::load(&speech_dir(), name);
+        let al = aligner.align(&clip.samples, clip.rate, &text_of(name)?)?;
+        let b = bake(
+            &clip.samples,
+            clip.rate,
+            &al.to_track(),
+            &Rig::preset("paper")?,
+            &options,
+        )?;
+        let (a, m) = agreement(&clip.reference, &b.sources);
+        agree += a;
+        n += m;
+        errors.extend(boundary_errors(
+            &exact_starts(name)?,
+            &track_starts(&al.to_track()),
+        ));
+    }
+    println!(
+        "| offline `Aligner` + bake (16 kHz) | — | {:.1} % of {n} | {:.1} ms | | {:.1} % | | |",
+        100.0 * agree as f64 / n as f64,
+        1000.0 * median(&mut errors),
+        100.0 * errors.iter().filter(|&&e| e <= 0.05).count() as f64 / errors.len().max(1) as f64,
+    );
+    Ok(())
+}

@@ -159,23 +159,30 @@ impl MicAudio {
     /// what does not fit is dropped and counted.
     pub fn push_audio(&mut self, interleaved: &[f32]) {
         self.audio.push_audio(interleaved);
-        let ch = self.channels.max(1);
-        let mut dropped = 0u64;
-        if ch == 1 {
-            let n = self.ring.push_slice(interleaved);
-            dropped = (interleaved.len() - n) as u64;
-        } else {
-            for frame in interleaved.chunks_exact(ch) {
-                let mono = frame.iter().sum::<f32>() / ch as f32;
-                if self.ring.try_push(mono).is_err() {
-                    dropped += 1;
-                }
-            }
-        }
+        let dropped = push_mono(&mut self.ring, self.channels, interleaved);
         if dropped > 0 {
             self.shared.dropped.fetch_add(dropped, Ordering::Relaxed);
         }
     }
+}
+
+/// Copies an interleaved block of `channels` into a decoder's mono ring (the mean of each
+/// frame), wait-free and without allocating; returns the frames that did not fit. The audio
+/// thread's half of [`MicAudio`] and of the live text aligner's `TextAudio`.
+pub(crate) fn push_mono(ring: &mut HeapProd<f32>, channels: usize, interleaved: &[f32]) -> u64 {
+    let ch = channels.max(1);
+    if ch == 1 {
+        let n = ring.push_slice(interleaved);
+        return (interleaved.len() - n) as u64;
+    }
+    let mut dropped = 0u64;
+    for frame in interleaved.chunks_exact(ch) {
+        let mono = frame.iter().sum::<f32>() / ch as f32;
+        if ring.try_push(mono).is_err() {
+            dropped += 1;
+        }
+    }
+    dropped
 }
 
 /// A phoneme-mode session whose phonemes come from the recogniser. The game thread's half.

@@ -51,7 +51,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender};
-use ringbuf::traits::{Consumer, Observer, Producer, Split};
+use ringbuf::traits::{Consumer, Observer, Split};
 use ringbuf::{HeapCons, HeapProd, HeapRb};
 
 use super::{grammar, phone_word, AlignedPhone, AlignedWord, Alignment, SIL_WORD};
@@ -239,19 +239,7 @@ impl TextAudio {
     /// aligner searches silence in its place, so its clock stays the session's).
     pub fn push_audio(&mut self, interleaved: &[f32]) {
         self.audio.push_audio(interleaved);
-        let ch = self.channels.max(1);
-        let mut dropped = 0u64;
-        if ch == 1 {
-            let n = self.ring.push_slice(interleaved);
-            dropped = (interleaved.len() - n) as u64;
-        } else {
-            let scale = 1.0 / ch as f32;
-            for frame in interleaved.chunks_exact(ch) {
-                if self.ring.try_push(frame.iter().sum::<f32>() * scale).is_err() {
-                    dropped += 1;
-                }
-            }
-        }
+        let dropped = crate::recognise::push_mono(&mut self.ring, self.channels, interleaved);
         if dropped > 0 {
             self.shared.dropped.fetch_add(dropped, Ordering::Relaxed);
         }

@@ -57,6 +57,23 @@ fn play(
 }
 
 #[test]
+fn a_flush_decodes_the_last_partial_chunk() {
+    let rate = 16_000;
+    let (mut m, mut a) = MicSession::new(&config(rate), &RecogniserConfig::default()).expect("session");
+    let chunk = (RecogniserConfig::default().chunk_s * f64::from(rate)) as usize;
+    // Ten whole chunks and 700 frames more, in 256-frame blocks.
+    let samples: Vec<f32> = (0..10 * chunk + 700)
+        .map(|i| (i as f32 * 0.05).sin() * 0.1)
+        .collect();
+    for block in samples.chunks(256) {
+        a.push_audio(block);
+    }
+    m.flush_audio();
+    let decoded = (m.decoded_s() * f64::from(rate)).round() as usize;
+    assert_eq!(decoded, samples.len(), "the flush left audio undecoded");
+}
+
+#[test]
 fn push_audio_does_not_allocate_and_silence_rests() {
     for (rate, channels) in [(16_000u32, 1u16), (48_000, 2)] {
         let mut c = config(rate);

@@ -397,6 +397,28 @@ fn bad_config_names_the_key() {
 }
 
 #[test]
+fn a_flush_after_an_overflow_many_rings_long_analyses_to_the_end() {
+    let rate = 16_000;
+    let mut c = config(rate);
+    c.ring_s = 0.5;
+    let (mut s, mut audio) = Session::new(&c).expect("session");
+    // 10 s pushed with no drain: the ring keeps 0.5 s and 9.5 s are dropped (counted), far
+    // more than one drain fills.
+    let block: Vec<f32> = (0..256).map(|i| (i as f32 * 0.1).sin() * 0.2).collect();
+    let blocks = 10 * rate as usize / block.len();
+    for _ in 0..blocks {
+        audio.push_audio(&block);
+    }
+    s.flush_audio();
+    let expected = (blocks * block.len()) as f64 / f64::from(rate);
+    assert!(
+        (s.analysed_s() - expected).abs() < 0.02,
+        "{} of {expected} s analysed",
+        s.analysed_s()
+    );
+}
+
+#[test]
 fn threads_push_and_sample_concurrently() {
     let (samples, rate, track) = clip("male_normal");
     let (mut s, mut audio) = Session::new(&config(rate)).expect("session");

@@ -383,7 +383,16 @@ impl Session {
         // Everything pushed before this call, and no more: a producer that keeps pushing
         // faster than the drain cannot keep the call from returning.
         let pushed = self.shared.clock_frames.load(Ordering::Acquire);
-        while self.drain_audio() && self.analysed_frames() < pushed {}
+        // Each drain is bounded (a ring's worth, and as much of the dropped backlog), so go on
+        // while it makes progress: after an overflow the backlog can be many rings long.
+        loop {
+            let before = self.analysed_frames();
+            let more = self.drain_audio();
+            let after = self.analysed_frames();
+            if after >= pushed || (!more && after == before) {
+                break;
+            }
+        }
         self.drain_phonemes();
         self.engine.flush();
         self.engine.settle_and_refresh(self.now_s);

@@ -62,6 +62,15 @@ pub struct RecogniserConfig {
     /// search of the Debian library scores the phone LM for every active phone pair, so the
     /// beam decides the cost.
     pub beam: f64,
+    /// Compute the acoustic scores of every `frame_downsampling`-th frame only and reuse them
+    /// in between (PocketSphinx's `-ds`): 2 halves the Gaussian evaluation.
+    pub frame_downsampling: u32,
+    /// Gaussians per codebook scored in full (PocketSphinx's `-topn`, 4 by default): fewer is
+    /// cheaper.
+    pub top_gaussians: u32,
+    /// At most this many phone models active per frame (PocketSphinx's `-maxhmmpf`; the
+    /// library's default is 30000, which the allphone search of a 42-phone set never reaches).
+    pub max_hmms_per_frame: u32,
     /// Audio decoded per step, seconds (the decoder thread's period).
     pub chunk_s: f64,
     /// The declared output delay: sample this far behind the newest audio.
@@ -79,6 +88,9 @@ impl Default for RecogniserConfig {
             model_dir: PathBuf::from(DEBIAN_MODEL_DIR),
             phone_lm_weight: 2.0,
             beam: 1e-20,
+            frame_downsampling: 1,
+            top_gaussians: 4,
+            max_hmms_per_frame: 30_000,
             chunk_s: 0.1,
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
@@ -147,23 +159,30 @@ impl MicAudio {
     /// what does not fit is dropped and counted.
     pub fn push_audio(&mut self, interleaved: &[f32]) {
         self.audio.push_audio(interleaved);
-        let ch = self.channels.max(1);
-        let mut dropped = 0u64;
-        if ch == 1 {
-            let n = self.ring.push_slice(interleaved);
-            dropped = (interleaved.len() - n) as u64;
-        } else {
-            for frame in interleaved.chunks_exact(ch) {
-                let mono = frame.iter().sum::<f32>() / ch as f32;
-                if self.ring.try_push(mono).is_err() {
-                    dropped += 1;
-                }
-            }
-        }
+        let dropped = push_mono(&mut self.ring, self.channels, interleaved);
         if dropped > 0 {
             self.shared.dropped.fetch_add(dropped, Ordering::Relaxed);
         }
     }
+}
+
+/// Copies an interleaved block of `channels` into a decoder's mono ring (the mean of each
+/// frame), wait-free and without allocating; returns the frames that did not fit. The audio
+/// thread's half of [`MicAudio`] and of the live text aligner's `TextAudio`.
+pub(crate) fn push_mono(ring: &mut HeapProd<f32>, channels: usize, interleaved: &[f32]) -> u64 {
+    let ch = channels.max(1);
+    if ch == 1 {
+        let n = ring.push_slice(interleaved);
+        return (interleaved.len() - n) as u64;
+    }
+    let mut dropped = 0u64;
+    for frame in interleaved.chunks_exact(ch) {
+        let mono = frame.iter().sum::<f32>() / ch as f32;
+        if ring.try_push(mono).is_err() {
+            dropped += 1;
+        }
+    }
+    dropped
 }
 
 /// A phoneme-mode session whose phonemes come from the recogniser. The game thread's half.
@@ -212,12 +231,24 @@ impl MicSession {
         if !(r.max_utterance_s >= 1.0 && r.pause_s > 0.0) {
             return Err(RecogniserError::Config("max_utterance_s"));
         }
+        if !(1..=4).contains(&r.frame_downsampling) {
+            return Err(RecogniserError::Config("frame_downsampling"));
+        }
+        if !(1..=64).contains(&r.top_gaussians) {
+            return Err(RecogniserError::Config("top_gaussians"));
+        }
+        if r.max_hmms_per_frame < 10 {
+            return Err(RecogniserError::Config("max_hmms_per_frame"));
+        }
         let mut config = session.clone();
         config.mode = Mode::Phonemes;
         config.alphabet = Some(Alphabet::Arpabet);
         config.unknown_symbols = UnknownPolicy::Rest;
         let rate = config.sample_rate;
-        let (s, audio) = Session::new(&config).map_err(RecogniserError::Session)?;
+        let (mut s, audio) = Session::new(&config).map_err(RecogniserError::Session)?;
+        // The phones arrive behind the audio: the session itself declares the delay, so a
+        // caller that only sees the `Session` (the C ABI) samples far enough behind.
+        s.declare_output_delay(r.output_delay_s);
         let args = decoder_args(r, rate);
         let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
         let decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;
@@ -255,11 +286,10 @@ impl MicSession {
         ))
     }
 
-    /// The session's delays, with the recogniser's declared `output_delay_s`.
+    /// The session's delays, with the recogniser's declared `output_delay_s` (the same as
+    /// `session().latency()`).
     pub fn latency(&self) -> Latency {
-        let mut l = self.session.latency();
-        l.output_delay_s = self.config.output_delay_s;
-        l
+        self.session.latency()
     }
 
     /// The underlying phoneme-mode session.
@@ -356,6 +386,13 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         ("-beam", format!("{:e}", r.beam)),
         ("-pbeam", format!("{:e}", r.beam)),
         ("-backtrace", "no".into()),
+        ("-ds", r.frame_downsampling.to_string()),
+        ("-topn", r.top_gaussians.to_string()),
+        ("-maxhmmpf", r.max_hmms_per_frame.to_string()),
+        // The front end's voice-activity detection (5prealpha's default) drops the frames it
+        // takes for silence, so every later phone time of the utterance would come early by
+        // the silence dropped before it (the aligner measured up to 380 ms): keep every frame.
+        ("-remove_silence", "no".into()),
     ]
 }
 
@@ -377,18 +414,25 @@ struct DecoderThread {
     config: RecogniserConfig,
 }
 
-/// The speech phones of `segs`, on the audio clock from `offset_s`: silence and the model's
-/// noise phones (`SIL`, `+NSN+` …) are pauses.
+/// The speech phones of `segs`, the segmentation of an utterance that began at `offset_s` on
+/// the audio clock: silence and the model's noise phones (`SIL`, `+NSN+` …) are pauses.
+///
+/// Frames are counted from the utterance's first segment, which always starts at its first
+/// frame: Debian's 5prealpha allphone search does not restart its frame count with an
+/// utterance (the second utterance's first frame is numbered after the first's last), which
+/// put every phone after the first utterance restart late by the whole of the audio before it.
 fn phones_of(segs: &[Segment], offset_s: f64, out: &mut Vec<Phone>) {
     out.clear();
+    let first = segs.first().map_or(0, |s| s.start);
     for s in segs {
-        if s.phone == "SIL" || s.phone.starts_with('+') || s.end < s.start {
+        let (start, end) = (s.start - first, s.end - first);
+        if s.phone == "SIL" || s.phone.starts_with('+') || end < start {
             continue;
         }
         out.push(Phone {
             symbol: s.phone.clone(),
-            start_s: offset_s + f64::from(s.start) * 0.01,
-            end_s: offset_s + f64::from(s.end + 1) * 0.01,
+            start_s: offset_s + f64::from(start) * 0.01,
+            end_s: offset_s + f64::from(end + 1) * 0.01,
         });
     }
 }

@@ -206,7 +206,7 @@ pub struct Frame {
 ///
 /// Causality: frame `k` (centred at `t = k · hop`) uses input up to `t + lookahead_s()` and
 /// nothing later; the filters are causal, and the voicing decision and the period choice look
-/// back at earlier frames only (hysteresis, a decaying loudness reference, F0 continuity).
+/// back at earlier frames only (hysteresis, the loudest level of the last second, F0 continuity).
 pub struct Analyzer {
     config: AnalyzerConfig,
     decimation: usize,
@@ -285,7 +285,7 @@ impl Analyzer {
             pitch_pos: 0,
             segment: vec![0.0; segment_len],
             detector,
-            voicing: VoicingTracker::new(voicing),
+            voicing: VoicingTracker::new(voicing, config.hop_s as f32),
             stats: RunningStats::new(config.stats, config.hop_s as f32),
             flushed_until: None,
         };
@@ -545,9 +545,7 @@ impl Analyzer {
                 && e.f0_hz >= self.config.fmin_hz * 0.97
                 && e.f0_hz <= self.config.fmax_hz * 1.03
         });
-        let decided = self
-            .voicing
-            .decide(est, rms_db, self.config.hop_s as f32, in_range);
+        let decided = self.voicing.decide(est, rms_db, in_range);
         let voiced = decided.is_some();
         let f0_hz = decided.unwrap_or(0.0);
         if voiced {

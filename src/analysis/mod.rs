@@ -5,7 +5,7 @@
 //!   dB, and the running statistics after the frame. Pitch and voicing come from the normalised
 //!   autocorrelation and YIN's cumulative-mean-normalised difference, both from one FFT
 //!   autocorrelation of the signal low-passed at 2 kHz and decimated to 8–16 kHz; the voicing
-//!   decision looks back at earlier frames only (hysteresis, a decaying loudness reference).
+//!   decision looks back at earlier frames only (hysteresis, the loudest level of the last second).
 //! - [`RunningStats`] replaces the paper's whole-clip F̄, F_min, F_max, Ī, I_min, I_max with a
 //!   sliding window of recent voiced speech blended with a [`VoiceProfile`].
 //! - [`FrameHistory`] answers "mean F0 and intensity over `[t0, t1]`" in O(1), also while the

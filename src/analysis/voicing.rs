@@ -19,8 +19,10 @@ pub(crate) struct VoicingParams {
     /// strength [`CLEAR_STRENGTH`] (a clean vowel 40 dB under the loudest speech is voice;
     /// hum and reverberation tails, less periodic, are not).
     pub clear_extra_db: f32,
-    /// How fast the loudest-recent-frame reference forgets, dB per second.
-    pub level_decay_db_per_s: f32,
+    /// How far back the loudest-recent-frame reference looks, seconds: a frame is compared
+    /// with the loudest frame of about this much past, so after the speaker (or the gain)
+    /// turns quieter, the quieter speech is judged on its own level within this time.
+    pub level_window_s: f32,
     /// Strength at twice the period needed at an onset (rejects narrow-band noise).
     pub onset_double_strength: f32,
 }
@@ -41,15 +43,19 @@ impl VoicingParams {
         // Praat's silence threshold, 0.03 of the peak amplitude, is about 30 dB.
         relative_silence_db: 30.0,
         clear_extra_db: 15.0,
-        // Slow: Praat compares with the whole recording's peak; 1 dB/s still lets a speaker who
-        // turns 20 dB quieter be voiced again after a few seconds.
-        level_decay_db_per_s: 1.0,
+        // Praat compares with the whole recording's peak; a causal reference must forget it.
+        // Every frame judged against a louder past after a drop in level (a quieter line, a
+        // lower gain) is lost to the running statistics too, which then see only the loudest
+        // frames of the quieter speech: forgetting at 1 dB/s lost them for 10 s after a 20 dB
+        // drop. One second still spans most pauses within a phrase (on the development
+        // speech, 2 s agrees with Praat 0.3 points more; see the README).
+        level_window_s: 1.0,
         onset_double_strength: 0.5,
     };
 }
 
 /// A frame is voiced when its period lies in the F0 range, it is no more than
-/// `relative_silence_db` below a decaying maximum of recent frame levels (Praat's silence
+/// `relative_silence_db` below the loudest frame of the last `level_window_s` (Praat's silence
 /// threshold, made causal), its strength reaches the onset threshold and its aperiodicity stays
 /// under the onset threshold; an onset also needs strength at twice the period (a formant
 /// ringing in noise correlates at one lag, a voice at every multiple of its period). The
@@ -64,21 +70,67 @@ pub(crate) struct VoicingTracker {
     params: VoicingParams,
     /// The previous frame's F0, 0 when it was unvoiced.
     prev_f0_hz: f32,
-    /// A decaying maximum of the frame levels, dBFS.
-    level_ref_db: f32,
+    /// The loudest frame level of the last `level_window_s`, dBFS.
+    level: WindowMax,
+}
+
+/// Blocks in [`WindowMax`]'s window.
+const LEVEL_BLOCKS: usize = 8;
+
+/// The maximum of the last few seconds of frame levels, without a per-frame search: the window
+/// is [`LEVEL_BLOCKS`] blocks of equal length, each keeping its own maximum, and the maximum is
+/// that of the current (partial) block and the last `LEVEL_BLOCKS − 1` complete ones.
+#[derive(Clone, Copy, Debug)]
+struct WindowMax {
+    blocks: [f32; LEVEL_BLOCKS],
+    /// The block being filled.
+    current: usize,
+    /// Frames in the current block so far, and per block.
+    filled: u32,
+    block_frames: u32,
+}
+
+impl WindowMax {
+    fn new(window_frames: f32) -> Self {
+        let block_frames = (window_frames / (LEVEL_BLOCKS - 1) as f32).round().max(1.0) as u32;
+        Self {
+            blocks: [f32::NEG_INFINITY; LEVEL_BLOCKS],
+            current: 0,
+            filled: 0,
+            block_frames,
+        }
+    }
+
+    /// Adds one frame's level and returns the window's maximum (this frame included).
+    fn push(&mut self, db: f32) -> f32 {
+        if self.filled >= self.block_frames {
+            self.current = (self.current + 1) % LEVEL_BLOCKS;
+            self.filled = 0;
+            if let Some(b) = self.blocks.get_mut(self.current) {
+                *b = f32::NEG_INFINITY;
+            }
+        }
+        if let Some(b) = self.blocks.get_mut(self.current) {
+            *b = b.max(db);
+        }
+        self.filled += 1;
+        self.blocks.iter().fold(f32::NEG_INFINITY, |m, &b| m.max(b))
+    }
 }
 
 impl VoicingTracker {
-    pub(crate) fn new(params: VoicingParams) -> Self {
+    /// `hop_s` is the analyzer's frame period.
+    pub(crate) fn new(params: VoicingParams, hop_s: f32) -> Self {
         Self {
             params,
             prev_f0_hz: 0.0,
-            level_ref_db: f32::NEG_INFINITY,
+            level: WindowMax::new(params.level_window_s / hop_s),
         }
     }
 
     pub(crate) fn reset(&mut self) {
-        *self = Self::new(self.params);
+        self.prev_f0_hz = 0.0;
+        self.level = WindowMax::new(self.level.block_frames as f32 * (LEVEL_BLOCKS - 1) as f32);
     }
 
     /// The previous frame's F0, 0 when it was unvoiced.
@@ -88,15 +140,9 @@ impl VoicingTracker {
 
     /// Decides one frame from its estimate (`None` when the frame was not analysed: silent or
     /// invalid), its level and whether the estimate's F0 lies in range; `Some(f0)` when voiced.
-    pub(crate) fn decide(
-        &mut self,
-        est: Option<PeriodEstimate>,
-        rms_db: f32,
-        hop_s: f32,
-        in_range: bool,
-    ) -> Option<f32> {
+    pub(crate) fn decide(&mut self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Option<f32> {
         let p = &self.params;
-        self.level_ref_db = (self.level_ref_db - p.level_decay_db_per_s * hop_s).max(rms_db);
+        let level_ref_db = self.level.push(rms_db);
         let (strength, aperiodicity, double) = if self.prev_f0_hz > 0.0 {
             (
                 p.onset_strength - p.continue_strength_slack,
@@ -108,7 +154,7 @@ impl VoicingTracker {
         };
         let loud_enough = |e: &PeriodEstimate| {
             let clear = ((e.strength - CLEAR_STRENGTH) / (1.0 - CLEAR_STRENGTH)).clamp(0.0, 1.0);
-            rms_db > self.level_ref_db - p.relative_silence_db - p.clear_extra_db * clear
+            rms_db > level_ref_db - p.relative_silence_db - p.clear_extra_db * clear
         };
         let f0 = est
             .filter(|e| {
@@ -121,5 +167,29 @@ impl VoicingTracker {
             .map(|e| e.f0_hz);
         self.prev_f0_hz = f0.unwrap_or(0.0);
         f0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_level_reference_forgets_a_louder_past_within_its_window() {
+        // 10 ms frames, 1 s window: loud for 3 s, then 20 dB quieter.
+        let mut level = WindowMax::new(100.0);
+        let loud: Vec<f32> = (0..300).map(|_| level.push(-20.0)).collect();
+        assert!(loud.iter().all(|&r| r == -20.0));
+        let quiet: Vec<f32> = (0..300).map(|_| level.push(-40.0)).collect();
+        let forgotten = quiet
+            .iter()
+            .position(|&r| r == -40.0)
+            .expect("forgets the loud past");
+        // Between one window (100 frames) and one window plus a block.
+        assert!(
+            (100..=115).contains(&forgotten),
+            "forgot after {forgotten} frames"
+        );
+        assert!(quiet[..forgotten].iter().all(|&r| r == -20.0));
     }
 }

@@ -524,18 +524,20 @@ impl Analyzer {
             RMS_FLOOR_DB
         };
 
-        // Unroll the pitch ring (oldest first) into the contiguous segment.
-        let (newer, older) = self.pitch_ring.split_at(self.pitch_pos);
-        let split = older.len();
-        let at = split.min(self.segment.len());
-        let (a, b) = self.segment.split_at_mut(at);
-        if a.len() == older.len() && b.len() == newer.len() {
-            a.copy_from_slice(older);
-            b.copy_from_slice(newer);
-        }
         let mut confidence = 0.0;
         let mut est = None;
-        if valid && rms_db > self.config.silence_db {
+        // Frames that cannot be voiced (silent, invalid, or far below the recent speech) skip
+        // the period detector.
+        let audible = self.voicing.push_level(rms_db);
+        if valid && rms_db > self.config.silence_db && audible {
+            // Unroll the pitch ring (oldest first) into the contiguous segment.
+            let (newer, older) = self.pitch_ring.split_at(self.pitch_pos);
+            let at = older.len().min(self.segment.len());
+            let (a, b) = self.segment.split_at_mut(at);
+            if a.len() == older.len() && b.len() == newer.len() {
+                a.copy_from_slice(older);
+                b.copy_from_slice(newer);
+            }
             let e = self.detector.estimate(&self.segment, self.voicing.prev_f0_hz());
             confidence = e.strength;
             est = Some(e);

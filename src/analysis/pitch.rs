@@ -73,6 +73,9 @@ pub(crate) struct PeriodDetector {
     nacf: Vec<f32>,
     /// The energy of the two overlapping parts per lag.
     energies: Vec<f32>,
+    /// The lags of the normalised autocorrelation's interior peaks (working space of
+    /// [`Self::choose_lag`]).
+    peaks: Vec<usize>,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -186,6 +189,7 @@ impl PeriodDetector {
             cmndf: vec![1.0; tau_max + 2],
             nacf: vec![0.0; tau_max + 2],
             energies: vec![0.0; tau_max + 2],
+            peaks: vec![0; tau_max + 2],
         }
     }
 
@@ -284,6 +288,8 @@ impl PeriodDetector {
 
     /// Estimates the period of `segment` (exactly [`Self::segment_len`] samples), preferring a
     /// period near `prev_f0_hz` (the previous frame's F0, 0 when it was unvoiced). No allocation.
+    // Not inlined: one call per hop, and profiles then show the detector on its own.
+    #[inline(never)]
     pub(crate) fn estimate(&mut self, segment: &[f32], prev_f0_hz: f32) -> PeriodEstimate {
         let len = self.segment_len;
         let unvoiced = PeriodEstimate {
@@ -402,19 +408,40 @@ impl PeriodDetector {
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
     /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
     /// that beats the winner by `continuity_margin` continues the contour there.
-    fn choose_lag(&self, prev_f0_hz: f32) -> Option<usize> {
+    fn choose_lag(&mut self, prev_f0_hz: f32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
+        // The interior peaks at lags lo..hi, in one pass; every search below runs on them.
+        let mut count = 0;
+        if let Some(window) = self.nacf.get(lo - 1..=hi) {
+            for (tau, w) in (lo..).zip(window.windows(3)) {
+                if let ([before, at, after], Some(slot)) = (w, self.peaks.get_mut(count)) {
+                    if at >= before && at > after {
+                        *slot = tau;
+                        count += 1;
+                    }
+                }
+            }
+        }
+        let peaks = self.peaks.get(..count).unwrap_or_default();
         let nacf = self.nacf.as_slice();
-        let is_peak = |tau: usize| nacf[tau] >= nacf[tau - 1] && nacf[tau] > nacf[tau + 1];
-        // The highest interior peak at lags lo..hi within [from, to].
+        let value = |tau: usize| nacf.get(tau).copied().unwrap_or(f32::NEG_INFINITY);
+        // The highest peak within [from, to].
         let best_in = |from: usize, to: usize| {
-            (from.max(lo)..=to.min(hi - 1))
-                .filter(|&tau| is_peak(tau))
-                .max_by(|&a, &b| nacf[a].total_cmp(&nacf[b]))
+            peaks
+                .iter()
+                .copied()
+                .filter(|&tau| tau >= from && tau <= to)
+                .max_by(|&a, &b| value(a).total_cmp(&value(b)))
         };
-        let highest = best_in(lo, hi).map(|tau| nacf[tau])?;
+        let highest = peaks
+            .iter()
+            .map(|&tau| value(tau))
+            .fold(f32::NEG_INFINITY, f32::max);
         let p = &self.lag_params;
-        let mut tau = (lo..hi).find(|&tau| is_peak(tau) && nacf[tau] >= highest - p.peak_tolerance)?;
+        let mut tau = peaks
+            .iter()
+            .copied()
+            .find(|&tau| value(tau) >= highest - p.peak_tolerance)?;
         'shorter: loop {
             for k in [2.0f32, 3.0] {
                 let centre = tau as f32 / k;
@@ -423,7 +450,8 @@ impl PeriodDetector {
                     (centre - reach).floor() as usize,
                     (centre + reach).ceil() as usize,
                 );
-                if let Some(t) = best_in(from, to).filter(|&t| nacf[t] >= nacf[tau] - p.submultiple_tolerance)
+                if let Some(t) =
+                    best_in(from, to).filter(|&t| value(t) >= value(tau) - p.submultiple_tolerance)
                 {
                     tau = t;
                     continue 'shorter;
@@ -438,7 +466,7 @@ impl PeriodDetector {
                 (prev_tau / spread).ceil() as usize,
                 (prev_tau * spread).floor() as usize,
             );
-            if let Some(t) = best_in(from, to).filter(|&t| nacf[t] >= nacf[tau] + p.continuity_margin) {
+            if let Some(t) = best_in(from, to).filter(|&t| value(t) >= value(tau) + p.continuity_margin) {
                 return Some(t);
             }
         }

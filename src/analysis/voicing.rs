@@ -72,6 +72,8 @@ pub(crate) struct VoicingTracker {
     prev_f0_hz: f32,
     /// The loudest frame level of the last `level_window_s`, dBFS.
     level: WindowMax,
+    /// The window's maximum as of the last [`VoicingTracker::push_level`].
+    level_ref_db: f32,
 }
 
 /// Blocks in [`WindowMax`]'s window.
@@ -125,11 +127,13 @@ impl VoicingTracker {
             params,
             prev_f0_hz: 0.0,
             level: WindowMax::new(params.level_window_s / hop_s),
+            level_ref_db: f32::NEG_INFINITY,
         }
     }
 
     pub(crate) fn reset(&mut self) {
         self.prev_f0_hz = 0.0;
+        self.level_ref_db = f32::NEG_INFINITY;
         self.level = WindowMax::new(self.level.block_frames as f32 * (LEVEL_BLOCKS - 1) as f32);
     }
 
@@ -138,11 +142,21 @@ impl VoicingTracker {
         self.prev_f0_hz
     }
 
-    /// Decides one frame from its estimate (`None` when the frame was not analysed: silent or
-    /// invalid), its level and whether the estimate's F0 lies in range; `Some(f0)` when voiced.
+    /// Takes one frame's level into the loudness reference, before [`Self::decide`]. Returns
+    /// whether the frame can be voiced at all: `false` when it lies so far below the reference
+    /// that no estimate would pass, so the period detector need not run.
+    pub(crate) fn push_level(&mut self, rms_db: f32) -> bool {
+        let p = &self.params;
+        self.level_ref_db = self.level.push(rms_db);
+        rms_db > self.level_ref_db - p.relative_silence_db - p.clear_extra_db
+    }
+
+    /// Decides one frame (after [`Self::push_level`] with its level) from its estimate (`None`
+    /// when the frame was not analysed: silent, invalid or too quiet), its level and whether
+    /// the estimate's F0 lies in range; `Some(f0)` when voiced.
     pub(crate) fn decide(&mut self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Option<f32> {
         let p = &self.params;
-        let level_ref_db = self.level.push(rms_db);
+        let level_ref_db = self.level_ref_db;
         let (strength, aperiodicity, double) = if self.prev_f0_hz > 0.0 {
             (
                 p.onset_strength - p.continue_strength_slack,

@@ -87,6 +87,21 @@ struct LineResult {
     interrupted: bool,
 }
 
+/// The session settings both runs share: the TTS's rate, the chosen rig, the voice's sex
+/// (espeak-ng's `+f` variants are female) and a 4 s ring, since the TTS pushes audio ahead.
+fn session_config(rate: u32, args: &Args) -> Result<SessionConfig, Box<dyn Error>> {
+    let mut c = SessionConfig::default();
+    c.sample_rate = rate;
+    c.rig = lipsync::rig::Rig::preset(&args.rig)?;
+    c.voice = if args.voice.contains("+f") {
+        lipsync::stream::VoiceSpec::Female
+    } else {
+        lipsync::stream::VoiceSpec::Male
+    };
+    c.ring_s = 4.0;
+    Ok(c)
+}
+
 fn speak_line(
     tts: &mut Espeak,
     text: &str,
@@ -97,16 +112,9 @@ fn speak_line(
 ) -> Result<LineResult, Box<dyn Error>> {
     let rate = tts.sample_rate();
     let config = {
-        let mut c = SessionConfig::default();
-        c.sample_rate = rate;
+        let mut c = session_config(rate, args)?;
+        // espeak-ng's events name their phonemes in IPA.
         c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
-        c.rig = lipsync::rig::Rig::preset(&args.rig)?;
-        c.voice = if args.voice.contains("+f") {
-            lipsync::stream::VoiceSpec::Female
-        } else {
-            lipsync::stream::VoiceSpec::Male
-        };
-        c.ring_s = 4.0;
         c
     };
     let (mut session, mut audio) = Session::new(&config)?;
@@ -401,15 +409,7 @@ mod text_only {
     }
 
     pub fn new(rate: u32, args: &Args) -> Result<(Live, Audio), Box<dyn Error>> {
-        let mut c = lipsync::stream::SessionConfig::default();
-        c.sample_rate = rate;
-        c.rig = lipsync::rig::Rig::preset(&args.rig)?;
-        c.voice = if args.voice.contains("+f") {
-            lipsync::stream::VoiceSpec::Female
-        } else {
-            lipsync::stream::VoiceSpec::Male
-        };
-        c.ring_s = 4.0;
+        let c = super::session_config(rate, args)?;
         let (session, audio) = TextSession::new(&c, &LiveAlignerConfig::default())?;
         Ok((
             Live {

@@ -214,7 +214,6 @@ pub struct Analyzer {
     next_emit: u64,
     last_bad: Option<u64>,
     filters: PitchFilters,
-    decimate_phase: usize,
     /// The DC-blocked input of the current window (a ring; `window_pos` is the oldest slot).
     /// Its sum of squares is taken fresh for each frame, so no rounding accumulates.
     window_ring: Vec<f32>,
@@ -265,8 +264,7 @@ impl Analyzer {
             next_frame: 0,
             next_emit: 0,
             last_bad: None,
-            filters: PitchFilters::new(rate as f32, PITCH_LOWPASS_HZ),
-            decimate_phase: 0,
+            filters: PitchFilters::new(rate as f32, PITCH_LOWPASS_HZ, decimation),
             window_ring: vec![0.0; 2 * half_window as usize],
             window_pos: 0,
             pitch_ring: vec![0.0; segment_len],
@@ -288,7 +286,6 @@ impl Analyzer {
         self.next_emit = 2 * self.half_window - 1;
         self.last_bad = None;
         self.filters.reset();
-        self.decimate_phase = 0;
         self.window_ring.fill(0.0);
         self.window_pos = 0;
         self.pitch_ring.fill(0.0);
@@ -315,7 +312,6 @@ impl Analyzer {
         self.next_emit = other.next_emit;
         self.last_bad = other.last_bad;
         self.filters = other.filters;
-        self.decimate_phase = other.decimate_phase;
         if self.window_ring.len() == other.window_ring.len()
             && self.pitch_ring.len() == other.pitch_ring.len()
         {
@@ -430,25 +426,21 @@ impl Analyzer {
     }
 
     /// Filters `run` (which emits no frame before its last sample) into the window and pitch
-    /// rings. Filter state lives in locals for the run and is flushed of denormals once at
-    /// its end.
+    /// rings. Filter state is flushed of denormals once at the run's end.
     ///
-    /// Each loop does one thing, over stages of at most [`STAGE`] samples: [`sanitize`]
-    /// cleans the input (it vectorises), [`PitchFilters::process_into`] runs the DC blocker
-    /// into the window ring and the low-pass into a stage buffer, and every `decimation`-th
-    /// low-passed sample goes to the pitch ring. The arithmetic per sample is the per-sample
-    /// filters', so the frames are bit-identical to filtering one sample at a time.
+    /// Over stages of at most [`STAGE`] samples, up to the window ring's end: [`sanitize`]
+    /// cleans the input (it vectorises), then [`PitchFilters::process_into`] writes the DC
+    /// blocker's output straight into the window ring and hands over the low-passed samples
+    /// the decimation keeps (the only ones it computes) for the pitch ring. Any split of the
+    /// input gives the same bits.
     fn filter_run(&mut self, run: &[f32]) {
-        let mut filters = self.filters;
-        let decimation = self.decimation.max(1);
-        let mut phase = self.decimate_phase;
+        let filters = &mut self.filters;
         let mut pitch_pos = self.pitch_pos;
         let mut window_pos = self.window_pos;
         let mut last_bad = None;
         let pitch = self.pitch_ring.as_mut_slice();
         let window = self.window_ring.as_mut_slice();
         let mut clean = [0.0f32; STAGE];
-        let mut low = [0.0f32; STAGE];
         let mut done = 0;
         let mut rest = run;
         while !rest.is_empty() {
@@ -462,34 +454,40 @@ impl Analyzer {
                 break;
             }
             let (chunk, later) = rest.split_at(n);
-            let (Some(slots), Some(clean), Some(low)) =
-                (slots.get_mut(..n), clean.get_mut(..n), low.get_mut(..n))
-            else {
+            let (Some(slots), Some(clean)) = (slots.get_mut(..n), clean.get_mut(..n)) else {
                 break;
             };
             if let Some(i) = sanitize(chunk, clean) {
                 last_bad = Some(done + i);
             }
-            filters.process_into(clean, slots, low);
-            // The kept samples: the first at the phase's next zero, then every `decimation`th.
-            let lead = (decimation - phase) % decimation;
-            for &y in low.get(lead..).unwrap_or_default().iter().step_by(decimation) {
-                if let Some(p) = pitch.get_mut(pitch_pos) {
-                    *p = y;
+            filters.process_into(clean, slots, |kept| {
+                // Into the ring, in at most two copies (the ring outlasts a stage's output).
+                let mut rest = kept;
+                while !rest.is_empty() {
+                    if pitch_pos >= pitch.len() {
+                        pitch_pos = 0;
+                    }
+                    let room = pitch.get_mut(pitch_pos..).unwrap_or_default();
+                    let k = room.len().min(rest.len());
+                    if k == 0 {
+                        break;
+                    }
+                    let (now, later) = rest.split_at(k);
+                    if let Some(dst) = room.get_mut(..k) {
+                        dst.copy_from_slice(now);
+                    }
+                    pitch_pos += k;
+                    rest = later;
                 }
-                pitch_pos += 1;
                 if pitch_pos >= pitch.len() {
                     pitch_pos = 0;
                 }
-            }
-            phase = (phase + n) % decimation;
+            });
             done += n;
             window_pos += n;
             rest = later;
         }
         filters.flush_denormals();
-        self.filters = filters;
-        self.decimate_phase = phase;
         self.pitch_pos = pitch_pos;
         self.window_pos = window_pos;
         if let Some(i) = last_bad {
@@ -553,14 +551,15 @@ fn sanitize(input: &[f32], out: &mut [f32]) -> Option<usize> {
     let mut any_bad = false;
     for (o, &raw) in out.iter_mut().zip(input) {
         let magnitude = raw.abs();
-        // False for NaN as well as for ±∞.
+        // Both false for NaN; the first also for ±∞.
         let finite = magnitude < f32::INFINITY;
+        let kept = finite & (magnitude >= INPUT_FLUSH);
         any_bad |= !finite;
-        *o = if finite && magnitude >= INPUT_FLUSH {
-            raw.clamp(-8.0, 8.0)
-        } else {
-            0.0
-        };
+        // `clamp` for the finite values it sees, written as compares so it is one min and
+        // one max per lane.
+        let high = if raw < 8.0 { raw } else { 8.0 };
+        let clamped = if high > -8.0 { high } else { -8.0 };
+        *o = if kept { clamped } else { 0.0 };
     }
     if any_bad {
         input.iter().rposition(|x| !x.is_finite())

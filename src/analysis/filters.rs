@@ -1,10 +1,10 @@
-//! Small causal IIR filters used ahead of pitch tracking: a DC blocker and a Butterworth
-//! low-pass for decimation. All state is inline and `Copy`, so the analyzer's sample loop keeps
-//! it in registers; `process` never allocates.
+//! Small causal IIR filters used ahead of pitch tracking: a DC blocker and a 4th-order
+//! Butterworth low-pass for decimation, evaluated only at the samples the decimation keeps
+//! ([`PitchFilters`]). All state is inline and `Copy`; filtering never allocates.
 //!
-//! `process` does not flush denormals itself: the caller runs [`DcBlocker::flush_denormals`] /
-//! [`LowPass4::flush_denormals`] once per run of samples (at most one hop), which keeps decaying
-//! state out of the denormal range without a compare on every sample.
+//! Filtering does not flush denormals itself: the caller runs
+//! [`PitchFilters::flush_denormals`] once per run of samples (at most one hop), which keeps
+//! decaying state out of the denormal range without a compare on every sample.
 
 /// State below this is flushed to zero so that decaying filters never go denormal for long
 /// (denormal arithmetic is up to 100× slower on x86 and would stall the analysis in silence).
@@ -58,7 +58,37 @@ impl DcBlocker {
     }
 }
 
-/// A direct-form-I biquad (RBJ cookbook coefficients).
+/// Butterworth pole pairs of a 4th-order low-pass: Q = 1/(2 cos(π/8)), 1/(2 cos(3π/8)).
+const LOWPASS_Q: [f32; 2] = [0.541_196_1, 1.306_563];
+
+/// RBJ cookbook low-pass coefficients, normalised by `a0`, in `f64`.
+#[derive(Clone, Copy, Debug)]
+struct BiquadCoefficients {
+    b0: f64,
+    b1: f64,
+    b2: f64,
+    a1: f64,
+    a2: f64,
+}
+
+impl BiquadCoefficients {
+    fn lowpass(sample_rate: f32, cutoff_hz: f32, q: f32) -> Self {
+        let w0 = 2.0 * std::f64::consts::PI * f64::from(cutoff_hz) / f64::from(sample_rate);
+        let alpha = w0.sin() / (2.0 * f64::from(q));
+        let cos = w0.cos();
+        let a0 = 1.0 + alpha;
+        Self {
+            b0: ((1.0 - cos) / 2.0) / a0,
+            b1: (1.0 - cos) / a0,
+            b2: ((1.0 - cos) / 2.0) / a0,
+            a1: (-2.0 * cos) / a0,
+            a2: (1.0 - alpha) / a0,
+        }
+    }
+}
+
+/// A direct-form-I biquad: the per-sample reference the polyphase chain is tested against.
+#[cfg(test)]
 #[derive(Clone, Copy, Debug)]
 struct Biquad {
     b0: f32,
@@ -72,18 +102,16 @@ struct Biquad {
     y2: f32,
 }
 
+#[cfg(test)]
 impl Biquad {
     fn lowpass(sample_rate: f32, cutoff_hz: f32, q: f32) -> Self {
-        let w0 = 2.0 * std::f64::consts::PI * f64::from(cutoff_hz) / f64::from(sample_rate);
-        let alpha = w0.sin() / (2.0 * f64::from(q));
-        let cos = w0.cos();
-        let a0 = 1.0 + alpha;
+        let c = BiquadCoefficients::lowpass(sample_rate, cutoff_hz, q);
         Self {
-            b0: (((1.0 - cos) / 2.0) / a0) as f32,
-            b1: ((1.0 - cos) / a0) as f32,
-            b2: (((1.0 - cos) / 2.0) / a0) as f32,
-            a1: ((-2.0 * cos) / a0) as f32,
-            a2: ((1.0 - alpha) / a0) as f32,
+            b0: c.b0 as f32,
+            b1: c.b1 as f32,
+            b2: c.b2 as f32,
+            a1: c.a1 as f32,
+            a2: c.a2 as f32,
             x1: 0.0,
             x2: 0.0,
             y1: 0.0,
@@ -91,10 +119,7 @@ impl Biquad {
         }
     }
 
-    #[cfg(test)]
     fn process(&mut self, x: f32) -> f32 {
-        // Everything but `a1·y1` is known a sample early, so the loop-carried chain is one
-        // multiply and one subtract.
         let t = self.b0 * x + self.b1 * self.x1 + self.b2 * self.x2 - self.a2 * self.y2;
         let y = t - self.a1 * self.y1;
         self.x2 = self.x1;
@@ -103,155 +128,278 @@ impl Biquad {
         self.y1 = y;
         y
     }
-
-    fn flush_denormals(&mut self) {
-        self.x1 = flush(self.x1);
-        self.x2 = flush(self.x2);
-        self.y1 = flush(self.y1);
-        self.y2 = flush(self.y2);
-    }
-
-    fn reset(&mut self) {
-        self.x1 = 0.0;
-        self.x2 = 0.0;
-        self.y1 = 0.0;
-        self.y2 = 0.0;
-    }
 }
 
-/// Fourth-order Butterworth low-pass (two biquads), the anti-alias filter before decimation.
-/// It also removes the upper formants, which makes the period easier to find.
+/// Fourth-order Butterworth low-pass as a cascade of two biquads, one sample at a time: the
+/// reference for [`PitchFilters`]. The low-pass is the anti-alias filter before decimation;
+/// it also removes the upper formants, which makes the period easier to find.
+#[cfg(test)]
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LowPass4 {
     stages: [Biquad; 2],
 }
 
+#[cfg(test)]
 impl LowPass4 {
     pub(crate) fn new(sample_rate: f32, cutoff_hz: f32) -> Self {
-        // Butterworth pole pairs of a 4th-order filter: Q = 1/(2 cos(π/8)), 1/(2 cos(3π/8)).
         Self {
-            stages: [
-                Biquad::lowpass(sample_rate, cutoff_hz, 0.541_196_1),
-                Biquad::lowpass(sample_rate, cutoff_hz, 1.306_563),
-            ],
+            stages: LOWPASS_Q.map(|q| Biquad::lowpass(sample_rate, cutoff_hz, q)),
         }
     }
 
-    /// One sample: the reference [`PitchFilters::process_into`] is tested against.
-    #[cfg(test)]
     pub(crate) fn process(&mut self, x: f32) -> f32 {
         let [a, b] = &mut self.stages;
         b.process(a.process(x))
     }
-
-    /// Zeroes state that has decayed below the denormal guard.
-    pub(crate) fn flush_denormals(&mut self) {
-        for s in &mut self.stages {
-            s.flush_denormals();
-        }
-    }
-
-    pub(crate) fn reset(&mut self) {
-        for s in &mut self.stages {
-            s.reset();
-        }
-    }
 }
 
-/// The DC blocker followed by the low-pass, run over blocks: the analyzer's whole filter
-/// chain. Its output is bit-identical to calling [`DcBlocker::process`] and
-/// [`LowPass4::process`] per sample; it is faster because a cascade of direct-form-I stages
-/// shares its state (each stage's input history is the previous stage's output history), so
-/// the loop carries 7 values instead of 11, and the loop is unrolled by two so that the
-/// history shifts are register renames instead of moves.
+/// The largest decimation factor (192 kHz down to 8 kHz).
+pub(crate) const MAX_DECIMATION: usize = 24;
+/// Vector lanes of the numerator's dot product (SSE's four `f32`s).
+const LANES: usize = 4;
+/// Room for the longest numerator, `4·M + 1` taps, padded to whole lanes.
+const TAP_SLOTS: usize = (4 * MAX_DECIMATION + 1).div_ceil(LANES) * LANES;
+/// Input samples filtered per stage on the stack.
+const STAGE: usize = 256;
+
+/// The analyzer's whole filter chain: the DC blocker at the input rate (its output is the
+/// energy window's), then the 4th-order low-pass evaluated only at the samples the decimation
+/// by `M` keeps.
+///
+/// The low-pass `N(z)/A(z)` is rewritten in polyphase form: with `A`'s poles `pᵢ`,
+/// `A(z)·Πᵢ(1 + pᵢz⁻¹ + … + pᵢ^(M−1)z^−(M−1)) = Πᵢ(1 − pᵢ^M z^−M) = D(z^M)`, so
+/// `H(z) = P(z)/D(z^M)` with the numerator `P = N·Π(…)` (`4M + 1` taps). A kept output is then
+/// a `4M + 1`-tap dot product of the DC-blocked input (in four-lane chunks, which vectorise)
+/// plus a 4th-order recursion over the previous *kept* outputs alone: the discarded samples
+/// are never computed. It is the same filter as the cascade of two biquads; the outputs differ
+/// from it by float rounding (the unit tests bound the difference at every rate).
+///
+/// `Copy` with its history inline, so the analyzer's scratch copy is a plain copy.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PitchFilters {
-    pub(crate) dc: DcBlocker,
-    pub(crate) lowpass: LowPass4,
+    dc: DcBlocker,
+    decimation: usize,
+    /// Numerator taps in use: `4M + 1` rounded up to whole lanes (`(M + 1)·LANES`).
+    taps: usize,
+    /// The numerator reversed and zero-padded at the front: `fir[k]` multiplies the DC output
+    /// `taps − 1 − k` samples before the kept one.
+    fir: [f32; TAP_SLOTS],
+    /// `D(z^M) = 1 + den[0]·z^−M + … + den[3]·z^−4M`.
+    den: [f32; 4],
+    /// The DC outputs of one stage, after the previous `taps − 1` (the numerator's history,
+    /// oldest first, moved to the front after each stage).
+    buf: [f32; TAP_SLOTS + STAGE],
+    /// The last four kept outputs, newest first.
+    kept: [f32; 4],
+    /// Input samples since the last kept one, modulo the decimation.
+    phase: usize,
+}
+
+/// Σ `fir[k]·window[k]` over `CHUNKS` four-lane chunks (all of `fir` when `CHUNKS` is 0), the
+/// lanes summed in halves. A constant `CHUNKS` unrolls it completely.
+#[inline(always)]
+fn dot<const CHUNKS: usize>(fir: &[f32], window: &[f32]) -> f32 {
+    let n = if CHUNKS > 0 { CHUNKS * LANES } else { fir.len() };
+    let (Some(fir), Some(window)) = (fir.get(..n), window.get(..n)) else {
+        return 0.0;
+    };
+    let mut acc = [0.0f32; LANES];
+    for (c, w) in fir.chunks_exact(LANES).zip(window.chunks_exact(LANES)) {
+        for ((a, &c), &w) in acc.iter_mut().zip(c).zip(w) {
+            *a += c * w;
+        }
+    }
+    // Lanes 0 + 2 and 1 + 3 first: the halves of the vector, added.
+    let [a0, a1, a2, a3] = acc;
+    (a0 + a2) + (a1 + a3)
+}
+
+/// `a · b` for polynomials in `z⁻¹` (coefficients from `z⁰`).
+fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; a.len() + b.len() - 1];
+    for (i, &x) in a.iter().enumerate() {
+        for (j, &y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
+}
+
+/// The polyphase form of one biquad `(b0 + b1z⁻¹ + b2z⁻²)/(1 + a1z⁻¹ + a2z⁻²)` with complex
+/// poles, for decimation `m`: the numerator `P` (`2m + 1` taps) and `D`'s two coefficients
+/// (of `z^−m` and `z^−2m`).
+fn polyphase_biquad(c: &BiquadCoefficients, m: usize) -> (Vec<f64>, [f64; 2]) {
+    // Poles: z² + a1·z + a2 = 0, a conjugate pair for a Butterworth low-pass. A real pair
+    // (never designed here) is handled by the same formulas with zero imaginary parts.
+    let disc = c.a1 * c.a1 - 4.0 * c.a2;
+    let (re, im) = if disc < 0.0 {
+        (-0.5 * c.a1, 0.5 * (-disc).sqrt())
+    } else {
+        (-0.5 * c.a1, 0.0)
+    };
+    let (p, q) = if disc < 0.0 {
+        ((re, im), (re, -im))
+    } else {
+        let r = 0.5 * disc.sqrt();
+        ((re + r, 0.0), (re - r, 0.0))
+    };
+    let cmul = |a: (f64, f64), b: (f64, f64)| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+    // Powers p^k, q^k for k = 0..=m.
+    let powers = |z: (f64, f64)| {
+        let mut v = vec![(1.0, 0.0)];
+        for k in 1..=m {
+            v.push(cmul(v[k - 1], z));
+        }
+        v
+    };
+    let (pp, qp) = (powers(p), powers(q));
+    // G_p·G_q: coefficient n is Σ_{k+l=n} p^k q^l (real for a conjugate or real pair).
+    let mut g = vec![0.0; 2 * m - 1];
+    for (k, &a) in pp.iter().take(m).enumerate() {
+        for (l, &b) in qp.iter().take(m).enumerate() {
+            g[k + l] += cmul(a, b).0;
+        }
+    }
+    let numerator = poly_mul(&[c.b0, c.b1, c.b2], &g);
+    // (1 − p^m z^−m)(1 − q^m z^−m) = 1 − (p^m + q^m) z^−m + p^m q^m z^−2m.
+    let (pm, qm) = (pp[m], qp[m]);
+    let den = [-(pm.0 + qm.0), cmul(pm, qm).0];
+    (numerator, den)
 }
 
 impl PitchFilters {
-    pub(crate) fn new(sample_rate: f32, cutoff_hz: f32) -> Self {
+    /// The chain for `sample_rate`, a low-pass corner of `cutoff_hz` and a decimation by
+    /// `decimation` (clamped to 1..=[`MAX_DECIMATION`]). Allocates only while designing.
+    pub(crate) fn new(sample_rate: f32, cutoff_hz: f32, decimation: usize) -> Self {
+        let m = decimation.clamp(1, MAX_DECIMATION);
+        let (mut numerator, mut den) = (vec![1.0], vec![1.0]);
+        for q in LOWPASS_Q {
+            let (n, d) = polyphase_biquad(&BiquadCoefficients::lowpass(sample_rate, cutoff_hz, q), m);
+            numerator = poly_mul(&numerator, &n);
+            den = poly_mul(&den, &[1.0, d[0], d[1]]);
+        }
+        let taps = numerator.len().div_ceil(LANES) * LANES;
+        let mut fir = [0.0f32; TAP_SLOTS];
+        // fir[taps − 1 − k] multiplies the input k samples back.
+        for (k, &c) in numerator.iter().enumerate() {
+            if let Some(slot) = fir.get_mut(taps - 1 - k) {
+                *slot = c as f32;
+            }
+        }
+        let mut d = [0.0f32; 4];
+        for (slot, &c) in d.iter_mut().zip(den.iter().skip(1)) {
+            *slot = c as f32;
+        }
         Self {
             dc: DcBlocker::new(sample_rate),
-            lowpass: LowPass4::new(sample_rate, cutoff_hz),
+            decimation: m,
+            taps,
+            fir,
+            den: d,
+            buf: [0.0; TAP_SLOTS + STAGE],
+            kept: [0.0; 4],
+            phase: 0,
         }
     }
 
-    /// Filters `input` into `dc_out` (the DC-blocked input) and `lp_out` (that, low-passed),
-    /// sample for sample, over the shortest of the three. Never allocates.
-    pub(crate) fn process_into(&mut self, input: &[f32], dc_out: &mut [f32], lp_out: &mut [f32]) {
-        let r = self.dc.r;
-        let [p, q] = self.lowpass.stages;
-        // The shared history: the raw input, the DC output (= first biquad's input), the first
-        // biquad's output (= second biquad's input) and the second biquad's output.
-        let mut raw1 = self.dc.x1;
-        let (mut d1, mut d2) = (p.x1, p.x2);
-        let (mut e1, mut e2) = (p.y1, p.y2);
-        let (mut f1, mut f2) = (q.y1, q.y2);
-        // One sample through the chain, in exactly the operations (and order) of the
-        // per-sample `process` methods.
-        macro_rules! step {
-            ($x:expr, $raw1:ident, $d1:ident, $d2:ident, $e1:ident, $e2:ident, $f1:ident, $f2:ident) => {{
-                let x = $x;
-                let d = (x - $raw1) + r * $d1;
-                let t = p.b0 * d + p.b1 * $d1 + p.b2 * $d2 - p.a2 * $e2;
-                let e = t - p.a1 * $e1;
-                let u = q.b0 * e + q.b1 * $e1 + q.b2 * $e2 - q.a2 * $f2;
-                let f = u - q.a1 * $f1;
-                $raw1 = x;
-                $d2 = $d1;
-                $d1 = d;
-                $e2 = $e1;
-                $e1 = e;
-                $f2 = $f1;
-                $f1 = f;
-                (d, f)
-            }};
+    /// Filters `input` (already sanitized): writes the DC-blocked samples into `dc_out`
+    /// (sample for sample, over the shorter of the two) and passes the kept low-passed samples
+    /// to `keep`, in order, a slice at a time. Any split of the input into calls gives the
+    /// same outputs, bit for bit. Never allocates.
+    pub(crate) fn process_into(&mut self, input: &[f32], dc_out: &mut [f32], keep: impl FnMut(&[f32])) {
+        // The numerator has `M + 1` chunks: the common decimations get an unrolled loop.
+        match self.decimation {
+            1 => self.run::<2>(input, dc_out, keep),
+            2 => self.run::<3>(input, dc_out, keep),
+            3 => self.run::<4>(input, dc_out, keep),
+            4 => self.run::<5>(input, dc_out, keep),
+            5 => self.run::<6>(input, dc_out, keep),
+            6 => self.run::<7>(input, dc_out, keep),
+            _ => self.run::<0>(input, dc_out, keep),
         }
-        let n = input.len().min(dc_out.len()).min(lp_out.len());
-        let (Some(input), Some(dc_out), Some(lp_out)) =
-            (input.get(..n), dc_out.get_mut(..n), lp_out.get_mut(..n))
-        else {
+    }
+
+    /// [`PitchFilters::process_into`] with a numerator of `CHUNKS` lanes' chunks (0: any).
+    fn run<const CHUNKS: usize>(&mut self, input: &[f32], dc_out: &mut [f32], mut keep: impl FnMut(&[f32])) {
+        let n = input.len().min(dc_out.len());
+        let (Some(input), Some(dc_out)) = (input.get(..n), dc_out.get_mut(..n)) else {
             return;
         };
-        let pairs = input.chunks_exact(2);
-        let tail = pairs.remainder();
-        let mut dc_pairs = dc_out.chunks_exact_mut(2);
-        let mut lp_pairs = lp_out.chunks_exact_mut(2);
-        for ((x, dp), lp) in pairs.zip(&mut dc_pairs).zip(&mut lp_pairs) {
-            if let ([xa, xb], [da, db], [la, lb]) = (x, dp, lp) {
-                let (d, f) = step!(*xa, raw1, d1, d2, e1, e2, f1, f2);
-                *da = d;
-                *la = f;
-                let (d, f) = step!(*xb, raw1, d1, d2, e1, e2, f1, f2);
-                *db = d;
-                *lb = f;
+        let m = self.decimation.max(1);
+        let taps = self.taps.clamp(LANES, TAP_SLOTS);
+        let held = taps - 1;
+        let fir = self.fir.get(..taps).unwrap_or_default();
+        let [d1, d2, d3, d4] = self.den;
+        let r = self.dc.r;
+        let mut kept_out = [0.0f32; STAGE];
+        for (x, o) in input.chunks(STAGE).zip(dc_out.chunks_mut(STAGE)) {
+            let len = x.len();
+            // The DC blocker, one sample at a time (its state is the loop-carried chain),
+            // unrolled by four.
+            let (mut x1, mut y1) = (self.dc.x1, self.dc.y1);
+            if let Some(fresh) = self.buf.get_mut(held..held + len) {
+                let mut step = |slot: &mut f32, v: f32| {
+                    let y = (v - x1) + r * y1;
+                    x1 = v;
+                    y1 = y;
+                    *slot = y;
+                };
+                let mut slots = fresh.chunks_exact_mut(4);
+                let mut xs = x.chunks_exact(4);
+                for (s, v) in (&mut slots).zip(&mut xs) {
+                    for (slot, &v) in s.iter_mut().zip(v) {
+                        step(slot, v);
+                    }
+                }
+                for (slot, &v) in slots.into_remainder().iter_mut().zip(xs.remainder()) {
+                    step(slot, v);
+                }
+                o.copy_from_slice(fresh);
             }
+            self.dc.x1 = x1;
+            self.dc.y1 = y1;
+            // The kept samples: the first where the phase next reaches zero, then every m-th.
+            // Window `j` (from `buf[j]`) ends at the kept sample `j + taps − 1 − held = j`
+            // of this stage.
+            let first = (m - self.phase) % m;
+            let count = if first < len { (len - 1 - first) / m + 1 } else { 0 };
+            let [mut k1, mut k2, mut k3, mut k4] = self.kept;
+            let region = count
+                .checked_sub(1)
+                .and_then(|last| self.buf.get(first..first + last * m + taps))
+                .unwrap_or_default();
+            for (q, out) in kept_out.iter_mut().take(count).enumerate() {
+                let at = q * m;
+                let Some(window) = region.get(at..at + taps) else {
+                    break;
+                };
+                let w = dot::<CHUNKS>(fir, window);
+                let y = w - ((d1 * k1 + d2 * k2) + (d3 * k3 + d4 * k4));
+                (k4, k3, k2, k1) = (k3, k2, k1, y);
+                *out = y;
+            }
+            self.kept = [k1, k2, k3, k4];
+            keep(kept_out.get(..count).unwrap_or_default());
+            self.phase = (self.phase + len) % m;
+            // The last `held` samples are the next stage's history.
+            self.buf.copy_within(len..len + held, 0);
         }
-        let dc_tail = dc_pairs.into_remainder();
-        let lp_tail = lp_pairs.into_remainder();
-        for ((&x, dt), lt) in tail.iter().zip(dc_tail).zip(lp_tail) {
-            let (d, f) = step!(x, raw1, d1, d2, e1, e2, f1, f2);
-            *dt = d;
-            *lt = f;
-        }
-        self.dc.x1 = raw1;
-        self.dc.y1 = d1;
-        let [sp, sq] = &mut self.lowpass.stages;
-        (sp.x1, sp.x2, sp.y1, sp.y2) = (d1, d2, e1, e2);
-        (sq.x1, sq.x2, sq.y1, sq.y2) = (e1, e2, f1, f2);
     }
 
     /// Zeroes state that has decayed below the denormal guard.
     pub(crate) fn flush_denormals(&mut self) {
         self.dc.flush_denormals();
-        self.lowpass.flush_denormals();
+        let held = self.taps.saturating_sub(1);
+        for x in self.buf.iter_mut().take(held).chain(self.kept.iter_mut()) {
+            *x = flush(*x);
+        }
     }
 
     pub(crate) fn reset(&mut self) {
         self.dc.reset();
-        self.lowpass.reset();
+        self.buf = [0.0; TAP_SLOTS + STAGE];
+        self.kept = [0.0; 4];
+        self.phase = 0;
     }
 }
 
@@ -279,32 +427,86 @@ mod tests {
         assert!(gain(4_000.0, 48_000.0) < 0.07, "{}", gain(4_000.0, 48_000.0));
     }
 
-    #[test]
-    fn the_block_chain_equals_the_per_sample_filters_bit_for_bit() {
-        let rate = 16_000.0;
-        let input: Vec<f32> = (0..1001)
+    fn test_signal(rate: f32, len: usize) -> Vec<f32> {
+        (0..len)
             .map(|i| {
                 let t = i as f32 / rate;
-                0.4 * (2.0 * std::f32::consts::PI * 190.0 * t).sin() + 0.05 * ((i * 7919) % 13) as f32 - 0.3
+                0.4 * (2.0 * std::f32::consts::PI * 190.0 * t).sin()
+                    + 0.2 * (2.0 * std::f32::consts::PI * 3100.0 * t).sin()
+                    + 0.05 * ((i * 7919) % 13) as f32
+                    - 0.3
             })
-            .collect();
-        let (mut dc, mut lp) = (DcBlocker::new(rate), LowPass4::new(rate, 2000.0));
-        let mut chain = PitchFilters::new(rate, 2000.0);
-        let (mut dc_out, mut lp_out) = (vec![0.0; input.len()], vec![0.0; input.len()]);
-        // Odd block lengths, so both the unrolled pairs and the tail run.
+            .collect()
+    }
+
+    /// Runs the chain over `input` in blocks of the given lengths (cycled).
+    fn chain(rate: f32, m: usize, input: &[f32], blocks: &[usize]) -> (Vec<f32>, Vec<f32>) {
+        let mut chain = PitchFilters::new(rate, 2000.0, m);
+        let mut dc_out = vec![0.0; input.len()];
+        let mut kept = Vec::new();
         let mut at = 0;
-        for len in [1, 2, 7, 160, 255, 256].iter().cycle() {
+        for len in blocks.iter().cycle() {
             if at >= input.len() {
                 break;
             }
             let end = (at + len).min(input.len());
-            chain.process_into(&input[at..end], &mut dc_out[at..end], &mut lp_out[at..end]);
+            chain.process_into(&input[at..end], &mut dc_out[at..end], |ys| {
+                kept.extend_from_slice(ys)
+            });
             at = end;
         }
-        for (i, &x) in input.iter().enumerate() {
-            let y = dc.process(x);
-            assert_eq!(y.to_bits(), dc_out[i].to_bits(), "dc {i}");
-            assert_eq!(lp.process(y).to_bits(), lp_out[i].to_bits(), "low-pass {i}");
+        (dc_out, kept)
+    }
+
+    #[test]
+    fn the_polyphase_chain_equals_the_biquad_cascade_at_every_decimation() {
+        for (rate, m) in [
+            (8_000.0, 1),
+            (16_000.0, 2),
+            (24_000.0, 3),
+            (48_000.0, 6),
+            (96_000.0, 12),
+            (192_000.0, 24),
+        ] {
+            let input = test_signal(rate, 30_000);
+            let (dc_out, kept) = chain(rate, m, &input, &[input.len()]);
+            let (mut dc, mut lp) = (DcBlocker::new(rate), LowPass4::new(rate, 2000.0));
+            let mut reference = Vec::new();
+            for (i, &x) in input.iter().enumerate() {
+                let y = dc.process(x);
+                // The DC blocker is the same arithmetic: bit for bit.
+                assert_eq!(y.to_bits(), dc_out[i].to_bits(), "dc {i} at {rate} Hz");
+                let low = lp.process(y);
+                if i % m == 0 {
+                    reference.push(low);
+                }
+            }
+            assert_eq!(kept.len(), reference.len(), "{rate} Hz");
+            // The same filter up to float rounding: far below the signal (≈ 0.4) and below
+            // 16-bit audio's step (3e-5).
+            let worst = kept
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 2e-5, "{rate} Hz: worst difference {worst}");
+        }
+    }
+
+    #[test]
+    fn any_split_into_blocks_gives_the_same_bits() {
+        for (rate, m) in [(16_000.0, 2), (44_100.0, 5), (48_000.0, 6), (192_000.0, 24)] {
+            let input = test_signal(rate, 5_001);
+            let whole = chain(rate, m, &input, &[input.len()]);
+            // Odd lengths, so the kept samples fall anywhere within a block.
+            for blocks in [&[1usize][..], &[7, 160, 255, 256, 2], &[513, 3]] {
+                let split = chain(rate, m, &input, blocks);
+                assert_eq!(whole.0, split.0, "dc at {rate} Hz, {blocks:?}");
+                assert_eq!(whole.1.len(), split.1.len());
+                for (a, b) in whole.1.iter().zip(&split.1) {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{rate} Hz, {blocks:?}");
+                }
+            }
         }
     }
 

@@ -1,7 +1,7 @@
 //! Offline baking: a whole clip and its phoneme track → weights per frame for a rig.
 //!
 //! A bake *is* a live [`Session`]: the track goes into its phoneme queue, the clip into its
-//! audio ring a second at a time, [`Session::flush_audio`] ends it, and each frame is sampled
+//! audio ring a few seconds at a time, [`Session::flush_audio`] ends it, and each frame is sampled
 //! once the audio it depends on has been analysed. So a stream that keeps the documented lead
 //! equals the bake by construction, however its work is split in time. Allocating; not for the
 //! audio thread.
@@ -300,8 +300,18 @@ fn clip_stats(frames: &[Frame], items: &[(Articulation, f64, f64)], history: &Fr
     }
 }
 
-/// Audio fed to the bake's session per step (and the size of its ring), in seconds.
-const BAKE_STEP_S: f64 = 1.0;
+/// Audio fed to the bake's session per step (and the size of its ring), in seconds. Each step
+/// settles the weights of the phonemes its audio completes and so rebuilds the timeline window
+/// once (about 11 s of phonemes): a longer step rebuilds less often. Three seconds is the most
+/// that keeps the step's frames within 3 s (`WINDOW_AHEAD_S / 2`) of the window's centre, past
+/// which sampling would rebuild it a second time. The frames do not depend on the step (the
+/// session's output does not depend on how its drains are split).
+const BAKE_STEP_S: f64 = 3.0;
+
+/// Samples per `push_audio` call, as an audio callback delivers them: a copy of this size
+/// stays in the CPU's vector loop (larger ones become `rep movsb`, which callgrind counts a
+/// byte at a time; the time is the same).
+const BAKE_PUSH_BLOCK: usize = 1024;
 
 /// Bakes a clip: analysis, expressive weights, coarticulation, rig — by running a [`Session`]
 /// over it (see the module docs). Frames run from 0 to the end of the audio at `options.fps`.
@@ -559,7 +569,9 @@ impl<S> Run<S> {
     where
         S: FnMut(BakedFrame<'_>) -> Result<(), E>,
     {
-        self.audio.push_audio(chunk);
+        for block in chunk.chunks(BAKE_PUSH_BLOCK) {
+            self.audio.push_audio(block);
+        }
         self.pushed += chunk.len() as u64;
         self.session.update();
         // Frames past the audio pushed so far wait for the end (their count is not known).

@@ -40,6 +40,7 @@ use std::time::{Duration, Instant};
 use ringbuf::traits::{Consumer, Observer, Producer, Split};
 use ringbuf::{HeapCons, HeapProd, HeapRb};
 
+use crate::audio_only::fusion::{Fusion, FusionConfig};
 use crate::ffi::pocketsphinx::{Decoder, DecoderError, Segment};
 use crate::phoneme::{Alphabet, UnknownPolicy};
 use crate::stream::{
@@ -80,6 +81,17 @@ pub struct RecogniserConfig {
     pub max_utterance_s: f64,
     /// A silence of at least this long ends an utterance past `max_utterance_s`.
     pub pause_s: f64,
+    /// Fusion with the audio-only classifier, which runs on the decoder thread on the same
+    /// audio (about 0.2 % of a core): where its averaged confidence rises above `high` its
+    /// visemes, as phones, replace the recogniser's phones until it falls below `low`
+    /// (`(low, high)`; `None`: the recogniser's phones only). The classifier was trained on
+    /// synthetic speech, and is confident (and right) on speech like it.
+    pub classifier_gate: Option<(f32, f32)>,
+    /// Speech frames (10 ms each) the gate's confidence is averaged over.
+    pub classifier_gate_frames: u32,
+    /// Where the classifier shows closed lips (`MMM`) for at least this long and the
+    /// recogniser has no p/b/m there, an `M` is put in (`None`: off).
+    pub classifier_closure_s: Option<f64>,
 }
 
 impl Default for RecogniserConfig {
@@ -95,6 +107,9 @@ impl Default for RecogniserConfig {
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
             pause_s: 0.3,
+            classifier_gate: Some((0.50, 0.61)),
+            classifier_gate_frames: 500,
+            classifier_closure_s: None,
         }
     }
 }
@@ -240,6 +255,17 @@ impl MicSession {
         if r.max_hmms_per_frame < 10 {
             return Err(RecogniserError::Config("max_hmms_per_frame"));
         }
+        if r.classifier_gate
+            .is_some_and(|(low, high)| !(low.is_finite() && high.is_finite() && low <= high))
+        {
+            return Err(RecogniserError::Config("classifier_gate"));
+        }
+        if r.classifier_gate_frames == 0 {
+            return Err(RecogniserError::Config("classifier_gate_frames"));
+        }
+        if r.classifier_closure_s.is_some_and(|s| !(s > 0.0 && s < 1.0)) {
+            return Err(RecogniserError::Config("classifier_closure_s"));
+        }
         let mut config = session.clone();
         config.mode = Mode::Phonemes;
         config.alphabet = Some(Alphabet::Arpabet);
@@ -255,6 +281,7 @@ impl MicSession {
         let ring_frames = ((f64::from(config.ring_s) * f64::from(rate)) as usize).max(4096);
         let (producer, consumer) = HeapRb::<f32>::new(ring_frames).split();
         let shared = Arc::new(Shared::default());
+        let fusion = fusion_of(r, rate, config.audio_only_profiles.clone())?;
         let worker = DecoderThread {
             decoder,
             consumer,
@@ -263,6 +290,7 @@ impl MicSession {
             rate,
             chunk: ((r.chunk_s * f64::from(rate)) as usize).max(1),
             config: r.clone(),
+            fusion,
         };
         let thread = std::thread::Builder::new()
             .name("lipsync-recogniser".into())
@@ -396,12 +424,28 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
     ]
 }
 
+/// The decoder thread's classifier ([`crate::audio_only::fusion`]), with the session's
+/// profiles so that a calibration applies to it too.
+fn fusion_of(
+    r: &RecogniserConfig,
+    rate: u32,
+    profiles: Option<crate::audio_only::Profiles>,
+) -> Result<Fusion, RecogniserError> {
+    let config = FusionConfig {
+        gate: r.classifier_gate,
+        gate_frames: r.classifier_gate_frames,
+        closure_min_s: r.classifier_closure_s,
+    };
+    Fusion::new(rate, profiles, config).map_err(|_| RecogniserError::Config("audio_only_profiles"))
+}
+
 /// A recognised phone on the audio clock.
 #[derive(Clone, Debug, PartialEq)]
-struct Phone {
-    symbol: String,
-    start_s: f64,
-    end_s: f64,
+pub(crate) struct Phone {
+    /// ARPAbet.
+    pub(crate) symbol: String,
+    pub(crate) start_s: f64,
+    pub(crate) end_s: f64,
 }
 
 struct DecoderThread {
@@ -412,6 +456,7 @@ struct DecoderThread {
     rate: u32,
     chunk: usize,
     config: RecogniserConfig,
+    fusion: Fusion,
 }
 
 /// The speech phones of `segs`, the segmentation of an utterance that began at `offset_s` on
@@ -464,6 +509,7 @@ impl DecoderThread {
                 in_utt = true;
                 utt_start = frames;
                 pushed.clear();
+                self.fusion.start_utterance(utt_start as f64 / rate);
             }
             // Frames the audio thread dropped are decoded as silence, so the clocks stay equal.
             let dropped = self.shared.dropped.load(Ordering::Relaxed);
@@ -482,6 +528,7 @@ impl DecoderThread {
             if n > 0 && self.decoder.process(&pcm[..n]).is_err() {
                 return;
             }
+            self.fusion.push_audio(&block[..n]);
             frames += n as u64;
             let utt_s = (frames - utt_start) as f64 / rate;
             let drained = self.consumer.occupied_len() < self.chunk;
@@ -492,6 +539,7 @@ impl DecoderThread {
             }
             self.decoder.segments(&mut segs);
             phones_of(&segs, utt_start as f64 / rate, &mut current);
+            self.fusion.fuse(&mut current);
             self.publish(&current, &mut pushed);
             if end {
                 segs.clear();

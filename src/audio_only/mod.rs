@@ -32,6 +32,8 @@
 //! thread.
 
 mod features;
+#[cfg(feature = "pocketsphinx")]
+pub(crate) mod fusion;
 mod mlp;
 mod profiles;
 

@@ -12,7 +12,11 @@
 //! cargo run --release --features cpal --example mic_puppet -- --device null --seconds 2   # ALSA's null device, headless
 //! cargo run --release --features cpal --example mic_puppet -- --input tests/data/speech/female_normal.wav
 //! cargo run --release --features cpal,pocketsphinx --example mic_puppet -- --input .cache/human_speech/labelled/dev/librivox_0870.wav
+//! cargo run --release --features cpal,pocketsphinx --example mic_puppet -- --input .cache/human_speech/labelled/dev/goforward.wav --strip
 //! ```
+//!
+//! `--strip` ends with a still of the whole run as text: the mouth every 40 ms, above the
+//! phoneme-driven mouth of the file's labels when an `X.tsv` sits beside `X.wav`.
 //!
 //! The audio callback only pushes into the session's wait-free rings (`AudioInput::push_audio`,
 //! or `MicAudio::push_audio`, which also feeds the decoder thread); the main thread samples the
@@ -46,6 +50,53 @@ struct Args {
     /// Use the audio-only classifier even when the recogniser is built in.
     #[arg(long)]
     classifier: bool,
+    /// At the end, print a still of the whole run: the mouth every 40 ms as text (for a file
+    /// with an `X.tsv` of phoneme labels beside `X.wav`, above the phoneme-driven reference).
+    #[arg(long)]
+    strip: bool,
+}
+
+/// Columns of the still: one per 40 ms.
+const STRIP_STEP_S: f64 = 0.04;
+
+/// The still's glyph of a mouth: `_` rest, `=` closed lips, then by class (`O` open, `o`
+/// rounded, `e` spread, `f` fricative), `-` a mouth between shapes (tongue-only visemes).
+fn glyph(sources: &[f32; lipsync::rig::SOURCE_COUNT]) -> char {
+    use lipsync::audio_only::CoarseClass;
+    match CoarseClass::of_sources(sources, 0.15) {
+        CoarseClass::Rest => '_',
+        CoarseClass::Closed => '=',
+        CoarseClass::Open => 'O',
+        CoarseClass::Rounded => 'o',
+        CoarseClass::Spread => 'e',
+        CoarseClass::Fricative => 'f',
+    }
+}
+
+/// Prints `rows` (label, one glyph per [`STRIP_STEP_S`]) in lines of 4 s under a time ruler.
+fn print_strip(rows: &[(&str, Vec<char>)]) {
+    let per_line = (4.0 / STRIP_STEP_S).round() as usize;
+    let len = rows.iter().map(|r| r.1.len()).max().unwrap_or(0);
+    println!(
+        "\nmouth every {:.0} ms: `_` rest  `=` lips closed  `O` open  `o` rounded  `e` spread  `f` fricative",
+        STRIP_STEP_S * 1e3
+    );
+    for start in (0..len).step_by(per_line) {
+        let end = (start + per_line).min(len);
+        let ruler: String = (start..end)
+            .map(|k| if k % 25 == 0 { '|' } else { ' ' })
+            .collect();
+        println!(
+            "\n{:>10} {ruler}  ({:.0}–{:.0} s)",
+            "t",
+            start as f64 * STRIP_STEP_S,
+            end as f64 * STRIP_STEP_S
+        );
+        for (label, glyphs) in rows {
+            let line: String = glyphs.iter().skip(start).take(end - start).collect();
+            println!("{label:>10} {line}");
+        }
+    }
 }
 
 /// The mouth's source: the classifier's session, or the recogniser's.
@@ -257,6 +308,8 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
     let start = Instant::now();
     let mut frames = 0u64;
     let mut open_frames = 0u64;
+    // (t, sources) of each drawn frame, for --strip.
+    let mut drawn: Vec<(f64, [f32; lipsync::rig::SOURCE_COUNT])> = Vec::new();
     loop {
         let wall = start.elapsed().as_secs_f64();
         if args.seconds.is_some_and(|s| wall >= s) {
@@ -272,6 +325,9 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
         let t = (mouth.session().analysed_s() - delay).max(0.0);
         mouth.sample(t, &mut weights)?;
         let src = mouth.session().last_sources();
+        if args.strip {
+            drawn.push((t, *src));
+        }
         let opening = src[Viseme::COUNT];
         let spread = src[Viseme::Iee.index()] + src[Viseme::Ehh.index()];
         let round = src[Viseme::Uuu.index()] + src[Viseme::Ohh.index()];
@@ -295,5 +351,46 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
         delay * 1000.0,
         c.dropped_frames
     );
+    if args.strip {
+        strip(args, &drawn);
+    }
     Ok(())
+}
+
+/// The still of `drawn` (each column the frame drawn nearest its time), and the reference.
+fn strip(args: &Args, drawn: &[(f64, [f32; lipsync::rig::SOURCE_COUNT])]) {
+    let Some(end) = drawn.last().map(|d| d.0) else {
+        return;
+    };
+    let columns = (end / STRIP_STEP_S).floor() as usize + 1;
+    let mut next = 0;
+    let heard: Vec<char> = (0..columns)
+        .map(|k| {
+            let t = k as f64 * STRIP_STEP_S;
+            while next + 1 < drawn.len() && (drawn[next + 1].0 - t).abs() <= (drawn[next].0 - t).abs() {
+                next += 1;
+            }
+            glyph(&drawn[next].1)
+        })
+        .collect();
+    let mut rows = vec![("heard", heard)];
+    // The phoneme-driven mouth of the file's labels, when it has them.
+    if let Some(input) = &args.input {
+        let labels = input.with_extension("tsv");
+        if let (true, Some(dir), Some(name)) = (
+            labels.exists(),
+            input.parent(),
+            input.file_stem().and_then(|s| s.to_str()),
+        ) {
+            let (clip, _) = lipsync_testkit::clips::load_with_track(dir, name);
+            let reference: Vec<char> = (0..columns)
+                .map(|k| {
+                    let i = ((k as f64 * STRIP_STEP_S) / 0.01).round() as usize;
+                    clip.reference.get(i).map_or(' ', glyph)
+                })
+                .collect();
+            rows.insert(0, ("phonemes", reference));
+        }
+    }
+    print_strip(&rows);
 }

@@ -81,16 +81,19 @@ pub struct RecogniserConfig {
     pub max_utterance_s: f64,
     /// A silence of at least this long ends an utterance past `max_utterance_s`.
     pub pause_s: f64,
-    /// Fusion with the audio-only classifier, which runs on the decoder thread on the same
-    /// audio (about 0.2 % of a core): where its averaged confidence rises above `high` its
-    /// visemes, as phones, replace the recogniser's phones until it falls below `low`
-    /// (`(low, high)`; `None`: the recogniser's phones only). The classifier was trained on
-    /// synthetic speech, and is confident (and right) on speech like it.
+    /// Fusion with the audio-only classifier, which then runs on the decoder thread on the
+    /// same audio (about 0.2 % of a core): where its averaged confidence rises above `high`
+    /// its visemes, as phones, replace the recogniser's phones until it falls below `low`
+    /// (`(low, high)`). The classifier was trained on synthetic speech and is surer on speech
+    /// like it. `None` (the default): the recogniser's phones only, because on human speech
+    /// the gate sometimes picks the classifier and costs agreement and pauses (README,
+    /// "Fusion with the classifier"; `Some((0.50, 0.61))` is the setting measured there).
     pub classifier_gate: Option<(f32, f32)>,
     /// Speech frames (10 ms each) the gate's confidence is averaged over.
     pub classifier_gate_frames: u32,
     /// Where the classifier shows closed lips (`MMM`) for at least this long and the
-    /// recogniser has no p/b/m there, an `M` is put in (`None`: off).
+    /// recogniser has no p/b/m there, an `M` is put in. `None` (the default): off; on human
+    /// speech it closes more p/b/m but closes the mouth in pauses and vowels too.
     pub classifier_closure_s: Option<f64>,
 }
 
@@ -107,7 +110,7 @@ impl Default for RecogniserConfig {
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
             pause_s: 0.3,
-            classifier_gate: Some((0.50, 0.61)),
+            classifier_gate: None,
             classifier_gate_frames: 500,
             classifier_closure_s: None,
         }

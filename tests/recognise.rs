@@ -187,6 +187,18 @@ fn bad_settings_and_a_missing_model_are_refused() {
         Err(RecogniserError::Config("frame_downsampling"))
     ));
     let mut r = RecogniserConfig::default();
+    r.classifier_gate = Some((0.7, 0.6));
+    assert!(matches!(
+        MicSession::new(&c, &r),
+        Err(RecogniserError::Config("classifier_gate"))
+    ));
+    let mut r = RecogniserConfig::default();
+    r.classifier_closure_s = Some(0.0);
+    assert!(matches!(
+        MicSession::new(&c, &r),
+        Err(RecogniserError::Config("classifier_closure_s"))
+    ));
+    let mut r = RecogniserConfig::default();
     r.model_dir = "/nonexistent".into();
     let err = MicSession::new(&c, &r).expect_err("a missing model was accepted");
     assert!(matches!(err, RecogniserError::Decoder(_)), "{err}");

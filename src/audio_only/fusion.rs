@@ -51,7 +51,7 @@ const GATE_MIN_FRAMES: u64 = 100;
 pub(crate) fn phone_of_viseme(v: Viseme) -> Option<&'static str> {
     Some(match v {
         Viseme::Mmm => "M",
-        Viseme::Aaa => "AA1",
+        Viseme::Aaa => "AE1",
         Viseme::Ahh | Viseme::Schwa => "AH1",
         Viseme::Ehh => "EH1",
         Viseme::Iee => "IY1",
@@ -235,7 +235,8 @@ impl Track {
                 _ => {
                     self.phones.push(Phone {
                         symbol: s.to_string(),
-                        start_s: f.time_s - half,
+                        // Frame 0 is centred on the first sample: nothing starts before it.
+                        start_s: (f.time_s - half).max(0.0),
                         end_s: f.time_s + half,
                     });
                     self.growing = Some(v);
@@ -348,13 +349,10 @@ mod tests {
         };
         let f = frames_of(&audio.samples, gate(0.5, 0.6));
         assert_eq!(f.source(), PhoneSource::Classifier);
+        assert!(f.track.phones.len() > 5, "{:?}", f.track.phones);
         let mut recognised = vec![phone("AA", 0.5, 0.6)];
         f.fuse(&mut recognised);
-        assert!(
-            recognised.len() > 20,
-            "the classifier's phones: {}",
-            recognised.len()
-        );
+        assert_eq!(recognised, f.track.phones);
         // A threshold it cannot reach keeps the recogniser's phones as they are.
         let f = frames_of(&audio.samples, gate(1.5, 1.6));
         assert_eq!(f.source(), PhoneSource::Recogniser);

@@ -32,19 +32,15 @@
 //! `en-us-phone.lm.bin` (0.8 MB); the word LM and dictionary are not used.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-
-use ringbuf::traits::{Consumer, Observer, Producer, Split};
-use ringbuf::{HeapCons, HeapProd, HeapRb};
 
 use crate::ffi::pocketsphinx::{Decoder, DecoderError, Segment};
 use crate::phoneme::{Alphabet, UnknownPolicy};
-use crate::stream::{
-    AudioInput, Latency, Mode, PhonemeInput, SampleError, Session, SessionConfig, SessionError,
+use crate::stream::decoded::{
+    extend_pcm, to_pcm, DecodedAudio, DecodedError, DecodedSession, DecodedSettings, DecoderLoop, Feed,
+    DECODER_RATE,
 };
+use crate::stream::{Latency, Mode, PhonemeInput, SampleError, Session, SessionConfig, SessionError};
 
 /// Where Debian's `pocketsphinx-en-us` installs the model.
 pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
@@ -123,33 +119,15 @@ impl std::fmt::Display for RecogniserError {
 
 impl std::error::Error for RecogniserError {}
 
-/// State shared by the audio half, the decoder thread and the session half.
-#[derive(Debug, Default)]
-struct Shared {
-    /// Mono frames the decoder has decoded and whose phones are queued.
-    decoded: AtomicU64,
-    /// Mono frames the audio thread could not fit into the decoder's ring.
-    dropped: AtomicU64,
-    /// Ask the decoder to decode what it has and end the utterance.
-    flush: AtomicBool,
-    /// Stop the thread.
-    stop: AtomicBool,
-    /// Decoding time in nanoseconds (for the cost figure).
-    busy_ns: AtomicU64,
-}
-
 /// The audio thread's half: feeds the session and the decoder. `Send`.
 pub struct MicAudio {
-    audio: AudioInput,
-    ring: HeapProd<f32>,
-    channels: usize,
-    shared: Arc<Shared>,
+    inner: DecodedAudio,
 }
 
 impl std::fmt::Debug for MicAudio {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("MicAudio")
-            .field("channels", &self.channels)
+            .field("channels", &self.inner.channels())
             .finish_non_exhaustive()
     }
 }
@@ -158,46 +136,20 @@ impl MicAudio {
     /// Pushes an interleaved block. Wait-free: two ring copies, no allocation, lock or log;
     /// what does not fit is dropped and counted.
     pub fn push_audio(&mut self, interleaved: &[f32]) {
-        self.audio.push_audio(interleaved);
-        let dropped = push_mono(&mut self.ring, self.channels, interleaved);
-        if dropped > 0 {
-            self.shared.dropped.fetch_add(dropped, Ordering::Relaxed);
-        }
+        self.inner.push_audio(interleaved);
     }
-}
-
-/// Copies an interleaved block of `channels` into a decoder's mono ring (the mean of each
-/// frame), wait-free and without allocating; returns the frames that did not fit. The audio
-/// thread's half of [`MicAudio`] and of the live text aligner's `TextAudio`.
-pub(crate) fn push_mono(ring: &mut HeapProd<f32>, channels: usize, interleaved: &[f32]) -> u64 {
-    let ch = channels.max(1);
-    if ch == 1 {
-        let n = ring.push_slice(interleaved);
-        return (interleaved.len() - n) as u64;
-    }
-    let mut dropped = 0u64;
-    for frame in interleaved.chunks_exact(ch) {
-        let mono = frame.iter().sum::<f32>() / ch as f32;
-        if ring.try_push(mono).is_err() {
-            dropped += 1;
-        }
-    }
-    dropped
 }
 
 /// A phoneme-mode session whose phonemes come from the recogniser. The game thread's half.
 pub struct MicSession {
-    session: Session,
-    shared: Arc<Shared>,
-    thread: Option<JoinHandle<()>>,
+    decoded: DecodedSession,
     config: RecogniserConfig,
-    rate: u32,
 }
 
 impl std::fmt::Debug for MicSession {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("MicSession")
-            .field("session", &self.session)
+            .field("session", self.decoded.session())
             .field("config", &self.config)
             .finish_non_exhaustive()
     }
@@ -245,61 +197,48 @@ impl MicSession {
         config.alphabet = Some(Alphabet::Arpabet);
         config.unknown_symbols = UnknownPolicy::Rest;
         let rate = config.sample_rate;
-        let (mut s, audio) = Session::new(&config).map_err(RecogniserError::Session)?;
-        // The phones arrive behind the audio: the session itself declares the delay, so a
-        // caller that only sees the `Session` (the C ABI) samples far enough behind.
-        s.declare_output_delay(r.output_delay_s);
-        let args = decoder_args(r, rate);
+        // The decoder thread converts the input to the model's 16 kHz.
+        let args = decoder_args(r, DECODER_RATE);
         let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
         let decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;
-        let ring_frames = ((f64::from(config.ring_s) * f64::from(rate)) as usize).max(4096);
-        let (producer, consumer) = HeapRb::<f32>::new(ring_frames).split();
-        let shared = Arc::new(Shared::default());
-        let worker = DecoderThread {
+        let settings = DecodedSettings {
+            chunk_s: r.chunk_s,
+            output_delay_s: r.output_delay_s,
+            thread_name: "lipsync-recogniser",
+        };
+        let (decoded, audio) = DecodedSession::new(&config, &settings, |phonemes| DecoderThread {
             decoder,
-            consumer,
-            phonemes: s.phoneme_input(),
-            shared: Arc::clone(&shared),
-            rate,
+            phonemes,
             chunk: ((r.chunk_s * f64::from(rate)) as usize).max(1),
             config: r.clone(),
-        };
-        let thread = std::thread::Builder::new()
-            .name("lipsync-recogniser".into())
-            .spawn(move || worker.run())
-            .map_err(|_| RecogniserError::Config("thread"))?;
-        let mic = MicAudio {
-            audio,
-            ring: producer,
-            channels: usize::from(config.channels),
-            shared: Arc::clone(&shared),
-        };
+        })
+        .map_err(|e| match e {
+            DecodedError::Session(e) => RecogniserError::Session(e),
+            DecodedError::Thread => RecogniserError::Config("thread"),
+        })?;
         Ok((
             MicSession {
-                session: s,
-                shared,
-                thread: Some(thread),
+                decoded,
                 config: r.clone(),
-                rate,
             },
-            mic,
+            MicAudio { inner: audio },
         ))
     }
 
     /// The session's delays, with the recogniser's declared `output_delay_s` (the same as
     /// `session().latency()`).
     pub fn latency(&self) -> Latency {
-        self.session.latency()
+        self.decoded.latency()
     }
 
     /// The underlying phoneme-mode session.
     pub fn session(&self) -> &Session {
-        &self.session
+        self.decoded.session()
     }
 
     /// Channels `sample` writes.
     pub fn channel_count(&self) -> usize {
-        self.session.channel_count()
+        self.decoded.channel_count()
     }
 
     /// Drains audio and the recognised phonemes, then samples at `t` (see
@@ -308,22 +247,22 @@ impl MicSession {
     /// # Errors
     /// As [`Session::sample`].
     pub fn sample(&mut self, t: f64, out: &mut [f32]) -> Result<usize, SampleError> {
-        self.session.sample(t, out)
+        self.decoded.sample(t, out)
     }
 
     /// Drains audio and phonemes without sampling.
     pub fn update(&mut self) {
-        self.session.update();
+        self.decoded.update();
     }
 
     /// Seconds of audio the recogniser has decoded and queued the phones of.
     pub fn decoded_s(&self) -> f64 {
-        self.shared.decoded.load(Ordering::Acquire) as f64 / f64::from(self.rate)
+        self.decoded.decoder().decoded_s()
     }
 
     /// Seconds the decoder thread has spent decoding (its CPU cost).
     pub fn decoding_busy_s(&self) -> f64 {
-        self.shared.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+        self.decoded.decoder().busy_s()
     }
 
     /// Waits (up to `timeout`) until the decoder has decoded `frames` mono frames' worth of
@@ -332,37 +271,14 @@ impl MicSession {
     /// live, the decoder keeps up on its own (it needs a few percent of a core). Returns
     /// whether it got there.
     pub fn wait_decoded(&self, frames: u64, timeout: Duration) -> bool {
-        let chunk = ((self.config.chunk_s * f64::from(self.rate)) as u64).max(1);
-        let target = frames / chunk * chunk;
-        let until = Instant::now() + timeout;
-        while self.shared.decoded.load(Ordering::Acquire) < target {
-            if Instant::now() > until {
-                return false;
-            }
-            std::thread::sleep(Duration::from_micros(200));
-        }
-        true
+        self.decoded.decoder().wait_decoded(frames, timeout)
     }
 
     /// The utterance has ended: the decoder decodes what it holds, ends its utterance (the
     /// final pass) and queues the final phones, and the session analyses its audio to the end
     /// ([`Session::flush_audio`]). Waits (up to 2 s) for the decoder.
     pub fn flush_audio(&mut self) {
-        self.shared.flush.store(true, Ordering::Release);
-        let until = Instant::now() + Duration::from_secs(2);
-        while self.shared.flush.load(Ordering::Acquire) && Instant::now() < until {
-            std::thread::sleep(Duration::from_micros(200));
-        }
-        self.session.flush_audio();
-    }
-}
-
-impl Drop for MicSession {
-    fn drop(&mut self) {
-        self.shared.stop.store(true, Ordering::Release);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
+        self.decoded.flush_audio();
     }
 }
 
@@ -404,12 +320,11 @@ struct Phone {
     end_s: f64,
 }
 
+/// The allphone search: the recogniser's [`DecoderLoop`].
 struct DecoderThread {
     decoder: Decoder,
-    consumer: HeapCons<f32>,
     phonemes: PhonemeInput,
-    shared: Arc<Shared>,
-    rate: u32,
+    /// Input frames per step.
     chunk: usize,
     config: RecogniserConfig,
 }
@@ -437,55 +352,44 @@ fn phones_of(segs: &[Segment], offset_s: f64, out: &mut Vec<Phone>) {
     }
 }
 
-impl DecoderThread {
-    fn run(mut self) {
-        let mut block = vec![0.0f32; self.chunk];
-        let mut pcm = vec![0i16; self.chunk];
+impl DecoderLoop for DecoderThread {
+    fn run(mut self, mut feed: Feed) {
+        let mut pcm: Vec<i16> = Vec::with_capacity(self.chunk);
         let mut segs: Vec<Segment> = Vec::new();
         let mut current: Vec<Phone> = Vec::new();
         let mut pushed: Vec<Phone> = Vec::new();
-        let mut frames: u64 = 0;
-        let mut seen_dropped: u64 = 0;
         let mut utt_start: u64 = 0;
         let mut in_utt = false;
-        let rate = f64::from(self.rate);
-        while !self.shared.stop.load(Ordering::Acquire) {
-            let flush = self.shared.flush.load(Ordering::Acquire);
-            let avail = self.consumer.occupied_len();
-            if avail < self.chunk && !flush {
+        let rate = f64::from(DECODER_RATE);
+        while !feed.stopped() {
+            let flush = feed.flush_ticket();
+            let avail = feed.available();
+            if avail < self.chunk && flush.is_none() {
                 std::thread::sleep(Duration::from_millis(2));
                 continue;
             }
             let started = Instant::now();
             if !in_utt {
                 if self.decoder.start_utt().is_err() {
-                    return;
+                    return feed.fail();
                 }
                 in_utt = true;
-                utt_start = frames;
+                // Times are counted in 16 kHz samples from here.
+                utt_start = feed.frames_out();
                 pushed.clear();
             }
-            // Frames the audio thread dropped are decoded as silence, so the clocks stay equal.
-            let dropped = self.shared.dropped.load(Ordering::Relaxed);
-            let n = if dropped > seen_dropped {
-                let n = ((dropped - seen_dropped) as usize).min(self.chunk);
-                seen_dropped += n as u64;
-                block[..n].fill(0.0);
-                n
-            } else {
-                self.consumer.pop_slice(&mut block[..avail.min(self.chunk)])
-            };
-            for (p, x) in pcm.iter_mut().zip(&block[..n]) {
-                let v = if x.is_finite() { *x } else { 0.0 };
-                *p = (v.clamp(-1.0, 1.0) * 32767.0) as i16;
+            to_pcm(feed.take(self.chunk), &mut pcm);
+            let drained = feed.available() < self.chunk;
+            let flushing = flush.is_some() && drained;
+            if flushing {
+                // What the resampler still holds belongs to this utterance.
+                extend_pcm(feed.drain(), &mut pcm);
             }
-            if n > 0 && self.decoder.process(&pcm[..n]).is_err() {
-                return;
+            if !pcm.is_empty() && self.decoder.process(&pcm).is_err() {
+                return feed.fail();
             }
-            frames += n as u64;
-            let utt_s = (frames - utt_start) as f64 / rate;
-            let drained = self.consumer.occupied_len() < self.chunk;
-            let end = (flush && drained) || self.should_end(&segs, utt_s);
+            let utt_s = (feed.frames_out() - utt_start) as f64 / rate;
+            let end = flushing || self.should_end(&segs, utt_s);
             if end {
                 let _ = self.decoder.end_utt();
                 in_utt = false;
@@ -496,19 +400,18 @@ impl DecoderThread {
             if end {
                 segs.clear();
             }
-            self.shared
-                .busy_ns
-                .fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
-            self.shared.decoded.store(frames, Ordering::Release);
-            if flush && drained {
-                self.shared.flush.store(false, Ordering::Release);
+            feed.step_done(started);
+            if let (Some(ticket), true) = (flush, flushing) {
+                feed.flush_served(ticket);
             }
         }
         if in_utt {
             let _ = self.decoder.end_utt();
         }
     }
+}
 
+impl DecoderThread {
     /// End the utterance at a long enough pause once it is long, or when it is very long.
     fn should_end(&self, segs: &[Segment], utt_s: f64) -> bool {
         let c = &self.config;

@@ -25,6 +25,9 @@
 
 mod audio;
 mod config;
+/// The phoneme-mode session fed by a decoder thread (the recogniser's and the live aligner's).
+#[cfg(feature = "pocketsphinx")]
+pub(crate) mod decoded;
 mod engine;
 mod phonemes;
 mod session;

@@ -2,13 +2,20 @@
 //! phoneme times are espeak-ng's own events: the coarse-class agreement of the sampled mouth
 //! with the event-driven bake (`../shared/reference/mic-metric.md`) at several declared
 //! delays, the boundary error of the aligned phones, how late phones stop changing, and the
-//! aligner thread's CPU time per second of audio, at 16 kHz and at 48 kHz (the clips
-//! upsampled ×3 by linear interpolation), beside the offline aligner's bake.
+//! aligner thread's CPU time per second of audio, at 16, 22.05, 44.1 and 48 kHz (the 16 kHz
+//! clips resampled by linear interpolation; the aligner brings each back to 16 kHz on its
+//! thread), beside the offline aligner's bake.
 //!
 //! ```sh
 //! cargo run --release --features pocketsphinx --example live_text_eval
+//! LIVE_RATES=22050 LIVE_DELAYS=0.15 cargo run --release --features pocketsphinx --example live_text_eval
 //! LIVE_SCORE_EVERY=1 LIVE_TOPN=2 LIVE_CHUNK_S=0.1 cargo run --release --features pocketsphinx --example live_text_eval
+//! LIVE_MIC_COST=48000,22050 cargo run --release --features pocketsphinx --example live_text_eval
 //! ```
+//!
+//! `LIVE_MIC_COST` measures the microphone recogniser (`lipsync::recognise::MicSession`, which
+//! shares the decoder thread and its resampling) instead: its decoder thread's CPU per second of
+//! audio on the same clips at each rate listed, and nothing else.
 //!
 //! The figures are espeak-ng speech only. CPU is the thread's own time
 //! (`/proc/self/task/*/schedstat`, Linux), so a loaded machine inflates it less than wall
@@ -150,23 +157,18 @@ struct Run {
 }
 
 /// The clip in 10 ms blocks plus 1 s of silence, each 10 ms frame sampled once the audio has
-/// reached it plus the delay; `factor` upsamples it (linear interpolation).
+/// reached it plus the delay; the clip is first resampled from `rate` to `to_rate` (linear
+/// interpolation).
 fn play(
     samples: &[f32],
     rate: u32,
-    factor: usize,
+    to_rate: u32,
     text: &str,
     frames: usize,
     delay: f64,
 ) -> Result<Run, Box<dyn Error>> {
-    let mut audio: Vec<f32> = Vec::with_capacity(samples.len() * factor);
-    for (i, &x) in samples.iter().enumerate() {
-        let next = samples.get(i + 1).copied().unwrap_or(0.0);
-        for k in 0..factor {
-            audio.push(x + (next - x) * k as f32 / factor as f32);
-        }
-    }
-    let rate = rate * factor as u32;
+    let mut audio = resample(samples, rate, to_rate);
+    let rate = to_rate;
     audio.extend(std::iter::repeat_n(0.0, rate as usize));
     let mut c = SessionConfig::default();
     c.sample_rate = rate;
@@ -214,7 +216,69 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
+/// The recogniser's decoder thread CPU per second of audio over every clip at `to_rate`.
+fn mic_cost(to_rate: u32) -> Result<(), Box<dyn Error>> {
+    use lipsync::recognise::{MicSession, RecogniserConfig};
+    let (mut cpu, mut audio_s) = (0.0, 0.0);
+    for name in CLIPS {
+        let clip = clips::load(&speech_dir(), name);
+        let audio = resample(&clip.samples, clip.rate, to_rate);
+        let mut c = SessionConfig::default();
+        c.sample_rate = to_rate;
+        c.rig = Rig::preset("paper")?;
+        let (mut m, mut a) = MicSession::new(&c, &RecogniserConfig::default())?;
+        let mut out = vec![0.0f32; m.channel_count()];
+        let (mut pushed, mut next) = (0u64, 0.0);
+        let delay = m.latency().output_delay_s;
+        for b in audio.chunks(to_rate as usize / 100) {
+            a.push_audio(b);
+            pushed += b.len() as u64;
+            if !m.wait_decoded(pushed, Duration::from_secs(30)) {
+                return Err("the recogniser stalled".into());
+            }
+            while next + delay <= pushed as f64 / f64::from(to_rate) {
+                m.sample(next, &mut out)?;
+                next += 0.01;
+            }
+        }
+        m.flush_audio();
+        // The thread's name, as /proc shows it (15 bytes).
+        cpu += thread_cpu_s("lipsync-recogni").unwrap_or(f64::NAN);
+        audio_s += audio.len() as f64 / f64::from(to_rate);
+    }
+    println!(
+        "| recogniser at {} kHz | {:.1} s of audio | decoder thread CPU {:.1} ms per s of audio ({:.1} % of a core) |",
+        f64::from(to_rate) / 1000.0,
+        audio_s,
+        1000.0 * cpu / audio_s,
+        100.0 * cpu / audio_s
+    );
+    Ok(())
+}
+
+/// `samples` at `rate` resampled to `to_rate` by linear interpolation.
+fn resample(samples: &[f32], rate: u32, to_rate: u32) -> Vec<f32> {
+    let step = f64::from(rate) / f64::from(to_rate);
+    let len = (samples.len() as f64 / step).floor() as usize;
+    (0..len)
+        .map(|i| {
+            let pos = i as f64 * step;
+            let k = pos as usize;
+            let frac = (pos - k as f64) as f32;
+            let x = samples.get(k).copied().unwrap_or(0.0);
+            let next = samples.get(k + 1).copied().unwrap_or(0.0);
+            x + (next - x) * frac
+        })
+        .collect()
+}
+
 fn main() -> Result<(), Box<dyn Error>> {
+    if let Ok(rates) = std::env::var("LIVE_MIC_COST") {
+        for r in rates.split(',').filter_map(|r| r.trim().parse().ok()) {
+            mic_cost(r)?;
+        }
+        return Ok(());
+    }
     let c = config(0.15);
     println!(
         "live aligner: {} frames/s, scores every {} frame(s), top {} Gaussians, beam {:e}, chunk {} ms; espeak-ng clips: {}",
@@ -228,8 +292,18 @@ fn main() -> Result<(), Box<dyn Error>> {
     println!();
     println!("| input | declared delay | agreement (mic-metric) | boundary median | ≤ 20 ms | ≤ 50 ms | phones settle after their end: median / 90th pct | aligner CPU per s of audio |");
     println!("|---|---|---|---|---|---|---|---|");
-    for (factor, label) in [(1usize, "16 kHz"), (3, "48 kHz (×3)")] {
-        for delay in DELAYS {
+    let list = |key: &str, default: &str| -> Vec<f64> {
+        std::env::var(key)
+            .unwrap_or_else(|_| default.into())
+            .split(',')
+            .filter_map(|v| v.trim().parse().ok())
+            .collect()
+    };
+    let delays = list("LIVE_DELAYS", &DELAYS.map(|d| d.to_string()).join(","));
+    for to_rate in list("LIVE_RATES", "16000,22050,44100,48000") {
+        let to_rate = to_rate as u32;
+        let label = format!("{} kHz", f64::from(to_rate) / 1000.0);
+        for &delay in &delays {
             let (mut agree, mut n) = (0, 0);
             let mut errors = Vec::new();
             let mut late = Vec::new();
@@ -239,7 +313,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 let run = play(
                     &clip.samples,
                     clip.rate,
-                    factor,
+                    to_rate,
                     &text_of(name)?,
                     clip.reference.len(),
                     delay,

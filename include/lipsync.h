@@ -471,6 +471,122 @@ const char *lipsync_profiles_json(const struct lipsync_profiles *profiles);
 void lipsync_profiles_free(struct lipsync_profiles *profiles);
 
 /**
+ * Makes a session whose phonemes come from PocketSphinx's phone recogniser listening to the
+ * audio pushed (the microphone mode on human speech): a phoneme-mode session, ARPAbet, fed by
+ * a decoder thread. Drive it with the ordinary calls; do not push phonemes yourself.
+ * `lipsync_session_output_delay_s` gives the declared delay (200 ms by default): sample at
+ * most that far behind the newest audio pushed.
+ *
+ * `config_json` is the session's configuration as for `lipsync_session_new` (its `mode`,
+ * `alphabet` and `unknown_symbols` are set here). `recogniser_json` is NULL or `"{}"` for the
+ * defaults, or an object with any of `"model_dir"` (holding `en-us/` and
+ * `en-us-phone.lm.bin`; default `/usr/share/pocketsphinx/model/en-us`, Debian
+ * `pocketsphinx-en-us`) and `"output_delay_s"` (0–5; default 0.2).
+ *
+ * On success `*out` holds a new handle the caller owns and releases with
+ * `lipsync_session_free` (which stops and joins the decoder thread); on failure `*out` is
+ * untouched. Errors: NULL `out` → `LIPSYNC_STATUS_NULL_ARGUMENT`; bad JSON, an unknown key, a
+ * setting out of range, a missing model, or a library built without the `pocketsphinx`
+ * feature → `LIPSYNC_STATUS_INVALID_CONFIG` (`lipsync_last_error` says which).
+ *
+ * Any thread; loads the model (about 0.2 s) and spawns the decoder thread: a loading thread,
+ * never the audio thread.
+ *
+ * # Safety
+ * `config_json` and `recogniser_json` are NULL or NUL-terminated strings; `out` is NULL or
+ * valid for writing one pointer.
+ */
+lipsync_status lipsync_session_new_recogniser(const char *config_json,
+                                              const char *recogniser_json,
+                                              struct lipsync_session **out);
+
+/**
+ * Makes a session whose phonemes come from aligning each line's text to the audio as it
+ * arrives (a TTS that gives audio but no phoneme events): a phoneme-mode session, ARPAbet, fed
+ * by an aligner thread. Give each line with `lipsync_session_push_text` (or `_push_text_at`)
+ * when the TTS starts speaking it; drive the session with the ordinary calls.
+ * `lipsync_session_output_delay_s` gives the declared delay (150 ms by default).
+ *
+ * `config_json` is as for `lipsync_session_new_recogniser`. `aligner_json` is NULL or `"{}"`
+ * for the defaults, or an object with any of `"model_dir"` (holding `en-us/` and
+ * `cmudict-en-us.dict`; default `/usr/share/pocketsphinx/model/en-us`), `"dictionary"` (a
+ * CMU-format pronouncing dictionary; default `model_dir/cmudict-en-us.dict`) and
+ * `"output_delay_s"` (0–5; default 0.15).
+ *
+ * Ownership, errors and threads as for `lipsync_session_new_recogniser`; it also loads the
+ * dictionary (about 0.3 s).
+ *
+ * # Safety
+ * `config_json` and `aligner_json` are NULL or NUL-terminated strings; `out` is NULL or valid
+ * for writing one pointer.
+ */
+lipsync_status lipsync_session_new_live_text(const char *config_json,
+                                             const char *aligner_json,
+                                             struct lipsync_session **out);
+
+/**
+ * A line that starts now, at the audio pushed so far: give it when the TTS starts speaking
+ * it. The text is pronounced here (dictionary, then letter-to-sound rules for unknown words)
+ * and aligned as its audio arrives; a line that starts while another is being aligned ends
+ * that one. On success `*out_id` (when not NULL) gets the line's number.
+ *
+ * Errors: NULL `session`/`text` → `LIPSYNC_STATUS_NULL_ARGUMENT`; not UTF-8, a text without
+ * words, or a session not made by `lipsync_session_new_live_text` →
+ * `LIPSYNC_STATUS_INVALID_ARGUMENT`; the aligner thread stopped (its decoder failed) →
+ * `LIPSYNC_STATUS_POISONED`. Nothing is queued on failure.
+ *
+ * Any thread, concurrently with every call but `free`. Not audio-thread safe (pronounces the
+ * text and allocates). `text` is borrowed for the call.
+ *
+ * # Safety
+ * `session` is NULL or a live handle; `text` is NULL or a NUL-terminated string; `out_id` is
+ * NULL or valid for writing one `uint64_t`.
+ */
+lipsync_status lipsync_session_push_text(struct lipsync_session *session,
+                                         const char *text,
+                                         uint64_t *out_id);
+
+/**
+ * As `lipsync_session_push_text`, for a line whose audio starts at `start_s` on the audio
+ * clock (seconds of audio pushed; `lipsync_session_audio_clock_s` gives the clock). The aligner
+ * keeps 1 s of past audio, so a line given up to 1 s late is still aligned from its start; one
+ * given early waits for its audio. A negative or non-finite `start_s` →
+ * `LIPSYNC_STATUS_INVALID_ARGUMENT`. Threads and the rest as for `lipsync_session_push_text`.
+ *
+ * # Safety
+ * `session` is NULL or a live handle; `text` is NULL or a NUL-terminated string; `out_id` is
+ * NULL or valid for writing one `uint64_t`.
+ */
+lipsync_status lipsync_session_push_text_at(struct lipsync_session *session,
+                                            const char *text,
+                                            double start_s,
+                                            uint64_t *out_id);
+
+/**
+ * Barge-in for a `lipsync_session_new_live_text` session: the line being aligned and those
+ * waiting are dropped, and the phonemes after `t_s` are cleared (the mouth relaxes from
+ * wherever it is). A non-finite `t_s`, or a session of another kind →
+ * `LIPSYNC_STATUS_INVALID_ARGUMENT`; the aligner thread stopped → `LIPSYNC_STATUS_POISONED`.
+ * Any thread, concurrently with every call but `free`; not audio-thread safe.
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+lipsync_status lipsync_session_clear_text_after(struct lipsync_session *session, double t_s);
+
+/**
+ * Seconds of audio the decoder thread of a recogniser or live text session has decoded and
+ * queued the phonemes of (0 for other sessions and for NULL). Live the decoder keeps up on
+ * its own; a tool or test that pushes audio faster than real time waits until this reaches
+ * what it pushed (whole 50–100 ms steps only; `lipsync_session_flush_audio` decodes the rest).
+ * Any thread, concurrently with everything but `free`; audio-thread safe (one atomic load).
+ *
+ * # Safety
+ * `session` is NULL or a live handle.
+ */
+double lipsync_session_decoded_s(const struct lipsync_session *session);
+
+/**
  * A static description of `status`, never NULL, never freed: `"ok"`, `"phoneme queue full"`,
  * …, or `"unknown status"` for a value this library does not know. Any thread; audio-thread
  * safe.
@@ -697,8 +813,9 @@ double lipsync_session_audio_clock_s(const struct lipsync_session *session);
 /**
  * How far the output runs behind the audio clock, in seconds: in `"mode": "audio_only"` the
  * estimator's delay (sample at most this far behind the newest audio pushed, or delay
- * playback by it, like OVRLipSync's `frameDelay`); 0 in the phoneme mode, whose timing comes
- * from the phonemes. 0 for a NULL `session`. Any thread, concurrently with everything but
+ * playback by it, like OVRLipSync's `frameDelay`); in a recogniser or live text session the
+ * declared delay of its decoder (`lipsync_session_new_recogniser`); 0 in the phoneme mode,
+ * whose timing comes from the phonemes. 0 for a NULL `session`. Any thread, concurrently with everything but
  * `free`; audio-thread safe. Works on a poisoned handle.
  *
  * # Safety
@@ -790,8 +907,10 @@ lipsync_status lipsync_session_update(struct lipsync_session *session);
  * frames equal the bake's. Later audio continues on the same clock (a session can speak many
  * utterances); the end-of-audio analysis it supersedes is redone. Call it after pushing an
  * utterance's last block (from any thread but the audio thread, once that block is pushed).
- * In worker mode the worker does it on its next poll. Same thread rules and errors as
- * `lipsync_session_update`. No lock, no allocation.
+ * In worker mode the worker does it on its next poll. A recogniser or live text session's
+ * decoder thread first decodes what it holds and queues its final phonemes (this call waits
+ * up to 2 s for it). Same thread rules and errors as `lipsync_session_update`. No lock, no
+ * allocation.
  *
  * # Safety
  * `session` is NULL or a live handle.

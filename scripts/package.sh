@@ -3,6 +3,13 @@
 #
 #   scripts/package.sh            # -> dist/unity/com.lipsync.runtime, dist/unreal/Lipsync
 #   DIST=/tmp/out scripts/package.sh
+#   LIPSYNC_FEATURES=pocketsphinx scripts/package.sh   # with the recogniser and live text modes
+#
+# With `pocketsphinx` the library links the system PocketSphinx (Debian libpocketsphinx-dev), and
+# its model (Debian pocketsphinx-en-us, BSD-2-Clause: en-us/ 6.4 MB, en-us-phone.lm.bin 0.8 MB,
+# cmudict-en-us.dict 3.2 MB for live text; from LIPSYNC_MODEL_DIR, default
+# /usr/share/pocketsphinx/model/en-us) is copied to Models/pocketsphinx/en-us in both packages,
+# with its licence: the microphone components pass that directory as `model_dir`.
 #
 # Only the current platform's library is built; the other platforms' slots are listed in
 # dist/unity/com.lipsync.runtime/Plugins/README.md and the Unreal ThirdParty Build.cs, and are
@@ -14,7 +21,8 @@ dist="${DIST:-$root/dist}"
 target_dir="${CARGO_TARGET_DIR:-$root/target}"
 
 # The runtime only (`-p lipsync`): the tools crate is not shipped to the engines.
-cargo build --release -p lipsync --lib --manifest-path "$root/Cargo.toml"
+features="${LIPSYNC_FEATURES:-}"
+cargo build --release -p lipsync --lib --manifest-path "$root/Cargo.toml" ${features:+--features "$features"}
 release="$target_dir/release"
 
 case "$(uname -s)-$(uname -m)" in
@@ -44,6 +52,18 @@ cp "$root/include/lipsync.h" "$root/include/lipsync.hpp" "$root/include/lipsync_
 for lib in $ue_libs; do
   cp "$release/$lib" "$third/lib/$ue_platform/"
 done
+
+# The recogniser's model beside each plugin (only in a build that has the recogniser).
+if [[ ",$features," == *",pocketsphinx,"* ]]; then
+  model="${LIPSYNC_MODEL_DIR:-/usr/share/pocketsphinx/model/en-us}"
+  for dest in "$unity/Models/pocketsphinx/en-us" "$unreal/Resources/pocketsphinx/en-us"; do
+    mkdir -p "$dest"
+    cp -R "$model/en-us" "$model/en-us-phone.lm.bin" "$model/cmudict-en-us.dict" "$dest/"
+    if [[ -f /usr/share/doc/pocketsphinx-en-us/copyright ]]; then
+      cp /usr/share/doc/pocketsphinx-en-us/copyright "$dest/LICENSE-pocketsphinx-en-us"
+    fi
+  done
+fi
 
 cp "$root/bindings/README.md" "$dist/README-bindings.md"
 echo "package.sh: wrote $unity and $unreal ($ue_platform)"

@@ -138,6 +138,11 @@ impl MicAudio {
     pub fn push_audio(&mut self, interleaved: &[f32]) {
         self.inner.push_audio(interleaved);
     }
+
+    /// The C ABI's audio half.
+    pub(crate) fn into_inner(self) -> DecodedAudio {
+        self.inner
+    }
 }
 
 /// A phoneme-mode session whose phonemes come from the recogniser. The game thread's half.
@@ -279,6 +284,11 @@ impl MicSession {
     /// ([`Session::flush_audio`]). Waits (up to 2 s) for the decoder.
     pub fn flush_audio(&mut self) {
         self.decoded.flush_audio();
+    }
+
+    /// The session and its decoder thread, for the C ABI's handle.
+    pub(crate) fn into_parts(self) -> (Session, crate::stream::decoded::DecoderThread) {
+        self.decoded.into_parts()
     }
 }
 

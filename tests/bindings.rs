@@ -1083,3 +1083,23 @@ fn unreal_plugin_sources_compile_against_the_engine_stub_without_pch() {
         "a source missing HAL/PlatformProcess.h must not compile against the stub"
     );
 }
+
+/// The microphone components' choice (`LipsyncSession.TryRecogniser`): a recogniser session
+/// when the library has the `pocketsphinx` feature and the model is found, else null with the
+/// reason, the cue for the classifier (`tests/csharp/DecodedTest.cs`).
+#[test]
+fn csharp_try_recogniser_gives_a_session_or_the_reason_to_fall_back() {
+    let dir = scratch("bindings", "csharp_decoded");
+    let mut sources = runtime_sources(ENGINE_FREE);
+    sources.push(root().join("tests/csharp/DecodedTest.cs"));
+    let exe = dir.join("DecodedTest.exe");
+    mcs(&sources, "exe", &exe, &[]);
+    std::fs::copy(lib_dir().join("liblipsync.so"), dir.join("liblipsync.so")).expect("copy liblipsync.so");
+    let mode = if cfg!(feature = "pocketsphinx") {
+        "with"
+    } else {
+        "without"
+    };
+    let out = mono(&exe, &[Path::new(mode)]);
+    assert_ok(&out, &format!("DecodedTest.exe {mode}"));
+}

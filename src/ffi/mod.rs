@@ -7,8 +7,11 @@
 //!
 //! # Conventions
 //!
-//! - One opaque handle, [`lipsync_session`], made by [`lipsync_session_new`] and released by
-//!   [`lipsync_session_free`] (which accepts NULL); and [`lipsync_profiles`] for an audio-only
+//! - One opaque handle, [`lipsync_session`], made by [`lipsync_session_new`] (phonemes from
+//!   the caller, or audio-only), [`lipsync_session_new_recogniser`] (phonemes from the
+//!   recogniser: the microphone on human speech) or [`lipsync_session_new_live_text`]
+//!   (phonemes from live alignment of pushed text), and released by [`lipsync_session_free`]
+//!   (which accepts NULL); every mode is driven by the same calls; and [`lipsync_profiles`] for an audio-only
 //!   calibration ([`lipsync_audio_only_calibrate`], [`lipsync_profiles_free`]).
 //! - Every fallible call returns a [`lipsync_status`]; the values are never renumbered.
 //!   Outputs go in trailing out-parameters that are written only on success.
@@ -26,6 +29,9 @@
 //! | `push_audio` | exactly one audio thread | every other call but `free` | yes: wait-free, no allocation, no lock, also on failure |
 //! | `push_phoneme`, `push_phonemes`, `push_timing`, `clear_after` | any thread | each other and every call but `free` | no (parse, allocate on failure, the channel may lock) |
 //! | `sample`, `update`, `counters`, `flush_audio`, `analysed_s` | one thread at a time (the game thread) | `push_*`, `clear_after`, the getters | no lock, no allocation on success; not meant for the audio thread (`flush_audio` in worker mode waits for the worker's next poll) |
+//! | `push_text`, `push_text_at`, `clear_text_after` (live text sessions) | any thread | each other and every call but `free` | no (pronounce, allocate) |
+//! | `new_recogniser`, `new_live_text` | any thread (a loading thread: ~0.2–0.5 s) | everything | no (load the model, spawn the decoder thread) |
+//! | `decoded_s` | any thread | everything but `free` | yes |
 //! | `start_worker` | the game thread, once | `push_*`, `clear_after`, the getters | no (spawns a thread) |
 //! | `channel_count`, `channel_name`, `latency` | any thread | everything but `free` | yes |
 //! | `version`, `status_str`, `last_error` | any thread | everything | yes |
@@ -44,6 +50,7 @@ mod guard;
 mod align;
 mod calibration;
 mod cast;
+mod decoded;
 /// The PocketSphinx phone decoder behind `crate::recognise` (feature `pocketsphinx`): imports
 /// only, nothing exported, so it stays out of the header.
 ///
@@ -63,6 +70,10 @@ pub use align::{
 pub use calibration::{
     lipsync_audio_only_calibrate, lipsync_calibration_take, lipsync_profiles, lipsync_profiles_free,
     lipsync_profiles_json,
+};
+pub use decoded::{
+    lipsync_session_clear_text_after, lipsync_session_decoded_s, lipsync_session_new_live_text,
+    lipsync_session_new_recogniser, lipsync_session_push_text, lipsync_session_push_text_at,
 };
 pub use result::{lipsync_last_error, lipsync_status, lipsync_status_str};
 pub use session::{

@@ -6,8 +6,9 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::cast::{BoxCastPtr, Castable};
+use super::decoded::{AudioHalf, Source};
 use super::result::{lipsync_status, Failure};
-use crate::stream::{AudioInput, Counters, PhonemeInput, PushError, SampleError, Sampler, Session, Worker};
+use crate::stream::{Counters, PhonemeInput, PushError, SampleError, Sampler, Session, Worker};
 
 /// How the session half runs: on the caller's thread, or on a worker thread
 /// (`lipsync_session_start_worker`).
@@ -78,7 +79,7 @@ pub(crate) struct Handle {
     session_busy: AtomicBool,
     /// The audio half. Only touched while `audio_busy` is held (see
     /// [`lipsync_session_push_audio`]).
-    audio: UnsafeCell<AudioInput>,
+    audio: UnsafeCell<AudioHalf>,
     /// Set while a call holds `audio`.
     audio_busy: AtomicBool,
     /// `Send + Sync`: used from any thread without a claim.
@@ -95,6 +96,9 @@ pub(crate) struct Handle {
     clock: std::sync::Arc<crate::stream::AudioClock>,
     /// Set when a panic escaped the session or the audio half.
     poisoned: AtomicBool,
+    /// Where the phonemes come from: the caller, or a decoder thread (dropped after the
+    /// session, which it feeds).
+    pub(super) source: Source,
 }
 
 impl Castable for lipsync_session {
@@ -107,7 +111,7 @@ impl BoxCastPtr for lipsync_session {}
 // the only non-`Sync` parts, and each is only dereferenced by a call that has first won the
 // matching `*_busy` flag with an acquire compare-and-swap and releases it with a release store
 // when done, so at most one thread holds a `&mut` to each at a time, and every holder sees the
-// previous holder's writes. The values inside are `Send` (`Session`, `AudioInput`), so handing
+// previous holder's writes. The values inside are `Send` (`Session`, `AudioHalf`), so handing
 // them from thread to thread this way is sound. Everything else is immutable or atomic, or is
 // `PhonemeInput`, which is `Sync`.
 unsafe impl Sync for Handle {}
@@ -313,6 +317,18 @@ pub unsafe extern "C" fn lipsync_session_new(
         };
         let (session, audio) = Session::from_json(json)
             .map_err(|e| Failure::new(lipsync_status::InvalidConfig, e.to_string()))?;
+        let handle = Handle::new(session, AudioHalf::Plain(audio), Source::Caller)?;
+        let ptr = lipsync_session::to_mut_ptr(handle);
+        // SAFETY: `out` is non-NULL and valid for a write by the caller's contract; it is
+        // written only now that everything has succeeded.
+        unsafe { out.write(ptr) };
+        Ok(())
+    })
+}
+
+impl Handle {
+    /// A handle around a session, its audio half and its phonemes' source. Allocates.
+    pub(super) fn new(session: Session, audio: AudioHalf, source: Source) -> Result<Handle, Failure> {
         let rig = session.rig();
         // C strings cannot hold a NUL: such a name is refused, never altered (stripping it
         // could give two channels one name).
@@ -348,13 +364,10 @@ pub unsafe extern "C" fn lipsync_session_new(
             audio: UnsafeCell::new(audio),
             audio_busy: AtomicBool::new(false),
             poisoned: AtomicBool::new(false),
+            source,
         };
-        let ptr = lipsync_session::to_mut_ptr(handle);
-        // SAFETY: `out` is non-NULL and valid for a write by the caller's contract; it is
-        // written only now that everything has succeeded.
-        unsafe { out.write(ptr) };
-        Ok(())
-    })
+        Ok(handle)
+    }
 }
 
 /// Releases a session and everything it owns, including the strings `channel_name` returned.
@@ -422,7 +435,7 @@ pub unsafe extern "C" fn lipsync_session_push_audio(
         // reference to the audio half (see the `Sync` impl).
         let audio = unsafe { &mut *h.audio.get() };
         match catch_unwind(AssertUnwindSafe(|| audio.push_audio(samples))) {
-            Ok(_dropped) => Ok(()),
+            Ok(()) => Ok(()),
             Err(_) => {
                 h.poisoned.store(true, Ordering::Release);
                 Err(Failure::panicked())
@@ -683,8 +696,9 @@ pub unsafe extern "C" fn lipsync_session_audio_clock_s(session: *const lipsync_s
 
 /// How far the output runs behind the audio clock, in seconds: in `"mode": "audio_only"` the
 /// estimator's delay (sample at most this far behind the newest audio pushed, or delay
-/// playback by it, like OVRLipSync's `frameDelay`); 0 in the phoneme mode, whose timing comes
-/// from the phonemes. 0 for a NULL `session`. Any thread, concurrently with everything but
+/// playback by it, like OVRLipSync's `frameDelay`); in a recogniser or live text session the
+/// declared delay of its decoder (`lipsync_session_new_recogniser`); 0 in the phoneme mode,
+/// whose timing comes from the phonemes. 0 for a NULL `session`. Any thread, concurrently with everything but
 /// `free`; audio-thread safe. Works on a poisoned handle.
 ///
 /// # Safety

@@ -36,8 +36,10 @@ pub unsafe extern "C" fn lipsync_session_update(session: *mut lipsync_session) -
 /// frames equal the bake's. Later audio continues on the same clock (a session can speak many
 /// utterances); the end-of-audio analysis it supersedes is redone. Call it after pushing an
 /// utterance's last block (from any thread but the audio thread, once that block is pushed).
-/// In worker mode the worker does it on its next poll. Same thread rules and errors as
-/// `lipsync_session_update`. No lock, no allocation.
+/// In worker mode the worker does it on its next poll. A recogniser or live text session's
+/// decoder thread first decodes what it holds and queues its final phonemes (this call waits
+/// up to 2 s for it). Same thread rules and errors as `lipsync_session_update`. No lock, no
+/// allocation.
 ///
 /// # Safety
 /// `session` is NULL or a live handle.
@@ -46,6 +48,9 @@ pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_sessi
     ffi_guard!("lipsync_session_flush_audio", {
         // SAFETY: NULL or a live handle by the caller's contract.
         let h = unsafe { handle(session, cstr!("lipsync_session_flush_audio: session is NULL"))? };
+        h.check_poison()?;
+        // A recogniser or live text session: its decoder first decodes what it holds.
+        h.source.flush_decoder();
         h.with_session(|r| match r {
             Runner::Direct(s) => {
                 s.flush_audio();

@@ -600,6 +600,12 @@ impl DecodedSession {
         &self.decoder
     }
 
+    /// The session (for the C ABI's handle, which may move it onto a worker thread) and the
+    /// decoder thread that feeds it.
+    pub(crate) fn into_parts(self) -> (Session, DecoderThread) {
+        (self.session, self.decoder)
+    }
+
     /// The session's delays, with the decoder's declared `output_delay_s`.
     pub(crate) fn latency(&self) -> Latency {
         self.session.latency()

@@ -91,6 +91,11 @@ namespace UnityEngine
         public static void GetDeviceCaps(string deviceName, out int minFreq, out int maxFreq) { minFreq = 0; maxFreq = 0; }
     }
 
+    public static class Application
+    {
+        public static string streamingAssetsPath = "/nonexistent/StreamingAssets";
+    }
+
     public static class Debug
     {
         public static void Log(object message) { }

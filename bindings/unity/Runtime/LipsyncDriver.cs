@@ -12,8 +12,11 @@
 //   AudioFilterRead  live audio (VoIP, streamed TTS) through this component's OnAudioFilterRead,
 //                    on Unity's audio thread: put the driver on the AudioSource's GameObject.
 //   Microphone       a player's voice with no phonemes: a LipsyncMicrophone on the same
-//                    GameObject records; the session runs in "audio_only" mode and the
-//                    engine-free LipsyncMicReader samples it OutputDelayS behind the newest audio.
+//                    GameObject records; the session's phonemes come from the phone recogniser
+//                    (lipsync_session_new_recogniser) when the native library has it and the
+//                    model directory is found, else it runs in "audio_only" mode (the
+//                    classifier); the engine-free LipsyncMicReader samples it OutputDelayS
+//                    behind the newest audio either way.
 // VRM 1.0 (UniVRM's com.vrmc.vrm package installed, which defines LIPSYNC_UNIVRM10 through the
 // asmdef's versionDefines): with a Vrm10Instance assigned and the VRM character, the five vowels
 // go to its expressions (Runtime.Expression.SetWeight(ExpressionKey.Aa, ...)) instead of blend
@@ -92,6 +95,10 @@ namespace Lipsync
         [SerializeField] float syncOffsetS = 0f;
         [Tooltip("Microphone feed: the device; empty: the LipsyncMicrophone on this GameObject.")]
         [SerializeField] LipsyncMicrophone microphone;
+        [Tooltip("Microphone feed: phonemes from the phone recogniser (human speech) when the native library has it and its model is found; else the audio-only classifier.")]
+        [SerializeField] bool useRecogniser = true;
+        [Tooltip("The recogniser's model directory (holding en-us/ and en-us-phone.lm.bin); empty: StreamingAssets/lipsync/pocketsphinx/en-us.")]
+        [SerializeField] string recogniserModelDir = "";
 #if LIPSYNC_UNIVRM10
         [Header("VRM 1.0")]
         [Tooltip("VRM character: drive these expressions instead of blend shapes.")]
@@ -416,7 +423,8 @@ namespace Lipsync
                 AudioOnlyProfilesJson = string.IsNullOrEmpty(audioOnlyProfilesJson) ? null : audioOnlyProfilesJson,
                 Extra = extraConfigJson,
             };
-            var fresh = new LipsyncSession(config);
+            LipsyncSession fresh = feed == AudioFeed.Microphone && useRecogniser ? TryRecogniser(config) : null;
+            if (fresh == null) fresh = new LipsyncSession(config);
             weights = new float[fresh.ChannelCount];
             mappingDirty = true;
             Interlocked.Exchange(ref session, fresh);
@@ -433,6 +441,33 @@ namespace Lipsync
                 player.Seek(at, wall);
                 if (old2.State == LipsyncPlayState.Paused) player.Pause();
             }
+        }
+
+        /// <summary>The microphone's recogniser session, or null (the classifier then runs): the
+        /// model directory is missing (on Android StreamingAssets is inside the APK, so give an
+        /// extracted path), or the native library was built without the recogniser. Loads the
+        /// model (~0.2 s) on the main thread.</summary>
+        LipsyncSession TryRecogniser(LipsyncConfig audioOnly)
+        {
+            string dir = string.IsNullOrEmpty(recogniserModelDir)
+                ? System.IO.Path.Combine(Application.streamingAssetsPath, "lipsync/pocketsphinx/en-us")
+                : recogniserModelDir;
+            if (!System.IO.Directory.Exists(System.IO.Path.Combine(dir, "en-us"))) return null;
+            var config = new LipsyncConfig
+            {
+                SampleRate = audioOnly.SampleRate,
+                Channels = 1,
+                RigJson = audioOnly.RigJson,
+                Voice = audioOnly.Voice,
+                Alphabet = "arpabet",
+                UnknownSymbols = "rest",
+                Mode = "phonemes",
+                Extra = audioOnly.Extra,
+            };
+            string reason;
+            LipsyncSession s = LipsyncSession.TryRecogniser(config.ToJson(), dir, out reason);
+            if (s == null) Debug.LogWarning("lipsync: no recogniser (" + reason + "); the microphone uses the classifier", this);
+            return s;
         }
 
         void ResolveMapping(LipsyncSession s)

@@ -175,6 +175,30 @@ namespace Lipsync
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern void lipsync_profiles_free(IntPtr profiles);
 
+        // Sessions whose phonemes come from a decoder thread (builds with the `pocketsphinx`
+        // feature; without it the constructors return LIPSYNC_STATUS_INVALID_CONFIG, the cue to
+        // fall back to the audio-only classifier). The handle is an ordinary session: push_audio,
+        // sample, update, flush_audio, output_delay_s and free work on it unchanged. The
+        // constructors load the model (~0.2-0.5 s): a loading thread, never the audio thread.
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_new_recogniser(byte* configJson, byte* recogniserJson, out LipsyncSessionHandle session);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_new_live_text(byte* configJson, byte* alignerJson, out LipsyncSessionHandle session);
+
+        // Live text sessions only; any thread but the audio thread (they pronounce and allocate).
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_push_text(LipsyncSessionHandle session, byte* text, out ulong lineId);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_push_text_at(LipsyncSessionHandle session, byte* text, double startS, out ulong lineId);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_session_clear_text_after(LipsyncSessionHandle session, double tS);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern double lipsync_session_decoded_s(LipsyncSessionHandle session);
+
         // Forced alignment (audio + text -> phonemes; builds with the `pocketsphinx` feature):
         // a loading thread's calls, never the audio thread's. Handles are IntPtr, freed by the
         // matching _free.

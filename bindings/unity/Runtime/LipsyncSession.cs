@@ -144,14 +144,71 @@ namespace Lipsync
                 throw LipsyncException.FromLastError(status);
             }
             handle = h;
-            int n = (int)LipsyncNative.lipsync_session_channel_count(handle);
-            channelNames = new string[n];
-            channelIndex = new Dictionary<string, int>(n, StringComparer.Ordinal);
+            channelNames = ReadChannelNames(h, out channelIndex);
+        }
+
+        LipsyncSession(LipsyncSessionHandle h)
+        {
+            handle = h;
+            channelNames = ReadChannelNames(h, out channelIndex);
+        }
+
+        /// <summary>A session whose phonemes come from the phone recogniser listening to the
+        /// pushed audio (the microphone mode on human speech; lipsync_session_new_recogniser),
+        /// driven like any session (OutputDelayS is its declared delay). modelDir holds the
+        /// PocketSphinx model (en-us/ and en-us-phone.lm.bin; null: the library's default,
+        /// Debian's /usr/share/pocketsphinx/model/en-us). Returns null, with the reason, when
+        /// the library was built without the recogniser, the model is missing or a setting is
+        /// refused (LIPSYNC_STATUS_INVALID_CONFIG): fall back to an "audio_only" session. Loads
+        /// the model (~0.2 s): a loading or the main thread, never the audio thread. Throws for
+        /// any other failure.</summary>
+        public static LipsyncSession TryRecogniser(string configJson, string modelDir, out string reason)
+        {
+            string decoder = modelDir == null ? "{}" : "{\"model_dir\": " + JsonString(modelDir) + "}";
+            LipsyncStatus status;
+            LipsyncSessionHandle h;
+            byte[] config = NulTerminated(configJson ?? string.Empty);
+            byte[] rec = NulTerminated(decoder);
+            fixed (byte* c = config)
+            fixed (byte* r = rec)
+            {
+                status = LipsyncNative.lipsync_session_new_recogniser(c, r, out h);
+            }
+            if (status != LipsyncStatus.Ok)
+            {
+                if (h != null) h.Dispose();
+                reason = LipsyncNative.Utf8ToString(LipsyncNative.lipsync_last_error());
+                if (status == LipsyncStatus.InvalidConfig) return null;
+                throw new LipsyncException(status, reason);
+            }
+            reason = null;
+            return new LipsyncSession(h);
+        }
+
+        /// <summary>A JSON string literal (quotes and backslashes escaped).</summary>
+        static string JsonString(string s)
+        {
+            var b = new StringBuilder("\"");
+            foreach (char ch in s)
+            {
+                if (ch == '"' || ch == '\\') b.Append('\\').Append(ch);
+                else if (ch < ' ') b.Append("\\u").Append(((int)ch).ToString("x4"));
+                else b.Append(ch);
+            }
+            return b.Append('"').ToString();
+        }
+
+        static string[] ReadChannelNames(LipsyncSessionHandle h, out Dictionary<string, int> index)
+        {
+            int n = (int)LipsyncNative.lipsync_session_channel_count(h);
+            var names = new string[n];
+            index = new Dictionary<string, int>(n, StringComparer.Ordinal);
             for (int i = 0; i < n; i++)
             {
-                channelNames[i] = LipsyncNative.Utf8ToString(LipsyncNative.lipsync_session_channel_name(handle, (UIntPtr)(uint)i));
-                channelIndex[channelNames[i]] = i;
+                names[i] = LipsyncNative.Utf8ToString(LipsyncNative.lipsync_session_channel_name(h, (UIntPtr)(uint)i));
+                index[names[i]] = i;
             }
+            return names;
         }
 
         public LipsyncSession(LipsyncConfig config) : this(config.ToJson()) { }

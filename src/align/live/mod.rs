@@ -57,7 +57,7 @@ use crate::g2p::{G2pError, Pronouncer, WordPronunciation, PHONES};
 use crate::phoneme::{Alphabet, UnknownPolicy};
 use crate::recognise::DEBIAN_MODEL_DIR;
 use crate::stream::decoded::{
-    DecodedAudio, DecodedError, DecodedSession, DecodedSettings, DecoderStatus, DECODER_RATE,
+    DecodedAudio, DecodedError, DecodedSession, DecodedSettings, DecoderStatus, DecoderThread, DECODER_RATE,
 };
 use crate::stream::{AudioClock, Latency, Mode, SampleError, Session, SessionConfig, SessionError};
 
@@ -216,6 +216,11 @@ impl TextAudio {
     /// aligner searches silence in its place, so its clock stays the session's).
     pub fn push_audio(&mut self, interleaved: &[f32]) {
         self.inner.push_audio(interleaved);
+    }
+
+    /// The C ABI's audio half.
+    pub(crate) fn into_inner(self) -> DecodedAudio {
+        self.inner
     }
 }
 
@@ -512,6 +517,12 @@ impl TextSession {
     /// audio and lines continue on the same clock.
     pub fn flush_audio(&mut self) {
         self.decoded.flush_audio();
+    }
+
+    /// The session, its aligner thread and the text input, for the C ABI's handle.
+    pub(crate) fn into_parts(self) -> (Session, DecoderThread, TextInput) {
+        let (session, decoder) = self.decoded.into_parts();
+        (session, decoder, self.input)
     }
 }
 

@@ -1,0 +1,438 @@
+//! Sessions whose phonemes come from a decoder thread, over the C ABI: the microphone
+//! recogniser (`lipsync::recognise::MicSession`) and live text alignment
+//! (`lipsync::align::live::TextSession`), both feature `pocketsphinx`.
+//!
+//! Both are made as an ordinary `lipsync_session`, so an engine drives every mode with the
+//! same calls (`push_audio` on the audio thread, `sample`/`update`/`flush_audio` on the game
+//! thread, `latency`, `output_delay_s`, `start_worker`, `free`); only the constructor differs,
+//! and text mode adds `push_text`, `push_text_at` and `clear_text_after`. The exports exist in
+//! every build so the header does not depend on features; without the feature the
+//! constructors fail with `LIPSYNC_STATUS_INVALID_CONFIG` saying so, which is how an engine
+//! learns to fall back to the audio-only classifier.
+
+use std::ffi::c_char;
+#[cfg(feature = "pocketsphinx")]
+use std::time::Duration;
+
+use super::cast::BoxCastPtr;
+use super::result::{lipsync_status, Failure};
+#[cfg(feature = "pocketsphinx")]
+use super::session::Handle;
+use super::session::{handle, lipsync_session, utf8};
+use crate::stream::AudioInput;
+
+/// The audio half of a handle: the session's own ring, or that plus the decoder's.
+pub(crate) enum AudioHalf {
+    /// A session fed phonemes by the caller (or an audio-only session).
+    Plain(AudioInput),
+    /// A session fed by a decoder thread: the audio also goes to the decoder's ring.
+    #[cfg(feature = "pocketsphinx")]
+    Decoded(crate::stream::decoded::DecodedAudio),
+}
+
+impl AudioHalf {
+    /// Wait-free, no allocation (both halves are ring copies).
+    pub(super) fn push_audio(&mut self, interleaved: &[f32]) {
+        match self {
+            AudioHalf::Plain(a) => {
+                let _dropped = a.push_audio(interleaved);
+            }
+            #[cfg(feature = "pocketsphinx")]
+            AudioHalf::Decoded(a) => a.push_audio(interleaved),
+        }
+    }
+
+    pub(super) fn channels(&self) -> usize {
+        match self {
+            AudioHalf::Plain(a) => a.channels(),
+            #[cfg(feature = "pocketsphinx")]
+            AudioHalf::Decoded(a) => a.channels(),
+        }
+    }
+}
+
+/// Where a handle's phonemes come from.
+pub(crate) enum Source {
+    /// `push_phoneme`, `push_phonemes`, `push_timing` (or none: audio-only mode).
+    Caller,
+    /// The recogniser's decoder thread (stopped and joined when the handle is freed).
+    #[cfg(feature = "pocketsphinx")]
+    Recogniser(crate::stream::decoded::DecoderThread),
+    /// The live aligner's thread and the text input that feeds it lines.
+    #[cfg(feature = "pocketsphinx")]
+    Text(
+        crate::stream::decoded::DecoderThread,
+        crate::align::live::TextInput,
+    ),
+}
+
+impl Source {
+    /// Before the session flushes: the decoder decodes what it holds and queues its final
+    /// phonemes (waits up to 2 s). Not for the audio thread.
+    pub(super) fn flush_decoder(&self) {
+        match self {
+            Source::Caller => {}
+            #[cfg(feature = "pocketsphinx")]
+            Source::Recogniser(d) | Source::Text(d, _) => {
+                d.flush(Duration::from_secs(2));
+            }
+        }
+    }
+
+    fn decoded_s(&self) -> f64 {
+        match self {
+            Source::Caller => 0.0,
+            #[cfg(feature = "pocketsphinx")]
+            Source::Recogniser(d) | Source::Text(d, _) => d.decoded_s(),
+        }
+    }
+}
+
+const NOT_TEXT: Failure = Failure::fixed(
+    lipsync_status::InvalidArgument,
+    c"the session was not made by lipsync_session_new_live_text: it takes no text",
+);
+
+/// The JSON of a `lipsync_session_new_*` call, or the defaults for NULL.
+///
+/// # Safety
+/// `ptr` is NULL or a NUL-terminated string.
+unsafe fn json_arg<'a>(ptr: *const c_char, what: &str, empty: &'a str) -> Result<&'a str, Failure> {
+    if ptr.is_null() {
+        Ok(empty)
+    } else {
+        // SAFETY: non-NULL, and NUL-terminated by the caller's contract.
+        unsafe { utf8(ptr, what) }.map_err(|f| f.with_status(lipsync_status::InvalidConfig))
+    }
+}
+
+#[cfg(feature = "pocketsphinx")]
+mod build {
+    use super::{AudioHalf, Source};
+    use crate::ffi::result::{lipsync_status, Failure};
+    use crate::ffi::session::Handle;
+    use crate::stream::SessionConfig;
+
+    fn invalid(e: impl std::fmt::Display) -> Failure {
+        Failure::new(lipsync_status::InvalidConfig, e.to_string())
+    }
+
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct RecogniserDto {
+        model_dir: Option<String>,
+        output_delay_s: Option<f64>,
+    }
+
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct LiveTextDto {
+        model_dir: Option<String>,
+        dictionary: Option<String>,
+        output_delay_s: Option<f64>,
+    }
+
+    pub(super) fn recogniser(config_json: &str, recogniser_json: &str) -> Result<Handle, Failure> {
+        use crate::recognise::{MicSession, RecogniserConfig};
+        let session = SessionConfig::from_json(config_json).map_err(invalid)?;
+        let dto: RecogniserDto =
+            serde_json::from_str(recogniser_json).map_err(|e| invalid(format!("recogniser config: {e}")))?;
+        let mut r = RecogniserConfig::default();
+        if let Some(d) = dto.model_dir {
+            r.model_dir = d.into();
+        }
+        if let Some(d) = dto.output_delay_s {
+            r.output_delay_s = d;
+        }
+        let (mic, audio) = MicSession::new(&session, &r).map_err(invalid)?;
+        let (session, decoder) = mic.into_parts();
+        Handle::new(
+            session,
+            AudioHalf::Decoded(audio.into_inner()),
+            Source::Recogniser(decoder),
+        )
+    }
+
+    pub(super) fn live_text(config_json: &str, aligner_json: &str) -> Result<Handle, Failure> {
+        use crate::align::live::{LiveAlignerConfig, TextSession};
+        let session = SessionConfig::from_json(config_json).map_err(invalid)?;
+        let dto: LiveTextDto =
+            serde_json::from_str(aligner_json).map_err(|e| invalid(format!("live text config: {e}")))?;
+        let mut a = LiveAlignerConfig::default();
+        if let Some(d) = dto.model_dir {
+            a.model_dir = d.into();
+        }
+        a.dictionary = dto.dictionary.map(Into::into);
+        if let Some(d) = dto.output_delay_s {
+            a.output_delay_s = d;
+        }
+        let (text, audio) = TextSession::new(&session, &a).map_err(invalid)?;
+        let (session, decoder, input) = text.into_parts();
+        Handle::new(
+            session,
+            AudioHalf::Decoded(audio.into_inner()),
+            Source::Text(decoder, input),
+        )
+    }
+}
+
+#[cfg(not(feature = "pocketsphinx"))]
+mod build {
+    use crate::ffi::result::{lipsync_status, Failure};
+    use crate::ffi::session::Handle;
+
+    const WITHOUT: Failure = Failure::fixed(
+        lipsync_status::InvalidConfig,
+        c"this library was built without the `pocketsphinx` feature: no recogniser or live text mode",
+    );
+
+    pub(super) fn recogniser(_: &str, _: &str) -> Result<Handle, Failure> {
+        Err(WITHOUT)
+    }
+
+    pub(super) fn live_text(_: &str, _: &str) -> Result<Handle, Failure> {
+        Err(WITHOUT)
+    }
+}
+
+/// Makes a session whose phonemes come from PocketSphinx's phone recogniser listening to the
+/// audio pushed (the microphone mode on human speech): a phoneme-mode session, ARPAbet, fed by
+/// a decoder thread. Drive it with the ordinary calls; do not push phonemes yourself.
+/// `lipsync_session_output_delay_s` gives the declared delay (200 ms by default): sample at
+/// most that far behind the newest audio pushed.
+///
+/// `config_json` is the session's configuration as for `lipsync_session_new` (its `mode`,
+/// `alphabet` and `unknown_symbols` are set here). `recogniser_json` is NULL or `"{}"` for the
+/// defaults, or an object with any of `"model_dir"` (holding `en-us/` and
+/// `en-us-phone.lm.bin`; default `/usr/share/pocketsphinx/model/en-us`, Debian
+/// `pocketsphinx-en-us`) and `"output_delay_s"` (0–5; default 0.2).
+///
+/// On success `*out` holds a new handle the caller owns and releases with
+/// `lipsync_session_free` (which stops and joins the decoder thread); on failure `*out` is
+/// untouched. Errors: NULL `out` → `LIPSYNC_STATUS_NULL_ARGUMENT`; bad JSON, an unknown key, a
+/// setting out of range, a missing model, or a library built without the `pocketsphinx`
+/// feature → `LIPSYNC_STATUS_INVALID_CONFIG` (`lipsync_last_error` says which).
+///
+/// Any thread; loads the model (about 0.2 s) and spawns the decoder thread: a loading thread,
+/// never the audio thread.
+///
+/// # Safety
+/// `config_json` and `recogniser_json` are NULL or NUL-terminated strings; `out` is NULL or
+/// valid for writing one pointer.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_new_recogniser(
+    config_json: *const c_char,
+    recogniser_json: *const c_char,
+    out: *mut *mut lipsync_session,
+) -> lipsync_status {
+    ffi_guard!("lipsync_session_new_recogniser", {
+        try_non_null!(out, "lipsync_session_new_recogniser: out");
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        let config = unsafe { json_arg(config_json, "config_json", "")? };
+        // SAFETY: as above.
+        let recogniser = unsafe { json_arg(recogniser_json, "recogniser_json", "{}")? };
+        let handle = build::recogniser(config, recogniser)?;
+        let ptr = lipsync_session::to_mut_ptr(handle);
+        // SAFETY: `out` is non-NULL and valid for a write by the caller's contract; written
+        // only on success.
+        unsafe { out.write(ptr) };
+        Ok(())
+    })
+}
+
+/// Makes a session whose phonemes come from aligning each line's text to the audio as it
+/// arrives (a TTS that gives audio but no phoneme events): a phoneme-mode session, ARPAbet, fed
+/// by an aligner thread. Give each line with `lipsync_session_push_text` (or `_push_text_at`)
+/// when the TTS starts speaking it; drive the session with the ordinary calls.
+/// `lipsync_session_output_delay_s` gives the declared delay (150 ms by default).
+///
+/// `config_json` is as for `lipsync_session_new_recogniser`. `aligner_json` is NULL or `"{}"`
+/// for the defaults, or an object with any of `"model_dir"` (holding `en-us/` and
+/// `cmudict-en-us.dict`; default `/usr/share/pocketsphinx/model/en-us`), `"dictionary"` (a
+/// CMU-format pronouncing dictionary; default `model_dir/cmudict-en-us.dict`) and
+/// `"output_delay_s"` (0–5; default 0.15).
+///
+/// Ownership, errors and threads as for `lipsync_session_new_recogniser`; it also loads the
+/// dictionary (about 0.3 s).
+///
+/// # Safety
+/// `config_json` and `aligner_json` are NULL or NUL-terminated strings; `out` is NULL or valid
+/// for writing one pointer.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_new_live_text(
+    config_json: *const c_char,
+    aligner_json: *const c_char,
+    out: *mut *mut lipsync_session,
+) -> lipsync_status {
+    ffi_guard!("lipsync_session_new_live_text", {
+        try_non_null!(out, "lipsync_session_new_live_text: out");
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        let config = unsafe { json_arg(config_json, "config_json", "")? };
+        // SAFETY: as above.
+        let aligner = unsafe { json_arg(aligner_json, "aligner_json", "{}")? };
+        let handle = build::live_text(config, aligner)?;
+        let ptr = lipsync_session::to_mut_ptr(handle);
+        // SAFETY: `out` is non-NULL and valid for a write by the caller's contract; written
+        // only on success.
+        unsafe { out.write(ptr) };
+        Ok(())
+    })
+}
+
+/// The text session's input, or why there is none.
+#[cfg(feature = "pocketsphinx")]
+fn text_input(h: &Handle) -> Result<&crate::align::live::TextInput, Failure> {
+    h.check_poison()?;
+    match &h.source {
+        Source::Text(_, input) => Ok(input),
+        _ => Err(NOT_TEXT),
+    }
+}
+
+#[cfg(feature = "pocketsphinx")]
+fn text_failure(e: crate::align::live::LiveAlignError) -> Failure {
+    use crate::align::live::LiveAlignError;
+    let status = match e {
+        LiveAlignError::Stopped => lipsync_status::Poisoned,
+        _ => lipsync_status::InvalidArgument,
+    };
+    Failure::new(status, e.to_string())
+}
+
+/// Pushes a line of text (UTF-8, as dialogue writes it) to a `lipsync_session_new_live_text`
+/// session.
+///
+/// # Safety
+/// `session` is NULL or a live handle; `text` is NULL or a NUL-terminated string; `out_id` is
+/// NULL or valid for writing one `uint64_t`.
+unsafe fn push_text(
+    session: *const lipsync_session,
+    text: *const c_char,
+    start_s: Option<f64>,
+    out_id: *mut u64,
+) -> Result<(), Failure> {
+    // SAFETY: NULL or a live handle by the caller's contract.
+    let h = unsafe { handle(session, cstr!("push_text: session is NULL"))? };
+    try_non_null!(text, "push_text: text");
+    // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+    let text = unsafe { utf8(text, "text")? };
+    #[cfg(feature = "pocketsphinx")]
+    {
+        let input = text_input(h)?;
+        let id = match start_s {
+            Some(t) => input.push_text_at(text, t),
+            None => input.push_text(text),
+        }
+        .map_err(text_failure)?;
+        if !out_id.is_null() {
+            // SAFETY: non-NULL and valid for a write by the caller's contract.
+            unsafe { out_id.write(id) };
+        }
+        Ok(())
+    }
+    #[cfg(not(feature = "pocketsphinx"))]
+    {
+        let _ = (h, text, start_s, out_id);
+        Err(NOT_TEXT)
+    }
+}
+
+/// A line that starts now, at the audio pushed so far: give it when the TTS starts speaking
+/// it. The text is pronounced here (dictionary, then letter-to-sound rules for unknown words)
+/// and aligned as its audio arrives; a line that starts while another is being aligned ends
+/// that one. On success `*out_id` (when not NULL) gets the line's number.
+///
+/// Errors: NULL `session`/`text` → `LIPSYNC_STATUS_NULL_ARGUMENT`; not UTF-8, a text without
+/// words, or a session not made by `lipsync_session_new_live_text` →
+/// `LIPSYNC_STATUS_INVALID_ARGUMENT`; the aligner thread stopped (its decoder failed) →
+/// `LIPSYNC_STATUS_POISONED`. Nothing is queued on failure.
+///
+/// Any thread, concurrently with every call but `free`. Not audio-thread safe (pronounces the
+/// text and allocates). `text` is borrowed for the call.
+///
+/// # Safety
+/// `session` is NULL or a live handle; `text` is NULL or a NUL-terminated string; `out_id` is
+/// NULL or valid for writing one `uint64_t`.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_push_text(
+    session: *mut lipsync_session,
+    text: *const c_char,
+    out_id: *mut u64,
+) -> lipsync_status {
+    ffi_guard!("lipsync_session_push_text", {
+        // SAFETY: forwarded from the caller's contract.
+        unsafe { push_text(session, text, None, out_id) }
+    })
+}
+
+/// As `lipsync_session_push_text`, for a line whose audio starts at `start_s` on the audio
+/// clock (seconds of audio pushed; `lipsync_session_audio_clock_s` gives the clock). The aligner
+/// keeps 1 s of past audio, so a line given up to 1 s late is still aligned from its start; one
+/// given early waits for its audio. A negative or non-finite `start_s` →
+/// `LIPSYNC_STATUS_INVALID_ARGUMENT`. Threads and the rest as for `lipsync_session_push_text`.
+///
+/// # Safety
+/// `session` is NULL or a live handle; `text` is NULL or a NUL-terminated string; `out_id` is
+/// NULL or valid for writing one `uint64_t`.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_push_text_at(
+    session: *mut lipsync_session,
+    text: *const c_char,
+    start_s: f64,
+    out_id: *mut u64,
+) -> lipsync_status {
+    ffi_guard!("lipsync_session_push_text_at", {
+        // SAFETY: forwarded from the caller's contract.
+        unsafe { push_text(session, text, Some(start_s), out_id) }
+    })
+}
+
+/// Barge-in for a `lipsync_session_new_live_text` session: the line being aligned and those
+/// waiting are dropped, and the phonemes after `t_s` are cleared (the mouth relaxes from
+/// wherever it is). A non-finite `t_s`, or a session of another kind →
+/// `LIPSYNC_STATUS_INVALID_ARGUMENT`; the aligner thread stopped → `LIPSYNC_STATUS_POISONED`.
+/// Any thread, concurrently with every call but `free`; not audio-thread safe.
+///
+/// # Safety
+/// `session` is NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_clear_text_after(
+    session: *mut lipsync_session,
+    t_s: f64,
+) -> lipsync_status {
+    ffi_guard!("lipsync_session_clear_text_after", {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let h = unsafe {
+            handle(
+                session,
+                cstr!("lipsync_session_clear_text_after: session is NULL"),
+            )?
+        };
+        #[cfg(feature = "pocketsphinx")]
+        {
+            text_input(h)?.clear_after(t_s).map_err(text_failure)
+        }
+        #[cfg(not(feature = "pocketsphinx"))]
+        {
+            let _ = (h, t_s);
+            Err(NOT_TEXT)
+        }
+    })
+}
+
+/// Seconds of audio the decoder thread of a recogniser or live text session has decoded and
+/// queued the phonemes of (0 for other sessions and for NULL). Live the decoder keeps up on
+/// its own; a tool or test that pushes audio faster than real time waits until this reaches
+/// what it pushed (whole 50–100 ms steps only; `lipsync_session_flush_audio` decodes the rest).
+/// Any thread, concurrently with everything but `free`; audio-thread safe (one atomic load).
+///
+/// # Safety
+/// `session` is NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_session_decoded_s(session: *const lipsync_session) -> f64 {
+    ffi_guard_or!("lipsync_session_decoded_s", 0.0, {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let h = unsafe { handle(session, cstr!("lipsync_session_decoded_s: session is NULL"))? };
+        Ok(h.source.decoded_s())
+    })
+}

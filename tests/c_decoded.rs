@@ -1,0 +1,175 @@
+//! The recogniser and live text modes through the C ABI (feature `pocketsphinx`):
+//! `tests/c/decoded.c`, compiled against `include/lipsync.h` and this run's static library (plus
+//! the system PocketSphinx), plays a committed clip through `lipsync_session_new_recogniser` /
+//! `lipsync_session_new_live_text` with the ordinary session calls, and its weights must equal
+//! those of the Rust `MicSession` / `TextSession` played the same way: the C handle is the Rust
+//! session, the same phones in the same order. Also under ASan + UBSan (the shared library);
+//! the C program checks the documented statuses too.
+//!
+//! ```sh
+//! cargo test --release --features pocketsphinx --test c_decoded
+//! ```
+
+#![cfg(feature = "pocketsphinx")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+use lipsync::align::live::{LiveAlignerConfig, TextSession};
+use lipsync::recognise::{MicSession, RecogniserConfig};
+use lipsync::rig::Rig;
+use lipsync::stream::SessionConfig;
+use lipsync_testkit::clips::{self, speech_dir};
+use lipsync_testkit::harness::{lib_dir, require, root, run, scratch};
+
+const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
+const POCKETSPHINX: &[&str] = &["-lpocketsphinx", "-lsphinxbase"];
+const CLIP: &str = "male_normal";
+
+fn compile(dir: &Path, sanitized: bool) -> PathBuf {
+    require("cc", "--version", "gcc");
+    let libs = lib_dir();
+    let exe = dir.join(if sanitized { "sanitized" } else { "plain" });
+    let mut cmd = Command::new("cc");
+    cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
+        .arg("-I")
+        .arg(root().join("include"))
+        .arg(root().join("tests/c/decoded.c"));
+    if sanitized {
+        cmd.args([
+            "-fsanitize=address,undefined",
+            "-fno-omit-frame-pointer",
+            "-fno-sanitize-recover=all",
+        ])
+        .arg("-L")
+        .arg(&libs)
+        .arg(format!("-Wl,-rpath,{}", libs.display()))
+        .args(["-llipsync", "-lpthread", "-ldl", "-lm"]);
+    } else {
+        cmd.arg(libs.join("liblipsync.a")).args(NATIVE_STATIC_LIBS);
+    }
+    cmd.args(POCKETSPHINX).arg("-o").arg(&exe);
+    run(&mut cmd, "cc tests/c/decoded.c");
+    exe
+}
+
+fn text_of(name: &str) -> String {
+    let words = std::fs::read_to_string(speech_dir().join(format!("{name}.words.tsv"))).expect("words");
+    words
+        .lines()
+        .filter_map(|l| l.split('\t').nth(2))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Writes the clip, its rate and its text for the C program; returns the samples and rate.
+fn write_data(dir: &Path) -> (Vec<f32>, u32) {
+    let clip = clips::load(&speech_dir(), CLIP);
+    let bytes: Vec<u8> = clip.samples.iter().flat_map(|x| x.to_le_bytes()).collect();
+    std::fs::write(dir.join("clip.f32"), bytes).expect("clip");
+    std::fs::write(dir.join("rate.txt"), clip.rate.to_string()).expect("rate");
+    std::fs::write(dir.join("text.txt"), text_of(CLIP)).expect("text");
+    (clip.samples, clip.rate)
+}
+
+fn read_out(dir: &Path) -> Vec<f32> {
+    std::fs::read(dir.join("out.f32"))
+        .expect("out.f32")
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect()
+}
+
+fn session_config(rate: u32) -> SessionConfig {
+    let mut c = SessionConfig::default();
+    c.sample_rate = rate;
+    c.rig = Rig::preset("paper").expect("rig");
+    c
+}
+
+/// The C program's procedure in Rust: 160-frame blocks, `update` and a wait for the decoder's
+/// whole steps after each, a flush, then every 10 ms sampled.
+macro_rules! play {
+    ($session:expr, $audio:expr, $samples:expr, $rate:expr) => {{
+        let (mut s, mut a) = ($session, $audio);
+        let mut pushed = 0u64;
+        for b in $samples.chunks(160) {
+            a.push_audio(b);
+            pushed += b.len() as u64;
+            s.update();
+            assert!(s.wait_decoded(pushed, Duration::from_secs(60)), "decoder stalled");
+        }
+        s.flush_audio();
+        let channels = s.channel_count();
+        let frames = ($samples.len() as f64 / f64::from($rate) * 100.0) as usize;
+        let mut out = vec![0.0f32; frames * channels];
+        for (k, o) in out.chunks_exact_mut(channels).enumerate() {
+            s.sample(k as f64 * 0.01, o).expect("sample");
+        }
+        out
+    }};
+}
+
+fn assert_same(c: &[f32], rust: &[f32], what: &str) {
+    assert_eq!(c.len(), rust.len(), "{what}: frame counts");
+    let worst = c
+        .iter()
+        .zip(rust)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    // Not a vacuous match: the mouth moved.
+    let moved = rust.iter().filter(|x| **x > 0.1).count();
+    assert!(moved > 100, "{what}: only {moved} weights above 0.1");
+    assert!(worst <= 1e-6, "{what}: C and Rust differ by up to {worst}");
+}
+
+#[test]
+fn c_recogniser_session_gives_the_rust_mic_sessions_weights() {
+    let dir = scratch("c_decoded", "recogniser");
+    let (samples, rate) = write_data(&dir);
+    let exe = compile(&dir, false);
+    let out = run(
+        Command::new(&exe).arg(&dir).arg("recogniser"),
+        "decoded recogniser",
+    );
+    assert!(out.contains(": ok"), "{out}");
+    let (m, a) = MicSession::new(&session_config(rate), &RecogniserConfig::default()).expect("model");
+    let rust = play!(m, a, samples, rate);
+    assert_same(&read_out(&dir), &rust, "recogniser");
+}
+
+#[test]
+fn c_live_text_session_gives_the_rust_text_sessions_weights() {
+    let dir = scratch("c_decoded", "text");
+    let (samples, rate) = write_data(&dir);
+    let exe = compile(&dir, false);
+    let out = run(Command::new(&exe).arg(&dir).arg("text"), "decoded text");
+    assert!(out.contains(": ok"), "{out}");
+    let (t, a) = TextSession::new(&session_config(rate), &LiveAlignerConfig::default()).expect("model");
+    t.push_text_at(&text_of(CLIP), 0.0).expect("text");
+    let rust = play!(t, a, samples, rate);
+    assert_same(&read_out(&dir), &rust, "live text");
+}
+
+#[test]
+fn c_decoded_sessions_under_asan_and_ubsan() {
+    let dir = scratch("c_decoded", "sanitized");
+    write_data(&dir);
+    let exe = compile(&dir, true);
+    // LeakSanitizer finds 1.2 kB that sphinxbase allocates (`__ckd_calloc__`, no lipsync frame
+    // in the stack; `ps_init` failing on a missing model is one of the status checks) and never
+    // frees: suppressed for that library only, so a leak of this program or of lipsync still
+    // fails the run.
+    let supp = dir.join("lsan.supp");
+    std::fs::write(&supp, "leak:libsphinxbase.so\n").expect("suppressions");
+    for mode in ["recogniser", "text"] {
+        let mut cmd = Command::new(&exe);
+        cmd.env("LD_LIBRARY_PATH", lib_dir())
+            .env("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=1")
+            .env("LSAN_OPTIONS", format!("suppressions={}", supp.display()))
+            .env("UBSAN_OPTIONS", "halt_on_error=1:print_stacktrace=1");
+        let out = run(cmd.arg(&dir).arg(mode), "decoded (ASan+UBSan)");
+        assert!(out.contains(": ok"), "{out}");
+    }
+}

@@ -32,209 +32,58 @@ use std::path::Path;
 use std::time::Instant;
 
 use lipsync::align::{Aligner, AlignerConfig};
-use lipsync::bake::{bake, BakeOptions, Baked};
-use lipsync::formats::{
-    is_silence_marker, parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack,
-};
-use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
+use lipsync::bake::{bake, BakeOptions};
+use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
 use lipsync::rig::Rig;
-use lipsync::viseme::{visemes_for, Viseme};
-use lipsync_testkit::alignment::boundary_errors;
+use lipsync::viseme::Viseme;
+use lipsync_testkit::alignment::{
+    boundary_errors, checks, hold_stops_over_closures, segments, sources_at, starts, Checks, Seg,
+};
 
-/// `(phone, start)` of each segment, as the scorer takes them.
-fn starts(segments: &[Seg]) -> Vec<(Phone, f64)> {
-    segments.iter().map(|s| (s.phone, s.start)).collect()
-}
+/// The two readings of a reference: as its file gives it, and (espeak-ng's only) with each
+/// stop held over its closure (`hold_stops_over_closures`).
+const DEFINITIONS: [&str; 2] = ["events", "closures"];
 
-/// One segment of a timing file: its phone (silence included) and span.
-#[derive(Clone, Copy, Debug)]
-struct Seg {
-    phone: Phone,
-    start: f64,
-    end: f64,
-}
-
-fn phone_of(symbol: &str) -> Phone {
-    if symbol == "_" || is_silence_marker(symbol) {
-        return Phone::SILENCE;
-    }
-    let arpabet = symbol
-        .chars()
-        .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit());
-    let alphabet = if arpabet { Alphabet::Arpabet } else { Alphabet::Ipa };
-    if let Ok(p) = parse_symbol(symbol, alphabet) {
-        return p;
-    }
-    // A row of several IPA symbols (`ɑːɹ`): its first.
-    for end in (1..symbol.len()).rev() {
-        if let Some(head) = symbol.get(..end) {
-            if let Ok(p) = parse_symbol(head, alphabet) {
-                return p;
-            }
-        }
-    }
-    Phone::SILENCE
-}
-
-/// Segments of a track, merged pauses, gaps as pauses.
-fn segments(track: &PhonemeTrack) -> Vec<Seg> {
-    let mut out: Vec<Seg> = Vec::new();
-    let mut t = 0.0;
-    for it in &track.items {
-        let phone = match &it.label {
-            Label::Phoneme { symbol, .. } => phone_of(symbol),
-            _ => Phone::SILENCE,
-        };
-        if it.start_s > t + 1e-6 {
-            push(
-                &mut out,
-                Seg {
-                    phone: Phone::SILENCE,
-                    start: t,
-                    end: it.start_s,
-                },
-            );
-        }
-        push(
-            &mut out,
-            Seg {
-                phone,
-                start: it.start_s,
-                end: it.end_s,
-            },
-        );
-        t = it.end_s;
-    }
-    out
-}
-
-fn push(out: &mut Vec<Seg>, s: Seg) {
-    if s.end <= s.start {
-        return;
-    }
-    if let Some(last) = out.last_mut() {
-        if last.phone.is_silence() && s.phone.is_silence() {
-            last.end = s.end;
-            return;
-        }
-    }
-    out.push(s);
-}
-
-/// The downstream checks on a bake, at the reference's phones: (passed, checked) for p/b/m
-/// closure, labiodental dominance and vowel apex.
-#[derive(Clone, Copy, Debug, Default)]
-struct Checks {
-    closure: (usize, usize),
-    labiodental: (usize, usize),
-    apex: (usize, usize),
-}
-
-const VOWEL_VISEMES: [Viseme; 7] = [
-    Viseme::Aaa,
-    Viseme::Ahh,
-    Viseme::Ehh,
-    Viseme::Iee,
-    Viseme::Ohh,
-    Viseme::Uuu,
-    Viseme::Schwa,
-];
-
-fn at(b: &Baked, t: f64) -> [f32; 20] {
-    b.sources[((t * b.fps).round().max(0.0) as usize).min(b.sources.len() - 1)]
-}
-
-fn checks(b: &Baked, reference: &[Seg]) -> Checks {
-    let mut c = Checks::default();
-    for (k, s) in reference.iter().enumerate() {
-        let mid = 0.5 * (s.start + s.end);
-        let w = at(b, mid);
-        if s.phone.is_bilabial() {
-            c.closure.1 += 1;
-            let ok = w[Viseme::Mmm.index()] >= 0.9 && VOWEL_VISEMES.iter().all(|v| w[v.index()] <= 0.1);
-            c.closure.0 += usize::from(ok);
-            if std::env::var("ALIGN_DEBUG_CLOSURE").is_ok() && !ok {
-                eprintln!(
-                    "closure missed: {} ref {:.3}-{:.3} checked at {:.3}: MMM {:.2}",
-                    s.phone.ipa(),
-                    s.start,
-                    s.end,
-                    mid,
-                    w[Viseme::Mmm.index()]
-                );
-            }
-        }
-        if s.phone.is_labiodental() {
-            c.labiodental.1 += 1;
-            let fff = w[Viseme::Fff.index()];
-            let ok = Viseme::ALL
-                .iter()
-                .filter(|&&v| v != Viseme::Fff && v != Viseme::Rest)
-                .all(|v| fff > w[v.index()]);
-            c.labiodental.0 += usize::from(ok);
-        }
-        if s.phone.is_vowel() && s.end - s.start >= 0.06 {
-            // The vowel's viseme peaks inside the reference vowel (searched up to the
-            // neighbouring reference phones with the same viseme, as the model test does).
-            let v = visemes_for(&s.phone).first();
-            let mut lo = s.start - 0.15;
-            let mut hi = s.end + 0.15;
-            for (o, q) in reference.iter().enumerate() {
-                if o != k && !q.phone.is_silence() && visemes_for(&q.phone).visemes().any(|x| x == v) {
-                    if q.end <= s.start {
-                        lo = lo.max(q.end);
-                    } else if q.start >= s.end {
-                        hi = hi.min(q.start);
-                    }
-                }
-            }
-            let (mut best_t, mut best) = (lo, -1.0f32);
-            let mut t = lo.max(0.0);
-            while t <= hi {
-                let x = at(b, t)[v.index()];
-                if x > best {
-                    best = x;
-                    best_t = t;
-                }
-                t += 0.001;
-            }
-            c.apex.1 += 1;
-            c.apex.0 += usize::from(best_t >= s.start - 1e-3 && best_t <= s.end + 1e-3);
-        }
-    }
-    c
+#[derive(Default)]
+struct Score {
+    errors: Vec<f64>,
+    checks: Checks,
 }
 
 #[derive(Default)]
 struct Tally {
-    errors: Vec<f64>,
-    checks: Checks,
+    scores: [Score; 2],
     clips: usize,
     failed: usize,
 }
 
 impl Tally {
-    fn add(&mut self, errs: &[f64], c: Checks) {
-        self.errors.extend_from_slice(errs);
-        self.clips += 1;
-        for (a, b) in [
-            (&mut self.checks.closure, c.closure),
-            (&mut self.checks.labiodental, c.labiodental),
-            (&mut self.checks.apex, c.apex),
-        ] {
-            a.0 += b.0;
-            a.1 += b.1;
-        }
+    fn add(&mut self, definition: usize, errs: &[f64], c: Checks) {
+        let s = &mut self.scores[definition];
+        s.errors.extend_from_slice(errs);
+        s.checks.add(c);
+        self.clips += usize::from(definition == 0);
     }
 
-    fn row(&mut self) -> String {
-        if self.errors.is_empty() {
-            return format!("| — | — | — | — | — | — | {} failed |", self.failed);
+    fn merge(&mut self, other: &Tally) {
+        for (a, b) in self.scores.iter_mut().zip(&other.scores) {
+            a.errors.extend_from_slice(&b.errors);
+            a.checks.add(b.checks);
         }
-        self.errors.sort_by(f64::total_cmp);
-        let n = self.errors.len();
-        let median = self.errors[n / 2] * 1000.0;
-        let within = |t: f64| 100.0 * self.errors.iter().filter(|&&e| e <= t).count() as f64 / n as f64;
+        self.clips += other.clips;
+        self.failed += other.failed;
+    }
+
+    fn row(&mut self, definition: usize) -> String {
+        let failed = self.failed;
+        let s = &mut self.scores[definition];
+        if s.errors.is_empty() {
+            return format!("| — | — | — | — | — | — | {failed} failed |");
+        }
+        s.errors.sort_by(f64::total_cmp);
+        let n = s.errors.len();
+        let median = s.errors[n / 2] * 1000.0;
+        let within = |t: f64| 100.0 * s.errors.iter().filter(|&&e| e <= t).count() as f64 / n as f64;
         let pct = |(a, b): (usize, usize)| {
             if b == 0 {
                 "—".to_string()
@@ -246,16 +95,47 @@ impl Tally {
             "| {median:.1} ms | {:.1} % | {:.1} % | {} | {} | {} | {} bnd{} |",
             within(0.02),
             within(0.05),
-            pct(self.checks.closure),
-            pct(self.checks.labiodental),
-            pct(self.checks.apex),
+            pct(s.checks.closure),
+            pct(s.checks.labiodental),
+            pct(s.checks.apex),
             n,
-            if self.failed > 0 {
-                format!(", {} failed", self.failed)
+            if failed > 0 {
+                format!(", {failed} failed")
             } else {
                 String::new()
             }
         )
+    }
+}
+
+/// `ALIGN_DEBUG_CLOSURE=1`: each p/b/m a bake leaves open, with the aligned phones around it
+/// and the bake's MMM every 10 ms over the reference phone.
+fn debug_closures(who: &str, base: &str, b: &lipsync::bake::Baked, reference: &[Seg], track: &[Seg]) {
+    for s in reference.iter().filter(|s| s.phone.is_bilabial()) {
+        let (a, z) = s.closure.unwrap_or((s.start, s.end));
+        let mid = 0.5 * (a + z);
+        if lipsync_testkit::alignment::lips_closed_at(b, mid) {
+            continue;
+        }
+        let near: Vec<String> = track
+            .iter()
+            .filter(|h| h.end > s.start - 0.1 && h.start < s.end + 0.1)
+            .map(|h| format!("{} {:.3}-{:.3}", h.phone.ipa(), h.start, h.end))
+            .collect();
+        let mut mmm = Vec::new();
+        let mut t = s.start;
+        while t <= s.end + 1e-9 {
+            mmm.push(format!("{:.2}", sources_at(b, t)[Viseme::Mmm.index()]));
+            t += 0.01;
+        }
+        eprintln!(
+            "{who} {base}: {} ref {:.3}-{:.3} (mid {mid:.3}) open; aligned [{}]; MMM {}",
+            s.phone.ipa(),
+            s.start,
+            s.end,
+            near.join(", "),
+            mmm.join(" ")
+        );
     }
 }
 
@@ -348,6 +228,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut audio_s, mut align_s) = (0.0, Vec::new());
     let mut unknown_words = 0usize;
     let mut words_total = 0usize;
+    let debug = std::env::var("ALIGN_DEBUG_CLOSURE").is_ok();
     for line in lines
         .lines()
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
@@ -361,17 +242,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let seconds = samples.len() as f64 / f64::from(audio.sample_rate);
         let text = text_of(base).ok_or_else(|| format!("{base}: no .txt or .words.tsv"))?;
         let refs = segments(&read_track(Path::new(&format!("{base}.tsv"))).ok_or("reference")?);
+        // Only espeak-ng's events put a stop at its release; the other references (aligners,
+        // HTS labels) already span closures.
+        let held = if reference == "espeak" {
+            hold_stops_over_closures(&refs, &samples, audio.sample_rate)
+        } else {
+            refs.clone()
+        };
         let tally = tallies
             .entry((group.to_string(), reference.to_string()))
             .or_default();
-        let score = |t: &mut Tally, track: &PhonemeTrack| -> Result<(), Box<dyn std::error::Error>> {
-            let b = bake(&samples, audio.sample_rate, track, &rig, &options)?;
-            t.add(
-                &boundary_errors(&starts(&refs), &starts(&segments(track))),
-                checks(&b, &refs),
-            );
-            Ok(())
-        };
+        let score =
+            |t: &mut Tally, who: &str, track: &PhonemeTrack| -> Result<(), Box<dyn std::error::Error>> {
+                let b = bake(&samples, audio.sample_rate, track, &rig, &options)?;
+                let hyp = segments(track);
+                for (k, r) in [&refs, &held].into_iter().enumerate() {
+                    t.add(k, &boundary_errors(&starts(r), &starts(&hyp)), checks(&b, r));
+                }
+                if debug {
+                    debug_closures(who, base, &b, &held, &hyp);
+                }
+                Ok(())
+            };
         let started = Instant::now();
         let cpu0 = thread_cpu_s();
         let result = aligner.align(&samples, audio.sample_rate, &text);
@@ -380,7 +272,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         match result {
             Ok(a) => {
                 audio_s += seconds;
-                align_s.push((took, seconds, cpu));
+                align_s.push((took, seconds, cpu, base.to_string()));
                 unknown_words += a.unknown_words().count();
                 words_total += a.words.len();
                 let track = a.to_track();
@@ -392,22 +284,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 if std::env::var("ALIGN_WRITE").is_ok() {
                     write_tsv(&format!("{base}.ours.tsv"), &track)?;
                 }
-                if std::env::var("ALIGN_DEBUG_CLOSURE").is_ok() {
-                    eprintln!("{base}:");
-                }
-                score(&mut tally[0], &track)?;
+                score(&mut tally[0], ALIGNERS[0].0, &track)?;
             }
             Err(e) => {
                 eprintln!("{base}: {e}");
                 tally[0].failed += 1;
             }
         }
-        for (k, (_, suffix)) in ALIGNERS.iter().enumerate().skip(1) {
+        for (k, (name, suffix)) in ALIGNERS.iter().enumerate().skip(1) {
             if suffix == &"ps5" && reference == "pocketsphinx-5.1.1" {
                 continue;
             }
             match read_track(Path::new(&format!("{base}.{suffix}.tsv"))) {
-                Some(t) => score(&mut tally[k], &t)?,
+                Some(t) => score(&mut tally[k], name, &t)?,
                 // No comparison file: PocketSphinx 5.1.1 failed on the clip (it lacks a word);
                 // the DTW reference is made only for some sets.
                 None if suffix == &"ps5" => tally[k].failed += 1,
@@ -415,55 +304,74 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
-    println!("Boundary error against the reference, and the checks of tests/model_evidence.rs on the aligned bake (paper rig, 1 ms frames), at the reference's phones.\n");
-    println!("| group | reference | aligner | median | ≤ 20 ms | ≤ 50 ms | p/b/m closed | labiodental | vowel apex | boundaries |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut all: BTreeMap<String, [Tally; 3]> = BTreeMap::new();
-    for ((group, reference), tally) in &mut tallies {
-        for (k, t) in tally.iter_mut().enumerate() {
-            if k == 0 || t.clips > 0 || t.failed > 0 {
-                println!("| {group} | {reference} | {} {}", ALIGNERS[k].0, t.row());
-            }
-        }
+    for ((_, reference), tally) in &tallies {
         let sum = all.entry(reference.clone()).or_default();
         for (a, t) in sum.iter_mut().zip(tally.iter()) {
-            a.errors.extend_from_slice(&t.errors);
-            a.failed += t.failed;
-            a.clips += t.clips;
-            let (dst, src) = (&mut a.checks, t.checks);
-            for (d, s) in [
-                (&mut dst.closure, src.closure),
-                (&mut dst.labiodental, src.labiodental),
-                (&mut dst.apex, src.apex),
-            ] {
-                d.0 += s.0;
-                d.1 += s.1;
+            a.merge(t);
+        }
+    }
+    for (d, definition) in DEFINITIONS.iter().enumerate() {
+        if d == 0 {
+            println!("Boundary error against the reference, and the checks of tests/model_evidence.rs on the aligned bake (paper rig, 1 ms frames), at the reference's phones.");
+        } else {
+            println!("\nThe same with espeak-ng's stops held over their closures (testkit `hold_stops_over_closures`: a stop's row starts where the silence before its release starts); other references unchanged.");
+        }
+        println!("\n| group | reference ({definition}) | aligner | median | ≤ 20 ms | ≤ 50 ms | p/b/m closed | labiodental | vowel apex | boundaries |");
+        println!("|---|---|---|---|---|---|---|---|---|---|");
+        for ((group, reference), tally) in &mut tallies {
+            if d == 1 && reference != "espeak" {
+                continue;
+            }
+            for (k, t) in tally.iter_mut().enumerate() {
+                if k == 0 || t.clips > 0 || t.failed > 0 {
+                    println!("| {group} | {reference} | {} {}", ALIGNERS[k].0, t.row(d));
+                }
+            }
+        }
+        for (reference, tally) in &mut all {
+            if d == 1 && reference != "espeak" {
+                continue;
+            }
+            for (k, t) in tally.iter_mut().enumerate() {
+                if k == 0 || t.clips > 0 {
+                    println!("| **all** | {reference} | {} {}", ALIGNERS[k].0, t.row(d));
+                }
             }
         }
     }
-    for (reference, tally) in &mut all {
-        for (k, t) in tally.iter_mut().enumerate() {
-            if k == 0 || t.clips > 0 {
-                println!("| **all** | {reference} | {} {}", ALIGNERS[k].0, t.row());
-            }
-        }
-    }
-    let mut rt: Vec<f64> = align_s.iter().map(|(_, s, c)| s / c.max(1e-9)).collect();
-    rt.sort_by(f64::total_cmp);
-    let wall: f64 = align_s.iter().map(|(t, _, _)| t).sum();
-    let cpu: f64 = align_s.iter().map(|(_, _, c)| c).sum();
+    let mut rt: Vec<(f64, &str)> = align_s
+        .iter()
+        .map(|(_, s, c, base)| (s / c.max(1e-9), base.as_str()))
+        .collect();
+    rt.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let wall: f64 = align_s.iter().map(|(t, ..)| t).sum();
+    let cpu: f64 = align_s.iter().map(|(_, _, c, _)| c).sum();
     println!(
         "\nSpeed, one thread: {:.1} s of audio aligned in {:.2} s of CPU = {:.0}× real time (per clip median {:.0}×, slowest {:.0}×); wall clock {:.2} s = {:.0}× on this shared machine; dictionary load {:.2} s. Frame rate {} /s.",
         audio_s,
         cpu,
         audio_s / cpu.max(1e-9),
-        rt.get(rt.len() / 2).copied().unwrap_or(0.0),
-        rt.first().copied().unwrap_or(0.0),
+        rt.get(rt.len() / 2).map_or(0.0, |r| r.0),
+        rt.first().map_or(0.0, |r| r.0),
         wall,
         audio_s / wall.max(1e-9),
         load_s,
         config.frame_rate
     );
+    let slowest: Vec<String> = rt
+        .iter()
+        .take(5)
+        .map(|(x, base)| {
+            format!(
+                "{} {x:.0}×",
+                Path::new(base)
+                    .file_name()
+                    .map_or(*base, |n| n.to_str().unwrap_or(base))
+            )
+        })
+        .collect();
+    println!("Slowest clips: {}.", slowest.join(", "));
     println!(
         "Words not in the dictionary (pronounced from stems or rules): {unknown_words} of {words_total}."
     );

@@ -388,6 +388,9 @@ impl Aligner {
             other => other,
         }?;
         if self.config.refine_closures {
+            refine::close_over_pauses(&mut aligned.phones, refine::MAX_CLOSURE_PAUSE_S);
+            let (level, quiet) = refine::quiet_levels(samples, rate);
+            refine::hold_to_release(&mut aligned.phones, &level, quiet, refine::MAX_HOLD_S);
             refine::widen_closures(&mut aligned.phones, refine::MIN_CLOSURE_S, refine::LEAD, seconds);
             for (wi, w) in aligned.words.iter_mut().enumerate() {
                 let mut span = aligned.phones.iter().filter(|p| p.word == wi);

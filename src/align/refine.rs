@@ -16,6 +16,11 @@
 
 use super::AlignedPhone;
 
+/// The longest pause next to a p, b or m that [`close_over_pauses`] gives to it, seconds: the
+/// longest closure espeak-ng makes (about 110 ms at 110 words/min) with a margin, and shorter
+/// than its shortest comma pause at 130 words/min (about 250 ms).
+pub(crate) const MAX_CLOSURE_PAUSE_S: f64 = 0.15;
+
 /// The shortest p, b or m left by [`widen_closures`], seconds.
 pub(crate) const MIN_CLOSURE_S: f64 = 0.06;
 
@@ -30,6 +35,88 @@ fn is_bilabial(symbol: &str) -> bool {
         symbol.trim_end_matches(|c: char| c.is_ascii_digit()),
         "P" | "B" | "M"
     )
+}
+
+/// How far below the clip's loudest 10 ms a millisecond must be to count as silence (a stop's
+/// closure), dB: espeak-ng's closures are digital silence or a vowel's fading tail (25–40 dB
+/// down), the release bursts after them 15–25 dB down.
+pub(crate) const QUIET_DB: f64 = 30.0;
+
+/// The furthest [`hold_to_release`] moves a stop's end, seconds.
+pub(crate) const MAX_HOLD_S: f64 = 0.03;
+
+/// The clip's power per millisecond, and the level below which a millisecond is quiet
+/// ([`QUIET_DB`] under the loudest 10 ms).
+pub(crate) fn quiet_levels(samples: &[f32], rate: u32) -> (Vec<f32>, f32) {
+    let per_ms = (rate as usize / 1000).max(1);
+    let level: Vec<f32> = samples
+        .chunks_exact(per_ms)
+        .map(|c| c.iter().map(|&x| x * x).sum::<f32>() / per_ms as f32)
+        .collect();
+    let loudest = level
+        .windows(10)
+        .map(|w| w.iter().sum::<f32>() / 10.0)
+        .fold(0.0f32, f32::max);
+    (level, loudest * 10f32.powf(-(QUIET_DB as f32) / 10.0))
+}
+
+/// Holds each p or b whose audio is still silent at its aligned end on to the release: its end
+/// (and the next phone's start) moves to the first loud millisecond, at most `max_s` later,
+/// the next phone keeping at least half its length or [`MIN_NEIGHBOUR_S`]. A silence that has
+/// not ended is the closure still held; the burst that ends it is the release.
+pub(crate) fn hold_to_release(phones: &mut [AlignedPhone], level: &[f32], quiet: f32, max_s: f64) {
+    for i in 0..phones.len().saturating_sub(1) {
+        let base = phones[i].symbol.as_str();
+        if !is_bilabial_stop(base) || !touching(phones[i].end_s, phones[i + 1].start_s) {
+            continue;
+        }
+        let next = &phones[i + 1];
+        let len = next.end_s - next.start_s;
+        let limit = (phones[i].end_s + max_s).min(next.end_s - (0.5 * len).max(MIN_NEIGHBOUR_S).min(len));
+        let mut ms = (phones[i].end_s * 1000.0).round() as usize;
+        while (ms as f64 + 1.0) / 1000.0 <= limit && level.get(ms).is_some_and(|&l| l < quiet) {
+            ms += 1;
+        }
+        let t = ms as f64 / 1000.0;
+        if t > phones[i].end_s {
+            phones[i].end_s = t;
+            phones[i + 1].start_s = t;
+        }
+    }
+}
+
+fn is_bilabial_stop(symbol: &str) -> bool {
+    matches!(symbol, "P" | "B")
+}
+
+/// Gives each pause of at most `max_pause_s` right before a p, b or m, and right after a p or b
+/// when a phone follows it, to that phone.
+///
+/// The acoustic model often labels a silent closure as a pause between words: "map of" comes
+/// out as `P` over the vowel's fading end, a pause over the closure, then `AH` from the
+/// release; "a map" as a pause over the quiet start of the `M`. A silence that ends in a
+/// bilabial's release (or its murmur) is the lips shut, so the bilabial takes it: after a p or
+/// b it is held to the next phone, which starts at the release; before a p, b or m it starts
+/// where the pause does. A pause after an m is left (the murmur has ended; the lips may open)
+/// and so is any longer pause (a real one, at a comma), and the clip's end.
+pub(crate) fn close_over_pauses(phones: &mut [AlignedPhone], max_pause_s: f64) {
+    for i in 0..phones.len() {
+        if !is_bilabial(&phones[i].symbol) {
+            continue;
+        }
+        let before = i.checked_sub(1).map_or(0.0, |k| phones[k].end_s);
+        let pause = phones[i].start_s - before;
+        if pause > 1e-9 && pause <= max_pause_s + 1e-9 {
+            phones[i].start_s = before;
+        }
+        let base = phones[i].symbol.trim_end_matches(|c: char| c.is_ascii_digit());
+        if let Some(next) = phones.get(i + 1).map(|p| p.start_s) {
+            let pause = next - phones[i].end_s;
+            if is_bilabial_stop(base) && pause > 1e-9 && pause <= max_pause_s + 1e-9 {
+                phones[i].end_s = next;
+            }
+        }
+    }
 }
 
 fn touching(a: f64, b: f64) -> bool {
@@ -92,6 +179,64 @@ mod tests {
             .iter()
             .map(|p| ((p.start_s * 1e6).round() / 1e6, (p.end_s * 1e6).round() / 1e6))
             .collect()
+    }
+
+    #[test]
+    fn a_short_pause_next_to_a_bilabial_becomes_its_closure() {
+        // "map of": the pause after P is held to the release; "a map": the M takes the pause.
+        let mut phones = vec![
+            phone("AH0", 0.0, 0.1),
+            phone("M", 0.15, 0.2),
+            phone("AE1", 0.2, 0.3),
+            phone("P", 0.3, 0.35),
+            phone("AH1", 0.42, 0.5),
+        ];
+        close_over_pauses(&mut phones, 0.15);
+        assert_eq!(
+            spans(&phones),
+            vec![(0.0, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.42), (0.42, 0.5)]
+        );
+    }
+
+    #[test]
+    fn long_pauses_pauses_after_m_and_the_clip_end_stay() {
+        let mut phones = vec![
+            phone("AH0", 0.0, 0.1),
+            phone("B", 0.4, 0.45),
+            phone("M", 0.45, 0.5),
+            phone("AA1", 0.55, 0.7),
+            phone("P", 0.7, 0.75),
+        ];
+        let before = phones.clone();
+        close_over_pauses(&mut phones, 0.15);
+        assert_eq!(phones, before);
+        // With the rule off (no pause short enough), nothing moves either: the mutation check
+        // of the test above.
+        let mut short = vec![phone("P", 0.3, 0.35), phone("AH1", 0.42, 0.5)];
+        close_over_pauses(&mut short, 0.0);
+        assert_eq!(spans(&short), vec![(0.3, 0.35), (0.42, 0.5)]);
+    }
+
+    #[test]
+    fn a_stop_silent_at_its_end_is_held_to_the_first_loud_millisecond() {
+        // 1 ms levels: loud to 100 ms, silent 100–150 ms, loud after (the release at 150 ms).
+        let level: Vec<f32> = (0..300)
+            .map(|ms| if (100..150).contains(&ms) { 0.0 } else { 1.0 })
+            .collect();
+        let mut phones = vec![
+            phone("AE1", 0.0, 0.1),
+            phone("P", 0.1, 0.13),
+            phone("AH1", 0.13, 0.3),
+        ];
+        hold_to_release(&mut phones, &level, 1e-3, 0.03);
+        assert_eq!(spans(&phones), vec![(0.0, 0.1), (0.1, 0.15), (0.15, 0.3)]);
+        // Already at the release, or an M: nothing moves.
+        let mut at_release = vec![phone("P", 0.1, 0.15), phone("AH1", 0.15, 0.3)];
+        hold_to_release(&mut at_release, &level, 1e-3, 0.03);
+        assert_eq!(spans(&at_release), vec![(0.1, 0.15), (0.15, 0.3)]);
+        let mut nasal = vec![phone("M", 0.1, 0.13), phone("AH1", 0.13, 0.3)];
+        hold_to_release(&mut nasal, &level, 1e-3, 0.03);
+        assert_eq!(spans(&nasal), vec![(0.1, 0.13), (0.13, 0.3)]);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Forced alignment (feature `pocketsphinx`) on the committed espeak-ng clips, whose phoneme
 //! timings are espeak-ng's own events (exact): boundary error bounds that a broken aligner
 //! fails, the wrong text shown to fail them, words missing from the dictionary reported, the
-//! aligned bake closing the lips at most p/b/m, and the C ABI giving the same phonemes.
+//! aligned bake closing the lips at nearly every p/b/m, and the C ABI giving the same phonemes.
 #![cfg(feature = "pocketsphinx")]
 #![expect(unsafe_code, reason = "the C ABI half calls the exports from Rust")]
 
@@ -13,8 +13,9 @@ use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, Phonem
 use lipsync::g2p::{Pronouncer, Source};
 use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
 use lipsync::rig::Rig;
-use lipsync::viseme::Viseme;
-use lipsync_testkit::alignment::boundary_errors;
+use lipsync_testkit::alignment::{
+    boundary_errors, checks, hold_stops_over_closures, median_and_share_within, phone_of, Seg,
+};
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -43,7 +44,7 @@ fn clip(name: &str) -> Clip {
         .iter()
         .map(|it| {
             let p = match &it.label {
-                Label::Phoneme { symbol, .. } if symbol != "_" => ipa(symbol),
+                Label::Phoneme { symbol, .. } => phone_of(symbol),
                 _ => Phone::SILENCE,
             };
             (p, it.start_s, it.end_s)
@@ -61,15 +62,6 @@ fn clip(name: &str) -> Clip {
         reference,
         text,
     }
-}
-
-/// An espeak-ng row's phone (a row of several symbols: its first).
-fn ipa(symbol: &str) -> Phone {
-    (1..=symbol.len())
-        .rev()
-        .filter_map(|n| symbol.get(..n))
-        .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
-        .unwrap_or(Phone::SILENCE)
 }
 
 fn hyp(a: &Alignment) -> Vec<(Phone, f64, f64)> {
@@ -91,10 +83,8 @@ fn starts(phones: &[(Phone, f64, f64)]) -> Vec<(Phone, f64)> {
     phones.iter().map(|&(p, s, _)| (p, s)).collect()
 }
 
-fn median_and_within_50(mut e: Vec<f64>) -> (f64, f64) {
-    e.sort_by(f64::total_cmp);
-    let within = e.iter().filter(|&&x| x <= 0.05).count() as f64 / e.len() as f64;
-    (e[e.len() / 2], within)
+fn median_and_within_50(e: Vec<f64>) -> (f64, f64) {
+    median_and_share_within(&e, 0.05)
 }
 
 fn aligner() -> Aligner {
@@ -206,7 +196,11 @@ fn dialogue_punctuation_and_numbers_align() {
 }
 
 #[test]
-fn the_aligned_bake_closes_the_lips_at_most_p_b_m() {
+fn the_aligned_bake_closes_the_lips_at_nearly_every_p_b_m() {
+    // Checked at each p/b/m closure of the reference with espeak-ng's stops held over their
+    // closures (lipsync_testkit::alignment::hold_stops_over_closures; README "From a WAV and
+    // its text"): 46 of 48 here when written, `male_slow` (decoded at the fallback frame rate,
+    // its "big maps" put in a pause) missing two.
     let mut a = aligner();
     let rig = Rig::preset("paper").unwrap();
     let mut options = BakeOptions::default();
@@ -216,21 +210,16 @@ fn the_aligned_bake_closes_the_lips_at_most_p_b_m() {
         let c = clip(name);
         let al = a.align(&c.samples, c.rate, &c.text).expect("align");
         let b = bake(&c.samples, c.rate, &al.to_track(), &rig, &options).expect("bake");
-        for &(p, s, e) in &c.reference {
-            if !p.is_bilabial() {
-                continue;
-            }
-            let w = b.sources[((0.5 * (s + e) * b.fps).round() as usize).min(b.sources.len() - 1)];
-            checked += 1;
-            closed += usize::from(w[Viseme::Mmm.index()] >= 0.9);
-        }
+        let reference: Vec<Seg> = c.reference.iter().map(|&(p, s, e)| Seg::new(p, s, e)).collect();
+        let held = hold_stops_over_closures(&reference, &c.samples, c.rate);
+        let k = checks(&b, &held).closure;
+        closed += k.0;
+        checked += k.1;
     }
     assert!(checked >= 48, "{checked}");
-    // Not every one yet (README: 79 % over the evaluation's espeak-ng clips; exact timings
-    // close all): espeak-ng's stops are 20–40 ms, within reach of a 10–20 ms boundary error.
     assert!(
-        closed * 100 >= checked * 65,
-        "{closed} of {checked} p/b/m midpoints (exact espeak-ng times) closed on the aligned bake"
+        closed * 100 >= checked * 90,
+        "{closed} of {checked} p/b/m closures (exact espeak-ng times) closed on the aligned bake"
     );
 }
 

@@ -21,9 +21,11 @@
 //! runs a finite-state grammar search over exactly that phone sequence: a dictionary word per
 //! phone (`ph_aa` … `ph_zh`), each text word a JSGF alternative of its pronunciations, an
 //! optional silence (`ph_sil`) between words and at both ends, and no filler insertion. The
-//! search's best path is the alignment; its segments give each phone's frames. A p, b or m
-//! shorter than 60 ms is then held on past its aligned end up to 60 ms
-//! ([`AlignerConfig::refine_closures`]), so the bake's closure covers the recording's.
+//! search's best path is the alignment; its segments give each phone's frames. The bilabials
+//! are then refined ([`AlignerConfig::refine_closures`]): a short pause next to a p, b or m
+//! becomes its closure, a stop still silent at its aligned end is held to the release burst,
+//! and one shorter than 60 ms is held on up to 60 ms, so the bake's closure covers the
+//! recording's.
 //!
 //! **Model.** The recogniser's ([`crate::recognise::DEBIAN_MODEL_DIR`]): the acoustic model
 //! `en-us/` and the dictionary `cmudict-en-us.dict`, both BSD-2-Clause (Debian
@@ -51,10 +53,11 @@ pub struct AlignerConfig {
     /// Feature frames per second (PocketSphinx's `-frate`): the time resolution of the
     /// boundaries.
     pub frame_rate: u32,
-    /// Lengthen each p, b and m shorter than 60 ms to 60 ms after the search, by holding it
-    /// past its aligned end (taking the time from the phone after it), so that a closure the
-    /// 10 ms frame grid put early still covers the recording's (on by default; `false` gives
-    /// the search's own boundaries). Measured in the README ("From a WAV and its text").
+    /// Refine the bilabials after the search (on by default; `false` gives the search's own
+    /// boundaries): a pause next to a p, b or m becomes its closure, a p or b whose audio is
+    /// still silent at its aligned end is held to the release, and each p, b and m shorter
+    /// than 60 ms is held on to 60 ms, so that the bake's closure covers the recording's.
+    /// Measured in the README ("From a WAV and its text").
     pub refine_closures: bool,
 }
 
@@ -212,7 +215,7 @@ pub struct Aligner {
     pronouncer: Pronouncer,
     config: AlignerConfig,
     decoder: Option<(u32, Decoder)>,
-    /// The decoder at twice the frame rate, for clips with no path at the first (made when
+    /// The decoder at [`fallback_frame_rate`], for clips with no path at the first (made when
     /// first needed).
     fallback: Option<(u32, Decoder)>,
 }
@@ -353,9 +356,10 @@ impl Aligner {
         }
         let frate = f64::from(self.config.frame_rate);
         let n_phones: usize = words.iter().map(|w| w.alternatives[0].len()).sum();
-        // Every phone model has 3 emitting states, so needs 3 frames (at the fallback's
-        // doubled frame rate at most).
-        if seconds * 2.0 * frate < 3.0 * n_phones as f64 {
+        // Every phone model has 3 emitting states, so needs 3 frames (at the fallback's frame
+        // rate at most).
+        let finest = f64::from(fallback_frame_rate(self.config.frame_rate).unwrap_or(self.config.frame_rate));
+        if seconds * finest < 3.0 * n_phones as f64 {
             return Err(AlignError::NoPath {
                 phones: n_phones,
                 seconds,
@@ -368,20 +372,23 @@ impl Aligner {
             .collect();
         let first = self.decode(rate, &grammar, &pcm, frate, words, seconds);
         let mut aligned = match first {
-            // The 5prealpha search sometimes ends outside the grammar's final state and returns
-            // nothing (3 % of the espeak-ng evaluation clips at 100 frames/s, fast and slow
-            // speech alike); such a clip is decoded again at twice the frame rate, which finds
-            // a path for them (measured: finer frames are less accurate where both do).
-            Err(AlignError::NoPath { .. }) if self.config.frame_rate < 200 => {
+            // The 5prealpha search returns nothing when it ends outside the grammar's final
+            // state: mostly fast speech, whose shortest phones (espeak-ng's 17–25 ms at 230
+            // words/min) are shorter than a phone model's 3 frames at 100 frames/s (8 of the 69
+            // espeak-ng evaluation clips; `male_slow` too). Such a clip is decoded again at 6/5
+            // of the frame rate (25 ms per phone): every one then finds a path, and more
+            // accurately and at 0.6 of the cost of the doubled rate used before (README).
+            Err(AlignError::NoPath { .. }) if fallback_frame_rate(self.config.frame_rate).is_some() => {
                 let mut fine = self.config.clone();
-                fine.frame_rate *= 2;
+                fine.frame_rate = fallback_frame_rate(self.config.frame_rate).unwrap_or(fine.frame_rate);
                 let mut retry = Aligner {
                     pronouncer: Pronouncer::rules_only(),
                     config: fine,
                     decoder: self.fallback.take(),
                     fallback: None,
                 };
-                let r = retry.decode(rate, &grammar, &pcm, 2.0 * frate, words, seconds);
+                let fine_rate = f64::from(retry.config.frame_rate);
+                let r = retry.decode(rate, &grammar, &pcm, fine_rate, words, seconds);
                 self.fallback = retry.decoder.take();
                 r
             }
@@ -421,6 +428,12 @@ impl Aligner {
         d.segments(&mut segs);
         assemble(words, &segs, frate, seconds)
     }
+}
+
+/// The frame rate a clip with no path at `frame_rate` is decoded again at (6/5 of it), or
+/// `None` when that exceeds 400 frames/s.
+fn fallback_frame_rate(frame_rate: u32) -> Option<u32> {
+    Some(frame_rate * 6 / 5).filter(|&r| r <= 400 && r > frame_rate)
 }
 
 /// The JSGF grammar of exactly `words` in order, optional silence between and around them.

@@ -89,16 +89,18 @@ fn is_bilabial_stop(symbol: &str) -> bool {
     matches!(symbol, "P" | "B")
 }
 
-/// Gives each pause of at most `max_pause_s` right before a p, b or m, and right after a p or b
-/// when a phone follows it, to that phone.
+/// Gives each pause of at most `max_pause_s` right before a p, b or m to it (of a longer one its
+/// last [`MIN_CLOSURE_S`]), and one right after a p or b to it when a phone follows.
 ///
 /// The acoustic model often labels a silent closure as a pause between words: "map of" comes
 /// out as `P` over the vowel's fading end, a pause over the closure, then `AH` from the
 /// release; "a map" as a pause over the quiet start of the `M`. A silence that ends in a
 /// bilabial's release (or its murmur) is the lips shut, so the bilabial takes it: after a p or
 /// b it is held to the next phone, which starts at the release; before a p, b or m it starts
-/// where the pause does. A pause after an m is left (the murmur has ended; the lips may open)
-/// and so is any longer pause (a real one, at a comma), and the clip's end.
+/// where the pause does, or [`MIN_CLOSURE_S`] before its aligned start after a longer pause (the
+/// lips close in the silence before a bilabial, for at least a closure's length). A pause after an m is left (the murmur has
+/// ended; the lips may open), and so is a longer pause after a p or b (a real one, at a comma,
+/// after the release) and the clip's end.
 pub(crate) fn close_over_pauses(phones: &mut [AlignedPhone], max_pause_s: f64) {
     for i in 0..phones.len() {
         if !is_bilabial(&phones[i].symbol) {
@@ -106,8 +108,12 @@ pub(crate) fn close_over_pauses(phones: &mut [AlignedPhone], max_pause_s: f64) {
         }
         let before = i.checked_sub(1).map_or(0.0, |k| phones[k].end_s);
         let pause = phones[i].start_s - before;
-        if pause > 1e-9 && pause <= max_pause_s + 1e-9 {
-            phones[i].start_s = before;
+        if pause > 1e-9 {
+            phones[i].start_s -= if pause <= max_pause_s + 1e-9 {
+                pause
+            } else {
+                MIN_CLOSURE_S
+            };
         }
         let base = phones[i].symbol.trim_end_matches(|c: char| c.is_ascii_digit());
         if let Some(next) = phones.get(i + 1).map(|p| p.start_s) {
@@ -200,16 +206,27 @@ mod tests {
 
     #[test]
     fn long_pauses_pauses_after_m_and_the_clip_end_stay() {
+        // The B takes only the last 60 ms of the 300 ms pause before it.
         let mut phones = vec![
             phone("AH0", 0.0, 0.1),
             phone("B", 0.4, 0.45),
             phone("M", 0.45, 0.5),
             phone("AA1", 0.55, 0.7),
             phone("P", 0.7, 0.75),
+            phone("AA1", 1.0, 1.1),
         ];
-        let before = phones.clone();
         close_over_pauses(&mut phones, 0.15);
-        assert_eq!(phones, before);
+        assert_eq!(
+            spans(&phones),
+            vec![
+                (0.0, 0.1),
+                (0.34, 0.45),
+                (0.45, 0.5),
+                (0.55, 0.7),
+                (0.7, 0.75),
+                (1.0, 1.1)
+            ]
+        );
         // With the rule off (no pause short enough), nothing moves either: the mutation check
         // of the test above.
         let mut short = vec![phone("P", 0.3, 0.35), phone("AH1", 0.42, 0.5)];

@@ -229,9 +229,13 @@ mod tests {
         );
         // With the rule off (no pause short enough), nothing moves either: the mutation check
         // of the test above.
-        let mut short = vec![phone("P", 0.3, 0.35), phone("AH1", 0.42, 0.5)];
+        let mut short = vec![
+            phone("AH0", 0.0, 0.3),
+            phone("P", 0.3, 0.35),
+            phone("AH1", 0.42, 0.5),
+        ];
         close_over_pauses(&mut short, 0.0);
-        assert_eq!(spans(&short), vec![(0.3, 0.35), (0.42, 0.5)]);
+        assert_eq!(spans(&short), vec![(0.0, 0.3), (0.3, 0.35), (0.42, 0.5)]);
     }
 
     #[test]

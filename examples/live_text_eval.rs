@@ -26,14 +26,11 @@ use std::time::Duration;
 
 use lipsync::align::live::{LiveAlignerConfig, LiveLine, TextSession};
 use lipsync::align::{Aligner, AlignerConfig};
-use lipsync::audio_only::CoarseClass;
 use lipsync::bake::{bake, BakeOptions};
-use lipsync::formats::{parse_phoneme_file, Label, ParseOptions, PhonemeFormat};
-use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
-use lipsync_testkit::alignment::boundary_errors;
-use lipsync_testkit::clips::{self, speech_dir, FLOOR};
+use lipsync_testkit::alignment::{boundary_errors, item_starts, percentile};
+use lipsync_testkit::clips::{self, coarse_agreement, exact_starts, speech_dir, text_of};
 
 const CLIPS: [&str; 9] = [
     "male_normal",
@@ -48,70 +45,6 @@ const CLIPS: [&str; 9] = [
 ];
 
 const DELAYS: [f64; 4] = [0.1, 0.15, 0.2, 0.3];
-
-fn text_of(name: &str) -> Result<String, Box<dyn Error>> {
-    let words = std::fs::read_to_string(speech_dir().join(format!("{name}.words.tsv")))?;
-    Ok(words
-        .lines()
-        .filter_map(|l| l.split('\t').nth(2))
-        .collect::<Vec<_>>()
-        .join(" "))
-}
-
-fn ipa(symbol: &str) -> Phone {
-    (1..=symbol.len())
-        .rev()
-        .filter_map(|n| symbol.get(..n))
-        .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
-        .unwrap_or(Phone::SILENCE)
-}
-
-fn exact_starts(name: &str) -> Result<Vec<(Phone, f64)>, Box<dyn Error>> {
-    let track = parse_phoneme_file(
-        speech_dir().join(format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )?;
-    Ok(track
-        .items
-        .iter()
-        .map(|it| {
-            let p = match &it.label {
-                Label::Phoneme { symbol, .. } if symbol != "_" => ipa(symbol),
-                _ => Phone::SILENCE,
-            };
-            (p, it.start_s)
-        })
-        .collect())
-}
-
-fn track_starts(track: &lipsync::formats::PhonemeTrack) -> Vec<(Phone, f64)> {
-    track
-        .items
-        .iter()
-        .map(|it| {
-            let p = match &it.label {
-                Label::Phoneme { symbol, .. } => {
-                    parse_symbol(symbol, Alphabet::Arpabet).unwrap_or(Phone::SILENCE)
-                }
-                _ => Phone::SILENCE,
-            };
-            (p, it.start_s)
-        })
-        .collect()
-}
-
-fn agreement(reference: &[[f32; SOURCE_COUNT]], estimate: &[[f32; SOURCE_COUNT]]) -> (usize, usize) {
-    let (mut agree, mut n) = (0, 0);
-    for (r, e) in reference.iter().zip(estimate) {
-        let r = CoarseClass::of_sources(r, FLOOR);
-        if r != CoarseClass::Rest {
-            n += 1;
-            agree += usize::from(r.mouth() == CoarseClass::of_sources(e, FLOOR).mouth());
-        }
-    }
-    (agree, n)
-}
 
 fn thread_cpu_s(name: &str) -> Option<f64> {
     for task in std::fs::read_dir("/proc/self/task").ok()?.flatten() {
@@ -202,18 +135,6 @@ fn play(
         cpu_s,
         audio_s: audio.len() as f64 / f64::from(rate),
     })
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-}
-
-fn percentile(v: &mut [f64], p: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(((v.len().max(1) - 1) as f64 * p).round() as usize)
-        .copied()
-        .unwrap_or(f64::NAN)
 }
 
 /// The recogniser's decoder thread CPU per second of audio over every clip at `to_rate`.
@@ -318,14 +239,14 @@ fn main() -> Result<(), Box<dyn Error>> {
                     clip.reference.len(),
                     delay,
                 )?;
-                let (a, m) = agreement(&clip.reference, &run.sources);
+                let (a, m) = coarse_agreement(&clip.reference, &run.sources);
                 agree += a;
                 n += m;
                 if let Some(line) = &run.line {
                     incomplete += usize::from(!line.complete);
                     errors.extend(boundary_errors(
-                        &exact_starts(name)?,
-                        &track_starts(&line.alignment.to_track()),
+                        &exact_starts(name, 0.0)?,
+                        &item_starts(&line.alignment.to_track()),
                     ));
                     late.extend(
                         line.settled_s
@@ -339,7 +260,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 cpu += run.cpu_s.unwrap_or(f64::NAN);
                 audio += run.audio_s;
             }
-            let boundary_median = median(&mut errors);
+            let boundary_median = percentile(&errors, 0.5);
             let within = |x: f64| {
                 100.0 * errors.iter().filter(|&&e| e <= x).count() as f64 / errors.len().max(1) as f64
             };
@@ -350,8 +271,8 @@ fn main() -> Result<(), Box<dyn Error>> {
                 1000.0 * boundary_median,
                 within(0.02),
                 within(0.05),
-                1000.0 * median(&mut late),
-                1000.0 * percentile(&mut late, 0.9),
+                1000.0 * percentile(&late, 0.5),
+                1000.0 * percentile(&late, 0.9),
                 1000.0 * cpu / audio,
                 100.0 * cpu / audio,
                 if incomplete > 0 { format!("; {incomplete} lines incomplete") } else { String::new() }
@@ -374,18 +295,18 @@ fn main() -> Result<(), Box<dyn Error>> {
             &Rig::preset("paper")?,
             &options,
         )?;
-        let (a, m) = agreement(&clip.reference, &b.sources);
+        let (a, m) = coarse_agreement(&clip.reference, &b.sources);
         agree += a;
         n += m;
         errors.extend(boundary_errors(
-            &exact_starts(name)?,
-            &track_starts(&al.to_track()),
+            &exact_starts(name, 0.0)?,
+            &item_starts(&al.to_track()),
         ));
     }
     println!(
         "| offline `Aligner` + bake (16 kHz) | — | {:.1} % of {n} | {:.1} ms | | {:.1} % | | |",
         100.0 * agree as f64 / n as f64,
-        1000.0 * median(&mut errors),
+        1000.0 * percentile(&errors, 0.5),
         100.0 * errors.iter().filter(|&&e| e <= 0.05).count() as f64 / errors.len().max(1) as f64,
     );
     Ok(())

@@ -15,12 +15,10 @@ use std::time::Duration;
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::align::live::{LiveAlignError, LiveAlignerConfig, LiveLine, TextAudio, TextSession};
 use lipsync::audio_only::CoarseClass;
-use lipsync::formats::{parse_phoneme_file, Label, ParseOptions, PhonemeFormat};
-use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
-use lipsync_testkit::alignment::boundary_errors;
-use lipsync_testkit::clips::{self, speech_dir, FLOOR};
+use lipsync_testkit::alignment::{boundary_errors, item_starts, percentile};
+use lipsync_testkit::clips::{self, coarse_agreement, exact_starts, speech_dir, text_of, FLOOR};
 
 #[global_allocator]
 static ALLOCATOR: AllocDisabler = AllocDisabler;
@@ -36,72 +34,6 @@ fn session_config(rate: u32) -> SessionConfig {
 
 fn new_session(rate: u32) -> (TextSession, TextAudio) {
     TextSession::new(&session_config(rate), &LiveAlignerConfig::default()).expect("Debian pocketsphinx-en-us")
-}
-
-/// The words of a committed clip.
-fn text_of(name: &str) -> String {
-    let words = std::fs::read_to_string(speech_dir().join(format!("{name}.words.tsv"))).expect("words");
-    words
-        .lines()
-        .filter_map(|l| l.split('\t').nth(2))
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
-/// An espeak-ng row's phone (a row of several symbols: its first).
-fn ipa(symbol: &str) -> Phone {
-    (1..=symbol.len())
-        .rev()
-        .filter_map(|n| symbol.get(..n))
-        .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
-        .unwrap_or(Phone::SILENCE)
-}
-
-/// The exact phone starts of a clip (espeak-ng's events), shifted by `offset_s`.
-fn exact_starts(name: &str, offset_s: f64) -> Vec<(Phone, f64)> {
-    let track = parse_phoneme_file(
-        speech_dir().join(format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("tsv");
-    track
-        .items
-        .iter()
-        .map(|it| {
-            let p = match &it.label {
-                Label::Phoneme { symbol, .. } if symbol != "_" => ipa(symbol),
-                _ => Phone::SILENCE,
-            };
-            (p, it.start_s + offset_s)
-        })
-        .collect()
-}
-
-/// The aligned phone starts of a line, pauses as silence.
-fn aligned_starts(line: &LiveLine) -> Vec<(Phone, f64)> {
-    line.alignment
-        .to_track()
-        .items
-        .iter()
-        .map(|it| {
-            let p = match &it.label {
-                Label::Phoneme { symbol, .. } => parse_symbol(symbol, Alphabet::Arpabet).expect("arpabet"),
-                _ => Phone::SILENCE,
-            };
-            (p, it.start_s)
-        })
-        .collect()
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
 /// What a live run gives: the sampled sources per 10 ms frame, the finished lines, and the
@@ -147,20 +79,6 @@ fn play(samples: &[f32], rate: u32, text: &str, block: usize, frames: usize) -> 
         busy_s: t.decoding_busy_s(),
         audio_s: audio.len() as f64 / f64::from(rate),
     }
-}
-
-/// mic-metric.md's agreement: over the reference's speech frames, the share whose coarse class
-/// (rest counted as closed) is the reference's.
-fn agreement(reference: &[[f32; SOURCE_COUNT]], estimate: &[[f32; SOURCE_COUNT]]) -> (usize, usize) {
-    let (mut agree, mut n) = (0, 0);
-    for (r, e) in reference.iter().zip(estimate) {
-        let r = CoarseClass::of_sources(r, FLOOR);
-        if r != CoarseClass::Rest {
-            n += 1;
-            agree += usize::from(r.mouth() == CoarseClass::of_sources(e, FLOOR).mouth());
-        }
-    }
-    (agree, n)
 }
 
 #[test]
@@ -217,14 +135,17 @@ fn live_alignment_in_10_ms_blocks_follows_the_espeak_ng_events() {
         let run = play(
             &clip.samples,
             clip.rate,
-            &text_of(name),
+            &text_of(name).expect("words"),
             clip.rate as usize / 100,
             clip.reference.len(),
         );
-        let (a, m) = agreement(&clip.reference, &run.sources);
+        let (a, m) = coarse_agreement(&clip.reference, &run.sources);
         assert_eq!(run.lines.len(), 1, "{name}: one line");
         let line = &run.lines[0];
-        let e = boundary_errors(&exact_starts(name, 0.0), &aligned_starts(line));
+        let e = boundary_errors(
+            &exact_starts(name, 0.0).expect("tsv"),
+            &item_starts(&line.alignment.to_track()),
+        );
         let lags: Vec<f64> = line
             .settled_s
             .iter()
@@ -235,11 +156,11 @@ fn live_alignment_in_10_ms_blocks_follows_the_espeak_ng_events() {
             "{name}: agreement {:.3} ({a}/{m}), boundary median {:.1} ms over {} phones, complete {}, \
              settled after the phone's end: median {:.0} ms, 90th percentile {:.0} ms; busy {:.1} ms per s",
             a as f64 / m as f64,
-            1000.0 * median(e.clone()),
+            1000.0 * percentile(&e, 0.5),
             e.len(),
             line.complete,
-            1000.0 * median(lags.clone()),
-            1000.0 * percentile(lags.clone(), 0.9),
+            1000.0 * percentile(&lags, 0.5),
+            1000.0 * percentile(&lags, 0.9),
             1000.0 * run.busy_s / run.audio_s,
         );
         assert!(e.len() >= 15, "{name}: only {} phones matched", e.len());
@@ -251,15 +172,15 @@ fn live_alignment_in_10_ms_blocks_follows_the_espeak_ng_events() {
         audio += run.audio_s;
     }
     let overall = agree as f64 / n as f64;
-    let med = median(errors.clone());
+    let med = percentile(&errors, 0.5);
     let within = errors.iter().filter(|&&x| x <= 0.05).count() as f64 / errors.len() as f64;
     eprintln!(
         "all: agreement {overall:.3} over {n} frames; boundary median {:.1} ms, {:.1} % within 50 ms; \
          settled: median {:.0} ms, 90th percentile {:.0} ms after the phone's end; busy {:.1} ms per s of audio",
         1000.0 * med,
         100.0 * within,
-        1000.0 * median(late.clone()),
-        1000.0 * percentile(late.clone(), 0.9),
+        1000.0 * percentile(&late, 0.5),
+        1000.0 * percentile(&late, 0.9),
         1000.0 * busy / audio
     );
     assert!(overall >= 0.6, "agreement {overall:.3}");
@@ -282,8 +203,8 @@ fn the_wrong_text_does_worse() {
         160,
         frames,
     );
-    let (ra, rn) = agreement(&clip.reference, &right.sources);
-    let (wa, wn) = agreement(&clip.reference, &wrong.sources);
+    let (ra, rn) = coarse_agreement(&clip.reference, &right.sources);
+    let (wa, wn) = coarse_agreement(&clip.reference, &wrong.sources);
     let (r, w) = (ra as f64 / rn as f64, wa as f64 / wn as f64);
     eprintln!("male_normal: right text {r:.3}, wrong text {w:.3}");
     assert!(r >= w + 0.1, "right text {r:.3}, wrong text {w:.3}");
@@ -327,7 +248,10 @@ fn a_second_line_given_late_lands_in_its_own_span() {
         assert!(t.wait_decoded(pushed as u64, Duration::from_secs(30)));
         if id.is_none() && pushed >= given_at {
             let start = second_start as f64 / f64::from(rate);
-            id = Some(t.push_text_at(&text_of("kids_door"), start).expect("text"));
+            id = Some(
+                t.push_text_at(&text_of("kids_door").expect("words"), start)
+                    .expect("text"),
+            );
         }
     }
     t.flush_audio();
@@ -342,8 +266,11 @@ fn a_second_line_given_late_lands_in_its_own_span() {
         "starts at its audio: {}",
         lines[1].start_s
     );
-    let e = boundary_errors(&exact_starts("kids_door", offset), &aligned_starts(&lines[1]));
-    let med = median(e.clone());
+    let e = boundary_errors(
+        &exact_starts("kids_door", offset).expect("tsv"),
+        &item_starts(&lines[1].alignment.to_track()),
+    );
+    let med = percentile(&e, 0.5);
     eprintln!(
         "second line, given 0.3 s late: boundary median {:.1} ms",
         1000.0 * med

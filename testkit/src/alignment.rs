@@ -90,6 +90,34 @@ pub fn starts(segments: &[Seg]) -> Vec<(Phone, f64)> {
     segments.iter().map(|s| (s.phone, s.start)).collect()
 }
 
+/// `(phone, start)` of each item of a track as it stands, no pauses merged or gaps filled:
+/// phonemes by [`phone_of`], pauses and other labels as silence. What the live evaluations
+/// pair, a finished line's alignment or a clip's exact events.
+pub fn item_starts(track: &PhonemeTrack) -> Vec<(Phone, f64)> {
+    track
+        .items
+        .iter()
+        .map(|it| {
+            let phone = match &it.label {
+                Label::Phoneme { symbol, .. } => phone_of(symbol),
+                _ => Phone::SILENCE,
+            };
+            (phone, it.start_s)
+        })
+        .collect()
+}
+
+/// The nearest-rank `p`-quantile of `values` (`p` in 0..=1; 0.5 is the median, the upper one
+/// of an even count); NaN when empty, so that no figure is made up.
+pub fn percentile(values: &[f64], p: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
+}
+
 /// The median of `errors` and the share of them at most `within` (both 0 when empty).
 pub fn median_and_share_within(errors: &[f64], within: f64) -> (f64, f64) {
     if errors.is_empty() {

@@ -195,3 +195,49 @@ pub fn take(clip: &Clip, labels: &[Label], choices: &[Viseme], seconds: f64) -> 
         })
     })
 }
+
+/// mic-metric.md's agreement of two runs sampled on the same frames: over the reference's
+/// speech frames, `(agreeing, speech frames)`, where a frame agrees when its coarse class
+/// (rest counted as closed) is the reference's.
+pub fn coarse_agreement(
+    reference: &[[f32; SOURCE_COUNT]],
+    estimate: &[[f32; SOURCE_COUNT]],
+) -> (usize, usize) {
+    let (mut agree, mut n) = (0, 0);
+    for (r, e) in reference.iter().zip(estimate) {
+        let r = CoarseClass::of_sources(r, FLOOR);
+        if r != CoarseClass::Rest {
+            n += 1;
+            agree += usize::from(r.mouth() == CoarseClass::of_sources(e, FLOOR).mouth());
+        }
+    }
+    (agree, n)
+}
+
+/// The text a committed clip speaks: the words of its `name.words.tsv` (third column), joined
+/// by spaces.
+pub fn text_of(name: &str) -> std::io::Result<String> {
+    let words = std::fs::read_to_string(speech_dir().join(format!("{name}.words.tsv")))?;
+    Ok(words
+        .lines()
+        .filter_map(|l| l.split('\t').nth(2))
+        .collect::<Vec<_>>()
+        .join(" "))
+}
+
+/// The exact phone starts of a committed clip (espeak-ng's events in `name.tsv`), shifted by
+/// `offset_s`, as [`crate::alignment::boundary_errors`] takes them.
+pub fn exact_starts(
+    name: &str,
+    offset_s: f64,
+) -> Result<Vec<(lipsync::phoneme::Phone, f64)>, lipsync::formats::FormatError> {
+    let track = parse_phoneme_file(
+        speech_dir().join(format!("{name}.tsv")),
+        PhonemeFormat::Tsv,
+        &ParseOptions::default(),
+    )?;
+    Ok(crate::alignment::item_starts(&track)
+        .into_iter()
+        .map(|(p, t)| (p, t + offset_s))
+        .collect())
+}

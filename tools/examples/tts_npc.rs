@@ -380,10 +380,9 @@ mod text_only {
 
     use lipsync::align::live::{LiveAlignerConfig, TextAudio, TextSession};
     use lipsync::audio_only::CoarseClass;
-    use lipsync::formats::Label;
-    use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
+    use lipsync::phoneme::Phone;
     use lipsync::rig::SOURCE_COUNT;
-    use lipsync_testkit::alignment::boundary_errors;
+    use lipsync_testkit::alignment::{boundary_errors, item_starts, phone_of};
 
     use super::Args;
 
@@ -446,14 +445,6 @@ mod text_only {
         }
     }
 
-    fn ipa(symbol: &str) -> Phone {
-        (1..=symbol.len())
-            .rev()
-            .filter_map(|n| symbol.get(..n))
-            .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
-            .unwrap_or(Phone::SILENCE)
-    }
-
     impl Live {
         pub fn start_line(&mut self, text: &str, at_s: f64) -> Result<(), Box<dyn Error>> {
             self.flushed = false;
@@ -511,26 +502,14 @@ mod text_only {
                 if *start > t + 1e-6 {
                     reference.push((Phone::SILENCE, offset_s + t));
                 }
-                reference.push((ipa(p), offset_s + start));
+                reference.push((phone_of(p), offset_s + start));
                 t = *end;
             }
             for line in self.session.finished_lines() {
                 self.incomplete_lines += usize::from(!line.complete);
-                let aligned: Vec<(Phone, f64)> = line
-                    .alignment
-                    .to_track()
-                    .items
-                    .iter()
-                    .filter(|it| it.start_s >= line.start_s - 1e-9)
-                    .map(|it| {
-                        let p = match &it.label {
-                            Label::Phoneme { symbol, .. } => {
-                                parse_symbol(symbol, Alphabet::Arpabet).unwrap_or(Phone::SILENCE)
-                            }
-                            _ => Phone::SILENCE,
-                        };
-                        (p, it.start_s)
-                    })
+                let aligned: Vec<(Phone, f64)> = item_starts(&line.alignment.to_track())
+                    .into_iter()
+                    .filter(|&(_, start)| start >= line.start_s - 1e-9)
                     .collect();
                 self.boundary_errors.extend(boundary_errors(&reference, &aligned));
             }

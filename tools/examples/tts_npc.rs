@@ -87,6 +87,21 @@ struct LineResult {
     interrupted: bool,
 }
 
+/// The session settings both runs share: the TTS's rate, the chosen rig, the voice's sex
+/// (espeak-ng's `+f` variants are female) and a 4 s ring, since the TTS pushes audio ahead.
+fn session_config(rate: u32, args: &Args) -> Result<SessionConfig, Box<dyn Error>> {
+    let mut c = SessionConfig::default();
+    c.sample_rate = rate;
+    c.rig = lipsync::rig::Rig::preset(&args.rig)?;
+    c.voice = if args.voice.contains("+f") {
+        lipsync::stream::VoiceSpec::Female
+    } else {
+        lipsync::stream::VoiceSpec::Male
+    };
+    c.ring_s = 4.0;
+    Ok(c)
+}
+
 fn speak_line(
     tts: &mut Espeak,
     text: &str,
@@ -97,16 +112,9 @@ fn speak_line(
 ) -> Result<LineResult, Box<dyn Error>> {
     let rate = tts.sample_rate();
     let config = {
-        let mut c = SessionConfig::default();
-        c.sample_rate = rate;
+        let mut c = session_config(rate, args)?;
+        // espeak-ng's events name their phonemes in IPA.
         c.alphabet = Some(lipsync::phoneme::Alphabet::Ipa);
-        c.rig = lipsync::rig::Rig::preset(&args.rig)?;
-        c.voice = if args.voice.contains("+f") {
-            lipsync::stream::VoiceSpec::Female
-        } else {
-            lipsync::stream::VoiceSpec::Male
-        };
-        c.ring_s = 4.0;
         c
     };
     let (mut session, mut audio) = Session::new(&config)?;
@@ -372,10 +380,9 @@ mod text_only {
 
     use lipsync::align::live::{LiveAlignerConfig, TextAudio, TextSession};
     use lipsync::audio_only::CoarseClass;
-    use lipsync::formats::Label;
-    use lipsync::phoneme::{parse_symbol, Alphabet, Phone};
+    use lipsync::phoneme::Phone;
     use lipsync::rig::SOURCE_COUNT;
-    use lipsync_testkit::alignment::boundary_errors;
+    use lipsync_testkit::alignment::{boundary_errors, item_starts, phone_of};
 
     use super::Args;
 
@@ -401,15 +408,7 @@ mod text_only {
     }
 
     pub fn new(rate: u32, args: &Args) -> Result<(Live, Audio), Box<dyn Error>> {
-        let mut c = lipsync::stream::SessionConfig::default();
-        c.sample_rate = rate;
-        c.rig = lipsync::rig::Rig::preset(&args.rig)?;
-        c.voice = if args.voice.contains("+f") {
-            lipsync::stream::VoiceSpec::Female
-        } else {
-            lipsync::stream::VoiceSpec::Male
-        };
-        c.ring_s = 4.0;
+        let c = super::session_config(rate, args)?;
         let (session, audio) = TextSession::new(&c, &LiveAlignerConfig::default())?;
         Ok((
             Live {
@@ -444,14 +443,6 @@ mod text_only {
                 self.push(&zeros[..n]);
             }
         }
-    }
-
-    fn ipa(symbol: &str) -> Phone {
-        (1..=symbol.len())
-            .rev()
-            .filter_map(|n| symbol.get(..n))
-            .find_map(|s| parse_symbol(s, Alphabet::Ipa).ok())
-            .unwrap_or(Phone::SILENCE)
     }
 
     impl Live {
@@ -511,26 +502,14 @@ mod text_only {
                 if *start > t + 1e-6 {
                     reference.push((Phone::SILENCE, offset_s + t));
                 }
-                reference.push((ipa(p), offset_s + start));
+                reference.push((phone_of(p), offset_s + start));
                 t = *end;
             }
             for line in self.session.finished_lines() {
                 self.incomplete_lines += usize::from(!line.complete);
-                let aligned: Vec<(Phone, f64)> = line
-                    .alignment
-                    .to_track()
-                    .items
-                    .iter()
-                    .filter(|it| it.start_s >= line.start_s - 1e-9)
-                    .map(|it| {
-                        let p = match &it.label {
-                            Label::Phoneme { symbol, .. } => {
-                                parse_symbol(symbol, Alphabet::Arpabet).unwrap_or(Phone::SILENCE)
-                            }
-                            _ => Phone::SILENCE,
-                        };
-                        (p, it.start_s)
-                    })
+                let aligned: Vec<(Phone, f64)> = item_starts(&line.alignment.to_track())
+                    .into_iter()
+                    .filter(|&(_, start)| start >= line.start_s - 1e-9)
                     .collect();
                 self.boundary_errors.extend(boundary_errors(&reference, &aligned));
             }

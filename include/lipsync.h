@@ -2,9 +2,10 @@
  * lipsync: real-time emotional lip sync (phonemes + live audio -> blendshape weights).
  *
  * API conventions
- * - One opaque handle, lipsync_session: lipsync_session_new() makes it, the caller owns it,
- *   lipsync_session_free() releases it (NULL is a no-op) together with every string it handed
- *   out. Strings passed in are borrowed for the call only.
+ * - One opaque handle, lipsync_session: lipsync_session_new() makes it (or, with phonemes
+ *   from a decoder thread, lipsync_session_new_recogniser() / _new_live_text()), the caller
+ *   owns it, lipsync_session_free() releases it (NULL is a no-op) together with every string
+ *   it handed out. Strings passed in are borrowed for the call only.
  * - Fallible calls return a lipsync_status (a uint32_t; values are never renumbered).
  *   Out-parameters are written only on LIPSYNC_STATUS_OK. After a failure,
  *   lipsync_last_error() on the same thread gives a message (never NULL).

@@ -17,10 +17,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lipsync_testkit::harness::{lib_dir, require, root, run, scratch, stream_data};
-
-/// The libraries rustc reports for the staticlib on Linux (as in `tests/c_abi.rs`).
-const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
+use lipsync_testkit::harness::{lib_dir, require, root, run, scratch, stream_data, NATIVE_STATIC_LIBS};
 
 fn gxx(sources: &[&str], extra: &[&str], exe: &Path) {
     require("g++", "--version", "g++");

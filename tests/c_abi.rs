@@ -14,61 +14,18 @@
 
 #![expect(unsafe_code, reason = "the allocation test calls the C ABI exports from Rust")]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-use lipsync_testkit::harness::{lib_dir, require, root, run, scratch, stream_data, stream_data_of};
+use lipsync_testkit::harness::{
+    compile_c, lib_dir, require, root, run, scratch, stream_data, stream_data_of, CBuild,
+};
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::ffi::*;
 
 #[global_allocator]
 static ALLOCATOR: AllocDisabler = AllocDisabler;
-
-/// The libraries rustc reports for the staticlib on Linux (`cargo rustc --release --lib
-/// --crate-type staticlib -- --print native-static-libs`).
-const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
-
-#[derive(Clone, Copy, PartialEq)]
-enum Build {
-    /// `-Werror`, the static library.
-    Plain,
-    /// ASan + UBSan, the shared library (found through an rpath).
-    Sanitized,
-}
-
-fn compile(source: &str, dir: &Path, build: Build) -> PathBuf {
-    require("cc", "--version", "gcc");
-    let libs = lib_dir();
-    let exe = dir.join(match build {
-        Build::Plain => "plain",
-        Build::Sanitized => "sanitized",
-    });
-    let mut cmd = Command::new("cc");
-    cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
-        .arg("-I")
-        .arg(root().join("include"))
-        .arg(root().join(source));
-    match build {
-        Build::Plain => {
-            cmd.arg(libs.join("liblipsync.a")).args(NATIVE_STATIC_LIBS);
-        }
-        Build::Sanitized => {
-            cmd.args([
-                "-fsanitize=address,undefined",
-                "-fno-omit-frame-pointer",
-                "-fno-sanitize-recover=all",
-            ])
-            .arg("-L")
-            .arg(&libs)
-            .arg(format!("-Wl,-rpath,{}", libs.display()))
-            .args(["-llipsync", "-lpthread", "-ldl", "-lm"]);
-        }
-    }
-    cmd.arg("-o").arg(&exe);
-    run(&mut cmd, &format!("cc {source}"));
-    exe
-}
 
 fn sanitized(exe: &Path) -> Command {
     let mut cmd = Command::new(exe);
@@ -106,7 +63,7 @@ fn assert_stream_ok(stdout: &str) {
 fn c_stream_from_three_threads_matches_the_rust_bake() {
     let dir = scratch("c_abi", "stream_plain");
     stream_data(&dir);
-    let exe = compile("tests/c/stream.c", &dir, Build::Plain);
+    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Plain, &[]);
     assert_stream_ok(&run(Command::new(&exe).arg(&dir), "stream (plain)"));
 }
 
@@ -118,7 +75,7 @@ fn c_tts_pattern_matches_the_rust_bake_to_the_last_frame() {
     for clip in ["female_normal", "male_fast"] {
         let dir = scratch("c_abi", &format!("stream_tts_{clip}"));
         stream_data_of(&dir, clip);
-        let exe = compile("tests/c/stream.c", &dir, Build::Plain);
+        let exe = compile_c("tests/c/stream.c", &dir, CBuild::Plain, &[]);
         for pattern in ["tts", "tts-worker"] {
             let out = run(Command::new(&exe).arg(&dir).arg(pattern), "stream (tts)");
             assert_stream_ok(&out);
@@ -131,7 +88,7 @@ fn c_tts_pattern_matches_the_rust_bake_to_the_last_frame() {
 fn c_tts_pattern_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "stream_tts_sanitized");
     stream_data_of(&dir, "female_normal");
-    let exe = compile("tests/c/stream.c", &dir, Build::Sanitized);
+    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Sanitized, &[]);
     assert_stream_ok(&run(
         sanitized(&exe).arg(&dir).arg("tts-worker"),
         "stream tts-worker (ASan+UBSan)",
@@ -142,7 +99,7 @@ fn c_tts_pattern_under_asan_and_ubsan() {
 fn c_stream_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "stream_sanitized");
     stream_data(&dir);
-    let exe = compile("tests/c/stream.c", &dir, Build::Sanitized);
+    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Sanitized, &[]);
     assert_stream_ok(&run(sanitized(&exe).arg(&dir), "stream (ASan+UBSan)"));
 }
 
@@ -150,63 +107,63 @@ fn c_stream_under_asan_and_ubsan() {
 fn c_stream_under_valgrind() {
     let dir = scratch("c_abi", "stream_valgrind");
     stream_data(&dir);
-    let exe = compile("tests/c/stream.c", &dir, Build::Plain);
+    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Plain, &[]);
     assert_stream_ok(&run(valgrind(&exe).arg(&dir), "stream (valgrind)"));
 }
 
 #[test]
 fn c_bad_input_gives_the_documented_statuses() {
     let dir = scratch("c_abi", "bad_input_plain");
-    let exe = compile("tests/c/bad_input.c", &dir, Build::Plain);
+    let exe = compile_c("tests/c/bad_input.c", &dir, CBuild::Plain, &[]);
     run(&mut Command::new(&exe), "bad_input (plain)");
 }
 
 #[test]
 fn c_bad_input_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "bad_input_sanitized");
-    let exe = compile("tests/c/bad_input.c", &dir, Build::Sanitized);
+    let exe = compile_c("tests/c/bad_input.c", &dir, CBuild::Sanitized, &[]);
     run(&mut sanitized(&exe), "bad_input (ASan+UBSan)");
 }
 
 #[test]
 fn c_bad_input_under_valgrind() {
     let dir = scratch("c_abi", "bad_input_valgrind");
-    let exe = compile("tests/c/bad_input.c", &dir, Build::Plain);
+    let exe = compile_c("tests/c/bad_input.c", &dir, CBuild::Plain, &[]);
     run(&mut valgrind(&exe), "bad_input (valgrind)");
 }
 
 #[test]
 fn c_concurrent_batches_go_in_whole_or_not_at_all() {
     let dir = scratch("c_abi", "concurrent_batches_plain");
-    let exe = compile("tests/c/concurrent_batches.c", &dir, Build::Plain);
+    let exe = compile_c("tests/c/concurrent_batches.c", &dir, CBuild::Plain, &[]);
     run(&mut Command::new(&exe), "concurrent_batches (plain)");
 }
 
 #[test]
 fn c_concurrent_batches_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "concurrent_batches_sanitized");
-    let exe = compile("tests/c/concurrent_batches.c", &dir, Build::Sanitized);
+    let exe = compile_c("tests/c/concurrent_batches.c", &dir, CBuild::Sanitized, &[]);
     run(&mut sanitized(&exe), "concurrent_batches (ASan+UBSan)");
 }
 
 #[test]
 fn c_timing_documents_push_whole_or_fail_with_their_line() {
     let dir = scratch("c_abi", "timing_plain");
-    let exe = compile("tests/c/timing.c", &dir, Build::Plain);
+    let exe = compile_c("tests/c/timing.c", &dir, CBuild::Plain, &[]);
     run(&mut Command::new(&exe), "timing (plain)");
 }
 
 #[test]
 fn c_timing_documents_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "timing_sanitized");
-    let exe = compile("tests/c/timing.c", &dir, Build::Sanitized);
+    let exe = compile_c("tests/c/timing.c", &dir, CBuild::Sanitized, &[]);
     run(&mut sanitized(&exe), "timing (ASan+UBSan)");
 }
 
 #[test]
 fn c_timing_documents_under_valgrind() {
     let dir = scratch("c_abi", "timing_valgrind");
-    let exe = compile("tests/c/timing.c", &dir, Build::Plain);
+    let exe = compile_c("tests/c/timing.c", &dir, CBuild::Plain, &[]);
     run(&mut valgrind(&exe), "timing (valgrind)");
 }
 

@@ -21,46 +21,14 @@ use lipsync::recognise::{MicSession, RecogniserConfig};
 use lipsync::rig::Rig;
 use lipsync::stream::SessionConfig;
 use lipsync_testkit::clips::{self, speech_dir};
-use lipsync_testkit::harness::{lib_dir, require, root, run, scratch};
+use lipsync_testkit::harness::{compile_c, lib_dir, run, scratch, CBuild};
 
-const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
 const POCKETSPHINX: &[&str] = &["-lpocketsphinx", "-lsphinxbase"];
 const CLIP: &str = "male_normal";
 
-fn compile(dir: &Path, sanitized: bool) -> PathBuf {
-    require("cc", "--version", "gcc");
-    let libs = lib_dir();
-    let exe = dir.join(if sanitized { "sanitized" } else { "plain" });
-    let mut cmd = Command::new("cc");
-    cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
-        .arg("-I")
-        .arg(root().join("include"))
-        .arg(root().join("tests/c/decoded.c"));
-    if sanitized {
-        cmd.args([
-            "-fsanitize=address,undefined",
-            "-fno-omit-frame-pointer",
-            "-fno-sanitize-recover=all",
-        ])
-        .arg("-L")
-        .arg(&libs)
-        .arg(format!("-Wl,-rpath,{}", libs.display()))
-        .args(["-llipsync", "-lpthread", "-ldl", "-lm"]);
-    } else {
-        cmd.arg(libs.join("liblipsync.a")).args(NATIVE_STATIC_LIBS);
-    }
-    cmd.args(POCKETSPHINX).arg("-o").arg(&exe);
-    run(&mut cmd, "cc tests/c/decoded.c");
-    exe
-}
-
-fn text_of(name: &str) -> String {
-    let words = std::fs::read_to_string(speech_dir().join(format!("{name}.words.tsv"))).expect("words");
-    words
-        .lines()
-        .filter_map(|l| l.split('\t').nth(2))
-        .collect::<Vec<_>>()
-        .join(" ")
+/// `tests/c/decoded.c` built as `build` says, with the system PocketSphinx.
+fn compile(dir: &Path, build: CBuild) -> PathBuf {
+    compile_c("tests/c/decoded.c", dir, build, POCKETSPHINX)
 }
 
 /// Writes the clip, its rate and its text for the C program; returns the samples and rate.
@@ -69,7 +37,7 @@ fn write_data(dir: &Path) -> (Vec<f32>, u32) {
     let bytes: Vec<u8> = clip.samples.iter().flat_map(|x| x.to_le_bytes()).collect();
     std::fs::write(dir.join("clip.f32"), bytes).expect("clip");
     std::fs::write(dir.join("rate.txt"), clip.rate.to_string()).expect("rate");
-    std::fs::write(dir.join("text.txt"), text_of(CLIP)).expect("text");
+    std::fs::write(dir.join("text.txt"), clips::text_of(CLIP).expect("words")).expect("text");
     (clip.samples, clip.rate)
 }
 
@@ -128,7 +96,7 @@ fn assert_same(c: &[f32], rust: &[f32], what: &str) {
 fn c_recogniser_session_gives_the_rust_mic_sessions_weights() {
     let dir = scratch("c_decoded", "recogniser");
     let (samples, rate) = write_data(&dir);
-    let exe = compile(&dir, false);
+    let exe = compile(&dir, CBuild::Plain);
     let out = run(
         Command::new(&exe).arg(&dir).arg("recogniser"),
         "decoded recogniser",
@@ -143,11 +111,12 @@ fn c_recogniser_session_gives_the_rust_mic_sessions_weights() {
 fn c_live_text_session_gives_the_rust_text_sessions_weights() {
     let dir = scratch("c_decoded", "text");
     let (samples, rate) = write_data(&dir);
-    let exe = compile(&dir, false);
+    let exe = compile(&dir, CBuild::Plain);
     let out = run(Command::new(&exe).arg(&dir).arg("text"), "decoded text");
     assert!(out.contains(": ok"), "{out}");
     let (t, a) = TextSession::new(&session_config(rate), &LiveAlignerConfig::default()).expect("model");
-    t.push_text_at(&text_of(CLIP), 0.0).expect("text");
+    t.push_text_at(&clips::text_of(CLIP).expect("words"), 0.0)
+        .expect("text");
     let rust = play!(t, a, samples, rate);
     assert_same(&read_out(&dir), &rust, "live text");
 }
@@ -156,7 +125,7 @@ fn c_live_text_session_gives_the_rust_text_sessions_weights() {
 fn c_decoded_sessions_under_asan_and_ubsan() {
     let dir = scratch("c_decoded", "sanitized");
     write_data(&dir);
-    let exe = compile(&dir, true);
+    let exe = compile(&dir, CBuild::Sanitized);
     // LeakSanitizer finds 1.2 kB that sphinxbase allocates (`__ckd_calloc__`, no lipsync frame
     // in the stack; `ps_init` failing on a missing model is one of the status checks) and never
     // frees: suppressed for that library only, so a leak of this program or of lipsync still

@@ -20,7 +20,7 @@ macro_rules! cstr {
 ///
 /// `Ok` gives `LIPSYNC_STATUS_OK`; an error is recorded as this thread's last error (prefixed
 /// with the export's name) and its status returned; a panic gives `LIPSYNC_STATUS_PANIC`.
-/// (The handle-level guard in `session.rs` additionally poisons the handle when the panic
+/// (The handle-level guard in `session/mod.rs` additionally poisons the handle when the panic
 /// happened while the session was held.)
 macro_rules! ffi_guard {
     ($name:literal, $body:block) => {{

@@ -1,5 +1,5 @@
 //! The worker and flush exports of `lipsync_session`: `update`, `flush_audio`, `analysed_s`
-//! and `start_worker` (how the session half runs; the handle itself is in `session.rs`).
+//! and `start_worker` (how the session half runs; the handle itself is in `session/mod.rs`).
 
 use super::result::{lipsync_status, Failure};
 use super::session::{handle, lipsync_session, Runner, GONE};

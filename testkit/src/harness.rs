@@ -1,6 +1,7 @@
-//! Shared by the cross-language and CLI tests (`tests/c_abi.rs`, `tests/bindings.rs`,
-//! `tools/tests/`): the repository root, where the built library is, tool checks, scratch dirs,
-//! command runs, and the clip-and-bake fixture they compare with.
+//! Shared by the cross-language and CLI tests (`tests/c_abi.rs`, `tests/c_decoded.rs`,
+//! `tests/bindings.rs`, `tools/tests/`): the repository root, where the built library is, tool
+//! checks, the C compile and link, scratch dirs, command runs, and the clip-and-bake fixture
+//! they compare with.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -30,6 +31,58 @@ pub fn lib_dir() -> PathBuf {
         );
     }
     dir
+}
+
+/// The libraries rustc reports for the staticlib on Linux (`cargo rustc --release --lib
+/// --crate-type staticlib -- --print native-static-libs`): what a program linking
+/// `liblipsync.a` adds after it.
+pub const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
+
+/// How [`compile_c`] builds and links a C test program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CBuild {
+    /// `-Werror` against the static library.
+    Plain,
+    /// The same under ASan + UBSan, against the shared library (found through an rpath to
+    /// [`lib_dir`]; run it with `LD_LIBRARY_PATH` set to that too, since cargo's own
+    /// `LD_LIBRARY_PATH` may list an older uplifted copy that outranks the rpath).
+    Sanitized,
+}
+
+/// Compiles the C99 program `source` (relative to [`root`]) with `-Wall -Wextra -Werror`
+/// against `include/` and this run's library, linked as `build` says, then `extra_libs` (for
+/// example the system PocketSphinx). The executable is `dir/plain` or `dir/sanitized`.
+pub fn compile_c(source: &str, dir: &Path, build: CBuild, extra_libs: &[&str]) -> PathBuf {
+    require("cc", "--version", "gcc");
+    let libs = lib_dir();
+    let exe = dir.join(match build {
+        CBuild::Plain => "plain",
+        CBuild::Sanitized => "sanitized",
+    });
+    let mut cmd = Command::new("cc");
+    cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
+        .arg("-I")
+        .arg(root().join("include"))
+        .arg(root().join(source));
+    match build {
+        CBuild::Plain => {
+            cmd.arg(libs.join("liblipsync.a")).args(NATIVE_STATIC_LIBS);
+        }
+        CBuild::Sanitized => {
+            cmd.args([
+                "-fsanitize=address,undefined",
+                "-fno-omit-frame-pointer",
+                "-fno-sanitize-recover=all",
+            ])
+            .arg("-L")
+            .arg(&libs)
+            .arg(format!("-Wl,-rpath,{}", libs.display()))
+            .args(["-llipsync", "-lpthread", "-ldl", "-lm"]);
+        }
+    }
+    cmd.args(extra_libs).arg("-o").arg(&exe);
+    run(&mut cmd, &format!("cc {source}"));
+    exe
 }
 
 /// Fails (never skips) when a tool is missing, naming the Debian package that provides it.

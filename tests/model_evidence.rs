@@ -2,31 +2,13 @@
 //! timings come from espeak-ng's own phoneme events (exact ground truth): male and female
 //! voices, slow, normal and fast rates. The clips are in `tests/data/speech/`.
 
-use std::path::PathBuf;
-
 use lipsync::analysis::VoiceProfile;
 use lipsync::bake::{bake, BakeOptions, Baked, StatsSource};
 use lipsync::coarticulation::{Articulation, FastSpeech, Influence};
-use lipsync::formats::{parse_phoneme_file, read_wav, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::formats::PhonemeTrack;
 use lipsync::rig::Rig;
 use lipsync::viseme::{visemes_for, Viseme};
-
-fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/speech")
-        .join(name)
-}
-
-fn load(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
-    let audio = read_wav(data(&format!("{name}.wav"))).expect("clip");
-    let track = parse_phoneme_file(
-        data(&format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("track");
-    (audio.to_mono(), audio.sample_rate, track)
-}
+use lipsync_testkit::clips::speech_clip;
 
 fn options(voice: VoiceProfile) -> BakeOptions {
     let mut o = BakeOptions::default();
@@ -36,7 +18,7 @@ fn options(voice: VoiceProfile) -> BakeOptions {
 }
 
 fn bake_clip(name: &str, options: &BakeOptions) -> Baked {
-    let (samples, rate, track) = load(name);
+    let (samples, rate, track) = speech_clip(name);
     bake(
         &samples,
         rate,
@@ -257,7 +239,7 @@ fn figure_5_overlap_grows_with_the_influence_coefficient() {
 /// A long clip whose loudness drops 20 dB half way: `male_normal` four times loud, then four
 /// times quiet.
 fn loud_then_quiet() -> (Vec<f32>, u32, PhonemeTrack) {
-    let (samples, rate, track) = load("male_normal");
+    let (samples, rate, track) = speech_clip("male_normal");
     let dur = samples.len() as f64 / f64::from(rate);
     let mut all = Vec::new();
     let mut items = Vec::new();

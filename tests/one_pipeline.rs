@@ -7,32 +7,17 @@
 
 #![expect(unsafe_code, reason = "the C ABI half calls the exports from Rust")]
 
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::formats::{Label, PhonemeTrack};
 use lipsync::phoneme::Alphabet;
 use lipsync::stream::{Mode, PushError, Session, SessionConfig, DEFAULT_MAX_PHONEMES};
 use lipsync::viseme::Viseme;
+use lipsync_testkit::clips::speech_clip as clip;
 use lipsync_testkit::frames::{bake_ipa_arkit as baked, max_diff};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn clip(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
-    let data = root().join("tests/data/speech");
-    let audio = read_wav(data.join(format!("{name}.wav"))).expect("clip");
-    let track = parse_phoneme_file(
-        data.join(format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("track");
-    (audio.to_mono(), audio.sample_rate, track)
-}
+use lipsync_testkit::harness::root;
 
 fn items(track: &PhonemeTrack) -> Vec<(String, f64, f64)> {
     track

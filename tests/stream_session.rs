@@ -1,32 +1,14 @@
 //! The streaming session: semantics (late phonemes, partial weights, duplicates, scrubbing,
 //! barge-in, overflow) and streaming ≡ offline bake.
 
-use std::path::PathBuf;
-
 use lipsync::bake::{bake, BakeOptions};
-use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat, PhonemeTrack};
+use lipsync::formats::{Label, PhonemeTrack};
 use lipsync::phoneme::Alphabet;
 use lipsync::rig::Rig;
 use lipsync::stream::{AudioInput, Session, SessionConfig};
 use lipsync::viseme::Viseme;
+use lipsync_testkit::clips::speech_clip as clip;
 use lipsync_testkit::frames::{bake_ipa_arkit, max_diff};
-
-fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/speech")
-        .join(name)
-}
-
-fn clip(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
-    let audio = read_wav(data(&format!("{name}.wav"))).expect("clip");
-    let track = parse_phoneme_file(
-        data(&format!("{name}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("track");
-    (audio.to_mono(), audio.sample_rate, track)
-}
 
 /// Test sessions: IPA phonemes, and a ring long enough for a whole clip pushed at once.
 fn config(rate: u32) -> SessionConfig {

@@ -61,8 +61,8 @@ pub fn load(dir: &Path, name: &str) -> Clip {
     load_with_track(dir, name).0
 }
 
-/// [`load`], with the phoneme track the reference was baked from.
-pub fn load_with_track(dir: &Path, name: &str) -> (Clip, PhonemeTrack) {
+/// `dir/name.wav` as mono samples with its rate, and the phoneme track `dir/name.tsv`.
+pub fn read_clip(dir: &Path, name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
     let audio = read_wav(dir.join(format!("{name}.wav"))).expect("wav");
     let track = parse_phoneme_file(
         dir.join(format!("{name}.tsv")),
@@ -70,7 +70,18 @@ pub fn load_with_track(dir: &Path, name: &str) -> (Clip, PhonemeTrack) {
         &ParseOptions::default(),
     )
     .expect("tsv");
-    let samples = audio.to_mono();
+    (audio.to_mono(), audio.sample_rate, track)
+}
+
+/// A committed espeak-ng clip ([`speech_dir`]): its samples, rate, and espeak-ng's own phoneme
+/// events as the track (exact timings).
+pub fn speech_clip(name: &str) -> (Vec<f32>, u32, PhonemeTrack) {
+    read_clip(&speech_dir(), name)
+}
+
+/// [`load`], with the phoneme track the reference was baked from.
+pub fn load_with_track(dir: &Path, name: &str) -> (Clip, PhonemeTrack) {
+    let (samples, rate, track) = read_clip(dir, name);
     let options = {
         let mut c = BakeOptions::default();
         c.fps = 100.0;
@@ -79,7 +90,7 @@ pub fn load_with_track(dir: &Path, name: &str) -> (Clip, PhonemeTrack) {
     };
     let baked = bake(
         &samples,
-        audio.sample_rate,
+        rate,
         &track,
         &Rig::preset("paper").expect("rig"),
         &options,
@@ -87,7 +98,7 @@ pub fn load_with_track(dir: &Path, name: &str) -> (Clip, PhonemeTrack) {
     .expect("bake");
     let clip = Clip {
         samples,
-        rate: audio.sample_rate,
+        rate,
         reference: baked.sources,
     };
     (clip, track)

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use lipsync::bake::{bake, BakeOptions};
-use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, PhonemeFormat};
+use lipsync::formats::Label;
 use lipsync::phoneme::Alphabet;
 use lipsync::rig::Rig;
 
@@ -152,26 +152,18 @@ pub fn stream_data(dir: &Path) {
 
 /// [`stream_data`] for the clip `tests/data/speech/{clip}.wav` with its `.tsv`.
 pub fn stream_data_of(dir: &Path, clip: &str) {
-    let data = root().join("tests/data/speech");
-    let wav = read_wav(data.join(format!("{clip}.wav"))).expect("clip");
-    let samples = wav.to_mono();
-    let track = parse_phoneme_file(
-        data.join(format!("{clip}.tsv")),
-        PhonemeFormat::Tsv,
-        &ParseOptions::default(),
-    )
-    .expect("track");
+    let (samples, rate, track) = crate::clips::speech_clip(clip);
     let options = {
         let mut c = BakeOptions::default();
         c.alphabet = Some(Alphabet::Ipa);
         c
     };
     let rig = Rig::preset("arkit").expect("rig");
-    let baked = bake(&samples, wav.sample_rate, &track, &rig, &options).expect("bake");
+    let baked = bake(&samples, rate, &track, &rig, &options).expect("bake");
 
     let config = format!(
         "{{\"sample_rate\": {}, \"alphabet\": \"ipa\", \"rig\": \"arkit\", \"ring_s\": 4.0}}",
-        wav.sample_rate
+        rate
     );
     std::fs::write(dir.join("config.json"), config).expect("config");
     let bytes: Vec<u8> = samples.iter().flat_map(|s| s.to_ne_bytes()).collect();

@@ -1,7 +1,7 @@
 //! Speech-like test voices with exact F0 and voicing truth, and a scorer for pitch tracks.
 //!
-//! Self-contained (std only, its own seeded SplitMix64): the tests, examples and benches use it
-//! as `lipsync_testkit::speechlike`.
+//! Seeded by the trainer's SplitMix64 (`lipsync::training::SplitMix`), so a voice is the same
+//! on every platform: the tests, examples and benches use it as `lipsync_testkit::speechlike`.
 //!
 //! A voice is rendered glottal cycle by cycle: each cycle's length comes from an F0 contour with
 //! jitter, its amplitude from an envelope with shimmer, its shape is a Rosenberg pulse whose
@@ -20,26 +20,24 @@
 
 use std::f64::consts::PI;
 
+use lipsync::training::SplitMix;
+
 /// Frames centred closer than this to a truth voicing change are not scored, in seconds.
 pub const GUARD_S: f64 = 0.010;
 
-/// SplitMix64: a small, seedable, good-enough PRNG.
+/// The trainer's SplitMix64 with the draws a voice needs (uniform, log-uniform, normal).
 #[derive(Clone, Debug)]
-pub struct SplitMix64(u64);
+pub struct SplitMix64(SplitMix);
 
 impl SplitMix64 {
     /// A generator from `seed`.
     pub fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(SplitMix(seed))
     }
 
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
     /// Uniform in [0, 1).
@@ -762,32 +760,19 @@ pub fn sentences(kind: Kind, dur_s: f64, rng: &mut SplitMix64) -> (Vec<Part>, Sp
             // Onset consonant.
             let mut prev_voiced = matches!(parts.last(), Some(Part::Voiced { .. }));
             let onset = rng.unit();
-            if onset < 0.15 {
+            // The fricative onsets: below which draw of `onset`, the noise, its duration range
+            // (s) and its level range (dB).
+            const FRICATIVE_ONSETS: [(f64, Fricative, (f64, f64), (f64, f64)); 4] = [
+                (0.15, Fricative::S, (0.08, 0.16), (-16.0, -8.0)),
+                (0.23, Fricative::Sh, (0.08, 0.15), (-14.0, -8.0)),
+                (0.31, Fricative::F, (0.06, 0.12), (-26.0, -18.0)),
+                (0.41, Fricative::H, (0.05, 0.1), (-22.0, -14.0)),
+            ];
+            if let Some(&(_, kind, dur, level)) = FRICATIVE_ONSETS.iter().find(|f| onset < f.0) {
                 parts.push(Part::Noise {
-                    dur_s: rng.range(0.08, 0.16),
-                    kind: Fricative::S,
-                    level_db: rng.range(-16.0, -8.0),
-                });
-                prev_voiced = false;
-            } else if onset < 0.23 {
-                parts.push(Part::Noise {
-                    dur_s: rng.range(0.08, 0.15),
-                    kind: Fricative::Sh,
-                    level_db: rng.range(-14.0, -8.0),
-                });
-                prev_voiced = false;
-            } else if onset < 0.31 {
-                parts.push(Part::Noise {
-                    dur_s: rng.range(0.06, 0.12),
-                    kind: Fricative::F,
-                    level_db: rng.range(-26.0, -18.0),
-                });
-                prev_voiced = false;
-            } else if onset < 0.41 {
-                parts.push(Part::Noise {
-                    dur_s: rng.range(0.05, 0.1),
-                    kind: Fricative::H,
-                    level_db: rng.range(-22.0, -14.0),
+                    dur_s: rng.range(dur.0, dur.1),
+                    kind,
+                    level_db: rng.range(level.0, level.1),
                 });
                 prev_voiced = false;
             } else if onset < 0.6 {

@@ -172,6 +172,42 @@ impl Phonation {
     };
 }
 
+/// A fricative onset of [`sentences`]: taken when the onset draw is below `below`, with a
+/// duration (s) and a level (dB) drawn from these ranges.
+struct FricativeOnset {
+    below: f64,
+    kind: Fricative,
+    dur_s: (f64, f64),
+    level_db: (f64, f64),
+}
+
+const FRICATIVE_ONSETS: [FricativeOnset; 4] = [
+    FricativeOnset {
+        below: 0.15,
+        kind: Fricative::S,
+        dur_s: (0.08, 0.16),
+        level_db: (-16.0, -8.0),
+    },
+    FricativeOnset {
+        below: 0.23,
+        kind: Fricative::Sh,
+        dur_s: (0.08, 0.15),
+        level_db: (-14.0, -8.0),
+    },
+    FricativeOnset {
+        below: 0.31,
+        kind: Fricative::F,
+        dur_s: (0.06, 0.12),
+        level_db: (-26.0, -18.0),
+    },
+    FricativeOnset {
+        below: 0.41,
+        kind: Fricative::H,
+        dur_s: (0.05, 0.1),
+        level_db: (-22.0, -14.0),
+    },
+];
+
 /// Fricative and burst noise shapes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Fricative {
@@ -760,19 +796,11 @@ pub fn sentences(kind: Kind, dur_s: f64, rng: &mut SplitMix64) -> (Vec<Part>, Sp
             // Onset consonant.
             let mut prev_voiced = matches!(parts.last(), Some(Part::Voiced { .. }));
             let onset = rng.unit();
-            // The fricative onsets: below which draw of `onset`, the noise, its duration range
-            // (s) and its level range (dB).
-            const FRICATIVE_ONSETS: [(f64, Fricative, (f64, f64), (f64, f64)); 4] = [
-                (0.15, Fricative::S, (0.08, 0.16), (-16.0, -8.0)),
-                (0.23, Fricative::Sh, (0.08, 0.15), (-14.0, -8.0)),
-                (0.31, Fricative::F, (0.06, 0.12), (-26.0, -18.0)),
-                (0.41, Fricative::H, (0.05, 0.1), (-22.0, -14.0)),
-            ];
-            if let Some(&(_, kind, dur, level)) = FRICATIVE_ONSETS.iter().find(|f| onset < f.0) {
+            if let Some(f) = FRICATIVE_ONSETS.iter().find(|f| onset < f.below) {
                 parts.push(Part::Noise {
-                    dur_s: rng.range(dur.0, dur.1),
-                    kind,
-                    level_db: rng.range(level.0, level.1),
+                    dur_s: rng.range(f.dur_s.0, f.dur_s.1),
+                    kind: f.kind,
+                    level_db: rng.range(f.level_db.0, f.level_db.1),
                 });
                 prev_voiced = false;
             } else if onset < 0.6 {

@@ -37,14 +37,18 @@ fn duration_s(wav: &Path) -> f64 {
     lipsync::formats::read_wav(wav).expect("wav").duration_s()
 }
 
+/// `lipsync bake WAV --phonemes PHONEMES -o OUT EXTRA…`.
+fn bake_with(wav: &Path, phonemes: &Path, out: &Path, extra: &[&std::ffi::OsStr]) -> Output {
+    let mut args = vec![wav.as_os_str(), "--phonemes".as_ref(), phonemes.as_os_str()];
+    args.extend(["-o".as_ref(), out.as_os_str()]);
+    args.extend(extra);
+    run(&args)
+}
+
 /// Bakes kids_door to `out` with extra arguments; asserts success.
 fn bake_kids(out: &Path, extra: &[&str]) {
-    let wav = data("kids_door.wav");
-    let tsv = data("kids_door.tsv");
-    let mut args: Vec<&std::ffi::OsStr> = vec![wav.as_os_str(), "--phonemes".as_ref(), tsv.as_os_str()];
-    args.extend(["-o".as_ref(), out.as_os_str()]);
-    args.extend(extra.iter().map(std::ffi::OsStr::new));
-    let o = run(&args);
+    let extra: Vec<&std::ffi::OsStr> = extra.iter().map(std::ffi::OsStr::new).collect();
+    let o = bake_with(&data("kids_door.wav"), &data("kids_door.tsv"), out, &extra);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
@@ -229,92 +233,38 @@ fn errors_are_one_line_naming_the_file() {
     let tsv = data("kids_door.tsv");
 
     let missing = dir.join("missing.wav");
-    let o = run(&[
-        missing.as_os_str(),
-        "--phonemes".as_ref(),
-        tsv.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = bake_with(&missing, &tsv, &out, &[]);
     assert_one_line_error(&o, "missing.wav");
 
     let rig = dir.join("rig.json");
     std::fs::write(&rig, "{\"name\": \"x\", \"channels\": [}").expect("rig");
-    let o = run(&[
-        wav.as_os_str(),
-        "--phonemes".as_ref(),
-        tsv.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--rig".as_ref(),
-        rig.as_os_str(),
-    ]);
+    let o = bake_with(&wav, &tsv, &out, &["--rig".as_ref(), rig.as_os_str()]);
     assert_one_line_error(&o, "rig.json");
 
     let unknown = dir.join("unknown.tsv");
     std::fs::write(&unknown, "0.0\t0.5\tQQQ\n0.5\t1.0\tk\n").expect("tsv");
-    let o = run(&[
-        wav.as_os_str(),
-        "--phonemes".as_ref(),
-        unknown.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = bake_with(&wav, &unknown, &out, &[]);
     assert_one_line_error(&o, "unknown.tsv");
     assert!(stderr(&o).contains("QQQ"));
     // Read as rest instead: a warning, and the bake goes on.
-    let o = run(&[
-        wav.as_os_str(),
-        "--phonemes".as_ref(),
-        unknown.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--unknown".as_ref(),
-        "rest".as_ref(),
-    ]);
+    let o = bake_with(&wav, &unknown, &out, &["--unknown".as_ref(), "rest".as_ref()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("warning"));
 
     let malformed = dir.join("malformed.tsv");
     std::fs::write(&malformed, "0.0\t0.5\tk\n0.5\tabc\tt\n").expect("tsv");
-    let o = run(&[
-        wav.as_os_str(),
-        "--phonemes".as_ref(),
-        malformed.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = bake_with(&wav, &malformed, &out, &[]);
     assert_one_line_error(&o, "malformed.tsv:2:");
 
     let not_wav = dir.join("text.wav");
     std::fs::write(&not_wav, "hello").expect("text");
-    let o = run(&[
-        not_wav.as_os_str(),
-        "--phonemes".as_ref(),
-        tsv.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ]);
+    let o = bake_with(&not_wav, &tsv, &out, &[]);
     assert_one_line_error(&o, "text.wav");
 
-    let o = run(&[
-        wav.as_os_str(),
-        "--phonemes".as_ref(),
-        tsv.as_os_str(),
-        "-o".as_ref(),
-        "x.txt".as_ref(),
-    ]);
+    let o = bake_with(&wav, &tsv, Path::new("x.txt"), &[]);
     assert_one_line_error(&o, "x.txt");
 
-    let o = run(&[
-        wav.as_os_str(),
-        "--phonemes".as_ref(),
-        tsv.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--influence".as_ref(),
-        "vv=2".as_ref(),
-    ]);
+    let o = bake_with(&wav, &tsv, &out, &["--influence".as_ref(), "vv=2".as_ref()]);
     assert_one_line_error(&o, "influence");
 
     // Batch mode without --out-dir is a usage error.

@@ -22,6 +22,10 @@
 //!   single-threaded and no crate involved spawns threads, so this is the time of one core.
 //!   The machine may be shared: medians only.
 //! - Accuracy: `synth::score` with a 0.03 s guard around segment boundaries.
+//!
+//! `ANALYZER_BENCH_LIPSYNC_ONLY=RATE` (16000, 48000, or anything else for both) runs lipsync
+//! alone, once, at that rate (no peers, no timing rounds), for instruction counts:
+//! `ANALYZER_BENCH_LIPSYNC_ONLY=16000 valgrind --tool=callgrind --dump-instr=no target/release/deps/analyzer-*`.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -334,6 +338,34 @@ fn bench_rate(rate: u32, rows: &mut Vec<Row>, settings_note: &mut Vec<String>) {
 }
 
 fn main() {
+    if let Ok(only) = std::env::var("ANALYZER_BENCH_LIPSYNC_ONLY") {
+        let rates: &[u32] = match only.parse::<u32>() {
+            Ok(r) if [16_000, 48_000].contains(&r) => &[r],
+            _ => &[16_000, 48_000],
+        };
+        for &rate in rates {
+            let truth = clip(rate);
+            let mut track = Track::new();
+            run_lipsync(black_box(&truth.samples), rate, &mut track);
+            let s = score(&track, &truth, GUARD_S);
+            // FNV-1a over every frame's F0 and confidence bits: equal digests, equal output.
+            let mut digest = 0xcbf2_9ce4_8422_2325u64;
+            let mut analyzer = Analyzer::new(lipsync_config(rate)).expect("valid config");
+            let mut fold = |f: &lipsync::analysis::Frame| {
+                for word in [f.f0_hz.to_bits(), f.confidence.to_bits()] {
+                    digest = (digest ^ u64::from(word)).wrapping_mul(0x0100_0000_01b3);
+                }
+            };
+            analyzer.process(&truth.samples, &mut fold);
+            analyzer.flush(&mut fold);
+            println!(
+                "{rate} Hz: {} frames, within 50 c {}, output digest {digest:016x}",
+                track.len(),
+                pct(s.within_50_cents)
+            );
+        }
+        return;
+    }
     let mut rows = Vec::new();
     let mut settings = Vec::new();
     for rate in [16_000, 48_000] {

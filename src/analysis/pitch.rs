@@ -65,14 +65,17 @@ pub(crate) struct PeriodDetector {
     inv_terms: Vec<f64>,
     /// `τ` as `f64`, per lag.
     taus: Vec<f64>,
-    /// Running sum of the per-lag differences (YIN's cumulative mean, times τ).
+    /// The energy of the two overlapping parts per lag (a serial chain, so a pass of its own).
+    energies: Vec<f64>,
+    /// YIN's difference per lag, divided by its number of terms.
+    diffs: Vec<f64>,
+    /// The same times τ: the numerator of YIN's cumulative-mean normalisation.
+    weighted: Vec<f32>,
+    /// Running sum of `diffs` (YIN's cumulative mean, times τ). The normalised difference
+    /// `weighted / running` is taken only at the lags the choice looks at ([`Self::cmndf`]).
     running: Vec<f32>,
-    cmndf: Vec<f32>,
-    /// The normalised autocorrelation per lag (see [`PeriodEstimate::strength`]); first the
-    /// correlation, divided by `energies` in a pass that vectorises.
+    /// The normalised autocorrelation per lag (see [`PeriodEstimate::strength`]).
     nacf: Vec<f32>,
-    /// The energy of the two overlapping parts per lag.
-    energies: Vec<f32>,
     /// The lags of the normalised autocorrelation's interior peaks (working space of
     /// [`Self::choose_lag`]).
     peaks: Vec<usize>,
@@ -185,10 +188,11 @@ impl PeriodDetector {
                 .map(|tau| 1.0 / (segment_len - tau) as f64)
                 .collect(),
             taus: (0..=tau_max).map(|tau| tau as f64).collect(),
-            running: vec![0.0; tau_max + 2],
-            cmndf: vec![1.0; tau_max + 2],
-            nacf: vec![0.0; tau_max + 2],
             energies: vec![0.0; tau_max + 2],
+            diffs: vec![0.0; tau_max + 2],
+            weighted: vec![0.0; tau_max + 2],
+            running: vec![0.0; tau_max + 2],
+            nacf: vec![0.0; tau_max + 2],
             peaks: vec![0; tau_max + 2],
         }
     }
@@ -311,52 +315,56 @@ impl PeriodDetector {
         self.autocorrelate(segment);
         let scale = self.scale;
 
-        // d(τ)/terms (YIN step 2 with the bias removed) and its running sum. The energy of the
-        // two overlapping parts, Σ_{j<len−τ} x² + Σ_{j≥τ} x², loses two squares per lag. The
-        // two serial chains (energy, running sum) stay in f64; the divisions are later passes.
+        // d(τ)/terms (YIN step 2 with the bias removed) and its running sum, in three passes so
+        // that the two serial chains (the energy of the overlapping parts, which loses two
+        // squares per lag, and the running sum) hold nothing else, and the per-lag arithmetic
+        // between them vectorises. Both chains stay in f64.
         let tau_max = self.tau_max;
-        let (Some(r), Some(inv), Some(taus), Some(dtau), Some(running), Some(corrs), Some(energies)) = (
+        let (
+            Some(r),
+            Some(inv),
+            Some(taus),
+            Some(energies),
+            Some(diffs),
+            Some(weighted),
+            Some(running),
+            Some(nacf),
+        ) = (
             self.autocorr.get(1..=tau_max),
             self.inv_terms.get(1..=tau_max),
             self.taus.get(1..=tau_max),
-            self.cmndf.get_mut(1..=tau_max),
+            self.energies.get_mut(1..=tau_max),
+            self.diffs.get_mut(1..=tau_max),
+            self.weighted.get_mut(1..=tau_max),
             self.running.get_mut(1..=tau_max),
             self.nacf.get_mut(1..=tau_max),
-            self.energies.get_mut(1..=tau_max),
-        ) else {
+        )
+        else {
             return unvoiced;
         };
         let mut energy = 2.0 * total;
-        let mut sum = 0.0f64;
-        let ends = segment.iter().zip(segment.iter().rev());
-        for (((((((&r, &inv), &tau), dt), run), corr), en), (&a, &b)) in r
-            .iter()
-            .zip(inv)
-            .zip(taus)
-            .zip(dtau)
-            .zip(running)
-            .zip(corrs)
-            .zip(energies)
-            .zip(ends)
-        {
+        for (en, (&a, &b)) in energies.iter_mut().zip(segment.iter().zip(segment.iter().rev())) {
             let (a, b) = (f64::from(a), f64::from(b));
             energy -= a * a + b * b;
-            let c = 2.0 * f64::from(r) * scale;
-            let d = ((energy - c) * inv).max(0.0);
+            *en = energy;
+        }
+        // Indexed over slices cut to one length, so the bounds checks go and the pass
+        // vectorises (a zip of seven iterators does not).
+        let n = r.len();
+        let (inv, taus, energies) = (&inv[..n], &taus[..n], &energies[..n]);
+        let (diffs, weighted, nacf) = (&mut diffs[..n], &mut weighted[..n], &mut nacf[..n]);
+        for i in 0..n {
+            let c = 2.0 * f64::from(r[i]) * scale;
+            let d = ((energies[i] - c) * inv[i]).max(0.0);
+            diffs[i] = d;
+            weighted[i] = (d * taus[i]) as f32;
+            let (corr, en) = (c as f32, energies[i] as f32);
+            nacf[i] = if en > 0.0 { corr / en } else { 0.0 };
+        }
+        let mut sum = 0.0f64;
+        for (run, &d) in running.iter_mut().zip(diffs.iter()) {
             sum += d;
-            *dt = (d * tau) as f32;
             *run = sum as f32;
-            *corr = c as f32;
-            *en = energy as f32;
-        }
-        // Cumulative-mean normalisation (YIN step 3): d(τ)·τ / Σ_{k≤τ} d(k), and the normalised
-        // autocorrelation, each a division per lag in a pass that vectorises.
-        self.cmndf[0] = 1.0;
-        for (c, &run) in self.cmndf[1..=tau_max].iter_mut().zip(&self.running[1..=tau_max]) {
-            *c = if run > 0.0 { *c / run } else { 1.0 };
-        }
-        for (nc, &en) in self.nacf[1..=tau_max].iter_mut().zip(&self.energies[1..=tau_max]) {
-            *nc = if en > 0.0 { *nc / en } else { 0.0 };
         }
 
         let Some(chosen) = self.choose_lag(prev_f0_hz) else {
@@ -364,19 +372,19 @@ impl PeriodDetector {
         };
         // The local minimum of the normalised difference next to the chosen peak.
         let mut best = chosen;
-        while best > self.tau_min && self.cmndf[best - 1] < self.cmndf[best] {
+        while best > self.tau_min && self.cmndf(best - 1) < self.cmndf(best) {
             best -= 1;
         }
-        while best < self.tau_max && self.cmndf[best + 1] < self.cmndf[best] {
+        while best < self.tau_max && self.cmndf(best + 1) < self.cmndf(best) {
             best += 1;
         }
 
         // Parabolic interpolation around the minimum (YIN step 5).
-        let y0 = self.cmndf[best];
+        let y0 = self.cmndf(best);
         let mut period = best as f32;
         if best > 1 && best < self.tau_max {
-            let ym = self.cmndf[best - 1];
-            let yp = self.cmndf[best + 1];
+            let ym = self.cmndf(best - 1);
+            let yp = self.cmndf(best + 1);
             let denom = ym - 2.0 * y0 + yp;
             if denom > 1e-9 {
                 period += (0.5 * (ym - yp) / denom).clamp(-1.0, 1.0);
@@ -398,6 +406,15 @@ impl PeriodDetector {
             aperiodicity: y0.clamp(0.0, 1.0),
             strength: strength.clamp(0.0, 1.0),
             strength_at_double: strength_at_double.clamp(0.0, 1.0),
+        }
+    }
+
+    /// YIN's cumulative-mean-normalised difference at lag `tau` (step 3): `d(τ)·τ / Σ_{k≤τ} d(k)`,
+    /// 1 where the sum is 0 or `tau` is out of range.
+    fn cmndf(&self, tau: usize) -> f32 {
+        match (self.weighted.get(tau), self.running.get(tau)) {
+            (Some(&w), Some(&run)) if tau > 0 && run > 0.0 => w / run,
+            _ => 1.0,
         }
     }
 

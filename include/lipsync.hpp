@@ -11,6 +11,10 @@
  * - Threads are the C header's: push_audio from one audio thread, push_phoneme / clear_after
  *   from any thread, sample / update / counters from one thread at a time (the game thread).
  *   try_push_audio and try_sample add nothing that allocates or locks.
+ * - Session::try_create_recogniser / try_create_live_text make the sessions whose phonemes come
+ *   from a decoder thread (feature `pocketsphinx`); without the feature they return
+ *   LIPSYNC_STATUS_INVALID_CONFIG. lipsync_microphone.hpp chooses between the recogniser and the
+ *   audio-only classifier for a microphone.
  * - calibrate_audio_only adapts the audio-only mode to a speaker and returns the JSON for the
  *   config's "audio_only_profiles" (a loading thread: ~50 ms for a few seconds of takes).
  */
@@ -99,6 +103,36 @@ public:
         return status;
     }
 
+    /** A session whose phonemes come from the phone recogniser listening to the pushed audio
+     *  (lipsync_session_new_recogniser: the microphone mode on human speech) into `out`, or
+     *  `out` untouched. `recogniser_json`: NULL or "{}" for the defaults, or {"model_dir": ...,
+     *  "output_delay_s": ...}. LIPSYNC_STATUS_INVALID_CONFIG when the library was built without
+     *  the `pocketsphinx` feature or the model is missing (last_error() says which): the cue to
+     *  fall back to an "audio_only" session (lipsync_microphone.hpp does). Loads the model
+     *  (~0.2 s) and starts the decoder thread: a loading thread, never the audio thread. */
+    static lipsync_status try_create_recogniser(const char *config_json, const char *recogniser_json,
+                                                Session &out) noexcept {
+        lipsync_session *raw = nullptr;
+        lipsync_status status = lipsync_session_new_recogniser(config_json, recogniser_json, &raw);
+        if (status == LIPSYNC_STATUS_OK) {
+            out.handle_.reset(raw);
+        }
+        return status;
+    }
+
+    /** A session aligning each line's text to its audio as it arrives
+     *  (lipsync_session_new_live_text) into `out`, or `out` untouched; give the lines with
+     *  try_push_text / try_push_text_at. Statuses and threads as for try_create_recogniser. */
+    static lipsync_status try_create_live_text(const char *config_json, const char *aligner_json,
+                                               Session &out) noexcept {
+        lipsync_session *raw = nullptr;
+        lipsync_status status = lipsync_session_new_live_text(config_json, aligner_json, &raw);
+        if (status == LIPSYNC_STATUS_OK) {
+            out.handle_.reset(raw);
+        }
+        return status;
+    }
+
     lipsync_session *get() const noexcept { return handle_.get(); }
     explicit operator bool() const noexcept { return handle_ != nullptr; }
     /** Frees the session now (only when no other thread calls it). */
@@ -129,6 +163,20 @@ public:
         return lipsync_session_push_phonemes(handle_.get(), items, count);
     }
 
+    /** Live text sessions only: a line (UTF-8) that starts now, at the audio pushed so far;
+     *  `out_id` (may be NULL) gets its number. Not audio-thread safe (pronounces and allocates). */
+    lipsync_status try_push_text(const char *text, std::uint64_t *out_id = nullptr) noexcept {
+        return lipsync_session_push_text(handle_.get(), text, out_id);
+    }
+    /** As try_push_text, for a line whose audio starts at start_s on the audio clock. */
+    lipsync_status try_push_text_at(const char *text, double start_s, std::uint64_t *out_id = nullptr) noexcept {
+        return lipsync_session_push_text_at(handle_.get(), text, start_s, out_id);
+    }
+    /** Live text sessions only: drops the lines being aligned and the phonemes after t_s. */
+    lipsync_status try_clear_text_after(double t_s) noexcept {
+        return lipsync_session_clear_text_after(handle_.get(), t_s);
+    }
+
     /** Barge-in: cancels every phoneme after t_s. */
     lipsync_status try_clear_after(double t_s) noexcept {
         return lipsync_session_clear_after(handle_.get(), t_s);
@@ -156,6 +204,9 @@ public:
     /// Seconds the output runs behind the audio clock (audio-only mode; 0 with phonemes).
     /// Any thread.
     double output_delay_s() const noexcept { return lipsync_session_output_delay_s(handle_.get()); }
+    /// Seconds of audio a recogniser or live text session's decoder has decoded (0 for other
+    /// sessions). Any thread; audio-thread safe (one atomic load).
+    double decoded_s() const noexcept { return lipsync_session_decoded_s(handle_.get()); }
     /// The audio clock in seconds (frames pushed over the rate). Any thread.
     double audio_clock_s() const noexcept { return lipsync_session_audio_clock_s(handle_.get()); }
 

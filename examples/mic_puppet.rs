@@ -21,11 +21,16 @@
 //! The audio callback only pushes into the session's wait-free rings (`AudioInput::push_audio`,
 //! or `MicAudio::push_audio`, which also feeds the decoder thread); the main thread samples the
 //! session at 60 fps, `delay` behind the audio clock.
+//!
+//! A device without a clock (ALSA's `null` delivers silence as fast as it is read) runs ahead of
+//! real time: the callback keeps only what the wall clock allows ([`WallClockPacer`]: at most
+//! 0.25 s plus 0.1 % ahead, far above a real device's crystal drift) and the summary says how much
+//! it discarded, so `--device null --seconds 2` analyses about 2 s, not minutes.
 
 use std::error::Error;
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -96,6 +101,47 @@ fn print_strip(rows: &[(&str, Vec<char>)]) {
             let line: String = glyphs.iter().skip(start).take(end - start).collect();
             println!("{label:>10} {line}");
         }
+    }
+}
+
+/// Keeps a capture stream to the wall clock: a block that would put the frames kept more than
+/// `0.25 s + 0.1 %` ahead of the time since the first callback is discarded and counted. A real
+/// device is never that far ahead, so it keeps everything. Audio thread: no allocation, no lock
+/// (`Instant::now` and two atomics).
+struct WallClockPacer {
+    rate: f64,
+    start: Option<Instant>,
+    kept: u64,
+    delivered: Arc<AtomicU64>,
+    discarded: Arc<AtomicU64>,
+}
+
+impl WallClockPacer {
+    const SLACK_S: f64 = 0.25;
+    const DRIFT: f64 = 0.001;
+
+    fn new(rate: u32) -> WallClockPacer {
+        WallClockPacer {
+            rate: f64::from(rate),
+            start: None,
+            kept: 0,
+            delivered: Arc::new(AtomicU64::new(0)),
+            discarded: Arc::new(AtomicU64::new(0)),
+        }
+    }
+
+    /// Whether to keep a block of `frames` delivered at `now`.
+    fn keep(&mut self, frames: usize, now: Instant) -> bool {
+        let frames = frames as u64;
+        self.delivered.fetch_add(frames, Ordering::Relaxed);
+        let elapsed = now.duration_since(*self.start.get_or_insert(now)).as_secs_f64();
+        let allowed = (elapsed * (1.0 + Self::DRIFT) + Self::SLACK_S) * self.rate;
+        if (self.kept + frames) as f64 > allowed {
+            self.discarded.fetch_add(frames, Ordering::Relaxed);
+            return false;
+        }
+        self.kept += frames;
+        true
     }
 }
 
@@ -263,13 +309,18 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
 
     // The audio thread: a device callback, or a file player paced to the wall clock.
     let mut audio = Some(audio);
+    let mut pacer = WallClockPacer::new(config.sample_rate);
+    let (delivered, discarded) = (Arc::clone(&pacer.delivered), Arc::clone(&pacer.discarded));
+    let channels = usize::from(config.channels.max(1));
     let _stream = match (&device, stream_config) {
         (Some(d), Some(c)) => {
             let mut input = audio.take().ok_or("audio input taken")?;
             let stream = d.build_input_stream::<f32, _, _>(
                 c,
                 move |data: &[f32], _| {
-                    input.push_audio(data);
+                    if pacer.keep(data.len() / channels, Instant::now()) {
+                        input.push_audio(data);
+                    }
                 },
                 |e| eprintln!("input stream: {e}"),
                 None,
@@ -351,6 +402,17 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
         delay * 1000.0,
         c.dropped_frames
     );
+    let rate = f64::from(config.sample_rate);
+    let (delivered_s, discarded_s) = (
+        delivered.load(Ordering::Relaxed) as f64 / rate,
+        discarded.load(Ordering::Relaxed) as f64 / rate,
+    );
+    if discarded_s > 0.0 {
+        println!(
+            "mic_puppet: the device delivered {delivered_s:.2} s of audio in {:.2} s, ahead of real time (a device without a clock, like ALSA's null); {discarded_s:.2} s of it discarded to keep to the wall clock",
+            start.elapsed().as_secs_f64()
+        );
+    }
     if args.strip {
         strip(args, &drawn);
     }

@@ -16,6 +16,15 @@ public class Lipsync : ModuleRules
 		// plugin, enabled in Lipsync.uplugin, brings the platform capture implementations).
 		PublicDependencyModuleNames.AddRange(new string[] { "Core", "CoreUObject", "Engine", "AudioMixerCore", "AudioCaptureCore", "LipsyncLibrary" });
 		PrivateDependencyModuleNames.AddRange(new string[] { "AudioMixer", "Projects" });
+		// The recogniser's model (LIPSYNC_FEATURES=pocketsphinx scripts/package.sh puts it in
+		// Resources/pocketsphinx; ULipsyncMicrophoneComponent finds it through IPluginManager):
+		// staged as loose files, since the library opens them with the C runtime, not through the
+		// pak. The "..." wildcard takes the folder's whole tree.
+		string Model = System.IO.Path.Combine(PluginDirectory, "Resources", "pocketsphinx");
+		if (System.IO.Directory.Exists(Model))
+		{
+			RuntimeDependencies.Add(System.IO.Path.Combine(Model, "..."), StagedFileType.NonUFS);
+		}
 		if (Target.Platform == UnrealTargetPlatform.Android)
 		{
 			// UAndroidPermissionFunctionLibrary: the RECORD_AUDIO request; the UPL file adds the

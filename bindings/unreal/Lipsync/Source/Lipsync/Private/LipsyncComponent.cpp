@@ -168,8 +168,21 @@ void ULipsyncComponent::CreateSession()
 		SampleRate, *FLipsyncCharacters::RigJson(Character), VoiceName(Voice), *Alphabet, *ModeJson,
 		ExtraConfigJson.IsEmpty() ? TEXT("") : TEXT(", "), *ExtraConfigJson);
 	TUniquePtr<lipsync::Session> Fresh = MakeUnique<lipsync::Session>();
-	const lipsync_status Status = lipsync::Session::try_create(TCHAR_TO_UTF8(*Config), *Fresh);
-	if (Status != LIPSYNC_STATUS_OK)
+	const std::string ConfigUtf8(TCHAR_TO_UTF8(*Config));
+	if (bMicrophone)
+	{
+		// The engine-free choice (tests/cpp/microphone.cpp): the recogniser, or the classifier and why.
+		const lipsync::MicrophoneChoice Choice = lipsync::create_microphone_session(ConfigUtf8.c_str(), MicOptions, *Fresh);
+		if (!Choice.ok())
+		{
+			UE_LOG(LogLipsync, Error, TEXT("%s: lipsync session: %s"), *GetNameSafe(GetOwner()), UTF8_TO_TCHAR(lipsync::last_error()));
+			return;
+		}
+		MicEngine = Choice.engine;
+		UE_LOG(LogLipsync, Log, TEXT("%s: microphone mouth from the %s, %.3f s behind the audio"), *GetNameSafe(GetOwner()),
+			UTF8_TO_TCHAR(Choice.describe().c_str()), Fresh->output_delay_s());
+	}
+	else if (lipsync::Session::try_create(ConfigUtf8.c_str(), *Fresh) != LIPSYNC_STATUS_OK)
 	{
 		UE_LOG(LogLipsync, Error, TEXT("%s: lipsync session: %s"), *GetNameSafe(GetOwner()), UTF8_TO_TCHAR(lipsync::last_error()));
 		return;
@@ -457,11 +470,15 @@ void ULipsyncComponent::SetAudioOnlyProfiles(const FString& ProfilesJson)
 	}
 }
 
-void ULipsyncComponent::SetMicrophoneInput(int32 InSampleRate)
+void ULipsyncComponent::SetMicrophoneInput(int32 InSampleRate, const lipsync::MicrophoneOptions& Options)
 {
 	check(IsInGameThread());
-	const bool bChanged = Mode != ELipsyncMode::AudioOnly || (InSampleRate > 0 && InSampleRate != SampleRate);
+	const bool bChanged = Mode != ELipsyncMode::AudioOnly || (InSampleRate > 0 && InSampleRate != SampleRate) || !bMicrophone
+		|| Options.use_recogniser != MicOptions.use_recogniser || Options.model_found != MicOptions.model_found
+		|| Options.model_dir != MicOptions.model_dir || Options.recogniser_delay_s != MicOptions.recogniser_delay_s;
 	Mode = ELipsyncMode::AudioOnly;
+	bMicrophone = true;
+	MicOptions = Options;
 	if (InSampleRate > 0)
 	{
 		SampleRate = InSampleRate;

@@ -1,8 +1,10 @@
 #include "LipsyncMicrophoneComponent.h"
 
 #include "GameFramework/Actor.h"
+#include "Interfaces/IPluginManager.h"
 #include "LipsyncAudioSink.h"
 #include "LipsyncComponent.h"
+#include "Misc/Paths.h"
 
 #include <string>
 #include <utility>
@@ -122,8 +124,17 @@ bool ULipsyncMicrophoneComponent::OpenAndStart()
 		UE_LOG(LogLipsyncMicrophone, Warning, TEXT("%s: no capture device"), *GetNameSafe(GetOwner()));
 		return false;
 	}
-	// AudioOnly at the device's rate, before the first callback can arrive.
-	Lips->SetMicrophoneInput(Capture.GetSampleRate());
+	// The microphone's session at the device's rate, before the first callback can arrive: the
+	// recogniser's if it is wanted and its model found, else the classifier's.
+	lipsync::MicrophoneOptions Options;
+	Options.use_recogniser = bUseRecogniser;
+	const FString ModelDir = GetRecogniserModelDir();
+	Options.model_found = !ModelDir.IsEmpty();
+	const FString Named = !ModelDir.IsEmpty() ? ModelDir
+		: !RecogniserModelDir.IsEmpty() ? RecogniserModelDir
+		: FString(TEXT("the plugin's Resources/pocketsphinx/en-us or Content/Lipsync/pocketsphinx/en-us"));
+	Options.model_dir = std::string(TCHAR_TO_UTF8(*Named));
+	Lips->SetMicrophoneInput(Capture.GetSampleRate(), Options);
 	return Capture.StartStream();
 }
 
@@ -141,6 +152,40 @@ void ULipsyncMicrophoneComponent::StopCapture()
 bool ULipsyncMicrophoneComponent::IsCapturing() const
 {
 	return Capture.IsCapturing();
+}
+
+bool ULipsyncMicrophoneComponent::IsUsingRecogniser() const
+{
+	return Target.IsValid() && Target->IsUsingRecogniser();
+}
+
+FString ULipsyncMicrophoneComponent::GetRecogniserModelDir() const
+{
+	TArray<FString> Candidates;
+	if (!RecogniserModelDir.IsEmpty())
+	{
+		Candidates.Add(RecogniserModelDir);
+	}
+	else
+	{
+		// IPlugin::GetBaseDir (Projects module): the plugin's folder, relative in a packaged game;
+		// Lipsync.Build.cs stages Resources/pocketsphinx there as loose (NonUFS) files.
+		if (TSharedPtr<IPlugin> Plugin = IPluginManager::Get().FindPlugin(TEXT("Lipsync")))
+		{
+			Candidates.Add(FPaths::Combine(Plugin->GetBaseDir(), TEXT("Resources/pocketsphinx/en-us")));
+		}
+		Candidates.Add(FPaths::Combine(FPaths::ProjectContentDir(), TEXT("Lipsync/pocketsphinx/en-us")));
+	}
+	for (const FString& Dir : Candidates)
+	{
+		// The library opens the model with the C runtime: give it a full path.
+		const FString Full = FPaths::ConvertRelativePathToFull(Dir);
+		if (FPaths::DirectoryExists(FPaths::Combine(Full, TEXT("en-us"))))
+		{
+			return Full;
+		}
+	}
+	return FString();
 }
 
 void ULipsyncMicrophoneComponent::BeginCalibration(const TArray<FString>& Visemes, float TakeSeconds)

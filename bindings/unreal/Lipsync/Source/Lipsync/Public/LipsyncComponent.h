@@ -24,6 +24,7 @@
 
 // The complete types, so the generated code can destroy the TUniquePtrs.
 THIRD_PARTY_INCLUDES_START
+#include "lipsync_microphone.hpp"
 #include "lipsync_playback.hpp"
 THIRD_PARTY_INCLUDES_END
 
@@ -161,7 +162,8 @@ public:
 	double GetAudioClockSeconds() const;
 
 	/** How far the mouth runs behind the audio by design: the session's output_delay_s (82.5 ms
-	 *  in AudioOnly mode, 0 with phonemes). The mouth is sampled at least this far behind. */
+	 *  in AudioOnly mode, 200 ms with the microphone's recogniser, 0 with phonemes). The mouth is
+	 *  sampled at least this far behind. */
 	UFUNCTION(BlueprintPure, Category = "Lipsync")
 	double GetOutputDelaySeconds() const;
 
@@ -188,9 +190,15 @@ public:
 	//~ End ICurveSourceInterface
 
 	/** C++, game thread (ULipsyncMicrophoneComponent): a microphone at InSampleRate feeds this
-	 *  component from now on: Mode becomes AudioOnly and the session takes that rate (re-created
-	 *  if either changed; the audio device's rate no longer applies). */
-	void SetMicrophoneInput(int32 InSampleRate);
+	 *  component from now on: Mode becomes AudioOnly, the session takes that rate (the audio
+	 *  device's rate no longer applies) and is made by lipsync::create_microphone_session with
+	 *  Options: the recogniser's when it is wanted, built in and its model found, else the
+	 *  classifier's; the log says which and why. Re-created if any of these changed (loading the
+	 *  recogniser's model takes ~0.2 s). */
+	void SetMicrophoneInput(int32 InSampleRate, const lipsync::MicrophoneOptions& Options);
+
+	/** True while the session is the microphone's recogniser (see SetMicrophoneInput). */
+	bool IsUsingRecogniser() const { return Session && MicEngine == lipsync::MicrophoneEngine::Recogniser; }
 
 	/** C++, the capture thread: one Audio::FAudioCapture callback. Wait-free; never touches
 	 *  UObjects. (ULipsyncMicrophoneComponent calls the sink itself, see GetAudioSink.) */
@@ -239,6 +247,9 @@ private:
 	TWeakObjectPtr<UAudioComponent> Audio;
 	int32 SampleRate = 48000;
 	bool bMicrophoneRate = false;     // SampleRate is the microphone's, not the audio device's
+	bool bMicrophone = false;         // a microphone feeds it: create_microphone_session makes the session
+	lipsync::MicrophoneOptions MicOptions;
+	lipsync::MicrophoneEngine MicEngine = lipsync::MicrophoneEngine::Classifier;
 	double ClockOffsetSeconds = 0.0;  // the audio clock at the current session's start
 	TArray<float> Weights;
 	TArray<int32> ChannelToMorph;     // per channel: index into MorphNames, or INDEX_NONE

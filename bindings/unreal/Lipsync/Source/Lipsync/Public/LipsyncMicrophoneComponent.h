@@ -1,5 +1,10 @@
-// ULipsyncMicrophoneComponent: a player's microphone for a ULipsyncComponent in AudioOnly mode
-// (no phonemes). A thin shell: it asks for the permission on Android
+// ULipsyncMicrophoneComponent: a player's microphone for a ULipsyncComponent (no phonemes). Its
+// session is the phone recogniser's (PocketSphinx's phones into the phoneme-driven model, 200 ms
+// behind: human speech) when bUseRecogniser is on, the native library was built with the
+// `pocketsphinx` feature and the model directory is found, else the audio-only classifier's
+// (82.5 ms); the engine-free lipsync::create_microphone_session (include/lipsync_microphone.hpp,
+// tested by tests/cpp/microphone.cpp) chooses, and the Lipsync component logs which it made.
+// A thin shell: it asks for the permission on Android
 // (UAndroidPermissionFunctionLibrary, android.permission.RECORD_AUDIO), opens the default capture
 // device with Audio::FAudioCapture (AudioCaptureCore) and hands every capture callback to
 // ULipsyncComponent::PushCapture, where the engine-free lipsync::CaptureInput
@@ -45,6 +50,20 @@ public:
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
 	bool bStartOnBeginPlay = true;
 
+	/** Use the phone recogniser when the native library has it and its model is found (else,
+	 *  and when off, the audio-only classifier). The recogniser suits human speech; the
+	 *  classifier is lighter (about 0.2 % of a core against 13-19 %) and suits synthetic voices. */
+	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
+	bool bUseRecogniser = true;
+
+	/** The recogniser's model directory (holding en-us/ and en-us-phone.lm.bin). Empty: the
+	 *  plugin's Resources/pocketsphinx/en-us (scripts/package.sh puts it there), then the
+	 *  project's Content/Lipsync/pocketsphinx/en-us. A relative path is taken from the process's
+	 *  base directory. Must be a loose directory on disk (not in a .pak; not on Android, where
+	 *  it would have to be extracted from the APK first). */
+	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
+	FString RecogniserModelDir;
+
 	/** Frames per capture callback the device is asked for (it may choose another). */
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone", meta = (ClampMin = "64"))
 	int32 FramesPerCallback = 480;
@@ -59,6 +78,16 @@ public:
 
 	UFUNCTION(BlueprintPure, Category = "Lipsync|Microphone")
 	bool IsCapturing() const;
+
+	/** True while the Lipsync component's session is the recogniser's (false: the classifier's,
+	 *  or capture has not started). */
+	UFUNCTION(BlueprintPure, Category = "Lipsync|Microphone")
+	bool IsUsingRecogniser() const;
+
+	/** The recogniser model directory StartCapture uses: RecogniserModelDir, or the first default
+	 *  that exists (empty when none does). */
+	UFUNCTION(BlueprintPure, Category = "Lipsync|Microphone")
+	FString GetRecogniserModelDir() const;
 
 	/** Starts the calibration flow: one take of TakeSeconds per mouth shape in Visemes (e.g.
 	 *  AAA IEE UUU MMM; see lipsync_calibration_take). Show GetCalibrationPrompt, then call
@@ -83,7 +112,8 @@ public:
 	/** Calibrates from the takes (tens of milliseconds, on the game thread: call it behind a
 	 *  loading screen), applies the profiles to the Lipsync component and returns their JSON in
 	 *  OutProfilesJson (save it for the player's next session). False before every take is in or
-	 *  when a take holds no speech. */
+	 *  when a take holds no speech. The profiles are the classifier's: a recogniser session
+	 *  keeps running unchanged (turn bUseRecogniser off to use them). */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
 	bool FinishCalibration(FString& OutProfilesJson);
 

@@ -21,6 +21,7 @@ use std::time::Instant;
 
 use lipsync::stream::{Session, SessionConfig};
 use lipsync_testkit::synth::{render, Segment, Vowel};
+use lipsync_testkit::Rng;
 
 struct Args {
     audio_s: f64,
@@ -65,27 +66,6 @@ fn parse_args() -> Result<Args, String> {
     Ok(args)
 }
 
-/// xorshift64*: deterministic, no dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
-        &items[(self.next() % items.len() as u64) as usize]
-    }
-}
-
 /// Resident and peak resident memory in KiB, from `/proc/self/status`.
 fn rss_kib() -> (u64, u64) {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
@@ -109,7 +89,7 @@ fn clip_pool(rate: u32, rng: &mut Rng) -> Vec<Vec<f32>> {
             let mut dur = 0.0;
             while dur < 4.0 {
                 let d = rng.range(0.05, 0.3) as f32;
-                let seg = match rng.next() % 6 {
+                let seg = match rng.next_u64() % 6 {
                     0 => Segment::Noise {
                         dur_s: d * 0.5,
                         level_db: rng.range(-45.0, -25.0) as f32,
@@ -195,10 +175,10 @@ fn run(args: &Args) -> Result<bool, String> {
 
     while pushed < total_frames {
         // One block of audio.
-        let n = (64 + rng.next() % 1985).min(total_frames - pushed) as usize;
+        let n = (64 + rng.next_u64() % 1985).min(total_frames - pushed) as usize;
         for f in 0..n {
             if clip_pos >= pool[clip].len() {
-                clip = (rng.next() % pool.len() as u64) as usize;
+                clip = (rng.next_u64() % pool.len() as u64) as usize;
                 clip_pos = 0;
                 gain = rng.range(0.3, 1.5) as f32;
             }
@@ -215,7 +195,7 @@ fn run(args: &Args) -> Result<bool, String> {
         // Phonemes 1–3 s ahead of the audio.
         while ph_t < now + rng.range(1.0, 3.0) {
             let d = rng.range(0.03, 0.2);
-            let sym = if rng.next() % 12 == 0 {
+            let sym = if rng.next_u64() % 12 == 0 {
                 ""
             } else {
                 *rng.pick(&SYMBOLS)

@@ -9,12 +9,13 @@
 # Packages: ALSA headers (the cpal feature), espeak-ng and its headers (test clips, the TTS
 # example), sox (clip resampling), valgrind, gcc and g++ (the C ABI and C++ wrapper tests), Mono
 # (the Unity binding's tests), Chromium (the browser preview test), PocketSphinx and its en-us
-# model (the `pocketsphinx` feature: clippy and doc with --all-features link it, tests/recognise.rs).
+# model (the `pocketsphinx` feature: clippy and doc with --all-features link it, tests/recognise.rs),
+# patchelf (scripts/package.sh gives the shipped PocketSphinx libraries RUNPATH $ORIGIN).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(libasound2-dev libespeak-ng-dev espeak-ng sox valgrind gcc g++ mono-mcs mono-runtime chromium
-  libpocketsphinx-dev pocketsphinx-en-us)
+  libpocketsphinx-dev pocketsphinx-en-us patchelf)
 
 install_packages() {
   local missing=() pkg

@@ -17,25 +17,13 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use lipsync_testkit::harness::{lib_dir, require, root, run, scratch, stream_data, NATIVE_STATIC_LIBS};
+use lipsync_testkit::harness::{
+    compile_cpp, lib_dir, require, root, run, scratch, stream_data, NATIVE_STATIC_LIBS,
+};
 
-fn gxx(sources: &[&str], extra: &[&str], exe: &Path) {
-    require("g++", "--version", "g++");
-    let mut cmd = Command::new("g++");
-    cmd.args(["-std=c++17", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
-        .arg("-I")
-        .arg(root().join("include"))
-        .arg("-I")
-        .arg(root().join("bindings/unreal/Lipsync/Source/Lipsync/Public"))
-        .args(extra);
-    for s in sources {
-        cmd.arg(root().join(s));
-    }
-    cmd.arg(lib_dir().join("liblipsync.a"))
-        .args(NATIVE_STATIC_LIBS)
-        .arg("-o")
-        .arg(exe);
-    run(&mut cmd, &format!("g++ {}", sources.join(" ")));
+fn gxx(sources: &[&str], flags: &[&str], exe: &Path) {
+    let sources: Vec<&Path> = sources.iter().map(Path::new).collect();
+    compile_cpp(&sources, flags, &[], exe);
 }
 
 fn assert_ok(stdout: &str, what: &str) {
@@ -140,25 +128,7 @@ fn cpp_wrapper_compiles_without_exceptions() {
     )
     .expect("source");
     let exe = dir.join("noexcept");
-    let mut cmd = Command::new("g++");
-    cmd.args([
-        "-std=c++17",
-        "-Wall",
-        "-Wextra",
-        "-Werror",
-        "-fno-exceptions",
-        "-fno-rtti",
-    ])
-    .arg("-I")
-    .arg(root().join("include"))
-    .arg("-I")
-    .arg(root().join("bindings/unreal/Lipsync/Source/Lipsync/Public"))
-    .arg(&source)
-    .arg(lib_dir().join("liblipsync.a"))
-    .args(NATIVE_STATIC_LIBS)
-    .arg("-o")
-    .arg(&exe);
-    run(&mut cmd, "g++ -fno-exceptions lipsync.hpp");
+    compile_cpp(&[&source], &["-fno-exceptions", "-fno-rtti"], &[], &exe);
     run(&mut Command::new(&exe), "noexcept");
 }
 

@@ -16,10 +16,8 @@ use std::path::Path;
 use std::process::Command;
 
 use lipsync_testkit::clips::{self, speech_dir};
-use lipsync_testkit::harness::{lib_dir, require, root, run, scratch};
+use lipsync_testkit::harness::{compile_cpp, run, scratch};
 
-/// The libraries rustc reports for the staticlib on Linux (as in `tests/bindings.rs`).
-const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
 /// The system PocketSphinx the feature links (Debian `libpocketsphinx-dev`).
 const POCKETSPHINX: &[&str] = &["-lpocketsphinx", "-lsphinxbase"];
 /// Debian `pocketsphinx-en-us`.
@@ -43,29 +41,20 @@ fn write_clip(dir: &Path) {
 
 /// Builds `tests/cpp/microphone.cpp` and runs one case.
 fn cpp_microphone(case: &str) -> String {
-    require("g++", "--version", "g++");
     let dir = scratch("bindings_recogniser", case);
     write_clip(&dir);
     let exe = dir.join("microphone");
-    let mut cmd = Command::new("g++");
-    cmd.args([
-        "-std=c++17",
-        "-Wall",
-        "-Wextra",
-        "-Werror",
-        "-g",
-        "-O1",
-        "-pthread",
-    ])
-    .arg("-I")
-    .arg(root().join("include"))
-    .arg(root().join("tests/cpp/microphone.cpp"))
-    .arg(lib_dir().join("liblipsync.a"))
-    .args(NATIVE_STATIC_LIBS);
-    if cfg!(feature = "pocketsphinx") {
-        cmd.args(POCKETSPHINX);
-    }
-    run(cmd.arg("-o").arg(&exe), "g++ tests/cpp/microphone.cpp");
+    let libs = if cfg!(feature = "pocketsphinx") {
+        POCKETSPHINX
+    } else {
+        &[]
+    };
+    compile_cpp(
+        &[Path::new("tests/cpp/microphone.cpp")],
+        &["-pthread"],
+        libs,
+        &exe,
+    );
     let out = run(
         Command::new(&exe)
             .arg(&dir)

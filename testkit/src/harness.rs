@@ -85,6 +85,30 @@ pub fn compile_c(source: &str, dir: &Path, build: CBuild, extra_libs: &[&str]) -
     exe
 }
 
+/// Compiles the C++17 program `sources` (relative to [`root`], or absolute) with `-Wall -Wextra
+/// -Werror` and `flags` against `include/` (with the Unreal plugin's public headers on the
+/// include path too) and this run's static library, then `libs`, into `exe`.
+pub fn compile_cpp(sources: &[&Path], flags: &[&str], libs: &[&str], exe: &Path) {
+    require("g++", "--version", "g++");
+    let mut cmd = Command::new("g++");
+    cmd.args(["-std=c++17", "-Wall", "-Wextra", "-Werror", "-g", "-O1"])
+        .args(flags)
+        .arg("-I")
+        .arg(root().join("include"))
+        .arg("-I")
+        .arg(root().join("bindings/unreal/Lipsync/Source/Lipsync/Public"));
+    for s in sources {
+        cmd.arg(root().join(s));
+    }
+    cmd.arg(lib_dir().join("liblipsync.a"))
+        .args(NATIVE_STATIC_LIBS)
+        .args(libs)
+        .arg("-o")
+        .arg(exe);
+    let names: Vec<String> = sources.iter().map(|s| s.display().to_string()).collect();
+    run(&mut cmd, &format!("g++ {}", names.join(" ")));
+}
+
 /// Fails (never skips) when a tool is missing, naming the Debian package that provides it.
 pub fn require(tool: &str, version_arg: &str, package: &str) {
     let found = Command::new(tool)

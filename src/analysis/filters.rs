@@ -155,12 +155,19 @@ impl LowPass4 {
 
 /// The largest decimation factor (192 kHz down to 8 kHz).
 pub(crate) const MAX_DECIMATION: usize = 24;
-/// Vector lanes of the numerator's dot product (SSE's four `f32`s).
-const LANES: usize = 4;
-/// Room for the longest numerator, `4·M + 1` taps, padded to whole lanes.
-const TAP_SLOTS: usize = (4 * MAX_DECIMATION + 1).div_ceil(LANES) * LANES;
 /// Input samples filtered per stage on the stack.
 const STAGE: usize = 256;
+/// Room for the longest numerator, `4·M + 1` taps.
+const NUM_SLOTS: usize = 4 * MAX_DECIMATION + 1;
+/// Groups of `M` input samples the numerator reaches back: `4M` samples, so the four groups
+/// before the kept sample's own.
+const HISTORY: usize = 4;
+/// Kept outputs computed together (SSE's four `f32` lanes, one output per lane).
+const QUAD: usize = 4;
+/// Room for the phase rows at any decimation: `M` rows of [`PitchFilters::row_len`] columns,
+/// at most `9·M + STAGE − 2` slots, rounded up to a power of two so that a masked index needs
+/// no bounds check in the DC blocker's loop.
+const ROW_SLOTS: usize = (9 * MAX_DECIMATION + STAGE).next_power_of_two();
 
 /// The analyzer's whole filter chain: the DC blocker at the input rate (its output is the
 /// energy window's), then the 4th-order low-pass evaluated only at the samples the decimation
@@ -169,49 +176,38 @@ const STAGE: usize = 256;
 /// The low-pass `N(z)/A(z)` is rewritten in polyphase form: with `A`'s poles `pᵢ`,
 /// `A(z)·Πᵢ(1 + pᵢz⁻¹ + … + pᵢ^(M−1)z^−(M−1)) = Πᵢ(1 − pᵢ^M z^−M) = D(z^M)`, so
 /// `H(z) = P(z)/D(z^M)` with the numerator `P = N·Π(…)` (`4M + 1` taps). A kept output is then
-/// a `4M + 1`-tap dot product of the DC-blocked input (in four-lane chunks, which vectorise)
-/// plus a 4th-order recursion over the previous *kept* outputs alone: the discarded samples
-/// are never computed. It is the same filter as the cascade of two biquads; the outputs differ
-/// from it by float rounding (the unit tests bound the difference at every rate).
+/// a `4M + 1`-tap dot product of the DC-blocked input plus a 4th-order recursion over the
+/// previous *kept* outputs alone: the discarded samples are never computed. It is the same
+/// filter as the cascade of two biquads; the outputs differ from it by float rounding (the
+/// unit tests bound the difference at every rate).
+///
+/// The DC blocker writes its output split into the decimation's `M` phases (row `p` holds the
+/// samples `≡ p (mod M)`), so the dot products of four consecutive kept outputs read four
+/// consecutive values of a row per tap: one vector multiply-add per tap for four outputs. Each
+/// output keeps the four partial sums and the order of a one-output-at-a-time dot product in
+/// four lanes, so the bits are those of that form (a unit test compares them).
 ///
 /// `Copy` with its history inline, so the analyzer's scratch copy is a plain copy.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PitchFilters {
     dc: DcBlocker,
     decimation: usize,
-    /// Numerator taps in use: `4M + 1` rounded up to whole lanes (`(M + 1)·LANES`).
-    taps: usize,
-    /// The numerator reversed and zero-padded at the front: `fir[k]` multiplies the DC output
-    /// `taps − 1 − k` samples before the kept one.
-    fir: [f32; TAP_SLOTS],
+    /// `num[k]` multiplies the DC output `k` samples before the kept one (`k ≤ 4M`).
+    num: [f32; NUM_SLOTS],
     /// `D(z^M) = 1 + den[0]·z^−M + … + den[3]·z^−4M`.
     den: [f32; 4],
-    /// The DC outputs of one stage, after the previous `taps − 1` (the numerator's history,
-    /// oldest first, moved to the front after each stage).
-    buf: [f32; TAP_SLOTS + STAGE],
+    /// The DC outputs by phase: row `p` (`row_len` slots from `p·row_len`) holds at column `c`
+    /// the sample of phase `p` in group `c − HISTORY` of the stage (a group is the kept sample
+    /// and the `M − 1` after it). Before each stage, columns `0..HISTORY` are the four groups
+    /// before the current one, and column `HISTORY` the current group as far as it arrived.
+    rows: [f32; ROW_SLOTS],
+    /// `HISTORY` + the most groups a stage touches + the three columns a last, partial quad
+    /// reads past its outputs.
+    row_len: usize,
     /// The last four kept outputs, newest first.
     kept: [f32; 4],
     /// Input samples since the last kept one, modulo the decimation.
     phase: usize,
-}
-
-/// Σ `fir[k]·window[k]` over `CHUNKS` four-lane chunks (all of `fir` when `CHUNKS` is 0), the
-/// lanes summed in halves. A constant `CHUNKS` unrolls it completely.
-#[inline(always)]
-fn dot<const CHUNKS: usize>(fir: &[f32], window: &[f32]) -> f32 {
-    let n = if CHUNKS > 0 { CHUNKS * LANES } else { fir.len() };
-    let (Some(fir), Some(window)) = (fir.get(..n), window.get(..n)) else {
-        return 0.0;
-    };
-    let mut acc = [0.0f32; LANES];
-    for (c, w) in fir.chunks_exact(LANES).zip(window.chunks_exact(LANES)) {
-        for ((a, &c), &w) in acc.iter_mut().zip(c).zip(w) {
-            *a += c * w;
-        }
-    }
-    // Lanes 0 + 2 and 1 + 3 first: the halves of the vector, added.
-    let [a0, a1, a2, a3] = acc;
-    (a0 + a2) + (a1 + a3)
 }
 
 /// `a · b` for polynomials in `z⁻¹` (coefficients from `z⁰`).
@@ -278,13 +274,9 @@ impl PitchFilters {
             numerator = poly_mul(&numerator, &n);
             den = poly_mul(&den, &[1.0, d[0], d[1]]);
         }
-        let taps = numerator.len().div_ceil(LANES) * LANES;
-        let mut fir = [0.0f32; TAP_SLOTS];
-        // fir[taps − 1 − k] multiplies the input k samples back.
-        for (k, &c) in numerator.iter().enumerate() {
-            if let Some(slot) = fir.get_mut(taps - 1 - k) {
-                *slot = c as f32;
-            }
+        let mut num = [0.0f32; NUM_SLOTS];
+        for (slot, &c) in num.iter_mut().zip(&numerator) {
+            *slot = c as f32;
         }
         let mut d = [0.0f32; 4];
         for (slot, &c) in d.iter_mut().zip(den.iter().skip(1)) {
@@ -293,10 +285,13 @@ impl PitchFilters {
         Self {
             dc: DcBlocker::new(sample_rate),
             decimation: m,
-            taps,
-            fir,
+            num,
             den: d,
-            buf: [0.0; TAP_SLOTS + STAGE],
+            rows: [0.0; ROW_SLOTS],
+            // A stage of `STAGE` samples from phase `M − 1` ends in column
+            // `HISTORY + (STAGE + M − 2) / M`; the next stage's start is one further, and a
+            // quad reads three past its first output.
+            row_len: HISTORY + (STAGE + m - 2) / m + 1 + (QUAD - 1),
             kept: [0.0; 4],
             phase: 0,
         }
@@ -307,100 +302,230 @@ impl PitchFilters {
     /// to `keep`, in order, a slice at a time. Any split of the input into calls gives the
     /// same outputs, bit for bit. Never allocates.
     pub(crate) fn process_into(&mut self, input: &[f32], dc_out: &mut [f32], keep: impl FnMut(&[f32])) {
-        // The numerator has `M + 1` chunks: the common decimations get an unrolled loop.
+        // The common decimations (16 and 22.05 kHz: 2, 44.1 kHz: 5, 48 kHz: 6) get loops
+        // unrolled over the phases and the taps.
         match self.decimation {
-            1 => self.run::<2>(input, dc_out, keep),
-            2 => self.run::<3>(input, dc_out, keep),
-            3 => self.run::<4>(input, dc_out, keep),
-            4 => self.run::<5>(input, dc_out, keep),
-            5 => self.run::<6>(input, dc_out, keep),
-            6 => self.run::<7>(input, dc_out, keep),
+            1 => self.run::<1>(input, dc_out, keep),
+            2 => self.run::<2>(input, dc_out, keep),
+            3 => self.run::<3>(input, dc_out, keep),
+            4 => self.run::<4>(input, dc_out, keep),
+            5 => self.run::<5>(input, dc_out, keep),
+            6 => self.run::<6>(input, dc_out, keep),
             _ => self.run::<0>(input, dc_out, keep),
         }
     }
 
-    /// [`PitchFilters::process_into`] with a numerator of `CHUNKS` lanes' chunks (0: any).
-    fn run<const CHUNKS: usize>(&mut self, input: &[f32], dc_out: &mut [f32], mut keep: impl FnMut(&[f32])) {
+    /// [`PitchFilters::process_into`] for a decimation of `M` (0: any, read at run time).
+    fn run<const M: usize>(&mut self, input: &[f32], dc_out: &mut [f32], mut keep: impl FnMut(&[f32])) {
         let n = input.len().min(dc_out.len());
         let (Some(input), Some(dc_out)) = (input.get(..n), dc_out.get_mut(..n)) else {
             return;
         };
-        let m = self.decimation.max(1);
-        let taps = self.taps.clamp(LANES, TAP_SLOTS);
-        let held = taps - 1;
-        let fir = self.fir.get(..taps).unwrap_or_default();
-        let [d1, d2, d3, d4] = self.den;
-        let r = self.dc.r;
-        let mut kept_out = [0.0f32; STAGE];
+        let m = if M > 0 { M } else { self.decimation.max(1) };
+        let row_len = self.row_len;
+        // Room for the last quad's three extra lanes.
+        let mut kept_out = [0.0f32; STAGE + QUAD];
         for (x, o) in input.chunks(STAGE).zip(dc_out.chunks_mut(STAGE)) {
             let len = x.len();
-            // The DC blocker, one sample at a time (its state is the loop-carried chain),
-            // unrolled by four.
-            let (mut x1, mut y1) = (self.dc.x1, self.dc.y1);
-            if let Some(fresh) = self.buf.get_mut(held..held + len) {
-                let mut step = |slot: &mut f32, v: f32| {
-                    let y = (v - x1) + r * y1;
-                    x1 = v;
-                    y1 = y;
-                    *slot = y;
-                };
-                let mut slots = fresh.chunks_exact_mut(4);
-                let mut xs = x.chunks_exact(4);
-                for (s, v) in (&mut slots).zip(&mut xs) {
-                    for (slot, &v) in s.iter_mut().zip(v) {
-                        step(slot, v);
-                    }
-                }
-                for (slot, &v) in slots.into_remainder().iter_mut().zip(xs.remainder()) {
-                    step(slot, v);
-                }
-                o.copy_from_slice(fresh);
-            }
-            self.dc.x1 = x1;
-            self.dc.y1 = y1;
-            // The kept samples: the first where the phase next reaches zero, then every m-th.
-            // Window `j` (from `buf[j]`) ends at the kept sample `j + taps − 1 − held = j`
-            // of this stage.
-            let first = (m - self.phase) % m;
+            let p0 = self.phase;
+            self.dc_stage::<M>(x, o, m);
+            // The kept samples are the phase-0 ones: the current group's if it starts here.
+            let first = (m - p0) % m;
             let count = if first < len { (len - 1 - first) / m + 1 } else { 0 };
-            let [mut k1, mut k2, mut k3, mut k4] = self.kept;
-            let region = count
-                .checked_sub(1)
-                .and_then(|last| self.buf.get(first..first + last * m + taps))
-                .unwrap_or_default();
-            for (q, out) in kept_out.iter_mut().take(count).enumerate() {
-                let at = q * m;
-                let Some(window) = region.get(at..at + taps) else {
-                    break;
+            let first_col = HISTORY + usize::from(p0 != 0);
+            let quads = count.div_ceil(QUAD);
+            for (q, out) in kept_out.chunks_exact_mut(QUAD).take(quads).enumerate() {
+                let w = if M > 0 {
+                    fir_quad::<M>(&self.rows, row_len, first_col + q * QUAD, &self.num)
+                } else {
+                    fir_quad_any(&self.rows, row_len, m, first_col + q * QUAD, &self.num)
                 };
-                let w = dot::<CHUNKS>(fir, window);
-                let y = w - ((d1 * k1 + d2 * k2) + (d3 * k3 + d4 * k4));
-                (k4, k3, k2, k1) = (k3, k2, k1, y);
-                *out = y;
+                out.copy_from_slice(&w);
             }
-            self.kept = [k1, k2, k3, k4];
-            keep(kept_out.get(..count).unwrap_or_default());
-            self.phase = (self.phase + len) % m;
-            // The last `held` samples are the next stage's history.
-            self.buf.copy_within(len..len + held, 0);
+            // The recursion over the kept outputs, in place (a serial chain: one at a time).
+            let kept_now = kept_out.get_mut(..count).unwrap_or_default();
+            self.kept = recursion(kept_now, self.kept, self.den);
+            keep(kept_now);
+            // The four groups before the next sample's, and its own so far, to the front.
+            let next_col = HISTORY + (p0 + len) / m;
+            let from = next_col - HISTORY;
+            for row in self.rows.chunks_exact_mut(row_len).take(m) {
+                if from + HISTORY < row.len() {
+                    row.copy_within(from..=from + HISTORY, 0);
+                }
+            }
+            self.phase = (p0 + len) % m;
         }
+    }
+
+    /// The DC blocker over one stage: its output into `out` and into the phase rows from
+    /// column [`HISTORY`] at the current phase. One sample at a time (its state is the
+    /// loop-carried chain), the same arithmetic as [`DcBlocker::process`].
+    #[inline(always)]
+    fn dc_stage<const M: usize>(&mut self, x: &[f32], out: &mut [f32], m: usize) {
+        let (mut x1, mut y1) = (self.dc.x1, self.dc.y1);
+        let r = self.dc.r;
+        let row_len = self.row_len;
+        let rows = &mut self.rows;
+        let mut step = |v: f32| {
+            let y = (v - x1) + r * y1;
+            x1 = v;
+            y1 = y;
+            y
+        };
+        let mut col = HISTORY;
+        let mut p = self.phase;
+        // Always within the rows (see `row_len`); the mask only spares the bounds check.
+        let put = |rows: &mut [f32; ROW_SLOTS], p: usize, col: usize, y: f32| {
+            if let Some(slot) = rows.get_mut((p * row_len + col) & (ROW_SLOTS - 1)) {
+                *slot = y;
+            }
+        };
+        if M == 0 {
+            for (o, &v) in out.iter_mut().zip(x) {
+                let y = step(v);
+                *o = y;
+                put(rows, p, col, y);
+                p += 1;
+                if p == m {
+                    p = 0;
+                    col += 1;
+                }
+            }
+        } else {
+            // Up to the next group's start, then whole groups (the phases unrolled), then the
+            // rest of the last group.
+            let head = ((M - p) % M).min(x.len());
+            let (hx, bx) = x.split_at(head);
+            let (ho, bo) = out.split_at_mut(head.min(out.len()));
+            for (o, &v) in ho.iter_mut().zip(hx) {
+                let y = step(v);
+                *o = y;
+                put(rows, p, col, y);
+                p += 1;
+            }
+            if p == M {
+                col += 1;
+            }
+            let groups = bx.chunks_exact(M);
+            let tail = groups.remainder();
+            let mut out_groups = bo.chunks_exact_mut(M);
+            for (xs, os) in groups.zip(&mut out_groups) {
+                for (q, (o, &v)) in os.iter_mut().zip(xs).enumerate() {
+                    let y = step(v);
+                    *o = y;
+                    put(rows, q, col, y);
+                }
+                col += 1;
+            }
+            for (q, (o, &v)) in out_groups.into_remainder().iter_mut().zip(tail).enumerate() {
+                let y = step(v);
+                *o = y;
+                put(rows, q, col, y);
+            }
+        }
+        self.dc.x1 = x1;
+        self.dc.y1 = y1;
     }
 
     /// Zeroes state that has decayed below the denormal guard.
     pub(crate) fn flush_denormals(&mut self) {
         self.dc.flush_denormals();
-        let held = self.taps.saturating_sub(1);
-        for x in self.buf.iter_mut().take(held).chain(self.kept.iter_mut()) {
+        let m = self.decimation;
+        for row in self.rows.chunks_exact_mut(self.row_len).take(m) {
+            for x in row.iter_mut().take(HISTORY + 1) {
+                *x = flush(*x);
+            }
+        }
+        for x in &mut self.kept {
             *x = flush(*x);
         }
     }
 
     pub(crate) fn reset(&mut self) {
         self.dc.reset();
-        self.buf = [0.0; TAP_SLOTS + STAGE];
+        self.rows = [0.0; ROW_SLOTS];
         self.kept = [0.0; 4];
         self.phase = 0;
     }
+}
+
+/// The denominator's recursion over the kept outputs, in place: `y = w − ((d1·y₋₁ + d2·y₋₂) +
+/// (d3·y₋₃ + d4·y₋₄))`, from and returning the last four outputs, newest first. Unrolled by
+/// four so the state rotates by renaming, not by moves.
+#[inline(always)]
+fn recursion(ys: &mut [f32], state: [f32; 4], den: [f32; 4]) -> [f32; 4] {
+    let [d1, d2, d3, d4] = den;
+    let [mut k1, mut k2, mut k3, mut k4] = state;
+    let mut quads = ys.chunks_exact_mut(4);
+    for q in &mut quads {
+        if let [a, b, c, d] = q {
+            *a -= (d1 * k1 + d2 * k2) + (d3 * k3 + d4 * k4);
+            *b -= (d1 * *a + d2 * k1) + (d3 * k2 + d4 * k3);
+            *c -= (d1 * *b + d2 * *a) + (d3 * k1 + d4 * k2);
+            *d -= (d1 * *c + d2 * *b) + (d3 * *a + d4 * k1);
+            (k4, k3, k2, k1) = (*a, *b, *c, *d);
+        }
+    }
+    for y in quads.into_remainder() {
+        *y -= (d1 * k1 + d2 * k2) + (d3 * k3 + d4 * k4);
+        (k4, k3, k2, k1) = (k3, k2, k1, *y);
+    }
+    [k1, k2, k3, k4]
+}
+
+/// The numerator's dot products of four consecutive kept outputs, the first in column `col`,
+/// for a decimation of `M`. Tap `k` (the DC output `k` samples before the kept one) is phase
+/// `(−k) mod M` of the group `⌈k/M⌉` before: four consecutive values of one row. Each output
+/// sums its taps as a one-output dot product over four lanes does: tap `k` into lane
+/// `3 − k mod 4`, oldest first, the lanes added `(0 + 2) + (1 + 3)`.
+#[inline(always)]
+fn fir_quad<const M: usize>(rows: &[f32], row_len: usize, col: usize, num: &[f32; NUM_SLOTS]) -> [f32; QUAD] {
+    const SPAN: usize = HISTORY + QUAD;
+    // Each row's columns `col − HISTORY ..= col + 3`, copied out with one bounds check per
+    // row: the taps then read a local array at constant offsets (the loop unrolls).
+    let mut windows = [[0.0f32; SPAN]; M];
+    for (p, w) in windows.iter_mut().enumerate() {
+        let at = p * row_len + col - HISTORY;
+        if let Some(s) = rows.get(at..at + SPAN) {
+            w.copy_from_slice(s);
+        }
+    }
+    // By `k mod 4`: lane `3 − k mod 4` of the one-output form.
+    let mut acc = [[0.0f32; QUAD]; 4];
+    for k in (0..=4 * M).rev() {
+        let back = k.div_ceil(M);
+        let (Some(window), Some(sum), Some(&c)) =
+            (windows.get((M - k % M) % M), acc.get_mut(k % 4), num.get(k))
+        else {
+            continue;
+        };
+        if let Some(x) = window.get(HISTORY - back..SPAN - back) {
+            for (a, &x) in sum.iter_mut().zip(x) {
+                *a += c * x;
+            }
+        }
+    }
+    // Lanes (0 + 2) + (1 + 3), i.e. `k mod 4` (3 + 1) + (2 + 0).
+    let [s0, s1, s2, s3] = acc;
+    std::array::from_fn(|j| (s3[j] + s1[j]) + (s2[j] + s0[j]))
+}
+
+/// [`fir_quad`] for a decimation `m` read at run time (the rates with no unrolled loop).
+fn fir_quad_any(rows: &[f32], row_len: usize, m: usize, col: usize, num: &[f32; NUM_SLOTS]) -> [f32; QUAD] {
+    let mut acc = [[0.0f32; QUAD]; 4];
+    for k in (0..=4 * m).rev() {
+        let at = ((m - k % m) % m) * row_len + col - k.div_ceil(m);
+        let (Some(x), Some(lane), Some(&c)) = (rows.get(at..at + QUAD), acc.get_mut(k % 4), num.get(k))
+        else {
+            continue;
+        };
+        for (a, &x) in lane.iter_mut().zip(x) {
+            *a += c * x;
+        }
+    }
+    let [s0, s1, s2, s3] = acc;
+    std::array::from_fn(|j| (s3[j] + s1[j]) + (s2[j] + s0[j]))
 }
 
 #[cfg(test)]
@@ -490,6 +615,60 @@ mod tests {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0f32, f32::max);
             assert!(worst < 2e-5, "{rate} Hz: worst difference {worst}");
+        }
+    }
+
+    /// The one-output-at-a-time form the four-output one must equal bit for bit: a kept
+    /// output's dot product over the DC history in four lanes (the numerator reversed and
+    /// zero-padded at the front to whole lanes), then the recursion.
+    fn one_at_a_time(rate: f32, m: usize, input: &[f32]) -> Vec<f32> {
+        let chain = PitchFilters::new(rate, 2000.0, m);
+        let taps = (4 * m + 1).div_ceil(4) * 4;
+        let mut fir = vec![0.0f32; taps];
+        for k in 0..=4 * m {
+            fir[taps - 1 - k] = chain.num[k];
+        }
+        let [d1, d2, d3, d4] = chain.den;
+        let mut dc = DcBlocker::new(rate);
+        let mut history = vec![0.0f32; taps - 1];
+        let [mut k1, mut k2, mut k3, mut k4] = [0.0f32; 4];
+        let mut out = Vec::new();
+        for (i, &x) in input.iter().enumerate() {
+            history.push(dc.process(x));
+            if i % m == 0 {
+                let window = &history[history.len() - taps..];
+                let mut acc = [0.0f32; 4];
+                for (c, w) in fir.chunks_exact(4).zip(window.chunks_exact(4)) {
+                    for l in 0..4 {
+                        acc[l] += c[l] * w[l];
+                    }
+                }
+                let w = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+                let y = w - ((d1 * k1 + d2 * k2) + (d3 * k3 + d4 * k4));
+                (k4, k3, k2, k1) = (k3, k2, k1, y);
+                out.push(y);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn four_outputs_at_a_time_give_the_bits_of_one_at_a_time() {
+        for m in 1..=MAX_DECIMATION {
+            let rate = 8_000.0 * m as f32;
+            let input = test_signal(rate, 3_001 + 37 * m);
+            let reference = one_at_a_time(rate, m, &input);
+            for blocks in [&[input.len()][..], &[1usize], &[7, 160, 255, 256, 2], &[513, 3]] {
+                let (_, kept) = chain(rate, m, &input, blocks);
+                assert_eq!(kept.len(), reference.len(), "M = {m}");
+                for (i, (a, b)) in kept.iter().zip(&reference).enumerate() {
+                    assert_eq!(
+                        a.to_bits(),
+                        b.to_bits(),
+                        "M = {m}, {blocks:?}, output {i}: {a} against {b}"
+                    );
+                }
+            }
         }
     }
 

@@ -326,8 +326,14 @@ pub fn bake(
     rig: &Rig,
     options: &BakeOptions,
 ) -> Result<Baked, BakeError> {
-    let mut frames = Vec::new();
-    let mut sources = Vec::new();
+    // Every frame's row, reserved once: `floor(duration · fps) + 1` frames.
+    let expected = if options.fps.is_finite() && options.fps > 0.0 && options.fps <= 1000.0 {
+        (samples.len() as f64 / f64::from(sample_rate.max(1)) * options.fps) as usize + 1
+    } else {
+        0
+    };
+    let mut frames = Vec::with_capacity(expected);
+    let mut sources = Vec::with_capacity(expected);
     let summary = bake_streaming(
         sample_rate,
         |feed: &mut dyn FnMut(&[f32]) -> Result<(), BakeError>| feed(samples),

@@ -27,9 +27,15 @@
 //! later, so the output is sampled [`RecogniserConfig::output_delay_s`] (200 ms by default)
 //! behind the newest audio ([`MicSession::latency`]'s `output_delay_s`).
 //!
+//! **Cost.** The search is a phone loop without a phone LM, scoring the acoustic model on
+//! every other frame (`-ds 2`), and it rests in pauses: after
+//! [`RecogniserConfig::skip_pauses_after_s`] of quiet the utterance ends and nothing is
+//! decoded until the level rises (README, "Cost", for the figures).
+//!
 //! **Model.** Debian `pocketsphinx-en-us` (`/usr/share/pocketsphinx/model/en-us`, BSD-2-Clause
-//! like the library): the acoustic model `en-us/` (6.4 MB) and the phone language model
-//! `en-us-phone.lm.bin` (0.8 MB); the word LM and dictionary are not used.
+//! like the library): the acoustic model `en-us/` (6.4 MB), and the phone language model
+//! `en-us-phone.lm.bin` (0.8 MB) only with [`RecogniserConfig::phone_lm`]; the word LM and
+//! dictionary are not used.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -52,15 +58,27 @@ pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 pub struct RecogniserConfig {
     /// The model directory (holding `en-us/` and `en-us-phone.lm.bin`).
     pub model_dir: PathBuf,
+    /// Score phone sequences with the model's phone trigram LM (`en-us-phone.lm.bin`). Off by
+    /// default: the unconstrained phone loop costs a third of the CPU (the LM's trie reads
+    /// were a third of the decoder thread) and scored as well on human dev speech (57.5 %
+    /// against 55.7 % agreement, with 7 points fewer pause frames at rest, which skipping
+    /// pauses gives back; README, "Cost").
+    pub phone_lm: bool,
+    /// The phone loop's insertion penalty (PocketSphinx's `-pip`, a probability, scaled by
+    /// `phone_lm_weight`) when there is no phone LM: lower inserts fewer phones.
+    pub phone_insertion_penalty: f32,
     /// Phone language-model weight of the allphone search (PocketSphinx's `-lw`): 2 (its
-    /// default, 6.5, makes the search stick to frequent phone sequences).
+    /// default, 6.5, makes the search stick to frequent phone sequences). Without the LM it
+    /// scales the insertion penalty.
     pub phone_lm_weight: f32,
-    /// Search beams (PocketSphinx's `-beam`, `-pbeam`): narrower is cheaper. The allphone
-    /// search of the Debian library scores the phone LM for every active phone pair, so the
-    /// beam decides the cost.
+    /// Search beams (PocketSphinx's `-beam`, `-pbeam`). With the phone LM, the Debian
+    /// library's allphone search scores it for every phone that exits within the beam times
+    /// every successor, so a narrower beam is cheaper; without it the beam barely changes
+    /// the cost (every phone stays active, and each phone's Gaussians are scored).
     pub beam: f64,
     /// Compute the acoustic scores of every `frame_downsampling`-th frame only and reuse them
-    /// in between (PocketSphinx's `-ds`): 2 halves the Gaussian evaluation.
+    /// in between (PocketSphinx's `-ds`): 2 (the default) halves the Gaussian evaluation,
+    /// which is most of the decoder's time once there is no phone LM.
     pub frame_downsampling: u32,
     /// Gaussians per codebook scored in full (PocketSphinx's `-topn`, 4 by default): fewer is
     /// cheaper.
@@ -77,6 +95,15 @@ pub struct RecogniserConfig {
     pub max_utterance_s: f64,
     /// A silence of at least this long ends an utterance past `max_utterance_s`.
     pub pause_s: f64,
+    /// Stop decoding in pauses: once the input has stayed quiet (every 10 ms frame within
+    /// [`RecogniserConfig::quiet_margin_db`] of the noise floor) for this long, the utterance
+    /// is ended and no frames are decoded until the level rises again; the next utterance
+    /// then starts with the last quiet chunk as its lead-in. 0.2 s by default; `None`: decode
+    /// everything.
+    pub skip_pauses_after_s: Option<f64>,
+    /// A frame is quiet when its level is at most this far above the noise floor (the
+    /// running minimum of the frame levels, rising 2 dB/s) or below -70 dBFS: 25 dB by default.
+    pub quiet_margin_db: f32,
     /// Fusion with the audio-only classifier, which then runs on the decoder thread on the
     /// same audio (about 0.2 % of a core): where its averaged confidence rises above `high`
     /// its visemes, as phones, replace the recogniser's phones until it falls below `low`
@@ -97,15 +124,19 @@ impl Default for RecogniserConfig {
     fn default() -> Self {
         Self {
             model_dir: PathBuf::from(DEBIAN_MODEL_DIR),
+            phone_lm: false,
+            phone_insertion_penalty: 0.1,
             phone_lm_weight: 2.0,
             beam: 1e-20,
-            frame_downsampling: 1,
+            frame_downsampling: 2,
             top_gaussians: 4,
             max_hmms_per_frame: 30_000,
             chunk_s: 0.1,
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
             pause_s: 0.3,
+            skip_pauses_after_s: Some(0.2),
+            quiet_margin_db: 25.0,
             classifier_gate: None,
             classifier_gate_frames: 500,
             classifier_closure_s: None,
@@ -200,6 +231,9 @@ impl MicSession {
         if !(r.phone_lm_weight.is_finite() && r.phone_lm_weight > 0.0) {
             return Err(RecogniserError::Config("phone_lm_weight"));
         }
+        if !(r.phone_insertion_penalty > 0.0 && r.phone_insertion_penalty <= 1.0) {
+            return Err(RecogniserError::Config("phone_insertion_penalty"));
+        }
         if !(r.beam > 0.0 && r.beam < 1.0) {
             return Err(RecogniserError::Config("beam"));
         }
@@ -220,6 +254,14 @@ impl MicSession {
         {
             return Err(RecogniserError::Config("classifier_gate"));
         }
+        if r.skip_pauses_after_s
+            .is_some_and(|s| !(s >= r.chunk_s && s <= 10.0))
+        {
+            return Err(RecogniserError::Config("skip_pauses_after_s"));
+        }
+        if !(r.quiet_margin_db.is_finite() && r.quiet_margin_db >= 0.0) {
+            return Err(RecogniserError::Config("quiet_margin_db"));
+        }
         if r.classifier_gate_frames == 0 {
             return Err(RecogniserError::Config("classifier_gate_frames"));
         }
@@ -234,7 +276,12 @@ impl MicSession {
         // The decoder thread converts the input to the model's 16 kHz.
         let args = decoder_args(r, DECODER_RATE);
         let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
-        let decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;
+        let mut decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;
+        if !r.phone_lm {
+            decoder
+                .set_phone_loop_search("phones")
+                .map_err(RecogniserError::Decoder)?;
+        }
         // The classifier of the fusion hears what the decoder hears: the 16 kHz audio.
         let fusion = fusion_of(r, DECODER_RATE, config.audio_only_profiles.clone())?;
         let settings = DecodedSettings {
@@ -248,6 +295,7 @@ impl MicSession {
             chunk: ((r.chunk_s * f64::from(rate)) as usize).max(1),
             config: r.clone(),
             fusion,
+            quiet: QuietGate::new(),
         })
         .map_err(|e| match e {
             DecodedError::Session(e) => RecogniserError::Session(e),
@@ -326,15 +374,16 @@ impl MicSession {
 
 fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> {
     let nfft = (0.025625 * f64::from(rate)).ceil() as u32;
-    vec![
-        ("-hmm", r.model_dir.join("en-us").to_string_lossy().into_owned()),
-        (
-            "-allphone",
-            r.model_dir
-                .join("en-us-phone.lm.bin")
-                .to_string_lossy()
-                .into_owned(),
-        ),
+    let mut args = vec![("-hmm", r.model_dir.join("en-us").to_string_lossy().into_owned())];
+    if r.phone_lm {
+        let lm = r.model_dir.join("en-us-phone.lm.bin");
+        args.push(("-allphone", lm.to_string_lossy().into_owned()));
+    } else {
+        // The phone loop is added after `ps_init` (no search is built from the arguments).
+        args.push(("-dict", "/dev/null".into()));
+        args.push(("-pip", r.phone_insertion_penalty.to_string()));
+    }
+    args.extend([
         // Context-independent phone models (5.x's default; Debian's 5prealpha defaults to
         // triphones, which cost about 2 s of CPU per second of audio here).
         ("-allphone_ci", "yes".into()),
@@ -351,7 +400,8 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         // takes for silence, so every later phone time of the utterance would come early by
         // the silence dropped before it (the aligner measured up to 380 ms): keep every frame.
         ("-remove_silence", "no".into()),
-    ]
+    ]);
+    args
 }
 
 /// The decoder thread's classifier ([`crate::audio_only::fusion`]), with the session's
@@ -386,6 +436,72 @@ struct DecoderThread {
     chunk: usize,
     config: RecogniserConfig,
     fusion: Fusion,
+    quiet: QuietGate,
+}
+
+/// Samples per 10 ms frame at the decoder's rate.
+const FRAME_SAMPLES: usize = (DECODER_RATE / 100) as usize;
+
+/// Tells pauses from speech by level: a 10 ms frame is quiet when it is within a margin of
+/// the noise floor, which follows the quietest frames (down at once, up 2 dB/s so that a
+/// louder room is learnt within seconds while speech, whose closures and gaps keep pulling
+/// it down, is not taken for noise).
+#[derive(Debug)]
+struct QuietGate {
+    noise_db: Option<f32>,
+    /// Samples of the frame being summed, and their sum of squares.
+    partial: usize,
+    energy: f64,
+    /// Consecutive quiet frames so far.
+    quiet_frames: u32,
+}
+
+impl QuietGate {
+    /// Below this every frame is quiet (digital silence, a muted microphone).
+    const SILENT_DB: f32 = -70.0;
+    const RISE_DB_PER_FRAME: f32 = 0.02;
+
+    fn new() -> QuietGate {
+        QuietGate {
+            noise_db: None,
+            partial: 0,
+            energy: 0.0,
+            quiet_frames: 0,
+        }
+    }
+
+    /// Takes the next 16 kHz samples (16-bit scale) and returns whether any whole frame among
+    /// them was not quiet.
+    fn push(&mut self, pcm: &[i16], margin_db: f32) -> bool {
+        let mut heard = false;
+        for &x in pcm {
+            let x = f64::from(x) / 32768.0;
+            self.energy += x * x;
+            self.partial += 1;
+            if self.partial < FRAME_SAMPLES {
+                continue;
+            }
+            let db = (10.0 * (self.energy / FRAME_SAMPLES as f64 + 1e-12).log10()) as f32;
+            self.partial = 0;
+            self.energy = 0.0;
+            let noise = self
+                .noise_db
+                .map_or(db, |n| (n + Self::RISE_DB_PER_FRAME).min(db));
+            self.noise_db = Some(noise);
+            if db < Self::SILENT_DB || db <= noise + margin_db {
+                self.quiet_frames = self.quiet_frames.saturating_add(1);
+            } else {
+                self.quiet_frames = 0;
+                heard = true;
+            }
+        }
+        heard
+    }
+
+    /// Seconds the input has been quiet for, up to now.
+    fn quiet_s(&self) -> f64 {
+        f64::from(self.quiet_frames) * 0.01
+    }
 }
 
 /// The speech phones of `segs`, the segmentation of an utterance that began at `offset_s` on
@@ -414,12 +530,16 @@ fn phones_of(segs: &[Segment], offset_s: f64, out: &mut Vec<Phone>) {
 impl DecoderLoop for DecoderThread {
     fn run(mut self, mut feed: Feed) {
         let mut pcm: Vec<i16> = Vec::with_capacity(self.chunk);
+        // The last quiet chunk while the search rests: the next utterance's lead-in.
+        let mut lead: Vec<i16> = Vec::with_capacity(self.chunk);
+        let mut lead_start: u64 = 0;
         let mut segs: Vec<Segment> = Vec::new();
         let mut current: Vec<Phone> = Vec::new();
         let mut pushed: Vec<Phone> = Vec::new();
         let mut utt_start: u64 = 0;
         let mut in_utt = false;
         let rate = f64::from(DECODER_RATE);
+        let skip_after = self.config.skip_pauses_after_s;
         while !feed.stopped() {
             let flush = feed.flush_ticket();
             let avail = feed.available();
@@ -428,16 +548,7 @@ impl DecoderLoop for DecoderThread {
                 continue;
             }
             let started = Instant::now();
-            if !in_utt {
-                if self.decoder.start_utt().is_err() {
-                    return feed.fail();
-                }
-                in_utt = true;
-                // Times are counted in 16 kHz samples from here.
-                utt_start = feed.frames_out();
-                pushed.clear();
-                self.fusion.start_utterance(utt_start as f64 / rate);
-            }
+            let before = feed.frames_out();
             let taken = feed.take(self.chunk);
             self.fusion.push_audio(taken);
             to_pcm(taken, &mut pcm);
@@ -449,11 +560,38 @@ impl DecoderLoop for DecoderThread {
                 self.fusion.push_audio(rest);
                 extend_pcm(rest, &mut pcm);
             }
+            let heard = self.quiet.push(&pcm, self.config.quiet_margin_db);
+            if !in_utt {
+                if skip_after.is_some() && !heard {
+                    // A pause: nothing to decode; keep the chunk as the next lead-in.
+                    std::mem::swap(&mut lead, &mut pcm);
+                    lead_start = before;
+                    feed.step_done(started);
+                    if let (Some(ticket), true) = (flush, flushing) {
+                        lead.clear();
+                        feed.flush_served(ticket);
+                    }
+                    continue;
+                }
+                if self.decoder.start_utt().is_err() {
+                    return feed.fail();
+                }
+                in_utt = true;
+                // Times are counted in 16 kHz samples from here.
+                utt_start = if lead.is_empty() { before } else { lead_start };
+                pushed.clear();
+                self.fusion.start_utterance(utt_start as f64 / rate);
+                if !lead.is_empty() && self.decoder.process(&lead).is_err() {
+                    return feed.fail();
+                }
+                lead.clear();
+            }
             if !pcm.is_empty() && self.decoder.process(&pcm).is_err() {
                 return feed.fail();
             }
             let utt_s = (feed.frames_out() - utt_start) as f64 / rate;
-            let end = flushing || self.should_end(&segs, utt_s);
+            let pause = skip_after.is_some_and(|s| self.quiet.quiet_s() >= s);
+            let end = flushing || pause || self.should_end(&segs, utt_s);
             if end {
                 let _ = self.decoder.end_utt();
                 in_utt = false;
@@ -503,5 +641,63 @@ impl DecoderThread {
                 pushed.push(p.clone());
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 16 kHz PCM of `n` samples: a tone of amplitude `amp` (of full scale) plus a small
+    /// deterministic noise of amplitude `noise`.
+    fn pcm(n: usize, amp: f32, noise: f32, seed: &mut u32) -> Vec<i16> {
+        (0..n)
+            .map(|i| {
+                *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                let r = (*seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0;
+                let x = amp * (i as f32 * 0.07).sin() + noise * r;
+                (x * 32767.0) as i16
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_quiet_gate_hears_speech_and_learns_the_noise_floor() {
+        let mut seed = 1;
+        let mut g = QuietGate::new();
+        // Noise at about -50 dBFS, then a tone 30 dB above it, then the noise again.
+        assert!(
+            !g.push(&pcm(1600, 0.0, 0.005, &mut seed), 25.0),
+            "noise heard as speech"
+        );
+        assert!(g.quiet_s() >= 0.09);
+        assert!(
+            g.push(&pcm(1600, 0.2, 0.005, &mut seed), 25.0),
+            "the tone was not heard"
+        );
+        assert_eq!(g.quiet_s(), 0.0);
+        for _ in 0..3 {
+            assert!(!g.push(&pcm(1600, 0.0, 0.005, &mut seed), 25.0));
+        }
+        assert!((g.quiet_s() - 0.3).abs() < 1e-9, "quiet for {} s", g.quiet_s());
+        // The same tone with a margin wider than its distance from the floor is quiet.
+        assert!(!g.push(&pcm(1600, 0.2, 0.005, &mut seed), 60.0));
+    }
+
+    #[test]
+    fn a_louder_room_becomes_the_floor() {
+        let mut seed = 7;
+        let mut g = QuietGate::new();
+        g.push(&pcm(1600, 0.0, 0.001, &mut seed), 25.0);
+        // Noise 26 dB louder than the first: heard at first, quiet once the floor has risen
+        // (2 dB/s: about 13 s).
+        assert!(g.push(&pcm(1600, 0.0, 0.02, &mut seed), 25.0));
+        for _ in 0..140 {
+            g.push(&pcm(1600, 0.0, 0.02, &mut seed), 25.0);
+        }
+        assert!(
+            !g.push(&pcm(1600, 0.0, 0.02, &mut seed), 25.0),
+            "the floor did not rise"
+        );
     }
 }

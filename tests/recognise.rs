@@ -104,10 +104,12 @@ fn push_audio_does_not_allocate_and_silence_rests() {
 
 /// Agreement of the mouth classes over the reference's speech frames of `male_normal` played
 /// `copies` times, each followed by 0.5 s of silence, with utterances of at most
-/// `max_utterance_s` (the decoder restarts its search after each).
+/// `max_utterance_s` (the decoder restarts its search after each) and pauses skipped after
+/// `skip_pauses_after_s` of quiet.
 fn male_normal_through_the_recogniser(
     copies: usize,
     max_utterance_s: f64,
+    skip_pauses_after_s: Option<f64>,
 ) -> (f64, Vec<[f32; SOURCE_COUNT]>) {
     let clip = clips::load(&speech_dir(), "male_normal");
     let frame = clip.rate as usize / 100;
@@ -122,6 +124,7 @@ fn male_normal_through_the_recogniser(
     }
     let mut r = RecogniserConfig::default();
     r.max_utterance_s = max_utterance_s;
+    r.skip_pauses_after_s = skip_pauses_after_s;
     let (mut m, mut a) = MicSession::new(&config(clip.rate), &r).expect("recogniser");
     assert!((m.latency().output_delay_s - 0.2).abs() < 1e-9);
     // The session itself declares it (what the C ABI reports).
@@ -139,17 +142,21 @@ fn male_normal_through_the_recogniser(
     let agreement = agree as f64 / n as f64;
     eprintln!(
         "espeak-ng male_normal ×{copies} through the recogniser, utterances ≤ \
-         {max_utterance_s} s: {agreement:.3} over {n} frames"
+         {max_utterance_s} s, pauses skipped after {skip_pauses_after_s:?} s: {agreement:.3} \
+         over {n} frames"
     );
     (agreement, est)
 }
 
 #[test]
 fn recognised_phones_drive_the_phoneme_model() {
-    let (agreement, est) = male_normal_through_the_recogniser(1, RecogniserConfig::default().max_utterance_s);
-    // Measured: see the figure above; espeak-ng is outside the acoustic model's training data,
-    // so this is a floor against a broken pipeline (an all-closed mouth scores about 0.3).
-    assert!(agreement >= 0.45, "agreement {agreement:.3}");
+    let d = RecogniserConfig::default();
+    let (agreement, est) = male_normal_through_the_recogniser(1, d.max_utterance_s, d.skip_pauses_after_s);
+    // Measured: 0.368 with the defaults (phone loop without the LM, `-ds 2`; the mic-metric
+    // on this clip is 39.6 % against 39.7 % with the old phone-LM search). espeak-ng is
+    // outside the acoustic model's training data, so this is a floor against a broken
+    // pipeline (an all-closed mouth scores about 0.3).
+    assert!(agreement >= 0.34, "agreement {agreement:.3}");
     // The model's rules apply to recognised phones: some frame shows a full closure.
     assert!(
         est.iter().any(|s| s[Viseme::Mmm.index()] > 0.5),
@@ -163,11 +170,24 @@ fn recognised_phones_drive_the_phoneme_model() {
 /// seconds late, and the mouth at rest where there was speech.
 #[test]
 fn utterance_restarts_keep_the_clock() {
-    let (whole, _) = male_normal_through_the_recogniser(3, 100.0);
-    let (restarted, _) = male_normal_through_the_recogniser(3, 1.0);
+    let (whole, _) = male_normal_through_the_recogniser(3, 100.0, None);
+    let (restarted, _) = male_normal_through_the_recogniser(3, 1.0, None);
     assert!(
         restarted >= whole - 0.1 && restarted >= 0.45,
         "agreement {restarted:.3} with restarts against {whole:.3} without"
+    );
+}
+
+/// The same three copies with the decoder resting in the 0.5 s pauses between them (the
+/// utterance ends after 0.2 s of quiet, and the next starts with the last quiet chunk as its
+/// lead-in): the phones after each pause stay on the audio clock.
+#[test]
+fn skipped_pauses_keep_the_clock() {
+    let (whole, _) = male_normal_through_the_recogniser(3, 100.0, None);
+    let (skipped, _) = male_normal_through_the_recogniser(3, 100.0, Some(0.2));
+    assert!(
+        skipped >= whole - 0.1 && skipped >= 0.45,
+        "agreement {skipped:.3} with pauses skipped against {whole:.3} without"
     );
 }
 
@@ -197,6 +217,18 @@ fn bad_settings_and_a_missing_model_are_refused() {
     assert!(matches!(
         MicSession::new(&c, &r),
         Err(RecogniserError::Config("classifier_closure_s"))
+    ));
+    let mut r = RecogniserConfig::default();
+    r.skip_pauses_after_s = Some(0.0);
+    assert!(matches!(
+        MicSession::new(&c, &r),
+        Err(RecogniserError::Config("skip_pauses_after_s"))
+    ));
+    let mut r = RecogniserConfig::default();
+    r.phone_insertion_penalty = 0.0;
+    assert!(matches!(
+        MicSession::new(&c, &r),
+        Err(RecogniserError::Config("phone_insertion_penalty"))
     ));
     let mut r = RecogniserConfig::default();
     r.model_dir = "/nonexistent".into();

@@ -37,6 +37,7 @@ extern "C" {
     fn ps_add_word(ps: *mut c_void, word: *const c_char, phones: *const c_char, update: c_int) -> c_int;
     fn ps_set_jsgf_string(ps: *mut c_void, name: *const c_char, jsgf: *const c_char) -> c_int;
     fn ps_set_search(ps: *mut c_void, name: *const c_char) -> c_int;
+    fn ps_set_allphone_file(ps: *mut c_void, name: *const c_char, path: *const c_char) -> c_int;
     fn ps_seg_iter(ps: *mut c_void) -> *mut c_void;
     fn ps_seg_next(seg: *mut c_void) -> *mut c_void;
     fn ps_seg_word(seg: *mut c_void) -> *const c_char;
@@ -222,6 +223,33 @@ impl Decoder {
         let r = unsafe { ps_set_jsgf_string(self.ps, n.as_ptr(), g.as_ptr()) };
         if r < 0 {
             return Err(DecoderError::Call("ps_set_jsgf_string", r));
+        }
+        // SAFETY: as above; `name` was just added as a search.
+        let r = unsafe { ps_set_search(self.ps, n.as_ptr()) };
+        if r < 0 {
+            return Err(DecoderError::Call("ps_set_search", r));
+        }
+        Ok(())
+    }
+
+    /// Adds a phone-loop search called `name` with no phone language model (every phone may
+    /// follow every other, each at the insertion penalty `-pip` scaled by `-lw`; the Debian
+    /// library's unconstrained allphone search) and makes it the active search. Not during
+    /// an utterance.
+    ///
+    /// # Errors
+    /// [`DecoderError::Nul`] for a NUL byte, [`DecoderError::Call`] when the library refuses
+    /// or an utterance is open.
+    pub fn set_phone_loop_search(&mut self, name: &str) -> Result<(), DecoderError> {
+        if self.in_utt {
+            return Err(DecoderError::Call("ps_set_allphone_file (utterance open)", -1));
+        }
+        let n = CString::new(name).map_err(|_| DecoderError::Nul(name.to_string()))?;
+        // SAFETY: live decoder, a NUL-terminated name that outlives the call; a NULL path is
+        // the documented "no language model" (the search is built without one).
+        let r = unsafe { ps_set_allphone_file(self.ps, n.as_ptr(), std::ptr::null()) };
+        if r < 0 {
+            return Err(DecoderError::Call("ps_set_allphone_file", r));
         }
         // SAFETY: as above; `name` was just added as a search.
         let r = unsafe { ps_set_search(self.ps, n.as_ptr()) };

@@ -425,6 +425,7 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
     for delay in delays {
         let mut rows: BTreeMap<(String, String), Tally> = BTreeMap::new();
         let mut busy = 0.0;
+        let mut decoder_cpu = 0.0;
         let mut audio = 0.0;
         let cpu0 = process_cpu_s();
         for (clip, labels) in clips {
@@ -440,6 +441,7 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
             let mut live = Recognised(m, a);
             let est = play(clip, &mut live, delay);
             busy += live.0.decoding_busy_s();
+            decoder_cpu += decoder_thread_cpu_s().unwrap_or(f64::NAN);
             audio += clip.samples.len() as f64 / f64::from(clip.rate) + 1.0;
             rows.entry(key(clip, labels)).or_default().add(&score(clip, &est));
             if std::env::var("MIC_EVAL_CLIPS").is_ok() {
@@ -476,8 +478,9 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
         };
         print_table(
             &format!(
-                "recogniser (PocketSphinx allphone → phoneme-driven model), sampled {:.0} ms behind{note}; process CPU {:.1} ms per s of audio (scoring and model loads included), decoder thread busy {:.1} ms (wall) per s",
+                "recogniser (PocketSphinx allphone → phoneme-driven model), sampled {:.0} ms behind{note}; decoder thread CPU {:.1} ms per s of audio (each clip and its 1 s of silence); process CPU {:.1} ms per s (scoring and model loads included), decoder thread busy {:.1} ms (wall) per s",
                 delay * 1e3,
+                1e3 * decoder_cpu / audio,
                 1e3 * cpu / audio,
                 1e3 * busy / audio
             ),
@@ -488,7 +491,8 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
 }
 
 /// The recogniser's defaults with the tuning overrides of the environment (`MIC_EVAL_MAX_UTT`,
-/// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_LW`, `MIC_EVAL_GATE`,
+/// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_PHONE_LM`, `MIC_EVAL_PIP`,
+/// `MIC_EVAL_SKIP`, `MIC_EVAL_QUIET_DB`, `MIC_EVAL_LW`, `MIC_EVAL_GATE`,
 /// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`).
 #[cfg(feature = "pocketsphinx")]
 fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
@@ -507,6 +511,21 @@ fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
     }
     if let Some(m) = var("MIC_EVAL_MAXHMMPF") {
         r.max_hmms_per_frame = m;
+    }
+    // MIC_EVAL_SKIP=off or seconds; MIC_EVAL_QUIET_DB: the quiet margin.
+    if let Ok(k) = std::env::var("MIC_EVAL_SKIP") {
+        r.skip_pauses_after_s = k.parse().ok();
+    }
+    if let Some(q) = var("MIC_EVAL_QUIET_DB") {
+        r.quiet_margin_db = q;
+    }
+    // MIC_EVAL_PHONE_LM=1: the phone trigram LM (the old default); MIC_EVAL_PIP: the phone
+    // loop's insertion penalty.
+    if let Some(l) = var::<u8>("MIC_EVAL_PHONE_LM") {
+        r.phone_lm = l != 0;
+    }
+    if let Some(p) = var("MIC_EVAL_PIP") {
+        r.phone_insertion_penalty = p;
     }
     if let Some(w) = var("MIC_EVAL_LW") {
         r.phone_lm_weight = w;

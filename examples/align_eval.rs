@@ -12,7 +12,10 @@
 //! `ALIGN_FRATE=200` runs the aligner at another frame rate; `ALIGN_REFINE=0` without the
 //! p/b/m closure widening (`AlignerConfig::refine_closures`); `ALIGN_DUMP=NAME` prints the alignment of the clip whose path ends
 //! in NAME; `ALIGN_WRITE=1` writes each clip's alignment to `base.ours.tsv`;
-//! `ALIGN_DEBUG_CLOSURE=1` prints each missed p/b/m closure.
+//! `ALIGN_DEBUG_CLOSURE=1` prints each missed p/b/m closure; `ALIGN_PAIRS=FILE` appends every
+//! scored boundary (aligner, group, clip, definition, reference phones before/at/after, their
+//! span, the paired phone and its span, the error) to FILE; `ALIGN_PER_CLIP=1` prints each
+//! clip's seconds and aligner thread CPU seconds.
 //!
 //! The manifest has one clip per line: `group<TAB>base<TAB>reference`, where `base.wav` is the
 //! audio, `base.txt` its text (else the words of `base.words.tsv`), `base.tsv` the reference
@@ -252,23 +255,50 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let tally = tallies
             .entry((group.to_string(), reference.to_string()))
             .or_default();
-        let score =
-            |t: &mut Tally, who: &str, track: &PhonemeTrack| -> Result<(), Box<dyn std::error::Error>> {
-                let b = bake(&samples, audio.sample_rate, track, &rig, &options)?;
-                let hyp = segments(track);
-                for (k, r) in [&refs, &held].into_iter().enumerate() {
-                    t.add(k, &boundary_errors(&starts(r), &starts(&hyp)), checks(&b, r));
+        let score = |t: &mut Tally,
+                     who: &str,
+                     track: &PhonemeTrack|
+         -> Result<(), Box<dyn std::error::Error>> {
+            let b = bake(&samples, audio.sample_rate, track, &rig, &options)?;
+            let hyp = segments(track);
+            for (k, r) in [&refs, &held].into_iter().enumerate() {
+                t.add(k, &boundary_errors(&starts(r), &starts(&hyp)), checks(&b, r));
+                if let Ok(path) = std::env::var("ALIGN_PAIRS") {
+                    use std::io::Write;
+                    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(path)?;
+                    for (i, j, e) in lipsync_testkit::alignment::boundary_pairs(&starts(r), &starts(&hyp)) {
+                        if i == 0 || j == 0 {
+                            continue;
+                        }
+                        let name = |s: Option<&Seg>| s.map_or("-".to_string(), |s| s.phone.ipa().to_string());
+                        writeln!(
+                            f,
+                            "{who}\t{group}\t{base}\t{k}\t{}\t{}\t{}\t{:.4}\t{:.4}\t{}\t{:.4}\t{:.4}\t{e:.4}",
+                            name(r.get(i.wrapping_sub(1))),
+                            name(r.get(i)),
+                            name(r.get(i + 1)),
+                            r[i].start,
+                            r[i].end,
+                            name(hyp.get(j)),
+                            hyp[j].start,
+                            hyp[j].end,
+                        )?;
+                    }
                 }
-                if debug {
-                    debug_closures(who, base, &b, &held, &hyp);
-                }
-                Ok(())
-            };
+            }
+            if debug {
+                debug_closures(who, base, &b, &held, &hyp);
+            }
+            Ok(())
+        };
         let started = Instant::now();
         let cpu0 = thread_cpu_s();
         let result = aligner.align(&samples, audio.sample_rate, &text);
         let took = started.elapsed().as_secs_f64();
         let cpu = thread_cpu_s() - cpu0;
+        if std::env::var("ALIGN_PER_CLIP").is_ok() {
+            eprintln!("CLIP\t{base}\t{seconds:.3}\t{cpu:.4}\t{}", result.is_ok());
+        }
         match result {
             Ok(a) => {
                 audio_s += seconds;

@@ -111,8 +111,8 @@ fn boundaries_are_within_tens_of_milliseconds_of_espeak_ng_events() {
         let errs = boundary_errors(&starts(&c.reference), &starts(&hyp(&al)));
         assert!(errs.len() >= 25, "{name}: only {} phones matched", errs.len());
         let (median, within) = median_and_within_50(errs.clone());
-        // male_slow goes through the 200 frames/s fallback (its 100 frames/s search returns
-        // no path), which is less accurate.
+        // male_slow goes through the wide-beam fallback (its first search loses every path)
+        // and has "big maps" in a pause, so it is the least accurate.
         assert!(
             median <= 0.04 && within >= 0.6,
             "{name}: median {median:.3} s, {within:.2} within 50 ms"
@@ -199,8 +199,8 @@ fn dialogue_punctuation_and_numbers_align() {
 fn the_aligned_bake_closes_the_lips_at_nearly_every_p_b_m() {
     // Checked at each p/b/m closure of the reference with espeak-ng's stops held over their
     // closures (lipsync_testkit::alignment::hold_stops_over_closures; README "From a WAV and
-    // its text"): 46 of 48 here when written, `male_slow` (decoded at the fallback frame rate,
-    // its "big maps" put in a pause) missing two.
+    // its text"): 46 of 48 here when written, `male_slow` (its "big maps" put in a pause by
+    // the search) missing two; at least 45 asserted (93 %), so one more miss fails.
     let mut a = aligner();
     let rig = Rig::preset("paper").unwrap();
     let mut options = BakeOptions::default();
@@ -218,7 +218,7 @@ fn the_aligned_bake_closes_the_lips_at_nearly_every_p_b_m() {
     }
     assert!(checked >= 48, "{checked}");
     assert!(
-        closed * 100 >= checked * 90,
+        closed * 100 >= checked * 93,
         "{closed} of {checked} p/b/m closures (exact espeak-ng times) closed on the aligned bake"
     );
 }

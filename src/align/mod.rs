@@ -215,9 +215,31 @@ pub struct Aligner {
     pronouncer: Pronouncer,
     config: AlignerConfig,
     decoder: Option<(u32, Decoder)>,
-    /// The decoder at [`fallback_frame_rate`], for clips with no path at the first (made when
-    /// first needed).
+    /// The decoder with the [`Beams::WIDE`] beams, for clips whose search at
+    /// [`Beams::NARROW`] loses every path (made when first needed).
     fallback: Option<(u32, Decoder)>,
+}
+
+/// The search's pruning beams (PocketSphinx's `-beam`/`-pbeam`, `-wbeam`).
+#[derive(Clone, Copy)]
+struct Beams {
+    hmm: &'static str,
+    word: &'static str,
+}
+
+impl Beams {
+    /// The first search's: most clips find a path with them.
+    const NARROW: Beams = Beams {
+        hmm: "1e-80",
+        word: "1e-60",
+    };
+    /// The second search's, for a clip whose first search lost every path: wide enough that
+    /// all 69 espeak-ng evaluation clips find one at 100 frames/s (at 1e-80 7 do not, at 1e-120
+    /// 3), at about 1.3 times the cost of a narrow search.
+    const WIDE: Beams = Beams {
+        hmm: "1e-200",
+        word: "1e-200",
+    };
 }
 
 impl fmt::Debug for Aligner {
@@ -279,9 +301,19 @@ impl Aligner {
     }
 
     fn decoder(&mut self, rate: u32) -> Result<&mut Decoder, AlignError> {
-        if self.decoder.as_ref().is_none_or(|(r, _)| *r != rate) {
-            self.decoder = None;
-            let hmm = self.config.model_dir.join("en-us").to_string_lossy().into_owned();
+        Aligner::decoder_in(&mut self.decoder, &self.config, rate, Beams::NARROW)
+    }
+
+    /// The decoder in `slot` for `rate` and `beams`, made (again) when the rate differs.
+    fn decoder_in<'a>(
+        slot: &'a mut Option<(u32, Decoder)>,
+        config: &AlignerConfig,
+        rate: u32,
+        beams: Beams,
+    ) -> Result<&'a mut Decoder, AlignError> {
+        if slot.as_ref().is_none_or(|(r, _)| *r != rate) {
+            *slot = None;
+            let hmm = config.model_dir.join("en-us").to_string_lossy().into_owned();
             let nfft = (0.025625 * f64::from(rate)).ceil() as u32;
             let args: Vec<(&str, String)> = vec![
                 ("-hmm", hmm),
@@ -290,7 +322,7 @@ impl Aligner {
                 ("-dict", "/dev/null".into()),
                 ("-samprate", rate.to_string()),
                 ("-nfft", nfft.next_power_of_two().to_string()),
-                ("-frate", self.config.frame_rate.to_string()),
+                ("-frate", config.frame_rate.to_string()),
                 // Each clip is normalised by its own cepstral mean: the default live mean
                 // carries over from the clip before and shifts the next alignment.
                 ("-cmn", "batch".into()),
@@ -301,9 +333,9 @@ impl Aligner {
                 ("-fsgusefiller", "no".into()),
                 ("-fsgusealtpron", "no".into()),
                 ("-bestpath", "no".into()),
-                ("-beam", "1e-80".into()),
-                ("-pbeam", "1e-80".into()),
-                ("-wbeam", "1e-60".into()),
+                ("-beam", beams.hmm.into()),
+                ("-pbeam", beams.hmm.into()),
+                ("-wbeam", beams.word.into()),
                 ("-backtrace", "no".into()),
             ];
             let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
@@ -312,9 +344,9 @@ impl Aligner {
                 d.add_word(&phone_word(p), p).map_err(AlignError::Decoder)?;
             }
             d.add_word(SIL_WORD, "SIL").map_err(AlignError::Decoder)?;
-            self.decoder = Some((rate, d));
+            *slot = Some((rate, d));
         }
-        match &mut self.decoder {
+        match slot {
             Some((_, d)) => Ok(d),
             None => Err(AlignError::Config("decoder")),
         }
@@ -356,10 +388,8 @@ impl Aligner {
         }
         let frate = f64::from(self.config.frame_rate);
         let n_phones: usize = words.iter().map(|w| w.alternatives[0].len()).sum();
-        // Every phone model has 3 emitting states, so needs 3 frames (at the fallback's frame
-        // rate at most).
-        let finest = f64::from(fallback_frame_rate(self.config.frame_rate).unwrap_or(self.config.frame_rate));
-        if seconds * finest < 3.0 * n_phones as f64 {
+        // Every phone model has 3 emitting states, so needs 3 frames.
+        if seconds * frate < 3.0 * n_phones as f64 {
             return Err(AlignError::NoPath {
                 phones: n_phones,
                 seconds,
@@ -370,33 +400,23 @@ impl Aligner {
             .iter()
             .map(|&x| (if x.is_finite() { x } else { 0.0 }.clamp(-1.0, 1.0) * 32767.0) as i16)
             .collect();
-        let first = self.decode(rate, &grammar, &pcm, frate, words, seconds);
-        let mut aligned = match first {
-            // The 5prealpha search returns nothing when it ends outside the grammar's final
-            // state: mostly fast speech, whose shortest phones (espeak-ng's 17–25 ms at 230
-            // words/min) are shorter than a phone model's 3 frames at 100 frames/s (8 of the 69
-            // espeak-ng evaluation clips; `male_slow` too). Such a clip is decoded again at 6/5
-            // of the frame rate (25 ms per phone): every one then finds a path, and more
-            // accurately and at 0.6 of the cost of the doubled rate used before (README).
-            Err(AlignError::NoPath { .. }) if fallback_frame_rate(self.config.frame_rate).is_some() => {
-                let mut fine = self.config.clone();
-                fine.frame_rate = fallback_frame_rate(self.config.frame_rate).unwrap_or(fine.frame_rate);
-                let mut retry = Aligner {
-                    pronouncer: Pronouncer::rules_only(),
-                    config: fine,
-                    decoder: self.fallback.take(),
-                    fallback: None,
-                };
-                let fine_rate = f64::from(retry.config.frame_rate);
-                let r = retry.decode(rate, &grammar, &pcm, fine_rate, words, seconds);
-                self.fallback = retry.decoder.take();
-                r
+        let d = self.decoder(rate)?;
+        let mut aligned = match decode(d, &grammar, &pcm, frate, words, seconds) {
+            // The 5prealpha search returns nothing when every path that reaches the grammar's
+            // final state was pruned: 7 of the 69 espeak-ng evaluation clips at these beams,
+            // mostly the fast ones (and `male_slow`). It is the pruning, not the frame rate:
+            // with the wide beams every one of them finds a path at the same 100 frames/s
+            // (README, "From a WAV and its text").
+            Err(AlignError::NoPath { .. }) => {
+                let d = Aligner::decoder_in(&mut self.fallback, &self.config, rate, Beams::WIDE)?;
+                decode(d, &grammar, &pcm, frate, words, seconds)
             }
             other => other,
         }?;
         if self.config.refine_closures {
-            refine::close_over_pauses(&mut aligned.phones, refine::MAX_CLOSURE_PAUSE_S);
             let (level, quiet) = refine::quiet_levels(samples, rate);
+            refine::release_into_pause(&mut aligned.phones, &level, quiet, seconds);
+            refine::close_over_pauses(&mut aligned.phones, refine::MAX_CLOSURE_PAUSE_S);
             refine::hold_to_release(&mut aligned.phones, &level, quiet, refine::MAX_HOLD_S);
             refine::widen_closures(&mut aligned.phones, refine::MIN_CLOSURE_S, refine::LEAD, seconds);
             for (wi, w) in aligned.words.iter_mut().enumerate() {
@@ -409,31 +429,24 @@ impl Aligner {
         }
         Ok(aligned)
     }
-
-    fn decode(
-        &mut self,
-        rate: u32,
-        grammar: &str,
-        pcm: &[i16],
-        frate: f64,
-        words: &[WordPronunciation],
-        seconds: f64,
-    ) -> Result<Alignment, AlignError> {
-        let d = self.decoder(rate)?;
-        d.set_jsgf_search("align", grammar).map_err(AlignError::Decoder)?;
-        d.start_utt().map_err(AlignError::Decoder)?;
-        d.process_full(pcm).map_err(AlignError::Decoder)?;
-        d.end_utt().map_err(AlignError::Decoder)?;
-        let mut segs = Vec::new();
-        d.segments(&mut segs);
-        assemble(words, &segs, frate, seconds)
-    }
 }
 
-/// The frame rate a clip with no path at `frame_rate` is decoded again at (6/5 of it), or
-/// `None` when that exceeds 400 frames/s.
-fn fallback_frame_rate(frame_rate: u32) -> Option<u32> {
-    Some(frame_rate * 6 / 5).filter(|&r| r <= 400 && r > frame_rate)
+/// One search of `grammar` over `pcm` with `d`, read back into words.
+fn decode(
+    d: &mut Decoder,
+    grammar: &str,
+    pcm: &[i16],
+    frate: f64,
+    words: &[WordPronunciation],
+    seconds: f64,
+) -> Result<Alignment, AlignError> {
+    d.set_jsgf_search("align", grammar).map_err(AlignError::Decoder)?;
+    d.start_utt().map_err(AlignError::Decoder)?;
+    d.process_full(pcm).map_err(AlignError::Decoder)?;
+    d.end_utt().map_err(AlignError::Decoder)?;
+    let mut segs = Vec::new();
+    d.segments(&mut segs);
+    assemble(words, &segs, frate, seconds)
 }
 
 /// The JSGF grammar of exactly `words` in order, optional silence between and around them.

@@ -125,6 +125,97 @@ pub(crate) fn close_over_pauses(phones: &mut [AlignedPhone], max_pause_s: f64) {
     }
 }
 
+/// The furthest past a stop's aligned end that [`release_into_pause`] looks for its release,
+/// seconds.
+pub(crate) const MAX_RELEASE_S: f64 = 0.15;
+
+/// The quiet that must follow a release for [`release_into_pause`] to take it, ms (or the
+/// pause's end).
+const AFTER_RELEASE_MS: usize = 30;
+
+/// The shortest quiet stretch before a release taken for the stop's closure, ms.
+const MIN_RELEASE_CLOSURE_MS: usize = 5;
+
+/// How far above the pause's own floor (its 20th percentile) a millisecond must be to count
+/// as sound in [`release_into_pause`], dB (a noisy recording's pause is not silent).
+const ABOVE_FLOOR_DB: f32 = 6.0;
+
+/// How far above that quiet level a release must peak, dB.
+const RELEASE_PEAK_DB: f32 = 5.0;
+
+fn is_stop(symbol: &str) -> bool {
+    matches!(symbol, "P" | "B" | "T" | "D" | "K" | "G" | "CH" | "JH")
+}
+
+/// Ends each stop that the search followed by a pause at its release, when the release lies
+/// inside that pause.
+///
+/// The acoustic model's silence takes a phrase-final stop's closure and its weak burst: in
+/// "Halt!" (espeak-ng) the search gives `T` 30 ms over the vowel's fading end and a pause from
+/// there, while the audio holds 45 ms of closure, then 55 ms of burst and aspiration at −22 to
+/// −27 dB, then silence. A stop is its closure and its release, so here the stop ends where
+/// the release does: within [`MAX_RELEASE_S`] after its aligned end (and before the pause's),
+/// the last run of sound that follows at least [`MIN_RELEASE_CLOSURE_MS`] of quiet, peaks
+/// [`RELEASE_PEAK_DB`] above the quiet level and is followed by [`AFTER_RELEASE_MS`] of quiet
+/// (or the pause's end) is the release. Quiet is `quiet` or [`ABOVE_FLOOR_DB`] over the pause's
+/// floor, whichever is higher, so a noisy pause gives no release. Only the end moves.
+pub(crate) fn release_into_pause(phones: &mut [AlignedPhone], level: &[f32], quiet: f32, duration_s: f64) {
+    let ms_of = |t: f64| ((t * 1000.0).round().max(0.0) as usize).min(level.len());
+    for i in 0..phones.len() {
+        if !is_stop(phones[i].symbol.as_str()) {
+            continue;
+        }
+        let pause_end = phones.get(i + 1).map_or(duration_s, |p| p.start_s);
+        let pause_end_ms = ms_of(pause_end);
+        let Some(mut in_pause) = level
+            .get(ms_of(phones[i].end_s)..pause_end_ms)
+            .map(<[f32]>::to_vec)
+        else {
+            continue;
+        };
+        if in_pause.is_empty() {
+            continue;
+        }
+        in_pause.sort_by(f32::total_cmp);
+        let quiet = quiet.max(in_pause[in_pause.len() / 5] * 10f32.powf(ABOVE_FLOOR_DB / 10.0));
+        let peak = quiet * 10f32.powf(RELEASE_PEAK_DB / 10.0);
+        let is_quiet = |ms: usize| level.get(ms).is_none_or(|&l| l < quiet);
+        let to = ms_of((phones[i].end_s + MAX_RELEASE_S).min(pause_end));
+        let mut release_end = None;
+        let mut ms = ms_of(phones[i].start_s);
+        while ms < to {
+            if !is_quiet(ms) {
+                ms += 1;
+                continue;
+            }
+            let closure = ms;
+            while ms < to && is_quiet(ms) {
+                ms += 1;
+            }
+            let onset = ms;
+            while ms < pause_end_ms.min(to + 50) && !is_quiet(ms) {
+                ms += 1;
+            }
+            if onset >= to || ms > to || onset - closure < MIN_RELEASE_CLOSURE_MS {
+                continue;
+            }
+            if !level[onset..ms].iter().any(|&l| l >= peak) {
+                continue;
+            }
+            let mut after = ms;
+            while after < pause_end_ms && after - ms < AFTER_RELEASE_MS && is_quiet(after) {
+                after += 1;
+            }
+            if after == pause_end_ms || after - ms >= AFTER_RELEASE_MS {
+                release_end = Some(ms as f64 / 1000.0);
+            }
+        }
+        if let Some(t) = release_end.filter(|&t| t > phones[i].end_s + 1e-9) {
+            phones[i].end_s = t;
+        }
+    }
+}
+
 fn touching(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-9
 }
@@ -236,6 +327,52 @@ mod tests {
         ];
         close_over_pauses(&mut short, 0.0);
         assert_eq!(spans(&short), vec![(0.0, 0.3), (0.3, 0.35), (0.42, 0.5)]);
+    }
+
+    #[test]
+    fn a_stop_before_a_pause_ends_with_its_release_inside_the_pause() {
+        // 1 ms levels: a vowel to 120 ms, its closure 120–160 ms, the release 160–200 ms at
+        // -20 dB, silence after; the search gave T 100–130 ms and a pause to 400 ms.
+        let level = |pause_floor: f32, burst: f32| -> Vec<f32> {
+            (0..500)
+                .map(|ms| match ms {
+                    0..120 => 1.0,
+                    160..200 => burst,
+                    400.. => 1.0,
+                    _ => pause_floor,
+                })
+                .collect()
+        };
+        let aligned = || {
+            vec![
+                phone("AA1", 0.0, 0.1),
+                phone("T", 0.1, 0.13),
+                phone("AH1", 0.4, 0.5),
+            ]
+        };
+        let mut phones = aligned();
+        release_into_pause(&mut phones, &level(0.0, 0.01), 1e-3, 0.5);
+        assert_eq!(spans(&phones), vec![(0.0, 0.1), (0.1, 0.2), (0.4, 0.5)]);
+        // The mutation checks: a release too weak to stand out, a pause as loud as the release
+        // (a noisy recording), a nasal, and a stop with no pause after it are left as they are.
+        for (floor, burst) in [(0.0, 1.2e-3), (0.004, 0.01)] {
+            let mut phones = aligned();
+            release_into_pause(&mut phones, &level(floor, burst), 1e-3, 0.5);
+            assert_eq!(phones, aligned(), "floor {floor}, burst {burst}");
+        }
+        let mut nasal = aligned();
+        nasal[1].symbol = "N".into();
+        let before = nasal.clone();
+        release_into_pause(&mut nasal, &level(0.0, 0.01), 1e-3, 0.5);
+        assert_eq!(nasal, before);
+        let mut touching = vec![
+            phone("AA1", 0.0, 0.1),
+            phone("T", 0.1, 0.13),
+            phone("AH1", 0.13, 0.5),
+        ];
+        let before = touching.clone();
+        release_into_pause(&mut touching, &level(0.0, 0.01), 1e-3, 0.5);
+        assert_eq!(touching, before);
     }
 
     #[test]

@@ -204,6 +204,15 @@ pub fn hold_stops_over_closures(reference: &[Seg], samples: &[f32], rate: u32) -
 /// same phone, 0.4 within a manner, 1 otherwise and 2.5 between silence and speech; insertion
 /// and deletion cost 1. The first pair is left out (both start at the clip's edge).
 pub fn boundary_errors(reference: &[(Phone, f64)], hypothesis: &[(Phone, f64)]) -> Vec<f64> {
+    boundary_pairs(reference, hypothesis)
+        .into_iter()
+        .map(|(_, _, e)| e)
+        .collect()
+}
+
+/// The pairs [`boundary_errors`] scores: `(reference index, hypothesis index, error in
+/// seconds)`, last pair first.
+pub fn boundary_pairs(reference: &[(Phone, f64)], hypothesis: &[(Phone, f64)]) -> Vec<(usize, usize, f64)> {
     let cost = |a: &Phone, b: &Phone| {
         if a.is_silence() != b.is_silence() {
             2.5
@@ -235,7 +244,7 @@ pub fn boundary_errors(reference: &[(Phone, f64)], hypothesis: &[(Phone, f64)]) 
     while i > 0 && j > 0 {
         if (d[i][j] - (d[i - 1][j - 1] + cost(&r[i - 1].0, &h[j - 1].0))).abs() < 1e-9 {
             if i > 1 && j > 1 {
-                errs.push((r[i - 1].1 - h[j - 1].1).abs());
+                errs.push((i - 1, j - 1, (r[i - 1].1 - h[j - 1].1).abs()));
             }
             i -= 1;
             j -= 1;

@@ -21,8 +21,10 @@
 //! runs a finite-state grammar search over exactly that phone sequence: a dictionary word per
 //! phone (`ph_aa` … `ph_zh`), each text word a JSGF alternative of its pronunciations, an
 //! optional silence (`ph_sil`) between words and at both ends, and no filler insertion. The
-//! search's best path is the alignment; its segments give each phone's frames. The bilabials
-//! are then refined ([`AlignerConfig::refine_closures`]): a short pause next to a p, b or m
+//! search's best path is the alignment; its segments give each phone's frames (a clip whose
+//! search loses every path to pruning is searched again with wider beams). The stops and
+//! bilabials are then refined ([`AlignerConfig::refine_closures`]): a stop followed by a pause
+//! ends with its release when that lies inside the pause, a short pause next to a p, b or m
 //! becomes its closure, a stop still silent at its aligned end is held to the release burst,
 //! and one shorter than 60 ms is held on up to 60 ms, so the bake's closure covers the
 //! recording's.

@@ -8,6 +8,7 @@ use lipsync::coarticulation::{Articulation, FastSpeech, Influence};
 use lipsync::formats::PhonemeTrack;
 use lipsync::rig::Rig;
 use lipsync::viseme::{visemes_for, Viseme};
+use lipsync_testkit::alignment::{labiodental_dominates_at, lips_closed_at, sources_at, vowel_peak_s, Seg};
 use lipsync_testkit::clips::speech_clip;
 
 fn options(voice: VoiceProfile) -> BakeOptions {
@@ -29,11 +30,6 @@ fn bake_clip(name: &str, options: &BakeOptions) -> Baked {
     .expect("bake")
 }
 
-/// Source weights (visemes, jaw, lip) at time `t`.
-fn at(b: &Baked, t: f64) -> [f32; 20] {
-    b.sources[((t * b.fps).round() as usize).min(b.sources.len() - 1)]
-}
-
 const CLIPS: [(&str, VoiceProfile); 6] = [
     ("male_slow", VoiceProfile::MALE),
     ("male_normal", VoiceProfile::MALE),
@@ -43,54 +39,42 @@ const CLIPS: [(&str, VoiceProfile); 6] = [
     ("female_fast", VoiceProfile::FEMALE),
 ];
 
-const VOWEL_VISEMES: [Viseme; 7] = [
-    Viseme::Aaa,
-    Viseme::Ahh,
-    Viseme::Ehh,
-    Viseme::Iee,
-    Viseme::Ohh,
-    Viseme::Uuu,
-    Viseme::Schwa,
-];
+/// The bake's phones (pauses left out) as the segments the test kit's checks read: one
+/// definition of "closed", "FFF dominates" and "peaks inside" for this test and the aligner's.
+fn phone_segments(b: &Baked) -> Vec<Seg> {
+    b.units
+        .iter()
+        .filter_map(|u| match u.what {
+            Articulation::Phone(p) => Some(Seg::new(p, u.start_s, u.end_s)),
+            _ => None,
+        })
+        .collect()
+}
 
 #[test]
 fn bilabials_close_and_labiodentals_dominate_at_their_midpoints() {
     for (name, voice) in CLIPS {
         let b = bake_clip(name, &options(voice));
         let (mut bilabials, mut labiodentals) = (0, 0);
-        for u in &b.units {
-            let Articulation::Phone(p) = u.what else { continue };
-            let mid = 0.5 * (u.start_s + u.end_s);
-            let w = at(&b, mid);
-            if p.is_bilabial() {
+        for s in phone_segments(&b) {
+            let mid = 0.5 * (s.start + s.end);
+            if s.phone.is_bilabial() {
                 bilabials += 1;
                 assert!(
-                    w[Viseme::Mmm.index()] >= 0.9,
-                    "{name}: {} at {mid:.3}: MMM {w:?}",
-                    p.ipa()
+                    lips_closed_at(&b, mid),
+                    "{name}: {} at {mid:.3} not closed (MMM ≥ 0.9, vowels ≤ 0.1): {:?}",
+                    s.phone.ipa(),
+                    sources_at(&b, mid)
                 );
-                for v in VOWEL_VISEMES {
-                    assert!(
-                        w[v.index()] <= 0.1,
-                        "{name}: {} at {mid:.3}: {v} = {}",
-                        p.ipa(),
-                        w[v.index()]
-                    );
-                }
             }
-            if p.is_labiodental() {
+            if s.phone.is_labiodental() {
                 labiodentals += 1;
-                let fff = w[Viseme::Fff.index()];
-                for v in Viseme::ALL
-                    .iter()
-                    .filter(|&&v| v != Viseme::Fff && v != Viseme::Rest)
-                {
-                    assert!(
-                        fff > w[v.index()],
-                        "{name}: {} at {mid:.3}: FFF {fff} vs {v}",
-                        p.ipa()
-                    );
-                }
+                assert!(
+                    labiodental_dominates_at(&b, mid),
+                    "{name}: {} at {mid:.3}: FFF not above every other viseme: {:?}",
+                    s.phone.ipa(),
+                    sources_at(&b, mid)
+                );
             }
         }
         assert!(
@@ -104,43 +88,19 @@ fn bilabials_close_and_labiodentals_dominate_at_their_midpoints() {
 fn every_vowel_of_60_ms_or_more_peaks_inside_itself() {
     for (name, voice) in CLIPS {
         let b = bake_clip(name, &options(voice));
+        let segments = phone_segments(&b);
         let mut checked = 0;
-        for u in &b.units {
-            let Articulation::Phone(p) = u.what else { continue };
-            if !p.is_vowel() || u.end_s - u.start_s < 0.06 {
+        for (k, s) in segments.iter().enumerate() {
+            if !s.phone.is_vowel() || s.end - s.start < 0.06 {
                 continue;
             }
-            let v = visemes_for(&p).first();
-            // The peak of this vowel's viseme over its curve's span, up to the neighbouring
-            // phonemes with the same viseme (whose curves share the channel).
-            let mut lo = u.start_s - 0.15;
-            let mut hi = u.end_s + 0.15;
-            for o in &b.units {
-                let Articulation::Phone(q) = o.what else { continue };
-                if visemes_for(&q).visemes().any(|w| w == v) && o.start_s != u.start_s {
-                    if o.end_s <= u.start_s {
-                        lo = lo.max(o.end_s);
-                    } else if o.start_s >= u.end_s {
-                        hi = hi.min(o.start_s);
-                    }
-                }
-            }
-            let (mut best_t, mut best) = (lo, -1.0f32);
-            let mut t = lo.max(0.0);
-            while t <= hi {
-                let w = at(&b, t)[v.index()];
-                if w > best {
-                    best = w;
-                    best_t = t;
-                }
-                t += 0.001;
-            }
+            let peak = vowel_peak_s(&b, &segments, k);
             assert!(
-                best_t >= u.start_s - 1e-3 && best_t <= u.end_s + 1e-3,
-                "{name}: {} [{:.3}, {:.3}] peaks at {best_t:.3}",
-                p.ipa(),
-                u.start_s,
-                u.end_s
+                peak >= s.start - 1e-3 && peak <= s.end + 1e-3,
+                "{name}: {} [{:.3}, {:.3}] peaks at {peak:.3}",
+                s.phone.ipa(),
+                s.start,
+                s.end
             );
             checked += 1;
         }

@@ -285,16 +285,6 @@ impl Checks {
     }
 }
 
-const VOWEL_VISEMES: [Viseme; 7] = [
-    Viseme::Aaa,
-    Viseme::Ahh,
-    Viseme::Ehh,
-    Viseme::Iee,
-    Viseme::Ohh,
-    Viseme::Uuu,
-    Viseme::Schwa,
-];
-
 /// The bake's source weights at `t` seconds (the nearest frame, clamped to the clip).
 pub fn sources_at(b: &Baked, t: f64) -> [f32; 20] {
     b.sources[((t * b.fps).round().max(0.0) as usize).min(b.sources.len() - 1)]
@@ -303,7 +293,51 @@ pub fn sources_at(b: &Baked, t: f64) -> [f32; 20] {
 /// Whether the lips are closed at `t`: MMM ≥ 0.9 and every vowel viseme ≤ 0.1.
 pub fn lips_closed_at(b: &Baked, t: f64) -> bool {
     let w = sources_at(b, t);
-    w[Viseme::Mmm.index()] >= 0.9 && VOWEL_VISEMES.iter().all(|v| w[v.index()] <= 0.1)
+    w[Viseme::Mmm.index()] >= 0.9
+        && Viseme::ALL
+            .iter()
+            .filter(|v| v.is_vowel())
+            .all(|v| w[v.index()] <= 0.1)
+}
+
+/// Whether FFF is above every other viseme but rest at `t` (a labiodental's contact).
+pub fn labiodental_dominates_at(b: &Baked, t: f64) -> bool {
+    let w = sources_at(b, t);
+    let fff = w[Viseme::Fff.index()];
+    Viseme::ALL
+        .iter()
+        .filter(|&&v| v != Viseme::Fff && v != Viseme::Rest)
+        .all(|v| fff > w[v.index()])
+}
+
+/// When the vowel `reference[k]`'s viseme peaks (1 ms steps), searched up to 150 ms either side
+/// but never past a neighbouring reference phone with the same viseme (whose curve shares the
+/// channel).
+pub fn vowel_peak_s(b: &Baked, reference: &[Seg], k: usize) -> f64 {
+    let s = &reference[k];
+    let v = visemes_for(&s.phone).first();
+    let mut lo = s.start - 0.15;
+    let mut hi = s.end + 0.15;
+    for (o, q) in reference.iter().enumerate() {
+        if o != k && !q.phone.is_silence() && visemes_for(&q.phone).visemes().any(|x| x == v) {
+            if q.end <= s.start {
+                lo = lo.max(q.end);
+            } else if q.start >= s.end {
+                hi = hi.min(q.start);
+            }
+        }
+    }
+    let (mut best_t, mut best) = (lo, -1.0f32);
+    let mut t = lo.max(0.0);
+    while t <= hi {
+        let x = sources_at(b, t)[v.index()];
+        if x > best {
+            best = x;
+            best_t = t;
+        }
+        t += 0.001;
+    }
+    best_t
 }
 
 /// The checks on bake `b` at the phones of `reference`.
@@ -311,7 +345,6 @@ pub fn checks(b: &Baked, reference: &[Seg]) -> Checks {
     let mut c = Checks::default();
     for (k, s) in reference.iter().enumerate() {
         let mid = 0.5 * (s.start + s.end);
-        let w = sources_at(b, mid);
         if s.phone.is_bilabial() {
             let (a, z) = s.closure.unwrap_or((s.start, s.end));
             c.closure.1 += 1;
@@ -319,38 +352,12 @@ pub fn checks(b: &Baked, reference: &[Seg]) -> Checks {
         }
         if s.phone.is_labiodental() {
             c.labiodental.1 += 1;
-            let fff = w[Viseme::Fff.index()];
-            let ok = Viseme::ALL
-                .iter()
-                .filter(|&&v| v != Viseme::Fff && v != Viseme::Rest)
-                .all(|v| fff > w[v.index()]);
-            c.labiodental.0 += usize::from(ok);
+            c.labiodental.0 += usize::from(labiodental_dominates_at(b, mid));
         }
         if s.phone.is_vowel() && s.end - s.start >= 0.06 {
-            let v = visemes_for(&s.phone).first();
-            let mut lo = s.start - 0.15;
-            let mut hi = s.end + 0.15;
-            for (o, q) in reference.iter().enumerate() {
-                if o != k && !q.phone.is_silence() && visemes_for(&q.phone).visemes().any(|x| x == v) {
-                    if q.end <= s.start {
-                        lo = lo.max(q.end);
-                    } else if q.start >= s.end {
-                        hi = hi.min(q.start);
-                    }
-                }
-            }
-            let (mut best_t, mut best) = (lo, -1.0f32);
-            let mut t = lo.max(0.0);
-            while t <= hi {
-                let x = sources_at(b, t)[v.index()];
-                if x > best {
-                    best = x;
-                    best_t = t;
-                }
-                t += 0.001;
-            }
+            let peak = vowel_peak_s(b, reference, k);
             c.apex.1 += 1;
-            c.apex.0 += usize::from(best_t >= s.start - 1e-3 && best_t <= s.end + 1e-3);
+            c.apex.0 += usize::from(peak >= s.start - 1e-3 && peak <= s.end + 1e-3);
         }
     }
     c

@@ -15,7 +15,8 @@
 //! `ALIGN_DEBUG_CLOSURE=1` prints each missed p/b/m closure; `ALIGN_PAIRS=FILE` appends every
 //! scored boundary (aligner, group, clip, definition, reference phones before/at/after, their
 //! span, the paired phone and its span, the error) to FILE; `ALIGN_PER_CLIP=1` prints each
-//! clip's seconds and aligner thread CPU seconds.
+//! clip's seconds and aligner thread CPU seconds; `ALIGN_CLOSURE_WINDOW_MS=1` reads each
+//! closure millisecond on its own (`hold_stops_over_closures_read_over`; default 5).
 //!
 //! The manifest has one clip per line: `group<TAB>base<TAB>reference`, where `base.wav` is the
 //! audio, `base.txt` its text (else the words of `base.words.tsv`), `base.tsv` the reference
@@ -40,7 +41,7 @@ use lipsync::formats::{parse_phoneme_file, read_wav, Label, ParseOptions, Phonem
 use lipsync::rig::Rig;
 use lipsync::viseme::Viseme;
 use lipsync_testkit::alignment::{
-    boundary_errors, checks, hold_stops_over_closures, segments, sources_at, starts, Checks, Seg,
+    boundary_errors, checks, hold_stops_over_closures_read_over, segments, sources_at, starts, Checks, Seg,
 };
 
 /// The two readings of a reference: as its file gives it, and (espeak-ng's only) with each
@@ -232,6 +233,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut unknown_words = 0usize;
     let mut words_total = 0usize;
     let debug = std::env::var("ALIGN_DEBUG_CLOSURE").is_ok();
+    // 1 reads each closure millisecond on its own (the closure definition before its 5 ms window).
+    let closure_window_ms: usize = match std::env::var("ALIGN_CLOSURE_WINDOW_MS") {
+        Ok(v) => v
+            .parse()
+            .map_err(|_| format!("ALIGN_CLOSURE_WINDOW_MS={v:?}: not a count of ms"))?,
+        Err(_) => lipsync_testkit::alignment::PERIOD_MS,
+    };
     for line in lines
         .lines()
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
@@ -248,7 +256,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // Only espeak-ng's events put a stop at its release; the other references (aligners,
         // HTS labels) already span closures.
         let held = if reference == "espeak" {
-            hold_stops_over_closures(&refs, &samples, audio.sample_rate)
+            hold_stops_over_closures_read_over(&refs, &samples, audio.sample_rate, closure_window_ms)
         } else {
             refs.clone()
         };

@@ -134,6 +134,11 @@ pub fn median_and_share_within(errors: &[f64], within: f64) -> (f64, f64) {
 /// the bursts and aspiration after them are 15–25 dB down, voicing louder still.
 pub const CLOSURE_QUIET_DB: f64 = 30.0;
 
+/// The window, ms, over which a closure's level is read when single milliseconds of it are
+/// over [`CLOSURE_QUIET_DB`]: one pitch period of a voice at 200 Hz (espeak-ng's female voices
+/// are at 200–250 Hz; the male ones' closures are digital silence).
+pub const PERIOD_MS: usize = 5;
+
 /// The shortest quiet stretch taken for a closure, seconds.
 const MIN_CLOSURE_S: f64 = 0.005;
 
@@ -154,13 +159,24 @@ const CLOSURE_AFTER_PAUSE_S: f64 = 0.02;
 /// silent closure ends the row before it: the lips of a p or b are already open over the
 /// row. Phonetic labels (TIMIT's closure plus release, HTS, forced aligners) put a stop over
 /// its closure. Here each stop directly after a sounding phone takes back the quiet stretch
-/// (every millisecond [`CLOSURE_QUIET_DB`] below the clip's loudest 10 ms) that ends at its
-/// event, when it is at least 5 ms; the phone before keeps at least 10 ms; that stretch is the
+/// (every millisecond [`CLOSURE_QUIET_DB`] below the clip's loudest 10 ms, on its own or
+/// over the [`PERIOD_MS`] ms ending at it) that ends at its event, when it is at least 5 ms; the phone before keeps at least 10 ms; that stretch is the
 /// stop's [`Seg::closure`]. A stop after a pause keeps its start (where its closure begins
 /// inside the silence is not in the audio) and gets the last 20 ms of the pause as its
 /// closure. A voiced stop whose closure is voiced inside its own row (espeak-ng's
 /// pre-voicing, after a vowel) is left as it is.
 pub fn hold_stops_over_closures(reference: &[Seg], samples: &[f32], rate: u32) -> Vec<Seg> {
+    hold_stops_over_closures_read_over(reference, samples, rate, PERIOD_MS)
+}
+
+/// [`hold_stops_over_closures`] with a closure's level read over `window_ms` ms instead of
+/// [`PERIOD_MS`] (1: every millisecond on its own, the definition before the window).
+pub fn hold_stops_over_closures_read_over(
+    reference: &[Seg],
+    samples: &[f32],
+    rate: u32,
+    window_ms: usize,
+) -> Vec<Seg> {
     let per_ms = (rate as usize / 1000).max(1);
     let level: Vec<f64> = samples
         .chunks_exact(per_ms)
@@ -186,7 +202,7 @@ pub fn hold_stops_over_closures(reference: &[Seg], samples: &[f32], rate: u32) -
         let floor = ((prev.start + KEEP_BEFORE_S) * 1000.0).ceil() as usize;
         let event = (stop.start * 1000.0).floor() as usize;
         let mut onset = event;
-        while onset > floor && level.get(onset - 1).is_some_and(|&l| l < quiet) {
+        while onset > floor && closure_quiet_at(&level, onset - 1, quiet, window_ms.max(1)) {
             onset -= 1;
         }
         if event - onset >= (MIN_CLOSURE_S * 1000.0) as usize {
@@ -197,6 +213,23 @@ pub fn hold_stops_over_closures(reference: &[Seg], samples: &[f32], rate: u32) -
         }
     }
     out
+}
+
+/// Whether millisecond `k` of `level` (mean power per ms) belongs to a closure: it is below
+/// `quiet`, or the mean over the `window_ms` ms ending at it ([`PERIOD_MS`]) is. A closure that is not
+/// digital silence (espeak-ng's `+f3`/`+f5` voices, `female_*`: a residue periodic at the
+/// voice's f0, −30 to −50 dB) is as loud as its pitch pulses make each millisecond, so single
+/// milliseconds of it rise above the line; their level over a period does not. The window
+/// looks back, away from the event: before a closure the louder phone it ends rules the mean,
+/// so the walk still stops where that phone's sound stops.
+fn closure_quiet_at(level: &[f64], k: usize, quiet: f64, window_ms: usize) -> bool {
+    let Some(&l) = level.get(k) else { return false };
+    if l < quiet {
+        return true;
+    }
+    let from = (k + 1).saturating_sub(window_ms);
+    let window = &level[from..=k];
+    window.len() == window_ms && window.iter().sum::<f64>() / (window_ms as f64) < quiet
 }
 
 /// Start-time errors, in seconds, of the phones that an edit-distance pairing of `reference`
@@ -407,5 +440,43 @@ mod tests {
         // A loud phone before keeps its row.
         let loud = vec![seg("ʌ", 0.0, 0.2), seg("p", 0.2, 0.26), seg("ʌ", 0.26, 0.5)];
         assert_eq!(hold_stops_over_closures(&loud, &samples, rate), loud);
+    }
+
+    #[test]
+    fn a_closure_with_pitch_pulses_over_the_line_is_taken_whole_and_a_vowel_tail_is_not() {
+        // 16 kHz: a loud vowel 0–0.2 s; 0.2–0.24 s a closure whose residue is one 1-ms pulse
+        // every 4 ms at −28 dB under the vowel and −45 dB between; a burst 0.24–0.26 s.
+        let rate = 16_000;
+        let amp = |db: f64| 0.5 * 10f64.powf(db / 20.0);
+        let mut samples = vec![0.0f32; 8000];
+        for (n, x) in samples.iter_mut().enumerate() {
+            let t = n as f64 / f64::from(rate);
+            let ms = n / 16;
+            let a = if t < 0.2 {
+                0.5
+            } else if t < 0.24 {
+                amp(if ms % 4 == 3 { -28.0 } else { -45.0 })
+            } else if t < 0.26 {
+                0.1
+            } else {
+                0.5
+            };
+            *x = (a * (t * 8000.0 * std::f64::consts::PI).sin()) as f32;
+        }
+        let reference = vec![seg("æ", 0.0, 0.24), seg("p", 0.24, 0.26), seg("ʌ", 0.26, 0.5)];
+        let held = hold_stops_over_closures(&reference, &samples, rate);
+        // Within a period of the closure's start (a pulse there has the vowel in its window).
+        assert!((0.2..=0.205).contains(&held[1].start), "{:?}", held[1]);
+        // Per millisecond alone the walk stops at the last pulse (0.239 s): no closure.
+        let level: Vec<f64> = samples
+            .chunks_exact(16)
+            .map(|c| c.iter().map(|&x| f64::from(x).powi(2)).sum::<f64>() / 16.0)
+            .collect();
+        let quiet = 0.125 * 10f64.powf(-CLOSURE_QUIET_DB / 10.0);
+        assert!(level[239] > quiet && closure_quiet_at(&level, 239, quiet, PERIOD_MS));
+        let per_ms = hold_stops_over_closures_read_over(&reference, &samples, rate, 1);
+        assert_eq!(per_ms, reference);
+        // The vowel's last millisecond is loud over any window.
+        assert!(!closure_quiet_at(&level, 199, quiet, PERIOD_MS));
     }
 }

@@ -69,11 +69,13 @@ pub(crate) struct PeriodDetector {
     energies: Vec<f64>,
     /// YIN's difference per lag, divided by its number of terms.
     diffs: Vec<f64>,
-    /// The same times τ: the numerator of YIN's cumulative-mean normalisation.
-    weighted: Vec<f32>,
-    /// Running sum of `diffs` (YIN's cumulative mean, times τ). The normalised difference
-    /// `weighted / running` is taken only at the lags the choice looks at ([`Self::cmndf`]).
+    /// Running sum of `diffs` (YIN's cumulative mean, times τ), lags `1..=running_upto`. It
+    /// and the normalised difference `diffs·τ / running` are taken only as far as the lags the
+    /// choice looks at ([`Self::cmndf`]).
     running: Vec<f32>,
+    /// The last lag in `running`, and `diffs` summed (in f64) up to it.
+    running_upto: usize,
+    running_sum: f64,
     /// The normalised autocorrelation per lag (see [`PeriodEstimate::strength`]).
     nacf: Vec<f32>,
     /// The lags of the normalised autocorrelation's interior peaks (working space of
@@ -190,8 +192,9 @@ impl PeriodDetector {
             taus: (0..=tau_max).map(|tau| tau as f64).collect(),
             energies: vec![0.0; tau_max + 2],
             diffs: vec![0.0; tau_max + 2],
-            weighted: vec![0.0; tau_max + 2],
             running: vec![0.0; tau_max + 2],
+            running_upto: 0,
+            running_sum: 0.0,
             nacf: vec![0.0; tau_max + 2],
             peaks: vec![0; tau_max + 2],
         }
@@ -315,31 +318,18 @@ impl PeriodDetector {
         self.autocorrelate(segment);
         let scale = self.scale;
 
-        // d(τ)/terms (YIN step 2 with the bias removed) and its running sum, in three passes so
-        // that the two serial chains (the energy of the overlapping parts, which loses two
-        // squares per lag, and the running sum) hold nothing else, and the per-lag arithmetic
-        // between them vectorises. Both chains stay in f64.
+        // d(τ)/terms (YIN step 2 with the bias removed) in two passes, so that the serial chain
+        // (the energy of the overlapping parts, which loses two squares per lag) holds nothing
+        // else and the per-lag arithmetic vectorises. The other serial chain, the running sum,
+        // runs only as far as the choice reads ([`Self::cmndf`]). Both chains stay in f64.
         let tau_max = self.tau_max;
-        let (
-            Some(r),
-            Some(inv),
-            Some(taus),
-            Some(energies),
-            Some(diffs),
-            Some(weighted),
-            Some(running),
-            Some(nacf),
-        ) = (
+        let (Some(r), Some(inv), Some(energies), Some(diffs), Some(nacf)) = (
             self.autocorr.get(1..=tau_max),
             self.inv_terms.get(1..=tau_max),
-            self.taus.get(1..=tau_max),
             self.energies.get_mut(1..=tau_max),
             self.diffs.get_mut(1..=tau_max),
-            self.weighted.get_mut(1..=tau_max),
-            self.running.get_mut(1..=tau_max),
             self.nacf.get_mut(1..=tau_max),
-        )
-        else {
+        ) else {
             return unvoiced;
         };
         let mut energy = 2.0 * total;
@@ -349,23 +339,18 @@ impl PeriodDetector {
             *en = energy;
         }
         // Indexed over slices cut to one length, so the bounds checks go and the pass
-        // vectorises (a zip of seven iterators does not).
+        // vectorises (a zip of six iterators does not).
         let n = r.len();
-        let (inv, taus, energies) = (&inv[..n], &taus[..n], &energies[..n]);
-        let (diffs, weighted, nacf) = (&mut diffs[..n], &mut weighted[..n], &mut nacf[..n]);
+        let (inv, energies) = (&inv[..n], &energies[..n]);
+        let (diffs, nacf) = (&mut diffs[..n], &mut nacf[..n]);
         for i in 0..n {
             let c = 2.0 * f64::from(r[i]) * scale;
-            let d = ((energies[i] - c) * inv[i]).max(0.0);
-            diffs[i] = d;
-            weighted[i] = (d * taus[i]) as f32;
+            diffs[i] = ((energies[i] - c) * inv[i]).max(0.0);
             let (corr, en) = (c as f32, energies[i] as f32);
             nacf[i] = if en > 0.0 { corr / en } else { 0.0 };
         }
-        let mut sum = 0.0f64;
-        for (run, &d) in running.iter_mut().zip(diffs.iter()) {
-            sum += d;
-            *run = sum as f32;
-        }
+        self.running_upto = 0;
+        self.running_sum = 0.0;
 
         let Some(chosen) = self.choose_lag(prev_f0_hz) else {
             return unvoiced;
@@ -410,10 +395,29 @@ impl PeriodDetector {
     }
 
     /// YIN's cumulative-mean-normalised difference at lag `tau` (step 3): `d(τ)·τ / Σ_{k≤τ} d(k)`,
-    /// 1 where the sum is 0 or `tau` is out of range.
-    fn cmndf(&self, tau: usize) -> f32 {
-        match (self.weighted.get(tau), self.running.get(tau)) {
-            (Some(&w), Some(&run)) if tau > 0 && run > 0.0 => w / run,
+    /// 1 where the sum is 0 or `tau` is out of range. Extends the running sum as far as `tau`
+    /// (and a few lags on: the walk to the local minimum asks for one lag at a time).
+    fn cmndf(&mut self, tau: usize) -> f32 {
+        if tau == 0 || tau > self.tau_max {
+            return 1.0;
+        }
+        if tau > self.running_upto {
+            let upto = (tau + 7).min(self.tau_max);
+            let from = self.running_upto + 1;
+            if let (Some(diffs), Some(running)) =
+                (self.diffs.get(from..=upto), self.running.get_mut(from..=upto))
+            {
+                let mut sum = self.running_sum;
+                for (run, &d) in running.iter_mut().zip(diffs) {
+                    sum += d;
+                    *run = sum as f32;
+                }
+                self.running_sum = sum;
+                self.running_upto = upto;
+            }
+        }
+        match (self.diffs.get(tau), self.taus.get(tau), self.running.get(tau)) {
+            (Some(&d), Some(&t), Some(&run)) if run > 0.0 => (d * t) as f32 / run,
             _ => 1.0,
         }
     }

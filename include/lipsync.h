@@ -480,8 +480,8 @@ void lipsync_profiles_free(struct lipsync_profiles *profiles);
  *
  * `config_json` is the session's configuration as for `lipsync_session_new` (its `mode`,
  * `alphabet` and `unknown_symbols` are set here). `recogniser_json` is NULL or `"{}"` for the
- * defaults, or an object with any of `"model_dir"` (holding `en-us/` and
- * `en-us-phone.lm.bin`; default `/usr/share/pocketsphinx/model/en-us`, Debian
+ * defaults, or an object with any of `"model_dir"` (holding the acoustic model `en-us/`;
+ * default `/usr/share/pocketsphinx/model/en-us`, Debian
  * `pocketsphinx-en-us`) and `"output_delay_s"` (0–5; default 0.2).
  *
  * On success `*out` holds a new handle the caller owns and releases with

@@ -20,6 +20,7 @@
 #ifndef LIPSYNC_MICROPHONE_HPP
 #define LIPSYNC_MICROPHONE_HPP
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -44,7 +45,7 @@ inline const char *microphone_engine_name(MicrophoneEngine engine) noexcept {
 struct MicrophoneOptions {
     /** Try the recogniser at all (Unreal: ULipsyncMicrophoneComponent::bUseRecogniser). */
     bool use_recogniser = true;
-    /** The model directory, holding en-us/ and en-us-phone.lm.bin (UTF-8 path). */
+    /** The model directory, holding the acoustic model en-us/ (UTF-8 path). */
     std::string model_dir;
     /** The engine found model_dir/en-us (Unreal: FPaths::DirectoryExists). When false the
      *  recogniser is not tried, so the library does not log a failed model load. */
@@ -94,8 +95,11 @@ inline std::string json_string(std::string_view text) {
 inline std::string recogniser_json(const MicrophoneOptions &options) {
     std::string json = "{\"model_dir\": " + json_string(options.model_dir);
     if (options.recogniser_delay_s >= 0.0) {
-        char delay[48];
-        std::snprintf(delay, sizeof delay, ", \"output_delay_s\": %.6f", options.recogniser_delay_s);
+        // Whole microseconds as integers: "%f" would write the locale's decimal separator (a
+        // game that set a comma locale would get "0,200000", which is not JSON).
+        const long long us = std::llround(options.recogniser_delay_s * 1e6);
+        char delay[64];
+        std::snprintf(delay, sizeof delay, ", \"output_delay_s\": %lld.%06lld", us / 1000000, us % 1000000);
         json += delay;
     }
     return json + "}";

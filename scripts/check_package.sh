@@ -13,8 +13,9 @@
 # liblipsync_nolapack.so to the package's directory and load nothing from /usr/lib of
 # PocketSphinx, BLAS or LAPACK; the program makes a recogniser session with "model_dir" set to the
 # package's copy of the model (Unity Models~/pocketsphinx/en-us, Unreal
-# Resources/pocketsphinx/en-us), pushes 2 s of a tone sweep and waits until the decoder thread has
-# decoded it (lipsync_session_decoded_s). Also the licence files, and the sizes. Needs cc.
+# Resources/pocketsphinx/en-us), pushes 0.5 s of silence and 2 s of a tone sweep, waits until the
+# decoder thread has decoded it (lipsync_session_decoded_s), and requires the recognised phones to
+# move the mouth (a sampled weight above 0.2). Also the licence files, and the sizes. Needs cc.
 set -euo pipefail
 
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -60,20 +61,30 @@ int main(int argc, char **argv) {
         fprintf(stderr, "recogniser: %s\n", lipsync_last_error());
         return 1;
     }
+    /* 0.5 s of silence (the pause gate learns its floor from it), then a 2 s sweep: the sweep
+     * must be decoded into phones that move the mouth, which runs the whole PocketSphinx search
+     * (and would reach a stubbed BLAS/LAPACK routine if the search called one). */
     float block[160];
-    for (int b = 0; b < 200; b++) {
+    for (int b = 0; b < 250; b++) {
         for (int i = 0; i < 160; i++) {
-            double t = (b * 160 + i) / 16000.0;
-            block[i] = (float)(0.3 * sin(2 * 3.14159265358979 * (200 + 300 * t) * t));
+            double t = (b * 160 + i) / 16000.0 - 0.5;
+            block[i] = t < 0 ? 0.0f : (float)(0.3 * sin(2 * 3.14159265358979 * (200 + 300 * t) * t));
         }
         if (lipsync_session_push_audio(s, block, 160) != LIPSYNC_STATUS_OK) return 1;
     }
     struct timespec ten_ms = {0, 10000000};
-    for (int i = 0; i < 1000 && lipsync_session_decoded_s(s) < 1.9; i++) nanosleep(&ten_ms, NULL);
+    for (int i = 0; i < 1000 && lipsync_session_decoded_s(s) < 2.4; i++) nanosleep(&ten_ms, NULL);
     double decoded = lipsync_session_decoded_s(s), delay = lipsync_session_output_delay_s(s);
+    float w[64], peak = 0.0f;
+    size_t n = lipsync_session_channel_count(s);
+    for (double t = 0.5; t < decoded - delay && n <= 64; t += 1.0 / 60.0) {
+        if (lipsync_session_sample(s, t, w, n) != LIPSYNC_STATUS_OK) return 1;
+        for (size_t c = 0; c < n; c++) peak = w[c] > peak ? w[c] : peak;
+    }
     lipsync_session_free(s);
-    printf("recogniser from %s: decoded %.2f s of 2 s, output_delay_s %.3f\n", argv[1], decoded, delay);
-    return decoded >= 1.9 && fabs(delay - 0.2) < 1e-9 ? 0 : 1;
+    printf("recogniser from %s: decoded %.2f s of 2.5 s, output_delay_s %.3f, peak weight %.2f\n", argv[1], decoded,
+           delay, peak);
+    return decoded >= 2.4 && fabs(delay - 0.2) < 1e-9 && peak > 0.2f ? 0 : 1;
 }
 EOF
 inc="$third/include"

@@ -56,7 +56,8 @@ pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct RecogniserConfig {
-    /// The model directory (holding `en-us/` and `en-us-phone.lm.bin`).
+    /// The model directory: the acoustic model `en-us/`, and `en-us-phone.lm.bin` when
+    /// [`Self::phone_lm`] is on.
     pub model_dir: PathBuf,
     /// Score phone sequences with the model's phone trigram LM (`en-us-phone.lm.bin`). Off by
     /// default: the unconstrained phone loop costs a third of the CPU (the LM's trie reads
@@ -98,8 +99,8 @@ pub struct RecogniserConfig {
     /// Stop decoding in pauses: once the input has stayed quiet (every 10 ms frame within
     /// [`RecogniserConfig::quiet_margin_db`] of the noise floor) for this long, the utterance
     /// is ended and no frames are decoded until the level rises again; the next utterance
-    /// then starts with the last quiet chunk as its lead-in. 0.2 s by default; `None`: decode
-    /// everything.
+    /// then starts with the last quiet chunk as its lead-in. 0.2 s by default (from `chunk_s`
+    /// to 10 s); `None`: decode everything.
     pub skip_pauses_after_s: Option<f64>,
     /// A frame is quiet when its level is at most this far above the noise floor (the
     /// running minimum of the frame levels, rising 2 dB/s) or below -70 dBFS: 25 dB by default.
@@ -484,9 +485,13 @@ impl QuietGate {
             let db = (10.0 * (self.energy / FRAME_SAMPLES as f64 + 1e-12).log10()) as f32;
             self.partial = 0;
             self.energy = 0.0;
+            // Digital silence (zeros from a muted device, dropped frames, flush padding) would
+            // pin the floor at −120 dB, and at 2 dB/s it would take the floor many seconds to
+            // climb back to a room's noise, decoding all of it: the floor stops at SILENT_DB.
+            let floor_db = db.max(Self::SILENT_DB);
             let noise = self
                 .noise_db
-                .map_or(db, |n| (n + Self::RISE_DB_PER_FRAME).min(db));
+                .map_or(floor_db, |n| (n + Self::RISE_DB_PER_FRAME).min(floor_db));
             self.noise_db = Some(noise);
             if db < Self::SILENT_DB || db <= noise + margin_db {
                 self.quiet_frames = self.quiet_frames.saturating_add(1);
@@ -699,5 +704,21 @@ mod tests {
             !g.push(&pcm(1600, 0.0, 0.02, &mut seed), 25.0),
             "the floor did not rise"
         );
+    }
+
+    #[test]
+    fn digital_silence_does_not_pin_the_floor_below_a_rooms_noise() {
+        let mut seed = 3;
+        let mut g = QuietGate::new();
+        // Zeros (a muted device, dropped frames), then room noise at about -50 dBFS: quiet
+        // within a second (at -120 dB the floor would take ~35 s to climb back).
+        g.push(&[0; 16_000], 25.0);
+        g.push(&pcm(16_000, 0.0, 0.005, &mut seed), 25.0);
+        assert!(
+            !g.push(&pcm(1600, 0.0, 0.005, &mut seed), 25.0),
+            "room noise after digital silence heard as speech"
+        );
+        // Speech after it is still heard.
+        assert!(g.push(&pcm(1600, 0.2, 0.005, &mut seed), 25.0));
     }
 }

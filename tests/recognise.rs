@@ -183,12 +183,30 @@ fn utterance_restarts_keep_the_clock() {
 /// lead-in): the phones after each pause stay on the audio clock.
 #[test]
 fn skipped_pauses_keep_the_clock() {
-    let (whole, _) = male_normal_through_the_recogniser(3, 100.0, None);
-    let (skipped, _) = male_normal_through_the_recogniser(3, 100.0, Some(0.2));
+    let (whole, whole_est) = male_normal_through_the_recogniser(3, 100.0, None);
+    let (skipped, skipped_est) = male_normal_through_the_recogniser(3, 100.0, Some(0.2));
     assert!(
         skipped >= whole - 0.1 && skipped >= 0.45,
         "agreement {skipped:.3} with pauses skipped against {whole:.3} without"
     );
+    // The mouth opens for the second and third copies when it does without skipping: a lead-in
+    // taken from the wrong chunk would move that onset by a whole 100 ms chunk.
+    let copy_frames = clips::load(&speech_dir(), "male_normal").reference.len() + 50;
+    let onset = |est: &[[f32; SOURCE_COUNT]], k: usize| {
+        (k * copy_frames..((k + 1) * copy_frames).min(est.len()))
+            .find(|&i| CoarseClass::of_sources(&est[i], FLOOR) != CoarseClass::Rest)
+    };
+    for k in 1..3 {
+        let (a, b) = (onset(&whole_est, k), onset(&skipped_est, k));
+        eprintln!("copy {k}: mouth opens at frame {a:?} decoding every pause, {b:?} skipping them");
+        let (Some(a), Some(b)) = (a, b) else {
+            panic!("copy {k}: the mouth never opened ({a:?}, {b:?})")
+        };
+        assert!(
+            a.abs_diff(b) <= 3,
+            "copy {k}: onset at frame {b} with pauses skipped, {a} without"
+        );
+    }
 }
 
 #[test]

@@ -55,8 +55,9 @@ pub struct AlignerConfig {
     /// Feature frames per second (PocketSphinx's `-frate`): the time resolution of the
     /// boundaries.
     pub frame_rate: u32,
-    /// Refine the bilabials after the search (on by default; `false` gives the search's own
-    /// boundaries): a pause next to a p, b or m becomes its closure, a p or b whose audio is
+    /// Refine the stops and bilabials after the search (on by default; `false` gives the
+    /// search's own boundaries): a stop followed by a pause ends with its release when that
+    /// lies inside the pause, a pause next to a p, b or m becomes its closure, a p or b whose audio is
     /// still silent at its aligned end is held to the release, and each p, b and m shorter
     /// than 60 ms is held on to 60 ms, so that the bake's closure covers the recording's.
     /// Measured in the README ("From a WAV and its text").

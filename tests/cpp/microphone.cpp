@@ -8,7 +8,7 @@
 //   ./microphone DIR CASE BUILD MODEL_DIR   CASE: choose capture   BUILD: with | without
 //
 // BUILD says whether the library was built with the `pocketsphinx` feature (what the test expects);
-// MODEL_DIR holds the recogniser's model (en-us/, en-us-phone.lm.bin). DIR holds clip.f32 (mono)
+// MODEL_DIR holds the recogniser's acoustic model (en-us/). DIR holds clip.f32 (mono)
 // and rate.txt.
 #include <chrono>
 #include <cmath>
@@ -127,7 +127,7 @@ void choose() {
 
 // The microphone path (Audio::FAudioCapture's 10 ms callbacks through CaptureInput into a
 // TapPlayer, game frames at 60 Hz) with the chosen engine: the mouth is never closer than the
-// session's output_delay_s to the newest audio, but no more than a callback and a frame further,
+// session's output_delay_s to the newest audio, but no more than two callbacks and a frame further,
 // never goes back, and moves. A recogniser's decoder is given the time it takes (the clip is fed
 // faster than real time, so each callback waits until it is decoded, as it would be live).
 void capture_with(bool use) {

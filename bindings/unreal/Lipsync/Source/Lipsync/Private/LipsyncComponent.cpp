@@ -463,7 +463,9 @@ void ULipsyncComponent::SetAudioOnlyProfiles(const FString& ProfilesJson)
 {
 	Mode = ELipsyncMode::AudioOnly;
 	AudioOnlyProfilesJson = ProfilesJson;
-	if (HasBegunPlay())
+	// The profiles are the classifier's: a running recogniser does not use them, and re-creating
+	// it would reload its model on the game thread and restart its decoder and audio clock.
+	if (HasBegunPlay() && !IsUsingRecogniser())
 	{
 		DestroySession();
 		CreateSession();

@@ -52,11 +52,12 @@ public:
 
 	/** Use the phone recogniser when the native library has it and its model is found (else,
 	 *  and when off, the audio-only classifier). The recogniser suits human speech; the
-	 *  classifier is lighter (about 0.2 % of a core against 13-19 %) and suits synthetic voices. */
+	 *  classifier is lighter (about 0.2 % of a core against the recogniser's 4-5 % at 48 kHz) and
+	 *  suits synthetic voices. */
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
 	bool bUseRecogniser = true;
 
-	/** The recogniser's model directory (holding en-us/ and en-us-phone.lm.bin). Empty: the
+	/** The recogniser's model directory (holding the acoustic model en-us/). Empty: the
 	 *  plugin's Resources/pocketsphinx/en-us (scripts/package.sh puts it there), then the
 	 *  project's Content/Lipsync/pocketsphinx/en-us. A relative path is taken from the process's
 	 *  base directory. Must be a loose directory on disk (not in a .pak; not on Android, where
@@ -113,7 +114,8 @@ public:
 	 *  loading screen), applies the profiles to the Lipsync component and returns their JSON in
 	 *  OutProfilesJson (save it for the player's next session). False before every take is in or
 	 *  when a take holds no speech. The profiles are the classifier's: a recogniser session
-	 *  keeps running unchanged (turn bUseRecogniser off to use them). */
+	 *  keeps running unchanged, holding them for when the classifier runs (turn bUseRecogniser
+	 *  off to use them). */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
 	bool FinishCalibration(FString& OutProfilesJson);
 

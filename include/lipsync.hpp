@@ -96,11 +96,8 @@ public:
     /** Makes a session into `out` (replacing what it held) or leaves `out` untouched. */
     static lipsync_status try_create(const char *config_json, Session &out) noexcept {
         lipsync_session *raw = nullptr;
-        lipsync_status status = lipsync_session_new(config_json, &raw);
-        if (status == LIPSYNC_STATUS_OK) {
-            out.handle_.reset(raw);
-        }
-        return status;
+        const lipsync_status status = lipsync_session_new(config_json, &raw);
+        return out.adopt(status, raw);
     }
 
     /** A session whose phonemes come from the phone recogniser listening to the pushed audio
@@ -113,11 +110,8 @@ public:
     static lipsync_status try_create_recogniser(const char *config_json, const char *recogniser_json,
                                                 Session &out) noexcept {
         lipsync_session *raw = nullptr;
-        lipsync_status status = lipsync_session_new_recogniser(config_json, recogniser_json, &raw);
-        if (status == LIPSYNC_STATUS_OK) {
-            out.handle_.reset(raw);
-        }
-        return status;
+        const lipsync_status status = lipsync_session_new_recogniser(config_json, recogniser_json, &raw);
+        return out.adopt(status, raw);
     }
 
     /** A session aligning each line's text to its audio as it arrives
@@ -126,11 +120,8 @@ public:
     static lipsync_status try_create_live_text(const char *config_json, const char *aligner_json,
                                                Session &out) noexcept {
         lipsync_session *raw = nullptr;
-        lipsync_status status = lipsync_session_new_live_text(config_json, aligner_json, &raw);
-        if (status == LIPSYNC_STATUS_OK) {
-            out.handle_.reset(raw);
-        }
-        return status;
+        const lipsync_status status = lipsync_session_new_live_text(config_json, aligner_json, &raw);
+        return out.adopt(status, raw);
     }
 
     lipsync_session *get() const noexcept { return handle_.get(); }
@@ -257,6 +248,16 @@ public:
 #endif
 
 private:
+    /** Takes `raw` (what a constructor call wrote; call it after that call, not in the same
+     *  expression: argument order is unspecified) when `status` is OK, else leaves this
+     *  session as it was; returns `status`. */
+    lipsync_status adopt(lipsync_status status, lipsync_session *raw) noexcept {
+        if (status == LIPSYNC_STATUS_OK) {
+            handle_.reset(raw);
+        }
+        return status;
+    }
+
     std::unique_ptr<lipsync_session, SessionDeleter> handle_;
 };
 

@@ -554,10 +554,14 @@ impl DecoderLoop for DecoderThread {
             }
             let started = Instant::now();
             let before = feed.frames_out();
+            let in_before = feed.frames_in();
             let taken = feed.take(self.chunk);
             self.fusion.push_audio(taken);
             to_pcm(taken, &mut pcm);
-            let drained = feed.available() < self.chunk;
+            // Everything pushed before the flush is in: this step took what was left (less
+            // than a chunk), or nothing is left.
+            let short = feed.frames_in() - in_before < self.chunk as u64;
+            let drained = short || feed.available() == 0;
             let flushing = flush.is_some() && drained;
             if flushing {
                 // What the resampler still holds belongs to this utterance.

@@ -179,19 +179,16 @@ impl Feed {
     }
 
     /// Consumes up to `max_in` input frames (frames the audio thread dropped come first, as
-    /// silence) and returns them at [`DECODER_RATE`] (the converter may hold a few back for
-    /// its filter: [`Feed::drain`] releases them).
+    /// silence, then the ring's) and returns them at [`DECODER_RATE`] (the converter may hold
+    /// a few back for its filter: [`Feed::drain`] releases them). It takes `max_in` whenever
+    /// [`Feed::available`] said that many were waiting, so the loops' steps stay whole chunks.
     pub(crate) fn take(&mut self, max_in: usize) -> &[f32] {
         let dropped = self.shared.dropped.load(Ordering::Relaxed);
         let max_in = max_in.min(self.block.len());
-        let n = if dropped > self.seen_dropped {
-            let n = ((dropped - self.seen_dropped) as usize).min(max_in);
-            self.seen_dropped += n as u64;
-            self.block[..n].fill(0.0);
-            n
-        } else {
-            self.consumer.pop_slice(&mut self.block[..max_in])
-        };
+        let silence = ((dropped - self.seen_dropped) as usize).min(max_in);
+        self.seen_dropped += silence as u64;
+        self.block[..silence].fill(0.0);
+        let n = silence + self.consumer.pop_slice(&mut self.block[silence..max_in]);
         self.frames_in += n as u64;
         self.out.clear();
         self.converter.process(&self.block[..n], &mut self.out);
@@ -631,5 +628,68 @@ impl DecodedSession {
     pub(crate) fn flush_audio(&mut self) {
         self.decoder.flush(Duration::from_secs(2));
         self.session.flush_audio();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A feed over a ring of `capacity` mono frames at 16 kHz, stepping `chunk` frames.
+    fn feed(capacity: usize, chunk: usize) -> (HeapProd<f32>, Arc<Shared>, Feed) {
+        let (producer, consumer) = HeapRb::<f32>::new(capacity).split();
+        let shared = Arc::new(Shared::default());
+        let feed = Feed {
+            consumer,
+            shared: Arc::clone(&shared),
+            seen_dropped: 0,
+            block: vec![0.0; chunk],
+            converter: Converter::for_rate(DECODER_RATE),
+            out: Vec::with_capacity(chunk),
+            frames_in: 0,
+            frames_out: 0,
+            rate: DECODER_RATE,
+        };
+        (producer, shared, feed)
+    }
+
+    /// Pushes as the audio half does: what does not fit is counted as dropped.
+    fn push(ring: &mut HeapProd<f32>, shared: &Shared, samples: &[f32]) {
+        let dropped = push_mono(ring, 1, samples);
+        shared.dropped.fetch_add(dropped, Ordering::Relaxed);
+    }
+
+    #[test]
+    fn dropped_frames_do_not_break_the_steps_into_partial_chunks() {
+        // 1000 frames overflow a 4096-frame ring; the loops step 1600 frames at a time.
+        let (mut ring, shared, mut feed) = feed(4096, 1600);
+        push(&mut ring, &shared, &[0.5; 5096]);
+        assert_eq!(feed.available(), 5096);
+        let first = feed.take(1600).to_vec();
+        assert_eq!(
+            first.len(),
+            1600,
+            "a whole chunk: the 1000 dropped frames, then the ring's"
+        );
+        assert!(
+            first[..1000].iter().all(|&x| x == 0.0),
+            "dropped frames are heard as silence"
+        );
+        assert!(
+            first[1000..].iter().all(|&x| x == 0.5),
+            "then the ring's audio, in order"
+        );
+        push(&mut ring, &shared, &[0.25; 1304]);
+        let mut steps = 0;
+        while feed.available() >= 1600 {
+            assert_eq!(feed.take(1600).len(), 1600);
+            steps += 1;
+        }
+        assert_eq!(
+            (steps, feed.available()),
+            (3, 0),
+            "6400 frames (704 more dropped) are 4 whole chunks"
+        );
+        assert_eq!(feed.frames_in(), 6400);
     }
 }

@@ -97,7 +97,7 @@ namespace Lipsync
         [SerializeField] LipsyncMicrophone microphone;
         [Tooltip("Microphone feed: phonemes from the phone recogniser (human speech) when the native library has it and its model is found; else the audio-only classifier.")]
         [SerializeField] bool useRecogniser = true;
-        [Tooltip("The recogniser's model directory (holding en-us/ and en-us-phone.lm.bin); empty: StreamingAssets/lipsync/pocketsphinx/en-us.")]
+        [Tooltip("The recogniser's model directory (holding en-us/, the acoustic model); empty: StreamingAssets/lipsync/pocketsphinx/en-us.")]
         [SerializeField] string recogniserModelDir = "";
 #if LIPSYNC_UNIVRM10
         [Header("VRM 1.0")]

@@ -156,7 +156,7 @@ namespace Lipsync
         /// <summary>A session whose phonemes come from the phone recogniser listening to the
         /// pushed audio (the microphone mode on human speech; lipsync_session_new_recogniser),
         /// driven like any session (OutputDelayS is its declared delay). modelDir holds the
-        /// PocketSphinx model (en-us/ and en-us-phone.lm.bin; null: the library's default,
+        /// PocketSphinx model (its acoustic model en-us/; null: the library's default,
         /// Debian's /usr/share/pocketsphinx/model/en-us). Returns null, with the reason, when
         /// the library was built without the recogniser, the model is missing or a setting is
         /// refused (LIPSYNC_STATUS_INVALID_CONFIG): fall back to an "audio_only" session. Loads

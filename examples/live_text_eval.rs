@@ -123,7 +123,9 @@ fn play(
             sources.push(out);
         }
     }
-    t.flush_audio();
+    if !t.flush_audio() {
+        return Err("the aligner made no progress on the flush for 2 s".into());
+    }
     while sources.len() < frames {
         t.sample(sources.len() as f64 * 0.01, &mut out)?;
         sources.push(out);
@@ -162,7 +164,9 @@ fn mic_cost(to_rate: u32) -> Result<(), Box<dyn Error>> {
                 next += 0.01;
             }
         }
-        m.flush_audio();
+        if !m.flush_audio() {
+            return Err("the recogniser made no progress on the flush for 2 s".into());
+        }
         // The thread's name, as /proc shows it (15 bytes).
         cpu += thread_cpu_s("lipsync-recogni").unwrap_or(f64::NAN);
         audio_s += audio.len() as f64 / f64::from(to_rate);

@@ -244,7 +244,7 @@ impl Live for Recognised {
         self.0.update();
     }
     fn flush(&mut self) {
-        self.0.flush_audio();
+        assert!(self.0.flush_audio(), "the decoder did not finish the flush");
     }
     fn sample(&mut self, t: f64, out: &mut [f32]) {
         self.0.sample(t, out).expect("sample");

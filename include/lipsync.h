@@ -578,8 +578,9 @@ lipsync_status lipsync_session_clear_text_after(struct lipsync_session *session,
 /**
  * Seconds of audio the decoder thread of a recogniser or live text session has decoded and
  * queued the phonemes of (0 for other sessions and for NULL). Live the decoder keeps up on
- * its own; a tool or test that pushes audio faster than real time waits until this reaches
- * what it pushed (whole 50–100 ms steps only; `lipsync_session_flush_audio` decodes the rest).
+ * its own; a tool or test that pushes audio faster than real time waits until this is within
+ * one step (50–100 ms) of what it pushed (the decoder takes whole steps, and a flush or a line's
+ * start may end one early; `lipsync_session_flush_audio` decodes the rest).
  * Any thread, concurrently with everything but `free`; audio-thread safe (one atomic load).
  *
  * # Safety
@@ -910,8 +911,9 @@ lipsync_status lipsync_session_update(struct lipsync_session *session);
  * utterance's last block (from any thread but the audio thread, once that block is pushed).
  * In worker mode the worker does it on its next poll. A recogniser or live text session's
  * decoder thread first decodes what it holds and queues its final phonemes (this call waits
- * up to 2 s for it). Same thread rules and errors as `lipsync_session_update`. No lock, no
- * allocation.
+ * for it while it progresses); `LIPSYNC_STATUS_BUSY` if it made no progress for 2 s (the
+ * session's audio is flushed all the same, and the decoder ends its utterance when it gets
+ * to it). Same thread rules and errors as `lipsync_session_update`. No lock, no allocation.
  *
  * # Safety
  * `session` is NULL or a live handle.

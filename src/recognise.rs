@@ -351,8 +351,8 @@ impl MicSession {
         self.decoded.decoder().busy_s()
     }
 
-    /// Waits (up to `timeout`) until the decoder has decoded `frames` mono frames' worth of
-    /// audio (whole chunks only: the last partial chunk waits for more audio or a flush) and
+    /// Waits (up to `timeout`) until the decoder has decoded the first `frames` mono frames
+    /// pushed, or all of them but a partial chunk (which waits for more audio or a flush), and
     /// queued their phones. For offline evaluation that plays a clip faster than real time:
     /// live, the decoder keeps up on its own (it needs a few percent of a core). Returns
     /// whether it got there.
@@ -362,9 +362,10 @@ impl MicSession {
 
     /// The utterance has ended: the decoder decodes what it holds, ends its utterance (the
     /// final pass) and queues the final phones, and the session analyses its audio to the end
-    /// ([`Session::flush_audio`]). Waits (up to 2 s) for the decoder.
-    pub fn flush_audio(&mut self) {
-        self.decoded.flush_audio();
+    /// ([`Session::flush_audio`]). Waits for the decoder while it progresses; returns false
+    /// if it made no progress for 2 s (it then ends the utterance when it gets to it).
+    pub fn flush_audio(&mut self) -> bool {
+        self.decoded.flush_audio()
     }
 
     /// The session and its decoder thread, for the C ABI's handle.
@@ -549,6 +550,7 @@ impl DecoderLoop for DecoderThread {
             let flush = feed.flush_ticket();
             let avail = feed.available();
             if avail < self.chunk && flush.is_none() {
+                feed.waiting_for_audio(avail);
                 std::thread::sleep(Duration::from_millis(2));
                 continue;
             }
@@ -641,8 +643,11 @@ impl DecoderThread {
     fn publish(&mut self, current: &[Phone], pushed: &mut Vec<Phone>) {
         let same = pushed.iter().zip(current).take_while(|(a, b)| a == b).count();
         if same < pushed.len() {
-            // Cut from the first phone that changed (its successors go with it).
-            let _ = self.phonemes.clear_after(pushed[same].start_s);
+            // Cut from the first phone that changed (its successors go with it). If the
+            // session's queue is full, nothing is cut: the next step tries again.
+            if self.phonemes.clear_after(pushed[same].start_s).is_err() {
+                return;
+            }
             pushed.truncate(same);
         }
         for p in &current[same..] {

@@ -68,7 +68,7 @@ fn play(samples: &[f32], rate: u32, text: &str, block: usize, frames: usize) -> 
             sources.push(out);
         }
     }
-    t.flush_audio();
+    assert!(t.flush_audio(), "the aligner did not finish the flush");
     while sources.len() < frames {
         t.sample(sources.len() as f64 * 0.01, &mut out).expect("sample");
         sources.push(out);
@@ -254,7 +254,7 @@ fn a_second_line_given_late_lands_in_its_own_span() {
             );
         }
     }
-    t.flush_audio();
+    assert!(t.flush_audio(), "the aligner did not finish the flush");
     let lines = t.finished_lines();
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert!(lines[0].complete, "the first line ends at its pause, complete");
@@ -281,6 +281,90 @@ fn a_second_line_given_late_lands_in_its_own_span() {
         e.len()
     );
     assert!(lines[1].alignment.phones[0].start_s >= offset - 0.02);
+}
+
+/// A line still being aligned when the next line's text comes late (its audio started 0.1 s
+/// before, 0.05 s after the first line's words, before the first line ends at its 0.3 s
+/// pause; to the first line's grammar the second's speech is that pause): the first line
+/// ends where the second starts, its report and its phones, which the second's then follow.
+#[test]
+fn a_line_given_late_cuts_the_one_in_progress_at_its_start() {
+    let a = clips::load(&speech_dir(), "male_normal");
+    let b = clips::load(&speech_dir(), "kids_door");
+    let rate = a.rate;
+    let (mut t, mut audio) = new_session(rate);
+    t.push_text_at(TEXT, 0.0).expect("text");
+    let second_start = a.samples.len() + (0.05 * f64::from(rate)) as usize;
+    let offset = second_start as f64 / f64::from(rate);
+    let mut all = a.samples.clone();
+    all.resize(second_start, 0.0);
+    all.extend(&b.samples);
+    all.extend(std::iter::repeat_n(0.0, rate as usize));
+    let given_at = second_start + (0.1 * f64::from(rate)) as usize;
+    let mut pushed = 0usize;
+    for block in all.chunks(160) {
+        audio.push_audio(block);
+        pushed += block.len();
+        assert!(
+            t.wait_decoded(pushed as u64, Duration::from_secs(30)),
+            "aligner stalled"
+        );
+        if pushed >= given_at && pushed < given_at + 160 {
+            t.push_text_at(&text_of("kids_door").expect("words"), offset)
+                .expect("text");
+        }
+    }
+    assert!(t.flush_audio(), "the aligner did not finish the flush");
+    let lines = t.finished_lines();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(
+        lines[0].end_s <= offset + 1e-9,
+        "first line ends at {}",
+        lines[0].end_s
+    );
+    let last = lines[0].alignment.phones.last().expect("phones");
+    assert!(
+        last.end_s <= offset + 1e-9,
+        "first line's last phone ends at {}",
+        last.end_s
+    );
+    assert!(lines[1].complete, "the second line is aligned whole");
+    let e = boundary_errors(
+        &exact_starts("kids_door", offset).expect("tsv"),
+        &item_starts(&lines[1].alignment.to_track()),
+    );
+    let med = percentile(&e, 0.5);
+    assert!(
+        e.len() >= 10 && med <= 0.03,
+        "{} phones, median {med:.3}",
+        e.len()
+    );
+}
+
+/// A line whose start falls between two of the aligner's steps ends a step early there; the
+/// steps after it are off the step grid, and waiting for the audio pushed still returns.
+#[test]
+fn a_line_starting_between_steps_does_not_stall_the_wait() {
+    let a = clips::load(&speech_dir(), "male_normal");
+    let rate = a.rate;
+    let (mut t, mut audio) = new_session(rate);
+    let lead = (0.1234 * f64::from(rate)) as usize;
+    t.push_text_at(TEXT, lead as f64 / f64::from(rate)).expect("text");
+    let mut all = vec![0.0f32; lead];
+    all.extend(&a.samples);
+    all.extend(std::iter::repeat_n(0.0, rate as usize));
+    let mut pushed = 0usize;
+    for block in all.chunks(160) {
+        audio.push_audio(block);
+        pushed += block.len();
+        assert!(
+            t.wait_decoded(pushed as u64, Duration::from_secs(30)),
+            "aligner stalled at {pushed}"
+        );
+    }
+    assert!(t.flush_audio(), "the aligner did not finish the flush");
+    let lines = t.finished_lines();
+    assert!(lines.len() == 1 && lines[0].complete, "{lines:?}");
 }
 
 #[test]

@@ -68,7 +68,7 @@ macro_rules! play {
             s.update();
             assert!(s.wait_decoded(pushed, Duration::from_secs(60)), "decoder stalled");
         }
-        s.flush_audio();
+        assert!(s.flush_audio(), "the decoder did not finish the flush");
         let channels = s.channel_count();
         let frames = ($samples.len() as f64 / f64::from($rate) * 100.0) as usize;
         let mut out = vec![0.0f32; frames * channels];

@@ -48,7 +48,7 @@ fn play(
             est.push(out);
         }
     }
-    m.flush_audio();
+    assert!(m.flush_audio(), "the decoder did not finish the flush");
     while est.len() < n {
         m.sample(est.len() as f64 * 0.01, &mut out).expect("sample");
         est.push(out);
@@ -68,9 +68,29 @@ fn a_flush_decodes_the_last_partial_chunk() {
     for block in samples.chunks(256) {
         a.push_audio(block);
     }
-    m.flush_audio();
+    assert!(m.flush_audio(), "the decoder did not finish the flush");
     let decoded = (m.decoded_s() * f64::from(rate)).round() as usize;
     assert_eq!(decoded, samples.len(), "the flush left audio undecoded");
+}
+
+/// A flush ends a step early, so later steps are off the step grid: waiting for the audio
+/// pushed after it still returns (it waited for a grid point the decoder never reached).
+#[test]
+fn waiting_after_a_flush_does_not_stall() {
+    let rate = 16_000;
+    let (mut m, mut a) = MicSession::new(&config(rate), &RecogniserConfig::default()).expect("session");
+    let tone: Vec<f32> = (0..1000).map(|i| (i as f32 * 0.05).sin() * 0.1).collect();
+    a.push_audio(&tone);
+    assert!(m.flush_audio(), "the decoder did not finish the flush");
+    assert_eq!((m.decoded_s() * f64::from(rate)).round() as usize, 1000);
+    // 1000 more: the decoder waits for a whole chunk (1600) past 1000, and the audio pushed
+    // is all but that partial chunk decoded.
+    a.push_audio(&tone);
+    assert!(
+        m.wait_decoded(2000, Duration::from_secs(20)),
+        "stalled at {} s",
+        m.decoded_s()
+    );
 }
 
 #[test]

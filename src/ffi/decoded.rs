@@ -11,8 +11,6 @@
 //! learns to fall back to the audio-only classifier.
 
 use std::ffi::c_char;
-#[cfg(feature = "pocketsphinx")]
-use std::time::Duration;
 
 use super::cast::BoxCastPtr;
 use super::result::{lipsync_status, Failure};
@@ -68,14 +66,13 @@ pub(crate) enum Source {
 
 impl Source {
     /// Before the session flushes: the decoder decodes what it holds and queues its final
-    /// phonemes (waits up to 2 s). Not for the audio thread.
-    pub(super) fn flush_decoder(&self) {
+    /// phonemes (waiting while it progresses, up to 2 s without progress). Returns whether it
+    /// finished. Not for the audio thread.
+    pub(super) fn flush_decoder(&self) -> bool {
         match self {
-            Source::Caller => {}
+            Source::Caller => true,
             #[cfg(feature = "pocketsphinx")]
-            Source::Recogniser(d) | Source::Text(d, _) => {
-                d.flush(Duration::from_secs(2));
-            }
+            Source::Recogniser(d) | Source::Text(d, _) => d.flush(crate::stream::decoded::FLUSH_STALL),
         }
     }
 
@@ -422,8 +419,9 @@ pub unsafe extern "C" fn lipsync_session_clear_text_after(
 
 /// Seconds of audio the decoder thread of a recogniser or live text session has decoded and
 /// queued the phonemes of (0 for other sessions and for NULL). Live the decoder keeps up on
-/// its own; a tool or test that pushes audio faster than real time waits until this reaches
-/// what it pushed (whole 50–100 ms steps only; `lipsync_session_flush_audio` decodes the rest).
+/// its own; a tool or test that pushes audio faster than real time waits until this is within
+/// one step (50–100 ms) of what it pushed (the decoder takes whole steps, and a flush or a line's
+/// start may end one early; `lipsync_session_flush_audio` decodes the rest).
 /// Any thread, concurrently with everything but `free`; audio-thread safe (one atomic load).
 ///
 /// # Safety

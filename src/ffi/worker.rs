@@ -38,8 +38,9 @@ pub unsafe extern "C" fn lipsync_session_update(session: *mut lipsync_session) -
 /// utterance's last block (from any thread but the audio thread, once that block is pushed).
 /// In worker mode the worker does it on its next poll. A recogniser or live text session's
 /// decoder thread first decodes what it holds and queues its final phonemes (this call waits
-/// up to 2 s for it). Same thread rules and errors as `lipsync_session_update`. No lock, no
-/// allocation.
+/// for it while it progresses); `LIPSYNC_STATUS_BUSY` if it made no progress for 2 s (the
+/// session's audio is flushed all the same, and the decoder ends its utterance when it gets
+/// to it). Same thread rules and errors as `lipsync_session_update`. No lock, no allocation.
 ///
 /// # Safety
 /// `session` is NULL or a live handle.
@@ -50,11 +51,19 @@ pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_sessi
         let h = unsafe { handle(session, cstr!("lipsync_session_flush_audio: session is NULL"))? };
         h.check_poison()?;
         // A recogniser or live text session: its decoder first decodes what it holds.
-        h.source.flush_decoder();
+        let decoder_finished = h.source.flush_decoder();
+        let decoder_busy = Failure::fixed(
+            lipsync_status::Busy,
+            c"lipsync_session_flush_audio: the decoder made no progress for 2 s (it ends its utterance when it gets to it)",
+        );
         h.with_session(|r| match r {
             Runner::Direct(s) => {
                 s.flush_audio();
-                Ok(())
+                if decoder_finished {
+                    Ok(())
+                } else {
+                    Err(decoder_busy)
+                }
             }
             Runner::Worker(_, sampler) => {
                 // Wait for the worker's next poll (at most a poll period, by design a few ms),
@@ -70,7 +79,11 @@ pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_sessi
                     }
                     std::thread::sleep(std::time::Duration::from_micros(200));
                 }
-                Ok(())
+                if decoder_finished {
+                    Ok(())
+                } else {
+                    Err(decoder_busy)
+                }
             }
             Runner::Gone => Err(GONE),
         })

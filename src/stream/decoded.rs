@@ -28,11 +28,17 @@ use super::{AudioInput, Latency, PhonemeInput, SampleError, Session, SessionConf
 /// The rate the decoders run at: PocketSphinx's en-us model is trained on 16 kHz audio.
 pub(crate) const DECODER_RATE: u32 = 16_000;
 
+/// How long a flush waits for a decoder that makes no progress.
+pub(crate) const FLUSH_STALL: Duration = Duration::from_secs(2);
+
 /// State shared by the audio half, the decoder thread and the session half.
 #[derive(Debug, Default)]
 pub(crate) struct Shared {
     /// Mono input frames the decoder has consumed and whose phonemes are queued.
     decoded: AtomicU64,
+    /// Mono input frames the decoder had consumed or found waiting when it last went idle
+    /// for want of a whole step: everything up to here is decoded but a partial step.
+    idle_seen: AtomicU64,
     /// Mono frames the audio thread could not fit into the decoder's ring.
     dropped: AtomicU64,
     /// Flush requests and completions: the thread has served a request when `flush_done`
@@ -41,7 +47,7 @@ pub(crate) struct Shared {
     flush_done: AtomicU64,
     /// Stop the thread.
     stop: AtomicBool,
-    /// The thread has stopped on a decoder failure.
+    /// The thread has stopped on a decoder failure (or a panic).
     failed: AtomicBool,
     /// Time spent decoding, nanoseconds (wall time of the steps, for the cost figure).
     busy_ns: AtomicU64,
@@ -148,6 +154,14 @@ impl Feed {
         self.consumer.occupied_len() + (dropped - self.seen_dropped) as usize
     }
 
+    /// The loop goes idle: fewer than a whole step of the `available` frames are waiting
+    /// (and no flush asks for them), so everything before them is decoded.
+    pub(crate) fn waiting_for_audio(&self, available: usize) {
+        self.shared
+            .idle_seen
+            .store(self.frames_in + available as u64, Ordering::Release);
+    }
+
     /// Whether the session is being dropped.
     pub(crate) fn stopped(&self) -> bool {
         self.shared.stop.load(Ordering::Acquire)
@@ -178,17 +192,19 @@ impl Feed {
         self.shared.decoded.store(self.frames_in, Ordering::Release);
     }
 
-    /// Consumes up to `max_in` input frames (frames the audio thread dropped come first, as
-    /// silence, then the ring's) and returns them at [`DECODER_RATE`] (the converter may hold
+    /// Consumes up to `max_in` input frames (the ring's, then as silence the frames the
+    /// audio thread dropped: they came after what filled the ring, and the session's own
+    /// drain orders them so too) and returns them at [`DECODER_RATE`] (the converter may hold
     /// a few back for its filter: [`Feed::drain`] releases them). It takes `max_in` whenever
     /// [`Feed::available`] said that many were waiting, so the loops' steps stay whole chunks.
     pub(crate) fn take(&mut self, max_in: usize) -> &[f32] {
-        let dropped = self.shared.dropped.load(Ordering::Relaxed);
         let max_in = max_in.min(self.block.len());
-        let silence = ((dropped - self.seen_dropped) as usize).min(max_in);
+        let from_ring = self.consumer.pop_slice(&mut self.block[..max_in]);
+        let dropped = self.shared.dropped.load(Ordering::Relaxed);
+        let silence = ((dropped - self.seen_dropped) as usize).min(max_in - from_ring);
         self.seen_dropped += silence as u64;
-        self.block[..silence].fill(0.0);
-        let n = silence + self.consumer.pop_slice(&mut self.block[silence..max_in]);
+        self.block[from_ring..from_ring + silence].fill(0.0);
+        let n = from_ring + silence;
         self.frames_in += n as u64;
         self.out.clear();
         self.converter.process(&self.block[..n], &mut self.out);
@@ -473,13 +489,16 @@ impl DecoderThread {
         self.shared.failed.load(Ordering::Acquire)
     }
 
-    /// Waits (up to `timeout`) until the decoder has consumed `frames` mono input frames
-    /// (whole steps only: the last partial one waits for more audio or a flush) and queued
-    /// their phonemes. Returns whether it got there (false at once when the thread failed).
+    /// Waits (up to `timeout`) until the decoder has consumed the first `frames` mono input
+    /// frames pushed and queued their phonemes, or all of them but a partial step, which
+    /// waits for more audio or a flush (steps need not start on a multiple of the step: a
+    /// flush or a line's start ends one early). Returns whether it got there (false at once
+    /// when the thread failed).
     pub(crate) fn wait_decoded(&self, frames: u64, timeout: Duration) -> bool {
-        let target = frames / self.chunk * self.chunk;
         let until = Instant::now() + timeout;
-        while self.shared.decoded.load(Ordering::Acquire) < target {
+        while self.shared.decoded.load(Ordering::Acquire) < frames
+            && self.shared.idle_seen.load(Ordering::Acquire) < frames
+        {
             if Instant::now() > until || self.failed() {
                 return false;
             }
@@ -489,11 +508,19 @@ impl DecoderThread {
     }
 
     /// Asks the decoder to decode everything pushed so far and end what it is decoding (its
-    /// final pass), and waits (up to `timeout`) until it has. Returns whether it did.
-    pub(crate) fn flush(&self, timeout: Duration) -> bool {
+    /// final pass), and waits until it has, for as long as it keeps decoding: it gives up
+    /// after `stall` without progress. Returns whether it finished (a request given up on is
+    /// still served later, ending the utterance in progress where the decoder then is).
+    pub(crate) fn flush(&self, stall: Duration) -> bool {
         let ticket = self.shared.flush_requested.fetch_add(1, Ordering::AcqRel) + 1;
-        let until = Instant::now() + timeout;
+        let mut progress = self.shared.decoded.load(Ordering::Acquire);
+        let mut until = Instant::now() + stall;
         while self.shared.flush_done.load(Ordering::Acquire) < ticket {
+            let decoded = self.shared.decoded.load(Ordering::Acquire);
+            if decoded != progress {
+                progress = decoded;
+                until = Instant::now() + stall;
+            }
             if Instant::now() > until || self.failed() {
                 return false;
             }
@@ -508,6 +535,18 @@ impl Drop for DecoderThread {
         self.shared.stop.store(true, Ordering::Release);
         if let Some(t) = self.thread.take() {
             let _ = t.join();
+        }
+    }
+}
+
+/// Marks the decoder thread failed if its body panics, so that waits and flushes return at
+/// once instead of running to their timeouts.
+struct FailOnPanic(Arc<Shared>);
+
+impl Drop for FailOnPanic {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.failed.store(true, Ordering::Release);
         }
     }
 }
@@ -568,9 +607,13 @@ impl DecodedSession {
             rate,
         };
         let body = build(session.phoneme_input());
+        let on_panic = FailOnPanic(Arc::clone(&shared));
         let thread = std::thread::Builder::new()
             .name(settings.thread_name.into())
-            .spawn(move || body.run(feed))
+            .spawn(move || {
+                let _on_panic = on_panic;
+                body.run(feed);
+            })
             .map_err(|_| DecodedError::Thread)?;
         let audio = DecodedAudio {
             audio,
@@ -624,10 +667,12 @@ impl DecodedSession {
     }
 
     /// The audio so far is complete: the decoder decodes what it holds and queues its final
-    /// phonemes (waiting up to 2 s), then the session analyses its audio to the end.
-    pub(crate) fn flush_audio(&mut self) {
-        self.decoder.flush(Duration::from_secs(2));
+    /// phonemes (waiting while it progresses, up to 2 s without progress), then the session
+    /// analyses its audio to the end. Returns whether the decoder finished.
+    pub(crate) fn flush_audio(&mut self) -> bool {
+        let finished = self.decoder.flush(FLUSH_STALL);
         self.session.flush_audio();
+        finished
     }
 }
 
@@ -665,31 +710,37 @@ mod tests {
         let (mut ring, shared, mut feed) = feed(4096, 1600);
         push(&mut ring, &shared, &[0.5; 5096]);
         assert_eq!(feed.available(), 5096);
-        let first = feed.take(1600).to_vec();
-        assert_eq!(
-            first.len(),
-            1600,
-            "a whole chunk: the 1000 dropped frames, then the ring's"
-        );
-        assert!(
-            first[..1000].iter().all(|&x| x == 0.0),
-            "dropped frames are heard as silence"
-        );
-        assert!(
-            first[1000..].iter().all(|&x| x == 0.5),
-            "then the ring's audio, in order"
-        );
-        push(&mut ring, &shared, &[0.25; 1304]);
-        let mut steps = 0;
-        while feed.available() >= 1600 {
-            assert_eq!(feed.take(1600).len(), 1600);
-            steps += 1;
+        for _ in 0..2 {
+            let step = feed.take(1600);
+            assert!(
+                step.len() == 1600 && step.iter().all(|&x| x == 0.5),
+                "the ring's audio first"
+            );
         }
+        let third = feed.take(1600).to_vec();
         assert_eq!(
-            (steps, feed.available()),
-            (3, 0),
-            "6400 frames (704 more dropped) are 4 whole chunks"
+            third.len(),
+            1600,
+            "a whole chunk: the ring's last 896 frames, then the dropped"
         );
-        assert_eq!(feed.frames_in(), 6400);
+        assert!(
+            third[..896].iter().all(|&x| x == 0.5),
+            "the ring's audio, in order"
+        );
+        assert!(
+            third[896..].iter().all(|&x| x == 0.0),
+            "then the dropped frames, as silence"
+        );
+        // 296 dropped frames are left; 1304 more fit the ring.
+        push(&mut ring, &shared, &[0.25; 1304]);
+        assert_eq!(feed.available(), 1600);
+        let fourth = feed.take(1600).to_vec();
+        assert_eq!(fourth.len(), 1600);
+        assert!(fourth[..1304].iter().all(|&x| x == 0.25) && fourth[1304..].iter().all(|&x| x == 0.0));
+        assert_eq!(
+            (feed.available(), feed.frames_in()),
+            (0, 6400),
+            "4 whole chunks, none left"
+        );
     }
 }

@@ -124,8 +124,9 @@ int main(int argc, char **argv) {
         CHECK(lipsync_session_push_audio(s, clip + pushed, n) == LIPSYNC_STATUS_OK);
         pushed += n;
         CHECK(lipsync_session_update(s) == LIPSYNC_STATUS_OK);
-        /* The decoder's whole steps so far (as MicSession::wait_decoded waits). */
-        double want = (double)(pushed / step * step) / rate;
+        /* All but a partial step (the decoder takes whole steps; as MicSession::wait_decoded
+           waits, a flush or a line's start may end one early). */
+        double want = pushed >= step ? (double)(pushed - step + 1) / rate : 0.0;
         for (int spin = 0; lipsync_session_decoded_s(s) < want - 1e-9 && spin < 100000; spin++) pause_ms(1);
         CHECK(lipsync_session_decoded_s(s) >= want - 1e-9);
     }

@@ -461,7 +461,9 @@ mod text_only {
         pub fn wait_for(&mut self, t_s: f64, tts_finished: bool) {
             if tts_finished {
                 if !self.flushed {
-                    self.session.flush_audio();
+                    if !self.session.flush_audio() {
+                        eprintln!("tts_npc: the live aligner made no progress on the flush for 2 s");
+                    }
                     self.flushed = true;
                 }
                 return;
@@ -493,7 +495,9 @@ mod text_only {
         /// The line is over: its aligned phones against espeak-ng's `events`.
         pub fn end_line(&mut self, events: &[(String, f64, f64)], offset_s: f64) {
             if !self.flushed {
-                self.session.flush_audio();
+                if !self.session.flush_audio() {
+                    eprintln!("tts_npc: the live aligner made no progress on the flush for 2 s");
+                }
                 self.flushed = true;
             }
             let mut reference: Vec<(Phone, f64)> = Vec::with_capacity(events.len() + 1);

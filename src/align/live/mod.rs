@@ -503,9 +503,9 @@ impl TextSession {
         self.decoded.decoder().failed()
     }
 
-    /// Waits (up to `timeout`) until the aligner has consumed `frames` mono frames (whole
-    /// chunks only: the last partial chunk waits for more audio or a flush) and queued their
-    /// phones. For offline evaluation that plays audio faster than real time: live, the
+    /// Waits (up to `timeout`) until the aligner has consumed the first `frames` mono frames
+    /// pushed, or all of them but a partial chunk (which waits for more audio or a flush), and
+    /// queued their phones. For offline evaluation that plays audio faster than real time: live, the
     /// aligner keeps up on its own. Returns whether it got there.
     pub fn wait_decoded(&self, frames: u64, timeout: Duration) -> bool {
         self.decoded.decoder().wait_decoded(frames, timeout)
@@ -513,10 +513,11 @@ impl TextSession {
 
     /// The audio so far is complete: the aligner searches what it holds, ends the line in
     /// progress (its final pass) and queues its final phones, and the session analyses its
-    /// audio to the end ([`Session::flush_audio`]). Waits (up to 2 s) for the aligner. Later
-    /// audio and lines continue on the same clock.
-    pub fn flush_audio(&mut self) {
-        self.decoded.flush_audio();
+    /// audio to the end ([`Session::flush_audio`]). Waits for the aligner while it
+    /// progresses; returns false if it made no progress for 2 s (it then ends the line when it
+    /// gets to it). Later audio and lines continue on the same clock.
+    pub fn flush_audio(&mut self) -> bool {
+        self.decoded.flush_audio()
     }
 
     /// The session, its aligner thread and the text input, for the C ABI's handle.

@@ -51,6 +51,9 @@ impl DecoderLoop for Worker {
         let mut active: Option<Active> = None;
         let in_rate = f64::from(feed.input_rate());
         while !feed.stopped() {
+            // The flush request is read before the lines: a line sent before a flush is then
+            // seen by the pass that serves it (the ticket's Acquire orders the send before it).
+            let flush = feed.flush_ticket();
             for c in self.lines.try_iter() {
                 match c {
                     Control::Line(l) => waiting.push_back(l),
@@ -63,10 +66,13 @@ impl DecoderLoop for Worker {
                     }
                 }
             }
-            // A line whose start has come ends the one in progress and starts.
+            // A line whose start has come ends the one in progress there and starts.
             if waiting.front().is_some_and(|l| l.start_frame <= feed.frames_in()) {
                 if let Some(a) = active.take() {
-                    self.finish(a, &mut segs, &feed);
+                    // A line given late starts in audio the one in progress has searched:
+                    // that one's phones end where the new line starts.
+                    let next_s = waiting.front().map(|l| l.start_frame as f64 / in_rate);
+                    self.finish(a, &mut segs, &feed, next_s);
                 }
                 if let Some(line) = waiting.pop_front() {
                     match self.start(line, &mut pcm, &feed) {
@@ -77,7 +83,6 @@ impl DecoderLoop for Worker {
                 continue;
             }
             let started = Instant::now();
-            let flush = feed.flush_ticket();
             let avail = feed.available();
             // Stop at the next line's start, so that it starts there exactly.
             let want = match waiting.front() {
@@ -93,10 +98,12 @@ impl DecoderLoop for Worker {
                         return feed.fail();
                     }
                     if let Some(a) = active.take() {
-                        self.finish(a, &mut segs, &feed);
+                        self.finish(a, &mut segs, &feed, None);
                     }
                     feed.step_done(started);
                     feed.flush_served(ticket);
+                } else {
+                    feed.waiting_for_audio(avail);
                 }
                 std::thread::sleep(Duration::from_millis(2));
                 continue;
@@ -114,7 +121,7 @@ impl DecoderLoop for Worker {
                 let heard_all = partial.all_words && partial.trailing_silence_s >= self.config.end_pause_s;
                 if heard_all || line_s >= self.config.max_line_s {
                     if let Some(a) = active.take() {
-                        self.finish(a, &mut segs, &feed);
+                        self.finish(a, &mut segs, &feed, None);
                     }
                 }
             }
@@ -186,7 +193,10 @@ impl Worker {
     fn publish(&mut self, a: &mut Active, current: &[Phone], now_s: f64) {
         let same = a.pushed.iter().zip(current).take_while(|(x, y)| x == y).count();
         if same < a.pushed.len() {
-            let _ = self.phonemes.clear_after(a.pushed[same].start_s);
+            // If the session's queue is full, nothing is cut: the next step tries again.
+            if self.phonemes.clear_after(a.pushed[same].start_s).is_err() {
+                return;
+            }
             a.pushed.truncate(same);
             a.settled_s.truncate(same);
         }
@@ -199,16 +209,29 @@ impl Worker {
     }
 
     /// Ends the line's utterance: the final pass's path replaces the partial one where it
-    /// found one, and the line is reported.
-    fn finish(&mut self, mut a: Active, segs: &mut Vec<Segment>, feed: &Feed) {
-        let now_s = feed.frames_in() as f64 / f64::from(feed.input_rate());
+    /// found one, and the line is reported. With `until_s` (the next line's start, when that
+    /// lies in audio this line has searched) the line ends there: its phones after it are cut,
+    /// in the session too.
+    fn finish(&mut self, mut a: Active, segs: &mut Vec<Segment>, feed: &Feed, until_s: Option<f64>) {
+        let mut now_s = feed.frames_in() as f64 / f64::from(feed.input_rate());
         let offset_s = a.start as f64 / RATE;
         let ended = self.decoder.end_utt().is_ok();
         self.decoder.segments(segs);
         let last = read_path(&a.line.words, segs, self.frate, offset_s);
-        let complete = ended && last.all_words;
+        let mut complete = ended && last.all_words;
         if complete {
             self.publish(&mut a, &last.phones, now_s);
+        }
+        if let Some(cut_s) = until_s.filter(|&t| t < now_s) {
+            let _ = self.phonemes.clear_after(cut_s);
+            let kept = a.pushed.iter().take_while(|p| p.start_s < cut_s).count();
+            complete &= kept == a.pushed.len();
+            a.pushed.truncate(kept);
+            a.settled_s.truncate(kept);
+            if let Some(p) = a.pushed.last_mut() {
+                p.end_s = p.end_s.min(cut_s);
+            }
+            now_s = cut_s.max(offset_s);
         }
         let mut words: Vec<AlignedWord> = Vec::new();
         let mut last_word = None;

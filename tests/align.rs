@@ -111,8 +111,7 @@ fn boundaries_are_within_tens_of_milliseconds_of_espeak_ng_events() {
         let errs = boundary_errors(&starts(&c.reference), &starts(&hyp(&al)));
         assert!(errs.len() >= 25, "{name}: only {} phones matched", errs.len());
         let (median, within) = median_and_within_50(errs.clone());
-        // male_slow goes through the wide-beam fallback (its first search loses every path)
-        // and has "big maps" in a pause, so it is the least accurate.
+        // male_slow has "big maps" in a pause, so it is the least accurate.
         assert!(
             median <= 0.04 && within >= 0.6,
             "{name}: median {median:.3} s, {within:.2} within 50 ms"

@@ -1,6 +1,6 @@
 //! Forced alignment (feature `pocketsphinx`): audio plus the text it speaks → the phonemes
 //! with their times, offline, for a loading or tool thread (never the audio thread: it
-//! allocates and decodes a whole clip; about 1/40 of real time on one core here).
+//! allocates and decodes a whole clip; about 1/25 of real time on one core here, README "Cost:").
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -218,30 +218,28 @@ pub struct Aligner {
     pronouncer: Pronouncer,
     config: AlignerConfig,
     decoder: Option<(u32, Decoder)>,
-    /// The decoder with the [`Beams::WIDE`] beams, for clips whose search at
-    /// [`Beams::NARROW`] loses every path (made when first needed).
-    fallback: Option<(u32, Decoder)>,
 }
 
 /// The search's pruning beams (PocketSphinx's `-beam`/`-pbeam`, `-wbeam`).
 #[derive(Clone, Copy)]
 struct Beams {
-    hmm: &'static str,
-    word: &'static str,
+    hmm: f64,
+    word: f64,
 }
 
 impl Beams {
-    /// The first search's: most clips find a path with them.
-    const NARROW: Beams = Beams {
-        hmm: "1e-80",
-        word: "1e-60",
+    /// The search's: every one of the 92 evaluation clips (69 espeak-ng, 23 human) finds a path
+    /// with them at 100 frames/s (at 1e-120 one does not, at 1e-80/1e-60 seven), and a clip
+    /// costs about what it did at 1e-80 (README, "Cost:"): the cost is the Gaussian evaluation
+    /// of the phones in reach, which the beam barely changes.
+    const FIRST: Beams = Beams {
+        hmm: 1e-150,
+        word: 1e-150,
     };
-    /// The second search's, for a clip whose first search lost every path: wide enough that
-    /// all 69 espeak-ng evaluation clips find one at 100 frames/s (at 1e-80 7 do not, at 1e-120
-    /// 3), at about 1.3 times the cost of a narrow search.
+    /// The search again, for a clip whose first search lost every path.
     const WIDE: Beams = Beams {
-        hmm: "1e-200",
-        word: "1e-200",
+        hmm: 1e-200,
+        word: 1e-200,
     };
 }
 
@@ -285,7 +283,6 @@ impl Aligner {
             pronouncer,
             config: config.clone(),
             decoder: None,
-            fallback: None,
         }
     }
 
@@ -303,20 +300,12 @@ impl Aligner {
         self.decoder(rate).map(|_| ())
     }
 
+    /// The decoder for `rate`, made (again) when the rate differs.
     fn decoder(&mut self, rate: u32) -> Result<&mut Decoder, AlignError> {
-        Aligner::decoder_in(&mut self.decoder, &self.config, rate, Beams::NARROW)
-    }
-
-    /// The decoder in `slot` for `rate` and `beams`, made (again) when the rate differs.
-    fn decoder_in<'a>(
-        slot: &'a mut Option<(u32, Decoder)>,
-        config: &AlignerConfig,
-        rate: u32,
-        beams: Beams,
-    ) -> Result<&'a mut Decoder, AlignError> {
+        let slot = &mut self.decoder;
         if slot.as_ref().is_none_or(|(r, _)| *r != rate) {
             *slot = None;
-            let hmm = config.model_dir.join("en-us").to_string_lossy().into_owned();
+            let hmm = self.config.model_dir.join("en-us").to_string_lossy().into_owned();
             let nfft = (0.025625 * f64::from(rate)).ceil() as u32;
             let args: Vec<(&str, String)> = vec![
                 ("-hmm", hmm),
@@ -325,7 +314,7 @@ impl Aligner {
                 ("-dict", "/dev/null".into()),
                 ("-samprate", rate.to_string()),
                 ("-nfft", nfft.next_power_of_two().to_string()),
-                ("-frate", config.frame_rate.to_string()),
+                ("-frate", self.config.frame_rate.to_string()),
                 // Each clip is normalised by its own cepstral mean: the default live mean
                 // carries over from the clip before and shifts the next alignment.
                 ("-cmn", "batch".into()),
@@ -336,9 +325,6 @@ impl Aligner {
                 ("-fsgusefiller", "no".into()),
                 ("-fsgusealtpron", "no".into()),
                 ("-bestpath", "no".into()),
-                ("-beam", beams.hmm.into()),
-                ("-pbeam", beams.hmm.into()),
-                ("-wbeam", beams.word.into()),
                 ("-backtrace", "no".into()),
             ];
             let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
@@ -404,16 +390,12 @@ impl Aligner {
             .map(|&x| (if x.is_finite() { x } else { 0.0 }.clamp(-1.0, 1.0) * 32767.0) as i16)
             .collect();
         let d = self.decoder(rate)?;
-        let mut aligned = match decode(d, &grammar, &pcm, frate, words, seconds) {
+        let mut aligned = match decode(d, Beams::FIRST, &grammar, &pcm, frate, words, seconds) {
             // The 5prealpha search returns nothing when every path that reaches the grammar's
-            // final state was pruned: 7 of the 69 espeak-ng evaluation clips at these beams,
-            // mostly the fast ones (and `male_slow`). It is the pruning, not the frame rate:
-            // with the wide beams every one of them finds a path at the same 100 frames/s
-            // (README, "From a WAV and its text").
-            Err(AlignError::NoPath { .. }) => {
-                let d = Aligner::decoder_in(&mut self.fallback, &self.config, rate, Beams::WIDE)?;
-                decode(d, &grammar, &pcm, frate, words, seconds)
-            }
+            // final state was pruned (none of the evaluation clips at the first beams; 7 of
+            // the 69 espeak-ng ones at 1e-80, mostly the fast ones, and `male_slow`). The same
+            // decoder searches again with wider beams: the model stays loaded.
+            Err(AlignError::NoPath { .. }) => decode(d, Beams::WIDE, &grammar, &pcm, frate, words, seconds),
             other => other,
         }?;
         if self.config.refine_closures {
@@ -434,15 +416,18 @@ impl Aligner {
     }
 }
 
-/// One search of `grammar` over `pcm` with `d`, read back into words.
+/// One search of `grammar` over `pcm` with `d` and `beams`, read back into words.
 fn decode(
     d: &mut Decoder,
+    beams: Beams,
     grammar: &str,
     pcm: &[i16],
     frate: f64,
     words: &[WordPronunciation],
     seconds: f64,
 ) -> Result<Alignment, AlignError> {
+    d.set_beams(beams.hmm, beams.hmm, beams.word)
+        .map_err(AlignError::Decoder)?;
     d.set_jsgf_search("align", grammar).map_err(AlignError::Decoder)?;
     d.start_utt().map_err(AlignError::Decoder)?;
     d.process_full(pcm).map_err(AlignError::Decoder)?;

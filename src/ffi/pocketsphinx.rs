@@ -6,7 +6,8 @@
 //! sphinxbase) and its model, `pocketsphinx-en-us`. The calls used (`ps_args`, `ps_init`,
 //! `ps_start_utt`, `ps_process_raw`, `ps_end_utt`, `ps_seg_iter`/`_next`/`_word`/`_frames`,
 //! `ps_free`, `cmd_ln_parse_r`, `cmd_ln_free_r`, `err_set_logfp`; for [`crate::align`]'s
-//! forced alignment `ps_add_word`, `ps_set_jsgf_string`, `ps_set_search`) exist with the same
+//! forced alignment `ps_add_word`, `ps_set_jsgf_string`, `ps_set_search`, `ps_get_config`,
+//! `cmd_ln_set_float_r`) exist with the same
 //! signatures in 5prealpha; 5.x renamed the configuration calls (`ps_config_*`), so this
 //! binding targets the Debian library.
 //!
@@ -50,6 +51,8 @@ extern "C" {
         strict: i32,
     ) -> *mut c_void;
     fn cmd_ln_free_r(cmdln: *mut c_void) -> c_int;
+    fn ps_get_config(ps: *mut c_void) -> *mut c_void;
+    fn cmd_ln_set_float_r(cmdln: *mut c_void, name: *const c_char, fv: f64);
     fn err_set_logfp(stream: *mut c_void);
 }
 
@@ -228,6 +231,34 @@ impl Decoder {
         let r = unsafe { ps_set_search(self.ps, n.as_ptr()) };
         if r < 0 {
             return Err(DecoderError::Call("ps_set_search", r));
+        }
+        Ok(())
+    }
+
+    /// Sets the pruning beams (`-beam`, `-pbeam`, `-wbeam`: probabilities in (0, 1], e.g.
+    /// `1e-80`) that searches made afterwards use ([`Decoder::set_jsgf_search`] reads them when
+    /// it builds its search; the active search keeps its own). The model stays loaded, so one
+    /// decoder can search with several beams. Not during an utterance.
+    ///
+    /// # Errors
+    /// [`DecoderError::Call`] for a beam outside (0, 1] or an open utterance.
+    pub fn set_beams(&mut self, hmm: f64, phone: f64, word: f64) -> Result<(), DecoderError> {
+        if self.in_utt {
+            return Err(DecoderError::Call("cmd_ln_set_float_r (utterance open)", -1));
+        }
+        if ![hmm, phone, word].iter().all(|b| *b > 0.0 && *b <= 1.0) {
+            return Err(DecoderError::Call("cmd_ln_set_float_r (beam outside (0, 1])", -1));
+        }
+        // SAFETY: live decoder; `ps_get_config` returns its own configuration (not a new
+        // reference), valid while the decoder lives.
+        let config = unsafe { ps_get_config(self.ps) };
+        if config.is_null() {
+            return Err(DecoderError::Call("ps_get_config", -1));
+        }
+        for (name, value) in [(c"-beam", hmm), (c"-pbeam", phone), (c"-wbeam", word)] {
+            // SAFETY: `config` is live; each name is a static NUL-terminated string of a
+            // floating-point argument that `ps_args()` defines, so the call stores the value.
+            unsafe { cmd_ln_set_float_r(config, name.as_ptr(), value) };
         }
         Ok(())
     }

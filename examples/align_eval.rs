@@ -10,7 +10,8 @@
 //! ```
 //!
 //! `ALIGN_FRATE=200` runs the aligner at another frame rate; `ALIGN_REFINE=0` without the
-//! p/b/m closure widening (`AlignerConfig::refine_closures`); `ALIGN_DUMP=NAME` prints the alignment of the clip whose path ends
+//! p/b/m closure widening (`AlignerConfig::refine_closures`); `ALIGN_LOUD_PAUSES=0` without the
+//! second search of a clip with a pause over speech (`AlignerConfig::recheck_loud_pauses`); `ALIGN_DUMP=NAME` prints the alignment of the clip whose path ends
 //! in NAME; `ALIGN_WRITE=1` writes each clip's alignment to `base.ours.tsv`;
 //! `ALIGN_DEBUG_CLOSURE=1` prints each missed p/b/m closure; `ALIGN_PAIRS=FILE` appends every
 //! scored boundary (aligner, group, clip, definition, reference phones before/at/after, their
@@ -219,6 +220,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if std::env::var("ALIGN_REFINE").is_ok_and(|v| v == "0") {
         config.refine_closures = false;
+    }
+    if std::env::var("ALIGN_LOUD_PAUSES").is_ok_and(|v| v == "0") {
+        config.recheck_loud_pauses = false;
     }
     let t0 = Instant::now();
     let mut aligner = Aligner::new(&config)?;

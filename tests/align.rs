@@ -111,7 +111,7 @@ fn boundaries_are_within_tens_of_milliseconds_of_espeak_ng_events() {
         let errs = boundary_errors(&starts(&c.reference), &starts(&hyp(&al)));
         assert!(errs.len() >= 25, "{name}: only {} phones matched", errs.len());
         let (median, within) = median_and_within_50(errs.clone());
-        // male_slow has "big maps" in a pause, so it is the least accurate.
+        // male_slow is the least accurate (its "big maps" needs a second search).
         assert!(
             median <= 0.04 && within >= 0.6,
             "{name}: median {median:.3} s, {within:.2} within 50 ms"
@@ -123,6 +123,41 @@ fn boundaries_are_within_tens_of_milliseconds_of_espeak_ng_events() {
         median <= 0.025 && within >= 0.8,
         "all: median {median:.3} s, {within:.2} within 50 ms"
     );
+}
+
+#[test]
+fn a_pause_over_speech_is_searched_again_without_it() {
+    // male_slow's "big maps" (b from 1.435 s, m 1.775-1.891 s in espeak-ng's events) is speech
+    // that the first search covers with a pause of over half a second.
+    let c = clip("male_slow");
+    let longest_pause_over_m = |a: &Alignment| {
+        a.phones
+            .windows(2)
+            .map(|w| (w[0].end_s, w[1].start_s))
+            .filter(|&(end, next)| end < 1.891 && next > 1.775)
+            .map(|(end, next)| next - end)
+            .fold(0.0, f64::max)
+    };
+    let again = aligner().align(&c.samples, c.rate, &c.text).expect("align");
+    assert!(longest_pause_over_m(&again) < 0.1, "{:?}", again.phones);
+    for sym in ["B", "M"] {
+        assert!(
+            again
+                .phones
+                .iter()
+                .any(|p| p.symbol == sym && p.start_s < 1.891 && p.end_s > 1.435),
+            "no {sym} over \"big maps\": {:?}",
+            again.phones
+        );
+    }
+    // The mutation check: without the second search the pause is there.
+    let mut config = AlignerConfig::default();
+    config.recheck_loud_pauses = false;
+    let once = Aligner::new(&config)
+        .expect("aligner")
+        .align(&c.samples, c.rate, &c.text)
+        .expect("align");
+    assert!(longest_pause_over_m(&once) >= 0.5, "{:?}", once.phones);
 }
 
 #[test]

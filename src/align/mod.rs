@@ -62,6 +62,12 @@ pub struct AlignerConfig {
     /// than 60 ms is held on to 60 ms, so that the bake's closure covers the recording's.
     /// Measured in the README ("From a WAV and its text").
     pub refine_closures: bool,
+    /// Search again when the search put a pause over audio at speech level (its median 10 ms
+    /// frame within 6 dB of the aligned phones'): with no pause allowed between the words
+    /// inside the loud stretch around it (out to the nearest quiet run of 150 ms). On by
+    /// default; it costs that clip a second search. Measured in the README ("From a WAV and
+    /// its text").
+    pub recheck_loud_pauses: bool,
 }
 
 impl Default for AlignerConfig {
@@ -71,6 +77,7 @@ impl Default for AlignerConfig {
             dictionary: None,
             frame_rate: 100,
             refine_closures: true,
+            recheck_loud_pauses: true,
         }
     }
 }
@@ -398,6 +405,20 @@ impl Aligner {
             Err(AlignError::NoPath { .. }) => decode(d, Beams::WIDE, &grammar, &pcm, frate, words, seconds),
             other => other,
         }?;
+        if self.config.recheck_loud_pauses {
+            let stretches = refine::loud_pause_stretches(&aligned.phones, samples, rate);
+            if !stretches.is_empty() {
+                // A pause over speech is a misheard stretch: search again with no pause
+                // between the words the search put inside it (the audio there is speech).
+                let inside = refine::boundaries_inside(&aligned.phones, words.len(), &stretches);
+                let g = grammar_pausing(words, |i| !inside.get(i).copied().unwrap_or(false));
+                let d = self.decoder(rate)?;
+                // Without a path (a text that needs a pause there), the first search stands.
+                if let Ok(again) = decode(d, Beams::FIRST, &g, &pcm, frate, words, seconds) {
+                    aligned = again;
+                }
+            }
+        }
         if self.config.refine_closures {
             let (level, quiet) = refine::quiet_levels(samples, rate);
             refine::release_into_pause(&mut aligned.phones, &level, quiet, seconds);
@@ -439,10 +460,16 @@ fn decode(
 
 /// The JSGF grammar of exactly `words` in order, optional silence between and around them.
 pub(crate) fn grammar(words: &[WordPronunciation]) -> String {
+    grammar_pausing(words, |_| true)
+}
+
+/// As [`grammar`], the optional silence after word `i` (but the last) only where
+/// `pause_after(i)`.
+fn grammar_pausing(words: &[WordPronunciation], pause_after: impl Fn(usize) -> bool) -> String {
     let mut g = String::from("#JSGF V1.0;\ngrammar align;\npublic <line> = [ ");
     g.push_str(SIL_WORD);
     g.push_str(" ]");
-    for w in words {
+    for (i, w) in words.iter().enumerate() {
         g.push_str(" (");
         for (k, alt) in w.alternatives.iter().enumerate() {
             if k > 0 {
@@ -453,9 +480,12 @@ pub(crate) fn grammar(words: &[WordPronunciation]) -> String {
                 g.push_str(&phone_word(p));
             }
         }
-        g.push_str(" ) [ ");
-        g.push_str(SIL_WORD);
-        g.push_str(" ]");
+        g.push_str(" )");
+        if i + 1 == words.len() || pause_after(i) {
+            g.push_str(" [ ");
+            g.push_str(SIL_WORD);
+            g.push_str(" ]");
+        }
     }
     g.push_str(";\n");
     g

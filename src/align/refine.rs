@@ -258,6 +258,117 @@ pub(crate) fn widen_closures(phones: &mut [AlignedPhone], min_s: f64, lead: f64,
     }
 }
 
+/// How far under the clip's speech level (the median 10 ms frame of its aligned phones) the
+/// median frame of a pause may be and still count as speech in [`loud_pause_stretches`], dB.
+/// A pause is silence or room noise, far under speech: in the 92 evaluation clips every
+/// pause of 100 ms or more but one is 10–60 dB under; the one is `male_slow`'s "big maps"
+/// (the ɪ at 0 dB, the m's murmur at −15 dB), 0.7 dB over.
+pub(crate) const LOUD_PAUSE_DB: f32 = 6.0;
+
+/// The shortest pause [`loud_pause_stretches`] looks at, seconds.
+const MIN_LOUD_PAUSE_S: f64 = 0.1;
+
+/// How far the quietest 5 % of a clip's 10 ms frames must lie under its speech level for
+/// [`loud_pause_stretches`] to judge its pauses, dB: without that contrast (a noisy
+/// recording) a quiet pause cannot be told from a loud one.
+const CONTRAST_DB: f32 = 20.0;
+
+/// The quiet run (every 10 ms frame [`QUIET_DB`] under the loudest) that bounds a loud
+/// stretch, seconds: longer than any stop closure ([`MAX_CLOSURE_PAUSE_S`]), so a real pause.
+const BOUNDING_QUIET_S: f64 = 0.15;
+
+/// The stretches (start, end, seconds) around each pause of `phones` (the search's, in time
+/// order) that lies over audio at speech level: a pause of at least [`MIN_LOUD_PAUSE_S`] whose
+/// median 10 ms frame is at most [`LOUD_PAUSE_DB`] under the median frame of the aligned
+/// phones, reaching out on each side to the nearest quiet run of [`BOUNDING_QUIET_S`] (a real
+/// pause) or the clip's edge. Empty when there is none, or when the clip has no quiet to
+/// compare with ([`CONTRAST_DB`]).
+///
+/// A pause is the mouth at rest: its audio is silence or the room, not speech. When the
+/// acoustic model does not hear a stretch of speech (`male_slow`'s "big maps", which a free
+/// phone loop of the same model reads as `UW UW SIL ER SIL`), the grammar search puts its
+/// words into the stretch's neighbours at their shortest and a pause over it.
+pub(crate) fn loud_pause_stretches(phones: &[AlignedPhone], samples: &[f32], rate: u32) -> Vec<(f64, f64)> {
+    let per = (rate as usize / 100).max(1);
+    let db: Vec<f32> = samples
+        .chunks_exact(per)
+        .map(|c| {
+            10.0 * (c.iter().map(|&x| x * x).sum::<f32>() / per as f32)
+                .max(1e-12)
+                .log10()
+        })
+        .collect();
+    let frame = |t: f64| ((t * 100.0).round().max(0.0) as usize).min(db.len());
+    let median = |mut v: Vec<f32>| {
+        v.sort_by(f32::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    let frames = |a: f64, b: f64| db.get(frame(a)..frame(b)).unwrap_or(&[]).to_vec();
+    let Some(speech) = median(phones.iter().flat_map(|p| frames(p.start_s, p.end_s)).collect()) else {
+        return Vec::new();
+    };
+    let mut sorted = db.clone();
+    sorted.sort_by(f32::total_cmp);
+    if sorted
+        .get(sorted.len() / 20)
+        .is_none_or(|&q| q > speech - CONTRAST_DB)
+    {
+        return Vec::new();
+    }
+    let loudest = sorted.last().copied().unwrap_or(0.0);
+    let quiet = |k: usize| db[k] < loudest - QUIET_DB as f32;
+    let run = (BOUNDING_QUIET_S * 100.0).round() as usize;
+    let mut stretches = Vec::new();
+    for w in phones.windows(2) {
+        let (end, next) = (w[0].end_s, w[1].start_s);
+        if next - end < MIN_LOUD_PAUSE_S - 1e-9
+            || median(frames(end, next)).is_none_or(|m| m < speech - LOUD_PAUSE_DB)
+        {
+            continue;
+        }
+        // Out to the nearest quiet run on each side (its near end), or the clip's edge.
+        let (mut k, mut quiet_run) = (frame(end), 0);
+        while k > 0 && quiet_run < run {
+            k -= 1;
+            quiet_run = if quiet(k) { quiet_run + 1 } else { 0 };
+        }
+        let start = k + quiet_run;
+        let (mut k, mut quiet_run) = (frame(next), 0);
+        while k < db.len() && quiet_run < run {
+            quiet_run = if quiet(k) { quiet_run + 1 } else { 0 };
+            k += 1;
+        }
+        stretches.push((start as f64 / 100.0, (k - quiet_run) as f64 / 100.0));
+    }
+    stretches
+}
+
+/// For each word of `phones` (indices `0..n_words`), whether the gap after it (from its last
+/// phone's end to the next word's first phone's start) is centred inside one of `stretches`.
+pub(crate) fn boundaries_inside(
+    phones: &[AlignedPhone],
+    n_words: usize,
+    stretches: &[(f64, f64)],
+) -> Vec<bool> {
+    (0..n_words)
+        .map(|i| {
+            let end = phones
+                .iter()
+                .filter(|p| p.word == i)
+                .map(|p| p.end_s)
+                .reduce(f64::max);
+            let next = phones.iter().find(|p| p.word == i + 1).map(|p| p.start_s);
+            match (end, next) {
+                (Some(end), Some(next)) => {
+                    let mid = 0.5 * (end + next);
+                    stretches.iter().any(|&(a, b)| mid > a && mid < b)
+                }
+                _ => false,
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -395,6 +506,62 @@ mod tests {
         let mut nasal = vec![phone("M", 0.1, 0.13), phone("AH1", 0.13, 0.3)];
         hold_to_release(&mut nasal, &level, 1e-3, 0.03);
         assert_eq!(spans(&nasal), vec![(0.1, 0.13), (0.13, 0.3)]);
+    }
+
+    /// 16 kHz audio: a 200 Hz tone at `amp` over each (start, end, amp), silence elsewhere.
+    fn tone(spans: &[(f64, f64, f32)], seconds: f64) -> Vec<f32> {
+        (0..(seconds * 16_000.0) as usize)
+            .map(|n| {
+                let t = n as f64 / 16_000.0;
+                let amp = spans.iter().find(|s| t >= s.0 && t < s.1).map_or(0.0, |s| s.2);
+                amp * (std::f64::consts::TAU * 200.0 * t).sin() as f32
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_pause_over_speech_gives_the_stretch_out_to_the_real_pauses() {
+        // Speech 0.2–1.0 s and 1.3–2.0 s, a real (silent) pause between; the search put a
+        // pause over 0.5–0.8 s, where the audio is as loud as the rest.
+        let audio = tone(&[(0.2, 1.0, 0.5), (1.3, 2.0, 0.5)], 2.2);
+        let phones = vec![
+            phone("B", 0.2, 0.3),
+            phone("IH1", 0.3, 0.5),
+            phone("G", 0.8, 1.0),
+            phone("M", 1.3, 1.5),
+            phone("AE1", 1.5, 2.0),
+        ];
+        let stretches = loud_pause_stretches(&phones, &audio, 16_000);
+        assert_eq!(stretches.len(), 1, "{stretches:?}");
+        let (a, b) = stretches[0];
+        assert!(
+            (a - 0.2).abs() < 0.015 && (b - 1.0).abs() < 0.015,
+            "{stretches:?}"
+        );
+        // The mutation checks: the same pause over silence, and a recording as loud in its
+        // pauses as in its speech (no contrast), give nothing.
+        let silent = tone(&[(0.2, 0.5, 0.5), (0.8, 1.0, 0.5), (1.3, 2.0, 0.5)], 2.2);
+        assert!(loud_pause_stretches(&phones, &silent, 16_000).is_empty());
+        let noisy = tone(&[(0.0, 2.2, 0.5)], 2.2);
+        assert!(loud_pause_stretches(&phones, &noisy, 16_000).is_empty());
+    }
+
+    #[test]
+    fn boundaries_inside_a_stretch_are_those_whose_gap_is_centred_in_it() {
+        let mut phones = vec![
+            phone("B", 0.2, 0.3),
+            phone("IH1", 0.3, 0.5),
+            phone("G", 0.8, 1.0),
+            phone("M", 1.3, 1.5),
+        ];
+        for (p, w) in phones.iter_mut().zip([0, 0, 1, 2]) {
+            p.word = w;
+        }
+        assert_eq!(
+            boundaries_inside(&phones, 3, &[(0.2, 1.0)]),
+            vec![true, false, false]
+        );
+        assert_eq!(boundaries_inside(&phones, 3, &[]), vec![false, false, false]);
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Forced alignment (feature `pocketsphinx`): audio plus the text it speaks → the phonemes
 //! with their times, offline, for a loading or tool thread (never the audio thread: it
-//! allocates and decodes a whole clip; about 1/25 of real time on one core here, README "Cost:").
+//! allocates and decodes a whole clip; about 1/20 of real time on one core here, README "Cost:").
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -22,7 +22,9 @@
 //! phone (`ph_aa` … `ph_zh`), each text word a JSGF alternative of its pronunciations, an
 //! optional silence (`ph_sil`) between words and at both ends, and no filler insertion. The
 //! search's best path is the alignment; its segments give each phone's frames (a clip whose
-//! search loses every path to pruning is searched again with wider beams). The stops and
+//! search loses every path to pruning is searched again with wider beams, and one whose search
+//! put a pause over audio at speech level is searched again with no pause inside that loud
+//! stretch, [`AlignerConfig::recheck_loud_pauses`]). The stops and
 //! bilabials are then refined ([`AlignerConfig::refine_closures`]): a stop followed by a pause
 //! ends with its release when that lies inside the pause, a short pause next to a p, b or m
 //! becomes its closure, a stop still silent at its aligned end is held to the release burst,
@@ -236,9 +238,10 @@ struct Beams {
 
 impl Beams {
     /// The search's: every one of the 92 evaluation clips (69 espeak-ng, 23 human) finds a path
-    /// with them at 100 frames/s (at 1e-120 one does not, at 1e-80/1e-60 seven), and a clip
-    /// costs about what it did at 1e-80 (README, "Cost:"): the cost is the Gaussian evaluation
-    /// of the phones in reach, which the beam barely changes.
+    /// with them at 100 frames/s (at 1e-120 one does not, at 1e-80/1e-60 seven, which were
+    /// then searched twice). A search costs about a fifth more than at 1e-80 (README,
+    /// "Cost:"): most of it is the Gaussian evaluation of the phones in reach, which the beam
+    /// only partly bounds.
     const FIRST: Beams = Beams {
         hmm: 1e-150,
         word: 1e-150,

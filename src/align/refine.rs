@@ -260,9 +260,9 @@ pub(crate) fn widen_closures(phones: &mut [AlignedPhone], min_s: f64, lead: f64,
 
 /// How far under the clip's speech level (the median 10 ms frame of its aligned phones) the
 /// median frame of a pause may be and still count as speech in [`loud_pause_stretches`], dB.
-/// A pause is silence or room noise, far under speech: in the 92 evaluation clips every
-/// pause of 100 ms or more but one is 10–60 dB under; the one is `male_slow`'s "big maps"
-/// (the ɪ at 0 dB, the m's murmur at −15 dB), 0.7 dB over.
+/// A pause is silence or room noise, far under speech: in the evaluation clips every pause
+/// of 100 ms or more between phones but one is 10–98 dB under; the one is `male_slow`'s "big
+/// maps" (the ɪ at 0 dB, the m's murmur at −15 dB), 0.7 dB over.
 pub(crate) const LOUD_PAUSE_DB: f32 = 6.0;
 
 /// The shortest pause [`loud_pause_stretches`] looks at, seconds.

@@ -1,6 +1,6 @@
 //! Forced alignment (feature `pocketsphinx`): audio plus the text it speaks → the phonemes
 //! with their times, offline, for a loading or tool thread (never the audio thread: it
-//! allocates and decodes a whole clip; about 1/40 of real time on one core here).
+//! allocates and decodes a whole clip; about 1/20 of real time on one core here, README "Cost:").
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -22,7 +22,9 @@
 //! phone (`ph_aa` … `ph_zh`), each text word a JSGF alternative of its pronunciations, an
 //! optional silence (`ph_sil`) between words and at both ends, and no filler insertion. The
 //! search's best path is the alignment; its segments give each phone's frames (a clip whose
-//! search loses every path to pruning is searched again with wider beams). The stops and
+//! search loses every path to pruning is searched again with wider beams, and one whose search
+//! put a pause over audio at speech level is searched again with no pause inside that loud
+//! stretch, [`AlignerConfig::recheck_loud_pauses`]). The stops and
 //! bilabials are then refined ([`AlignerConfig::refine_closures`]): a stop followed by a pause
 //! ends with its release when that lies inside the pause, a short pause next to a p, b or m
 //! becomes its closure, a stop still silent at its aligned end is held to the release burst,
@@ -62,6 +64,12 @@ pub struct AlignerConfig {
     /// than 60 ms is held on to 60 ms, so that the bake's closure covers the recording's.
     /// Measured in the README ("From a WAV and its text").
     pub refine_closures: bool,
+    /// Search again when the search put a pause over audio at speech level (its median 10 ms
+    /// frame within 6 dB of the aligned phones'): with no pause allowed between the words
+    /// inside the loud stretch around it (out to the nearest quiet run of 150 ms). On by
+    /// default; it costs that clip a second search. Measured in the README ("From a WAV and
+    /// its text").
+    pub recheck_loud_pauses: bool,
 }
 
 impl Default for AlignerConfig {
@@ -71,6 +79,7 @@ impl Default for AlignerConfig {
             dictionary: None,
             frame_rate: 100,
             refine_closures: true,
+            recheck_loud_pauses: true,
         }
     }
 }
@@ -218,30 +227,29 @@ pub struct Aligner {
     pronouncer: Pronouncer,
     config: AlignerConfig,
     decoder: Option<(u32, Decoder)>,
-    /// The decoder with the [`Beams::WIDE`] beams, for clips whose search at
-    /// [`Beams::NARROW`] loses every path (made when first needed).
-    fallback: Option<(u32, Decoder)>,
 }
 
 /// The search's pruning beams (PocketSphinx's `-beam`/`-pbeam`, `-wbeam`).
 #[derive(Clone, Copy)]
 struct Beams {
-    hmm: &'static str,
-    word: &'static str,
+    hmm: f64,
+    word: f64,
 }
 
 impl Beams {
-    /// The first search's: most clips find a path with them.
-    const NARROW: Beams = Beams {
-        hmm: "1e-80",
-        word: "1e-60",
+    /// The search's: every one of the 92 evaluation clips (69 espeak-ng, 23 human) finds a path
+    /// with them at 100 frames/s (at 1e-120 one does not, at 1e-80/1e-60 seven, which were
+    /// then searched twice). A search costs about a fifth more than at 1e-80 (README,
+    /// "Cost:"): most of it is the Gaussian evaluation of the phones in reach, which the beam
+    /// only partly bounds.
+    const FIRST: Beams = Beams {
+        hmm: 1e-150,
+        word: 1e-150,
     };
-    /// The second search's, for a clip whose first search lost every path: wide enough that
-    /// all 69 espeak-ng evaluation clips find one at 100 frames/s (at 1e-80 7 do not, at 1e-120
-    /// 3), at about 1.3 times the cost of a narrow search.
+    /// The search again, for a clip whose first search lost every path.
     const WIDE: Beams = Beams {
-        hmm: "1e-200",
-        word: "1e-200",
+        hmm: 1e-200,
+        word: 1e-200,
     };
 }
 
@@ -285,7 +293,6 @@ impl Aligner {
             pronouncer,
             config: config.clone(),
             decoder: None,
-            fallback: None,
         }
     }
 
@@ -303,20 +310,12 @@ impl Aligner {
         self.decoder(rate).map(|_| ())
     }
 
+    /// The decoder for `rate`, made (again) when the rate differs.
     fn decoder(&mut self, rate: u32) -> Result<&mut Decoder, AlignError> {
-        Aligner::decoder_in(&mut self.decoder, &self.config, rate, Beams::NARROW)
-    }
-
-    /// The decoder in `slot` for `rate` and `beams`, made (again) when the rate differs.
-    fn decoder_in<'a>(
-        slot: &'a mut Option<(u32, Decoder)>,
-        config: &AlignerConfig,
-        rate: u32,
-        beams: Beams,
-    ) -> Result<&'a mut Decoder, AlignError> {
+        let slot = &mut self.decoder;
         if slot.as_ref().is_none_or(|(r, _)| *r != rate) {
             *slot = None;
-            let hmm = config.model_dir.join("en-us").to_string_lossy().into_owned();
+            let hmm = self.config.model_dir.join("en-us").to_string_lossy().into_owned();
             let nfft = (0.025625 * f64::from(rate)).ceil() as u32;
             let args: Vec<(&str, String)> = vec![
                 ("-hmm", hmm),
@@ -325,7 +324,7 @@ impl Aligner {
                 ("-dict", "/dev/null".into()),
                 ("-samprate", rate.to_string()),
                 ("-nfft", nfft.next_power_of_two().to_string()),
-                ("-frate", config.frame_rate.to_string()),
+                ("-frate", self.config.frame_rate.to_string()),
                 // Each clip is normalised by its own cepstral mean: the default live mean
                 // carries over from the clip before and shifts the next alignment.
                 ("-cmn", "batch".into()),
@@ -336,9 +335,6 @@ impl Aligner {
                 ("-fsgusefiller", "no".into()),
                 ("-fsgusealtpron", "no".into()),
                 ("-bestpath", "no".into()),
-                ("-beam", beams.hmm.into()),
-                ("-pbeam", beams.hmm.into()),
-                ("-wbeam", beams.word.into()),
                 ("-backtrace", "no".into()),
             ];
             let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
@@ -404,18 +400,28 @@ impl Aligner {
             .map(|&x| (if x.is_finite() { x } else { 0.0 }.clamp(-1.0, 1.0) * 32767.0) as i16)
             .collect();
         let d = self.decoder(rate)?;
-        let mut aligned = match decode(d, &grammar, &pcm, frate, words, seconds) {
+        let mut aligned = match decode(d, Beams::FIRST, &grammar, &pcm, frate, words, seconds) {
             // The 5prealpha search returns nothing when every path that reaches the grammar's
-            // final state was pruned: 7 of the 69 espeak-ng evaluation clips at these beams,
-            // mostly the fast ones (and `male_slow`). It is the pruning, not the frame rate:
-            // with the wide beams every one of them finds a path at the same 100 frames/s
-            // (README, "From a WAV and its text").
-            Err(AlignError::NoPath { .. }) => {
-                let d = Aligner::decoder_in(&mut self.fallback, &self.config, rate, Beams::WIDE)?;
-                decode(d, &grammar, &pcm, frate, words, seconds)
-            }
+            // final state was pruned (none of the evaluation clips at the first beams; 7 of
+            // the 69 espeak-ng ones at 1e-80, mostly the fast ones, and `male_slow`). The same
+            // decoder searches again with wider beams: the model stays loaded.
+            Err(AlignError::NoPath { .. }) => decode(d, Beams::WIDE, &grammar, &pcm, frate, words, seconds),
             other => other,
         }?;
+        if self.config.recheck_loud_pauses {
+            let stretches = refine::loud_pause_stretches(&aligned.phones, samples, rate);
+            if !stretches.is_empty() {
+                // A pause over speech is a misheard stretch: search again with no pause
+                // between the words the search put inside it (the audio there is speech).
+                let inside = refine::boundaries_inside(&aligned.phones, words.len(), &stretches);
+                let g = grammar_pausing(words, |i| !inside.get(i).copied().unwrap_or(false));
+                let d = self.decoder(rate)?;
+                // Without a path (a text that needs a pause there), the first search stands.
+                if let Ok(again) = decode(d, Beams::FIRST, &g, &pcm, frate, words, seconds) {
+                    aligned = again;
+                }
+            }
+        }
         if self.config.refine_closures {
             let (level, quiet) = refine::quiet_levels(samples, rate);
             refine::release_into_pause(&mut aligned.phones, &level, quiet, seconds);
@@ -434,15 +440,18 @@ impl Aligner {
     }
 }
 
-/// One search of `grammar` over `pcm` with `d`, read back into words.
+/// One search of `grammar` over `pcm` with `d` and `beams`, read back into words.
 fn decode(
     d: &mut Decoder,
+    beams: Beams,
     grammar: &str,
     pcm: &[i16],
     frate: f64,
     words: &[WordPronunciation],
     seconds: f64,
 ) -> Result<Alignment, AlignError> {
+    d.set_beams(beams.hmm, beams.hmm, beams.word)
+        .map_err(AlignError::Decoder)?;
     d.set_jsgf_search("align", grammar).map_err(AlignError::Decoder)?;
     d.start_utt().map_err(AlignError::Decoder)?;
     d.process_full(pcm).map_err(AlignError::Decoder)?;
@@ -454,10 +463,16 @@ fn decode(
 
 /// The JSGF grammar of exactly `words` in order, optional silence between and around them.
 pub(crate) fn grammar(words: &[WordPronunciation]) -> String {
+    grammar_pausing(words, |_| true)
+}
+
+/// As [`grammar`], the optional silence after word `i` (but the last) only where
+/// `pause_after(i)`.
+fn grammar_pausing(words: &[WordPronunciation], pause_after: impl Fn(usize) -> bool) -> String {
     let mut g = String::from("#JSGF V1.0;\ngrammar align;\npublic <line> = [ ");
     g.push_str(SIL_WORD);
     g.push_str(" ]");
-    for w in words {
+    for (i, w) in words.iter().enumerate() {
         g.push_str(" (");
         for (k, alt) in w.alternatives.iter().enumerate() {
             if k > 0 {
@@ -468,9 +483,12 @@ pub(crate) fn grammar(words: &[WordPronunciation]) -> String {
                 g.push_str(&phone_word(p));
             }
         }
-        g.push_str(" ) [ ");
-        g.push_str(SIL_WORD);
-        g.push_str(" ]");
+        g.push_str(" )");
+        if i + 1 == words.len() || pause_after(i) {
+            g.push_str(" [ ");
+            g.push_str(SIL_WORD);
+            g.push_str(" ]");
+        }
     }
     g.push_str(";\n");
     g

@@ -1,6 +1,6 @@
 //! Forced alignment (feature `pocketsphinx`): audio plus the text it speaks → the phonemes
 //! with their times, offline, for a loading or tool thread (never the audio thread: it
-//! allocates and decodes a whole clip; about 1/20 of real time on one core here, README "Cost:").
+//! allocates and decodes a whole clip; about 1/25 of real time on one core here, README "Cost").
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -237,14 +237,13 @@ struct Beams {
 }
 
 impl Beams {
-    /// The search's: every one of the 92 evaluation clips (69 espeak-ng, 23 human) finds a path
-    /// with them at 100 frames/s (at 1e-120 one does not, at 1e-80/1e-60 seven, which were
-    /// then searched twice). A search costs about a fifth more than at 1e-80 (README,
-    /// "Cost:"): most of it is the Gaussian evaluation of the phones in reach, which the beam
-    /// only partly bounds.
+    /// The first search's: 85 of the 92 evaluation clips (69 espeak-ng, 23 human) find a path
+    /// with them at 100 frames/s, and the rest are searched again at [`Beams::WIDE`]. Beams
+    /// wide enough for every clip at once (1e-150) cost each search about a fifth more, which
+    /// over the set outweighs the second searches (README, "Cost:").
     const FIRST: Beams = Beams {
-        hmm: 1e-150,
-        word: 1e-150,
+        hmm: 1e-80,
+        word: 1e-60,
     };
     /// The search again, for a clip whose first search lost every path.
     const WIDE: Beams = Beams {
@@ -400,14 +399,7 @@ impl Aligner {
             .map(|&x| (if x.is_finite() { x } else { 0.0 }.clamp(-1.0, 1.0) * 32767.0) as i16)
             .collect();
         let d = self.decoder(rate)?;
-        let mut aligned = match decode(d, Beams::FIRST, &grammar, &pcm, frate, words, seconds) {
-            // The 5prealpha search returns nothing when every path that reaches the grammar's
-            // final state was pruned (none of the evaluation clips at the first beams; 7 of
-            // the 69 espeak-ng ones at 1e-80, mostly the fast ones, and `male_slow`). The same
-            // decoder searches again with wider beams: the model stays loaded.
-            Err(AlignError::NoPath { .. }) => decode(d, Beams::WIDE, &grammar, &pcm, frate, words, seconds),
-            other => other,
-        }?;
+        let (mut aligned, beams) = search(d, Beams::FIRST, &grammar, &pcm, frate, words, seconds)?;
         if self.config.recheck_loud_pauses {
             let stretches = refine::loud_pause_stretches(&aligned.phones, samples, rate);
             if !stretches.is_empty() {
@@ -417,7 +409,8 @@ impl Aligner {
                 let g = grammar_pausing(words, |i| !inside.get(i).copied().unwrap_or(false));
                 let d = self.decoder(rate)?;
                 // Without a path (a text that needs a pause there), the first search stands.
-                if let Ok(again) = decode(d, Beams::FIRST, &g, &pcm, frate, words, seconds) {
+                // It starts at the beams the first search needed.
+                if let Ok((again, _)) = search(d, beams, &g, &pcm, frate, words, seconds) {
                     aligned = again;
                 }
             }
@@ -437,6 +430,28 @@ impl Aligner {
             }
         }
         Ok(aligned)
+    }
+}
+
+/// The search of `grammar` over `pcm` with `d`: at `first`, and again at [`Beams::WIDE`] if
+/// that lost every path; the alignment and the beams that found it. The 5prealpha search returns nothing when every
+/// path that reaches the grammar's final state was pruned (7 of the 69 espeak-ng evaluation
+/// clips at the first beams, mostly the fast ones, and `male_slow`); it is the pruning, not
+/// the frame rate. The same decoder searches again: the model stays loaded.
+fn search(
+    d: &mut Decoder,
+    first: Beams,
+    grammar: &str,
+    pcm: &[i16],
+    frate: f64,
+    words: &[WordPronunciation],
+    seconds: f64,
+) -> Result<(Alignment, Beams), AlignError> {
+    match decode(d, first, grammar, pcm, frate, words, seconds) {
+        Err(AlignError::NoPath { .. }) if first.hmm > Beams::WIDE.hmm => {
+            decode(d, Beams::WIDE, grammar, pcm, frate, words, seconds).map(|a| (a, Beams::WIDE))
+        }
+        other => other.map(|a| (a, first)),
     }
 }
 

@@ -225,42 +225,51 @@ fn the_block_size_does_not_change_the_phones() {
     }
 }
 
-#[test]
-fn a_second_line_given_late_lands_in_its_own_span() {
-    // male_normal, 0.6 s of silence, kids_door; the second text is given 0.3 s after its audio
-    // started (the aligner still has that audio), the first line ends at its pause.
+/// male_normal, `gap_s` of silence, kids_door, each line's text given at its start, the
+/// second's `late_s` after its audio started (pushed in 10 ms blocks, waiting for the
+/// aligner), then a flush: the finished lines, the second's id and its start.
+fn two_lines(gap_s: f64, late_s: f64) -> (Vec<LiveLine>, u64, f64) {
     let a = clips::load(&speech_dir(), "male_normal");
     let b = clips::load(&speech_dir(), "kids_door");
     let rate = a.rate;
     let (mut t, mut audio) = new_session(rate);
     t.push_text_at(TEXT, 0.0).expect("text");
-    let second_start = a.samples.len() + (0.6 * f64::from(rate)) as usize;
+    let second_start = a.samples.len() + (gap_s * f64::from(rate)) as usize;
+    let offset = second_start as f64 / f64::from(rate);
     let mut all = a.samples.clone();
     all.resize(second_start, 0.0);
     all.extend(&b.samples);
     all.extend(std::iter::repeat_n(0.0, rate as usize));
-    let given_at = second_start + (0.3 * f64::from(rate)) as usize;
+    let given_at = second_start + (late_s * f64::from(rate)) as usize;
     let mut pushed = 0usize;
     let mut id = None;
     for block in all.chunks(160) {
         audio.push_audio(block);
         pushed += block.len();
-        assert!(t.wait_decoded(pushed as u64, Duration::from_secs(30)));
+        assert!(
+            t.wait_decoded(pushed as u64, Duration::from_secs(30)),
+            "aligner stalled"
+        );
         if id.is_none() && pushed >= given_at {
-            let start = second_start as f64 / f64::from(rate);
             id = Some(
-                t.push_text_at(&text_of("kids_door").expect("words"), start)
+                t.push_text_at(&text_of("kids_door").expect("words"), offset)
                     .expect("text"),
             );
         }
     }
     assert!(t.flush_audio(), "the aligner did not finish the flush");
-    let lines = t.finished_lines();
+    (t.finished_lines(), id.expect("second line given"), offset)
+}
+
+#[test]
+fn a_second_line_given_late_lands_in_its_own_span() {
+    // The second text is given 0.3 s after its audio started (the aligner still has that
+    // audio); the first line ends at its pause, in the 0.6 s before the second.
+    let (lines, id, offset) = two_lines(0.6, 0.3);
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert!(lines[0].complete, "the first line ends at its pause, complete");
-    assert!(lines[0].end_s < second_start as f64 / f64::from(rate));
-    assert_eq!(Some(lines[1].id), id);
-    let offset = second_start as f64 / f64::from(rate);
+    assert!(lines[0].end_s < offset);
+    assert_eq!(lines[1].id, id);
     assert!(
         (lines[1].start_s - offset).abs() < 1e-9,
         "starts at its audio: {}",
@@ -289,33 +298,7 @@ fn a_second_line_given_late_lands_in_its_own_span() {
 /// ends where the second starts, its report and its phones, which the second's then follow.
 #[test]
 fn a_line_given_late_cuts_the_one_in_progress_at_its_start() {
-    let a = clips::load(&speech_dir(), "male_normal");
-    let b = clips::load(&speech_dir(), "kids_door");
-    let rate = a.rate;
-    let (mut t, mut audio) = new_session(rate);
-    t.push_text_at(TEXT, 0.0).expect("text");
-    let second_start = a.samples.len() + (0.05 * f64::from(rate)) as usize;
-    let offset = second_start as f64 / f64::from(rate);
-    let mut all = a.samples.clone();
-    all.resize(second_start, 0.0);
-    all.extend(&b.samples);
-    all.extend(std::iter::repeat_n(0.0, rate as usize));
-    let given_at = second_start + (0.1 * f64::from(rate)) as usize;
-    let mut pushed = 0usize;
-    for block in all.chunks(160) {
-        audio.push_audio(block);
-        pushed += block.len();
-        assert!(
-            t.wait_decoded(pushed as u64, Duration::from_secs(30)),
-            "aligner stalled"
-        );
-        if pushed >= given_at && pushed < given_at + 160 {
-            t.push_text_at(&text_of("kids_door").expect("words"), offset)
-                .expect("text");
-        }
-    }
-    assert!(t.flush_audio(), "the aligner did not finish the flush");
-    let lines = t.finished_lines();
+    let (lines, _, offset) = two_lines(0.05, 0.1);
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert!(
         lines[0].end_s <= offset + 1e-9,

@@ -111,7 +111,9 @@ enum lipsync_status
   LIPSYNC_STATUS_POISONED = 8,
   /**
    * The threading contract was broken: another call on the same half of the handle (the
-   * audio half, or the session half) was running. Nothing happened.
+   * audio half, or the session half) was running. Nothing happened. Also returned by
+   * `lipsync_session_flush_audio` when the worker or the decoder thread did not finish the
+   * flush in time: the session's audio is flushed, and that thread finishes it later.
    */
   LIPSYNC_STATUS_BUSY = 9,
   /**
@@ -911,9 +913,9 @@ lipsync_status lipsync_session_update(struct lipsync_session *session);
  * utterance's last block (from any thread but the audio thread, once that block is pushed).
  * In worker mode the worker does it on its next poll. A recogniser or live text session's
  * decoder thread first decodes what it holds and queues its final phonemes (this call waits
- * for it while it progresses); `LIPSYNC_STATUS_BUSY` if it made no progress for 2 s (the
- * session's audio is flushed all the same, and the decoder ends its utterance when it gets
- * to it). Same thread rules and errors as `lipsync_session_update`. No lock, no allocation.
+ * for it while it progresses); `LIPSYNC_STATUS_BUSY` if it made no progress for 2 s or had not
+ * finished in 10 s (the session's audio is flushed all the same, and the decoder ends its
+ * utterance when it gets to it). Same thread rules and errors as `lipsync_session_update`. No lock, no allocation.
  *
  * # Safety
  * `session` is NULL or a live handle.

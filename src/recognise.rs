@@ -363,7 +363,8 @@ impl MicSession {
     /// The utterance has ended: the decoder decodes what it holds, ends its utterance (the
     /// final pass) and queues the final phones, and the session analyses its audio to the end
     /// ([`Session::flush_audio`]). Waits for the decoder while it progresses; returns false
-    /// if it made no progress for 2 s (it then ends the utterance when it gets to it).
+    /// if it made no progress for 2 s or had not finished in 10 s (it then ends the utterance
+    /// when it gets to it).
     pub fn flush_audio(&mut self) -> bool {
         self.decoded.flush_audio()
     }

@@ -4,8 +4,9 @@
 //! events (exact): the sampled mouth agrees with the event-driven bake (the coarse classes of
 //! `../shared/reference/mic-metric.md`) and the aligned boundaries are close, the wrong text
 //! does worse, the block size does not change the phones, a second line on the same clock
-//! (given late) lands in its own span, the audio thread's push does not allocate, and bad input
-//! is refused. The figures (agreement, boundary error, how late phones stop changing, the
+//! (given late) lands in its own span and cuts a line still in progress at its start, waiting
+//! for the aligner returns when a line starts between its steps, the audio thread's push does
+//! not allocate, and bad input is refused. The figures (agreement, boundary error, how late phones stop changing, the
 //! aligner's time per second of audio) are printed with `--nocapture`.
 #![cfg(feature = "pocketsphinx")]
 
@@ -300,8 +301,9 @@ fn a_second_line_given_late_lands_in_its_own_span() {
 fn a_line_given_late_cuts_the_one_in_progress_at_its_start() {
     let (lines, _, offset) = two_lines(0.05, 0.1);
     assert_eq!(lines.len(), 2, "{lines:?}");
+    // Cut there exactly (a line that ended at its own pause would end at its decision time).
     assert!(
-        lines[0].end_s <= offset + 1e-9,
+        (lines[0].end_s - offset).abs() < 1e-9,
         "first line ends at {}",
         lines[0].end_s
     );

@@ -410,8 +410,10 @@ impl Aligner {
                 let d = self.decoder(rate)?;
                 // Without a path (a text that needs a pause there), the first search stands.
                 // It starts at the beams the first search needed.
-                if let Ok((again, _)) = search(d, beams, &g, &pcm, frate, words, seconds) {
-                    aligned = again;
+                match search(d, beams, &g, &pcm, frate, words, seconds) {
+                    Ok((again, _)) => aligned = again,
+                    Err(AlignError::NoPath { .. }) => {}
+                    Err(e) => return Err(e),
                 }
             }
         }
@@ -469,7 +471,11 @@ fn decode(
         .map_err(AlignError::Decoder)?;
     d.set_jsgf_search("align", grammar).map_err(AlignError::Decoder)?;
     d.start_utt().map_err(AlignError::Decoder)?;
-    d.process_full(pcm).map_err(AlignError::Decoder)?;
+    if let Err(e) = d.process_full(pcm) {
+        // The utterance is closed so that the next search can start one.
+        let _ = d.end_utt();
+        return Err(AlignError::Decoder(e));
+    }
     d.end_utt().map_err(AlignError::Decoder)?;
     let mut segs = Vec::new();
     d.segments(&mut segs);

@@ -45,14 +45,24 @@ pub(crate) const QUIET_DB: f64 = 30.0;
 /// The furthest [`hold_to_release`] moves a stop's end, seconds.
 pub(crate) const MAX_HOLD_S: f64 = 0.03;
 
+/// The mean power of each whole frame of `1 / per_s` seconds: frame `k` is the samples from
+/// `k / per_s` seconds on, exactly on the clock at any rate (at 44.1 kHz a millisecond is 44
+/// or 45 samples; whole-sample frames of 44 would drift 0.23 %, 70 ms in 30 s).
+pub(crate) fn frame_powers(samples: &[f32], rate: u32, per_s: u32) -> Vec<f32> {
+    let edge = |k: u64| (k * u64::from(rate) / u64::from(per_s)) as usize;
+    let frames = (samples.len() as u64 * u64::from(per_s) / u64::from(rate)) as usize;
+    (0..frames as u64)
+        .map(|k| {
+            let c = &samples[edge(k)..edge(k + 1)];
+            c.iter().map(|&x| x * x).sum::<f32>() / c.len().max(1) as f32
+        })
+        .collect()
+}
+
 /// The clip's power per millisecond, and the level below which a millisecond is quiet
 /// ([`QUIET_DB`] under the loudest 10 ms).
 pub(crate) fn quiet_levels(samples: &[f32], rate: u32) -> (Vec<f32>, f32) {
-    let per_ms = (rate as usize / 1000).max(1);
-    let level: Vec<f32> = samples
-        .chunks_exact(per_ms)
-        .map(|c| c.iter().map(|&x| x * x).sum::<f32>() / per_ms as f32)
-        .collect();
+    let level = frame_powers(samples, rate, 1000);
     let loudest = level
         .windows(10)
         .map(|w| w.iter().sum::<f32>() / 10.0)
@@ -289,14 +299,9 @@ const BOUNDING_QUIET_S: f64 = 0.15;
 /// phone loop of the same model reads as `UW UW SIL ER SIL`), the grammar search puts its
 /// words into the stretch's neighbours at their shortest and a pause over it.
 pub(crate) fn loud_pause_stretches(phones: &[AlignedPhone], samples: &[f32], rate: u32) -> Vec<(f64, f64)> {
-    let per = (rate as usize / 100).max(1);
-    let db: Vec<f32> = samples
-        .chunks_exact(per)
-        .map(|c| {
-            10.0 * (c.iter().map(|&x| x * x).sum::<f32>() / per as f32)
-                .max(1e-12)
-                .log10()
-        })
+    let db: Vec<f32> = frame_powers(samples, rate, 100)
+        .into_iter()
+        .map(|p| 10.0 * p.max(1e-12).log10())
         .collect();
     let frame = |t: f64| ((t * 100.0).round().max(0.0) as usize).min(db.len());
     let median = |mut v: Vec<f32>| {
@@ -613,5 +618,19 @@ mod tests {
         let mut phones = vec![phone("M", 0.0, 0.03), phone("UW1", 0.03, 0.3)];
         widen_closures(&mut phones, 0.06, 0.5, 0.3);
         assert_eq!(spans(&phones), vec![(0.0, 0.045), (0.045, 0.3)]);
+    }
+
+    #[test]
+    fn frames_stay_on_the_clock_at_rates_that_are_not_whole_samples_per_ms() {
+        // A click at 29.5 s of a 44.1 kHz clip lands in millisecond 29500 (whole 44-sample
+        // frames would put it at 29567) and in 10 ms frame 2950 at 22.05 kHz.
+        for (rate, per_s, frame) in [(44_100u32, 1000u32, 29_500usize), (22_050, 100, 2950)] {
+            let mut x = vec![0.0f32; 30 * rate as usize];
+            x[(29.5 * f64::from(rate)) as usize] = 1.0;
+            let p = frame_powers(&x, rate, per_s);
+            assert_eq!(p.len(), 30 * per_s as usize);
+            let loud = p.iter().position(|&v| v > 0.0);
+            assert_eq!(loud, Some(frame), "{rate} Hz");
+        }
     }
 }

@@ -66,13 +66,13 @@ pub(crate) enum Source {
 
 impl Source {
     /// Before the session flushes: the decoder decodes what it holds and queues its final
-    /// phonemes (waiting while it progresses, up to 2 s without progress). Returns whether it
-    /// finished. Not for the audio thread.
+    /// phonemes (waiting while it progresses, up to 2 s without progress and 10 s in all).
+    /// Returns whether it finished. Not for the audio thread.
     pub(super) fn flush_decoder(&self) -> bool {
         match self {
             Source::Caller => true,
             #[cfg(feature = "pocketsphinx")]
-            Source::Recogniser(d) | Source::Text(d, _) => d.flush(crate::stream::decoded::FLUSH_STALL),
+            Source::Recogniser(d) | Source::Text(d, _) => d.flush(),
         }
     }
 

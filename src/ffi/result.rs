@@ -35,7 +35,9 @@ pub enum lipsync_status {
     /// read-only getters) now.
     Poisoned = 8,
     /// The threading contract was broken: another call on the same half of the handle (the
-    /// audio half, or the session half) was running. Nothing happened.
+    /// audio half, or the session half) was running. Nothing happened. Also returned by
+    /// `lipsync_session_flush_audio` when the worker or the decoder thread did not finish the
+    /// flush in time: the session's audio is flushed, and that thread finishes it later.
     Busy = 9,
     /// A timing document (`lipsync_session_push_timing`) is malformed: the last error gives
     /// its 1-based line and what is wrong. Nothing was queued.
@@ -74,7 +76,9 @@ impl lipsync_status {
             Self::QueueFull => c"phoneme queue full",
             Self::Panic => c"internal panic (a bug in lipsync)",
             Self::Poisoned => c"session poisoned by an earlier panic",
-            Self::Busy => c"another call on the same half of the session is running",
+            Self::Busy => {
+                c"another call on the same half of the session is running, or a flush did not finish in time"
+            }
             Self::InvalidTiming => c"malformed timing document",
             Self::NoPronouncer => c"no pronouncer for a word or character timing document",
         }

@@ -38,9 +38,9 @@ pub unsafe extern "C" fn lipsync_session_update(session: *mut lipsync_session) -
 /// utterance's last block (from any thread but the audio thread, once that block is pushed).
 /// In worker mode the worker does it on its next poll. A recogniser or live text session's
 /// decoder thread first decodes what it holds and queues its final phonemes (this call waits
-/// for it while it progresses); `LIPSYNC_STATUS_BUSY` if it made no progress for 2 s (the
-/// session's audio is flushed all the same, and the decoder ends its utterance when it gets
-/// to it). Same thread rules and errors as `lipsync_session_update`. No lock, no allocation.
+/// for it while it progresses); `LIPSYNC_STATUS_BUSY` if it made no progress for 2 s or had not
+/// finished in 10 s (the session's audio is flushed all the same, and the decoder ends its
+/// utterance when it gets to it). Same thread rules and errors as `lipsync_session_update`. No lock, no allocation.
 ///
 /// # Safety
 /// `session` is NULL or a live handle.
@@ -54,7 +54,7 @@ pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_sessi
         let decoder_finished = h.source.flush_decoder();
         let decoder_busy = Failure::fixed(
             lipsync_status::Busy,
-            c"lipsync_session_flush_audio: the decoder made no progress for 2 s (it ends its utterance when it gets to it)",
+            c"lipsync_session_flush_audio: the decoder made no progress for 2 s or had not finished in 10 s (it ends its utterance when it gets to it)",
         );
         h.with_session(|r| match r {
             Runner::Direct(s) => {

@@ -31,6 +31,10 @@ pub(crate) const DECODER_RATE: u32 = 16_000;
 /// How long a flush waits for a decoder that makes no progress.
 pub(crate) const FLUSH_STALL: Duration = Duration::from_secs(2);
 
+/// The longest a flush waits at all (audio that keeps arriving as fast as the decoder takes it
+/// would otherwise hold it forever).
+pub(crate) const FLUSH_LIMIT: Duration = Duration::from_secs(10);
+
 /// State shared by the audio half, the decoder thread and the session half.
 #[derive(Debug, Default)]
 pub(crate) struct Shared {
@@ -508,18 +512,20 @@ impl DecoderThread {
     }
 
     /// Asks the decoder to decode everything pushed so far and end what it is decoding (its
-    /// final pass), and waits until it has, for as long as it keeps decoding: it gives up
-    /// after `stall` without progress. Returns whether it finished (a request given up on is
-    /// still served later, ending the utterance in progress where the decoder then is).
-    pub(crate) fn flush(&self, stall: Duration) -> bool {
+    /// final pass), and waits until it has while it keeps decoding: it gives up after
+    /// [`FLUSH_STALL`] without progress or [`FLUSH_LIMIT`] in all. Returns whether it finished
+    /// (a request given up on is still served later, ending the utterance in progress where
+    /// the decoder then is).
+    pub(crate) fn flush(&self) -> bool {
         let ticket = self.shared.flush_requested.fetch_add(1, Ordering::AcqRel) + 1;
         let mut progress = self.shared.decoded.load(Ordering::Acquire);
-        let mut until = Instant::now() + stall;
+        let limit = Instant::now() + FLUSH_LIMIT;
+        let mut until = Instant::now() + FLUSH_STALL;
         while self.shared.flush_done.load(Ordering::Acquire) < ticket {
             let decoded = self.shared.decoded.load(Ordering::Acquire);
             if decoded != progress {
                 progress = decoded;
-                until = Instant::now() + stall;
+                until = (Instant::now() + FLUSH_STALL).min(limit);
             }
             if Instant::now() > until || self.failed() {
                 return false;
@@ -667,10 +673,10 @@ impl DecodedSession {
     }
 
     /// The audio so far is complete: the decoder decodes what it holds and queues its final
-    /// phonemes (waiting while it progresses, up to 2 s without progress), then the session
+    /// phonemes (waiting while it progresses: [`DecoderThread::flush`]), then the session
     /// analyses its audio to the end. Returns whether the decoder finished.
     pub(crate) fn flush_audio(&mut self) -> bool {
-        let finished = self.decoder.flush(FLUSH_STALL);
+        let finished = self.decoder.flush();
         self.session.flush_audio();
         finished
     }

@@ -365,7 +365,9 @@ namespace Lipsync
 
         /// <summary>The audio pushed so far is complete (an utterance's last block is in): analyse
         /// it to its end, so the line's last phonemes settle as in an offline bake. Later audio
-        /// continues on the same clock.</summary>
+        /// continues on the same clock. Throws a LipsyncException with LIPSYNC_STATUS_BUSY when
+        /// a recogniser or live text session's decoder (or the worker) did not finish in time:
+        /// the audio is flushed all the same, and the decoder ends its utterance later.</summary>
         public void FlushAudio()
         {
             Check(LipsyncNative.lipsync_session_flush_audio(handle));

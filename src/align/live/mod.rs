@@ -514,8 +514,8 @@ impl TextSession {
     /// The audio so far is complete: the aligner searches what it holds, ends the line in
     /// progress (its final pass) and queues its final phones, and the session analyses its
     /// audio to the end ([`Session::flush_audio`]). Waits for the aligner while it
-    /// progresses; returns false if it made no progress for 2 s (it then ends the line when it
-    /// gets to it). Later audio and lines continue on the same clock.
+    /// progresses; returns false if it made no progress for 2 s or had not finished in 10 s (it
+    /// then ends the line when it gets to it). Later audio and lines continue on the same clock.
     pub fn flush_audio(&mut self) -> bool {
         self.decoded.flush_audio()
     }

@@ -70,8 +70,13 @@ impl DecoderLoop for Worker {
             if waiting.front().is_some_and(|l| l.start_frame <= feed.frames_in()) {
                 if let Some(a) = active.take() {
                     // A line given late starts in audio the one in progress has searched:
-                    // that one's phones end where the new line starts.
-                    let next_s = waiting.front().map(|l| l.start_frame as f64 / in_rate);
+                    // that one's phones end where the new line's search starts (its start,
+                    // or as far back as the history reaches).
+                    let history_from_s =
+                        feed.frames_out().saturating_sub(self.history.len() as u64) as f64 / RATE;
+                    let next_s = waiting
+                        .front()
+                        .map(|l| (l.start_frame as f64 / in_rate).max(history_from_s));
                     self.finish(a, &mut segs, &feed, next_s);
                 }
                 if let Some(line) = waiting.pop_front() {
@@ -217,13 +222,20 @@ impl Worker {
         let offset_s = a.start as f64 / RATE;
         let ended = self.decoder.end_utt().is_ok();
         self.decoder.segments(segs);
-        let last = read_path(&a.line.words, segs, self.frate, offset_s);
+        let mut last = read_path(&a.line.words, segs, self.frate, offset_s);
+        let cut = until_s.filter(|&t| t < now_s);
+        if let Some(cut_s) = cut {
+            // The final path's phones after the cut are not pushed only to be cut.
+            last.phones.retain(|p| p.start_s < cut_s);
+        }
         let mut complete = ended && last.all_words;
         if complete {
             self.publish(&mut a, &last.phones, now_s);
+            // A publish the session's full queue stopped leaves partial phones in place.
+            complete = a.pushed == last.phones;
         }
-        if let Some(cut_s) = until_s.filter(|&t| t < now_s) {
-            let _ = self.phonemes.clear_after(cut_s);
+        if let Some(cut_s) = cut {
+            complete &= self.phonemes.clear_after(cut_s).is_ok();
             let kept = a.pushed.iter().take_while(|p| p.start_s < cut_s).count();
             complete &= kept == a.pushed.len();
             a.pushed.truncate(kept);

@@ -2,7 +2,7 @@
 //! phoneme times are espeak-ng's own events: the coarse-class agreement of the sampled mouth
 //! with the event-driven bake (`../shared/reference/mic-metric.md`) at several declared
 //! delays, the boundary error of the aligned phones, how late phones stop changing, and the
-//! aligner thread's CPU time per second of audio, at 16, 22.05, 44.1 and 48 kHz (the 16 kHz
+//! aligner thread's and the sampling thread's CPU time per second of audio, at 16, 22.05, 44.1 and 48 kHz (the 16 kHz
 //! clips resampled by linear interpolation; the aligner brings each back to 16 kHz on its
 //! thread), beside the offline aligner's bake.
 //!
@@ -22,7 +22,7 @@
 //! time, but does not leave it untouched (shared caches).
 
 use std::error::Error;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use lipsync::align::live::{LiveAlignerConfig, LiveLine, TextSession};
 use lipsync::align::{Aligner, AlignerConfig};
@@ -86,6 +86,11 @@ struct Run {
     sources: Vec<[f32; SOURCE_COUNT]>,
     line: Option<LiveLine>,
     cpu_s: Option<f64>,
+    /// The playing thread's time in pushing the audio and in the session's analysis and
+    /// sampling: wall time around those calls only (this example's waits for the aligner left
+    /// out), so an upper bound of their CPU time (a thread's CPU clock from `/proc` is updated
+    /// only when it is switched out, too coarse for calls of microseconds).
+    session_s: f64,
     audio_s: f64,
 }
 
@@ -111,17 +116,22 @@ fn play(
     let mut out = [0.0f32; SOURCE_COUNT];
     let mut sources = Vec::with_capacity(frames);
     let mut pushed = 0u64;
+    let mut session = Duration::ZERO;
     for b in audio.chunks(rate as usize / 100) {
+        let started = Instant::now();
         a.push_audio(b);
+        session += started.elapsed();
         pushed += b.len() as u64;
         if !t.wait_decoded(pushed, Duration::from_secs(30)) {
             return Err("the aligner stalled".into());
         }
+        let started = Instant::now();
         while sources.len() < frames && sources.len() as f64 * 0.01 + delay <= pushed as f64 / f64::from(rate)
         {
             t.sample(sources.len() as f64 * 0.01, &mut out)?;
             sources.push(out);
         }
+        session += started.elapsed();
     }
     if !t.flush_audio() {
         return Err("the aligner made no progress on the flush for 2 s".into());
@@ -135,6 +145,7 @@ fn play(
         sources,
         line: t.finished_lines().into_iter().next(),
         cpu_s,
+        session_s: session.as_secs_f64(),
         audio_s: audio.len() as f64 / f64::from(rate),
     })
 }
@@ -215,8 +226,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         CLIPS.len()
     );
     println!();
-    println!("| input | declared delay | agreement (mic-metric) | boundary median | ≤ 20 ms | ≤ 50 ms | phones settle after their end: median / 90th pct | aligner CPU per s of audio |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| input | declared delay | agreement (mic-metric) | boundary median | ≤ 20 ms | ≤ 50 ms | phones settle after their end: median / 90th pct | aligner CPU per s of audio | sampling thread per s of audio (wall time in push and sample) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let list = |key: &str, default: &str| -> Vec<f64> {
         std::env::var(key)
             .unwrap_or_else(|_| default.into())
@@ -232,7 +243,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             let (mut agree, mut n) = (0, 0);
             let mut errors = Vec::new();
             let mut late = Vec::new();
-            let (mut cpu, mut audio, mut incomplete) = (0.0, 0.0, 0);
+            let (mut cpu, mut session, mut audio, mut incomplete) = (0.0, 0.0, 0.0, 0);
             for name in CLIPS {
                 let clip = clips::load(&speech_dir(), name);
                 let run = play(
@@ -262,6 +273,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                     incomplete += 1;
                 }
                 cpu += run.cpu_s.unwrap_or(f64::NAN);
+                session += run.session_s;
                 audio += run.audio_s;
             }
             let boundary_median = percentile(&errors, 0.5);
@@ -269,7 +281,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 100.0 * errors.iter().filter(|&&e| e <= x).count() as f64 / errors.len().max(1) as f64
             };
             println!(
-                "| {label} | {:.0} ms | {:.1} % of {n} | {:.1} ms | {:.1} % | {:.1} % | {:.0} / {:.0} ms | {:.1} ms ({:.1} % of a core){} |",
+                "| {label} | {:.0} ms | {:.1} % of {n} | {:.1} ms | {:.1} % | {:.1} % | {:.0} / {:.0} ms | {:.1} ms ({:.1} % of a core){} | {:.1} ms ({:.1} %) |",
                 1000.0 * delay,
                 100.0 * agree as f64 / n as f64,
                 1000.0 * boundary_median,
@@ -279,7 +291,9 @@ fn main() -> Result<(), Box<dyn Error>> {
                 1000.0 * percentile(&late, 0.9),
                 1000.0 * cpu / audio,
                 100.0 * cpu / audio,
-                if incomplete > 0 { format!("; {incomplete} lines incomplete") } else { String::new() }
+                if incomplete > 0 { format!("; {incomplete} lines incomplete") } else { String::new() },
+                1000.0 * session / audio,
+                100.0 * session / audio,
             );
         }
     }
@@ -308,7 +322,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         ));
     }
     println!(
-        "| offline `Aligner` + bake (16 kHz) | — | {:.1} % of {n} | {:.1} ms | | {:.1} % | | |",
+        "| offline `Aligner` + bake (16 kHz) | — | {:.1} % of {n} | {:.1} ms | | {:.1} % | | | |",
         100.0 * agree as f64 / n as f64,
         1000.0 * percentile(&errors, 0.5),
         100.0 * errors.iter().filter(|&&e| e <= 0.05).count() as f64 / errors.len().max(1) as f64,

@@ -290,10 +290,11 @@ impl MicSession {
             output_delay_s: r.output_delay_s,
             thread_name: "lipsync-recogniser",
         };
+        let chunk = settings.chunk_frames(rate);
         let (decoded, audio) = DecodedSession::new(&config, &settings, |phonemes| DecoderThread {
             decoder,
             phonemes,
-            chunk: ((r.chunk_s * f64::from(rate)) as usize).max(1),
+            chunk,
             config: r.clone(),
             fusion,
             quiet: QuietGate::new(),

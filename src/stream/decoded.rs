@@ -136,6 +136,22 @@ pub(crate) struct Feed {
 }
 
 impl Feed {
+    /// A feed over `consumer` at input `rate`, stepping `chunk` input frames.
+    fn new(consumer: HeapCons<f32>, shared: Arc<Shared>, chunk: usize, rate: u32) -> Feed {
+        Feed {
+            consumer,
+            shared,
+            seen_dropped: 0,
+            block: vec![0.0; chunk],
+            converter: Converter::for_rate(rate),
+            // The converter's output for a chunk, with room for its rounding.
+            out: Vec::with_capacity(chunk + 64),
+            frames_in: 0,
+            frames_out: 0,
+            rate,
+        }
+    }
+
     /// The input rate.
     pub(crate) fn input_rate(&self) -> u32 {
         self.rate
@@ -567,6 +583,13 @@ pub(crate) struct DecodedSettings {
     pub thread_name: &'static str,
 }
 
+impl DecodedSettings {
+    /// Input frames per step at input `rate` (at least one): what the feed hands the loop.
+    pub(crate) fn chunk_frames(&self, rate: u32) -> usize {
+        ((self.chunk_s * f64::from(rate)) as usize).max(1)
+    }
+}
+
 /// A phoneme-mode session fed by a decoder thread. The game thread's half.
 pub(crate) struct DecodedSession {
     session: Session,
@@ -600,18 +623,8 @@ impl DecodedSession {
         let ring_frames = ((f64::from(config.ring_s) * f64::from(rate)) as usize).max(4096);
         let (producer, consumer) = HeapRb::<f32>::new(ring_frames).split();
         let shared = Arc::new(Shared::default());
-        let chunk = ((settings.chunk_s * f64::from(rate)) as usize).max(1);
-        let feed = Feed {
-            consumer,
-            shared: Arc::clone(&shared),
-            seen_dropped: 0,
-            block: vec![0.0; chunk],
-            converter: Converter::for_rate(rate),
-            out: Vec::with_capacity(chunk + 64),
-            frames_in: 0,
-            frames_out: 0,
-            rate,
-        };
+        let chunk = settings.chunk_frames(rate);
+        let feed = Feed::new(consumer, Arc::clone(&shared), chunk, rate);
         let body = build(session.phoneme_input());
         let on_panic = FailOnPanic(Arc::clone(&shared));
         let thread = std::thread::Builder::new()
@@ -690,17 +703,7 @@ mod tests {
     fn feed(capacity: usize, chunk: usize) -> (HeapProd<f32>, Arc<Shared>, Feed) {
         let (producer, consumer) = HeapRb::<f32>::new(capacity).split();
         let shared = Arc::new(Shared::default());
-        let feed = Feed {
-            consumer,
-            shared: Arc::clone(&shared),
-            seen_dropped: 0,
-            block: vec![0.0; chunk],
-            converter: Converter::for_rate(DECODER_RATE),
-            out: Vec::with_capacity(chunk),
-            frames_in: 0,
-            frames_out: 0,
-            rate: DECODER_RATE,
-        };
+        let feed = Feed::new(consumer, Arc::clone(&shared), chunk, DECODER_RATE);
         (producer, shared, feed)
     }
 

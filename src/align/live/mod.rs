@@ -388,7 +388,7 @@ impl TextSession {
             output_delay_s: a.output_delay_s,
             thread_name: "lipsync-livetext",
         };
-        let chunk = ((a.chunk_s * f64::from(rate)) as usize).max(1);
+        let chunk = settings.chunk_frames(rate);
         let (decoded, audio) = DecodedSession::new(&config, &settings, |phonemes| worker::Worker {
             decoder,
             phonemes,

@@ -107,6 +107,23 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, Duration, Option<Duration>) {
     (out, wall, cpu)
 }
 
+/// FNV-1a over 32-bit words.
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn words(&mut self, words: impl IntoIterator<Item = u32>) {
+        for w in words {
+            self.0 = (self.0 ^ u64::from(w)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}
+
 fn median(mut v: Vec<Duration>) -> Duration {
     v.sort();
     v[v.len() / 2]
@@ -126,9 +143,15 @@ fn main() -> Result<(), Box<dyn Error>> {
         options.fps
     );
 
-    let frames = black_box(bake(&samples, rate, &track, &rig, &options)?)
-        .frames
-        .len();
+    let warm_up = black_box(bake(&samples, rate, &track, &rig, &options)?);
+    let frames = warm_up.frames.len();
+    // FNV-1a over every baked weight's bits: equal digests, equal output (a speed change
+    // that should not alter the floats is checked with it).
+    let mut baked_digest = Fnv::default();
+    for row in &warm_up.frames {
+        baked_digest.words(row.iter().map(|w| w.to_bits()));
+    }
+    drop(warm_up);
     let mut total = Vec::with_capacity(runs);
     let mut analysis = Vec::with_capacity(runs);
     let (mut total_cpu, mut analysis_cpu) = (Vec::new(), Vec::new());
@@ -137,21 +160,31 @@ fn main() -> Result<(), Box<dyn Error>> {
         c.sample_rate = rate;
         c
     };
-    for _ in 0..runs {
+    let mut analysis_digest = Fnv::default();
+    for run in 0..runs {
         let (baked, wall, cpu) = timed(|| bake(black_box(&samples), rate, &track, &rig, &options));
         black_box(baked?);
         total.push(wall);
         total_cpu.extend(cpu);
         let (frames, wall, cpu) = timed(|| analyze_all(black_box(&samples), config));
-        black_box(frames?);
+        let frames = black_box(frames?);
         analysis.push(wall);
         analysis_cpu.extend(cpu);
+        if run == 0 {
+            // Every analysis frame's F0, confidence and intensity bits, outside the timing.
+            for f in &frames {
+                analysis_digest.words([f.f0_hz, f.confidence, f.rms_db].map(f32::to_bits));
+            }
+        }
     }
     let ms = |d: Duration| d.as_secs_f64() * 1000.0;
     // The target is for an hour: a shorter run is scaled to one.
     let per_hour = |d: Duration| d.as_secs_f64() * HOUR_S / duration_s;
     let target = TARGET.as_secs_f64();
-    println!("frames   {frames}");
+    println!(
+        "frames   {frames}; output digest {:016x} (baked weights), {:016x} (analysis frames)",
+        baked_digest.0, analysis_digest.0
+    );
     let report = |what: &str, total: Duration, analysis: Duration| {
         println!(
             "{what:<5} bake {:.0} ms median of {runs} (one core), {:.0} ms per hour of speech: {:.2} × the 2 s target ({}); analysis ≈ {:.0} ms (analyze_all alone), the rest ≈ {:.0} ms",
@@ -163,9 +196,18 @@ fn main() -> Result<(), Box<dyn Error>> {
             ms(total.saturating_sub(analysis))
         );
     };
-    report("wall", median(total), median(analysis));
+    report("wall", median(total.clone()), median(analysis.clone()));
     if total_cpu.len() == runs && analysis_cpu.len() == runs {
         report("cpu", median(total_cpu), median(analysis_cpu));
     }
+    // The least disturbed run: on a shared machine, with many short runs
+    // (`BAKE_BENCH_S=10 BAKE_BENCH_RUNS=201`), the steadiest figure to compare builds by. Wall
+    // time: the thread CPU time advances by scheduler ticks (4 ms here), too coarse for them.
+    let fastest = |v: &[Duration]| v.iter().copied().min().unwrap_or_default();
+    println!(
+        "fastest  bake {:.0} ms per hour, analysis {:.0} ms per hour (wall time, fastest of {runs})",
+        per_hour(fastest(&total)) * 1000.0,
+        per_hour(fastest(&analysis)) * 1000.0
+    );
     Ok(())
 }

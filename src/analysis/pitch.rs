@@ -432,14 +432,19 @@ impl PeriodDetector {
     fn choose_lag(&mut self, prev_f0_hz: f32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
         // The interior peaks at lags lo..hi, in one pass; every search below runs on them.
+        // Branch-free: every lag is written to the next free slot, which moves on only past a
+        // peak (whether a lag is a peak is data, so a branch on it mispredicts often; this
+        // loop was a quarter of the detector's time). `peaks` has a slot per lag.
         let mut count = 0;
         if let Some(window) = self.nacf.get(lo - 1..=hi) {
+            let peaks = self.peaks.as_mut_slice();
             for (tau, w) in (lo..).zip(window.windows(3)) {
-                if let ([before, at, after], Some(slot)) = (w, self.peaks.get_mut(count)) {
-                    if at >= before && at > after {
+                if let [before, at, after] = w {
+                    let is_peak = (at >= before) & (at > after);
+                    if let Some(slot) = peaks.get_mut(count) {
                         *slot = tau;
-                        count += 1;
                     }
+                    count += usize::from(is_peak);
                 }
             }
         }

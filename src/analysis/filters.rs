@@ -316,6 +316,14 @@ impl PitchFilters {
     }
 
     /// [`PitchFilters::process_into`] for a decimation of `M` (0: any, read at run time).
+    ///
+    /// The DC blocker and the recursion are two serial chains (one multiply and one add per
+    /// input sample; four dependent operations per kept output) and neither depends on the
+    /// other's recent steps, so they are interleaved: quad by quad, the DC blocker runs
+    /// through quad `q`'s groups, the numerator computes its four outputs, and the recursion
+    /// runs over quad `q − 1`'s, in one loop body that the CPU overlaps (run one after the
+    /// other over a whole stage, each waited on its own chain). Every operation and its order
+    /// is that of the one-after-the-other form, so the bits are too.
     fn run<const M: usize>(&mut self, input: &[f32], dc_out: &mut [f32], mut keep: impl FnMut(&[f32])) {
         let n = input.len().min(dc_out.len());
         let (Some(input), Some(dc_out)) = (input.get(..n), dc_out.get_mut(..n)) else {
@@ -323,29 +331,60 @@ impl PitchFilters {
         };
         let m = if M > 0 { M } else { self.decimation.max(1) };
         let row_len = self.row_len;
+        let den = self.den;
         // Room for the last quad's three extra lanes.
         let mut kept_out = [0.0f32; STAGE + QUAD];
         for (x, o) in input.chunks(STAGE).zip(dc_out.chunks_mut(STAGE)) {
             let len = x.len();
             let p0 = self.phase;
-            self.dc_stage::<M>(x, o, m);
             // The kept samples are the phase-0 ones: the current group's if it starts here.
             let first = (m - p0) % m;
             let count = if first < len { (len - 1 - first) / m + 1 } else { 0 };
             let first_col = HISTORY + usize::from(p0 != 0);
             let quads = count.div_ceil(QUAD);
-            for (q, out) in kept_out.chunks_exact_mut(QUAD).take(quads).enumerate() {
+            let mut dc = DcRun {
+                x1: self.dc.x1,
+                y1: self.dc.y1,
+                phase: p0,
+                col: HISTORY,
+            };
+            let mut state = self.kept;
+            let mut done = 0;
+            for q in 0..quads {
+                // Through quad q's last group (the numerator of a kept output reads its own
+                // sample and earlier ones only).
+                let end = (first + (q + 1) * QUAD * m).min(len);
+                if let (Some(xs), Some(os)) = (x.get(done..end), o.get_mut(done..end)) {
+                    dc_span::<M>(&mut self.rows, row_len, self.dc.r, m, &mut dc, xs, os);
+                }
+                done = end;
                 let w = if M > 0 {
                     fir_quad::<M>(&self.rows, row_len, first_col + q * QUAD, &self.num)
                 } else {
                     fir_quad_any(&self.rows, row_len, m, first_col + q * QUAD, &self.num)
                 };
-                out.copy_from_slice(&w);
+                if let Some(out) = kept_out.get_mut(q * QUAD..(q + 1) * QUAD) {
+                    out.copy_from_slice(&w);
+                }
+                if let Some(prev) = q
+                    .checked_sub(1)
+                    .and_then(|p| kept_out.get_mut(p * QUAD..q * QUAD))
+                {
+                    state = recursion(prev, state, den);
+                }
             }
-            // The recursion over the kept outputs, in place (a serial chain: one at a time).
-            let kept_now = kept_out.get_mut(..count).unwrap_or_default();
-            self.kept = recursion(kept_now, self.kept, self.den);
-            keep(kept_now);
+            if let (Some(xs), Some(os)) = (x.get(done..), o.get_mut(done..)) {
+                dc_span::<M>(&mut self.rows, row_len, self.dc.r, m, &mut dc, xs, os);
+            }
+            if let Some(last) = quads
+                .checked_sub(1)
+                .and_then(|l| kept_out.get_mut(l * QUAD..count))
+            {
+                state = recursion(last, state, den);
+            }
+            self.kept = state;
+            (self.dc.x1, self.dc.y1) = (dc.x1, dc.y1);
+            keep(kept_out.get(..count).unwrap_or_default());
             // The four groups before the next sample's, and its own so far, to the front.
             let next_col = HISTORY + (p0 + len) / m;
             let from = next_col - HISTORY;
@@ -356,76 +395,6 @@ impl PitchFilters {
             }
             self.phase = (p0 + len) % m;
         }
-    }
-
-    /// The DC blocker over one stage: its output into `out` and into the phase rows from
-    /// column [`HISTORY`] at the current phase. One sample at a time (its state is the
-    /// loop-carried chain), the same arithmetic as [`DcBlocker::process`].
-    #[inline(always)]
-    fn dc_stage<const M: usize>(&mut self, x: &[f32], out: &mut [f32], m: usize) {
-        let (mut x1, mut y1) = (self.dc.x1, self.dc.y1);
-        let r = self.dc.r;
-        let row_len = self.row_len;
-        let rows = &mut self.rows;
-        let mut step = |v: f32| {
-            let y = (v - x1) + r * y1;
-            x1 = v;
-            y1 = y;
-            y
-        };
-        let mut col = HISTORY;
-        let mut p = self.phase;
-        // Always within the rows (see `row_len`); the mask only spares the bounds check.
-        let put = |rows: &mut [f32; ROW_SLOTS], p: usize, col: usize, y: f32| {
-            if let Some(slot) = rows.get_mut((p * row_len + col) & (ROW_SLOTS - 1)) {
-                *slot = y;
-            }
-        };
-        if M == 0 {
-            for (o, &v) in out.iter_mut().zip(x) {
-                let y = step(v);
-                *o = y;
-                put(rows, p, col, y);
-                p += 1;
-                if p == m {
-                    p = 0;
-                    col += 1;
-                }
-            }
-        } else {
-            // Up to the next group's start, then whole groups (the phases unrolled), then the
-            // rest of the last group.
-            let head = ((M - p) % M).min(x.len());
-            let (hx, bx) = x.split_at(head);
-            let (ho, bo) = out.split_at_mut(head.min(out.len()));
-            for (o, &v) in ho.iter_mut().zip(hx) {
-                let y = step(v);
-                *o = y;
-                put(rows, p, col, y);
-                p += 1;
-            }
-            if p == M {
-                col += 1;
-            }
-            let groups = bx.chunks_exact(M);
-            let tail = groups.remainder();
-            let mut out_groups = bo.chunks_exact_mut(M);
-            for (xs, os) in groups.zip(&mut out_groups) {
-                for (q, (o, &v)) in os.iter_mut().zip(xs).enumerate() {
-                    let y = step(v);
-                    *o = y;
-                    put(rows, q, col, y);
-                }
-                col += 1;
-            }
-            for (q, (o, &v)) in out_groups.into_remainder().iter_mut().zip(tail).enumerate() {
-                let y = step(v);
-                *o = y;
-                put(rows, q, col, y);
-            }
-        }
-        self.dc.x1 = x1;
-        self.dc.y1 = y1;
     }
 
     /// Zeroes state that has decayed below the denormal guard.
@@ -448,6 +417,90 @@ impl PitchFilters {
         self.kept = [0.0; 4];
         self.phase = 0;
     }
+}
+
+/// The DC blocker's state within a stage: its last input and output, and where its next
+/// output goes in the phase rows (phase, column).
+struct DcRun {
+    x1: f32,
+    y1: f32,
+    phase: usize,
+    col: usize,
+}
+
+/// The DC blocker over `x` (one sample at a time: its state is the loop-carried chain, the
+/// same arithmetic as [`DcBlocker::process`]): its output into `out` and into the phase rows
+/// from `(dc.phase, dc.col)` on, for a decimation of `M` (0: `m`, read at run time).
+#[inline(always)]
+fn dc_span<const M: usize>(
+    rows: &mut [f32; ROW_SLOTS],
+    row_len: usize,
+    r: f32,
+    m: usize,
+    dc: &mut DcRun,
+    x: &[f32],
+    out: &mut [f32],
+) {
+    let (mut x1, mut y1) = (dc.x1, dc.y1);
+    let mut step = |v: f32| {
+        let y = (v - x1) + r * y1;
+        x1 = v;
+        y1 = y;
+        y
+    };
+    let (mut p, mut col) = (dc.phase, dc.col);
+    // Always within the rows (see `row_len`); the mask only spares the bounds check.
+    let put = |rows: &mut [f32; ROW_SLOTS], p: usize, col: usize, y: f32| {
+        if let Some(slot) = rows.get_mut((p * row_len + col) & (ROW_SLOTS - 1)) {
+            *slot = y;
+        }
+    };
+    if M == 0 {
+        for (o, &v) in out.iter_mut().zip(x) {
+            let y = step(v);
+            *o = y;
+            put(rows, p, col, y);
+            p += 1;
+            if p == m {
+                p = 0;
+                col += 1;
+            }
+        }
+    } else {
+        // Up to the next group's start, then whole groups (the phases unrolled), then the
+        // rest of the last group.
+        let head = ((M - p) % M).min(x.len());
+        let (hx, bx) = x.split_at(head);
+        let (ho, bo) = out.split_at_mut(head.min(out.len()));
+        for (o, &v) in ho.iter_mut().zip(hx) {
+            let y = step(v);
+            *o = y;
+            put(rows, p, col, y);
+            p += 1;
+        }
+        if p == M {
+            p = 0;
+            col += 1;
+        }
+        let groups = bx.chunks_exact(M);
+        let tail = groups.remainder();
+        let mut out_groups = bo.chunks_exact_mut(M);
+        for (xs, os) in groups.zip(&mut out_groups) {
+            for (q, (o, &v)) in os.iter_mut().zip(xs).enumerate() {
+                let y = step(v);
+                *o = y;
+                put(rows, q, col, y);
+            }
+            col += 1;
+        }
+        for (q, (o, &v)) in out_groups.into_remainder().iter_mut().zip(tail).enumerate() {
+            let y = step(v);
+            *o = y;
+            put(rows, q, col, y);
+            p = q + 1;
+        }
+    }
+    (dc.x1, dc.y1, dc.phase, dc.col) = (x1, y1, p, col);
 }
 
 /// The denominator's recursion over the kept outputs, in place: `y = w − ((d1·y₋₁ + d2·y₋₂) +

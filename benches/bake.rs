@@ -12,6 +12,9 @@
 //! the analysis (`analyze_all` alone) and the rest is printed too. Each is reported as wall
 //! time and, on Linux, as the thread's CPU time (`/proc/thread-self/schedstat`), which does
 //! not count the time other processes held the core: read that one on a shared machine.
+//! It also prints the fastest run's wall time (with many short runs, `BAKE_BENCH_S=10
+//! BAKE_BENCH_RUNS=201`, the steadiest figure to compare two builds by) and FNV digests of
+//! every baked weight and every analysis frame (equal digests: a speed change kept the bits).
 //!
 //! For instruction counts, shorten it: `BAKE_BENCH_S=60 BAKE_BENCH_RUNS=1 valgrind
 //! --tool=callgrind target/release/deps/bake-*` (the seconds of speech and the timed runs;

@@ -18,12 +18,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use lipsync_testkit::harness::{
-    compile_cpp, lib_dir, require, root, run, scratch, stream_data, NATIVE_STATIC_LIBS,
+    compile_cpp, lib_dir, require, root, run, runtime_libs, scratch, stream_data, NATIVE_STATIC_LIBS,
 };
 
 fn gxx(sources: &[&str], flags: &[&str], exe: &Path) {
     let sources: Vec<&Path> = sources.iter().map(Path::new).collect();
-    compile_cpp(&sources, flags, &[], exe);
+    compile_cpp(&sources, flags, runtime_libs(cfg!(feature = "pocketsphinx")), exe);
 }
 
 fn assert_ok(stdout: &str, what: &str) {
@@ -128,7 +128,12 @@ fn cpp_wrapper_compiles_without_exceptions() {
     )
     .expect("source");
     let exe = dir.join("noexcept");
-    compile_cpp(&[&source], &["-fno-exceptions", "-fno-rtti"], &[], &exe);
+    compile_cpp(
+        &[&source],
+        &["-fno-exceptions", "-fno-rtti"],
+        runtime_libs(cfg!(feature = "pocketsphinx")),
+        &exe,
+    );
     run(&mut Command::new(&exe), "noexcept");
 }
 

@@ -16,10 +16,8 @@ use std::path::Path;
 use std::process::Command;
 
 use lipsync_testkit::clips::{self, speech_dir};
-use lipsync_testkit::harness::{compile_cpp, run, scratch};
+use lipsync_testkit::harness::{compile_cpp, run, scratch, POCKETSPHINX_LIBS};
 
-/// The system PocketSphinx the feature links (Debian `libpocketsphinx-dev`).
-const POCKETSPHINX: &[&str] = &["-lpocketsphinx", "-lsphinxbase"];
 /// Debian `pocketsphinx-en-us`.
 const MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 const CLIP: &str = "male_normal";
@@ -45,7 +43,7 @@ fn cpp_microphone(case: &str) -> String {
     write_clip(&dir);
     let exe = dir.join("microphone");
     let libs = if cfg!(feature = "pocketsphinx") {
-        POCKETSPHINX
+        POCKETSPHINX_LIBS
     } else {
         &[]
     };

@@ -14,11 +14,11 @@
 
 #![expect(unsafe_code, reason = "the allocation test calls the C ABI exports from Rust")]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use lipsync_testkit::harness::{
-    compile_c, lib_dir, require, root, run, scratch, stream_data, stream_data_of, CBuild,
+    compile_c, lib_dir, require, root, run, runtime_libs, scratch, stream_data, stream_data_of, CBuild,
 };
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
@@ -26,6 +26,11 @@ use lipsync::ffi::*;
 
 #[global_allocator]
 static ALLOCATOR: AllocDisabler = AllocDisabler;
+
+/// `source` compiled as `build` says, linked with what this run's runtime needs.
+fn compile(source: &str, dir: &Path, build: CBuild) -> PathBuf {
+    compile_c(source, dir, build, runtime_libs(cfg!(feature = "pocketsphinx")))
+}
 
 fn sanitized(exe: &Path) -> Command {
     let mut cmd = Command::new(exe);
@@ -63,7 +68,7 @@ fn assert_stream_ok(stdout: &str) {
 fn c_stream_from_three_threads_matches_the_rust_bake() {
     let dir = scratch("c_abi", "stream_plain");
     stream_data(&dir);
-    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Plain, &[]);
+    let exe = compile("tests/c/stream.c", &dir, CBuild::Plain);
     assert_stream_ok(&run(Command::new(&exe).arg(&dir), "stream (plain)"));
 }
 
@@ -75,7 +80,7 @@ fn c_tts_pattern_matches_the_rust_bake_to_the_last_frame() {
     for clip in ["female_normal", "male_fast"] {
         let dir = scratch("c_abi", &format!("stream_tts_{clip}"));
         stream_data_of(&dir, clip);
-        let exe = compile_c("tests/c/stream.c", &dir, CBuild::Plain, &[]);
+        let exe = compile("tests/c/stream.c", &dir, CBuild::Plain);
         for pattern in ["tts", "tts-worker"] {
             let out = run(Command::new(&exe).arg(&dir).arg(pattern), "stream (tts)");
             assert_stream_ok(&out);
@@ -88,7 +93,7 @@ fn c_tts_pattern_matches_the_rust_bake_to_the_last_frame() {
 fn c_tts_pattern_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "stream_tts_sanitized");
     stream_data_of(&dir, "female_normal");
-    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Sanitized, &[]);
+    let exe = compile("tests/c/stream.c", &dir, CBuild::Sanitized);
     assert_stream_ok(&run(
         sanitized(&exe).arg(&dir).arg("tts-worker"),
         "stream tts-worker (ASan+UBSan)",
@@ -99,7 +104,7 @@ fn c_tts_pattern_under_asan_and_ubsan() {
 fn c_stream_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "stream_sanitized");
     stream_data(&dir);
-    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Sanitized, &[]);
+    let exe = compile("tests/c/stream.c", &dir, CBuild::Sanitized);
     assert_stream_ok(&run(sanitized(&exe).arg(&dir), "stream (ASan+UBSan)"));
 }
 
@@ -107,63 +112,63 @@ fn c_stream_under_asan_and_ubsan() {
 fn c_stream_under_valgrind() {
     let dir = scratch("c_abi", "stream_valgrind");
     stream_data(&dir);
-    let exe = compile_c("tests/c/stream.c", &dir, CBuild::Plain, &[]);
+    let exe = compile("tests/c/stream.c", &dir, CBuild::Plain);
     assert_stream_ok(&run(valgrind(&exe).arg(&dir), "stream (valgrind)"));
 }
 
 #[test]
 fn c_bad_input_gives_the_documented_statuses() {
     let dir = scratch("c_abi", "bad_input_plain");
-    let exe = compile_c("tests/c/bad_input.c", &dir, CBuild::Plain, &[]);
+    let exe = compile("tests/c/bad_input.c", &dir, CBuild::Plain);
     run(&mut Command::new(&exe), "bad_input (plain)");
 }
 
 #[test]
 fn c_bad_input_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "bad_input_sanitized");
-    let exe = compile_c("tests/c/bad_input.c", &dir, CBuild::Sanitized, &[]);
+    let exe = compile("tests/c/bad_input.c", &dir, CBuild::Sanitized);
     run(&mut sanitized(&exe), "bad_input (ASan+UBSan)");
 }
 
 #[test]
 fn c_bad_input_under_valgrind() {
     let dir = scratch("c_abi", "bad_input_valgrind");
-    let exe = compile_c("tests/c/bad_input.c", &dir, CBuild::Plain, &[]);
+    let exe = compile("tests/c/bad_input.c", &dir, CBuild::Plain);
     run(&mut valgrind(&exe), "bad_input (valgrind)");
 }
 
 #[test]
 fn c_concurrent_batches_go_in_whole_or_not_at_all() {
     let dir = scratch("c_abi", "concurrent_batches_plain");
-    let exe = compile_c("tests/c/concurrent_batches.c", &dir, CBuild::Plain, &[]);
+    let exe = compile("tests/c/concurrent_batches.c", &dir, CBuild::Plain);
     run(&mut Command::new(&exe), "concurrent_batches (plain)");
 }
 
 #[test]
 fn c_concurrent_batches_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "concurrent_batches_sanitized");
-    let exe = compile_c("tests/c/concurrent_batches.c", &dir, CBuild::Sanitized, &[]);
+    let exe = compile("tests/c/concurrent_batches.c", &dir, CBuild::Sanitized);
     run(&mut sanitized(&exe), "concurrent_batches (ASan+UBSan)");
 }
 
 #[test]
 fn c_timing_documents_push_whole_or_fail_with_their_line() {
     let dir = scratch("c_abi", "timing_plain");
-    let exe = compile_c("tests/c/timing.c", &dir, CBuild::Plain, &[]);
+    let exe = compile("tests/c/timing.c", &dir, CBuild::Plain);
     run(&mut Command::new(&exe), "timing (plain)");
 }
 
 #[test]
 fn c_timing_documents_under_asan_and_ubsan() {
     let dir = scratch("c_abi", "timing_sanitized");
-    let exe = compile_c("tests/c/timing.c", &dir, CBuild::Sanitized, &[]);
+    let exe = compile("tests/c/timing.c", &dir, CBuild::Sanitized);
     run(&mut sanitized(&exe), "timing (ASan+UBSan)");
 }
 
 #[test]
 fn c_timing_documents_under_valgrind() {
     let dir = scratch("c_abi", "timing_valgrind");
-    let exe = compile_c("tests/c/timing.c", &dir, CBuild::Plain, &[]);
+    let exe = compile("tests/c/timing.c", &dir, CBuild::Plain);
     run(&mut valgrind(&exe), "timing (valgrind)");
 }
 

@@ -21,14 +21,13 @@ use lipsync::recognise::{MicSession, RecogniserConfig};
 use lipsync::rig::Rig;
 use lipsync::stream::SessionConfig;
 use lipsync_testkit::clips::{self, speech_dir};
-use lipsync_testkit::harness::{compile_c, lib_dir, run, scratch, CBuild};
+use lipsync_testkit::harness::{compile_c, lib_dir, run, scratch, CBuild, POCKETSPHINX_LIBS};
 
-const POCKETSPHINX: &[&str] = &["-lpocketsphinx", "-lsphinxbase"];
 const CLIP: &str = "male_normal";
 
 /// `tests/c/decoded.c` built as `build` says, with the system PocketSphinx.
 fn compile(dir: &Path, build: CBuild) -> PathBuf {
-    compile_c("tests/c/decoded.c", dir, build, POCKETSPHINX)
+    compile_c("tests/c/decoded.c", dir, build, POCKETSPHINX_LIBS)
 }
 
 /// Writes the clip, its rate and its text for the C program; returns the samples and rate.

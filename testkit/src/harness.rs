@@ -38,6 +38,21 @@ pub fn lib_dir() -> PathBuf {
 /// `liblipsync.a` adds after it.
 pub const NATIVE_STATIC_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
 
+/// The system PocketSphinx (Debian `libpocketsphinx-dev`), which a program linking the static
+/// library adds when the runtime was built with its `pocketsphinx` feature.
+pub const POCKETSPHINX_LIBS: &[&str] = &["-lpocketsphinx", "-lsphinxbase"];
+
+/// What a C or C++ program linking the static library adds for the runtime's optional parts
+/// (beyond [`NATIVE_STATIC_LIBS`]): pass `cfg!(feature = "pocketsphinx")` from a test of the
+/// runtime, whose features the testkit cannot see.
+pub fn runtime_libs(pocketsphinx: bool) -> &'static [&'static str] {
+    if pocketsphinx {
+        POCKETSPHINX_LIBS
+    } else {
+        &[]
+    }
+}
+
 /// How [`compile_c`] builds and links a C test program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CBuild {

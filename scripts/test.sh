@@ -17,7 +17,8 @@
 # example), sox (clip resampling), valgrind, gcc and g++ (the C ABI and C++ wrapper tests), Mono
 # (the Unity binding's tests), Chromium (the browser preview test), PocketSphinx and its en-us
 # model (the `pocketsphinx` feature: clippy and doc with --all-features link it, tests/recognise.rs),
-# patchelf (scripts/package.sh gives the shipped PocketSphinx libraries RUNPATH $ORIGIN).
+# patchelf (scripts/package.sh gives the shipped PocketSphinx libraries RUNPATH $ORIGIN),
+# pkg-config (the second run's `cpal` feature builds alsa-sys, whose build script asks it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -28,7 +29,7 @@ if [[ ${1:-} == --feature-set ]]; then
 fi
 
 PACKAGES=(libasound2-dev libespeak-ng-dev espeak-ng sox valgrind gcc g++ mono-mcs mono-runtime chromium
-  libpocketsphinx-dev pocketsphinx-en-us patchelf)
+  libpocketsphinx-dev pocketsphinx-en-us patchelf pkg-config)
 
 install_packages() {
   local missing=() pkg
@@ -67,8 +68,9 @@ echo "==> cargo test --workspace --release"
 cargo test --workspace --release
 # The tests that need PocketSphinx (Debian libpocketsphinx-dev, pocketsphinx-en-us): the
 # recogniser, forced alignment, live text alignment, their C ABI (plain and under ASan+UBSan),
-# the C++ microphone's engine choice, and the CLI's `align` and `bake --text`.
+# the C++ microphone's engine choice, the CLI's `align` and `bake --text`, and the unit tests of
+# both libraries that only exist with these features (--lib).
 echo "==> cargo test --release -p lipsync -p lipsync-tools --features $FEATURE_SET (the recogniser and aligner tests)"
-cargo test --release -p lipsync -p lipsync-tools --features "$FEATURE_SET" \
+cargo test --release -p lipsync -p lipsync-tools --features "$FEATURE_SET" --lib \
   --test recognise --test align --test align_live --test c_decoded --test bindings_recogniser \
   --test cli_align

@@ -436,6 +436,8 @@ impl PeriodDetector {
         // peak (whether a lag is a peak is data, so a branch on it mispredicts often; this
         // loop was a quarter of the detector's time). `peaks` has a slot per lag.
         let mut count = 0;
+        // A slot for every lag, so that no peak is dropped (`new` sizes it `tau_max + 2`).
+        debug_assert!(self.peaks.len() >= hi - lo);
         if let Some(window) = self.nacf.get(lo - 1..=hi) {
             let peaks = self.peaks.as_mut_slice();
             for (tau, w) in (lo..).zip(window.windows(3)) {

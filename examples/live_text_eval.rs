@@ -2,7 +2,7 @@
 //! phoneme times are espeak-ng's own events: the coarse-class agreement of the sampled mouth
 //! with the event-driven bake (`../shared/reference/mic-metric.md`) at several declared
 //! delays, the boundary error of the aligned phones, how late phones stop changing, and the
-//! aligner thread's and the sampling thread's CPU time per second of audio, at 16, 22.05, 44.1 and 48 kHz (the 16 kHz
+//! aligner thread's CPU time and the sampling thread's time per second of audio, at 16, 22.05, 44.1 and 48 kHz (the 16 kHz
 //! clips resampled by linear interpolation; the aligner brings each back to 16 kHz on its
 //! thread), beside the offline aligner's bake.
 //!
@@ -126,6 +126,9 @@ fn play(
             return Err("the aligner stalled".into());
         }
         let started = Instant::now();
+        // Analyse everything pushed, also past the last sampled frame (the trailing silence
+        // would otherwise be analysed in the untimed flush below).
+        t.update();
         while sources.len() < frames && sources.len() as f64 * 0.01 + delay <= pushed as f64 / f64::from(rate)
         {
             t.sample(sources.len() as f64 * 0.01, &mut out)?;

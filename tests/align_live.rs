@@ -37,6 +37,17 @@ fn new_session(rate: u32) -> (TextSession, TextAudio) {
     TextSession::new(&session_config(rate), &LiveAlignerConfig::default()).expect("Debian pocketsphinx-en-us")
 }
 
+/// Pushes `block` as the audio thread would and waits until the aligner has taken everything
+/// pushed so far (`pushed`, advanced by the block's frames).
+fn push_and_wait(t: &TextSession, audio: &mut TextAudio, block: &[f32], pushed: &mut u64) {
+    audio.push_audio(block);
+    *pushed += block.len() as u64;
+    assert!(
+        t.wait_decoded(*pushed, Duration::from_secs(30)),
+        "aligner stalled at {pushed}"
+    );
+}
+
 /// What a live run gives: the sampled sources per 10 ms frame, the finished lines, and the
 /// aligner's time.
 struct Run {
@@ -60,9 +71,7 @@ fn play(samples: &[f32], rate: u32, text: &str, block: usize, frames: usize) -> 
     let mut sources = Vec::with_capacity(frames);
     let mut pushed = 0u64;
     for b in audio.chunks(block) {
-        a.push_audio(b);
-        pushed += b.len() as u64;
-        assert!(t.wait_decoded(pushed, Duration::from_secs(30)), "aligner stalled");
+        push_and_wait(&t, &mut a, b, &mut pushed);
         while sources.len() < frames && sources.len() as f64 * 0.01 + delay <= pushed as f64 / f64::from(rate)
         {
             t.sample(sources.len() as f64 * 0.01, &mut out).expect("sample");
@@ -242,16 +251,11 @@ fn two_lines(gap_s: f64, late_s: f64) -> (Vec<LiveLine>, u64, f64) {
     all.extend(&b.samples);
     all.extend(std::iter::repeat_n(0.0, rate as usize));
     let given_at = second_start + (late_s * f64::from(rate)) as usize;
-    let mut pushed = 0usize;
+    let mut pushed = 0u64;
     let mut id = None;
     for block in all.chunks(160) {
-        audio.push_audio(block);
-        pushed += block.len();
-        assert!(
-            t.wait_decoded(pushed as u64, Duration::from_secs(30)),
-            "aligner stalled"
-        );
-        if id.is_none() && pushed >= given_at {
+        push_and_wait(&t, &mut audio, block, &mut pushed);
+        if id.is_none() && pushed >= given_at as u64 {
             id = Some(
                 t.push_text_at(&text_of("kids_door").expect("words"), offset)
                     .expect("text"),
@@ -338,14 +342,9 @@ fn a_line_starting_between_steps_does_not_stall_the_wait() {
     let mut all = vec![0.0f32; lead];
     all.extend(&a.samples);
     all.extend(std::iter::repeat_n(0.0, rate as usize));
-    let mut pushed = 0usize;
+    let mut pushed = 0u64;
     for block in all.chunks(160) {
-        audio.push_audio(block);
-        pushed += block.len();
-        assert!(
-            t.wait_decoded(pushed as u64, Duration::from_secs(30)),
-            "aligner stalled at {pushed}"
-        );
+        push_and_wait(&t, &mut audio, block, &mut pushed);
     }
     assert!(t.flush_audio(), "the aligner did not finish the flush");
     let lines = t.finished_lines();

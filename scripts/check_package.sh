@@ -31,12 +31,16 @@ plugins="$unity/Plugins/x86_64"
 ue_lib="$third/lib/Linux"
 [[ -f "$plugins/liblipsync.so" && -f "$ue_lib/liblipsync.a" ]] || fail "no packaged libraries: run LIPSYNC_FEATURES=pocketsphinx scripts/package.sh first"
 for f in "$plugins"/{libpocketsphinx,libsphinxbase,liblipsync_nolapack}.so{,.meta} "$ue_lib"/{liblipsync,libpocketsphinx,libsphinxbase,liblipsync_nolapack}.so \
-         "$unity/Models~/pocketsphinx/en-us/en-us/mdef" "$unity/Models~/pocketsphinx/en-us/en-us-phone.lm.bin" \
-         "$unreal/Resources/pocketsphinx/en-us/en-us/mdef" "$unreal/Resources/pocketsphinx/en-us/en-us-phone.lm.bin" \
+         "$unity/Models~/pocketsphinx/en-us/en-us/mdef" "$unity/Models~/pocketsphinx/en-us/cmudict-en-us.dict" \
+         "$unreal/Resources/pocketsphinx/en-us/en-us/mdef" "$unreal/Resources/pocketsphinx/en-us/cmudict-en-us.dict" \
          "$unity/Models~/pocketsphinx/en-us/LICENSE-pocketsphinx-en-us" "$unreal/Resources/pocketsphinx/en-us/LICENSE-pocketsphinx-en-us" \
          "$unity/Models~/pocketsphinx/LICENSE-pocketsphinx" "$unity/Models~/pocketsphinx/LICENSE-sphinxbase" \
          "$third/LICENSE-pocketsphinx" "$third/LICENSE-sphinxbase"; do
   [[ -f "$f" ]] || fail "missing $f"
+done
+# The phone LM is read only by the Rust RecogniserConfig::phone_lm, which no engine can set.
+for f in "$unity/Models~/pocketsphinx/en-us/en-us-phone.lm.bin" "$unreal/Resources/pocketsphinx/en-us/en-us-phone.lm.bin"; do
+  [[ ! -e "$f" ]] || fail "$f is shipped but nothing in the engines reads it"
 done
 for so in "$plugins"/*.so "$ue_lib"/*.so; do
   readelf -d "$so" | grep -q 'RUNPATH.*\[\$ORIGIN\]' || fail "$so has no RUNPATH \$ORIGIN"

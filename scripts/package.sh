@@ -17,8 +17,9 @@
 #   reference BLAS/LAPACK plus libgfortran;
 # - their licences (BSD-2-Clause, a few files under BSD-3 and other permissive notices: see the
 #   files), beside the libraries;
-# - the model (Debian pocketsphinx-en-us, BSD-2-Clause: en-us/ 6.4 MB, en-us-phone.lm.bin 0.8 MB,
-#   cmudict-en-us.dict 3.2 MB for live text; from LIPSYNC_MODEL_DIR, default
+# - the model (Debian pocketsphinx-en-us, BSD-2-Clause: en-us/ 6.4 MB, cmudict-en-us.dict 3.2 MB for
+#   live text; not the phone LM en-us-phone.lm.bin, which only RecogniserConfig::phone_lm reads and
+#   neither the C ABI nor the engines can turn on; from LIPSYNC_MODEL_DIR, default
 #   /usr/share/pocketsphinx/model/en-us) with its licence, in Models~/pocketsphinx/en-us of the
 #   Unity package (a `~` folder Unity does not import: copy it to
 #   Assets/StreamingAssets/lipsync/pocketsphinx/en-us, where LipsyncDriver looks) and in
@@ -75,7 +76,7 @@ if [[ ",$features," == *",pocketsphinx,"* ]]; then
   [[ "$(uname -s)" == Linux ]] || { echo "package.sh: shipping PocketSphinx is done for Linux only" >&2; exit 1; }
   command -v patchelf >/dev/null || { echo "package.sh: needs patchelf (apt-get install patchelf)" >&2; exit 1; }
   model="${LIPSYNC_MODEL_DIR:-/usr/share/pocketsphinx/model/en-us}"
-  for f in en-us/mdef en-us-phone.lm.bin cmudict-en-us.dict; do
+  for f in en-us/mdef cmudict-en-us.dict; do
     [[ -e "$model/$f" ]] || { echo "package.sh: no $model/$f (Debian pocketsphinx-en-us, or set LIPSYNC_MODEL_DIR)" >&2; exit 1; }
   done
   licences=(/usr/share/doc/libpocketsphinx3/copyright /usr/share/doc/libsphinxbase3/copyright
@@ -136,7 +137,7 @@ if [[ ",$features," == *",pocketsphinx,"* ]]; then
   rm -r "$libs"
   for dest in "$unity/Models~/pocketsphinx/en-us" "$unreal/Resources/pocketsphinx/en-us"; do
     mkdir -p "$dest"
-    cp -R "$model/en-us" "$model/en-us-phone.lm.bin" "$model/cmudict-en-us.dict" "$dest/"
+    cp -R "$model/en-us" "$model/cmudict-en-us.dict" "$dest/"
     cp /usr/share/doc/pocketsphinx-en-us/copyright "$dest/LICENSE-pocketsphinx-en-us"
   done
   for dest in "$unity/Models~/pocketsphinx" "$third"; do

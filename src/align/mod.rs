@@ -436,10 +436,10 @@ impl Aligner {
 }
 
 /// The search of `grammar` over `pcm` with `d`: at `first`, and again at [`Beams::WIDE`] if
-/// that lost every path; the alignment and the beams that found it. The 5prealpha search returns nothing when every
-/// path that reaches the grammar's final state was pruned (7 of the 69 espeak-ng evaluation
-/// clips at the first beams, mostly the fast ones, and `male_slow`); it is the pruning, not
-/// the frame rate. The same decoder searches again: the model stays loaded.
+/// that lost every path; the alignment and the beams that found it. The 5prealpha search
+/// returns nothing when every path that reaches the grammar's final state was pruned (7 of the
+/// 69 espeak-ng evaluation clips at the first beams, mostly the fast ones, and `male_slow`); it
+/// is the pruning, not the frame rate. The same decoder searches again: the model stays loaded.
 fn search(
     d: &mut Decoder,
     first: Beams,

@@ -52,18 +52,19 @@ pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_sessi
         h.check_poison()?;
         // A recogniser or live text session: its decoder first decodes what it holds.
         let decoder_finished = h.source.flush_decoder();
-        let decoder_busy = Failure::fixed(
-            lipsync_status::Busy,
-            c"lipsync_session_flush_audio: the decoder made no progress for 2 s or had not finished in 10 s (it ends its utterance when it gets to it)",
-        );
+        // What the call returns once the session itself has flushed.
+        let decoder_outcome = if decoder_finished {
+            Ok(())
+        } else {
+            Err(Failure::fixed(
+                lipsync_status::Busy,
+                c"lipsync_session_flush_audio: the decoder made no progress for 2 s or had not finished in 10 s (it ends its utterance when it gets to it)",
+            ))
+        };
         h.with_session(|r| match r {
             Runner::Direct(s) => {
                 s.flush_audio();
-                if decoder_finished {
-                    Ok(())
-                } else {
-                    Err(decoder_busy)
-                }
+                decoder_outcome
             }
             Runner::Worker(_, sampler) => {
                 // Wait for the worker's next poll (at most a poll period, by design a few ms),
@@ -79,11 +80,7 @@ pub unsafe extern "C" fn lipsync_session_flush_audio(session: *mut lipsync_sessi
                     }
                     std::thread::sleep(std::time::Duration::from_micros(200));
                 }
-                if decoder_finished {
-                    Ok(())
-                } else {
-                    Err(decoder_busy)
-                }
+                decoder_outcome
             }
             Runner::Gone => Err(GONE),
         })

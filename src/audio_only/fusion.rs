@@ -45,6 +45,20 @@ pub(crate) struct FusionConfig {
 /// Speech frames the gate sees before it may choose the classifier.
 const GATE_MIN_FRAMES: u64 = 100;
 
+/// Where the gate chose the classifier, its phones are pushed this much earlier than the
+/// frames they come from. The classifier was trained to reproduce the phoneme-driven model's
+/// *output*, whose classes change some tens of ms after the phones that cause them (each
+/// viseme rises from the phone's start); its class boundaries are therefore late as phone
+/// boundaries, and pushing them unchanged into the same model delays the mouth a second time.
+/// Measured with the classifier forced from the first speech frame (a build without the
+/// 1 s wait, the classifier's frames shifted), at 200 ms, on the
+/// espeak-ng calibration clips (the choice; README, "Fusion with the classifier"): lead
+/// 0 ms 68.1 %, 20 ms 72.4 %, 30 ms 74.2 %, 40 ms 74.6 %, 50 ms 74.3 %, 60 ms 73.7 %,
+/// 80 ms 71.8 %, 120 ms 54.4 %; a lag of 40 ms gives 52.0 %. The phones are still pushed
+/// only once their frames are classified: the lead moves them on the timeline, it needs no
+/// audio ahead of them.
+const CLASSIFIER_PHONE_LEAD_S: f64 = 0.04;
+
 /// The ARPAbet phone a classifier viseme stands for: one of that viseme, but an open `AH` for
 /// a schwa (whose viseme takes no part in the mouth classes, so it would show as a neighbour
 /// or at rest).
@@ -179,7 +193,12 @@ impl Fusion {
                 t.phones
                     .iter()
                     .filter(|p| p.start_s >= start && source_at(mid(p)) == PhoneSource::Classifier)
-                    .cloned(),
+                    .map(|p| Phone {
+                        symbol: p.symbol.clone(),
+                        start_s: (p.start_s - CLASSIFIER_PHONE_LEAD_S).max(start),
+                        end_s: (p.end_s - CLASSIFIER_PHONE_LEAD_S).max(start),
+                    })
+                    .filter(|p| p.end_s > p.start_s),
             );
             phones.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
         }
@@ -352,7 +371,19 @@ mod tests {
         assert!(f.track.phones.len() > 5, "{:?}", f.track.phones);
         let mut recognised = vec![phone("AA", 0.5, 0.6)];
         f.fuse(&mut recognised);
-        assert_eq!(recognised, f.track.phones);
+        // The classifier's phones, each moved earlier by the lead (none starts before the
+        // utterance).
+        let led: Vec<Phone> = f
+            .track
+            .phones
+            .iter()
+            .map(|p| {
+                let at = |t: f64| (t - CLASSIFIER_PHONE_LEAD_S).max(0.0);
+                phone(&p.symbol, at(p.start_s), at(p.end_s))
+            })
+            .collect();
+        assert!(led.iter().any(|p| p.start_s > 0.0), "{led:?}");
+        assert_eq!(recognised, led);
         // A threshold it cannot reach keeps the recogniser's phones as they are.
         let f = frames_of(&audio.samples, gate(1.5, 1.6));
         assert_eq!(f.source(), PhoneSource::Recogniser);

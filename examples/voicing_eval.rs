@@ -6,13 +6,13 @@
 //!
 //! ```text
 //! scripts/fetch_dev_speech.sh
-//! cargo run --release --example voicing_eval -- [--out DIR] [--rate HZ] [--seconds S] [--dev DIR] [--no-praat] [--dump]
+//! cargo run --release --example voicing_eval -- [--out DIR] [--rate HZ] [--seconds S] [--dev DIR] [--seed N] [--no-praat] [--dump]
 //! ```
 //!
 //! It renders the speech-like voices of `lipsync_testkit::speechlike` (one clip per condition,
 //! and sentence-like speech per kind of voice, `--seconds` each, default 20) at `--rate` (default
-//! 16 000 Hz), writes them as float WAVs to `--out` (default `target/voicing_eval`), analyses
-//! them with `lipsync::analysis::analyze_all` (default configuration) and with Praat through
+//! 16 000 Hz; `--seed`, default 1, picks the voices' random draws), writes them as float WAVs
+//! to `--out` (default `target/voicing_eval`), analyses them with `lipsync::analysis::analyze_all` (default configuration) and with Praat through
 //! `scripts/praat_voicing.py` (`to_pitch_ac(0.01, 55, 600)`), and prints per voice the raw pitch
 //! accuracy, gross error rate and false-voiced rate of both. Then, on every WAV in `--dev`
 //! (default `.cache/dev_speech/wav`, when it exists), the voicing agreement of lipsync with
@@ -32,6 +32,7 @@ use lipsync_testkit::speechlike::{conditions, score, speakers, Score, Voice};
 struct Args {
     out: PathBuf,
     rate: u32,
+    seed: u64,
     seconds: f64,
     dev: Option<PathBuf>,
     praat: bool,
@@ -43,6 +44,7 @@ fn parse_args() -> Result<Args, Box<dyn Error>> {
     let mut args = Args {
         out: PathBuf::from("target/voicing_eval"),
         rate: 16_000,
+        seed: 1,
         seconds: 20.0,
         dev: None,
         praat: true,
@@ -59,6 +61,7 @@ fn parse_args() -> Result<Args, Box<dyn Error>> {
         match a.as_str() {
             "--out" => args.out = PathBuf::from(value()?),
             "--rate" => args.rate = value()?.parse()?,
+            "--seed" => args.seed = value()?.parse()?,
             "--seconds" => args.seconds = value()?.parse()?,
             "--dev" => args.dev = Some(PathBuf::from(value()?)),
             "--no-praat" => args.praat = false,
@@ -266,8 +269,8 @@ fn run_praat(wavs: &[PathBuf]) -> Result<f64, Box<dyn Error>> {
 fn main() -> Result<(), Box<dyn Error>> {
     let args = parse_args()?;
     std::fs::create_dir_all(&args.out)?;
-    let mut voices: Vec<Voice> = conditions(args.rate, 1);
-    voices.extend(speakers(args.rate, 1, args.seconds));
+    let mut voices: Vec<Voice> = conditions(args.rate, args.seed);
+    voices.extend(speakers(args.rate, args.seed, args.seconds));
 
     let mut wavs = Vec::new();
     for v in &voices {
@@ -309,7 +312,10 @@ fn main() -> Result<(), Box<dyn Error>> {
     let (mut worst_margin, mut worst_fv, mut worst_gross, mut mean_rpa) =
         (f64::INFINITY, 0.0f64, 0.0f64, 0.0);
     let mut dev_agreement = f64::NAN;
-    println!("## Speech-like voices with exact truth ({} Hz)\n", args.rate);
+    println!(
+        "## Speech-like voices with exact truth ({} Hz, seed {})\n",
+        args.rate, args.seed
+    );
     println!("| voice | length | lipsync raw pitch accuracy | gross | false voiced | Praat raw pitch accuracy | gross | false voiced |");
     println!("|---|---|---|---|---|---|---|---|");
     for (v, wav) in voices.iter().zip(&wavs) {

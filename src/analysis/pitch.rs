@@ -33,6 +33,9 @@ pub(crate) struct PeriodEstimate {
     /// segment scores there about as high as at the period, narrow-band noise (a formant
     /// ringing, /h/, fricatives) much lower.
     pub strength_at_double: f32,
+    /// The normalised autocorrelation at the period on the short centred window of the
+    /// refinement (0 when it did not run).
+    pub local_strength: f32,
 }
 
 /// Preallocated YIN state for segments of a fixed length.
@@ -113,6 +116,43 @@ fn sum_squares_f64(xs: &[f32]) -> f64 {
     }
     let tail: f64 = tail.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
+/// Σ x·y in eight f32 lanes (it vectorises).
+fn dot(x: &[f32], y: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let tail: f32 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for ((l, &p), &q) in lanes.iter_mut().zip(a).zip(b) {
+            *l += p * q;
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
+}
+
+/// `(Σ x·y, Σ y²)` in eight f32 lanes each.
+fn dot_and_energy(x: &[f32], y: &[f32]) -> (f32, f32) {
+    let mut xy = [0.0f32; 8];
+    let mut yy = [0.0f32; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let (mut txy, mut tyy) = (0.0f32, 0.0f32);
+    for (&p, &q) in xc.remainder().iter().zip(yc.remainder()) {
+        txy += p * q;
+        tyy += q * q;
+    }
+    for (a, b) in xc.zip(yc) {
+        for (((lxy, lyy), &p), &q) in xy.iter_mut().zip(yy.iter_mut()).zip(a).zip(b) {
+            *lxy += p * q;
+            *lyy += q * q;
+        }
+    }
+    (xy.iter().sum::<f32>() + txy, yy.iter().sum::<f32>() + tyy)
 }
 
 /// The fused pass's lanes: for `0 < k < n/4`, the real and imaginary parts of `Z[k]` and
@@ -304,6 +344,7 @@ impl PeriodDetector {
             aperiodicity: 1.0,
             strength: 0.0,
             strength_at_double: 0.0,
+            local_strength: 0.0,
         };
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
@@ -380,6 +421,7 @@ impl PeriodDetector {
         let strength = self.nacf[best - 1..=(best + 1).min(self.tau_max)]
             .iter()
             .fold(-1.0f32, |m, &v| m.max(v));
+        let (period, local_strength) = self.refine(segment, period, prev_f0_hz, strength);
         let double = 2 * best;
         let strength_at_double = self
             .nacf
@@ -391,7 +433,117 @@ impl PeriodDetector {
             aperiodicity: y0.clamp(0.0, 1.0),
             strength: strength.clamp(0.0, 1.0),
             strength_at_double: strength_at_double.clamp(0.0, 1.0),
+            local_strength: local_strength.clamp(0.0, 1.0),
         }
+    }
+
+    /// The period refined on a short window centred on the segment's centre ([`Self::walk`],
+    /// [`LagParams::refine_periods`] periods long), and the normalised autocorrelation there
+    /// (0 when the refinement did not run). The full window averages the period over two
+    /// periods of the F0 floor (36.5 ms by default) while it changes; the short one follows a
+    /// glide or a jittered cycle. The refined period is kept only where the short window
+    /// correlates at least as well as the full one (`strength`): in aspiration noise a short
+    /// window is noisier than the long one, and the refined period then wanders.
+    ///
+    /// Then, on the same short window, twice or half the refined period when that lies within
+    /// a quarter octave of the previous frame's F0 (`prev_f0_hz`, 0 when it was unvoiced) and
+    /// correlates at least as well and at least [`LagParams::switch_strength`]: on a fast glide
+    /// the full window smears the correlation at the period more than at half of it (the
+    /// misalignment grows with the lag), so half the period can win the full window's choice
+    /// for several frames, and an octave jump within one 10 ms hop is not a voice.
+    fn refine(&self, segment: &[f32], period: f32, prev_f0_hz: f32, strength: f32) -> (f32, f32) {
+        let Some((refined, nd)) = self.walk(segment, period, period) else {
+            return (period, 0.0);
+        };
+        if 1.0 - nd < strength {
+            return (period, 1.0 - nd);
+        }
+        if prev_f0_hz > 0.0 {
+            let prev_tau = self.rate / prev_f0_hz;
+            let spread = NEAR_OCTAVES.exp2();
+            let near = |tau: f32| tau >= prev_tau / spread && tau <= prev_tau * spread;
+            for k in [2.0f32, 0.5] {
+                let candidate = refined * k;
+                if near(candidate) && candidate <= self.tau_max as f32 && candidate >= self.tau_min as f32 {
+                    if let Some((other, nd2)) = self.walk(segment, candidate, refined) {
+                        if nd2 <= nd && 1.0 - nd2 >= self.lag_params.switch_strength {
+                            return (other, 1.0 - nd2);
+                        }
+                    }
+                }
+            }
+        }
+        (refined, 1.0 - nd)
+    }
+
+    /// The normalised difference `1 − 2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)` over `j` in a
+    /// window of [`LagParams::refine_periods`] times `base` (the pairs' whole span centred on the segment's centre,
+    /// so the lookahead does not grow), at integer lags from the nearest to `period` downhill
+    /// to a local minimum within [`LagParams::refine_reach`] of it (at least two lags), then parabolic interpolation there: the
+    /// refined period and the difference at its lag. `None` when the walk reaches the edge of
+    /// its reach or the window does not fit. No allocation.
+    fn walk(&self, segment: &[f32], period: f32, base: f32) -> Option<(f32, f32)> {
+        let p = &self.lag_params;
+        let len = segment.len();
+        let reach = (period * p.refine_reach).max(2.0);
+        let lo = ((period - reach).floor() as usize).max(1);
+        let hi = (period + reach).ceil() as usize;
+        // The window: `refine_periods` periods, at least 8 samples, and short enough that the pairs
+        // at the longest lag still fit in the segment.
+        let w = ((p.refine_periods * base).round() as usize).max(8);
+        let w = w.min(len.saturating_sub(hi));
+        if w < 8 {
+            return None;
+        }
+        let centre = len as f32 / 2.0;
+        let start = (centre - (w as f32 + period) / 2.0).round().max(0.0) as usize;
+        let start = start.min(len - w - hi);
+        let x = segment.get(start..start + w)?;
+        let xx = dot(x, x);
+        let nd = |tau: usize| -> f32 {
+            let Some(y) = segment.get(start + tau..start + tau + w) else {
+                return 2.0;
+            };
+            let (xy, yy) = dot_and_energy(x, y);
+            let e = xx + yy;
+            if e > 0.0 {
+                1.0 - 2.0 * xy / e
+            } else {
+                2.0
+            }
+        };
+        let mut tau = (period.round() as usize).clamp(lo, hi);
+        let mut here = nd(tau);
+        let mut below = if tau > lo { nd(tau - 1) } else { f32::INFINITY };
+        let mut above = if tau < hi { nd(tau + 1) } else { f32::INFINITY };
+        // Downhill, one lag at a time, to a local minimum.
+        if below < here {
+            while below < here {
+                if tau - 1 <= lo {
+                    return None;
+                }
+                above = here;
+                here = below;
+                tau -= 1;
+                below = nd(tau - 1);
+            }
+        } else {
+            while above < here {
+                if tau + 1 >= hi {
+                    return None;
+                }
+                below = here;
+                here = above;
+                tau += 1;
+                above = nd(tau + 1);
+            }
+        }
+        let denom = below - 2.0 * here + above;
+        let mut refined = tau as f32;
+        if denom > 1e-9 && below.is_finite() && above.is_finite() {
+            refined += (0.5 * (below - above) / denom).clamp(-1.0, 1.0);
+        }
+        Some((refined, here))
     }
 
     /// YIN's cumulative-mean-normalised difference at lag `tau` (step 3): `d(τ)·τ / Σ_{k≤τ} d(k)`,
@@ -512,6 +664,14 @@ pub(crate) struct LagParams {
     /// A peak near the previous frame's F0 that beats the choice by this much continues the
     /// contour (the choice is then likely half the period, a dominant second harmonic).
     pub continuity_margin: f32,
+    /// The refinement's window, in periods of the chosen lag (the pairs' span is one period
+    /// more).
+    pub refine_periods: f32,
+    /// How far the refinement may move the period, as a fraction of it.
+    pub refine_reach: f32,
+    /// The short window's normalised autocorrelation needed to move to twice or half the
+    /// period near the previous frame's F0.
+    pub switch_strength: f32,
 }
 
 impl LagParams {
@@ -519,6 +679,9 @@ impl LagParams {
         peak_tolerance: 0.04,
         submultiple_tolerance: 0.1,
         continuity_margin: 0.02,
+        refine_periods: 2.5,
+        refine_reach: 0.08,
+        switch_strength: 0.85,
     };
 }
 

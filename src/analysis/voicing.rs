@@ -25,6 +25,10 @@ pub(crate) struct VoicingParams {
     pub level_window_s: f32,
     /// Strength at twice the period needed at an onset (rejects narrow-band noise).
     pub onset_double_strength: f32,
+    /// While voicing continues, a frame passes the strength test also when the normalised
+    /// autocorrelation on the period detector's short centred window reaches this
+    /// ([`PeriodEstimate::local_strength`]).
+    pub continue_local_strength: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -51,6 +55,7 @@ impl VoicingParams {
         // speech, 2 s agrees with Praat 0.3 points more; see the README).
         level_window_s: 1.0,
         onset_double_strength: 0.5,
+        continue_local_strength: 0.8,
     };
 }
 
@@ -170,11 +175,18 @@ impl VoicingTracker {
             let clear = ((e.strength - CLEAR_STRENGTH) / (1.0 - CLEAR_STRENGTH)).clamp(0.0, 1.0);
             rms_db > level_ref_db - p.relative_silence_db - p.clear_extra_db * clear
         };
+        // While voicing continues, a frame whose short centred window correlates clearly at
+        // the period passes the strength test even where the full window's correlation has
+        // fallen (a fast glide smears it).
+        let continuing = self.prev_f0_hz > 0.0;
+        let strong = |e: &PeriodEstimate| {
+            e.strength >= strength || (continuing && e.local_strength >= p.continue_local_strength)
+        };
         let f0 = est
             .filter(|e| {
                 in_range
                     && loud_enough(e)
-                    && e.strength >= strength
+                    && strong(e)
                     && e.aperiodicity <= aperiodicity
                     && e.strength_at_double >= double
             })

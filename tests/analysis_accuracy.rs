@@ -116,15 +116,15 @@ const SPEECHLIKE_FLOORS: [(&str, f64, f64, f64); 12] = [
     ("onsets_offsets", 0.97, 0.01, 0.05),
     ("breathy", 0.72, 0.20, 0.075),
     ("creaky", 0.37, 0.05, 0.035),
-    ("jitter_shimmer", 0.79, 0.03, 0.05),
+    ("jitter_shimmer", 0.82, 0.03, 0.05),
     ("low_male", 0.96, 0.01, 0.04),
-    ("fast_glides", 0.46, 0.20, 0.05),
+    ("fast_glides", 0.55, 0.10, 0.05),
     ("fricatives", 0.95, 0.025, 0.05),
     ("pauses", 0.95, 0.01, 0.02),
     ("speech_female", 0.86, 0.055, 0.05),
     ("speech_male", 0.74, 0.06, 0.055),
     ("speech_low_male", 0.76, 0.025, 0.065),
-    ("speech_glides", 0.73, 0.05, 0.055),
+    ("speech_glides", 0.78, 0.05, 0.055),
 ];
 
 fn check_speechlike(rate: u32, seed: u64) {

@@ -713,6 +713,60 @@ mod tests {
     }
 
     #[test]
+    fn the_short_window_follows_a_fast_glide() {
+        // Harmonic tones at the turn of a fast glide (log F0 a parabola, an octave 50 ms from
+        // the turn, a peak and a valley) whose F0 at the segment's centre is `f0`: the full
+        // window's average period is off there (25–44 cents), the short centred window less
+        // (2–16 cents). A window as long as the segment allows stands for the full window's
+        // averaging.
+        let rate = 8000.0f64;
+        let long = LagParams {
+            refine_periods: f32::INFINITY,
+            ..LagParams::DEFAULT
+        };
+        for f0 in [110.0f64, 180.0, 300.0] {
+            for turn in [-1.0f64, 1.0] {
+                let mut errors = [0.0f32; 2];
+                for (err, params) in errors.iter_mut().zip([LagParams::DEFAULT, long]) {
+                    let mut det = PeriodDetector::new(rate as f32, 55.0, 600.0, params);
+                    let len = det.segment_len();
+                    let centre = len as f64 / 2.0;
+                    let f0_at = |i: f64| {
+                        let t = (i - centre) / rate;
+                        f0 * (turn * (t / 0.05).powi(2)).exp2()
+                    };
+                    // The phase is F0's integral (midpoint rule), zero at the centre.
+                    let mut phase: Vec<f64> = vec![0.0; len];
+                    let mid = len / 2;
+                    for i in mid + 1..len {
+                        phase[i] = phase[i - 1] + 2.0 * std::f64::consts::PI * f0_at(i as f64 - 0.5) / rate;
+                    }
+                    for i in (0..mid).rev() {
+                        phase[i] = phase[i + 1] - 2.0 * std::f64::consts::PI * f0_at(i as f64 + 0.5) / rate;
+                    }
+                    let seg: Vec<f32> = phase
+                        .iter()
+                        .map(|&p| {
+                            (1..6)
+                                .map(|h| (f64::from(h) * p).sin() / f64::from(h))
+                                .sum::<f64>() as f32
+                        })
+                        .collect();
+                    let est = det.estimate(&seg, f0 as f32);
+                    *err = 1200.0 * (f64::from(est.f0_hz) / f0).log2() as f32;
+                }
+                let [short, long] = errors;
+                println!("f0 {f0}, turn {turn}: short window {short:+.1} cents, long {long:+.1}");
+                assert!(short.abs() < 20.0, "f0 {f0}, turn {turn}: {short} cents");
+                assert!(
+                    short.abs() < 0.7 * long.abs(),
+                    "f0 {f0}, turn {turn}: {short} vs {long} cents"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn packed_autocorrelation_equals_the_direct_sum() {
         // The two-for-one FFT path against Σ x[j]·x[j+τ] computed directly, on a segment
         // with an odd-harmonic tone, an offset and a deterministic pseudo-random part.

@@ -26,15 +26,17 @@ fn percentile(v: &mut [f32], p: f32) -> f32 {
     v[((v.len() - 1) as f32 * p).round() as usize]
 }
 
-fn main() {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("clip\tvoiced\tconf_med\tconf_p25\tconf>0.95\tdF0_cents\td2F0_cents\tzeros\tfloor_db\tclassifier_500\tclassifier_50");
     for path in std::env::args().skip(1) {
-        let audio = lipsync::formats::read_wav(&path).expect("wav");
+        let audio = lipsync::formats::read_wav(&path)?;
+        // Both analysers take mono; a stereo file is mixed down.
+        let samples = audio.to_mono();
         let mut c = AnalyzerConfig::default();
         c.sample_rate = audio.sample_rate;
-        let mut analyzer = Analyzer::new(c).expect("analyzer");
+        let mut analyzer = Analyzer::new(c)?;
         let mut frames = Vec::new();
-        analyzer.process(&audio.samples, |f| frames.push(*f));
+        analyzer.process(&samples, |f| frames.push(*f));
         let mut conf: Vec<f32> = frames.iter().filter(|f| f.voiced).map(|f| f.confidence).collect();
         let voiced = conf.len();
         let above = conf.iter().filter(|&&c| c > 0.95).count() as f32 / voiced.max(1) as f32;
@@ -46,17 +48,16 @@ fn main() {
                 d2.push((l[2] - 2.0 * l[1] + l[0]).abs());
             }
         }
-        let zeros =
-            audio.samples.iter().filter(|&&x| x == 0.0).count() as f32 / audio.samples.len().max(1) as f32;
+        let zeros = samples.iter().filter(|&&x| x == 0.0).count() as f32 / samples.len().max(1) as f32;
         let mut rms: Vec<f32> = frames.iter().map(|f| f.rms_db).collect();
         let top = percentile(&mut rms, 0.95);
         let floor = percentile(&mut rms, 0.05) - top;
 
         let mut ac = AudioOnlyConfig::default();
         ac.sample_rate = audio.sample_rate;
-        let mut classifier = AudioOnly::new(ac).expect("classifier");
+        let mut classifier = AudioOnly::new(ac)?;
         let mut shares = Vec::new();
-        classifier.process(&audio.samples, |f| {
+        classifier.process(&samples, |f| {
             if f.class != CoarseClass::Rest && shares.len() < 500 {
                 let strongest = PROFILED
                     .iter()
@@ -80,4 +81,5 @@ fn main() {
             mean(50),
         );
     }
+    Ok(())
 }

@@ -15,6 +15,9 @@
 //! * **Closures.** Where the recogniser's phones are used and the classifier holds a closed
 //!   mouth (`MMM`) for a while over which the recogniser has no p/b/m, an `M` is put there.
 //!
+//! The classifier's phones (not its closures) are moved [`CLASSIFIER_PHONE_LEAD_S`] earlier
+//! than its frames: its class boundaries lag the phones that cause them.
+//!
 //! Everything here allocates only while an utterance grows (the decoder thread's own vectors),
 //! never on the audio thread.
 
@@ -201,6 +204,10 @@ impl Fusion {
                     .filter(|p| p.end_s > p.start_s),
             );
             phones.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
+            // At a switch the recogniser's last phone (kept by its midpoint) can run past the
+            // classifier's first, which the lead moves earlier still. Overlapping phones would
+            // make `publish`'s `clear_after` cut a pushed phone that is never pushed again.
+            end_before_next(phones);
         }
         if let Some(min_s) = t.config.closure_min_s {
             for c in t.phones.iter().filter(|p| {
@@ -212,6 +219,17 @@ impl Fusion {
             }
         }
     }
+}
+
+/// Ends each of `phones` (sorted by start) no later than the next one starts, and drops the
+/// phones that are left empty.
+fn end_before_next(phones: &mut Vec<Phone>) {
+    let mut next_start = f64::INFINITY;
+    for p in phones.iter_mut().rev() {
+        p.end_s = p.end_s.min(next_start);
+        next_start = p.start_s;
+    }
+    phones.retain(|p| p.end_s > p.start_s);
 }
 
 /// Puts the closure `c` into `phones` unless a p/b/m already overlaps it; the phones it
@@ -384,11 +402,43 @@ mod tests {
             .collect();
         assert!(led.iter().any(|p| p.start_s > 0.0), "{led:?}");
         assert_eq!(recognised, led);
+        // A lead, not a lag: every phone starts before its frames did, unless clamped at the
+        // utterance's start.
+        for (fused, source) in recognised.iter().zip(&f.track.phones) {
+            assert!(
+                fused.start_s < source.start_s || fused.start_s == 0.0,
+                "{fused:?} from {source:?}"
+            );
+        }
         // A threshold it cannot reach keeps the recogniser's phones as they are.
         let f = frames_of(&audio.samples, gate(1.5, 1.6));
         assert_eq!(f.source(), PhoneSource::Recogniser);
         let mut recognised = vec![phone("AA", 0.5, 0.6)];
         f.fuse(&mut recognised);
         assert_eq!(recognised, vec![phone("AA", 0.5, 0.6)]);
+    }
+
+    #[test]
+    fn phones_at_a_switch_end_before_the_next_starts() {
+        // The recogniser's AA and T kept by their midpoints before a switch at 1.0 s, and the
+        // classifier's T led to 0.95 s: it started inside AA and before the recogniser's T.
+        let mut phones = vec![
+            phone("AA", 0.90, 0.98),
+            phone("T", 0.95, 1.01),
+            phone("T", 0.98, 1.01),
+        ];
+        end_before_next(&mut phones);
+        assert_eq!(
+            phones,
+            vec![
+                phone("AA", 0.90, 0.95),
+                phone("T", 0.95, 0.98),
+                phone("T", 0.98, 1.01)
+            ]
+        );
+        // A phone left empty goes.
+        let mut phones = vec![phone("AA", 0.5, 0.7), phone("M", 0.5, 0.6)];
+        end_before_next(&mut phones);
+        assert_eq!(phones, vec![phone("M", 0.5, 0.6)]);
     }
 }

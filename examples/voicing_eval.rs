@@ -6,20 +6,23 @@
 //!
 //! ```text
 //! scripts/fetch_dev_speech.sh
-//! cargo run --release --example voicing_eval -- [--out DIR] [--rate HZ] [--seconds S] [--dev DIR] [--seed N] [--no-praat] [--dump]
+//! cargo run --release --example voicing_eval -- [--out DIR] [--rate HZ] [--seconds S] [--dev DIR]
+//!     [--seed N] [--no-praat] [--reuse-praat] [--dump]
 //! ```
 //!
 //! It renders the speech-like voices of `lipsync_testkit::speechlike` (one clip per condition,
 //! and sentence-like speech per kind of voice, `--seconds` each, default 20) at `--rate` (default
 //! 16 000 Hz; `--seed`, default 1, picks the voices' random draws), writes them as float WAVs
-//! to `--out` (default `target/voicing_eval`), analyses them with `lipsync::analysis::analyze_all` (default configuration) and with Praat through
-//! `scripts/praat_voicing.py` (`to_pitch_ac(0.01, 55, 600)`), and prints per voice the raw pitch
-//! accuracy, gross error rate and false-voiced rate of both. Then, on every WAV in `--dev`
-//! (default `.cache/dev_speech/wav`, when it exists), the voicing agreement of lipsync with
-//! Praat on lipsync's frame grid, and the time each took on all the audio (Praat's measured
-//! by the script around `to_pitch_ac` alone, lipsync's here around `analyze_all` alone).
-//! `--dump` also writes `NAME.frames.csv` per voice: time, true F0 (NaN for real speech), lipsync's
-//! F0, confidence and intensity, Praat's F0.
+//! to `--out` (default `target/voicing_eval`), analyses them with `lipsync::analysis::analyze_all`
+//! (default configuration) and with Praat through `scripts/praat_voicing.py`
+//! (`to_pitch_ac(0.01, 55, 600)`), and prints per voice the raw pitch accuracy, gross error rate
+//! and false-voiced rate of both. Then, on every WAV in `--dev` (default `.cache/dev_speech/wav`,
+//! when it exists; a `--dev` that is not a directory is an error), the voicing agreement of
+//! lipsync with Praat on lipsync's frame grid, and the time each took on all the audio (Praat's
+//! measured by the script around `to_pitch_ac` alone, lipsync's here around `analyze_all` alone).
+//! `--no-praat` skips Praat; `--reuse-praat` reads Praat's tracks from an earlier run's `--out`
+//! instead of running it again. `--dump` also writes `NAME.frames.csv` per voice: time, true F0
+//! (NaN for real speech), lipsync's F0, confidence and intensity, Praat's F0.
 
 use std::error::Error;
 use std::path::{Path, PathBuf};
@@ -63,7 +66,18 @@ fn parse_args() -> Result<Args, Box<dyn Error>> {
             "--rate" => args.rate = value()?.parse()?,
             "--seed" => args.seed = value()?.parse()?,
             "--seconds" => args.seconds = value()?.parse()?,
-            "--dev" => args.dev = Some(PathBuf::from(value()?)),
+            "--dev" => {
+                let dir = PathBuf::from(value()?);
+                if !dir.is_dir() {
+                    return Err(format!(
+                        "--dev {}: no such directory (fetch the development speech with \
+                         scripts/fetch_dev_speech.sh, or leave out --dev)",
+                        dir.display()
+                    )
+                    .into());
+                }
+                args.dev = Some(dir);
+            }
             "--no-praat" => args.praat = false,
             "--dump" => args.dump = true,
             "--reuse-praat" => args.reuse = true,

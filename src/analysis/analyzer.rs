@@ -185,8 +185,10 @@ pub struct Frame {
     pub f0_hz: f32,
     /// Whether the frame is voiced.
     pub voiced: bool,
-    /// Voicing confidence, 0–1: the normalised autocorrelation at the chosen period (0 when the
-    /// frame was silent or invalid).
+    /// Voicing confidence, 0–1: the normalised autocorrelation on the full analysis window at
+    /// the lag the period detector chose there (0 when the frame was silent or invalid). Where
+    /// the short-window refinement switched the octave, `f0_hz` is about half or twice that
+    /// lag's F0 and the confidence is not recomputed for it.
     pub confidence: f32,
     /// Intensity: RMS of the window in dBFS, floored at −120.
     pub rms_db: f32,

@@ -22,7 +22,10 @@ pub(crate) struct PeriodEstimate {
     /// Estimated F0 in Hz (meaningful only when `aperiodicity` is low).
     pub f0_hz: f32,
     /// The normalised difference at the chosen lag: 0 for a perfectly periodic segment,
-    /// about 1 for noise.
+    /// about 1 for noise. Like `strength` and `strength_at_double`, on the full window at the
+    /// lag YIN chose there, not recomputed for the refined period: after the refinement's octave
+    /// switch ([`PeriodDetector::estimate`]'s `refine`) `f0_hz` is about half or twice the F0 of
+    /// that lag, and these three still describe the lag before the switch.
     pub aperiodicity: f32,
     /// The normalised autocorrelation at the chosen lag, `2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)`
     /// over the overlapping parts: 1 for a perfectly periodic segment, about 0 for noise. Unlike
@@ -33,8 +36,11 @@ pub(crate) struct PeriodEstimate {
     /// segment scores there about as high as at the period, narrow-band noise (a formant
     /// ringing, /h/, fricatives) much lower.
     pub strength_at_double: f32,
-    /// The normalised autocorrelation at the period on the short centred window of the
-    /// refinement (0 when it did not run).
+    /// The normalised autocorrelation on the refinement's short centred window at the minimum
+    /// its walk found: near the full window's period, or at the switched period after an octave
+    /// switch. Set also when the refinement was rejected (the short window correlated less than
+    /// `strength`; `f0_hz` is then the full window's). 0 when the walk found no minimum within
+    /// its reach or the window did not fit.
     pub local_strength: f32,
 }
 
@@ -439,7 +445,8 @@ impl PeriodDetector {
 
     /// The period refined on a short window centred on the segment's centre ([`Self::walk`],
     /// [`LagParams::refine_periods`] periods long), and the normalised autocorrelation there
-    /// (0 when the refinement did not run). The full window averages the period over two
+    /// ([`PeriodEstimate::local_strength`]: also when the refined period is rejected, 0 when the
+    /// walk fails). The full window averages the period over two
     /// periods of the F0 floor (36.5 ms by default) while it changes; the short one follows a
     /// glide or a jittered cycle. The refined period is kept only where the short window
     /// correlates at least as well as the full one (`strength`): in aspiration noise a short
@@ -477,17 +484,25 @@ impl PeriodDetector {
     }
 
     /// The normalised difference `1 − 2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)` over `j` in a
-    /// window of [`LagParams::refine_periods`] times `base` (the pairs' whole span centred on the segment's centre,
-    /// so the lookahead does not grow), at integer lags from the nearest to `period` downhill
-    /// to a local minimum within [`LagParams::refine_reach`] of it (at least two lags), then parabolic interpolation there: the
-    /// refined period and the difference at its lag. `None` when the walk reaches the edge of
-    /// its reach or the window does not fit. No allocation.
+    /// window of [`LagParams::refine_periods`] times `base` (the pairs' whole span centred on the
+    /// segment's centre, so the lookahead does not grow), at integer lags from the nearest to
+    /// `period` downhill to a local minimum within [`LagParams::refine_reach`] of it (at least two
+    /// lags) and within the detector's lag range (one lag beyond it each side), then parabolic
+    /// interpolation there: the refined period and the difference at its lag. `None` when the
+    /// walk reaches the edge of its reach or the window does not fit. No allocation.
     fn walk(&self, segment: &[f32], period: f32, base: f32) -> Option<(f32, f32)> {
         let p = &self.lag_params;
         let len = segment.len();
         let reach = (period * p.refine_reach).max(2.0);
-        let lo = ((period - reach).floor() as usize).max(1);
-        let hi = (period + reach).ceil() as usize;
+        // Within the detector's lag range and one lag beyond it each side (the full window's
+        // estimate can lie there too, after its parabolic step): a minimum at `tau_min` or
+        // `tau_max` keeps a neighbour each side for the parabola, and the walk stops short of
+        // `lo` and `hi`, so the refined F0 stays where the analyzer's range check expects it.
+        let lo = ((period - reach).floor() as usize).max(self.tau_min.saturating_sub(1).max(1));
+        let hi = ((period + reach).ceil() as usize).min(self.tau_max + 1);
+        if lo >= hi {
+            return None;
+        }
         // The window: `refine_periods` periods, at least 8 samples, and short enough that the pairs
         // at the longest lag still fit in the segment.
         let w = ((p.refine_periods * base).round() as usize).max(8);

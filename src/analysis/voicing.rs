@@ -67,7 +67,11 @@ impl VoicingParams {
 /// thresholds relax while the previous frame is voiced: voicing
 /// starts on clear evidence and holds through weak stretches (offsets, creak, fast glides), a
 /// one-sided form of the hysteresis that Praat's path search gets from its voiced–unvoiced
-/// transition cost. Strength falls for noise but not when part of the window is silent;
+/// transition cost. While voicing continues, the strength test also passes when the period
+/// detector's short centred window correlates at the period at least `continue_local_strength`
+/// ([`PeriodEstimate::local_strength`]): on a fast glide the full window smears the correlation
+/// below the continuing threshold while a window of a few periods still sees the voice; an
+/// onset never uses it. Strength falls for noise but not when part of the window is silent;
 /// aperiodicity rejects narrow-band noise (/h/, fricatives near the 2 kHz low-pass) whose
 /// autocorrelation alone looks periodic.
 #[derive(Clone, Copy, Debug)]
@@ -199,6 +203,50 @@ impl VoicingTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A loud, in-range frame at 200 Hz that passes every test but strength: its strength lies
+    /// under the continuing threshold (0.6 − 0.15), and `local_strength` decides.
+    fn weak_frame(local_strength: f32) -> PeriodEstimate {
+        PeriodEstimate {
+            f0_hz: 200.0,
+            aperiodicity: 0.3,
+            strength: 0.3,
+            strength_at_double: 0.9,
+            local_strength,
+        }
+    }
+
+    /// A tracker that has seen one loud frame at -20 dBFS and decided it as `prev` (voiced
+    /// or not), then the level of the next frame.
+    fn tracker_after(prev: PeriodEstimate) -> VoicingTracker {
+        let mut t = VoicingTracker::new(VoicingParams::DEFAULT, 0.01);
+        t.push_level(-20.0);
+        t.decide(Some(prev), -20.0, true);
+        t.push_level(-20.0);
+        t
+    }
+
+    #[test]
+    fn a_clear_short_window_continues_voicing_but_never_starts_it() {
+        let p = VoicingParams::DEFAULT;
+        assert!(weak_frame(0.0).strength < p.onset_strength - p.continue_strength_slack);
+        let clear = PeriodEstimate {
+            strength: 0.95,
+            local_strength: 0.95,
+            ..weak_frame(0.95)
+        };
+        // Continuing: a short window at 0.85 (≥ 0.8) carries the weak frame…
+        let mut t = tracker_after(clear);
+        assert!(t.prev_f0_hz() > 0.0);
+        assert_eq!(t.decide(Some(weak_frame(0.85)), -20.0, true), Some(200.0));
+        // …one at 0.7 does not.
+        let mut t = tracker_after(clear);
+        assert_eq!(t.decide(Some(weak_frame(0.7)), -20.0, true), None);
+        // At an onset (the previous frame unvoiced) 0.85 does not either.
+        let mut t = tracker_after(weak_frame(0.0));
+        assert_eq!(t.prev_f0_hz(), 0.0);
+        assert_eq!(t.decide(Some(weak_frame(0.85)), -20.0, true), None);
+    }
 
     #[test]
     fn the_level_reference_forgets_a_louder_past_within_its_window() {

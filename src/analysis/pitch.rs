@@ -487,22 +487,20 @@ impl PeriodDetector {
     /// window of [`LagParams::refine_periods`] times `base` (the pairs' whole span centred on the
     /// segment's centre, so the lookahead does not grow), at integer lags from the nearest to
     /// `period` downhill to a local minimum within [`LagParams::refine_reach`] of it (at least two
-    /// lags) and within the detector's lag range (one lag beyond it each side), then parabolic
-    /// interpolation there: the refined period and the difference at its lag. `None` when the
-    /// walk reaches the edge of its reach or the window does not fit. No allocation.
+    /// lags; not limited to the detector's lag range), then parabolic interpolation there: the
+    /// refined period and the difference at its lag. `None` when the walk reaches the edge of
+    /// its reach or the window does not fit. No allocation.
     fn walk(&self, segment: &[f32], period: f32, base: f32) -> Option<(f32, f32)> {
         let p = &self.lag_params;
         let len = segment.len();
         let reach = (period * p.refine_reach).max(2.0);
-        // Within the detector's lag range and one lag beyond it each side (the full window's
-        // estimate can lie there too, after its parabolic step): a minimum at `tau_min` or
-        // `tau_max` keeps a neighbour each side for the parabola, and the walk stops short of
-        // `lo` and `hi`, so the refined F0 stays where the analyzer's range check expects it.
-        let lo = ((period - reach).floor() as usize).max(self.tau_min.saturating_sub(1).max(1));
-        let hi = ((period + reach).ceil() as usize).min(self.tau_max + 1);
-        if lo >= hi {
-            return None;
-        }
+        // Not clamped to the detector's lag range: near its ends the refined period may leave
+        // it by up to the reach, and the analyzer's range check then calls the frame unvoiced.
+        // Clamping (to the range, or one lag beyond it) was measured worse: frames of low voices
+        // whose walk ran past `tau_min` came out voiced at 580–611 Hz, all wrong
+        // (`voicing_eval -- --no-praat`, 16 kHz, seed 1: low male sentences' gross 1.2 → 1.4 %).
+        let lo = ((period - reach).floor() as usize).max(1);
+        let hi = (period + reach).ceil() as usize;
         // The window: `refine_periods` periods, at least 8 samples, and short enough that the pairs
         // at the longest lag still fit in the segment.
         let w = ((p.refine_periods * base).round() as usize).max(8);

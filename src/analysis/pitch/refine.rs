@@ -1,0 +1,220 @@
+//! The period refined on a short window centred on the segment ([`PeriodDetector::refine`]):
+//! the full window averages the period over two periods of the F0 floor while it changes; a
+//! window of a few periods follows a glide or a jittered cycle. Time-domain sums at a few lags
+//! around the full window's choice, after it.
+
+use super::{PeriodDetector, NEAR_OCTAVES};
+
+/// Σ x·y in eight f32 lanes (it vectorises).
+fn dot(x: &[f32], y: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let tail: f32 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for ((l, &p), &q) in lanes.iter_mut().zip(a).zip(b) {
+            *l += p * q;
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
+}
+
+/// `(Σ x·y, Σ y²)` in eight f32 lanes each.
+fn dot_and_energy(x: &[f32], y: &[f32]) -> (f32, f32) {
+    let mut xy = [0.0f32; 8];
+    let mut yy = [0.0f32; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let (mut txy, mut tyy) = (0.0f32, 0.0f32);
+    for (&p, &q) in xc.remainder().iter().zip(yc.remainder()) {
+        txy += p * q;
+        tyy += q * q;
+    }
+    for (a, b) in xc.zip(yc) {
+        for (((lxy, lyy), &p), &q) in xy.iter_mut().zip(yy.iter_mut()).zip(a).zip(b) {
+            *lxy += p * q;
+            *lyy += q * q;
+        }
+    }
+    (xy.iter().sum::<f32>() + txy, yy.iter().sum::<f32>() + tyy)
+}
+
+impl PeriodDetector {
+    /// The period refined on a short window centred on the segment's centre ([`Self::walk`],
+    /// [`LagParams::refine_periods`] periods long), and the normalised autocorrelation there
+    /// ([`PeriodEstimate::local_strength`]: also when the refined period is rejected, 0 when the
+    /// walk fails). The full window averages the period over two
+    /// periods of the F0 floor (36.5 ms by default) while it changes; the short one follows a
+    /// glide or a jittered cycle. The refined period is kept only where the short window
+    /// correlates at least as well as the full one (`strength`): in aspiration noise a short
+    /// window is noisier than the long one, and the refined period then wanders.
+    ///
+    /// Then, on the same short window, twice or half the refined period when that lies within
+    /// a quarter octave of the previous frame's F0 (`prev_f0_hz`, 0 when it was unvoiced) and
+    /// correlates at least as well and at least [`LagParams::switch_strength`]: on a fast glide
+    /// the full window smears the correlation at the period more than at half of it (the
+    /// misalignment grows with the lag), so half the period can win the full window's choice
+    /// for several frames, and an octave jump within one 10 ms hop is not a voice.
+    pub(super) fn refine(&self, segment: &[f32], period: f32, prev_f0_hz: f32, strength: f32) -> (f32, f32) {
+        let Some((refined, nd)) = self.walk(segment, period, period) else {
+            return (period, 0.0);
+        };
+        if 1.0 - nd < strength {
+            return (period, 1.0 - nd);
+        }
+        if prev_f0_hz > 0.0 {
+            let prev_tau = self.rate / prev_f0_hz;
+            let spread = NEAR_OCTAVES.exp2();
+            let near = |tau: f32| tau >= prev_tau / spread && tau <= prev_tau * spread;
+            for k in [2.0f32, 0.5] {
+                let candidate = refined * k;
+                if near(candidate) && candidate <= self.tau_max as f32 && candidate >= self.tau_min as f32 {
+                    if let Some((other, nd2)) = self.walk(segment, candidate, refined) {
+                        if nd2 <= nd && 1.0 - nd2 >= self.lag_params.switch_strength {
+                            return (other, 1.0 - nd2);
+                        }
+                    }
+                }
+            }
+        }
+        (refined, 1.0 - nd)
+    }
+
+    /// The normalised difference `1 − 2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)` over `j` in a
+    /// window of [`LagParams::refine_periods`] times `base` (the pairs' whole span centred on the
+    /// segment's centre, so the lookahead does not grow), at integer lags from the nearest to
+    /// `period` downhill to a local minimum within [`LagParams::refine_reach`] of it (at least two
+    /// lags; not limited to the detector's lag range), then parabolic interpolation there: the
+    /// refined period and the difference at its lag. `None` when the walk reaches the edge of
+    /// its reach or the window does not fit. No allocation.
+    fn walk(&self, segment: &[f32], period: f32, base: f32) -> Option<(f32, f32)> {
+        let p = &self.lag_params;
+        let len = segment.len();
+        let reach = (period * p.refine_reach).max(2.0);
+        // Not clamped to the detector's lag range: near its ends the refined period may leave
+        // it by up to the reach, and the analyzer's range check then calls the frame unvoiced.
+        // Clamping (to the range, or one lag beyond it) was measured worse: frames of low voices
+        // whose walk ran past `tau_min` came out voiced at 580–611 Hz, all wrong
+        // (`voicing_eval -- --no-praat`, 16 kHz, seed 1: low male sentences' gross 1.2 → 1.4 %).
+        let lo = ((period - reach).floor() as usize).max(1);
+        let hi = (period + reach).ceil() as usize;
+        // The window: `refine_periods` periods, at least 8 samples, and short enough that the pairs
+        // at the longest lag still fit in the segment.
+        let w = ((p.refine_periods * base).round() as usize).max(8);
+        let w = w.min(len.saturating_sub(hi));
+        if w < 8 {
+            return None;
+        }
+        let centre = len as f32 / 2.0;
+        let start = (centre - (w as f32 + period) / 2.0).round().max(0.0) as usize;
+        let start = start.min(len - w - hi);
+        let x = segment.get(start..start + w)?;
+        let xx = dot(x, x);
+        let nd = |tau: usize| -> f32 {
+            let Some(y) = segment.get(start + tau..start + tau + w) else {
+                return 2.0;
+            };
+            let (xy, yy) = dot_and_energy(x, y);
+            let e = xx + yy;
+            if e > 0.0 {
+                1.0 - 2.0 * xy / e
+            } else {
+                2.0
+            }
+        };
+        let mut tau = (period.round() as usize).clamp(lo, hi);
+        let mut here = nd(tau);
+        let mut below = if tau > lo { nd(tau - 1) } else { f32::INFINITY };
+        let mut above = if tau < hi { nd(tau + 1) } else { f32::INFINITY };
+        // Downhill, one lag at a time, to a local minimum.
+        if below < here {
+            while below < here {
+                if tau - 1 <= lo {
+                    return None;
+                }
+                above = here;
+                here = below;
+                tau -= 1;
+                below = nd(tau - 1);
+            }
+        } else {
+            while above < here {
+                if tau + 1 >= hi {
+                    return None;
+                }
+                below = here;
+                here = above;
+                tau += 1;
+                above = nd(tau + 1);
+            }
+        }
+        let denom = below - 2.0 * here + above;
+        let mut refined = tau as f32;
+        if denom > 1e-9 && below.is_finite() && above.is_finite() {
+            refined += (0.5 * (below - above) / denom).clamp(-1.0, 1.0);
+        }
+        Some((refined, here))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{LagParams, PeriodDetector};
+
+    #[test]
+    fn the_short_window_follows_a_fast_glide() {
+        // Harmonic tones at the turn of a fast glide (log F0 a parabola, an octave 50 ms from
+        // the turn, a peak and a valley) whose F0 at the segment's centre is `f0`: the full
+        // window's average period is off there (25–44 cents), the short centred window less
+        // (2–16 cents). A window as long as the segment allows stands for the full window's
+        // averaging.
+        let rate = 8000.0f64;
+        let long = LagParams {
+            refine_periods: f32::INFINITY,
+            ..LagParams::DEFAULT
+        };
+        for f0 in [110.0f64, 180.0, 300.0] {
+            for turn in [-1.0f64, 1.0] {
+                let mut errors = [0.0f32; 2];
+                for (err, params) in errors.iter_mut().zip([LagParams::DEFAULT, long]) {
+                    let mut det = PeriodDetector::new(rate as f32, 55.0, 600.0, params);
+                    let len = det.segment_len();
+                    let centre = len as f64 / 2.0;
+                    let f0_at = |i: f64| {
+                        let t = (i - centre) / rate;
+                        f0 * (turn * (t / 0.05).powi(2)).exp2()
+                    };
+                    // The phase is F0's integral (midpoint rule), zero at the centre.
+                    let mut phase: Vec<f64> = vec![0.0; len];
+                    let mid = len / 2;
+                    for i in mid + 1..len {
+                        phase[i] = phase[i - 1] + 2.0 * std::f64::consts::PI * f0_at(i as f64 - 0.5) / rate;
+                    }
+                    for i in (0..mid).rev() {
+                        phase[i] = phase[i + 1] - 2.0 * std::f64::consts::PI * f0_at(i as f64 + 0.5) / rate;
+                    }
+                    let seg: Vec<f32> = phase
+                        .iter()
+                        .map(|&p| {
+                            (1..6)
+                                .map(|h| (f64::from(h) * p).sin() / f64::from(h))
+                                .sum::<f64>() as f32
+                        })
+                        .collect();
+                    let est = det.estimate(&seg, f0 as f32);
+                    *err = 1200.0 * (f64::from(est.f0_hz) / f0).log2() as f32;
+                }
+                let [short, long] = errors;
+                println!("f0 {f0}, turn {turn}: short window {short:+.1} cents, long {long:+.1}");
+                assert!(short.abs() < 20.0, "f0 {f0}, turn {turn}: {short} cents");
+                assert!(
+                    short.abs() < 0.7 * long.abs(),
+                    "f0 {f0}, turn {turn}: {short} vs {long} cents"
+                );
+            }
+        }
+    }
+}

@@ -70,7 +70,8 @@ pub(crate) struct PeriodDetector {
     lanes: Lanes,
     /// `1/(4n)`: the unnormalised inverse and the packing's factor 4.
     scale: f64,
-    /// The autocorrelation, lags `0..=tau_max` (unscaled).
+    /// The autocorrelation, lags `0..=tau_max` (unscaled; an even length, one more lag when
+    /// `tau_max` is even).
     autocorr: Vec<f32>,
     /// `1/(len − τ)`: each lag's number of terms, inverted once.
     inv_terms: Vec<f64>,
@@ -78,7 +79,9 @@ pub(crate) struct PeriodDetector {
     taus: Vec<f64>,
     /// The energy of the two overlapping parts per lag (a serial chain, so a pass of its own).
     energies: Vec<f64>,
-    /// YIN's difference per lag, divided by its number of terms.
+    /// The two squares the energy loses per lag (working space).
+    lost: Vec<f64>,
+    /// YIN's difference per lag, divided by its number of terms, lags `1..=running_upto`.
     diffs: Vec<f64>,
     /// Running sum of `diffs` (YIN's cumulative mean, times τ), lags `1..=running_upto`. It
     /// and the normalised difference `diffs·τ / running` are taken only as far as the lags the
@@ -92,6 +95,8 @@ pub(crate) struct PeriodDetector {
     /// The lags of the normalised autocorrelation's interior peaks (working space of
     /// [`Self::choose_lag`]).
     peaks: Vec<usize>,
+    /// 1 where a lag is such a peak, per lag from `tau_min` (working space of the same).
+    peak_flags: Vec<u32>,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -196,18 +201,20 @@ impl PeriodDetector {
             sin,
             lanes,
             scale: 1.0 / (4.0 * n as f64),
-            autocorr: vec![0.0; tau_max + 2],
+            autocorr: vec![0.0; (tau_max + 2).next_multiple_of(2)],
             inv_terms: (0..=tau_max)
                 .map(|tau| 1.0 / (segment_len - tau) as f64)
                 .collect(),
             taus: (0..=tau_max).map(|tau| tau as f64).collect(),
             energies: vec![0.0; tau_max + 2],
+            lost: vec![0.0; tau_max],
             diffs: vec![0.0; tau_max + 2],
             running: vec![0.0; tau_max + 2],
             running_upto: 0,
             running_sum: 0.0,
             nacf: vec![0.0; tau_max + 2],
             peaks: vec![0; tau_max + 2],
+            peak_flags: vec![0; tau_max + 2],
         }
     }
 
@@ -255,47 +262,45 @@ impl PeriodDetector {
         let (Some(lo_z), Some(hi_z)) = (spectrum.get(1..quarter), spectrum.get(quarter + 1..)) else {
             return;
         };
+        // Indexed over slices cut to one length (zips of five or more iterators do not
+        // vectorise; neither does one loop over the interleaved, reversed pairs).
         let lanes = &mut self.lanes;
-        for ((((kr, ki), jr), ji), (zk, zj)) in lanes
-            .kr
-            .iter_mut()
-            .zip(lanes.ki.iter_mut())
-            .zip(lanes.jr.iter_mut())
-            .zip(lanes.ji.iter_mut())
-            .zip(lo_z.iter().zip(hi_z.iter().rev()))
-        {
-            (*kr, *ki, *jr, *ji) = (zk.re, zk.im, zj.re, zj.im);
+        let m = lanes.kr.len();
+        let (Some(kr), Some(ki), Some(jr), Some(ji), Some(cos), Some(sin), Some(lo_z), Some(hi_z)) = (
+            lanes.kr.get_mut(..m),
+            lanes.ki.get_mut(..m),
+            lanes.jr.get_mut(..m),
+            lanes.ji.get_mut(..m),
+            self.cos.get(..m),
+            self.sin.get(..m),
+            lo_z.get(..m),
+            hi_z.get(..m),
+        ) else {
+            return;
+        };
+        for i in 0..m {
+            let (zk, zj) = (lo_z[i], hi_z[m - 1 - i]);
+            (kr[i], ki[i], jr[i], ji[i]) = (zk.re, zk.im, zj.re, zj.im);
         }
-        for (((((kr, ki), jr), ji), &c), &s) in lanes
-            .kr
-            .iter_mut()
-            .zip(lanes.ki.iter_mut())
-            .zip(lanes.jr.iter_mut())
-            .zip(lanes.ji.iter_mut())
-            .zip(&self.cos)
-            .zip(&self.sin)
-        {
-            let (sum, diff) = split_powers(Complex::new(*kr, *ki), Complex::new(*jr, *ji), c, s);
+        for i in 0..m {
+            let (c, s) = (cos[i], sin[i]);
+            let (sum, diff) = split_powers(Complex::new(kr[i], ki[i]), Complex::new(jr[i], ji[i]), c, s);
             // Y[k] into (kr, ki), Y[j] into (jr, ji).
-            (*kr, *ki, *jr, *ji) = (sum - diff * s, diff * c, sum + diff * s, diff * c);
+            (kr[i], ki[i], jr[i], ji[i]) = (sum - diff * s, diff * c, sum + diff * s, diff * c);
         }
         let (lo_y, hi_y) = packed.split_at_mut(quarter + 1);
-        let lo_y = lo_y.get_mut(1..quarter).unwrap_or_default();
-        for ((y, &re), &im) in lo_y.iter_mut().zip(&lanes.kr).zip(&lanes.ki) {
-            *y = Complex::new(re, im);
-        }
-        for ((y, &re), &im) in hi_y.iter_mut().rev().zip(&lanes.jr).zip(&lanes.ji) {
-            *y = Complex::new(re, im);
+        let (Some(lo_y), Some(hi_y)) = (lo_y.get_mut(1..=m), hi_y.get_mut(..m)) else {
+            return;
+        };
+        for i in 0..m {
+            lo_y[i] = Complex::new(kr[i], ki[i]);
+            hi_y[m - 1 - i] = Complex::new(jr[i], ji[i]);
         }
         self.inverse
             .process_outofplace_with_scratch(&mut self.packed, &mut self.spectrum, &mut self.scratch);
-        for (pair, y) in self.autocorr.chunks_mut(2).zip(&self.spectrum) {
-            if let [even, odd] = pair {
-                *even = y.re;
-                *odd = y.im;
-            } else if let [even] = pair {
-                *even = y.re;
-            }
+        // `autocorr` has an even length.
+        for (pair, y) in self.autocorr.chunks_exact_mut(2).zip(&self.spectrum) {
+            pair.copy_from_slice(&[y.re, y.im]);
         }
     }
 
@@ -330,36 +335,48 @@ impl PeriodDetector {
         self.autocorrelate(segment);
         let scale = self.scale;
 
-        // d(τ)/terms (YIN step 2 with the bias removed) in two passes, so that the serial chain
-        // (the energy of the overlapping parts, which loses two squares per lag) holds nothing
-        // else and the per-lag arithmetic vectorises. The other serial chain, the running sum,
-        // runs only as far as the choice reads ([`Self::cmndf`]). Both chains stay in f64.
+        // Per lag, the energy of the two overlapping parts (a serial chain, which loses two
+        // squares per lag: the squares in a pass that vectorises, then the chain alone) and the
+        // normalised autocorrelation. YIN's difference d(τ)/terms (step 2 with the bias
+        // removed) and its running sum are taken only as far as the choice reads
+        // ([`Self::cmndf`]). The chain and the difference stay in f64.
         let tau_max = self.tau_max;
-        let (Some(r), Some(inv), Some(energies), Some(diffs), Some(nacf)) = (
+        let (Some(r), Some(energies), Some(nacf), Some(lost), Some(head), Some(tail)) = (
             self.autocorr.get(1..=tau_max),
-            self.inv_terms.get(1..=tau_max),
             self.energies.get_mut(1..=tau_max),
-            self.diffs.get_mut(1..=tau_max),
             self.nacf.get_mut(1..=tau_max),
+            self.lost.get_mut(..tau_max),
+            segment.get(..tau_max),
+            segment.get(len - tau_max..),
         ) else {
             return unvoiced;
         };
+        // Indexed over slices cut to one length, so the bounds checks go and the passes
+        // vectorise (zips of several iterators, or of a reversed one, do not).
+        let n = tau_max;
+        let (r, energies, nacf, lost, head, tail) = (
+            &r[..n],
+            &mut energies[..n],
+            &mut nacf[..n],
+            &mut lost[..n],
+            &head[..n],
+            &tail[..n],
+        );
+        for i in 0..n {
+            let (a, b) = (f64::from(head[i]), f64::from(tail[n - 1 - i]));
+            lost[i] = a * a + b * b;
+        }
         let mut energy = 2.0 * total;
-        for (en, (&a, &b)) in energies.iter_mut().zip(segment.iter().zip(segment.iter().rev())) {
-            let (a, b) = (f64::from(a), f64::from(b));
-            energy -= a * a + b * b;
+        for (en, &l) in energies.iter_mut().zip(lost.iter()) {
+            energy -= l;
             *en = energy;
         }
-        // Indexed over slices cut to one length, so the bounds checks go and the pass
-        // vectorises (a zip of six iterators does not).
-        let n = r.len();
-        let (inv, energies) = (&inv[..n], &energies[..n]);
-        let (diffs, nacf) = (&mut diffs[..n], &mut nacf[..n]);
         for i in 0..n {
-            let c = 2.0 * f64::from(r[i]) * scale;
-            diffs[i] = ((energies[i] - c) * inv[i]).max(0.0);
-            let (corr, en) = (c as f32, energies[i] as f32);
-            nacf[i] = if en > 0.0 { corr / en } else { 0.0 };
+            let (corr, en) = ((2.0 * f64::from(r[i]) * scale) as f32, energies[i] as f32);
+            // Divided unconditionally, then selected: a division under the branch does not
+            // vectorise.
+            let q = corr / en;
+            nacf[i] = if en > 0.0 { q } else { 0.0 };
         }
         self.running_upto = 0;
         self.running_sum = 0.0;
@@ -418,12 +435,20 @@ impl PeriodDetector {
         if tau > self.running_upto {
             let upto = (tau + 7).min(self.tau_max);
             let from = self.running_upto + 1;
-            if let (Some(diffs), Some(running)) =
-                (self.diffs.get(from..=upto), self.running.get_mut(from..=upto))
-            {
+            if let (Some(r), Some(energies), Some(inv), Some(diffs), Some(running)) = (
+                self.autocorr.get(from..=upto),
+                self.energies.get(from..=upto),
+                self.inv_terms.get(from..=upto),
+                self.diffs.get_mut(from..=upto),
+                self.running.get_mut(from..=upto),
+            ) {
                 let mut sum = self.running_sum;
-                for (run, &d) in running.iter_mut().zip(diffs) {
-                    sum += d;
+                for ((((run, d), &r), &en), &inv) in
+                    running.iter_mut().zip(diffs).zip(r).zip(energies).zip(inv)
+                {
+                    let c = 2.0 * f64::from(r) * self.scale;
+                    *d = ((en - c) * inv).max(0.0);
+                    sum += *d;
                     *run = sum as f32;
                 }
                 self.running_sum = sum;
@@ -452,16 +477,24 @@ impl PeriodDetector {
         let mut count = 0;
         // A slot for every lag, so that no peak is dropped (`new` sizes it `tau_max + 2`).
         debug_assert!(self.peaks.len() >= hi - lo);
-        if let Some(window) = self.nacf.get(lo - 1..=hi) {
-            let peaks = self.peaks.as_mut_slice();
-            for (tau, w) in (lo..).zip(window.windows(3)) {
-                if let [before, at, after] = w {
-                    let is_peak = (at >= before) & (at > after);
-                    if let Some(slot) = peaks.get_mut(count) {
-                        *slot = tau;
-                    }
-                    count += usize::from(is_peak);
+        // Two passes: the test per lag (it vectorises), then the slots.
+        let lags = hi - lo;
+        if let (Some(before), Some(at), Some(after), Some(flags), Some(peaks)) = (
+            self.nacf.get(lo - 1..hi - 1),
+            self.nacf.get(lo..hi),
+            self.nacf.get(lo + 1..=hi),
+            self.peak_flags.get_mut(..lags),
+            self.peaks.get_mut(..lags),
+        ) {
+            for (((flag, b), a), f) in flags.iter_mut().zip(before).zip(at).zip(after) {
+                *flag = u32::from((a >= b) & (a > f));
+            }
+            for (tau, &flag) in (lo..).zip(flags.iter()) {
+                // `count` is at most the lags seen so far: always in bounds.
+                if let Some(slot) = peaks.get_mut(count) {
+                    *slot = tau;
                 }
+                count += flag as usize;
             }
         }
         let peaks = self.peaks.get(..count).unwrap_or_default();

@@ -23,23 +23,10 @@ fn dot(x: &[f32], y: &[f32]) -> f32 {
     lanes.iter().sum::<f32>() + tail
 }
 
-/// `(Σ x·y, Σ y²)` in eight f32 lanes each.
+/// `(Σ x·y, Σ y²)`, each as [`dot`] sums it (two passes: one that keeps both sums' lanes
+/// compiled to shuffles, about four times the instructions).
 fn dot_and_energy(x: &[f32], y: &[f32]) -> (f32, f32) {
-    let mut xy = [0.0f32; 8];
-    let mut yy = [0.0f32; 8];
-    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
-    let (mut txy, mut tyy) = (0.0f32, 0.0f32);
-    for (&p, &q) in xc.remainder().iter().zip(yc.remainder()) {
-        txy += p * q;
-        tyy += q * q;
-    }
-    for (a, b) in xc.zip(yc) {
-        for (((lxy, lyy), &p), &q) in xy.iter_mut().zip(yy.iter_mut()).zip(a).zip(b) {
-            *lxy += p * q;
-            *lyy += q * q;
-        }
-    }
-    (xy.iter().sum::<f32>() + txy, yy.iter().sum::<f32>() + tyy)
+    (dot(x, y), dot(y, y))
 }
 
 impl PeriodDetector {

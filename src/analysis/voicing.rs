@@ -29,6 +29,13 @@ pub(crate) struct VoicingParams {
     /// autocorrelation on the period detector's short centred window reaches this
     /// ([`PeriodEstimate::local_strength`]).
     pub continue_local_strength: f32,
+    /// Voicing never starts on a period in this range (Hz) in a frame quieter than
+    /// `hum_max_db`: mains hum (50 or 60 Hz, ±10 %) under speech level is periodic enough to
+    /// pass every other test, and before the first speech of a stream there is no louder
+    /// frame to judge it against. Continuing voicing is not affected.
+    pub hum_band_hz: (f32, f32),
+    /// See `hum_band_hz`, dBFS.
+    pub hum_max_db: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -56,6 +63,11 @@ impl VoicingParams {
         level_window_s: 1.0,
         onset_double_strength: 0.5,
         continue_local_strength: 0.8,
+        // On the development speech two recordings open with 0.7 s of 60 Hz hum at -68 to
+        // -48 dBFS that Praat (against the whole recording's peak) calls unvoiced; the
+        // speech-like voices' low male onsets near 60 Hz lie above -50 dBFS.
+        hum_band_hz: (45.0, 66.0),
+        hum_max_db: -50.0,
     };
 }
 
@@ -71,7 +83,8 @@ impl VoicingParams {
 /// detector's short centred window correlates at the period at least `continue_local_strength`
 /// ([`PeriodEstimate::local_strength`]): on a fast glide the full window smears the correlation
 /// below the continuing threshold while a window of a few periods still sees the voice; an
-/// onset never uses it. Strength falls for noise but not when part of the window is silent;
+/// onset never uses it. Voicing does not start on a period at mains-hum frequency (45–66 Hz)
+/// in a frame under `hum_max_db` (−50 dBFS). Strength falls for noise but not when part of the window is silent;
 /// aperiodicity rejects narrow-band noise (/h/, fricatives near the 2 kHz low-pass) whose
 /// autocorrelation alone looks periodic.
 #[derive(Clone, Copy, Debug)]
@@ -186,9 +199,14 @@ impl VoicingTracker {
         let strong = |e: &PeriodEstimate| {
             e.strength >= strength || (continuing && e.local_strength >= p.continue_local_strength)
         };
+        // An onset on a quiet mains-hum period is hum, not voice.
+        let hum = |e: &PeriodEstimate| {
+            !continuing && rms_db < p.hum_max_db && e.f0_hz >= p.hum_band_hz.0 && e.f0_hz <= p.hum_band_hz.1
+        };
         let f0 = est
             .filter(|e| {
                 in_range
+                    && !hum(e)
                     && loud_enough(e)
                     && strong(e)
                     && e.aperiodicity <= aperiodicity
@@ -246,6 +264,34 @@ mod tests {
         let mut t = tracker_after(weak_frame(0.0));
         assert_eq!(t.prev_f0_hz(), 0.0);
         assert_eq!(t.decide(Some(weak_frame(0.85)), -20.0, true), None);
+    }
+
+    #[test]
+    fn quiet_mains_hum_never_starts_voicing_but_a_voice_there_continues() {
+        // A perfectly periodic frame: voiced down to 45 dB under the reference (-20 dBFS).
+        let clean = |f0_hz: f32| PeriodEstimate {
+            f0_hz,
+            aperiodicity: 0.02,
+            strength: 1.0,
+            strength_at_double: 1.0,
+            local_strength: 1.0,
+        };
+        let onset = |f0_hz: f32, db: f32| {
+            let mut t = tracker_after(weak_frame(0.0));
+            assert_eq!(t.prev_f0_hz(), 0.0);
+            t.decide(Some(clean(f0_hz)), db, true)
+        };
+        // 60 Hz at -55 dBFS: hum; 50 Hz too.
+        assert_eq!(onset(60.0, -55.0), None);
+        assert_eq!(onset(50.0, -55.0), None);
+        // Out of the band, or louder than -50 dBFS: a voice.
+        assert_eq!(onset(120.0, -55.0), Some(120.0));
+        assert_eq!(onset(70.0, -55.0), Some(70.0));
+        assert_eq!(onset(60.0, -45.0), Some(60.0));
+        // Continuing voicing that falls to 60 Hz and -55 dBFS stays voiced.
+        let mut t = tracker_after(clean(80.0));
+        assert!(t.prev_f0_hz() > 0.0);
+        assert_eq!(t.decide(Some(clean(60.0)), -55.0, true), Some(60.0));
     }
 
     #[test]

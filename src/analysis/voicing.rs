@@ -30,12 +30,15 @@ pub(crate) struct VoicingParams {
     /// ([`PeriodEstimate::local_strength`]).
     pub continue_local_strength: f32,
     /// Voicing never starts on a period in this range (Hz) in a frame quieter than
-    /// `hum_max_db`: mains hum (50 or 60 Hz, ±10 %) under speech level is periodic enough to
-    /// pass every other test, and before the first speech of a stream there is no louder
-    /// frame to judge it against. Continuing voicing is not affected.
+    /// `hum_max_db` and within `hum_within_db` of the loudest frame of the last
+    /// `level_window_s`: mains hum (50 or 60 Hz, ±10 %) is periodic enough to pass every other
+    /// test, and where no speech has been heard (before the first speech of a stream, after a
+    /// long pause) the loudness reference is the hum itself. Continuing voicing is not affected.
     pub hum_band_hz: (f32, f32),
     /// See `hum_band_hz`, dBFS.
     pub hum_max_db: f32,
+    /// See `hum_band_hz`, dB.
+    pub hum_within_db: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -63,11 +66,14 @@ impl VoicingParams {
         level_window_s: 1.0,
         onset_double_strength: 0.5,
         continue_local_strength: 0.8,
-        // On the development speech two recordings open with 0.7 s of 60 Hz hum at -68 to
-        // -48 dBFS that Praat (against the whole recording's peak) calls unvoiced; the
-        // speech-like voices' low male onsets near 60 Hz lie above -50 dBFS.
+        // On the development speech one recording opens with 0.7 s of 60 Hz hum at -68 to
+        // -48 dBFS that Praat (against the whole recording's peak) calls unvoiced. The
+        // speech-like low male voice has onsets near 58 Hz at -51 dBFS, but 25 dB and more
+        // under its louder speech of the last second (a level condition alone, -50 dBFS,
+        // cost it 0.012 of accuracy at 44.1 kHz).
         hum_band_hz: (45.0, 66.0),
-        hum_max_db: -50.0,
+        hum_max_db: -45.0,
+        hum_within_db: 15.0,
     };
 }
 
@@ -84,7 +90,8 @@ impl VoicingParams {
 /// ([`PeriodEstimate::local_strength`]): on a fast glide the full window smears the correlation
 /// below the continuing threshold while a window of a few periods still sees the voice; an
 /// onset never uses it. Voicing does not start on a period at mains-hum frequency (45–66 Hz)
-/// in a frame under `hum_max_db` (−50 dBFS). Strength falls for noise but not when part of the window is silent;
+/// in a frame under `hum_max_db` (−45 dBFS) that is within `hum_within_db` (15 dB) of the
+/// loudest recent frame, that is, where no louder speech was heard. Strength falls for noise but not when part of the window is silent;
 /// aperiodicity rejects narrow-band noise (/h/, fricatives near the 2 kHz low-pass) whose
 /// autocorrelation alone looks periodic.
 #[derive(Clone, Copy, Debug)]
@@ -201,7 +208,11 @@ impl VoicingTracker {
         };
         // An onset on a quiet mains-hum period is hum, not voice.
         let hum = |e: &PeriodEstimate| {
-            !continuing && rms_db < p.hum_max_db && e.f0_hz >= p.hum_band_hz.0 && e.f0_hz <= p.hum_band_hz.1
+            !continuing
+                && rms_db < p.hum_max_db
+                && rms_db > level_ref_db - p.hum_within_db
+                && e.f0_hz >= p.hum_band_hz.0
+                && e.f0_hz <= p.hum_band_hz.1
         };
         let f0 = est
             .filter(|e| {
@@ -267,8 +278,8 @@ mod tests {
     }
 
     #[test]
-    fn quiet_mains_hum_never_starts_voicing_but_a_voice_there_continues() {
-        // A perfectly periodic frame: voiced down to 45 dB under the reference (-20 dBFS).
+    fn quiet_mains_hum_never_starts_voicing_but_a_voice_there_does() {
+        // A perfectly periodic frame (voiced down to 45 dB under the reference).
         let clean = |f0_hz: f32| PeriodEstimate {
             f0_hz,
             aperiodicity: 0.02,
@@ -276,22 +287,26 @@ mod tests {
             strength_at_double: 1.0,
             local_strength: 1.0,
         };
-        let onset = |f0_hz: f32, db: f32| {
-            let mut t = tracker_after(weak_frame(0.0));
-            assert_eq!(t.prev_f0_hz(), 0.0);
+        // An onset at `db` after one earlier frame at `ref_db`, decided `prev`.
+        let decide = |prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
+            let mut t = VoicingTracker::new(VoicingParams::DEFAULT, 0.01);
+            t.push_level(ref_db);
+            t.decide(Some(prev), ref_db, true);
+            t.push_level(db);
             t.decide(Some(clean(f0_hz)), db, true)
         };
-        // 60 Hz at -55 dBFS: hum; 50 Hz too.
-        assert_eq!(onset(60.0, -55.0), None);
-        assert_eq!(onset(50.0, -55.0), None);
-        // Out of the band, or louder than -50 dBFS: a voice.
-        assert_eq!(onset(120.0, -55.0), Some(120.0));
-        assert_eq!(onset(70.0, -55.0), Some(70.0));
-        assert_eq!(onset(60.0, -45.0), Some(60.0));
-        // Continuing voicing that falls to 60 Hz and -55 dBFS stays voiced.
-        let mut t = tracker_after(clean(80.0));
-        assert!(t.prev_f0_hz() > 0.0);
-        assert_eq!(t.decide(Some(clean(60.0)), -55.0, true), Some(60.0));
+        let unvoiced = weak_frame(0.0);
+        // Nothing louder heard: 60 Hz (or 50 Hz) at -55 dBFS is hum.
+        assert_eq!(decide(unvoiced, -55.0, 60.0, -55.0), None);
+        assert_eq!(decide(unvoiced, -56.0, 50.0, -55.0), None);
+        // Out of the band, or louder than -45 dBFS: a voice.
+        assert_eq!(decide(unvoiced, -55.0, 120.0, -55.0), Some(120.0));
+        assert_eq!(decide(unvoiced, -55.0, 70.0, -55.0), Some(70.0));
+        assert_eq!(decide(unvoiced, -40.0, 60.0, -40.0), Some(60.0));
+        // 30 dB under speech of the last second: a quiet low voice, judged as any other.
+        assert_eq!(decide(unvoiced, -25.0, 60.0, -55.0), Some(60.0));
+        // Continuing voicing that falls to 60 Hz stays voiced.
+        assert_eq!(decide(clean(80.0), -55.0, 60.0, -55.0), Some(60.0));
     }
 
     #[test]

@@ -9,10 +9,18 @@ pub(crate) struct VoicingParams {
     pub onset_strength: f32,
     /// Aperiodicity (YIN's normalised difference at the period) allowed at an onset.
     pub onset_aperiodicity: f32,
-    /// Continuing voicing needs this much less strength than an onset…
+    /// Continuing voicing needs this much less strength than an onset (in frames no more than
+    /// `continue_within_db` under the loudest frame of the last `level_window_s`)…
     pub continue_strength_slack: f32,
     /// …and tolerates this much more aperiodicity.
     pub continue_aperiodicity_slack: f32,
+    /// In a frame more than this many dB under the loudest frame of the last `level_window_s`
+    /// continuing voicing needs strength within `continue_quiet_strength_slack` of the onset's
+    /// instead (a voicing offset decaying into a pause, whose correlation lingers at 0.45–0.6,
+    /// is not held).
+    pub continue_within_db: f32,
+    /// See `continue_within_db`.
+    pub continue_quiet_strength_slack: f32,
     /// How far below the loudest recent frame a frame may be and still be voiced, in dB…
     pub relative_silence_db: f32,
     /// …and how much further for a frame of strength 1, the extra growing linearly from
@@ -54,6 +62,11 @@ impl VoicingParams {
         onset_aperiodicity: 0.6,
         continue_strength_slack: 0.15,
         continue_aperiodicity_slack: 0.1,
+        // On the development speech these agree with Praat 0.3 points more than no limit.
+        // A quiet slack of 0 (the onset's 0.6) gains 0.1 point more but costs the speech-like
+        // fast glides 0.016 (16 kHz, seed 2); 15 dB costs them 0.01-0.02.
+        continue_within_db: 20.0,
+        continue_quiet_strength_slack: 0.05,
         // Praat's silence threshold, 0.03 of the peak amplitude, is about 30 dB.
         relative_silence_db: 30.0,
         clear_extra_db: 15.0,
@@ -82,7 +95,8 @@ impl VoicingParams {
 /// threshold, made causal), its strength reaches the onset threshold and its aperiodicity stays
 /// under the onset threshold; an onset also needs strength at twice the period (a formant
 /// ringing in noise correlates at one lag, a voice at every multiple of its period). The
-/// thresholds relax while the previous frame is voiced: voicing
+/// thresholds relax while the previous frame is voiced (the strength threshold less in frames
+/// more than `continue_within_db` under the loudest recent frame): voicing
 /// starts on clear evidence and holds through weak stretches (offsets, creak, fast glides), a
 /// one-sided form of the hysteresis that Praat's path search gets from its voiced–unvoiced
 /// transition cost. While voicing continues, the strength test also passes when the period
@@ -186,9 +200,14 @@ impl VoicingTracker {
     pub(crate) fn decide(&mut self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Option<f32> {
         let p = &self.params;
         let level_ref_db = self.level_ref_db;
+        let near_loudest = rms_db >= level_ref_db - p.continue_within_db;
         let (strength, aperiodicity, double) = if self.prev_f0_hz > 0.0 {
             (
-                p.onset_strength - p.continue_strength_slack,
+                if near_loudest {
+                    p.onset_strength - p.continue_strength_slack
+                } else {
+                    p.onset_strength - p.continue_quiet_strength_slack
+                },
                 p.onset_aperiodicity + p.continue_aperiodicity_slack,
                 0.0,
             )
@@ -275,6 +294,42 @@ mod tests {
         let mut t = tracker_after(weak_frame(0.0));
         assert_eq!(t.prev_f0_hz(), 0.0);
         assert_eq!(t.decide(Some(weak_frame(0.85)), -20.0, true), None);
+    }
+
+    #[test]
+    fn weak_continuing_frames_far_under_recent_speech_end_voicing() {
+        let p = VoicingParams::DEFAULT;
+        // Between the continuing and the onset strength, no short-window help.
+        let fading = PeriodEstimate {
+            strength: 0.5,
+            ..weak_frame(0.5)
+        };
+        assert!(fading.strength >= p.onset_strength - p.continue_strength_slack);
+        assert!(fading.strength < p.onset_strength - p.continue_quiet_strength_slack);
+        let clear = PeriodEstimate {
+            strength: 0.95,
+            local_strength: 0.95,
+            ..weak_frame(0.95)
+        };
+        // A frame at `db` after a clear voiced one at -20 dBFS (the loudest of the last second).
+        let after_clear = |e: PeriodEstimate, db: f32| {
+            let mut t = VoicingTracker::new(p, 0.01);
+            t.push_level(-20.0);
+            t.decide(Some(clear), -20.0, true);
+            t.push_level(db);
+            t.decide(Some(e), db, true)
+        };
+        // 15 dB down the slack holds voicing, 25 dB down it does not…
+        assert_eq!(after_clear(fading, -35.0), Some(200.0));
+        assert_eq!(after_clear(fading, -45.0), None);
+        // …there a strength near the onset's still continues it, and so does a clear short
+        // window.
+        let firm = PeriodEstimate {
+            strength: 0.65,
+            ..fading
+        };
+        assert_eq!(after_clear(firm, -45.0), Some(200.0));
+        assert_eq!(after_clear(weak_frame(0.85), -45.0), Some(200.0));
     }
 
     #[test]

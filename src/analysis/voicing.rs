@@ -197,6 +197,7 @@ impl VoicingTracker {
     /// Decides one frame (after [`Self::push_level`] with its level) from its estimate (`None`
     /// when the frame was not analysed: silent, invalid or too quiet), its level and whether
     /// the estimate's F0 lies in range; `Some(f0)` when voiced.
+    #[inline]
     pub(crate) fn decide(&mut self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Option<f32> {
         let p = &self.params;
         let level_ref_db = self.level_ref_db;

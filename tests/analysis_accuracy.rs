@@ -123,7 +123,7 @@ const SPEECHLIKE_FLOORS: [(&str, f64, f64, f64); 12] = [
     ("pauses", 0.95, 0.01, 0.02),
     ("speech_female", 0.86, 0.055, 0.05),
     ("speech_male", 0.74, 0.06, 0.055),
-    ("speech_low_male", 0.76, 0.025, 0.065),
+    ("speech_low_male", 0.76, 0.025, 0.055),
     ("speech_glides", 0.78, 0.05, 0.055),
 ];
 

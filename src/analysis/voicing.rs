@@ -105,9 +105,9 @@ impl VoicingParams {
 /// below the continuing threshold while a window of a few periods still sees the voice; an
 /// onset never uses it. Voicing does not start on a period at mains-hum frequency (45–66 Hz)
 /// in a frame under `hum_max_db` (−45 dBFS) that is within `hum_within_db` (15 dB) of the
-/// loudest recent frame, that is, where no louder speech was heard. Strength falls for noise but not when part of the window is silent;
-/// aperiodicity rejects narrow-band noise (/h/, fricatives near the 2 kHz low-pass) whose
-/// autocorrelation alone looks periodic.
+/// loudest recent frame, that is, where no louder speech was heard. Strength falls for noise
+/// but not when part of the window is silent; aperiodicity rejects narrow-band noise (/h/,
+/// fricatives near the 2 kHz low-pass) whose autocorrelation alone looks periodic.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct VoicingTracker {
     params: VoicingParams,

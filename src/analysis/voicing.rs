@@ -9,10 +9,18 @@ pub(crate) struct VoicingParams {
     pub onset_strength: f32,
     /// Aperiodicity (YIN's normalised difference at the period) allowed at an onset.
     pub onset_aperiodicity: f32,
-    /// Continuing voicing needs this much less strength than an onset…
+    /// Continuing voicing needs this much less strength than an onset (in frames no more than
+    /// `continue_within_db` under the loudest frame of the last `level_window_s`)…
     pub continue_strength_slack: f32,
     /// …and tolerates this much more aperiodicity.
     pub continue_aperiodicity_slack: f32,
+    /// In a frame more than this many dB under the loudest frame of the last `level_window_s`
+    /// continuing voicing needs strength within `continue_quiet_strength_slack` of the onset's
+    /// instead (a voicing offset decaying into a pause, whose correlation lingers at 0.45–0.6,
+    /// is not held).
+    pub continue_within_db: f32,
+    /// See `continue_within_db`.
+    pub continue_quiet_strength_slack: f32,
     /// How far below the loudest recent frame a frame may be and still be voiced, in dB…
     pub relative_silence_db: f32,
     /// …and how much further for a frame of strength 1, the extra growing linearly from
@@ -29,6 +37,16 @@ pub(crate) struct VoicingParams {
     /// autocorrelation on the period detector's short centred window reaches this
     /// ([`PeriodEstimate::local_strength`]).
     pub continue_local_strength: f32,
+    /// Voicing never starts on a period in this range (Hz) in a frame quieter than
+    /// `hum_max_db` and within `hum_within_db` of the loudest frame of the last
+    /// `level_window_s`: mains hum (50 or 60 Hz, ±10 %) is periodic enough to pass every other
+    /// test, and where no speech has been heard (before the first speech of a stream, after a
+    /// long pause) the loudness reference is the hum itself. Continuing voicing is not affected.
+    pub hum_band_hz: (f32, f32),
+    /// See `hum_band_hz`, dBFS.
+    pub hum_max_db: f32,
+    /// See `hum_band_hz`, dB.
+    pub hum_within_db: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -44,6 +62,11 @@ impl VoicingParams {
         onset_aperiodicity: 0.6,
         continue_strength_slack: 0.15,
         continue_aperiodicity_slack: 0.1,
+        // On the development speech these agree with Praat 0.3 points more than no limit.
+        // A quiet slack of 0 (the onset's 0.6) gains 0.1 point more but costs the speech-like
+        // fast glides 0.016 (16 kHz, seed 2); 15 dB costs them 0.01-0.02.
+        continue_within_db: 20.0,
+        continue_quiet_strength_slack: 0.05,
         // Praat's silence threshold, 0.03 of the peak amplitude, is about 30 dB.
         relative_silence_db: 30.0,
         clear_extra_db: 15.0,
@@ -56,6 +79,14 @@ impl VoicingParams {
         level_window_s: 1.0,
         onset_double_strength: 0.5,
         continue_local_strength: 0.8,
+        // On the development speech one recording opens with 0.7 s of 60 Hz hum at -68 to
+        // -48 dBFS that Praat (against the whole recording's peak) calls unvoiced. The
+        // speech-like low male voice has onsets near 58 Hz at -51 dBFS, but 25 dB and more
+        // under its louder speech of the last second (a level condition alone, -50 dBFS,
+        // cost it 0.012 of accuracy at 44.1 kHz).
+        hum_band_hz: (45.0, 66.0),
+        hum_max_db: -45.0,
+        hum_within_db: 15.0,
     };
 }
 
@@ -64,16 +95,19 @@ impl VoicingParams {
 /// threshold, made causal), its strength reaches the onset threshold and its aperiodicity stays
 /// under the onset threshold; an onset also needs strength at twice the period (a formant
 /// ringing in noise correlates at one lag, a voice at every multiple of its period). The
-/// thresholds relax while the previous frame is voiced: voicing
+/// thresholds relax while the previous frame is voiced (the strength threshold less in frames
+/// more than `continue_within_db` under the loudest recent frame): voicing
 /// starts on clear evidence and holds through weak stretches (offsets, creak, fast glides), a
 /// one-sided form of the hysteresis that Praat's path search gets from its voiced–unvoiced
 /// transition cost. While voicing continues, the strength test also passes when the period
 /// detector's short centred window correlates at the period at least `continue_local_strength`
 /// ([`PeriodEstimate::local_strength`]): on a fast glide the full window smears the correlation
 /// below the continuing threshold while a window of a few periods still sees the voice; an
-/// onset never uses it. Strength falls for noise but not when part of the window is silent;
-/// aperiodicity rejects narrow-band noise (/h/, fricatives near the 2 kHz low-pass) whose
-/// autocorrelation alone looks periodic.
+/// onset never uses it. Voicing does not start on a period at mains-hum frequency (45–66 Hz)
+/// in a frame under `hum_max_db` (−45 dBFS) that is within `hum_within_db` (15 dB) of the
+/// loudest recent frame, that is, where no louder speech was heard. Strength falls for noise
+/// but not when part of the window is silent; aperiodicity rejects narrow-band noise (/h/,
+/// fricatives near the 2 kHz low-pass) whose autocorrelation alone looks periodic.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct VoicingTracker {
     params: VoicingParams,
@@ -163,12 +197,18 @@ impl VoicingTracker {
     /// Decides one frame (after [`Self::push_level`] with its level) from its estimate (`None`
     /// when the frame was not analysed: silent, invalid or too quiet), its level and whether
     /// the estimate's F0 lies in range; `Some(f0)` when voiced.
+    #[inline]
     pub(crate) fn decide(&mut self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Option<f32> {
         let p = &self.params;
         let level_ref_db = self.level_ref_db;
+        let near_loudest = rms_db >= level_ref_db - p.continue_within_db;
         let (strength, aperiodicity, double) = if self.prev_f0_hz > 0.0 {
             (
-                p.onset_strength - p.continue_strength_slack,
+                if near_loudest {
+                    p.onset_strength - p.continue_strength_slack
+                } else {
+                    p.onset_strength - p.continue_quiet_strength_slack
+                },
                 p.onset_aperiodicity + p.continue_aperiodicity_slack,
                 0.0,
             )
@@ -186,9 +226,18 @@ impl VoicingTracker {
         let strong = |e: &PeriodEstimate| {
             e.strength >= strength || (continuing && e.local_strength >= p.continue_local_strength)
         };
+        // An onset on a quiet mains-hum period is hum, not voice.
+        let hum = |e: &PeriodEstimate| {
+            !continuing
+                && rms_db < p.hum_max_db
+                && rms_db > level_ref_db - p.hum_within_db
+                && e.f0_hz >= p.hum_band_hz.0
+                && e.f0_hz <= p.hum_band_hz.1
+        };
         let f0 = est
             .filter(|e| {
                 in_range
+                    && !hum(e)
                     && loud_enough(e)
                     && strong(e)
                     && e.aperiodicity <= aperiodicity
@@ -246,6 +295,74 @@ mod tests {
         let mut t = tracker_after(weak_frame(0.0));
         assert_eq!(t.prev_f0_hz(), 0.0);
         assert_eq!(t.decide(Some(weak_frame(0.85)), -20.0, true), None);
+    }
+
+    #[test]
+    fn weak_continuing_frames_far_under_recent_speech_end_voicing() {
+        let p = VoicingParams::DEFAULT;
+        // Between the continuing and the onset strength, no short-window help.
+        let fading = PeriodEstimate {
+            strength: 0.5,
+            ..weak_frame(0.5)
+        };
+        assert!(fading.strength >= p.onset_strength - p.continue_strength_slack);
+        assert!(fading.strength < p.onset_strength - p.continue_quiet_strength_slack);
+        let clear = PeriodEstimate {
+            strength: 0.95,
+            local_strength: 0.95,
+            ..weak_frame(0.95)
+        };
+        // A frame at `db` after a clear voiced one at -20 dBFS (the loudest of the last second).
+        let after_clear = |e: PeriodEstimate, db: f32| {
+            let mut t = VoicingTracker::new(p, 0.01);
+            t.push_level(-20.0);
+            t.decide(Some(clear), -20.0, true);
+            t.push_level(db);
+            t.decide(Some(e), db, true)
+        };
+        // 15 dB down the slack holds voicing, 25 dB down it does not…
+        assert_eq!(after_clear(fading, -35.0), Some(200.0));
+        assert_eq!(after_clear(fading, -45.0), None);
+        // …there a strength near the onset's still continues it, and so does a clear short
+        // window.
+        let firm = PeriodEstimate {
+            strength: 0.65,
+            ..fading
+        };
+        assert_eq!(after_clear(firm, -45.0), Some(200.0));
+        assert_eq!(after_clear(weak_frame(0.85), -45.0), Some(200.0));
+    }
+
+    #[test]
+    fn quiet_mains_hum_never_starts_voicing_but_a_voice_there_does() {
+        // A perfectly periodic frame (voiced down to 45 dB under the reference).
+        let clean = |f0_hz: f32| PeriodEstimate {
+            f0_hz,
+            aperiodicity: 0.02,
+            strength: 1.0,
+            strength_at_double: 1.0,
+            local_strength: 1.0,
+        };
+        // An onset at `db` after one earlier frame at `ref_db`, decided `prev`.
+        let decide = |prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
+            let mut t = VoicingTracker::new(VoicingParams::DEFAULT, 0.01);
+            t.push_level(ref_db);
+            t.decide(Some(prev), ref_db, true);
+            t.push_level(db);
+            t.decide(Some(clean(f0_hz)), db, true)
+        };
+        let unvoiced = weak_frame(0.0);
+        // Nothing louder heard: 60 Hz (or 50 Hz) at -55 dBFS is hum.
+        assert_eq!(decide(unvoiced, -55.0, 60.0, -55.0), None);
+        assert_eq!(decide(unvoiced, -56.0, 50.0, -55.0), None);
+        // Out of the band, or louder than -45 dBFS: a voice.
+        assert_eq!(decide(unvoiced, -55.0, 120.0, -55.0), Some(120.0));
+        assert_eq!(decide(unvoiced, -55.0, 70.0, -55.0), Some(70.0));
+        assert_eq!(decide(unvoiced, -40.0, 60.0, -40.0), Some(60.0));
+        // 30 dB under speech of the last second: a quiet low voice, judged as any other.
+        assert_eq!(decide(unvoiced, -25.0, 60.0, -55.0), Some(60.0));
+        // Continuing voicing that falls to 60 Hz stays voiced.
+        assert_eq!(decide(clean(80.0), -55.0, 60.0, -55.0), Some(60.0));
     }
 
     #[test]

@@ -131,17 +131,16 @@ fn fft_len(n: usize) -> usize {
     }
 }
 
-/// Σ x² of `xs` in f64, in four independent lanes (no serial add chain).
-fn sum_squares_f64(xs: &[f32]) -> f64 {
+/// Σ of `xs`, in four independent lanes (no serial add chain).
+fn sum_f64(xs: &[f64]) -> f64 {
     let mut lanes = [0.0f64; 4];
     let chunks = xs.chunks_exact(4);
-    let tail = chunks.remainder();
+    let tail: f64 = chunks.remainder().iter().sum();
     for c in chunks {
         for (l, &x) in lanes.iter_mut().zip(c) {
-            *l += f64::from(x) * f64::from(x);
+            *l += x;
         }
     }
-    let tail: f64 = tail.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
@@ -345,53 +344,55 @@ impl PeriodDetector {
             return unvoiced;
         };
 
-        let total = sum_squares_f64(segment);
-        if total <= 1e-12 {
-            return unvoiced;
-        }
-
-        // Autocorrelation r(τ) = Σ x[j]·x[j+τ] through |FFT|².
-        self.autocorrelate(segment);
-        let scale = self.scale;
-
-        // Per lag, the energy of the two overlapping parts (a serial chain, which loses two
-        // squares per lag: the squares in a pass that vectorises, then the chain alone) and the
-        // normalised autocorrelation. YIN's difference d(τ)/terms (step 2 with the bias
-        // removed) and its running sum are taken only as far as the choice reads
-        // ([`Self::cmndf`]). The chain and the difference stay in f64.
+        // The two squares the overlapping parts' energy loses per lag (the segment is two
+        // longest lags long, so they are every sample's square once, and their sum the
+        // segment's energy).
         let tau_max = self.tau_max;
-        let (Some(r), Some(energies), Some(nacf), Some(lost), Some(head), Some(tail)) = (
-            self.autocorr.get(1..=tau_max),
-            self.energies.get_mut(1..=tau_max),
-            self.nacf.get_mut(1..=tau_max),
+        let (Some(lost), Some(head), Some(tail)) = (
             self.lost.get_mut(..tau_max),
             segment.get(..tau_max),
             segment.get(len - tau_max..),
         ) else {
             return unvoiced;
         };
-        // Indexed over slices cut to one length, so the bounds checks go and the passes
-        // vectorise (zips of several iterators, or of a reversed one, do not).
+        // Indexed over slices cut to one length, so the bounds checks go and the pass
+        // vectorises (a zip with a reversed iterator does not).
         let n = tau_max;
-        let (r, energies, nacf, lost, head, tail) = (
-            &r[..n],
-            &mut energies[..n],
-            &mut nacf[..n],
-            &mut lost[..n],
-            &head[..n],
-            &tail[..n],
-        );
+        let (lost, head, tail) = (&mut lost[..n], &head[..n], &tail[..n]);
         for i in 0..n {
             let (a, b) = (f64::from(head[i]), f64::from(tail[n - 1 - i]));
             lost[i] = a * a + b * b;
         }
+        let total = sum_f64(lost);
+        if total <= 1e-12 {
+            return unvoiced;
+        }
+
+        // Autocorrelation r(τ) = Σ x[j]·x[j+τ] through |FFT|².
+        self.autocorrelate(segment);
+        // `2·scale`: doubling is exact, so `r·(2·scale)` has the bits of `2·r·scale`.
+        let scale2 = 2.0 * self.scale;
+
+        // Per lag, the energy of the two overlapping parts (a serial chain, so a pass of its
+        // own) and the normalised autocorrelation. YIN's difference d(τ)/terms (step 2 with the
+        // bias removed) and its running sum are taken only as far as the choice reads
+        // ([`Self::cmndf`]). The chain and the difference stay in f64.
+        let (Some(r), Some(energies), Some(nacf), Some(lost)) = (
+            self.autocorr.get(1..=tau_max),
+            self.energies.get_mut(1..=tau_max),
+            self.nacf.get_mut(1..=tau_max),
+            self.lost.get(..tau_max),
+        ) else {
+            return unvoiced;
+        };
+        let (r, energies, nacf, lost) = (&r[..n], &mut energies[..n], &mut nacf[..n], &lost[..n]);
         let mut energy = 2.0 * total;
         for (en, &l) in energies.iter_mut().zip(lost.iter()) {
             energy -= l;
             *en = energy;
         }
         for i in 0..n {
-            let (corr, en) = ((2.0 * f64::from(r[i]) * scale) as f32, energies[i] as f32);
+            let (corr, en) = ((f64::from(r[i]) * scale2) as f32, energies[i] as f32);
             // Divided unconditionally, then selected: a division under the branch does not
             // vectorise.
             let q = corr / en;

@@ -92,9 +92,6 @@ pub(crate) struct PeriodDetector {
     running_sum: f64,
     /// The normalised autocorrelation per lag (see [`PeriodEstimate::strength`]).
     nacf: Vec<f32>,
-    /// The lags of the normalised autocorrelation's interior peaks (working space of
-    /// [`Self::choose_lag`]).
-    peaks: Vec<usize>,
     /// 1 where a lag is such a peak, per lag from `tau_min` (working space of the same).
     peak_flags: Vec<u32>,
 }
@@ -226,7 +223,6 @@ impl PeriodDetector {
             running_upto: 0,
             running_sum: 0.0,
             nacf: vec![0.0; tau_max + 2],
-            peaks: vec![0; tau_max + 2],
             peak_flags: vec![0; tau_max + 2],
         }
     }
@@ -490,55 +486,51 @@ impl PeriodDetector {
     /// that beats the winner by `continuity_margin` continues the contour there.
     fn choose_lag(&mut self, prev_f0_hz: f32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
-        // The interior peaks at lags lo..hi, in one pass; every search below runs on them.
-        // Branch-free: every lag is written to the next free slot, which moves on only past a
-        // peak (whether a lag is a peak is data, so a branch on it mispredicts often; this
-        // loop was a quarter of the detector's time). `peaks` has a slot per lag.
-        let mut count = 0;
-        // A slot for every lag, so that no peak is dropped (`new` sizes it `tau_max + 2`).
-        debug_assert!(self.peaks.len() >= hi - lo);
-        // Two passes: the test per lag (it vectorises), then the slots.
+        // The interior peaks at lags lo..hi: a flag per lag and the highest peak's value, in
+        // one pass without branches (it vectorises; whether a lag is a peak is data, so a
+        // branch on it mispredicts often). The searches below read the flags: the first from
+        // the shortest lag on until it finds a peak, the others a few lags each.
         let lags = hi - lo;
-        if let (Some(before), Some(at), Some(after), Some(flags), Some(peaks)) = (
+        let mut highest = f32::NEG_INFINITY;
+        if let (Some(before), Some(at), Some(after), Some(flags)) = (
             self.nacf.get(lo - 1..hi - 1),
             self.nacf.get(lo..hi),
             self.nacf.get(lo + 1..=hi),
             self.peak_flags.get_mut(..lags),
-            self.peaks.get_mut(..lags),
         ) {
             // Indexed (over the zipped slices it does not vectorise).
             let (before, at, after) = (&before[..lags], &at[..lags], &after[..lags]);
             for i in 0..lags {
                 flags[i] = u32::from((at[i] >= before[i]) & (at[i] > after[i]));
             }
-            for (tau, &flag) in (lo..).zip(flags.iter()) {
-                // `count` is at most the lags seen so far: always in bounds.
-                if let Some(slot) = peaks.get_mut(count) {
-                    *slot = tau;
-                }
-                count += flag as usize;
+            // The highest in eight lanes, by comparison (one running maximum does not
+            // vectorise, nor does `f32::max`'s NaN rule; the values are never NaN, and the
+            // maximum does not depend on the order).
+            let mut lanes = [f32::NEG_INFINITY; 8];
+            let (values, marks) = (at.chunks_exact(8), flags.chunks_exact(8));
+            let larger = |m: f32, v: f32| if v > m { v } else { m };
+            for (&v, &f) in values.remainder().iter().zip(marks.remainder()) {
+                highest = larger(highest, if f != 0 { v } else { f32::NEG_INFINITY });
             }
+            for (vs, fs) in values.zip(marks) {
+                for ((l, &v), &f) in lanes.iter_mut().zip(vs).zip(fs) {
+                    *l = larger(*l, if f != 0 { v } else { f32::NEG_INFINITY });
+                }
+            }
+            highest = lanes.iter().fold(highest, |m, &l| larger(m, l));
         }
-        let peaks = self.peaks.get(..count).unwrap_or_default();
+        let flags = self.peak_flags.get(..lags).unwrap_or_default();
         let nacf = self.nacf.as_slice();
         let value = |tau: usize| nacf.get(tau).copied().unwrap_or(f32::NEG_INFINITY);
-        // The highest peak within [from, to].
-        let best_in = |from: usize, to: usize| {
-            peaks
-                .iter()
-                .copied()
-                .filter(|&tau| tau >= from && tau <= to)
-                .max_by(|&a, &b| value(a).total_cmp(&value(b)))
+        // The peaks within [from, to], shortest first.
+        let peaks_in = move |from: usize, to: usize| {
+            (from.max(lo)..=to.min(hi - 1)).filter(move |&tau| flags.get(tau - lo).is_some_and(|&f| f != 0))
         };
-        let highest = peaks
-            .iter()
-            .map(|&tau| value(tau))
-            .fold(f32::NEG_INFINITY, f32::max);
+        // The highest peak within [from, to] (the longest of equals).
+        let best_in =
+            |from: usize, to: usize| peaks_in(from, to).max_by(|&a, &b| value(a).total_cmp(&value(b)));
         let p = &self.lag_params;
-        let mut tau = peaks
-            .iter()
-            .copied()
-            .find(|&tau| value(tau) >= highest - p.peak_tolerance)?;
+        let mut tau = peaks_in(lo, hi).find(|&tau| value(tau) >= highest - p.peak_tolerance)?;
         'shorter: loop {
             for k in [2.0f32, 3.0] {
                 let centre = tau as f32 / k;

@@ -23,12 +23,6 @@ fn dot(x: &[f32], y: &[f32]) -> f32 {
     lanes.iter().sum::<f32>() + tail
 }
 
-/// `(Σ x·y, Σ y²)`, each as [`dot`] sums it (two passes: one that keeps both sums' lanes
-/// compiled to shuffles, about four times the instructions).
-fn dot_and_energy(x: &[f32], y: &[f32]) -> (f32, f32) {
-    (dot(x, y), dot(y, y))
-}
-
 impl PeriodDetector {
     /// The period refined on a short window centred on the segment's centre ([`Self::walk`],
     /// [`LagParams::refine_periods`] periods long), and the normalised autocorrelation there
@@ -100,42 +94,63 @@ impl PeriodDetector {
         let start = start.min(len - w - hi);
         let x = segment.get(start..start + w)?;
         let xx = dot(x, x);
-        let nd = |tau: usize| -> f32 {
-            let Some(y) = segment.get(start + tau..start + tau + w) else {
+        // Σ y² of the pairs' second halves at lag `tau`, and the normalised difference there
+        // given it. Neighbouring lags' sums follow from one another by the two squares that
+        // enter and leave the window, so each lag after the first costs one dot product.
+        let window = |tau: usize| segment.get(start + tau..start + tau + w);
+        let square = |i: usize| segment.get(i).map_or(0.0, |&v| v * v);
+        let energy_before =
+            |tau: usize, yy: f32| (yy + square(start + tau - 1) - square(start + tau - 1 + w)).max(0.0);
+        let energy_after =
+            |tau: usize, yy: f32| (yy - square(start + tau) + square(start + tau + w)).max(0.0);
+        let nd = |tau: usize, yy: f32| -> f32 {
+            let Some(y) = window(tau) else {
                 return 2.0;
             };
-            let (xy, yy) = dot_and_energy(x, y);
             let e = xx + yy;
             if e > 0.0 {
-                1.0 - 2.0 * xy / e
+                1.0 - 2.0 * dot(x, y) / e
             } else {
                 2.0
             }
         };
         let mut tau = (period.round() as usize).clamp(lo, hi);
-        let mut here = nd(tau);
-        let mut below = if tau > lo { nd(tau - 1) } else { f32::INFINITY };
-        let mut above = if tau < hi { nd(tau + 1) } else { f32::INFINITY };
+        let mut yy_here = window(tau).map_or(0.0, |y| dot(y, y));
+        let mut yy_below = energy_before(tau, yy_here);
+        let mut yy_above = energy_after(tau, yy_here);
+        let mut here = nd(tau, yy_here);
+        let mut below = if tau > lo {
+            nd(tau - 1, yy_below)
+        } else {
+            f32::INFINITY
+        };
+        let mut above = if tau < hi {
+            nd(tau + 1, yy_above)
+        } else {
+            f32::INFINITY
+        };
         // Downhill, one lag at a time, to a local minimum.
         if below < here {
             while below < here {
                 if tau - 1 <= lo {
                     return None;
                 }
-                above = here;
-                here = below;
+                (above, here) = (here, below);
+                yy_here = yy_below;
                 tau -= 1;
-                below = nd(tau - 1);
+                yy_below = energy_before(tau, yy_here);
+                below = nd(tau - 1, yy_below);
             }
         } else {
             while above < here {
                 if tau + 1 >= hi {
                     return None;
                 }
-                below = here;
-                here = above;
+                (below, here) = (here, above);
+                yy_here = yy_above;
                 tau += 1;
-                above = nd(tau + 1);
+                yy_above = energy_after(tau, yy_here);
+                above = nd(tau + 1, yy_above);
             }
         }
         let denom = below - 2.0 * here + above;

@@ -444,36 +444,42 @@ impl PeriodDetector {
     /// YIN's cumulative-mean-normalised difference at lag `tau` (step 3): `d(τ)·τ / Σ_{k≤τ} d(k)`,
     /// 1 where the sum is 0 or `tau` is out of range. Extends the running sum as far as `tau`
     /// (and a few lags on: the walk to the local minimum asks for one lag at a time).
+    #[inline(always)]
     fn cmndf(&mut self, tau: usize) -> f32 {
         if tau == 0 || tau > self.tau_max {
             return 1.0;
         }
         if tau > self.running_upto {
-            let upto = (tau + 7).min(self.tau_max);
-            let from = self.running_upto + 1;
-            if let (Some(r), Some(energies), Some(inv), Some(diffs), Some(running)) = (
-                self.autocorr.get(from..=upto),
-                self.energies.get(from..=upto),
-                self.inv_terms.get(from..=upto),
-                self.diffs.get_mut(from..=upto),
-                self.running.get_mut(from..=upto),
-            ) {
-                let mut sum = self.running_sum;
-                for ((((run, d), &r), &en), &inv) in
-                    running.iter_mut().zip(diffs).zip(r).zip(energies).zip(inv)
-                {
-                    let c = 2.0 * f64::from(r) * self.scale;
-                    *d = ((en - c) * inv).max(0.0);
-                    sum += *d;
-                    *run = sum as f32;
-                }
-                self.running_sum = sum;
-                self.running_upto = upto;
-            }
+            self.extend_running(tau);
         }
         match (self.diffs.get(tau), self.taus.get(tau), self.running.get(tau)) {
             (Some(&d), Some(&t), Some(&run)) if run > 0.0 => (d * t) as f32 / run,
             _ => 1.0,
+        }
+    }
+
+    /// YIN's difference and its running sum from `running_upto + 1` to `tau` and seven lags
+    /// on (not past `tau_max`). Out of line: [`Self::cmndf`] mostly reads lags already summed.
+    #[inline(never)]
+    fn extend_running(&mut self, tau: usize) {
+        let upto = (tau + 7).min(self.tau_max);
+        let from = self.running_upto + 1;
+        if let (Some(r), Some(energies), Some(inv), Some(diffs), Some(running)) = (
+            self.autocorr.get(from..=upto),
+            self.energies.get(from..=upto),
+            self.inv_terms.get(from..=upto),
+            self.diffs.get_mut(from..=upto),
+            self.running.get_mut(from..=upto),
+        ) {
+            let mut sum = self.running_sum;
+            for ((((run, d), &r), &en), &inv) in running.iter_mut().zip(diffs).zip(r).zip(energies).zip(inv) {
+                let c = 2.0 * f64::from(r) * self.scale;
+                *d = ((en - c) * inv).max(0.0);
+                sum += *d;
+                *run = sum as f32;
+            }
+            self.running_sum = sum;
+            self.running_upto = upto;
         }
     }
 

@@ -313,16 +313,23 @@ mod tests {
             ..weak_frame(0.95)
         };
         // A frame at `db` after a clear voiced one at -20 dBFS (the loudest of the last second).
-        let after_clear = |e: PeriodEstimate, db: f32| {
+        let after_clear_with = |p: VoicingParams, e: PeriodEstimate, db: f32| {
             let mut t = VoicingTracker::new(p, 0.01);
             t.push_level(-20.0);
             t.decide(Some(clear), -20.0, true);
             t.push_level(db);
             t.decide(Some(e), db, true)
         };
+        let after_clear = |e: PeriodEstimate, db: f32| after_clear_with(p, e, db);
         // 15 dB down the slack holds voicing, 25 dB down it does not…
         assert_eq!(after_clear(fading, -35.0), Some(200.0));
         assert_eq!(after_clear(fading, -45.0), None);
+        // (which is this rule's doing: without it the frame continues)
+        let without = VoicingParams {
+            continue_within_db: f32::INFINITY,
+            ..p
+        };
+        assert_eq!(after_clear_with(without, fading, -45.0), Some(200.0));
         // …there a strength near the onset's still continues it, and so does a clear short
         // window.
         let firm = PeriodEstimate {
@@ -344,17 +351,27 @@ mod tests {
             local_strength: 1.0,
         };
         // An onset at `db` after one earlier frame at `ref_db`, decided `prev`.
-        let decide = |prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
-            let mut t = VoicingTracker::new(VoicingParams::DEFAULT, 0.01);
+        let decide_with = |p: VoicingParams, prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
+            let mut t = VoicingTracker::new(p, 0.01);
             t.push_level(ref_db);
             t.decide(Some(prev), ref_db, true);
             t.push_level(db);
             t.decide(Some(clean(f0_hz)), db, true)
         };
+        let decide = |prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
+            decide_with(VoicingParams::DEFAULT, prev, ref_db, f0_hz, db)
+        };
         let unvoiced = weak_frame(0.0);
-        // Nothing louder heard: 60 Hz (or 50 Hz) at -55 dBFS is hum.
+        // Nothing louder heard: 60 Hz (or 50 Hz) at -55 dBFS is hum…
         assert_eq!(decide(unvoiced, -55.0, 60.0, -55.0), None);
         assert_eq!(decide(unvoiced, -56.0, 50.0, -55.0), None);
+        // …by this rule alone: without it both start voicing.
+        let without = VoicingParams {
+            hum_max_db: f32::NEG_INFINITY,
+            ..VoicingParams::DEFAULT
+        };
+        assert_eq!(decide_with(without, unvoiced, -55.0, 60.0, -55.0), Some(60.0));
+        assert_eq!(decide_with(without, unvoiced, -56.0, 50.0, -55.0), Some(50.0));
         // Out of the band, or louder than -45 dBFS: a voice.
         assert_eq!(decide(unvoiced, -55.0, 120.0, -55.0), Some(120.0));
         assert_eq!(decide(unvoiced, -55.0, 70.0, -55.0), Some(70.0));

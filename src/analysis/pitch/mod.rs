@@ -70,8 +70,8 @@ pub(crate) struct PeriodDetector {
     lanes: Lanes,
     /// `1/(4n)`: the unnormalised inverse and the packing's factor 4.
     scale: f64,
-    /// The autocorrelation, lags `0..=tau_max` (unscaled; an even length, one more lag when
-    /// `tau_max` is even).
+    /// The autocorrelation, lags `0..=tau_max` (unscaled; the length rounded up to even, one or
+    /// two spare lags).
     autocorr: Vec<f32>,
     /// `1/(len − τ)`: each lag's number of terms, inverted once.
     inv_terms: Vec<f64>,
@@ -92,7 +92,8 @@ pub(crate) struct PeriodDetector {
     running_sum: f64,
     /// The normalised autocorrelation per lag (see [`PeriodEstimate::strength`]).
     nacf: Vec<f32>,
-    /// 1 where a lag is such a peak, per lag from `tau_min` (working space of the same).
+    /// 1 where lag `tau_min + i` is an interior peak of `nacf` (working space of
+    /// [`Self::choose_lag`]).
     peak_flags: Vec<u32>,
 }
 
@@ -115,9 +116,10 @@ fn fft_friendly(n: usize) -> usize {
 }
 
 /// The FFT length for `n` points: the next power of two when it is at most 10 % longer than
-/// [`fft_friendly`]'s, else that. RustFFT's power-of-two transforms are single AVX butterflies
-/// up to 512 points, fewer instructions than its mixed radices on fewer points (at 16 kHz,
-/// 512 points instead of 480: the bake bench's instructions −2.3 %).
+/// [`fft_friendly`]'s, else that. The transforms run on `n/2` complex points, and RustFFT's
+/// power-of-two ones up to 512 points are single AVX butterflies, fewer instructions than its
+/// mixed radices on fewer points (at 16 kHz, n = 512 instead of 480: two 256-point complex FFTs
+/// instead of 240-point ones, the bake bench's instructions −2.3 %).
 fn fft_len(n: usize) -> usize {
     let smooth = fft_friendly(n);
     let pow2 = n.max(16).next_power_of_two();
@@ -344,6 +346,7 @@ impl PeriodDetector {
         // longest lags long, so they are every sample's square once, and their sum the
         // segment's energy).
         let tau_max = self.tau_max;
+        debug_assert_eq!(len, 2 * tau_max, "the energy below relies on it");
         let (Some(lost), Some(head), Some(tail)) = (
             self.lost.get_mut(..tau_max),
             segment.get(..tau_max),
@@ -495,15 +498,19 @@ impl PeriodDetector {
         // The interior peaks at lags lo..hi: a flag per lag and the highest peak's value, in
         // one pass without branches (it vectorises; whether a lag is a peak is data, so a
         // branch on it mispredicts often). The searches below read the flags: the first from
-        // the shortest lag on until it finds a peak, the others a few lags each.
+        // the shortest lag on until it finds a peak within `peak_tolerance` of the highest, the
+        // others a few lags each.
         let lags = hi - lo;
         let mut highest = f32::NEG_INFINITY;
-        if let (Some(before), Some(at), Some(after), Some(flags)) = (
-            self.nacf.get(lo - 1..hi - 1),
-            self.nacf.get(lo..hi),
-            self.nacf.get(lo + 1..=hi),
-            self.peak_flags.get_mut(..lags),
-        ) {
+        {
+            let (Some(before), Some(at), Some(after), Some(flags)) = (
+                self.nacf.get(lo - 1..hi - 1),
+                self.nacf.get(lo..hi),
+                self.nacf.get(lo + 1..=hi),
+                self.peak_flags.get_mut(..lags),
+            ) else {
+                return None;
+            };
             // Indexed (over the zipped slices it does not vectorise).
             let (before, at, after) = (&before[..lags], &at[..lags], &after[..lags]);
             for i in 0..lags {
@@ -630,30 +637,36 @@ mod tests {
     #[test]
     fn packed_autocorrelation_equals_the_direct_sum() {
         // The two-for-one FFT path against Σ x[j]·x[j+τ] computed directly, on a segment
-        // with an odd-harmonic tone, an offset and a deterministic pseudo-random part.
-        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
-        let len = det.segment_len();
-        let mut state = 0x2545_f491u32;
-        let seg: Vec<f32> = (0..len)
-            .map(|i| {
-                state ^= state << 13;
-                state ^= state >> 17;
-                state ^= state << 5;
-                let noise = (state as f32 / u32::MAX as f32) - 0.5;
-                (0.37 * i as f32).sin() + 0.2 * (1.3 * i as f32).sin() + 0.1 + 0.3 * noise
-            })
-            .collect();
-        det.autocorrelate(&seg);
-        let peak: f64 = seg.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
-        for tau in 0..=det.tau_max {
-            let direct: f64 = (0..len - tau)
-                .map(|j| f64::from(seg[j]) * f64::from(seg[j + tau]))
-                .sum();
-            let packed = f64::from(det.autocorr[tau]) * det.scale;
-            assert!(
-                (packed - direct).abs() < 1e-5 * peak,
-                "lag {tau}: {packed} vs {direct}"
-            );
+        // with an odd-harmonic tone, an offset and a deterministic pseudo-random part, at
+        // settings that give a power-of-two length (8 kHz: n = 512, even `tau_max`), mixed
+        // radices with an odd `tau_max` (11.025 kHz: 640, `tau_max` 201) and a long one (a
+        // 35 Hz floor at 15.999 kHz: 1440).
+        for (rate, fmin, n) in [(8000.0, 55.0, 512), (11025.0, 55.0, 640), (15999.0, 35.0, 1440)] {
+            let mut det = PeriodDetector::new(rate, fmin, 600.0, LagParams::DEFAULT);
+            assert_eq!(det.packed.len() * 2, n, "{rate} Hz, {fmin} Hz floor");
+            let len = det.segment_len();
+            let mut state = 0x2545_f491u32;
+            let seg: Vec<f32> = (0..len)
+                .map(|i| {
+                    state ^= state << 13;
+                    state ^= state >> 17;
+                    state ^= state << 5;
+                    let noise = (state as f32 / u32::MAX as f32) - 0.5;
+                    (0.37 * i as f32).sin() + 0.2 * (1.3 * i as f32).sin() + 0.1 + 0.3 * noise
+                })
+                .collect();
+            det.autocorrelate(&seg);
+            let peak: f64 = seg.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
+            for tau in 0..=det.tau_max {
+                let direct: f64 = (0..len - tau)
+                    .map(|j| f64::from(seg[j]) * f64::from(seg[j + tau]))
+                    .sum();
+                let packed = f64::from(det.autocorr[tau]) * det.scale;
+                assert!(
+                    (packed - direct).abs() < 1e-5 * peak,
+                    "{rate} Hz, lag {tau}: {packed} vs {direct}"
+                );
+            }
         }
     }
 

@@ -96,13 +96,27 @@ impl PeriodDetector {
         let xx = dot(x, x);
         // Σ y² of the pairs' second halves at lag `tau`, and the normalised difference there
         // given it. Neighbouring lags' sums follow from one another by the two squares that
-        // enter and leave the window, so each lag after the first costs one dot product.
+        // enter and leave the window, so each lag after the first costs one dot product. A
+        // sample that enters never leaves within the reach (the window is longer), so the
+        // running sum loses precision only when most of the first lag's energy has left it (a
+        // loud stretch sliding out over near-silence): under a sixteenth of it, it is summed
+        // again.
         let window = |tau: usize| segment.get(start + tau..start + tau + w);
+        let exact = |tau: usize| window(tau).map_or(0.0, |y| dot(y, y));
+        // Indices within the segment whenever it is called (see the loops' bounds).
         let square = |i: usize| segment.get(i).map_or(0.0, |&v| v * v);
-        let energy_before =
-            |tau: usize, yy: f32| (yy + square(start + tau - 1) - square(start + tau - 1 + w)).max(0.0);
+        let mut tau = (period.round() as usize).clamp(lo, hi);
+        let mut yy_here = exact(tau);
+        let floor = yy_here / 16.0;
+        let checked = |tau: usize, yy: f32| if yy >= floor { yy } else { exact(tau) };
+        let energy_before = |tau: usize, yy: f32| {
+            checked(
+                tau - 1,
+                yy + square(start + tau - 1) - square(start + tau - 1 + w),
+            )
+        };
         let energy_after =
-            |tau: usize, yy: f32| (yy - square(start + tau) + square(start + tau + w)).max(0.0);
+            |tau: usize, yy: f32| checked(tau + 1, yy - square(start + tau) + square(start + tau + w));
         let nd = |tau: usize, yy: f32| -> f32 {
             let Some(y) = window(tau) else {
                 return 2.0;
@@ -114,21 +128,17 @@ impl PeriodDetector {
                 2.0
             }
         };
-        let mut tau = (period.round() as usize).clamp(lo, hi);
-        let mut yy_here = window(tau).map_or(0.0, |y| dot(y, y));
-        let mut yy_below = energy_before(tau, yy_here);
-        let mut yy_above = energy_after(tau, yy_here);
         let mut here = nd(tau, yy_here);
-        let mut below = if tau > lo {
-            nd(tau - 1, yy_below)
-        } else {
-            f32::INFINITY
-        };
-        let mut above = if tau < hi {
-            nd(tau + 1, yy_above)
-        } else {
-            f32::INFINITY
-        };
+        let (mut yy_below, mut below) = (0.0, f32::INFINITY);
+        if tau > lo {
+            yy_below = energy_before(tau, yy_here);
+            below = nd(tau - 1, yy_below);
+        }
+        let (mut yy_above, mut above) = (0.0, f32::INFINITY);
+        if tau < hi {
+            yy_above = energy_after(tau, yy_here);
+            above = nd(tau + 1, yy_above);
+        }
         // Downhill, one lag at a time, to a local minimum.
         if below < here {
             while below < here {
@@ -165,6 +175,37 @@ impl PeriodDetector {
 #[cfg(test)]
 mod tests {
     use super::super::{LagParams, PeriodDetector};
+
+    #[test]
+    fn the_walk_keeps_its_window_energy_exact_when_a_loud_stretch_leaves_it() {
+        // A quiet periodic background (period 94 at 8 kHz, 94 dB under the onset) with a loud
+        // onset in the last samples of the pairs' second half at the starting lag 100: as the
+        // walk moves down towards 94, the onset slides out of the window and the energy left is
+        // far under the rounding of the first lag's sum.
+        let det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
+        let len = det.segment_len();
+        let mut seg: Vec<f32> = (0..len)
+            .map(|i| 1e-5 * (2.0 * std::f32::consts::PI * i as f32 / 94.0).sin())
+            .collect();
+        // The walk's window at period 100 (see `walk`): 184 samples from 0.
+        let w = 184;
+        for v in &mut seg[100 + w - 6..100 + w] {
+            *v = 0.5;
+        }
+        let (refined, nd) = det.walk(&seg, 100.0, 100.0).expect("a minimum within reach");
+        let tau = refined.round() as usize;
+        let (x, y) = (&seg[..w], &seg[tau..tau + w]);
+        let dot = |a: &[f32], b: &[f32]| {
+            a.iter()
+                .zip(b)
+                .map(|(p, q)| f64::from(*p) * f64::from(*q))
+                .sum::<f64>()
+        };
+        let exact = 1.0 - 2.0 * dot(x, y) / (dot(x, x) + dot(y, y));
+        println!("refined {refined}, nd {nd}, exact at {tau}: {exact}");
+        assert!((0.0..=2.0).contains(&nd), "nd {nd}");
+        assert!((f64::from(nd) - exact).abs() < 1e-3, "nd {nd} against {exact}");
+    }
 
     #[test]
     fn the_short_window_follows_a_fast_glide() {

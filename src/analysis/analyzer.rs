@@ -592,16 +592,29 @@ fn sanitize(input: &[f32], out: &mut [f32]) -> Option<usize> {
 
 /// Σ x² of `xs`, in eight f32 lanes (which vectorise) combined in f64.
 fn sum_squares(xs: &[f32]) -> f64 {
-    let mut lanes = [0.0f32; 8];
-    let chunks = xs.chunks_exact(8);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for (l, &x) in lanes.iter_mut().zip(c) {
-            *l += x * x;
-        }
-    }
+    let lanes = square_lanes(xs);
+    let tail = xs.chunks_exact(8).remainder();
     let tail: f64 = tail.iter().map(|&x| f64::from(x * x)).sum();
     lanes.iter().map(|&l| f64::from(l)).sum::<f64>() + tail
+}
+
+/// Lane `i` of the result is Σ x² over `xs[8k + i]`, in order of `k`, the tail left out.
+///
+/// Each chunk is read as an `[f32; 8]` and the lanes are built by index, so the loop is two
+/// whole-register multiplies and adds per chunk. It stays out of line on purpose: inlined,
+/// LLVM fuses it with the f64 conversion of the lanes (two at a time) and splits the lanes
+/// 2 + 4 + 1 + 1, half of them scalar. Each lane adds in the same order either way, so the
+/// bits are the same.
+#[inline(never)]
+fn square_lanes(xs: &[f32]) -> [f32; 8] {
+    let mut lanes = [0.0f32; 8];
+    for c in xs.chunks_exact(8) {
+        let Ok(c) = <&[f32; 8]>::try_from(c) else {
+            continue;
+        };
+        lanes = std::array::from_fn(|i| lanes[i] + c[i] * c[i]);
+    }
+    lanes
 }
 
 /// Downmixes interleaved samples into `out` (one value per frame, the channel mean); returns the

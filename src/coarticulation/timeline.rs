@@ -595,27 +595,21 @@ impl Timeline {
     /// in any order. No allocation.
     pub fn sample(&self, t: f64, out: &mut [f32; SOURCE_COUNT]) {
         out.fill(0.0);
-        if t.is_finite() {
-            let upto = self.instances.partition_point(|i| i.start_s < t);
-            let from_t = t - self.max_span_s;
-            for inst in self.instances[..upto].iter().rev() {
-                if inst.start_s < from_t {
-                    break;
-                }
-                let w = inst.weight_at(t, self.config.curve);
-                let slot = &mut out[inst.viseme.index()];
-                *slot = slot.max(w);
-            }
-        }
         // Constraints: while the lips are shut (MMM) or at the teeth (FFF) — the held part of a
-        // closure, with `MIN_RAMP_S` ramps — every other lip shape gives way.
+        // closure, with `MIN_RAMP_S` ramps — every other lip shape gives way. Their levels are
+        // gathered in the same pass over the active instances as the weights.
         let (mut bilabial, mut labiodental) = (0.0f32, 0.0f32);
         if t.is_finite() {
             let upto = self.instances.partition_point(|i| i.start_s < t);
             let from_t = t - self.max_span_s;
-            for inst in self.instances[..upto].iter().rev() {
+            let curve = self.config.curve;
+            for inst in self.instances.get(..upto).unwrap_or_default().iter().rev() {
                 if inst.start_s < from_t {
                     break;
+                }
+                let w = inst.weight_at(t, curve);
+                if let Some(slot) = out.get_mut(inst.viseme.index()) {
+                    *slot = slot.max(w);
                 }
                 if inst.closure {
                     let c = closure_level(inst, t);

@@ -242,6 +242,9 @@ pub struct Rig {
     table: Vec<Entry>,
     /// `table` with each source as its index, what [`Rig::apply`] runs (no `match` per entry).
     mix: Vec<Mix>,
+    /// One past each source's last entry in `mix` (sorted by source, so source `s` reads
+    /// `mix[source_ends[s - 1]..source_ends[s]]`).
+    source_ends: [usize; SOURCE_COUNT],
 }
 
 /// An [`Entry`] as [`Rig::apply`] reads it.
@@ -353,12 +356,21 @@ impl Rig {
         let n = out.len().min(self.channels.len());
         let out = &mut out[..n];
         out.fill(0.0);
-        // Each source clamped once, not once per table entry that reads it.
-        let clamped = sources.map(clamp01);
-        for m in &self.mix {
-            if let (Some(o), Some(&s)) = (out.get_mut(m.channel), clamped.get(m.source)) {
-                *o += s * m.weight;
+        // The table is sorted by source: each source is clamped once, for its run of entries.
+        // A source at 0 adds nothing (each sum starts at +0 and only grows, so adding ±0
+        // leaves its bits alone): its entries are skipped. Most visemes are at 0 in most
+        // frames. The entries that remain add in the table's order, as before.
+        let mut start = 0;
+        for (&s, &end) in sources.iter().zip(&self.source_ends) {
+            let s = clamp01(s);
+            if s != 0.0 {
+                for m in self.mix.get(start..end).unwrap_or_default() {
+                    if let Some(o) = out.get_mut(m.channel) {
+                        *o += s * m.weight;
+                    }
+                }
             }
+            start = end;
         }
         for o in out.iter_mut() {
             *o = clamp01(*o);
@@ -470,11 +482,13 @@ impl Builder {
                 weight: e.weight,
             })
             .collect();
+        let source_ends = std::array::from_fn(|s| self.table.partition_point(|e| e.source.index() <= s));
         Ok(Rig {
             name: self.name,
             channels: self.channels,
             table: self.table,
             mix,
+            source_ends,
         })
     }
 }

@@ -178,8 +178,12 @@ pub struct RunningStats {
     snapshot: StatsSnapshot,
 }
 
+// The bins below floor the value, clamp it and cast it. Clamping first and letting the cast
+// truncate gives the same bin (truncation is the floor for the non-negative values left, and
+// NaN casts to 0 either way) without a call to `floorf` (x86-64's baseline has no rounding
+// instruction).
 fn f0_bin(f0: f32) -> u16 {
-    let b = ((f0 / F0_BASE_HZ).log2() * F0_BINS_PER_OCTAVE).floor();
+    let b = (f0 / F0_BASE_HZ).log2() * F0_BINS_PER_OCTAVE;
     b.clamp(0.0, (F0_BINS - 1) as f32) as u16
 }
 
@@ -188,7 +192,7 @@ fn f0_bin_low_edge(bin: f32) -> f32 {
 }
 
 fn db_bin(db: f32) -> u16 {
-    let b = ((db - DB_BASE) * DB_BINS_PER_DB).floor();
+    let b = (db - DB_BASE) * DB_BINS_PER_DB;
     b.clamp(0.0, (DB_BINS - 1) as f32) as u16
 }
 

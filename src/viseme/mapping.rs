@@ -261,11 +261,15 @@ pub fn visemes_for(phone: &Phone) -> VisemeSplit {
 /// → vowel + `RRR`; everything else one viseme. Never panics or allocates.
 pub fn visemes_for_with(phone: &Phone, config: &MappingConfig) -> VisemeSplit {
     let ipa = phone.ipa();
-    if let Some(d) = DIPHTHONGS.iter().find(|d| d.ipa == ipa) {
-        return match d.visemes {
-            (a, b, None) => VisemeSplit::pair(a, b, config.diphthong_split.unwrap_or(d.fractions.0)),
-            (a, b, Some(c)) => VisemeSplit::triple([a, b, c], d.fractions.0, d.fractions.1),
-        };
+    // Only diphthongs have a [`DIPHTHONGS`] entry (a test checks it for the whole inventory),
+    // so the other phones skip the search (the timeline splits every phoneme at each rebuild).
+    if phone.manner() == Manner::Diphthong {
+        if let Some(d) = DIPHTHONGS.iter().find(|d| d.ipa == ipa) {
+            return match d.visemes {
+                (a, b, None) => VisemeSplit::pair(a, b, config.diphthong_split.unwrap_or(d.fractions.0)),
+                (a, b, Some(c)) => VisemeSplit::triple([a, b, c], d.fractions.0, d.fractions.1),
+            };
+        }
     }
     if phone.is_rhotic_vowel() {
         let vowel = match ipa {

@@ -6,7 +6,7 @@ use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use crossbeam_channel::Receiver;
-use ringbuf::traits::{Consumer, Split};
+use ringbuf::traits::{Consumer, Observer, Split};
 use ringbuf::{HeapCons, HeapRb};
 
 use super::audio::{AudioClock, AudioInput, Shared};
@@ -419,6 +419,12 @@ impl Session {
         let mut budget = *fill_budget as usize;
         let mut ring_empty = false;
         while budget > 0 {
+            // Two index loads, where `pop_slice` on an empty ring costs about a hundred
+            // instructions: `sample` drains first at every frame, and mostly finds nothing.
+            if consumer.is_empty() {
+                ring_empty = true;
+                break;
+            }
             let take = budget.min(drain.len());
             let n = consumer.pop_slice(&mut drain[..take]);
             if n == 0 {
@@ -455,7 +461,12 @@ impl Session {
 
     fn drain_phonemes(&mut self) {
         let now = self.now_s;
-        while let Ok(msg) = self.receiver.try_recv() {
+        // `is_empty` first: cheaper than a failed `try_recv`, and the queue is empty at most
+        // calls (every `sample` drains).
+        while !self.receiver.is_empty() {
+            let Ok(msg) = self.receiver.try_recv() else {
+                break;
+            };
             let outcome = self.engine.take(msg, now);
             self.budget.release(outcome.released);
             if outcome.late {

@@ -420,7 +420,7 @@ where
     analyzer.validate().map_err(BakeError::Analyzer)?;
     let ParsedTrack {
         items,
-        labels,
+        mut labels,
         unknown_symbols,
     } = articulations(track, options.alphabet, options.unknown)?;
     // What a live session would accept; anything else was never schedulable.
@@ -509,7 +509,8 @@ where
     let units = run.session.units();
     let labels: Vec<String> = queued
         .iter()
-        .map(|(_, i)| labels.get(*i).cloned().unwrap_or_default())
+        // Each track row is queued at most once, so its label can move out.
+        .map(|(_, i)| labels.get_mut(*i).map(std::mem::take).unwrap_or_default())
         .collect();
     let timeline = Timeline::build(&units, &options.model.coarticulation);
     Ok(BakeSummary {

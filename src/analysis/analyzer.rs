@@ -600,15 +600,25 @@ fn sum_squares(xs: &[f32]) -> f64 {
 
 /// Lane `i` of the result is Σ x² over `xs[8k + i]`, in order of `k`, the tail left out.
 ///
-/// Each chunk is read as an `[f32; 8]` and the lanes are built by index, so the loop is two
-/// whole-register multiplies and adds per chunk. It stays out of line on purpose: inlined,
-/// LLVM fuses it with the f64 conversion of the lanes (two at a time) and splits the lanes
-/// 2 + 4 + 1 + 1, half of them scalar. Each lane adds in the same order either way, so the
-/// bits are the same.
+/// Chunks are read as arrays and the lanes built by index, so the loop is whole-register
+/// multiplies and adds, four chunks per pass (two at a time left two register copies per
+/// pass). It stays out of line on purpose: inlined, LLVM fuses it with the f64 conversion of
+/// the lanes (two at a time) and splits the lanes 2 + 4 + 1 + 1, half of them scalar. Each
+/// lane adds its squares one by one in order of `k` in every variant, so the bits are the same.
 #[inline(never)]
 fn square_lanes(xs: &[f32]) -> [f32; 8] {
     let mut lanes = [0.0f32; 8];
-    for c in xs.chunks_exact(8) {
+    let blocks = xs.chunks_exact(32);
+    let rest = blocks.remainder();
+    for c in blocks {
+        let Ok(c) = <&[f32; 32]>::try_from(c) else {
+            continue;
+        };
+        let sq = |j: usize| c[j] * c[j];
+        // Left to right: the four chunks in order.
+        lanes = std::array::from_fn(|i| lanes[i] + sq(i) + sq(i + 8) + sq(i + 16) + sq(i + 24));
+    }
+    for c in rest.chunks_exact(8) {
         let Ok(c) = <&[f32; 8]>::try_from(c) else {
             continue;
         };

@@ -446,7 +446,7 @@ impl Analyzer {
     /// rings. Filter state is flushed of denormals once at the run's end.
     ///
     /// Over stages of at most [`STAGE`] samples, up to the window ring's end: [`sanitize`]
-    /// cleans the input (it vectorises), then [`PitchFilters::process_into`] writes the DC
+    /// cleans the input (it vectorises; a stage [`is_clean`] already is read as it is), then [`PitchFilters::process_into`] writes the DC
     /// blocker's output straight into the window ring and hands over the low-passed samples
     /// the decimation keeps (the only ones it computes) for the pitch ring. Any split of the
     /// input gives the same bits.
@@ -457,7 +457,6 @@ impl Analyzer {
         let mut last_bad = None;
         let pitch = self.pitch_ring.as_mut_slice();
         let window = self.window_ring.as_mut_slice();
-        let mut clean = [0.0f32; STAGE];
         let mut done = 0;
         let mut rest = run;
         while !rest.is_empty() {
@@ -471,13 +470,10 @@ impl Analyzer {
                 break;
             }
             let (chunk, later) = rest.split_at(n);
-            let (Some(slots), Some(clean)) = (slots.get_mut(..n), clean.get_mut(..n)) else {
+            let Some(slots) = slots.get_mut(..n) else {
                 break;
             };
-            if let Some(i) = sanitize(chunk, clean) {
-                last_bad = Some(done + i);
-            }
-            filters.process_into(clean, slots, |kept| {
+            let mut keep = |kept: &[f32]| {
                 // Into the ring, in at most two copies (the ring outlasts a stage's output).
                 let mut rest = kept;
                 while !rest.is_empty() {
@@ -499,7 +495,20 @@ impl Analyzer {
                 if pitch_pos >= pitch.len() {
                     pitch_pos = 0;
                 }
-            });
+            };
+            if is_clean(chunk) {
+                // `sanitize` would copy it unchanged.
+                filters.process_into(chunk, slots, &mut keep);
+            } else {
+                let mut clean = [0.0f32; STAGE];
+                let Some(clean) = clean.get_mut(..n) else {
+                    break;
+                };
+                if let Some(i) = sanitize(chunk, clean) {
+                    last_bad = Some(done + i);
+                }
+                filters.process_into(clean, slots, &mut keep);
+            }
             done += n;
             window_pos += n;
             rest = later;
@@ -588,6 +597,21 @@ fn sanitize(input: &[f32], out: &mut [f32]) -> Option<usize> {
     } else {
         None
     }
+}
+
+/// Whether [`sanitize`] would copy `input` bit for bit: every sample finite, at most 8 in
+/// magnitude, and not below [`INPUT_FLUSH`] unless it is +0 (a −0 would become +0). Then the
+/// filters can read `input` itself, without the copy (nor the zeroed stage buffer it goes
+/// to). Branch-free, so it vectorises.
+fn is_clean(input: &[f32]) -> bool {
+    let mut clean = true;
+    for &raw in input {
+        let magnitude = raw.abs();
+        // Both false for NaN; the second also for ±∞.
+        let kept = (INPUT_FLUSH..=8.0).contains(&magnitude);
+        clean &= kept | (raw.to_bits() == 0);
+    }
+    clean
 }
 
 /// Σ x² of `xs`, in eight f32 lanes (which vectorise) combined in f64.

@@ -446,7 +446,7 @@ impl Analyzer {
     /// rings. Filter state is flushed of denormals once at the run's end.
     ///
     /// Over stages of at most [`STAGE`] samples, up to the window ring's end: [`sanitize`]
-    /// cleans the input (it vectorises), then [`PitchFilters::process_into`] writes the DC
+    /// cleans the input (it vectorises; a stage [`is_clean`] already is read as it is), then [`PitchFilters::process_into`] writes the DC
     /// blocker's output straight into the window ring and hands over the low-passed samples
     /// the decimation keeps (the only ones it computes) for the pitch ring. Any split of the
     /// input gives the same bits.
@@ -457,7 +457,6 @@ impl Analyzer {
         let mut last_bad = None;
         let pitch = self.pitch_ring.as_mut_slice();
         let window = self.window_ring.as_mut_slice();
-        let mut clean = [0.0f32; STAGE];
         let mut done = 0;
         let mut rest = run;
         while !rest.is_empty() {
@@ -471,13 +470,10 @@ impl Analyzer {
                 break;
             }
             let (chunk, later) = rest.split_at(n);
-            let (Some(slots), Some(clean)) = (slots.get_mut(..n), clean.get_mut(..n)) else {
+            let Some(slots) = slots.get_mut(..n) else {
                 break;
             };
-            if let Some(i) = sanitize(chunk, clean) {
-                last_bad = Some(done + i);
-            }
-            filters.process_into(clean, slots, |kept| {
+            let mut keep = |kept: &[f32]| {
                 // Into the ring, in at most two copies (the ring outlasts a stage's output).
                 let mut rest = kept;
                 while !rest.is_empty() {
@@ -499,7 +495,20 @@ impl Analyzer {
                 if pitch_pos >= pitch.len() {
                     pitch_pos = 0;
                 }
-            });
+            };
+            if is_clean(chunk) {
+                // `sanitize` would copy it unchanged.
+                filters.process_into(chunk, slots, &mut keep);
+            } else {
+                let mut clean = [0.0f32; STAGE];
+                let Some(clean) = clean.get_mut(..n) else {
+                    break;
+                };
+                if let Some(i) = sanitize(chunk, clean) {
+                    last_bad = Some(done + i);
+                }
+                filters.process_into(clean, slots, &mut keep);
+            }
             done += n;
             window_pos += n;
             rest = later;
@@ -590,18 +599,56 @@ fn sanitize(input: &[f32], out: &mut [f32]) -> Option<usize> {
     }
 }
 
+/// Whether [`sanitize`] would copy `input` bit for bit: every sample finite, at most 8 in
+/// magnitude, and not below [`INPUT_FLUSH`] unless it is +0 (a −0 would become +0). Then the
+/// filters can read `input` itself, without the copy (nor the zeroed stage buffer it goes
+/// to). Branch-free, so it vectorises.
+fn is_clean(input: &[f32]) -> bool {
+    let mut clean = true;
+    for &raw in input {
+        let magnitude = raw.abs();
+        // Both false for NaN; the second also for ±∞.
+        let kept = (INPUT_FLUSH..=8.0).contains(&magnitude);
+        clean &= kept | (raw.to_bits() == 0);
+    }
+    clean
+}
+
 /// Σ x² of `xs`, in eight f32 lanes (which vectorise) combined in f64.
 fn sum_squares(xs: &[f32]) -> f64 {
-    let mut lanes = [0.0f32; 8];
-    let chunks = xs.chunks_exact(8);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for (l, &x) in lanes.iter_mut().zip(c) {
-            *l += x * x;
-        }
-    }
+    let lanes = square_lanes(xs);
+    let tail = xs.chunks_exact(8).remainder();
     let tail: f64 = tail.iter().map(|&x| f64::from(x * x)).sum();
     lanes.iter().map(|&l| f64::from(l)).sum::<f64>() + tail
+}
+
+/// Lane `i` of the result is Σ x² over `xs[8k + i]`, in order of `k`, the tail left out.
+///
+/// Chunks are read as arrays and the lanes built by index, so the loop is whole-register
+/// multiplies and adds, four chunks per pass (two at a time left two register copies per
+/// pass). It stays out of line on purpose: inlined, LLVM fuses it with the f64 conversion of
+/// the lanes (two at a time) and splits the lanes 2 + 4 + 1 + 1, half of them scalar. Each
+/// lane adds its squares one by one in order of `k` in every variant, so the bits are the same.
+#[inline(never)]
+fn square_lanes(xs: &[f32]) -> [f32; 8] {
+    let mut lanes = [0.0f32; 8];
+    let blocks = xs.chunks_exact(32);
+    let rest = blocks.remainder();
+    for c in blocks {
+        let Ok(c) = <&[f32; 32]>::try_from(c) else {
+            continue;
+        };
+        let sq = |j: usize| c[j] * c[j];
+        // Left to right: the four chunks in order.
+        lanes = std::array::from_fn(|i| lanes[i] + sq(i) + sq(i + 8) + sq(i + 16) + sq(i + 24));
+    }
+    for c in rest.chunks_exact(8) {
+        let Ok(c) = <&[f32; 8]>::try_from(c) else {
+            continue;
+        };
+        lanes = std::array::from_fn(|i| lanes[i] + c[i] * c[i]);
+    }
+    lanes
 }
 
 /// Downmixes interleaved samples into `out` (one value per frame, the channel mean); returns the

@@ -277,6 +277,24 @@ struct Part {
 /// overlapping phonemes costs O(N log N), not O(N²).
 const RATE_FOLD_MAX: usize = 64;
 
+/// Steps tried from the hint in [`partition_near`] before the binary search.
+const NEAR_STEPS: usize = 8;
+
+/// `xs.partition_point(pred)` (for `pred` true then false along `xs`), found by stepping from
+/// `hint` when the answer is within [`NEAR_STEPS`] of it, else by the binary search. Stepping
+/// stops only where `pred` holds just before and fails just after: the partition point.
+fn partition_near<T>(xs: &[T], hint: usize, pred: impl Fn(&T) -> bool) -> usize {
+    let mut i = hint.min(xs.len());
+    for _ in 0..NEAR_STEPS {
+        match (i.checked_sub(1).and_then(|j| xs.get(j)), xs.get(i)) {
+            (Some(before), _) if !pred(before) => i -= 1,
+            (_, Some(at)) if pred(at) => i += 1,
+            _ => return i,
+        }
+    }
+    xs.partition_point(pred)
+}
+
 /// Phonemes per second of speech around each unit (silence excluded), into `rates`: the
 /// speech units whose midpoints lie within `window_s` around the unit's midpoint, over their
 /// total duration. `speech` holds (midpoint, duration, running total of durations). O(N log N)
@@ -298,11 +316,15 @@ fn speech_rates(units: &[Unit], window_s: f64, speech: &mut Vec<(f64, f64, f64)>
     }
     let total_before = |i: usize| i.checked_sub(1).and_then(|j| speech.get(j)).map_or(0.0, |s| s.2);
     rates.clear();
+    // Each unit's window is near the previous one's (units are in order of start), so the two
+    // searches step from there (a few steps, else the binary search): the same indices.
+    let (mut first, mut end) = (0usize, 0usize);
     rates.extend(units.iter().map(|u| {
         let mid = 0.5 * (u.start_s + u.end_s);
         let (lo, hi) = (mid - 0.5 * window_s, mid + 0.5 * window_s);
-        let first = speech.partition_point(|s| s.0 < lo);
-        let end = first + speech[first..].partition_point(|s| s.0 <= hi);
+        first = partition_near(speech, first, |s| s.0 < lo);
+        let after = speech.get(first..).unwrap_or_default();
+        end = first + partition_near(after, end.saturating_sub(first), |s| s.0 <= hi);
         let count = end - first;
         let dur = if count <= RATE_FOLD_MAX {
             speech[first..end].iter().fold(0.0f64, |d, s| d + s.1)
@@ -595,27 +617,21 @@ impl Timeline {
     /// in any order. No allocation.
     pub fn sample(&self, t: f64, out: &mut [f32; SOURCE_COUNT]) {
         out.fill(0.0);
-        if t.is_finite() {
-            let upto = self.instances.partition_point(|i| i.start_s < t);
-            let from_t = t - self.max_span_s;
-            for inst in self.instances[..upto].iter().rev() {
-                if inst.start_s < from_t {
-                    break;
-                }
-                let w = inst.weight_at(t, self.config.curve);
-                let slot = &mut out[inst.viseme.index()];
-                *slot = slot.max(w);
-            }
-        }
         // Constraints: while the lips are shut (MMM) or at the teeth (FFF) — the held part of a
-        // closure, with `MIN_RAMP_S` ramps — every other lip shape gives way.
+        // closure, with `MIN_RAMP_S` ramps — every other lip shape gives way. Their levels are
+        // gathered in the same pass over the active instances as the weights.
         let (mut bilabial, mut labiodental) = (0.0f32, 0.0f32);
         if t.is_finite() {
             let upto = self.instances.partition_point(|i| i.start_s < t);
             let from_t = t - self.max_span_s;
-            for inst in self.instances[..upto].iter().rev() {
+            let curve = self.config.curve;
+            for inst in self.instances.get(..upto).unwrap_or_default().iter().rev() {
                 if inst.start_s < from_t {
                     break;
+                }
+                let w = inst.weight_at(t, curve);
+                if let Some(slot) = out.get_mut(inst.viseme.index()) {
+                    *slot = slot.max(w);
                 }
                 if inst.closure {
                     let c = closure_level(inst, t);

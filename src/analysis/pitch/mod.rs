@@ -495,8 +495,8 @@ impl PeriodDetector {
     /// that beats the winner by `continuity_margin` continues the contour there.
     fn choose_lag(&mut self, prev_f0_hz: f32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
-        // The interior peaks at lags lo..hi: a flag per lag and the highest peak's value, in
-        // one pass without branches (it vectorises; whether a lag is a peak is data, so a
+        // The interior peaks at lags lo..hi: a flag per lag, then the highest peak's value, in
+        // passes without branches (they vectorise; whether a lag is a peak is data, so a
         // branch on it mispredicts often). The searches below read the flags: the first from
         // the shortest lag on until it finds a peak within `peak_tolerance` of the highest, the
         // others a few lags each.

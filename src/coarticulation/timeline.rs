@@ -277,24 +277,6 @@ struct Part {
 /// overlapping phonemes costs O(N log N), not O(N²).
 const RATE_FOLD_MAX: usize = 64;
 
-/// Steps tried from the hint in [`partition_near`] before the binary search.
-const NEAR_STEPS: usize = 8;
-
-/// `xs.partition_point(pred)` (for `pred` true then false along `xs`), found by stepping from
-/// `hint` when the answer is within [`NEAR_STEPS`] of it, else by the binary search. Stepping
-/// stops only where `pred` holds just before and fails just after: the partition point.
-fn partition_near<T>(xs: &[T], hint: usize, pred: impl Fn(&T) -> bool) -> usize {
-    let mut i = hint.min(xs.len());
-    for _ in 0..NEAR_STEPS {
-        match (i.checked_sub(1).and_then(|j| xs.get(j)), xs.get(i)) {
-            (Some(before), _) if !pred(before) => i -= 1,
-            (_, Some(at)) if pred(at) => i += 1,
-            _ => return i,
-        }
-    }
-    xs.partition_point(pred)
-}
-
 /// Phonemes per second of speech around each unit (silence excluded), into `rates`: the
 /// speech units whose midpoints lie within `window_s` around the unit's midpoint, over their
 /// total duration. `speech` holds (midpoint, duration, running total of durations). O(N log N)
@@ -316,15 +298,11 @@ fn speech_rates(units: &[Unit], window_s: f64, speech: &mut Vec<(f64, f64, f64)>
     }
     let total_before = |i: usize| i.checked_sub(1).and_then(|j| speech.get(j)).map_or(0.0, |s| s.2);
     rates.clear();
-    // Each unit's window is near the previous one's (units are in order of start), so the two
-    // searches step from there (a few steps, else the binary search): the same indices.
-    let (mut first, mut end) = (0usize, 0usize);
     rates.extend(units.iter().map(|u| {
         let mid = 0.5 * (u.start_s + u.end_s);
         let (lo, hi) = (mid - 0.5 * window_s, mid + 0.5 * window_s);
-        first = partition_near(speech, first, |s| s.0 < lo);
-        let after = speech.get(first..).unwrap_or_default();
-        end = first + partition_near(after, end.saturating_sub(first), |s| s.0 <= hi);
+        let first = speech.partition_point(|s| s.0 < lo);
+        let end = first + speech[first..].partition_point(|s| s.0 <= hi);
         let count = end - first;
         let dur = if count <= RATE_FOLD_MAX {
             speech[first..end].iter().fold(0.0f64, |d, s| d + s.1)

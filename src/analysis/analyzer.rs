@@ -446,10 +446,10 @@ impl Analyzer {
     /// rings. Filter state is flushed of denormals once at the run's end.
     ///
     /// Over stages of at most [`STAGE`] samples, up to the window ring's end: [`sanitize`]
-    /// cleans the input (it vectorises; a stage [`is_clean`] already is read as it is), then [`PitchFilters::process_into`] writes the DC
-    /// blocker's output straight into the window ring and hands over the low-passed samples
-    /// the decimation keeps (the only ones it computes) for the pitch ring. Any split of the
-    /// input gives the same bits.
+    /// cleans the input (it vectorises; a stage [`is_clean`] already is read as it is), then
+    /// [`PitchFilters::process_into`] writes the DC blocker's output straight into the window
+    /// ring and hands over the low-passed samples the decimation keeps (the only ones it
+    /// computes) for the pitch ring. Any split of the input gives the same bits.
     fn filter_run(&mut self, run: &[f32]) {
         let filters = &mut self.filters;
         let mut pitch_pos = self.pitch_pos;

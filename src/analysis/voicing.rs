@@ -202,7 +202,8 @@ impl VoicingTracker {
         let p = &self.params;
         let level_ref_db = self.level_ref_db;
         let near_loudest = rms_db >= level_ref_db - p.continue_within_db;
-        let (strength, aperiodicity, double) = if self.prev_f0_hz > 0.0 {
+        let continuing = self.prev_f0_hz > 0.0;
+        let (strength, aperiodicity, double) = if continuing {
             (
                 if near_loudest {
                     p.onset_strength - p.continue_strength_slack
@@ -222,7 +223,6 @@ impl VoicingTracker {
         // While voicing continues, a frame whose short centred window correlates clearly at
         // the period passes the strength test even where the full window's correlation has
         // fallen (a fast glide smears it).
-        let continuing = self.prev_f0_hz > 0.0;
         let strong = |e: &PeriodEstimate| {
             e.strength >= strength || (continuing && e.local_strength >= p.continue_local_strength)
         };

@@ -592,8 +592,13 @@ pub(crate) struct LagParams {
     /// How far the refinement may move the period, as a fraction of it.
     pub refine_reach: f32,
     /// The short window's normalised autocorrelation needed to move to twice or half the
-    /// period near the previous frame's F0.
+    /// period near the previous frame's F0, or to twice it at an onset.
     pub switch_strength: f32,
+    /// How much better twice the period must correlate on the short window at an onset (no
+    /// previous F0) to replace the period.
+    pub onset_double_margin: f32,
+    /// How far the walk from twice or half the period may move it, as a fraction of it.
+    pub octave_reach: f32,
 }
 
 impl LagParams {
@@ -604,6 +609,12 @@ impl LagParams {
         refine_periods: 2.5,
         refine_reach: 0.08,
         switch_strength: 0.85,
+        // 0.02, 0.05 and 0.1 measure the same on the fast glides (16 and 44.1 kHz, seeds 1 and
+        // 2); 0.1 keeps a high voice whose nearest lag is half a lag off its period.
+        onset_double_margin: 0.1,
+        // Twice the refinement's: on a falling glide twice the half period that the full
+        // window chose lay 9–10 % under the period (`voicing_eval`, fast glides).
+        octave_reach: 0.16,
     };
 }
 

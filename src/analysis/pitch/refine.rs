@@ -23,6 +23,15 @@ fn dot(x: &[f32], y: &[f32]) -> f32 {
     lanes.iter().sum::<f32>() + tail
 }
 
+/// Where [`PeriodDetector::walk`] ended: the refined period, the normalised difference at its
+/// nearest lag, and the interpolating parabola's value there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Walked {
+    period: f32,
+    nd: f32,
+    nd_between: f32,
+}
+
 impl PeriodDetector {
     /// The period refined on a short window centred on the segment's centre ([`Self::walk`],
     /// [`LagParams::refine_periods`] periods long), and the normalised autocorrelation there
@@ -33,48 +42,87 @@ impl PeriodDetector {
     /// correlates at least as well as the full one (`strength`): in aspiration noise a short
     /// window is noisier than the long one, and the refined period then wanders.
     ///
-    /// Then, on the same short window, twice or half the refined period when that lies within
-    /// a quarter octave of the previous frame's F0 (`prev_f0_hz`, 0 when it was unvoiced) and
-    /// correlates at least as well and at least [`LagParams::switch_strength`]: on a fast glide
-    /// the full window smears the correlation at the period more than at half of it (the
-    /// misalignment grows with the lag), so half the period can win the full window's choice
-    /// for several frames, and an octave jump within one 10 ms hop is not a voice.
+    /// Then twice or half the period, on the same short window ([`Self::octave_switch`]), also
+    /// where the refined period was rejected.
+    ///
+    /// [`PeriodEstimate::local_strength`]: super::PeriodEstimate::local_strength
+    /// [`LagParams::refine_periods`]: super::LagParams::refine_periods
     pub(super) fn refine(&self, segment: &[f32], period: f32, prev_f0_hz: f32, strength: f32) -> (f32, f32) {
-        let Some((refined, nd)) = self.walk(segment, period, period) else {
+        let Some(walked) = self.walk(segment, period, period, self.lag_params.refine_reach) else {
             return (period, 0.0);
         };
-        if 1.0 - nd < strength {
-            return (period, 1.0 - nd);
-        }
+        let kept = Walked {
+            period: if 1.0 - walked.nd >= strength {
+                walked.period
+            } else {
+                period
+            },
+            ..walked
+        };
+        self.octave_switch(segment, kept, prev_f0_hz)
+            .unwrap_or((kept.period, 1.0 - kept.nd))
+    }
+
+    /// Twice or half `base.period` on the short window, or `None` to keep it: the switched
+    /// period and its correlation.
+    ///
+    /// With a previous F0 (`prev_f0_hz`, 0 when the previous frame was unvoiced), the
+    /// candidate must lie within a quarter octave of it and correlate at least as well as
+    /// `base` and at least [`LagParams::switch_strength`]. On a fast glide the full window
+    /// smears the correlation at the period more than at half of it (the misalignment grows
+    /// with the lag), so half the period can win the full window's choice for several frames,
+    /// and an octave jump within one 10 ms hop is not a voice. At an onset (no previous F0),
+    /// twice the period wins when it correlates at least that much and better than `base` by
+    /// [`LagParams::onset_double_margin`], compared between lags ([`Walked::nd_between`]: at a
+    /// high F0 the nearest lag may be half a lag off the period and twice it less so, which
+    /// alone lowers the difference there by more than the margin).
+    ///
+    /// The candidate's walk reaches [`LagParams::octave_reach`]: twice a half period found on
+    /// a glide lies further from the period than the refinement's reach.
+    ///
+    /// [`LagParams::switch_strength`]: super::LagParams::switch_strength
+    /// [`LagParams::onset_double_margin`]: super::LagParams::onset_double_margin
+    /// [`LagParams::octave_reach`]: super::LagParams::octave_reach
+    fn octave_switch(&self, segment: &[f32], base: Walked, prev_f0_hz: f32) -> Option<(f32, f32)> {
+        let p = &self.lag_params;
+        let period = base.period;
+        let in_range = |tau: f32| tau <= self.tau_max as f32 && tau >= self.tau_min as f32;
+        let walk = |candidate: f32| self.walk(segment, candidate, period, p.octave_reach);
+        let strong = |w: &Walked| 1.0 - w.nd >= p.switch_strength;
         if prev_f0_hz > 0.0 {
+            let better = |candidate: f32| {
+                walk(candidate)
+                    .filter(|w| w.nd <= base.nd && strong(w))
+                    .map(|w| (w.period, 1.0 - w.nd))
+            };
             let prev_tau = self.rate / prev_f0_hz;
             let spread = NEAR_OCTAVES.exp2();
             let near = |tau: f32| tau >= prev_tau / spread && tau <= prev_tau * spread;
-            for k in [2.0f32, 0.5] {
-                let candidate = refined * k;
-                if near(candidate) && candidate <= self.tau_max as f32 && candidate >= self.tau_min as f32 {
-                    if let Some((other, nd2)) = self.walk(segment, candidate, refined) {
-                        if nd2 <= nd && 1.0 - nd2 >= self.lag_params.switch_strength {
-                            return (other, 1.0 - nd2);
-                        }
-                    }
-                }
-            }
+            [2.0f32, 0.5]
+                .into_iter()
+                .map(|k| period * k)
+                .filter(|&c| near(c) && in_range(c))
+                .find_map(better)
+        } else {
+            Some(2.0 * period)
+                .filter(|&c| in_range(c))
+                .and_then(walk)
+                .filter(|w| w.nd_between + p.onset_double_margin <= base.nd_between && strong(w))
+                .map(|w| (w.period, 1.0 - w.nd))
         }
-        (refined, 1.0 - nd)
     }
 
     /// The normalised difference `1 − 2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)` over `j` in a
     /// window of [`LagParams::refine_periods`] times `base` (the pairs' whole span centred on the
     /// segment's centre, so the lookahead does not grow), at integer lags from the nearest to
-    /// `period` downhill to a local minimum within [`LagParams::refine_reach`] of it (at least two
-    /// lags; not limited to the detector's lag range), then parabolic interpolation there: the
-    /// refined period and the difference at its lag. `None` when the walk reaches the edge of
-    /// its reach or the window does not fit. No allocation.
-    fn walk(&self, segment: &[f32], period: f32, base: f32) -> Option<(f32, f32)> {
+    /// `period` downhill to a local minimum within `reach` times it (at least two
+    /// lags; not limited to the detector's lag range), then parabolic interpolation there
+    /// ([`Walked`]). `None` when the walk reaches the edge of its reach or the window does not
+    /// fit. No allocation.
+    fn walk(&self, segment: &[f32], period: f32, base: f32, reach: f32) -> Option<Walked> {
         let p = &self.lag_params;
         let len = segment.len();
-        let reach = (period * p.refine_reach).max(2.0);
+        let reach = (period * reach).max(2.0);
         // Not clamped to the detector's lag range: near its ends the refined period may leave
         // it by up to the reach, and the analyzer's range check then calls the frame unvoiced.
         // Clamping (to the range, or one lag beyond it) was measured worse: frames of low voices
@@ -165,16 +213,25 @@ impl PeriodDetector {
         }
         let denom = below - 2.0 * here + above;
         let mut refined = tau as f32;
+        let mut nd_between = here;
         if denom > 1e-9 && below.is_finite() && above.is_finite() {
-            refined += (0.5 * (below - above) / denom).clamp(-1.0, 1.0);
+            let shift = (0.5 * (below - above) / denom).clamp(-1.0, 1.0);
+            refined += shift;
+            // The parabola's value at its vertex (`shift` clamped: at the clamped point).
+            nd_between = (here + 0.5 * (above - below) * shift + 0.5 * denom * shift * shift).min(here);
         }
-        Some((refined, here))
+        Some(Walked {
+            period: refined,
+            nd: here,
+            nd_between,
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::{LagParams, PeriodDetector};
+    use super::Walked;
 
     #[test]
     fn the_walk_keeps_its_window_energy_exact_when_a_loud_stretch_leaves_it() {
@@ -192,7 +249,11 @@ mod tests {
         for v in &mut seg[100 + w - 6..100 + w] {
             *v = 0.5;
         }
-        let (refined, nd) = det.walk(&seg, 100.0, 100.0).expect("a minimum within reach");
+        let Walked {
+            period: refined, nd, ..
+        } = det
+            .walk(&seg, 100.0, 100.0, LagParams::DEFAULT.refine_reach)
+            .expect("a minimum within reach");
         let tau = refined.round() as usize;
         let (x, y) = (&seg[..w], &seg[tau..tau + w]);
         let dot = |a: &[f32], b: &[f32]| {
@@ -205,6 +266,74 @@ mod tests {
         println!("refined {refined}, nd {nd}, exact at {tau}: {exact}");
         assert!((0.0..=2.0).contains(&nd), "nd {nd}");
         assert!((f64::from(nd) - exact).abs() < 1e-3, "nd {nd} against {exact}");
+    }
+
+    /// At 8 kHz: a tone of period `period` (lags) whose second harmonic is `second` times
+    /// its fundamental, a whole segment long.
+    fn tone(det: &PeriodDetector, period: f32, second: f32) -> Vec<f32> {
+        (0..det.segment_len())
+            .map(|i| {
+                let p = 2.0 * std::f32::consts::PI * i as f32 / period;
+                p.sin() + second * (2.0 * p).sin()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn twice_a_half_period_is_tried_also_where_the_refined_period_is_rejected() {
+        // Period 36 with a dominant second harmonic; the full window chose 18, and it
+        // correlated better there than the short window does (`strength` 0.999), so the
+        // refined period is rejected. The previous frame was at the period.
+        let det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
+        let seg = tone(&det, 36.0, 3.0);
+        let (period, local) = det.refine(&seg, 18.0, 8000.0 / 36.0, 0.999);
+        assert!(
+            (period - 36.0).abs() < 0.5,
+            "period {period}, local strength {local}"
+        );
+        assert!(local > 0.99, "{local}");
+    }
+
+    #[test]
+    fn the_octave_candidate_reaches_a_period_beyond_the_refinements_reach() {
+        // Twice a half period chosen on a falling glide lies about 10 % under the period:
+        // 2 · 17 = 34 against 37.4. The refinement's own reach (8 %) stops short of it.
+        let det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
+        let seg = tone(&det, 37.4, 3.0);
+        let prev_f0 = 8000.0 / 34.0;
+        let half = Walked {
+            period: 17.0,
+            nd: 0.3,
+            nd_between: 0.3,
+        };
+        let (period, _) = det
+            .octave_switch(&seg, half, prev_f0)
+            .expect("twice the half period, walked to the period");
+        assert!((period - 37.4).abs() < 0.5, "period {period}");
+        let short_reach = PeriodDetector::new(
+            8000.0,
+            55.0,
+            600.0,
+            LagParams {
+                octave_reach: LagParams::DEFAULT.refine_reach,
+                ..LagParams::DEFAULT
+            },
+        );
+        assert_eq!(short_reach.octave_switch(&seg, half, prev_f0), None);
+    }
+
+    #[test]
+    fn at_an_onset_twice_the_period_wins_only_when_it_correlates_clearly_better() {
+        let det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
+        // Half the period chosen (the second harmonic dominates): twice it correlates far
+        // better, so it wins without a previous F0.
+        let seg = tone(&det, 36.0, 3.0);
+        let (period, _) = det.refine(&seg, 18.0, 0.0, 0.0);
+        assert!((period - 36.0).abs() < 0.5, "period {period}");
+        // The period itself: twice it correlates as well, not better, so it stays.
+        let seg = tone(&det, 18.0, 0.3);
+        let (period, _) = det.refine(&seg, 18.0, 0.0, 0.0);
+        assert!((period - 18.0).abs() < 0.5, "period {period}");
     }
 
     #[test]

@@ -490,7 +490,8 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
     cost_at_48k(clips);
 }
 
-/// The recogniser's defaults with the tuning overrides of the environment (`MIC_EVAL_MAX_UTT`,
+/// The recogniser's defaults with the tuning overrides of the environment (`MIC_EVAL_CHUNK`,
+/// `MIC_EVAL_MAX_UTT`,
 /// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_PHONE_LM`, `MIC_EVAL_PIP`,
 /// `MIC_EVAL_SKIP`, `MIC_EVAL_QUIET_DB`, `MIC_EVAL_LW`, `MIC_EVAL_GATE`,
 /// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`).
@@ -500,6 +501,9 @@ fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
         std::env::var(k).ok().and_then(|v| v.parse().ok())
     }
     let mut r = lipsync::recognise::RecogniserConfig::default();
+    if let Some(c) = var("MIC_EVAL_CHUNK") {
+        r.chunk_s = c;
+    }
     if let Some(u) = var("MIC_EVAL_MAX_UTT") {
         r.max_utterance_s = u;
     }

@@ -193,6 +193,47 @@ fn a_late_phoneme_starts_from_the_current_weight_without_a_jump() {
 }
 
 #[test]
+fn a_revised_phoneme_keeps_its_arrival_and_is_not_late_again() {
+    // A recogniser's growing last phone: pushed in time, then cut and pushed again with a
+    // later end once its onset has begun. It must go on as if pushed once with the later end;
+    // another articulation pushed in its place is late as before.
+    let (samples, rate, _) = clip("male_normal");
+    let run = |revision: Option<&str>| {
+        let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+        push_all(&mut audio, &samples);
+        let input = s.phoneme_input();
+        let mut out = vec![0.0; s.channel_count()];
+        let end = if revision.is_some() { 1.3 } else { 1.5 };
+        input.push_phoneme("ɑ", 1.2, end).expect("push");
+        let mut weights = Vec::new();
+        for i in 0..60 {
+            let t = 0.9 + f64::from(i) / 60.0;
+            if let (Some(symbol), 15) = (revision, i) {
+                // t = 1.15: inside the onset (from 1.05), before the start.
+                input.clear_after(1.2).expect("clear");
+                input.push_phoneme(symbol, 1.2, 1.5).expect("push");
+            }
+            s.sample(t, &mut out).expect("sample");
+            weights.push(*s.last_sources());
+        }
+        (weights, s.counters().late_phonemes)
+    };
+    let (once, late_once) = run(None);
+    let (revised, late_revised) = run(Some("ɑ"));
+    assert_eq!((late_once, late_revised), (0, 0));
+    let ahh = Viseme::Ahh.index();
+    let worst = once
+        .iter()
+        .zip(&revised)
+        .skip(15)
+        .map(|(a, b)| (a[ahh] - b[ahh]).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 0.02, "the revised phoneme differs by {worst}");
+    let (_, late_other) = run(Some("u"));
+    assert_eq!(late_other, 1, "another articulation in its place is late");
+}
+
+#[test]
 fn peak_weights_use_partial_audio_then_settle() {
     let (samples, rate, _) = clip("male_normal");
     let track_end = 0.5;

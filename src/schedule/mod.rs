@@ -16,6 +16,9 @@
 //!   (the duplicate-merge habit), so it changes nothing.
 //! - **Barge-in** (`cut`): later phonemes go, one spanning the cut ends there, and what the mouth
 //!   shows at that moment eases out over the offset.
+//! - **Revisions**: a phoneme that a cut removed and that is added again with the same start
+//!   and the same articulation (a recogniser or a live aligner replacing the tail it pushed,
+//!   the growing last phone with a later end) keeps the arrival it had: it is not late again.
 //! - **Bounded past, whole future**: the store holds `capacity` phonemes; what is forgotten is
 //!   the past (phonemes wholly behind the history horizon). The future is never evicted: the
 //!   session refuses a push that does not fit before anything is queued.
@@ -49,6 +52,10 @@ const WINDOW_AHEAD_S: f64 = 6.0;
 
 /// Set in [`Stored::code`] once the phoneme's weight is final.
 const SETTLED: u32 = 1 << 31;
+
+/// The phonemes of the last cut remembered for [`Scheduler::add`]'s revision rule (a
+/// recogniser's revision re-pushes one to three; the first ones after the cut are kept).
+const REVISED_PHONEMES: usize = 32;
 
 /// The expressive peak weight of one phoneme from the analysis frames (Eq. 1–2): F_p and I_p
 /// are the interval means over the phoneme; an unvoiced plosive or fricative takes F_p from
@@ -195,6 +202,10 @@ pub struct Scheduler {
     /// between two drains (every bake frame, a game sampling faster than the hop) then costs
     /// nothing here.
     settled_for: Option<u64>,
+    /// The phonemes the last [`Scheduler::cut`] removed: start, articulation code (without
+    /// [`SETTLED`]) and `late_s`. One added again with the same start and code is the same
+    /// phoneme revised and keeps its `late_s`.
+    revised: Vec<(f64, u32, f32)>,
 }
 
 impl Scheduler {
@@ -217,6 +228,7 @@ impl Scheduler {
             complete: false,
             fixed_stats: None,
             settled_for: None,
+            revised: Vec::with_capacity(REVISED_PHONEMES),
         }
     }
 
@@ -262,17 +274,32 @@ impl Scheduler {
         if self.store.len() == self.store.capacity() {
             return Added::Full;
         }
+        let code = item.code & !SETTLED;
         let mut late_s = f32::NEG_INFINITY;
         let mut added = Added::InTime;
         if item.start_s - self.max_onset_s() < now_s {
+            // A revision keeps the arrival of the phoneme it replaces when that was earlier:
+            // cut and pushed again at every decoder step, a recogniser's growing last phone
+            // would otherwise rise again from the current weight at each step (on human dev
+            // speech at 200 ms that cost 4 points of agreement).
+            let revised = self
+                .revised
+                .iter()
+                .find(|r| r.0 == item.start_s && r.1 == code)
+                .map(|r| r.2);
             late_s = (now_s - item.start_s) as f32;
-            added = Added::Late;
+            if let Some(earlier) = revised.filter(|&l| l < late_s) {
+                late_s = earlier;
+            }
+            if late_s.is_finite() {
+                added = Added::Late;
+            }
         }
         // Neutral until its audio arrives ([`Scheduler::settle`]).
         let stored = Stored {
             start_s: item.start_s,
             dur_s: item.dur_s,
-            code: item.code & !SETTLED,
+            code,
             weight: self.model.weights.w_neutral,
             late_s,
         };
@@ -309,8 +336,9 @@ impl Scheduler {
     }
 
     /// Barge-in at `t_s`, seen at `now_s`: phonemes starting at or after `t_s` go, ones spanning
-    /// it end there, and the mouth eases out from what it shows at `now_s`. Returns how many
-    /// phonemes were removed.
+    /// it end there, and the mouth eases out from what it shows at `now_s`. The first
+    /// [`REVISED_PHONEMES`] removed are remembered until the next cut (the revision rule of
+    /// [`Scheduler::add`]). Returns how many phonemes were removed.
     pub fn cut(&mut self, t_s: f64, now_s: f64) -> usize {
         self.sort();
         if now_s.is_finite() && t_s <= now_s + self.max_onset_s() {
@@ -330,8 +358,13 @@ impl Scheduler {
             }
         }
         let before = self.store.len();
+        let revised = &mut self.revised;
+        revised.clear();
         self.store.retain_mut(|s| {
             if s.start_s >= t_s {
+                if revised.len() < REVISED_PHONEMES {
+                    revised.push((s.start_s, s.code & !SETTLED, s.late_s));
+                }
                 return false;
             }
             if s.end_s() > t_s {

@@ -21,7 +21,9 @@
 //! After each chunk it reads the current best phone sequence of the open utterance; phones
 //! that are new are pushed, and where the sequence changed (the growing last phone always
 //! does) the old tail is cut with [`crate::stream::PhonemeInput::clear_after`] and the new
-//! tail pushed, so late and revised phones follow the scheduler's own rules.
+//! tail pushed, so late and revised phones follow the scheduler's own rules (a phone pushed
+//! again with its start and symbol unchanged, the growing last phone, keeps its first arrival
+//! and is not late again).
 //!
 //! **Delay.** A phone is known about one chunk after its audio, and stops changing a little
 //! later, so the output is sampled [`RecogniserConfig::output_delay_s`] (200 ms by default)

@@ -233,6 +233,90 @@ fn a_revised_phoneme_keeps_its_arrival_and_is_not_late_again() {
     assert_eq!(late_other, 1, "another articulation in its place is late");
 }
 
+/// Samples `(index, t)` frames at 60 fps from 0.9 s, calling `at(i, input)` before each;
+/// returns the Ahh weight per frame and the late count.
+fn ahh_frames(at: impl Fn(usize, &lipsync::stream::PhonemeInput)) -> (Vec<f32>, u64) {
+    let (samples, rate, _) = clip("male_normal");
+    let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
+    push_all(&mut audio, &samples);
+    let input = s.phoneme_input();
+    let mut out = vec![0.0; s.channel_count()];
+    let mut weights = Vec::new();
+    for i in 0..60 {
+        at(i, &input);
+        s.sample(0.9 + i as f64 / 60.0, &mut out).expect("sample");
+        weights.push(aaa(&s));
+    }
+    (weights, s.counters().late_phonemes)
+}
+
+fn largest_step(w: &[f32]) -> f32 {
+    w.windows(2).map(|p| (p[1] - p[0]).abs()).fold(0.0, f32::max)
+}
+
+#[test]
+fn a_phoneme_pushed_again_after_its_cut_has_been_sampled_is_late() {
+    // Cancelled, sampled for ten frames, then sent again at the same times: not a revision,
+    // so it rises from where the mouth is, without a jump, and counts as late.
+    let (w, late) = ahh_frames(|i, input| match i {
+        0 => input.push_phoneme("ɑ", 1.2, 1.5).expect("push"),
+        15 => input.clear_after(1.2).expect("clear"),
+        25 => input.push_phoneme("ɑ", 1.2, 1.5).expect("push"),
+        _ => {}
+    });
+    assert_eq!(late, 1);
+    assert!(largest_step(&w) < 0.35, "a jump of {}", largest_step(&w));
+}
+
+#[test]
+fn a_late_phoneme_revised_twice_counts_as_late_once() {
+    let (_, late) = ahh_frames(|i, input| match i {
+        15 => input.push_phoneme("ɑ", 1.15, 1.3).expect("push"),
+        16 | 17 => {
+            input.clear_after(1.15).expect("clear");
+            input
+                .push_phoneme("ɑ", 1.15, 1.3 + 0.05 * (i - 15) as f64)
+                .expect("push");
+        }
+        _ => {}
+    });
+    assert_eq!(late, 1);
+}
+
+#[test]
+fn a_barge_in_inside_a_phoneme_eases_out_without_a_jump() {
+    // The cut falls inside a phoneme whose curve shows: shortening it must not move its peak
+    // under the mouth in one frame.
+    let (w, _) = ahh_frames(|i, input| match i {
+        0 => input.push_phoneme("ɑ", 1.2, 1.5).expect("push"),
+        21 => input.clear_after(1.25).expect("clear"),
+        _ => {}
+    });
+    assert!(largest_step(&w) < 0.35, "a jump of {}", largest_step(&w));
+    assert!(w[59] < 0.01, "eased out: {}", w[59]);
+}
+
+#[test]
+fn a_late_exact_twin_changes_nothing() {
+    let (single, _) = ahh_frames(|i, input| {
+        if i == 0 {
+            input.push_phoneme("ɑ", 1.2, 1.5).expect("push");
+        }
+    });
+    let (twin, late) = ahh_frames(|i, input| match i {
+        0 => input.push_phoneme("ɑ", 1.2, 1.5).expect("push"),
+        20 => input.push_phoneme("ɑ", 1.2, 1.5).expect("push"),
+        _ => {}
+    });
+    assert_eq!(late, 1);
+    let worst = single
+        .iter()
+        .zip(&twin)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-6, "the late twin moved the mouth by {worst}");
+}
+
 #[test]
 fn peak_weights_use_partial_audio_then_settle() {
     let (samples, rate, _) = clip("male_normal");

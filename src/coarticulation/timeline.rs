@@ -432,7 +432,12 @@ impl Timeline {
                         if last.viseme == viseme && start - last.end < f64::from(config.pause_min_s) {
                             last.end = last.end.max(end);
                             last.weight = last.weight.max(part.weight);
-                            last.not_before = last.not_before.max(part.not_before);
+                            // The merged curve rises where the first part does, so a later
+                            // part's arrival does not hold it back; of exact twins, the one
+                            // known first shows (a late twin changes nothing).
+                            if part.start <= last.start {
+                                last.not_before = last.not_before.min(part.not_before);
+                            }
                             continue;
                         }
                     }

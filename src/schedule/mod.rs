@@ -14,11 +14,14 @@
 //! - **Overlaps and duplicates**: overlapping phonemes each get their own curve and the curves
 //!   of one viseme combine by maximum; an exact duplicate merges with its twin
 //!   (the duplicate-merge habit), so it changes nothing.
-//! - **Barge-in** (`cut`): later phonemes go, one spanning the cut ends there, and what the mouth
-//!   shows at that moment eases out over the offset.
+//! - **Barge-in** (`cut`): later phonemes go, one spanning the cut ends there (or goes too
+//!   when its curve already shows and the cut is within the longest onset of now; further
+//!   ahead it is shortened as a late arrival), and what the mouth shows at that moment eases
+//!   out over the offset.
 //! - **Revisions**: a phoneme that a cut removed and that is added again with the same start
-//!   and the same articulation (a recogniser or a live aligner replacing the tail it pushed,
-//!   the growing last phone with a later end) keeps the arrival it had: it is not late again.
+//!   and the same articulation before anything more is sampled (a recogniser or a live aligner
+//!   replacing the tail it pushed, the growing last phone with a later end) keeps the arrival
+//!   it had and is not counted late again; pushed after a sample, it is late as usual.
 //! - **Bounded past, whole future**: the store holds `capacity` phonemes; what is forgotten is
 //!   the past (phonemes wholly behind the history horizon). The future is never evicted: the
 //!   session refuses a push that does not fit before anything is queued.
@@ -171,6 +174,10 @@ pub(crate) enum Added {
     InTime,
     /// Scheduled, but its onset had passed: it rises from the current weight.
     Late,
+    /// A revision of a phoneme the last cut removed (the same start and articulation, before
+    /// anything was sampled since the cut): scheduled with that phoneme's arrival, not counted
+    /// as late.
+    Revised,
     /// The store was full (the session's reservation prevents this).
     Full,
 }
@@ -203,9 +210,11 @@ pub struct Scheduler {
     /// nothing here.
     settled_for: Option<u64>,
     /// The phonemes the last [`Scheduler::cut`] removed: start, articulation code (without
-    /// [`SETTLED`]) and `late_s`. One added again with the same start and code is the same
-    /// phoneme revised and keeps its `late_s`.
+    /// [`SETTLED`]) and `late_s`. One added again with the same start and code, before anything
+    /// is sampled after the cut, is the same phoneme revised and keeps its `late_s`.
     revised: Vec<(f64, u32, f32)>,
+    /// The `now_s` of the last cut: `revised` applies while nothing later has been sampled.
+    revised_at: f64,
 }
 
 impl Scheduler {
@@ -229,6 +238,7 @@ impl Scheduler {
             fixed_stats: None,
             settled_for: None,
             revised: Vec::with_capacity(REVISED_PHONEMES),
+            revised_at: f64::NEG_INFINITY,
         }
     }
 
@@ -278,21 +288,24 @@ impl Scheduler {
         let mut late_s = f32::NEG_INFINITY;
         let mut added = Added::InTime;
         if item.start_s - self.max_onset_s() < now_s {
-            // A revision keeps the arrival of the phoneme it replaces when that was earlier:
-            // cut and pushed again at every decoder step, a recogniser's growing last phone
-            // would otherwise rise again from the current weight at each step (on human dev
-            // speech at 200 ms that cost 4 points of agreement).
-            let revised = self
-                .revised
-                .iter()
-                .find(|r| r.0 == item.start_s && r.1 == code)
-                .map(|r| r.2);
             late_s = (now_s - item.start_s) as f32;
-            if let Some(earlier) = revised.filter(|&l| l < late_s) {
-                late_s = earlier;
-            }
-            if late_s.is_finite() {
-                added = Added::Late;
+            added = Added::Late;
+            // A revision (a cut, then the same phoneme pushed again, before anything more was
+            // sampled) keeps the arrival of the phoneme it replaces: cut and pushed again at
+            // every decoder step, a recogniser's growing last phone would otherwise rise again
+            // from the current weight at each step (on human dev speech at 200 ms that cost 4
+            // points of agreement). Of exact twins, the earliest arrival, as their merge shows.
+            if now_s <= self.revised_at {
+                let earliest = self
+                    .revised
+                    .iter()
+                    .filter(|r| r.0 == item.start_s && r.1 == code)
+                    .map(|r| r.2)
+                    .reduce(f32::min);
+                if let Some(earliest) = earliest {
+                    late_s = late_s.min(earliest);
+                    added = Added::Revised;
+                }
             }
         }
         // Neutral until its audio arrives ([`Scheduler::settle`]).
@@ -358,21 +371,36 @@ impl Scheduler {
             }
         }
         let before = self.store.len();
+        // A phoneme that spans the cut and whose curve may already show would jump where
+        // shortening moves its apex: with the cut this close it goes (the release above eases
+        // out what the mouth shows); with the cut further ahead it is shortened as if it
+        // arrived now, so it rises from where the mouth is.
+        let showing_before = now_s + self.max_onset_s();
+        let cut_is_near = now_s.is_finite() && t_s <= showing_before;
         let revised = &mut self.revised;
         revised.clear();
+        self.revised_at = now_s;
+        let mut remember = |s: &Stored| {
+            if revised.len() < REVISED_PHONEMES {
+                revised.push((s.start_s, s.code & !SETTLED, s.late_s));
+            }
+        };
         self.store.retain_mut(|s| {
             if s.start_s >= t_s {
-                if revised.len() < REVISED_PHONEMES {
-                    revised.push((s.start_s, s.code & !SETTLED, s.late_s));
-                }
+                remember(s);
                 return false;
             }
             if s.end_s() > t_s {
-                if t_s - s.start_s < 1e-3 {
+                let showing = now_s.is_finite() && s.start_s < showing_before;
+                if t_s - s.start_s < 1e-3 || (showing && cut_is_near) {
+                    remember(s);
                     return false;
                 }
                 s.dur_s = (t_s - s.start_s) as f32;
                 s.set_settled(false);
+                if showing {
+                    s.late_s = s.late_s.max((now_s - s.start_s) as f32);
+                }
             }
             true
         });

@@ -223,7 +223,7 @@ impl Engine {
         match self {
             Engine::Phonemes(e) => match msg {
                 Message::Phoneme(item) => match e.scheduler.add(item, now_s) {
-                    Added::InTime => Taken::default(),
+                    Added::InTime | Added::Revised => Taken::default(),
                     Added::Late => Taken {
                         late: true,
                         ..Taken::default()

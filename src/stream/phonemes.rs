@@ -364,7 +364,11 @@ impl PhonemeInput {
     }
 
     /// Barge-in: cancels everything scheduled after `t_s` (a phoneme spanning it is cut at
-    /// `t_s`); the mouth relaxes smoothly from wherever it is.
+    /// `t_s`, or cancelled too when its curve already shows and `t_s` lies within the longest
+    /// onset of the last sampled time); the mouth relaxes smoothly from wherever it is. A
+    /// phoneme pushed again with the same start and symbol before the next sample is a
+    /// revision (a recogniser or aligner replacing its tail): it keeps the arrival of the one
+    /// it replaces, and is not counted late again.
     ///
     /// # Errors
     /// [`PushError::InvalidClearTime`] for a non-finite time, or the queue errors.

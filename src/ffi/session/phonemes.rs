@@ -112,8 +112,11 @@ pub unsafe extern "C" fn lipsync_session_push_phonemes(
     })
 }
 
-/// Barge-in: cancels every phoneme scheduled after `t_s` (one spanning it is cut there); the
-/// mouth relaxes smoothly from its current shape. Takes effect at the next `sample`/`update`.
+/// Barge-in: cancels every phoneme scheduled after `t_s` (one spanning it is cut there, or
+/// cancelled too when it already shows and `t_s` is that close to the last sampled time); the
+/// mouth relaxes smoothly from its current shape. A phoneme pushed again right after the cut
+/// with the same start and symbol, before the next `sample`, is a revision: it keeps the
+/// arrival of the one it replaces. Takes effect at the next `sample`/`update`.
 ///
 /// Errors: NULL `session` → `LIPSYNC_STATUS_NULL_ARGUMENT`; `t_s` not finite →
 /// `LIPSYNC_STATUS_INVALID_ARGUMENT` ("invalid barge-in time"); the queue full →

@@ -7,7 +7,7 @@
 //! - Audio: `synth::render(&synth::accuracy_battery(), rate, seed)`, concatenated (new seed per
 //!   copy) until it is at least 10 s long (one battery is 16.6 s).
 //! - lipsync: `Analyzer::new` + `process` + `flush` over the whole clip, default configuration
-//!   (10 ms hop, F0 55–600 Hz). Its window is `2 · lookahead_samples()` input samples.
+//!   (10 ms hop, F0 55–600 Hz). Its window is `2 · window_reach_samples()` input samples.
 //! - Peers: `pitch-detection` 0.3 (YIN and McLeod) and `pitch-estimate` 0.1 (MPM and YIN) get the
 //!   same samples, a window of the same length (584 samples at 16 kHz, 1752 at 48 kHz: two periods
 //!   of 55 Hz, rounded as lipsync rounds them; neither crate needs power-of-two sizes), the same
@@ -251,7 +251,7 @@ fn bench_rate(rate: u32, rows: &mut Vec<Row>, settings_note: &mut Vec<String>) {
 
     let window = {
         let a = Analyzer::new(lipsync_config(rate)).expect("valid config");
-        2 * a.lookahead_samples() as usize
+        2 * a.window_reach_samples() as usize
     };
     println!(
         "\n{rate} Hz: {seconds:.2} s clip, {} samples; window {window} samples ({:.1} ms), hop {} samples",

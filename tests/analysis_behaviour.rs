@@ -18,10 +18,25 @@ fn frames(samples: &[f32], cfg: AnalyzerConfig) -> Vec<Frame> {
 
 #[test]
 fn frames_use_no_audio_beyond_the_stated_lookahead() {
-    for rate in [8_000, 16_000, 44_100] {
-        let cfg = config(rate);
-        let lookahead = Analyzer::new(cfg).expect("valid").lookahead_s();
+    // The default F0 floor (the voicing decision waits one hop for the next frame) and the
+    // lowest one (it does not: the window alone reaches 28.6 ms).
+    for (rate, fmin_hz) in [(8_000, 55.0), (16_000, 55.0), (44_100, 55.0), (16_000, 35.0)] {
+        let mut cfg = config(rate);
+        cfg.fmin_hz = fmin_hz;
+        let analyzer = Analyzer::new(cfg).expect("valid");
+        let lookahead = analyzer.lookahead_s();
+        let reach = analyzer.window_reach_samples() as f64 / f64::from(rate);
         assert!(lookahead <= 0.030, "{rate}: lookahead {lookahead}");
+        let waits = if fmin_hz < 50.0 {
+            0.0
+        } else {
+            analyzer.hop_samples().ceil()
+        };
+        assert_eq!(
+            analyzer.lookahead_samples(),
+            analyzer.window_reach_samples() + waits as u64,
+            "{rate} Hz, {fmin_hz} Hz floor"
+        );
         let base = render(
             &[
                 Segment::glide(1.0, 100.0, 250.0, Vowel::A),
@@ -37,6 +52,12 @@ fn frames_use_no_audio_beyond_the_stated_lookahead() {
         }
         let a = frames(&base.samples, cfg);
         let b = frames(&changed, cfg);
+        // Flushing emits every frame, the last one decided with the padding after the end.
+        assert_eq!(
+            a.len(),
+            201,
+            "{rate} Hz, {fmin_hz} Hz floor: frames at 0, 10 ms, …, 2.00 s"
+        );
         let cut_s = cut as f64 / f64::from(rate);
         let mut compared = 0;
         for (fa, fb) in a.iter().zip(&b) {
@@ -46,13 +67,15 @@ fn frames_use_no_audio_beyond_the_stated_lookahead() {
             }
         }
         assert!(compared > 90);
-        // …and the lookahead is tight: the first frame past it does change.
+        // …and the window's reach is tight: the first frame whose window reaches past the cut
+        // does change (its intensity). The decision's wait for the next frame changes a
+        // frame only where the next frame decides it (the voicing tests show when).
         let first_after = a
             .iter()
             .zip(&b)
-            .find(|(fa, _)| fa.time_s + lookahead >= cut_s + 0.002)
+            .find(|(fa, _)| fa.time_s + reach >= cut_s + 0.002)
             .expect("frames after the cut");
-        assert_ne!(first_after.0, first_after.1);
+        assert_ne!(first_after.0.rms_db, first_after.1.rms_db);
     }
 }
 
@@ -291,6 +314,9 @@ fn bad_configurations_are_refused_with_the_reason() {
         })
         .expect("valid");
         assert!(a.lookahead_s() <= 0.030, "{rate}: {}", a.lookahead_s());
+        // There the voicing decision does not wait for the next frame: the window alone
+        // reaches 28.6 ms.
+        assert_eq!(a.lookahead_samples(), a.window_reach_samples(), "{rate}");
     }
 }
 

@@ -6,7 +6,7 @@ use super::filters::PitchFilters;
 use super::pitch::{LagParams, PeriodDetector};
 use super::profile::ProfileError;
 use super::stats::{RunningStats, StatsConfig, StatsSnapshot};
-use super::voicing::{VoicingParams, VoicingTracker};
+use super::voicing::{Observation, VoicingParams, VoicingTracker};
 
 /// Lowest and highest input sample rates accepted, in Hz.
 pub const SAMPLE_RATE_RANGE: (u32, u32) = (8_000, 192_000);
@@ -16,6 +16,9 @@ const PITCH_RATE_MIN: u32 = 8_000;
 const PITCH_LOWPASS_HZ: f32 = 2_000.0;
 /// The lowest `fmin_hz` allowed: it keeps the lookahead under 30 ms.
 pub const FMIN_FLOOR_HZ: f32 = 35.0;
+/// The longest lookahead the analyzer takes, seconds: the voicing decision waits for the next
+/// frame only where the window's reach plus one hop stays within it.
+const MAX_LOOKAHEAD_S: f64 = 0.030;
 /// dBFS reported for digital silence (instead of −∞).
 pub const RMS_FLOOR_DB: f32 = -120.0;
 /// Inputs smaller than this become exact zeros, so denormals never enter the filters.
@@ -207,8 +210,10 @@ pub struct Frame {
 /// drives it at a time.
 ///
 /// Causality: frame `k` (centred at `t = k · hop`) uses input up to `t + lookahead_s()` and
-/// nothing later; the filters are causal, and the voicing decision and the period choice look
-/// back at earlier frames only (hysteresis, the loudest level of the last second, F0 continuity).
+/// nothing later; the filters are causal, the period choice looks back at earlier frames (F0
+/// continuity), and the voicing decision at earlier frames (hysteresis, the loudest level of
+/// the last second) and, where that keeps the lookahead within 30 ms, at frame `k + 1`: frame
+/// `k` is then emitted when frame `k + 1`'s window completes.
 pub struct Analyzer {
     config: AnalyzerConfig,
     decimation: usize,
@@ -231,8 +236,35 @@ pub struct Analyzer {
     segment: Vec<f32>,
     detector: PeriodDetector,
     voicing: VoicingTracker,
+    /// Whether a frame's voicing is decided when the next frame's estimate exists.
+    timing: Decision,
+    /// In [`Decision::NextFrame`], the frame analysed last, not yet decided nor emitted.
+    pending: Option<Pending>,
     stats: RunningStats,
     flushed_until: Option<u64>,
+}
+
+/// When the voicing of a frame is decided.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Decision {
+    /// As the frame's window completes, from the past alone (where waiting one more hop would
+    /// take the lookahead past [`MAX_LOOKAHEAD_S`]: a low `fmin_hz` or a long hop).
+    Immediate,
+    /// One hop later, with the next frame's estimate (see [`VoicingTracker::decide`]).
+    NextFrame,
+}
+
+/// A frame analysed but not yet decided: what it will be emitted with besides its voicing
+/// and statistics, what the voicing decision takes of it, and the F0 it has from the past
+/// alone (the period detector's continuity hint for the next frame).
+#[derive(Clone, Copy, Debug)]
+struct Pending {
+    index: u64,
+    confidence: f32,
+    rms_db: f32,
+    valid: bool,
+    observation: Observation,
+    provisional_f0_hz: f32,
 }
 
 impl fmt::Debug for Analyzer {
@@ -269,6 +301,12 @@ impl Analyzer {
         let segment_len = detector.segment_len();
         let half_window = (segment_len / 2 * decimation) as u64;
         let hop_exact = config.hop_s * f64::from(rate);
+        let reach = half_window as f64 + hop_exact.ceil();
+        let timing = if reach <= MAX_LOOKAHEAD_S * f64::from(rate) {
+            Decision::NextFrame
+        } else {
+            Decision::Immediate
+        };
         let mut analyzer = Self {
             config,
             decimation,
@@ -286,6 +324,8 @@ impl Analyzer {
             segment: vec![0.0; segment_len],
             detector,
             voicing: VoicingTracker::new(voicing, config.hop_s as f32),
+            timing,
+            pending: None,
             stats: RunningStats::new(config.stats, config.hop_s as f32),
             flushed_until: None,
         };
@@ -307,6 +347,7 @@ impl Analyzer {
         self.pitch_pos = 0;
         self.stats.reset();
         self.voicing.reset();
+        self.pending = None;
         self.flushed_until = None;
         // Pre-roll: half a window of silence before the first sample, so frame 0 is centred
         // on t = 0. It emits no frame (the first one completes half a window later).
@@ -338,6 +379,7 @@ impl Analyzer {
         self.pitch_pos = other.pitch_pos;
         self.stats.copy_from(&other.stats);
         self.voicing = other.voicing;
+        self.pending = other.pending;
         self.flushed_until = other.flushed_until;
     }
 
@@ -346,15 +388,26 @@ impl Analyzer {
         &self.config
     }
 
-    /// How far past a frame's centre its window reaches, in seconds: the delay before a frame's
-    /// values exist. About `1/fmin_hz` (18.3 ms at 16 kHz with the default 55 Hz floor, never
-    /// more than 30 ms).
+    /// How far past a frame's centre the input it depends on reaches, in seconds: the delay
+    /// before a frame's values exist. Its window reaches about `1/fmin_hz` past its centre
+    /// (18.3 ms at 16 kHz with the default 55 Hz floor); where that plus one hop stays within
+    /// 30 ms (`fmin_hz` from about 50 Hz with the 10 ms hop), the voicing decision also
+    /// waits for the next frame's window (28.3 ms by default). Never more than 30 ms.
     pub fn lookahead_s(&self) -> f64 {
-        self.half_window as f64 / f64::from(self.config.sample_rate)
+        self.lookahead_samples() as f64 / f64::from(self.config.sample_rate)
     }
 
     /// [`Analyzer::lookahead_s`] in input samples.
     pub fn lookahead_samples(&self) -> u64 {
+        match self.timing {
+            Decision::Immediate => self.half_window,
+            Decision::NextFrame => self.half_window + self.hop_exact.ceil() as u64,
+        }
+    }
+
+    /// Half the analysis window in input samples: how far a frame's own window reaches past
+    /// its centre.
+    pub fn window_reach_samples(&self) -> u64 {
         self.half_window
     }
 
@@ -368,7 +421,12 @@ impl Analyzer {
         self.config.hop_s
     }
 
-    /// Virtual sample index at which frame `k` completes.
+    /// Virtual sample index of frame `k`'s centre.
+    fn centre_sample(&self, k: u64) -> u64 {
+        (k as f64 * self.hop_exact).round() as u64 + self.half_window
+    }
+
+    /// Virtual sample index at which frame `k`'s window completes.
     fn emit_index(&self, k: u64) -> u64 {
         (k as f64 * self.hop_exact).round() as u64 + 2 * self.half_window - 1
     }
@@ -412,9 +470,9 @@ impl Analyzer {
         if self.flushed_until.is_some() {
             return;
         }
-        // The last frame centred at or before the last sample (virtual index end − 1).
-        let last_centre = end.saturating_sub(1);
-        while self.next_emit - self.half_window <= last_centre {
+        // Up to the last frame centred at or before the end. The next frame to be emitted is
+        // the pending one, if any (it is emitted when the one after it is analysed).
+        while self.centre_sample(self.pending.map_or(self.next_frame, |p| p.index)) <= end {
             // Silence up to (at most) the next emission, which moves `next_emit` on.
             let n = (self.next_emit - self.clock + 1).min(STAGE as u64) as usize;
             self.feed(&ZEROS[..n], &mut on_frame);
@@ -434,8 +492,9 @@ impl Analyzer {
             self.filter_run(run);
             rest = later;
             if self.clock == self.next_emit + 1 {
-                let frame = self.analyse_frame(self.next_emit);
-                on_frame(&frame);
+                if let Some(frame) = self.analyse_frame(self.next_emit) {
+                    on_frame(&frame);
+                }
                 self.next_frame += 1;
                 self.next_emit = self.emit_index(self.next_frame);
             }
@@ -522,7 +581,9 @@ impl Analyzer {
         self.clock += run.len() as u64;
     }
 
-    fn analyse_frame(&mut self, v: u64) -> Frame {
+    /// Analyses the frame whose window ends at virtual sample `v` and returns the frame decided
+    /// now: this one, or in [`Decision::NextFrame`] the one before it (none at the first).
+    fn analyse_frame(&mut self, v: u64) -> Option<Frame> {
         let window_start = v + 1 - 2 * self.half_window;
         let valid = self.last_bad.is_none_or(|bad| bad < window_start);
         let n = self.window_ring.len().max(1) as f64;
@@ -547,7 +608,11 @@ impl Analyzer {
                 a.copy_from_slice(older);
                 b.copy_from_slice(newer);
             }
-            let e = self.detector.estimate(&self.segment, self.voicing.prev_f0_hz());
+            // The F0 the previous frame has so far (its final one unless it is pending).
+            let hint = self
+                .pending
+                .map_or(self.voicing.prev_f0_hz(), |p| p.provisional_f0_hz);
+            let e = self.detector.estimate(&self.segment, hint);
             confidence = e.strength;
             est = Some(e);
         }
@@ -556,20 +621,47 @@ impl Analyzer {
                 && e.f0_hz >= self.config.fmin_hz * 0.97
                 && e.f0_hz <= self.config.fmax_hz * 1.03
         });
-        let decided = self.voicing.decide(est, rms_db, in_range);
-        let voiced = decided.is_some();
-        let f0_hz = decided.unwrap_or(0.0);
-        if voiced {
-            self.stats.push(f0_hz, rms_db);
-        }
-        Frame {
+        let observation = self.voicing.observe(est, rms_db, in_range);
+        let this = Pending {
             index: self.next_frame,
-            time_s: self.next_frame as f64 * self.config.hop_s,
-            f0_hz,
-            voiced,
             confidence,
             rms_db,
             valid,
+            observation,
+            provisional_f0_hz: 0.0,
+        };
+        match self.timing {
+            Decision::Immediate => {
+                let decided = self.voicing.decide(&observation, None);
+                Some(self.finish(&this, decided))
+            }
+            Decision::NextFrame => {
+                let done = self.pending.map(|p| {
+                    let decided = self.voicing.decide(&p.observation, Some(&observation));
+                    self.finish(&p, decided)
+                });
+                self.pending = Some(Pending {
+                    provisional_f0_hz: self.voicing.provisional(&observation).unwrap_or(0.0),
+                    ..this
+                });
+                done
+            }
+        }
+    }
+
+    /// Frame `p` with its voicing decision, which goes into the statistics.
+    fn finish(&mut self, p: &Pending, decided: Option<f32>) -> Frame {
+        if let Some(f0_hz) = decided {
+            self.stats.push(f0_hz, p.rms_db);
+        }
+        Frame {
+            index: p.index,
+            time_s: p.index as f64 * self.config.hop_s,
+            f0_hz: decided.unwrap_or(0.0),
+            voiced: decided.is_some(),
+            confidence: p.confidence,
+            rms_db: p.rms_db,
+            valid: p.valid,
             stats: self.stats.snapshot(),
         }
     }

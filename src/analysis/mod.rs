@@ -5,7 +5,8 @@
 //!   dB, and the running statistics after the frame. Pitch and voicing come from the normalised
 //!   autocorrelation and YIN's cumulative-mean-normalised difference, both from one FFT
 //!   autocorrelation of the signal low-passed at 2 kHz and decimated to 8–16 kHz; the voicing
-//!   decision looks back at earlier frames only (hysteresis, the loudest level of the last second).
+//!   decision looks back at earlier frames (hysteresis, the loudest level of the last second)
+//!   and, where the lookahead allows, waits for the next frame's estimate.
 //! - [`RunningStats`] replaces the paper's whole-clip F̄, F_min, F_max, Ī, I_min, I_max with a
 //!   sliding window of recent voiced speech blended with a [`VoiceProfile`].
 //! - [`FrameHistory`] answers "mean F0 and intensity over `[t0, t1]`" in O(1), also while the
@@ -18,10 +19,13 @@
 //! and driven by one thread at a time.
 //!
 //! # Causality
-//! Frame `k` is centred at `k · hop` and uses input up to [`Analyzer::lookahead_s`] later
-//! (`≈ 1/fmin`: 18.3 ms with the default 55 Hz floor at 16 kHz; at most 30 ms for any valid
-//! configuration). There is no smoothing that looks further ahead: the voicing hysteresis and
-//! the F0 continuity use earlier frames only.
+//! Frame `k` is centred at `k · hop` and uses input up to [`Analyzer::lookahead_s`] later, at
+//! most 30 ms for any valid configuration: its window reaches `≈ 1/fmin` past its centre
+//! (18.3 ms with the default 55 Hz floor at 16 kHz), and where that plus one hop stays within
+//! 30 ms (`fmin` from about 50 Hz with the 10 ms hop) the voicing decision waits for frame
+//! `k + 1` (28.3 ms by default), so frame `k` is emitted one hop later, still stamped
+//! `k · hop`. Nothing looks further ahead: the voicing hysteresis and the F0 continuity use
+//! earlier frames.
 
 mod analyzer;
 mod filters;

@@ -1,4 +1,5 @@
-//! The voicing decision, frame by frame, from the past only (so it adds no lookahead).
+//! The voicing decision, frame by frame, from the past and (where the lookahead allows) the
+//! next frame.
 
 use super::pitch::PeriodEstimate;
 
@@ -47,6 +48,24 @@ pub(crate) struct VoicingParams {
     pub hum_max_db: f32,
     /// See `hum_band_hz`, dB.
     pub hum_within_db: f32,
+    /// The decision with the next frame known ([`VoicingTracker::decide`] given `next`):
+    /// right after a voiced frame, a frame that fails the continuing test is still voiced
+    /// when the next frame passes it and this frame reaches this strength…
+    pub bridge_strength: f32,
+    /// …and this aperiodicity at most, with its F0 within `bridge_octaves` of both
+    /// neighbours'. A next frame that fails even these (or was not analysed) is nothing like
+    /// voice: the frame before it is voiced only if it continues voicing with at least the
+    /// onset strength.
+    pub bridge_aperiodicity: f32,
+    /// See `bridge_aperiodicity`; also how close the F0 of a resumed onset must be to the
+    /// next frame's.
+    pub bridge_octaves: f32,
+    /// Within this long after the last voiced frame (seconds), in a frame no more than
+    /// `continue_within_db` under the loudest recent one, an onset that the next frame
+    /// carries on (it passes the continuing test with an F0 within `bridge_octaves`) needs
+    /// no strength at twice the period: voicing that broke off for a few weak frames
+    /// resumes on the first clear one.
+    pub resume_within_s: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -87,6 +106,16 @@ impl VoicingParams {
         hum_band_hz: (45.0, 66.0),
         hum_max_db: -45.0,
         hum_within_db: 15.0,
+        // On the speech-like voices (16 and 44.1 kHz, seeds 1 and 2) a bridge strength of
+        // 0.2 gains creaky stretches 0.003 more, 0.4 loses 0.005 on the male speech; the
+        // aperiodicity (0.7-0.9) and the F0 span (0.15-0.5 octave) move no figure by more
+        // than 0.004.
+        bridge_strength: 0.3,
+        bridge_aperiodicity: 0.8,
+        bridge_octaves: 0.25,
+        // 0.1 s gains the fast glides 0.02 less; 0.3 s (and no limit) raise the low male
+        // speech's false voiced over 5 % (seed 1).
+        resume_within_s: 0.2,
     };
 }
 
@@ -108,11 +137,21 @@ impl VoicingParams {
 /// loudest recent frame, that is, where no louder speech was heard. Strength falls for noise
 /// but not when part of the window is silent; aperiodicity rejects narrow-band noise (/h/,
 /// fricatives near the 2 kHz low-pass) whose autocorrelation alone looks periodic.
+///
+/// Where the analyzer can wait one more hop, a frame is decided when the next frame's
+/// estimate exists ([`VoicingTracker::decide`] given `next`), which Praat's path search gets
+/// from the whole track: a weak frame between voiced ones is voiced, voicing that broke off
+/// resumes on the first clear frame without the test at twice the period, and a weak
+/// continuing frame (or a lone onset) followed by a frame that is nothing like voice is not.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct VoicingTracker {
     params: VoicingParams,
     /// The previous frame's F0, 0 when it was unvoiced.
     prev_f0_hz: f32,
+    /// Frames decided since the last voiced frame (0: the previous frame was voiced).
+    since_voiced: u32,
+    /// `resume_within_s` in frames.
+    resume_frames: u32,
     /// The loudest frame level of the last `level_window_s`, dBFS.
     level: WindowMax,
     /// The window's maximum as of the last [`VoicingTracker::push_level`].
@@ -169,6 +208,8 @@ impl VoicingTracker {
         Self {
             params,
             prev_f0_hz: 0.0,
+            since_voiced: u32::MAX,
+            resume_frames: (params.resume_within_s / hop_s).round() as u32,
             level: WindowMax::new(params.level_window_s / hop_s),
             level_ref_db: f32::NEG_INFINITY,
         }
@@ -176,6 +217,7 @@ impl VoicingTracker {
 
     pub(crate) fn reset(&mut self) {
         self.prev_f0_hz = 0.0;
+        self.since_voiced = u32::MAX;
         self.level_ref_db = f32::NEG_INFINITY;
         self.level = WindowMax::new(self.level.block_frames as f32 * (LEVEL_BLOCKS - 1) as f32);
     }
@@ -194,16 +236,88 @@ impl VoicingTracker {
         rms_db > self.level_ref_db - p.relative_silence_db - p.clear_extra_db
     }
 
-    /// Decides one frame (after [`Self::push_level`] with its level) from its estimate (`None`
-    /// when the frame was not analysed: silent, invalid or too quiet), its level and whether
-    /// the estimate's F0 lies in range; `Some(f0)` when voiced.
-    #[inline]
-    pub(crate) fn decide(&mut self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Option<f32> {
-        let p = &self.params;
-        let level_ref_db = self.level_ref_db;
-        let near_loudest = rms_db >= level_ref_db - p.continue_within_db;
+    /// What [`Self::decide`] needs of the frame whose level was pushed last: its estimate
+    /// (`None` when the frame was not analysed: silent, invalid or too quiet), its level and
+    /// whether the estimate's F0 lies in range.
+    pub(crate) fn observe(&self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Observation {
+        Observation {
+            est,
+            rms_db,
+            in_range,
+            level_ref_db: self.level_ref_db,
+        }
+    }
+
+    /// The F0 that `frame` gets from the past alone (the previous decision), without
+    /// deciding it: `Some(f0)` when it passes.
+    pub(crate) fn provisional(&self, frame: &Observation) -> Option<f32> {
         let continuing = self.prev_f0_hz > 0.0;
-        let (strength, aperiodicity, double) = if continuing {
+        frame
+            .est
+            .filter(|e| self.passes(frame, e, continuing, Relax::Off))
+            .map(|e| e.f0_hz)
+    }
+
+    /// Decides `frame` (the frame after the one decided last); `Some(f0)` when voiced.
+    ///
+    /// Without `next` the decision takes the past alone. With `next` (the following frame,
+    /// observed since) it also asks whether the next frame carries the voicing on: a weak
+    /// frame between voiced ones is voiced (`bridge_*`), so is an onset shortly after
+    /// voicing broke off that lacks only the strength at twice the period
+    /// (`resume_within_s`), and a frame followed by one that is nothing like voice is voiced
+    /// only if it continues voicing with at least the onset strength (a tail of weak frames
+    /// into a pause, a one-frame blip).
+    #[inline]
+    pub(crate) fn decide(&mut self, frame: &Observation, next: Option<&Observation>) -> Option<f32> {
+        let continuing = self.prev_f0_hz > 0.0;
+        let f0 = frame
+            .est
+            .filter(|e| match next {
+                None => self.passes(frame, e, continuing, Relax::Off),
+                Some(next) => self.passes_with_next(frame, e, next),
+            })
+            .map(|e| e.f0_hz);
+        self.prev_f0_hz = f0.unwrap_or(0.0);
+        self.since_voiced = if f0.is_some() {
+            0
+        } else {
+            self.since_voiced.saturating_add(1)
+        };
+        f0
+    }
+
+    /// [`Self::decide`]'s test with the next frame known.
+    fn passes_with_next(&self, frame: &Observation, e: &PeriodEstimate, next: &Observation) -> bool {
+        let p = &self.params;
+        let continuing = self.prev_f0_hz > 0.0;
+        let close = |a: f32, b: f32| (a / b).log2().abs() <= p.bridge_octaves;
+        let next_est = next.est.filter(|n| n.f0_hz > 0.0);
+        // The next frame would pass after a voiced frame, close to this frame's F0…
+        let carried =
+            next_est.is_some_and(|n| close(e.f0_hz, n.f0_hz) && self.passes(next, &n, true, Relax::Off));
+        // …or it is nothing like voice.
+        let nothing = next_est.is_none_or(|n| !self.passes(next, &n, true, Relax::Bridge));
+        if self.passes(frame, e, continuing, Relax::Off) {
+            return !nothing || (continuing && e.strength >= p.onset_strength);
+        }
+        if continuing {
+            carried && close(e.f0_hz, self.prev_f0_hz) && self.passes(frame, e, true, Relax::Bridge)
+        } else {
+            let near_loudest = frame.rms_db >= frame.level_ref_db - p.continue_within_db;
+            carried
+                && near_loudest
+                && self.since_voiced <= self.resume_frames
+                && self.passes(frame, e, false, Relax::Resume)
+        }
+    }
+
+    /// Whether estimate `e` of `frame` is voice: after a voiced frame (`continuing`) by the
+    /// continuing thresholds, else by the onset's; `relax` loosens them.
+    fn passes(&self, frame: &Observation, e: &PeriodEstimate, continuing: bool, relax: Relax) -> bool {
+        let p = &self.params;
+        let (rms_db, level_ref_db) = (frame.rms_db, frame.level_ref_db);
+        let near_loudest = rms_db >= level_ref_db - p.continue_within_db;
+        let (mut strength, mut aperiodicity, mut double) = if continuing {
             (
                 if near_loudest {
                     p.onset_strength - p.continue_strength_slack
@@ -216,42 +330,65 @@ impl VoicingTracker {
         } else {
             (p.onset_strength, p.onset_aperiodicity, p.onset_double_strength)
         };
-        let loud_enough = |e: &PeriodEstimate| {
-            let clear = ((e.strength - CLEAR_STRENGTH) / (1.0 - CLEAR_STRENGTH)).clamp(0.0, 1.0);
-            rms_db > level_ref_db - p.relative_silence_db - p.clear_extra_db * clear
-        };
+        match relax {
+            Relax::Off => {}
+            Relax::Bridge => {
+                strength = p.bridge_strength;
+                aperiodicity = p.bridge_aperiodicity;
+            }
+            Relax::Resume => double = 0.0,
+        }
+        let clear = ((e.strength - CLEAR_STRENGTH) / (1.0 - CLEAR_STRENGTH)).clamp(0.0, 1.0);
+        let loud_enough = rms_db > level_ref_db - p.relative_silence_db - p.clear_extra_db * clear;
         // While voicing continues, a frame whose short centred window correlates clearly at
         // the period passes the strength test even where the full window's correlation has
         // fallen (a fast glide smears it).
-        let strong = |e: &PeriodEstimate| {
-            e.strength >= strength || (continuing && e.local_strength >= p.continue_local_strength)
-        };
+        let strong = e.strength >= strength || (continuing && e.local_strength >= p.continue_local_strength);
         // An onset on a quiet mains-hum period is hum, not voice.
-        let hum = |e: &PeriodEstimate| {
-            !continuing
-                && rms_db < p.hum_max_db
-                && rms_db > level_ref_db - p.hum_within_db
-                && e.f0_hz >= p.hum_band_hz.0
-                && e.f0_hz <= p.hum_band_hz.1
-        };
-        let f0 = est
-            .filter(|e| {
-                in_range
-                    && !hum(e)
-                    && loud_enough(e)
-                    && strong(e)
-                    && e.aperiodicity <= aperiodicity
-                    && e.strength_at_double >= double
-            })
-            .map(|e| e.f0_hz);
-        self.prev_f0_hz = f0.unwrap_or(0.0);
-        f0
+        let hum = !continuing
+            && rms_db < p.hum_max_db
+            && rms_db > level_ref_db - p.hum_within_db
+            && e.f0_hz >= p.hum_band_hz.0
+            && e.f0_hz <= p.hum_band_hz.1;
+        frame.in_range
+            && !hum
+            && loud_enough
+            && strong
+            && e.aperiodicity <= aperiodicity
+            && e.strength_at_double >= double
     }
+}
+
+/// One frame as [`VoicingTracker::decide`] takes it: its estimate, level and range check, and
+/// the loudness reference as of that frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Observation {
+    est: Option<PeriodEstimate>,
+    rms_db: f32,
+    in_range: bool,
+    level_ref_db: f32,
+}
+
+/// Which loosened thresholds [`VoicingTracker::passes`] applies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Relax {
+    /// The thresholds as they are.
+    Off,
+    /// `bridge_*` (after a voiced frame): a weak frame between voiced ones.
+    Bridge,
+    /// `resume_within_s` (at an onset): no strength needed at twice the period.
+    Resume,
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Pushes a frame's level and decides it from the past alone.
+    fn now(t: &mut VoicingTracker, est: Option<PeriodEstimate>, db: f32) -> Option<f32> {
+        let o = t.observe(est, db, true);
+        t.decide(&o, None)
+    }
 
     /// A loud, in-range frame at 200 Hz that passes every test but strength: its strength lies
     /// under the continuing threshold (0.6 − 0.15), and `local_strength` decides.
@@ -270,7 +407,7 @@ mod tests {
     fn tracker_after(prev: PeriodEstimate) -> VoicingTracker {
         let mut t = VoicingTracker::new(VoicingParams::DEFAULT, 0.01);
         t.push_level(-20.0);
-        t.decide(Some(prev), -20.0, true);
+        now(&mut t, Some(prev), -20.0);
         t.push_level(-20.0);
         t
     }
@@ -287,14 +424,14 @@ mod tests {
         // Continuing: a short window at 0.85 (≥ 0.8) carries the weak frame…
         let mut t = tracker_after(clear);
         assert!(t.prev_f0_hz() > 0.0);
-        assert_eq!(t.decide(Some(weak_frame(0.85)), -20.0, true), Some(200.0));
+        assert_eq!(now(&mut t, Some(weak_frame(0.85)), -20.0), Some(200.0));
         // …one at 0.7 does not.
         let mut t = tracker_after(clear);
-        assert_eq!(t.decide(Some(weak_frame(0.7)), -20.0, true), None);
+        assert_eq!(now(&mut t, Some(weak_frame(0.7)), -20.0), None);
         // At an onset (the previous frame unvoiced) 0.85 does not either.
         let mut t = tracker_after(weak_frame(0.0));
         assert_eq!(t.prev_f0_hz(), 0.0);
-        assert_eq!(t.decide(Some(weak_frame(0.85)), -20.0, true), None);
+        assert_eq!(now(&mut t, Some(weak_frame(0.85)), -20.0), None);
     }
 
     #[test]
@@ -316,9 +453,9 @@ mod tests {
         let after_clear_with = |p: VoicingParams, e: PeriodEstimate, db: f32| {
             let mut t = VoicingTracker::new(p, 0.01);
             t.push_level(-20.0);
-            t.decide(Some(clear), -20.0, true);
+            now(&mut t, Some(clear), -20.0);
             t.push_level(db);
-            t.decide(Some(e), db, true)
+            now(&mut t, Some(e), db)
         };
         let after_clear = |e: PeriodEstimate, db: f32| after_clear_with(p, e, db);
         // 15 dB down the slack holds voicing, 25 dB down it does not…
@@ -354,9 +491,9 @@ mod tests {
         let decide_with = |p: VoicingParams, prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
             let mut t = VoicingTracker::new(p, 0.01);
             t.push_level(ref_db);
-            t.decide(Some(prev), ref_db, true);
+            now(&mut t, Some(prev), ref_db);
             t.push_level(db);
-            t.decide(Some(clean(f0_hz)), db, true)
+            now(&mut t, Some(clean(f0_hz)), db)
         };
         let decide = |prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
             decide_with(VoicingParams::DEFAULT, prev, ref_db, f0_hz, db)
@@ -380,6 +517,174 @@ mod tests {
         assert_eq!(decide(unvoiced, -25.0, 60.0, -55.0), Some(60.0));
         // Continuing voicing that falls to 60 Hz stays voiced.
         assert_eq!(decide(clean(80.0), -55.0, 60.0, -55.0), Some(60.0));
+    }
+
+    /// A clearly voiced frame at 200 Hz.
+    const CLEAR: PeriodEstimate = PeriodEstimate {
+        f0_hz: 200.0,
+        aperiodicity: 0.1,
+        strength: 0.95,
+        strength_at_double: 0.9,
+        local_strength: 0.95,
+    };
+
+    /// `CLEAR` with another strength (and no short-window help).
+    fn with_strength(strength: f32) -> PeriodEstimate {
+        PeriodEstimate {
+            strength,
+            local_strength: 0.0,
+            ..CLEAR
+        }
+    }
+
+    /// Decides `frames` (estimate, level in dBFS) each when the next one is observed, as the
+    /// analyzer does; the last frame is left undecided.
+    fn delayed(p: VoicingParams, frames: &[(Option<PeriodEstimate>, f32)]) -> Vec<Option<f32>> {
+        let mut t = VoicingTracker::new(p, 0.01);
+        let mut pending: Option<Observation> = None;
+        let mut out = Vec::new();
+        for &(est, db) in frames {
+            t.push_level(db);
+            let o = t.observe(est, db, true);
+            if let Some(frame) = pending {
+                out.push(t.decide(&frame, Some(&o)));
+            }
+            pending = Some(o);
+        }
+        out
+    }
+
+    /// The same frames decided from the past alone (the last one left out too).
+    fn immediate(p: VoicingParams, frames: &[(Option<PeriodEstimate>, f32)]) -> Vec<Option<f32>> {
+        let mut t = VoicingTracker::new(p, 0.01);
+        let mut out: Vec<_> = frames
+            .iter()
+            .map(|&(est, db)| {
+                t.push_level(db);
+                now(&mut t, est, db)
+            })
+            .collect();
+        out.pop();
+        out
+    }
+
+    fn loud(es: &[PeriodEstimate]) -> Vec<(Option<PeriodEstimate>, f32)> {
+        es.iter().map(|&e| (Some(e), -20.0)).collect()
+    }
+
+    #[test]
+    fn a_weak_frame_between_voiced_ones_is_bridged() {
+        let p = VoicingParams::DEFAULT;
+        // Under the continuing strength (0.45), over the bridge's (0.3).
+        let dip = with_strength(0.35);
+        // Passes the continuing test but not the onset's (0.6).
+        let mid = with_strength(0.55);
+        let frames = loud(&[CLEAR, CLEAR, dip, mid, mid, mid]);
+        let voiced = vec![Some(200.0); 5];
+        assert_eq!(delayed(p, &frames), voiced);
+        // From the past alone the dip ends the voicing and the frames after it cannot
+        // start it again…
+        assert_eq!(
+            immediate(p, &frames),
+            [Some(200.0), Some(200.0), None, None, None]
+        );
+        // …and so it is without the bridge.
+        let without = VoicingParams {
+            bridge_strength: 2.0,
+            ..p
+        };
+        assert_eq!(
+            delayed(without, &frames),
+            [Some(200.0), Some(200.0), None, None, None]
+        );
+        // Not for a frame weaker than the bridge's strength, nor for one at another F0.
+        let too_weak = loud(&[CLEAR, CLEAR, with_strength(0.25), mid, mid, mid]);
+        assert_eq!(delayed(p, &too_weak)[2], None);
+        let elsewhere = PeriodEstimate { f0_hz: 300.0, ..dip };
+        assert_eq!(
+            delayed(p, &loud(&[CLEAR, CLEAR, elsewhere, mid, mid, mid]))[2],
+            None
+        );
+    }
+
+    #[test]
+    fn voicing_resumes_shortly_after_a_break_without_the_double_period_test() {
+        let p = VoicingParams::DEFAULT;
+        let gap = with_strength(0.2);
+        // Clear but for its strength at twice the period (an onset needs 0.5).
+        let single = PeriodEstimate {
+            strength_at_double: 0.2,
+            ..CLEAR
+        };
+        let with_gap = |n: usize, db: f32| {
+            let mut frames = loud(&[CLEAR, CLEAR]);
+            frames.extend(std::iter::repeat_n((Some(gap), -20.0), n));
+            frames.extend([(Some(single), db), (Some(CLEAR), db), (Some(CLEAR), db)]);
+            frames
+        };
+        // Two frames after the break: voiced again…
+        let frames = with_gap(2, -20.0);
+        let resumed = delayed(p, &frames);
+        assert_eq!(resumed[4], Some(200.0), "{resumed:?}");
+        // …which neither the past alone nor the tracker without the rule does.
+        assert_eq!(immediate(p, &frames)[4], None);
+        let without = VoicingParams {
+            resume_within_s: 0.0,
+            ..p
+        };
+        assert_eq!(delayed(without, &frames)[4], None);
+        // Not 0.3 s after the break (the rule allows 0.2 s), nor 25 dB under the speech.
+        assert_eq!(delayed(p, &with_gap(30, -20.0))[32], None);
+        assert_eq!(delayed(p, &with_gap(2, -45.0))[4], None);
+        // Nor where nothing was voiced before.
+        let fresh = loud(&[gap, gap, single, CLEAR, CLEAR]);
+        assert_eq!(delayed(p, &fresh)[2], None);
+    }
+
+    #[test]
+    fn a_frame_before_one_that_is_nothing_like_voice_needs_the_onset_strength() {
+        let p = VoicingParams::DEFAULT;
+        // Continuing voicing at 0.5 (over 0.45, under the onset's 0.6), then silence (not
+        // analysed) or a frame that would not even be bridged.
+        let fading = with_strength(0.5);
+        for after in [None, Some(with_strength(0.1))] {
+            let frames = [
+                (Some(CLEAR), -20.0),
+                (Some(CLEAR), -20.0),
+                (Some(fading), -20.0),
+                (after, -20.0),
+                (after, -20.0),
+            ];
+            assert_eq!(delayed(p, &frames)[2], None, "{after:?}");
+            // (from the past alone it is voiced)
+            assert_eq!(immediate(p, &frames)[2], Some(200.0));
+        }
+        // Followed by voice, it stays voiced; so does a frame at 0.7 before silence.
+        assert_eq!(
+            delayed(p, &loud(&[CLEAR, CLEAR, fading, CLEAR, CLEAR]))[2],
+            Some(200.0)
+        );
+        let firm = [
+            (Some(CLEAR), -20.0),
+            (Some(with_strength(0.7)), -20.0),
+            (None, -20.0),
+        ];
+        assert_eq!(delayed(p, &firm)[1], Some(200.0));
+        // A lone onset between non-voice frames is not voiced (the past alone voices it).
+        let blip = [
+            (Some(gap()), -20.0),
+            (Some(CLEAR), -20.0),
+            (None, -20.0),
+            (None, -20.0),
+        ];
+        assert_eq!(delayed(p, &blip)[1], None);
+        assert_eq!(immediate(p, &blip)[1], Some(200.0));
+        let onset = loud(&[gap(), CLEAR, CLEAR, CLEAR]);
+        assert_eq!(delayed(p, &onset)[1], Some(200.0));
+    }
+
+    fn gap() -> PeriodEstimate {
+        with_strength(0.1)
     }
 
     #[test]

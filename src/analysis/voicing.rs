@@ -54,8 +54,9 @@ pub(crate) struct VoicingParams {
     pub bridge_strength: f32,
     /// …and this aperiodicity at most, with its F0 within `bridge_octaves` of both
     /// neighbours'. A next frame that fails even these (or was not analysed) is nothing like
-    /// voice: the frame before it is voiced only if it continues voicing with at least the
-    /// onset strength.
+    /// voice, and so is one that fails the continuing test after a frame more than
+    /// `continue_within_db` under the loudest recent one: the frame before it is voiced only if
+    /// it continues voicing with at least the onset strength.
     pub bridge_aperiodicity: f32,
     /// See `bridge_aperiodicity`; also how close the F0 of a resumed onset must be to the
     /// next frame's.
@@ -295,8 +296,12 @@ impl VoicingTracker {
         // The next frame would pass after a voiced frame, close to this frame's F0…
         let carried =
             next_est.is_some_and(|n| close(e.f0_hz, n.f0_hz) && self.passes(next, &n, true, Relax::Off));
-        // …or it is nothing like voice.
-        let nothing = next_est.is_none_or(|n| !self.passes(next, &n, true, Relax::Bridge));
+        // …or it is nothing like voice: not even a bridge's, or in a frame far under the
+        // loudest recent one (an offset decaying into a pause), not a continuing frame's.
+        let quiet = frame.rms_db < frame.level_ref_db - p.continue_within_db;
+        let nothing = next_est.is_none_or(|n| {
+            !self.passes(next, &n, true, Relax::Bridge) || (quiet && !self.passes(next, &n, true, Relax::Off))
+        });
         if self.passes(frame, e, continuing, Relax::Off) {
             return !nothing || (continuing && e.strength >= p.onset_strength);
         }
@@ -681,6 +686,33 @@ mod tests {
         assert_eq!(immediate(p, &blip)[1], Some(200.0));
         let onset = loud(&[gap(), CLEAR, CLEAR, CLEAR]);
         assert_eq!(delayed(p, &onset)[1], Some(200.0));
+    }
+
+    #[test]
+    fn far_under_recent_speech_a_next_frame_that_would_not_continue_is_nothing_like_voice() {
+        let p = VoicingParams::DEFAULT;
+        // A continuing frame at 0.57 (over the quiet continuing 0.55, under the onset's 0.6),
+        // then one at 0.5 (a bridge's strength, not a quiet continuing frame's), at `db` after
+        // clear voice at -20 dBFS.
+        let tail = |db: f32| {
+            [
+                (Some(CLEAR), -20.0),
+                (Some(CLEAR), -20.0),
+                (Some(with_strength(0.57)), db),
+                (Some(with_strength(0.4)), db),
+                (None, db),
+            ]
+        };
+        // 25 dB down the frame ends the voicing…
+        assert_eq!(delayed(p, &tail(-45.0))[2], None);
+        // …which it does not without the level condition (the next frame is a bridge's)…
+        let without = VoicingParams {
+            continue_within_db: f32::INFINITY,
+            ..p
+        };
+        assert_eq!(delayed(without, &tail(-45.0))[2], Some(200.0));
+        // …nor 10 dB down.
+        assert_eq!(delayed(p, &tail(-30.0))[2], Some(200.0));
     }
 
     fn gap() -> PeriodEstimate {

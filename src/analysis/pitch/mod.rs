@@ -27,21 +27,22 @@ pub(crate) struct PeriodEstimate {
     /// about 1 for noise. Like `strength` and `strength_at_double`, on the full window at the
     /// lag YIN chose there, not recomputed for the refined period: after the refinement's octave
     /// switch ([`PeriodDetector::estimate`]'s `refine`) `f0_hz` is about half or twice the F0 of
-    /// that lag, and these three still describe the lag before the switch.
+    /// that lag, and this and `strength` still describe the lag before the switch.
     pub aperiodicity: f32,
     /// The normalised autocorrelation at the chosen lag, `2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)`
     /// over the overlapping parts: 1 for a perfectly periodic segment, about 0 for noise. Unlike
     /// `aperiodicity` it does not fall when part of the segment is silent, nor with a change of
     /// amplitude (onsets, offsets, shimmer).
     pub strength: f32,
-    /// The same at twice the chosen lag (1 when that lies beyond the longest lag): a periodic
+    /// The same at twice the chosen lag (twice the switched period after an octave switch; 1
+    /// when that lies beyond the longest lag): a periodic
     /// segment scores there about as high as at the period, narrow-band noise (a formant
     /// ringing, /h/, fricatives) much lower.
     pub strength_at_double: f32,
     /// The normalised autocorrelation on the refinement's short centred window at the minimum
     /// its walk found: near the full window's period, or at the switched period after an octave
     /// switch. Set also when the refinement was rejected (the short window correlated less than
-    /// `strength`; `f0_hz` is then the full window's). 0 when the walk found no minimum within
+    /// `strength`; `f0_hz` is then the full window's, or its octave switch's). 0 when the walk found no minimum within
     /// its reach or the window did not fit.
     pub local_strength: f32,
 }
@@ -429,7 +430,14 @@ impl PeriodDetector {
             .iter()
             .fold(-1.0f32, |m, &v| m.max(v));
         let (period, local_strength) = self.refine(segment, period, prev_f0_hz, strength);
-        let double = 2 * best;
+        // Twice the period the refinement settled on: after an octave switch, twice the full
+        // window's lag would be the new period itself (or half of it).
+        let lag = if (period / best as f32 - 1.0).abs() > 0.25 {
+            period.round() as usize
+        } else {
+            best
+        };
+        let double = 2 * lag;
         let strength_at_double = self
             .nacf
             .get(double - 1..=(double + 1).min(self.tau_max))
@@ -610,7 +618,8 @@ impl LagParams {
         refine_reach: 0.08,
         switch_strength: 0.85,
         // 0.02, 0.05 and 0.1 measure the same on the fast glides (16 and 44.1 kHz, seeds 1 and
-        // 2); 0.1 keeps a high voice whose nearest lag is half a lag off its period.
+        // 2); at 0.02 the 590 Hz harmonic tone of `finds_the_period_of_a_harmonic_tone` (a
+        // period of 13.56 lags at 8 kHz) comes out an octave low.
         onset_double_margin: 0.1,
         // Twice the refinement's: on a falling glide twice the half period that the full
         // window chose lay 9–10 % under the period (`voicing_eval`, fast glides).

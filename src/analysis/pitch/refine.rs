@@ -51,14 +51,14 @@ impl PeriodDetector {
         let Some(walked) = self.walk(segment, period, period, self.lag_params.refine_reach) else {
             return (period, 0.0);
         };
+        let accepted = 1.0 - walked.nd >= strength;
         let kept = Walked {
-            period: if 1.0 - walked.nd >= strength {
-                walked.period
-            } else {
-                period
-            },
+            period: if accepted { walked.period } else { period },
             ..walked
         };
+        // Where the short window correlates less than the full one, an octave candidate need
+        // not reach the full window's correlation: requiring it changed no breathy voice and
+        // cost the fast glides 0.019 (`voicing_eval`, 16 kHz, seed 2).
         self.octave_switch(segment, kept, prev_f0_hz)
             .unwrap_or((kept.period, 1.0 - kept.nd))
     }
@@ -78,7 +78,8 @@ impl PeriodDetector {
     /// alone lowers the difference there by more than the margin).
     ///
     /// The candidate's walk reaches [`LagParams::octave_reach`]: twice a half period found on
-    /// a glide lies further from the period than the refinement's reach.
+    /// a glide lies further from the period than the refinement's reach; where the walk ends
+    /// must still lie in the lag range (and near the previous F0).
     ///
     /// [`LagParams::switch_strength`]: super::LagParams::switch_strength
     /// [`LagParams::onset_double_margin`]: super::LagParams::onset_double_margin
@@ -87,17 +88,20 @@ impl PeriodDetector {
         let p = &self.lag_params;
         let period = base.period;
         let in_range = |tau: f32| tau <= self.tau_max as f32 && tau >= self.tau_min as f32;
-        let walk = |candidate: f32| self.walk(segment, candidate, period, p.octave_reach);
+        let walk = |candidate: f32| {
+            self.walk(segment, candidate, period, p.octave_reach)
+                .filter(|w| in_range(w.period))
+        };
         let strong = |w: &Walked| 1.0 - w.nd >= p.switch_strength;
         if prev_f0_hz > 0.0 {
-            let better = |candidate: f32| {
-                walk(candidate)
-                    .filter(|w| w.nd <= base.nd && strong(w))
-                    .map(|w| (w.period, 1.0 - w.nd))
-            };
             let prev_tau = self.rate / prev_f0_hz;
             let spread = NEAR_OCTAVES.exp2();
             let near = |tau: f32| tau >= prev_tau / spread && tau <= prev_tau * spread;
+            let better = |candidate: f32| {
+                walk(candidate)
+                    .filter(|w| near(w.period) && w.nd <= base.nd && strong(w))
+                    .map(|w| (w.period, 1.0 - w.nd))
+            };
             [2.0f32, 0.5]
                 .into_iter()
                 .map(|k| period * k)

@@ -297,6 +297,37 @@ fn a_barge_in_inside_a_phoneme_eases_out_without_a_jump() {
 }
 
 #[test]
+fn a_revision_keeps_the_phoneme_that_ends_at_the_cut() {
+    // A recogniser's revision cuts at the start of the phone that changed; the phone before it
+    // ends there (its f32 duration puts its end a hair past the cut) and shows: it stays.
+    let (once, _) = ahh_frames(|i, input| {
+        if i == 0 {
+            input
+                .push_phonemes(&[("ɑ", 1.0, 1.2), ("u", 1.2, 1.4)])
+                .expect("push");
+        }
+    });
+    let (revised, late) = ahh_frames(|i, input| match i {
+        0 => input
+            .push_phonemes(&[("ɑ", 1.0, 1.2), ("u", 1.2, 1.3)])
+            .expect("push"),
+        12 => {
+            input.clear_after(1.2).expect("clear");
+            input.push_phoneme("u", 1.2, 1.4).expect("push");
+        }
+        _ => {}
+    });
+    assert_eq!(late, 0);
+    let worst = once
+        .iter()
+        .zip(&revised)
+        .skip(12)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 0.02, "the phoneme before the cut moved by {worst}");
+}
+
+#[test]
 fn a_late_exact_twin_changes_nothing() {
     let (single, _) = ahh_frames(|i, input| {
         if i == 0 {

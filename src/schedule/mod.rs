@@ -390,7 +390,9 @@ impl Scheduler {
                 remember(s);
                 return false;
             }
-            if s.end_s() > t_s {
+            // Ending within a millisecond of the cut is ending at it (a duration kept in f32
+            // puts the end of the phoneme before a pushed boundary a hair past it).
+            if s.end_s() > t_s + 1e-3 {
                 let showing = now_s.is_finite() && s.start_s < showing_before;
                 if t_s - s.start_s < 1e-3 || (showing && cut_is_near) {
                     remember(s);

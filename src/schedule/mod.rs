@@ -350,8 +350,8 @@ impl Scheduler {
 
     /// Barge-in at `t_s`, seen at `now_s`: phonemes starting at or after `t_s` go, ones spanning
     /// it end there, and the mouth eases out from what it shows at `now_s`. The first
-    /// [`REVISED_PHONEMES`] removed are remembered until the next cut (the revision rule of
-    /// [`Scheduler::add`]). Returns how many phonemes were removed.
+    /// `REVISED_PHONEMES` removed are remembered until the next cut (the revision rule of
+    /// `Scheduler::add`). Returns how many phonemes were removed.
     pub fn cut(&mut self, t_s: f64, now_s: f64) -> usize {
         self.sort();
         if now_s.is_finite() && t_s <= now_s + self.max_onset_s() {

@@ -32,13 +32,14 @@ mod filters;
 mod history;
 mod pitch;
 mod profile;
+mod samples;
 mod stats;
 mod voicing;
 
 pub use analyzer::{
-    analyze_all, downmix_into, Analyzer, AnalyzerConfig, ConfigError, Frame, FMIN_FLOOR_HZ, RMS_FLOOR_DB,
-    SAMPLE_RATE_RANGE,
+    analyze_all, Analyzer, AnalyzerConfig, ConfigError, Frame, FMIN_FLOOR_HZ, RMS_FLOOR_DB, SAMPLE_RATE_RANGE,
 };
 pub use history::{FrameHistory, IntervalMeans};
 pub use profile::{ProfileError, VoiceProfile};
+pub use samples::downmix_into;
 pub use stats::{Extremes, RunningStats, StatsConfig, StatsMode, StatsSnapshot};

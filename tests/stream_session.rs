@@ -192,47 +192,6 @@ fn a_late_phoneme_starts_from_the_current_weight_without_a_jump() {
     );
 }
 
-#[test]
-fn a_revised_phoneme_keeps_its_arrival_and_is_not_late_again() {
-    // A recogniser's growing last phone: pushed in time, then cut and pushed again with a
-    // later end once its onset has begun. It must go on as if pushed once with the later end;
-    // another articulation pushed in its place is late as before.
-    let (samples, rate, _) = clip("male_normal");
-    let run = |revision: Option<&str>| {
-        let (mut s, mut audio) = Session::new(&config(rate)).expect("session");
-        push_all(&mut audio, &samples);
-        let input = s.phoneme_input();
-        let mut out = vec![0.0; s.channel_count()];
-        let end = if revision.is_some() { 1.3 } else { 1.5 };
-        input.push_phoneme("ɑ", 1.2, end).expect("push");
-        let mut weights = Vec::new();
-        for i in 0..60 {
-            let t = 0.9 + f64::from(i) / 60.0;
-            if let (Some(symbol), 15) = (revision, i) {
-                // t = 1.15: inside the onset (from 1.05), before the start.
-                input.clear_after(1.2).expect("clear");
-                input.push_phoneme(symbol, 1.2, 1.5).expect("push");
-            }
-            s.sample(t, &mut out).expect("sample");
-            weights.push(*s.last_sources());
-        }
-        (weights, s.counters().late_phonemes)
-    };
-    let (once, late_once) = run(None);
-    let (revised, late_revised) = run(Some("ɑ"));
-    assert_eq!((late_once, late_revised), (0, 0));
-    let ahh = Viseme::Ahh.index();
-    let worst = once
-        .iter()
-        .zip(&revised)
-        .skip(15)
-        .map(|(a, b)| (a[ahh] - b[ahh]).abs())
-        .fold(0.0f32, f32::max);
-    assert!(worst < 0.02, "the revised phoneme differs by {worst}");
-    let (_, late_other) = run(Some("u"));
-    assert_eq!(late_other, 1, "another articulation in its place is late");
-}
-
 /// Samples `(index, t)` frames at 60 fps from 0.9 s, calling `at(i, input)` before each;
 /// returns the Ahh weight per frame and the late count.
 fn ahh_frames(at: impl Fn(usize, &lipsync::stream::PhonemeInput)) -> (Vec<f32>, u64) {
@@ -252,6 +211,44 @@ fn ahh_frames(at: impl Fn(usize, &lipsync::stream::PhonemeInput)) -> (Vec<f32>, 
 
 fn largest_step(w: &[f32]) -> f32 {
     w.windows(2).map(|p| (p[1] - p[0]).abs()).fold(0.0, f32::max)
+}
+
+/// The largest difference of two weight tracks from frame `from` on.
+fn largest_difference(a: &[f32], b: &[f32], from: usize) -> f32 {
+    a.iter()
+        .zip(b)
+        .skip(from)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn a_revised_phoneme_keeps_its_arrival_and_is_not_late_again() {
+    // A recogniser's growing last phone: pushed in time, then cut and pushed again with a
+    // later end once its onset has begun. It must go on as if pushed once with the later end;
+    // another articulation pushed in its place is late as before.
+    let revision = |symbol: &'static str| {
+        move |i: usize, input: &lipsync::stream::PhonemeInput| match i {
+            0 => input.push_phoneme("ɑ", 1.2, 1.3).expect("push"),
+            // t = 1.15: inside the onset (from 1.05), before the start.
+            15 => {
+                input.clear_after(1.2).expect("clear");
+                input.push_phoneme(symbol, 1.2, 1.5).expect("push");
+            }
+            _ => {}
+        }
+    };
+    let (once, late_once) = ahh_frames(|i, input| {
+        if i == 0 {
+            input.push_phoneme("ɑ", 1.2, 1.5).expect("push");
+        }
+    });
+    let (revised, late_revised) = ahh_frames(revision("ɑ"));
+    assert_eq!((late_once, late_revised), (0, 0));
+    let worst = largest_difference(&once, &revised, 15);
+    assert!(worst < 0.02, "the revised phoneme differs by {worst}");
+    let (_, late_other) = ahh_frames(revision("u"));
+    assert_eq!(late_other, 1, "another articulation in its place is late");
 }
 
 #[test]
@@ -318,12 +315,7 @@ fn a_revision_keeps_the_phoneme_that_ends_at_the_cut() {
         _ => {}
     });
     assert_eq!(late, 0);
-    let worst = once
-        .iter()
-        .zip(&revised)
-        .skip(12)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+    let worst = largest_difference(&once, &revised, 12);
     assert!(worst < 0.02, "the phoneme before the cut moved by {worst}");
 }
 
@@ -340,11 +332,7 @@ fn a_late_exact_twin_changes_nothing() {
         _ => {}
     });
     assert_eq!(late, 1);
-    let worst = single
-        .iter()
-        .zip(&twin)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0f32, f32::max);
+    let worst = largest_difference(&single, &twin, 0);
     assert!(worst < 1e-6, "the late twin moved the mouth by {worst}");
 }
 

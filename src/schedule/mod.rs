@@ -60,6 +60,10 @@ const SETTLED: u32 = 1 << 31;
 /// recogniser's revision re-pushes one to three; the first ones after the cut are kept).
 const REVISED_PHONEMES: usize = 32;
 
+/// A cut this close to a phoneme's start or end is at it (a duration kept in f32 puts the end
+/// of the phoneme before a pushed boundary a hair past that boundary).
+const CUT_SLACK_S: f64 = 1e-3;
+
 /// The expressive peak weight of one phoneme from the analysis frames (Eq. 1–2): F_p and I_p
 /// are the interval means over the phoneme; an unvoiced plosive or fricative takes F_p from
 /// the 50 ms around it.
@@ -390,11 +394,9 @@ impl Scheduler {
                 remember(s);
                 return false;
             }
-            // Ending within a millisecond of the cut is ending at it (a duration kept in f32
-            // puts the end of the phoneme before a pushed boundary a hair past it).
-            if s.end_s() > t_s + 1e-3 {
+            if s.end_s() > t_s + CUT_SLACK_S {
                 let showing = now_s.is_finite() && s.start_s < showing_before;
-                if t_s - s.start_s < 1e-3 || (showing && cut_is_near) {
+                if t_s - s.start_s < CUT_SLACK_S || (showing && cut_is_near) {
                     remember(s);
                     return false;
                 }

@@ -14,6 +14,8 @@
 //! for (`MIC_EVAL_SETS=dev,espeak-ng-dev`), `espeak-ng-dev` (the same voices' calibration
 //! clips, for development).
 //!
+//! `MIC_EVAL_CONFUSION=1` adds each set's confusion matrix (reference class × shown class).
+//!
 //! Each clip is played through a live session in 256-frame blocks followed by 1 s of silence;
 //! frame t = k·10 ms is sampled once the audio clock has reached t + the delay. The recogniser
 //! decodes on its own thread in 100 ms chunks; here, faster than real time, the player waits
@@ -321,6 +323,42 @@ fn print_table(title: &str, rows: &BTreeMap<(String, String), Tally>) {
     for (set, t) in &sets {
         line(&format!("**{set}**"), "**all**", t);
     }
+    // MIC_EVAL_CONFUSION=1: each set's frames, reference class × shown class (rest is closed).
+    if std::env::var("MIC_EVAL_CONFUSION").is_ok() {
+        for (set, t) in &sets {
+            print_confusion(set, t);
+        }
+    }
+}
+
+/// A set's confusion matrix: speech frames by the reference's class (rows) and the class shown
+/// (columns), with each row's recall and each column's precision.
+fn print_confusion(set: &str, t: &Tally) {
+    const NAMES: [&str; 5] = ["closed", "open", "rounded", "spread", "fricative"];
+    println!(
+        "
+{set}: reference class × shown class (speech frames; rest counts as closed)
+"
+    );
+    println!("| reference \\ shown | {} | recall |", NAMES.join(" | "));
+    println!("|---|---|---|---|---|---|---|");
+    for (name, row) in NAMES.iter().zip(&t.confusion) {
+        let n: usize = row.iter().sum();
+        let hit = row[NAMES.iter().position(|x| x == name).unwrap_or(0)];
+        let cells: Vec<String> = row.iter().map(usize::to_string).collect();
+        println!(
+            "| {name} | {} | {} of {n} |",
+            cells.join(" | "),
+            pct(hit as f64 / n.max(1) as f64)
+        );
+    }
+    let precision: Vec<String> = (0..5)
+        .map(|j| {
+            let shown: usize = t.confusion.iter().map(|r| r[j]).sum();
+            pct(t.confusion[j][j] as f64 / shown.max(1) as f64)
+        })
+        .collect();
+    println!("| precision | {} | |", precision.join(" | "));
 }
 
 fn main() {

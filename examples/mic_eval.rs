@@ -263,12 +263,21 @@ fn play(clip: &Clip, live: &mut dyn Live, delay: f64) -> Vec<[f32; SOURCE_COUNT]
     let mut est = Vec::with_capacity(n);
     let mut out = [0.0f32; SOURCE_COUNT];
     let mut pushed = 0u64;
+    // Drained (and, for the recogniser, decoded) at least this often even while no frame is
+    // due yet: the session's ring and the decoder's hold `ring_s` (1 s), so with a delay near
+    // or past that, audio was lost before the first sample (a game drains every frame).
+    let drain_every = (0.25 * rate) as u64;
+    let mut drained = 0u64;
     for block in audio.chunks(BLOCK) {
         live.push(block);
         pushed += block.len() as u64;
         let clock = pushed as f64 / rate;
-        if est.len() < n && est.len() as f64 * 0.01 + delay <= clock {
+        let due = est.len() < n && est.len() as f64 * 0.01 + delay <= clock;
+        if due || pushed - drained >= drain_every {
             live.settle(pushed);
+            drained = pushed;
+        }
+        if due {
             while est.len() < n && est.len() as f64 * 0.01 + delay <= clock {
                 live.sample(est.len() as f64 * 0.01, &mut out);
                 est.push(out);

@@ -595,6 +595,7 @@ impl Analyzer {
 
         let mut confidence = 0.0;
         let mut est = None;
+        let mut low_share = 1.0;
         // Frames that cannot be voiced (silent, invalid, or far below the recent speech) skip
         // the period detector.
         let audible = self.voicing.push_level(rms_db);
@@ -614,13 +615,17 @@ impl Analyzer {
             let e = self.detector.estimate(&self.segment, hint);
             confidence = e.strength;
             est = Some(e);
+            // The share of the window's power under the low-pass corner: the segment is the
+            // same span low-passed (and decimated; both are mean squares).
+            let low_mean_sq = sum_squares(&self.segment) / self.segment.len().max(1) as f64;
+            low_share = (low_mean_sq / mean_sq) as f32;
         }
         let in_range = est.is_some_and(|e| {
             e.f0_hz.is_finite()
                 && e.f0_hz >= self.config.fmin_hz * 0.97
                 && e.f0_hz <= self.config.fmax_hz * 1.03
         });
-        let observation = self.voicing.observe(est, rms_db, in_range);
+        let observation = self.voicing.observe(est, rms_db, in_range, low_share);
         let this = Pending {
             index: self.next_frame,
             confidence,
@@ -728,5 +733,44 @@ mod tests {
         }
         a.flush(|f| out.push(*f));
         assert_eq!(out, whole);
+    }
+
+    #[test]
+    fn a_voice_under_louder_power_above_the_low_pass_is_not_voiced() {
+        // A 150 Hz voice with harmonics under 1.5 kHz (mean square 0.5·Σ a²), plus
+        // `hf_power` times its power in 40 partials between 3 and 7 kHz at frequencies that
+        // share no period with it (a sibilant's band, which the low-pass removes).
+        let rate = 16_000.0f32;
+        let tau = 2.0 * std::f32::consts::PI;
+        let voice_amps = [0.2f32, 0.15, 0.1, 0.08, 0.05, 0.04, 0.03, 0.02, 0.02, 0.01];
+        let voice_power: f32 = voice_amps.iter().map(|a| 0.5 * a * a).sum();
+        let voiced_share = |hf_power: f32| {
+            let hf_amp = (2.0 * hf_power * voice_power / 40.0).sqrt();
+            let samples: Vec<f32> = (0..16_000)
+                .map(|i| {
+                    let t = i as f32 / rate;
+                    let voice: f32 = voice_amps
+                        .iter()
+                        .enumerate()
+                        .map(|(k, a)| a * (tau * 150.0 * (k + 1) as f32 * t).sin())
+                        .sum();
+                    let hf: f32 = (0..40)
+                        .map(|k| {
+                            let f = 3_000.0 + 101.3 * k as f32 + 7.7 * (k * k % 13) as f32;
+                            hf_amp * (tau * f * t + 0.37 * (k * k) as f32).sin()
+                        })
+                        .sum();
+                    voice + hf
+                })
+                .collect();
+            let frames = analyze_all(&samples, AnalyzerConfig::default()).expect("valid");
+            let inner = frames.get(10..90).unwrap_or_default();
+            inner.iter().filter(|f| f.voiced).count() as f32 / inner.len().max(1) as f32
+        };
+        // Under half the power above 2 kHz: voiced throughout…
+        assert_eq!(voiced_share(0.0), 1.0);
+        assert_eq!(voiced_share(1.0), 1.0);
+        // …three quarters of it there (a share of 0.25 under the low-pass, under 0.35): not.
+        assert_eq!(voiced_share(3.0), 0.0);
     }
 }

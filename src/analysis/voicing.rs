@@ -67,6 +67,12 @@ pub(crate) struct VoicingParams {
     /// no strength at twice the period: voicing that broke off for a few weak frames
     /// resumes on the first clear one.
     pub resume_within_s: f32,
+    /// A frame is voiced only where at least this share of its power lies under the
+    /// analyzer's low-pass corner (2 kHz), the band the period detector sees: in a sibilant or
+    /// a voiced fricative (/z/, /ʒ/) the band above carries most of the power, and Praat, which
+    /// correlates the whole band, finds no voice there even where a weak voice bar under
+    /// 2 kHz is periodic.
+    pub min_low_band_share: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -117,6 +123,7 @@ impl VoicingParams {
         // 0.1 s gains the fast glides 0.02 less; 0.3 s (and no limit) raise the low male
         // speech's false voiced over 5 % (seed 1).
         resume_within_s: 0.2,
+        min_low_band_share: 0.35,
     };
 }
 
@@ -240,11 +247,18 @@ impl VoicingTracker {
     /// What [`Self::decide`] needs of the frame whose level was pushed last: its estimate
     /// (`None` when the frame was not analysed: silent, invalid or too quiet), its level and
     /// whether the estimate's F0 lies in range.
-    pub(crate) fn observe(&self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Observation {
+    pub(crate) fn observe(
+        &self,
+        est: Option<PeriodEstimate>,
+        rms_db: f32,
+        in_range: bool,
+        low_band_share: f32,
+    ) -> Observation {
         Observation {
             est,
             rms_db,
             in_range,
+            low_band_share,
             level_ref_db: self.level_ref_db,
         }
     }
@@ -356,6 +370,7 @@ impl VoicingTracker {
             && e.f0_hz >= p.hum_band_hz.0
             && e.f0_hz <= p.hum_band_hz.1;
         frame.in_range
+            && frame.low_band_share >= p.min_low_band_share
             && !hum
             && loud_enough
             && strong
@@ -371,6 +386,8 @@ pub(crate) struct Observation {
     est: Option<PeriodEstimate>,
     rms_db: f32,
     in_range: bool,
+    /// The share of the frame's power under the low-pass corner (1 when not analysed).
+    low_band_share: f32,
     level_ref_db: f32,
 }
 
@@ -391,7 +408,7 @@ mod tests {
 
     /// Pushes a frame's level and decides it from the past alone.
     fn now(t: &mut VoicingTracker, est: Option<PeriodEstimate>, db: f32) -> Option<f32> {
-        let o = t.observe(est, db, true);
+        let o = t.observe(est, db, true, 1.0);
         t.decide(&o, None)
     }
 
@@ -545,12 +562,21 @@ mod tests {
     /// Decides `frames` (estimate, level in dBFS) each when the next one is observed, as the
     /// analyzer does; the last frame is left undecided.
     fn delayed(p: VoicingParams, frames: &[(Option<PeriodEstimate>, f32)]) -> Vec<Option<f32>> {
+        let with_share: Vec<_> = frames.iter().map(|&(est, db)| (est, db, 1.0)).collect();
+        delayed_with_share(p, &with_share)
+    }
+
+    /// [`delayed`] with each frame's share of power under the low-pass corner.
+    fn delayed_with_share(
+        p: VoicingParams,
+        frames: &[(Option<PeriodEstimate>, f32, f32)],
+    ) -> Vec<Option<f32>> {
         let mut t = VoicingTracker::new(p, 0.01);
         let mut pending: Option<Observation> = None;
         let mut out = Vec::new();
-        for &(est, db) in frames {
+        for &(est, db, share) in frames {
             t.push_level(db);
-            let o = t.observe(est, db, true);
+            let o = t.observe(est, db, true, share);
             if let Some(frame) = pending {
                 out.push(t.decide(&frame, Some(&o)));
             }
@@ -717,6 +743,34 @@ mod tests {
 
     fn gap() -> PeriodEstimate {
         with_strength(0.1)
+    }
+
+    #[test]
+    fn a_frame_with_most_of_its_power_above_the_low_pass_is_not_voiced() {
+        let p = VoicingParams::DEFAULT;
+        // Clear voice at -20 dBFS whose third frame has `share` of its power under the
+        // low-pass corner (a sibilant over a voice bar), continuing voicing or starting it.
+        let frames = |share: f32, onset: bool| {
+            let mut f = vec![
+                (Some(if onset { gap() } else { CLEAR }), -20.0, 1.0),
+                (Some(if onset { gap() } else { CLEAR }), -20.0, 1.0),
+                (Some(CLEAR), -20.0, share),
+            ];
+            f.extend([(Some(CLEAR), -20.0, 1.0); 3]);
+            f
+        };
+        for onset in [false, true] {
+            let third = |p: VoicingParams, share: f32| delayed_with_share(p, &frames(share, onset))[2];
+            assert_eq!(third(p, 0.2), None, "onset {onset}");
+            // Half of it under the corner is voice…
+            assert_eq!(third(p, 0.5), Some(200.0), "onset {onset}");
+            // …and without the rule so is a fifth.
+            let without = VoicingParams {
+                min_low_band_share: 0.0,
+                ..p
+            };
+            assert_eq!(third(without, 0.2), Some(200.0), "onset {onset}");
+        }
     }
 
     #[test]

@@ -73,6 +73,11 @@ pub(crate) struct VoicingParams {
     /// correlates the whole band, finds no voice there even where a weak voice bar under
     /// 2 kHz is periodic.
     pub min_low_band_share: f32,
+    /// An onset right before a frame that passes the onset test itself (at an F0 within
+    /// `bridge_octaves`) needs this much less strength: Praat's path search starts voicing
+    /// on the weaker frame before a clear one where its correlation beats the unvoiced
+    /// candidate, which a causal onset test sees only with the next frame.
+    pub lead_strength_slack: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -124,6 +129,10 @@ impl VoicingParams {
         // speech's false voiced over 5 % (seed 1).
         resume_within_s: 0.2,
         min_low_band_share: 0.35,
+        // 0.1 (an onset strength of 0.5) gains the speech-like voices 0.012 more but agrees
+        // with Praat 0.08 points less on the development speech; letting the next frame pass
+        // only the continuing test instead raises false voiced to 4.7-5.0 %.
+        lead_strength_slack: 0.05,
     };
 }
 
@@ -323,10 +332,16 @@ impl VoicingTracker {
             carried && close(e.f0_hz, self.prev_f0_hz) && self.passes(frame, e, true, Relax::Bridge)
         } else {
             let near_loudest = frame.rms_db >= frame.level_ref_db - p.continue_within_db;
-            carried
+            let resumed = carried
                 && near_loudest
                 && self.since_voiced <= self.resume_frames
-                && self.passes(frame, e, false, Relax::Resume)
+                && self.passes(frame, e, false, Relax::Resume);
+            // The next frame starts voicing by itself: this one may lead it with less strength.
+            let leads = || {
+                next_est.is_some_and(|n| close(e.f0_hz, n.f0_hz) && self.passes(next, &n, false, Relax::Off))
+                    && self.passes(frame, e, false, Relax::Lead)
+            };
+            resumed || leads()
         }
     }
 
@@ -356,6 +371,7 @@ impl VoicingTracker {
                 aperiodicity = p.bridge_aperiodicity;
             }
             Relax::Resume => double = 0.0,
+            Relax::Lead => strength -= p.lead_strength_slack,
         }
         let clear = ((e.strength - CLEAR_STRENGTH) / (1.0 - CLEAR_STRENGTH)).clamp(0.0, 1.0);
         let loud_enough = rms_db > level_ref_db - p.relative_silence_db - p.clear_extra_db * clear;
@@ -400,6 +416,8 @@ enum Relax {
     Bridge,
     /// `resume_within_s` (at an onset): no strength needed at twice the period.
     Resume,
+    /// `lead_strength_slack` (at an onset before a frame that passes the onset test).
+    Lead,
 }
 
 #[cfg(test)]
@@ -743,6 +761,39 @@ mod tests {
 
     fn gap() -> PeriodEstimate {
         with_strength(0.1)
+    }
+
+    #[test]
+    fn an_onset_just_under_the_onset_strength_leads_a_frame_that_starts_voicing() {
+        let p = VoicingParams::DEFAULT;
+        // Under the onset strength (0.6), over it less the slack (0.55).
+        let weak_onset = with_strength(0.57);
+        let frames = |next: PeriodEstimate| loud(&[gap(), gap(), weak_onset, next, CLEAR, CLEAR]);
+        let third = |p: VoicingParams, next: PeriodEstimate| delayed(p, &frames(next))[2];
+        // Before a clear frame at the same F0 it is voiced…
+        assert_eq!(third(p, CLEAR), Some(200.0));
+        // …which neither the past alone nor the tracker without the rule does.
+        assert_eq!(immediate(p, &frames(CLEAR))[2], None);
+        let without = VoicingParams {
+            lead_strength_slack: 0.0,
+            ..p
+        };
+        assert_eq!(third(without, CLEAR), None);
+        // Not before a frame that would only continue voicing (0.55), nor before one at
+        // another F0, nor when it is weaker than the slack allows.
+        assert_eq!(third(p, with_strength(0.55)), None);
+        assert_eq!(
+            third(
+                p,
+                PeriodEstimate {
+                    f0_hz: 300.0,
+                    ..CLEAR
+                }
+            ),
+            None
+        );
+        let weaker = loud(&[gap(), gap(), with_strength(0.53), CLEAR, CLEAR, CLEAR]);
+        assert_eq!(delayed(p, &weaker)[2], None);
     }
 
     #[test]

@@ -20,6 +20,11 @@ pub const FMIN_FLOOR_HZ: f32 = 35.0;
 /// The longest lookahead the analyzer takes, seconds: the voicing decision waits for the next
 /// frame only where the window's reach plus one hop stays within it.
 const MAX_LOOKAHEAD_S: f64 = 0.030;
+/// Below this input rate the voicing decision does not ask how much of a frame's power lies
+/// under [`PITCH_LOWPASS_HZ`]: the band then ends at 4–8 kHz, where a sibilant carries little
+/// of its power and a voice's own upper formants (F2–F4) much of what lies above the corner
+/// (the speech-like voices at 8 kHz put most of their power there and would go unvoiced).
+const LOW_BAND_SHARE_MIN_RATE: u32 = 16_000;
 /// dBFS reported for digital silence (instead of −∞).
 pub const RMS_FLOOR_DB: f32 = -120.0;
 /// Largest block the analyzer stages on the stack (silence, downmixed interleaved input).
@@ -286,11 +291,14 @@ impl Analyzer {
         let rate = config.sample_rate;
         let decimation = (rate / PITCH_RATE_MIN).max(1) as usize;
         let pitch_rate = rate as f32 / decimation as f32;
-        let voicing = VoicingParams {
+        let mut voicing = VoicingParams {
             onset_strength: config.voicing_threshold,
             onset_aperiodicity: config.yin_threshold,
             ..VoicingParams::DEFAULT
         };
+        if rate < LOW_BAND_SHARE_MIN_RATE {
+            voicing.min_low_band_share = 0.0;
+        }
         let detector = PeriodDetector::new(
             pitch_rate,
             config.fmin_hz,
@@ -617,8 +625,10 @@ impl Analyzer {
             est = Some(e);
             // The share of the window's power under the low-pass corner: the segment is the
             // same span low-passed (and decimated; both are mean squares).
-            let low_mean_sq = sum_squares(&self.segment) / self.segment.len().max(1) as f64;
-            low_share = (low_mean_sq / mean_sq) as f32;
+            if self.voicing.asks_low_band_share() {
+                let low_mean_sq = sum_squares(&self.segment) / self.segment.len().max(1) as f64;
+                low_share = (low_mean_sq / mean_sq) as f32;
+            }
         }
         let in_range = est.is_some_and(|e| {
             e.f0_hz.is_finite()
@@ -733,6 +743,32 @@ mod tests {
         }
         a.flush(|f| out.push(*f));
         assert_eq!(out, whole);
+    }
+
+    #[test]
+    fn at_8_khz_a_voice_with_most_of_its_power_above_the_low_pass_is_voiced() {
+        // Partials at 150 Hz under 1.5 kHz, and three times their power at 2.4-3.6 kHz (the
+        // upper formants, as the speech-like voices have them at 8 kHz): the band-share rule
+        // is off under 16 kHz.
+        let rate = 8_000.0f32;
+        let tau = 2.0 * std::f32::consts::PI;
+        let samples: Vec<f32> = (0..8_000)
+            .map(|i| {
+                let t = i as f32 / rate;
+                let low: f32 = (1..=10)
+                    .map(|k| 0.1 / k as f32 * (tau * 150.0 * k as f32 * t).sin())
+                    .sum();
+                let high: f32 = (16..=24).map(|k| 0.12 * (tau * 150.0 * k as f32 * t).sin()).sum();
+                low + high
+            })
+            .collect();
+        let config = AnalyzerConfig {
+            sample_rate: 8_000,
+            ..AnalyzerConfig::default()
+        };
+        let frames = analyze_all(&samples, config).expect("valid");
+        let inner = frames.get(10..90).unwrap_or_default();
+        assert!(!inner.is_empty() && inner.iter().all(|f| f.voiced));
     }
 
     #[test]

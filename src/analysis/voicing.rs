@@ -239,6 +239,11 @@ impl VoicingTracker {
         self.level = WindowMax::new(self.level.block_frames as f32 * (LEVEL_BLOCKS - 1) as f32);
     }
 
+    /// Whether [`Self::observe`]'s `low_band_share` is read (`min_low_band_share` is over 0).
+    pub(crate) fn asks_low_band_share(&self) -> bool {
+        self.params.min_low_band_share > 0.0
+    }
+
     /// The previous frame's F0, 0 when it was unvoiced.
     pub(crate) fn prev_f0_hz(&self) -> f32 {
         self.prev_f0_hz

@@ -158,8 +158,11 @@ impl VoicingParams {
 /// Where the analyzer can wait one more hop, a frame is decided when the next frame's
 /// estimate exists ([`VoicingTracker::decide`] given `next`), which Praat's path search gets
 /// from the whole track: a weak frame between voiced ones is voiced, voicing that broke off
-/// resumes on the first clear frame without the test at twice the period, and a weak
+/// resumes on the first clear frame without the test at twice the period, an onset just under
+/// the onset strength before a frame that starts voicing by itself leads it, and a weak
 /// continuing frame (or a lone onset) followed by a frame that is nothing like voice is not.
+/// A frame with most of its power above the analyzer's low-pass corner (a sibilant, a voiced
+/// fricative) is never voiced (`min_low_band_share`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct VoicingTracker {
     params: VoicingParams,

@@ -20,6 +20,11 @@ pub const FMIN_FLOOR_HZ: f32 = 35.0;
 /// The longest lookahead the analyzer takes, seconds: the voicing decision waits for the next
 /// frame only where the window's reach plus one hop stays within it.
 const MAX_LOOKAHEAD_S: f64 = 0.030;
+/// Below this input rate the voicing decision does not ask how much of a frame's power lies
+/// under [`PITCH_LOWPASS_HZ`]: the band then ends at 4–8 kHz, where a sibilant carries little
+/// of its power and a voice's own upper formants (F2–F4) much of what lies above the corner
+/// (the speech-like voices at 8 kHz put most of their power there and would go unvoiced).
+const LOW_BAND_SHARE_MIN_RATE: u32 = 16_000;
 /// dBFS reported for digital silence (instead of −∞).
 pub const RMS_FLOOR_DB: f32 = -120.0;
 /// Largest block the analyzer stages on the stack (silence, downmixed interleaved input).
@@ -286,11 +291,14 @@ impl Analyzer {
         let rate = config.sample_rate;
         let decimation = (rate / PITCH_RATE_MIN).max(1) as usize;
         let pitch_rate = rate as f32 / decimation as f32;
-        let voicing = VoicingParams {
+        let mut voicing = VoicingParams {
             onset_strength: config.voicing_threshold,
             onset_aperiodicity: config.yin_threshold,
             ..VoicingParams::DEFAULT
         };
+        if rate < LOW_BAND_SHARE_MIN_RATE {
+            voicing.min_low_band_share = 0.0;
+        }
         let detector = PeriodDetector::new(
             pitch_rate,
             config.fmin_hz,
@@ -595,6 +603,7 @@ impl Analyzer {
 
         let mut confidence = 0.0;
         let mut est = None;
+        let mut low_share = 1.0;
         // Frames that cannot be voiced (silent, invalid, or far below the recent speech) skip
         // the period detector.
         let audible = self.voicing.push_level(rms_db);
@@ -614,13 +623,19 @@ impl Analyzer {
             let e = self.detector.estimate(&self.segment, hint);
             confidence = e.strength;
             est = Some(e);
+            // The share of the window's power under the low-pass corner: the segment is the
+            // same span low-passed (and decimated; both are mean squares).
+            if self.voicing.asks_low_band_share() {
+                let low_mean_sq = sum_squares(&self.segment) / self.segment.len().max(1) as f64;
+                low_share = (low_mean_sq / mean_sq) as f32;
+            }
         }
         let in_range = est.is_some_and(|e| {
             e.f0_hz.is_finite()
                 && e.f0_hz >= self.config.fmin_hz * 0.97
                 && e.f0_hz <= self.config.fmax_hz * 1.03
         });
-        let observation = self.voicing.observe(est, rms_db, in_range);
+        let observation = self.voicing.observe(est, rms_db, in_range, low_share);
         let this = Pending {
             index: self.next_frame,
             confidence,
@@ -728,5 +743,70 @@ mod tests {
         }
         a.flush(|f| out.push(*f));
         assert_eq!(out, whole);
+    }
+
+    #[test]
+    fn at_8_khz_a_voice_with_most_of_its_power_above_the_low_pass_is_voiced() {
+        // Partials at 150 Hz under 1.5 kHz, and three times their power at 2.4-3.6 kHz (the
+        // upper formants, as the speech-like voices have them at 8 kHz): the band-share rule
+        // is off under 16 kHz.
+        let rate = 8_000.0f32;
+        let tau = 2.0 * std::f32::consts::PI;
+        let samples: Vec<f32> = (0..8_000)
+            .map(|i| {
+                let t = i as f32 / rate;
+                let low: f32 = (1..=10)
+                    .map(|k| 0.1 / k as f32 * (tau * 150.0 * k as f32 * t).sin())
+                    .sum();
+                let high: f32 = (16..=24).map(|k| 0.12 * (tau * 150.0 * k as f32 * t).sin()).sum();
+                low + high
+            })
+            .collect();
+        let config = AnalyzerConfig {
+            sample_rate: 8_000,
+            ..AnalyzerConfig::default()
+        };
+        let frames = analyze_all(&samples, config).expect("valid");
+        let inner = frames.get(10..90).unwrap_or_default();
+        assert!(!inner.is_empty() && inner.iter().all(|f| f.voiced));
+    }
+
+    #[test]
+    fn a_voice_under_louder_power_above_the_low_pass_is_not_voiced() {
+        // A 150 Hz voice with harmonics under 1.5 kHz (mean square 0.5·Σ a²), plus
+        // `hf_power` times its power in 40 partials between 3 and 7 kHz at frequencies that
+        // share no period with it (a sibilant's band, which the low-pass removes).
+        let rate = 16_000.0f32;
+        let tau = 2.0 * std::f32::consts::PI;
+        let voice_amps = [0.2f32, 0.15, 0.1, 0.08, 0.05, 0.04, 0.03, 0.02, 0.02, 0.01];
+        let voice_power: f32 = voice_amps.iter().map(|a| 0.5 * a * a).sum();
+        let voiced_share = |hf_power: f32| {
+            let hf_amp = (2.0 * hf_power * voice_power / 40.0).sqrt();
+            let samples: Vec<f32> = (0..16_000)
+                .map(|i| {
+                    let t = i as f32 / rate;
+                    let voice: f32 = voice_amps
+                        .iter()
+                        .enumerate()
+                        .map(|(k, a)| a * (tau * 150.0 * (k + 1) as f32 * t).sin())
+                        .sum();
+                    let hf: f32 = (0..40)
+                        .map(|k| {
+                            let f = 3_000.0 + 101.3 * k as f32 + 7.7 * (k * k % 13) as f32;
+                            hf_amp * (tau * f * t + 0.37 * (k * k) as f32).sin()
+                        })
+                        .sum();
+                    voice + hf
+                })
+                .collect();
+            let frames = analyze_all(&samples, AnalyzerConfig::default()).expect("valid");
+            let inner = frames.get(10..90).unwrap_or_default();
+            inner.iter().filter(|f| f.voiced).count() as f32 / inner.len().max(1) as f32
+        };
+        // Under half the power above 2 kHz: voiced throughout…
+        assert_eq!(voiced_share(0.0), 1.0);
+        assert_eq!(voiced_share(1.0), 1.0);
+        // …three quarters of it there (a share of 0.25 under the low-pass, under 0.35): not.
+        assert_eq!(voiced_share(3.0), 0.0);
     }
 }

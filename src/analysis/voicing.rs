@@ -67,6 +67,17 @@ pub(crate) struct VoicingParams {
     /// no strength at twice the period: voicing that broke off for a few weak frames
     /// resumes on the first clear one.
     pub resume_within_s: f32,
+    /// A frame is voiced only where at least this share of its power lies under the
+    /// analyzer's low-pass corner (2 kHz), the band the period detector sees: in a sibilant or
+    /// a voiced fricative (/z/, /ʒ/) the band above carries most of the power, and Praat, which
+    /// correlates the whole band, finds no voice there even where a weak voice bar under
+    /// 2 kHz is periodic.
+    pub min_low_band_share: f32,
+    /// An onset right before a frame that passes the onset test itself (at an F0 within
+    /// `bridge_octaves`) needs this much less strength: Praat's path search starts voicing
+    /// on the weaker frame before a clear one where its correlation beats the unvoiced
+    /// candidate, which a causal onset test sees only with the next frame.
+    pub lead_strength_slack: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -117,6 +128,11 @@ impl VoicingParams {
         // 0.1 s gains the fast glides 0.02 less; 0.3 s (and no limit) raise the low male
         // speech's false voiced over 5 % (seed 1).
         resume_within_s: 0.2,
+        min_low_band_share: 0.35,
+        // 0.1 (an onset strength of 0.5) gains the speech-like voices 0.012 more but agrees
+        // with Praat 0.08 points less on the development speech; letting the next frame pass
+        // only the continuing test instead raises false voiced to 4.7-5.0 %.
+        lead_strength_slack: 0.05,
     };
 }
 
@@ -142,8 +158,11 @@ impl VoicingParams {
 /// Where the analyzer can wait one more hop, a frame is decided when the next frame's
 /// estimate exists ([`VoicingTracker::decide`] given `next`), which Praat's path search gets
 /// from the whole track: a weak frame between voiced ones is voiced, voicing that broke off
-/// resumes on the first clear frame without the test at twice the period, and a weak
+/// resumes on the first clear frame without the test at twice the period, an onset just under
+/// the onset strength before a frame that starts voicing by itself leads it, and a weak
 /// continuing frame (or a lone onset) followed by a frame that is nothing like voice is not.
+/// A frame with most of its power above the analyzer's low-pass corner (a sibilant, a voiced
+/// fricative) is never voiced (`min_low_band_share`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct VoicingTracker {
     params: VoicingParams,
@@ -223,6 +242,11 @@ impl VoicingTracker {
         self.level = WindowMax::new(self.level.block_frames as f32 * (LEVEL_BLOCKS - 1) as f32);
     }
 
+    /// Whether [`Self::observe`]'s `low_band_share` is read (`min_low_band_share` is over 0).
+    pub(crate) fn asks_low_band_share(&self) -> bool {
+        self.params.min_low_band_share > 0.0
+    }
+
     /// The previous frame's F0, 0 when it was unvoiced.
     pub(crate) fn prev_f0_hz(&self) -> f32 {
         self.prev_f0_hz
@@ -240,11 +264,18 @@ impl VoicingTracker {
     /// What [`Self::decide`] needs of the frame whose level was pushed last: its estimate
     /// (`None` when the frame was not analysed: silent, invalid or too quiet), its level and
     /// whether the estimate's F0 lies in range.
-    pub(crate) fn observe(&self, est: Option<PeriodEstimate>, rms_db: f32, in_range: bool) -> Observation {
+    pub(crate) fn observe(
+        &self,
+        est: Option<PeriodEstimate>,
+        rms_db: f32,
+        in_range: bool,
+        low_band_share: f32,
+    ) -> Observation {
         Observation {
             est,
             rms_db,
             in_range,
+            low_band_share,
             level_ref_db: self.level_ref_db,
         }
     }
@@ -309,10 +340,16 @@ impl VoicingTracker {
             carried && close(e.f0_hz, self.prev_f0_hz) && self.passes(frame, e, true, Relax::Bridge)
         } else {
             let near_loudest = frame.rms_db >= frame.level_ref_db - p.continue_within_db;
-            carried
+            let resumed = carried
                 && near_loudest
                 && self.since_voiced <= self.resume_frames
-                && self.passes(frame, e, false, Relax::Resume)
+                && self.passes(frame, e, false, Relax::Resume);
+            // The next frame starts voicing by itself: this one may lead it with less strength.
+            let leads = || {
+                next_est.is_some_and(|n| close(e.f0_hz, n.f0_hz) && self.passes(next, &n, false, Relax::Off))
+                    && self.passes(frame, e, false, Relax::Lead)
+            };
+            resumed || leads()
         }
     }
 
@@ -342,6 +379,7 @@ impl VoicingTracker {
                 aperiodicity = p.bridge_aperiodicity;
             }
             Relax::Resume => double = 0.0,
+            Relax::Lead => strength -= p.lead_strength_slack,
         }
         let clear = ((e.strength - CLEAR_STRENGTH) / (1.0 - CLEAR_STRENGTH)).clamp(0.0, 1.0);
         let loud_enough = rms_db > level_ref_db - p.relative_silence_db - p.clear_extra_db * clear;
@@ -356,6 +394,7 @@ impl VoicingTracker {
             && e.f0_hz >= p.hum_band_hz.0
             && e.f0_hz <= p.hum_band_hz.1;
         frame.in_range
+            && frame.low_band_share >= p.min_low_band_share
             && !hum
             && loud_enough
             && strong
@@ -371,6 +410,8 @@ pub(crate) struct Observation {
     est: Option<PeriodEstimate>,
     rms_db: f32,
     in_range: bool,
+    /// The share of the frame's power under the low-pass corner (1 when not analysed).
+    low_band_share: f32,
     level_ref_db: f32,
 }
 
@@ -383,6 +424,8 @@ enum Relax {
     Bridge,
     /// `resume_within_s` (at an onset): no strength needed at twice the period.
     Resume,
+    /// `lead_strength_slack` (at an onset before a frame that passes the onset test).
+    Lead,
 }
 
 #[cfg(test)]
@@ -391,7 +434,7 @@ mod tests {
 
     /// Pushes a frame's level and decides it from the past alone.
     fn now(t: &mut VoicingTracker, est: Option<PeriodEstimate>, db: f32) -> Option<f32> {
-        let o = t.observe(est, db, true);
+        let o = t.observe(est, db, true, 1.0);
         t.decide(&o, None)
     }
 
@@ -545,12 +588,21 @@ mod tests {
     /// Decides `frames` (estimate, level in dBFS) each when the next one is observed, as the
     /// analyzer does; the last frame is left undecided.
     fn delayed(p: VoicingParams, frames: &[(Option<PeriodEstimate>, f32)]) -> Vec<Option<f32>> {
+        let with_share: Vec<_> = frames.iter().map(|&(est, db)| (est, db, 1.0)).collect();
+        delayed_with_share(p, &with_share)
+    }
+
+    /// [`delayed`] with each frame's share of power under the low-pass corner.
+    fn delayed_with_share(
+        p: VoicingParams,
+        frames: &[(Option<PeriodEstimate>, f32, f32)],
+    ) -> Vec<Option<f32>> {
         let mut t = VoicingTracker::new(p, 0.01);
         let mut pending: Option<Observation> = None;
         let mut out = Vec::new();
-        for &(est, db) in frames {
+        for &(est, db, share) in frames {
             t.push_level(db);
-            let o = t.observe(est, db, true);
+            let o = t.observe(est, db, true, share);
             if let Some(frame) = pending {
                 out.push(t.decide(&frame, Some(&o)));
             }
@@ -717,6 +769,67 @@ mod tests {
 
     fn gap() -> PeriodEstimate {
         with_strength(0.1)
+    }
+
+    #[test]
+    fn an_onset_just_under_the_onset_strength_leads_a_frame_that_starts_voicing() {
+        let p = VoicingParams::DEFAULT;
+        // Under the onset strength (0.6), over it less the slack (0.55).
+        let weak_onset = with_strength(0.57);
+        let frames = |next: PeriodEstimate| loud(&[gap(), gap(), weak_onset, next, CLEAR, CLEAR]);
+        let third = |p: VoicingParams, next: PeriodEstimate| delayed(p, &frames(next))[2];
+        // Before a clear frame at the same F0 it is voiced…
+        assert_eq!(third(p, CLEAR), Some(200.0));
+        // …which neither the past alone nor the tracker without the rule does.
+        assert_eq!(immediate(p, &frames(CLEAR))[2], None);
+        let without = VoicingParams {
+            lead_strength_slack: 0.0,
+            ..p
+        };
+        assert_eq!(third(without, CLEAR), None);
+        // Not before a frame that would only continue voicing (0.55), nor before one at
+        // another F0, nor when it is weaker than the slack allows.
+        assert_eq!(third(p, with_strength(0.55)), None);
+        assert_eq!(
+            third(
+                p,
+                PeriodEstimate {
+                    f0_hz: 300.0,
+                    ..CLEAR
+                }
+            ),
+            None
+        );
+        let weaker = loud(&[gap(), gap(), with_strength(0.53), CLEAR, CLEAR, CLEAR]);
+        assert_eq!(delayed(p, &weaker)[2], None);
+    }
+
+    #[test]
+    fn a_frame_with_most_of_its_power_above_the_low_pass_is_not_voiced() {
+        let p = VoicingParams::DEFAULT;
+        // Clear voice at -20 dBFS whose third frame has `share` of its power under the
+        // low-pass corner (a sibilant over a voice bar), continuing voicing or starting it.
+        let frames = |share: f32, onset: bool| {
+            let mut f = vec![
+                (Some(if onset { gap() } else { CLEAR }), -20.0, 1.0),
+                (Some(if onset { gap() } else { CLEAR }), -20.0, 1.0),
+                (Some(CLEAR), -20.0, share),
+            ];
+            f.extend([(Some(CLEAR), -20.0, 1.0); 3]);
+            f
+        };
+        for onset in [false, true] {
+            let third = |p: VoicingParams, share: f32| delayed_with_share(p, &frames(share, onset))[2];
+            assert_eq!(third(p, 0.2), None, "onset {onset}");
+            // Half of it under the corner is voice…
+            assert_eq!(third(p, 0.5), Some(200.0), "onset {onset}");
+            // …and without the rule so is a fifth.
+            let without = VoicingParams {
+                min_low_band_share: 0.0,
+                ..p
+            };
+            assert_eq!(third(without, 0.2), Some(200.0), "onset {onset}");
+        }
     }
 
     #[test]

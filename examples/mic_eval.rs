@@ -491,7 +491,7 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
 }
 
 /// The recogniser's defaults with the tuning overrides of the environment (`MIC_EVAL_CHUNK`,
-/// `MIC_EVAL_MAX_UTT`,
+/// `MIC_EVAL_PBEAM`, `MIC_EVAL_SHIFT`, `MIC_EVAL_MAX_UTT`,
 /// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_PHONE_LM`, `MIC_EVAL_PIP`,
 /// `MIC_EVAL_SKIP`, `MIC_EVAL_QUIET_DB`, `MIC_EVAL_LW`, `MIC_EVAL_GATE`,
 /// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`).
@@ -503,6 +503,13 @@ fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
     let mut r = lipsync::recognise::RecogniserConfig::default();
     if let Some(c) = var("MIC_EVAL_CHUNK") {
         r.chunk_s = c;
+    }
+    // MIC_EVAL_PBEAM: the phone-exit beam alone; MIC_EVAL_SHIFT: seconds added to every phone.
+    if let Some(b) = var("MIC_EVAL_PBEAM") {
+        r.phone_beam = Some(b);
+    }
+    if let Some(t) = var("MIC_EVAL_SHIFT") {
+        r.phone_time_shift_s = t;
     }
     if let Some(u) = var("MIC_EVAL_MAX_UTT") {
         r.max_utterance_s = u;

@@ -74,11 +74,14 @@ pub struct RecogniserConfig {
     /// default, 6.5, makes the search stick to frequent phone sequences). Without the LM it
     /// scales the insertion penalty.
     pub phone_lm_weight: f32,
-    /// Search beams (PocketSphinx's `-beam`, `-pbeam`). With the phone LM, the Debian
-    /// library's allphone search scores it for every phone that exits within the beam times
-    /// every successor, so a narrower beam is cheaper; without it the beam barely changes
-    /// the cost (every phone stays active, and each phone's Gaussians are scored).
+    /// Search beam (PocketSphinx's `-beam`), and the phone-exit beam `-pbeam` unless
+    /// [`Self::phone_beam`] sets it. Without the phone LM the beams barely change the cost
+    /// (every phone stays active, and each phone's Gaussians are scored).
     pub beam: f64,
+    /// Phone-exit beam (PocketSphinx's `-pbeam`); `None` (the default): [`Self::beam`]. With
+    /// the phone LM, the Debian library's allphone search scores the LM for every phone that
+    /// exits within this beam times every successor, so a narrower one is cheaper.
+    pub phone_beam: Option<f64>,
     /// Compute the acoustic scores of every `frame_downsampling`-th frame only and reuse them
     /// in between (PocketSphinx's `-ds`): 2 (the default) halves the Gaussian evaluation,
     /// which is most of the decoder's time once there is no phone LM.
@@ -91,6 +94,10 @@ pub struct RecogniserConfig {
     pub max_hmms_per_frame: u32,
     /// Audio decoded per step, seconds (the decoder thread's period).
     pub chunk_s: f64,
+    /// Added to every recognised phone's start and end, seconds (a start before 0 becomes
+    /// 0): corrects a constant bias of the decoder's phone boundaries. 0 by default; from
+    /// -0.1 to 0.1.
+    pub phone_time_shift_s: f64,
     /// The declared output delay: sample this far behind the newest audio.
     pub output_delay_s: f64,
     /// An utterance is ended (and the search's history dropped) at the first pause of at
@@ -131,10 +138,12 @@ impl Default for RecogniserConfig {
             phone_insertion_penalty: 0.1,
             phone_lm_weight: 2.0,
             beam: 1e-20,
+            phone_beam: None,
             frame_downsampling: 2,
             top_gaussians: 4,
             max_hmms_per_frame: 30_000,
             chunk_s: 0.1,
+            phone_time_shift_s: 0.0,
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
             pause_s: 0.3,
@@ -239,6 +248,12 @@ impl MicSession {
         }
         if !(r.beam > 0.0 && r.beam < 1.0) {
             return Err(RecogniserError::Config("beam"));
+        }
+        if r.phone_beam.is_some_and(|b| !(b > 0.0 && b < 1.0)) {
+            return Err(RecogniserError::Config("phone_beam"));
+        }
+        if !(r.phone_time_shift_s >= -0.1 && r.phone_time_shift_s <= 0.1) {
+            return Err(RecogniserError::Config("phone_time_shift_s"));
         }
         if !(r.max_utterance_s >= 1.0 && r.pause_s > 0.0) {
             return Err(RecogniserError::Config("max_utterance_s"));
@@ -397,7 +412,7 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         ("-samprate", rate.to_string()),
         ("-nfft", nfft.next_power_of_two().to_string()),
         ("-beam", format!("{:e}", r.beam)),
-        ("-pbeam", format!("{:e}", r.beam)),
+        ("-pbeam", format!("{:e}", r.phone_beam.unwrap_or(r.beam))),
         ("-backtrace", "no".into()),
         ("-ds", r.frame_downsampling.to_string()),
         ("-topn", r.top_gaussians.to_string()),
@@ -515,13 +530,14 @@ impl QuietGate {
 }
 
 /// The speech phones of `segs`, the segmentation of an utterance that began at `offset_s` on
-/// the audio clock: silence and the model's noise phones (`SIL`, `+NSN+` …) are pauses.
+/// the audio clock, each moved by `shift_s` (a start before 0 becomes 0): silence and the
+/// model's noise phones (`SIL`, `+NSN+` …) are pauses.
 ///
 /// Frames are counted from the utterance's first segment, which always starts at its first
 /// frame: Debian's 5prealpha allphone search does not restart its frame count with an
 /// utterance (the second utterance's first frame is numbered after the first's last), which
 /// put every phone after the first utterance restart late by the whole of the audio before it.
-fn phones_of(segs: &[Segment], offset_s: f64, out: &mut Vec<Phone>) {
+fn phones_of(segs: &[Segment], offset_s: f64, shift_s: f64, out: &mut Vec<Phone>) {
     out.clear();
     let first = segs.first().map_or(0, |s| s.start);
     for s in segs {
@@ -529,10 +545,14 @@ fn phones_of(segs: &[Segment], offset_s: f64, out: &mut Vec<Phone>) {
         if s.phone == "SIL" || s.phone.starts_with('+') || end < start {
             continue;
         }
+        let end_s = offset_s + shift_s + f64::from(end + 1) * 0.01;
+        if end_s <= 0.0 {
+            continue;
+        }
         out.push(Phone {
             symbol: s.phone.clone(),
-            start_s: offset_s + f64::from(start) * 0.01,
-            end_s: offset_s + f64::from(end + 1) * 0.01,
+            start_s: (offset_s + shift_s + f64::from(start) * 0.01).max(0.0),
+            end_s,
         });
     }
 }
@@ -612,7 +632,8 @@ impl DecoderLoop for DecoderThread {
                 in_utt = false;
             }
             self.decoder.segments(&mut segs);
-            phones_of(&segs, utt_start as f64 / rate, &mut current);
+            let shift = self.config.phone_time_shift_s;
+            phones_of(&segs, utt_start as f64 / rate, shift, &mut current);
             self.fusion.fuse(&mut current);
             self.publish(&current, &mut pushed);
             if end {
@@ -677,6 +698,58 @@ mod tests {
                 (x * 32767.0) as i16
             })
             .collect()
+    }
+
+    fn seg(phone: &str, start: i32, end: i32) -> Segment {
+        Segment {
+            phone: phone.into(),
+            start,
+            end,
+        }
+    }
+
+    #[test]
+    fn phones_move_by_the_shift_and_never_start_before_zero() {
+        // Frames counted from the utterance's first segment (here numbered from 500, as the
+        // Debian library numbers a later utterance's frames).
+        let segs = [
+            seg("SIL", 500, 502),
+            seg("AH", 503, 510),
+            seg("+NSN+", 511, 512),
+            seg("M", 513, 520),
+        ];
+        let mut out = Vec::new();
+        let times = |out: &[Phone]| -> Vec<(String, f64, f64)> {
+            out.iter()
+                .map(|p| (p.symbol.clone(), p.start_s, p.end_s))
+                .collect()
+        };
+        let close = |a: &[(String, f64, f64)], b: &[(&str, f64, f64)]| {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b)
+                    .all(|(x, y)| x.0 == y.0 && (x.1 - y.1).abs() < 1e-9 && (x.2 - y.2).abs() < 1e-9)
+        };
+        phones_of(&segs, 1.0, 0.0, &mut out);
+        let unshifted = times(&out);
+        assert!(
+            close(&unshifted, &[("AH", 1.03, 1.11), ("M", 1.13, 1.21)]),
+            "{unshifted:?}"
+        );
+        phones_of(&segs, 1.0, -0.02, &mut out);
+        let early = times(&out);
+        assert!(
+            close(&early, &[("AH", 1.01, 1.09), ("M", 1.11, 1.19)]),
+            "{early:?}"
+        );
+        phones_of(&segs, 1.0, 0.03, &mut out);
+        let late = times(&out);
+        assert!(close(&late, &[("AH", 1.06, 1.14), ("M", 1.16, 1.24)]), "{late:?}");
+        // At the start of the audio: a start before 0 becomes 0, a phone ending before 0 goes.
+        let segs = [seg("B", 0, 1), seg("AH", 2, 9)];
+        phones_of(&segs, 0.0, -0.05, &mut out);
+        let clamped = times(&out);
+        assert!(close(&clamped, &[("AH", 0.0, 0.05)]), "{clamped:?}");
     }
 
     #[test]

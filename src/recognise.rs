@@ -30,9 +30,9 @@
 //! behind the newest audio ([`MicSession::latency`]'s `output_delay_s`).
 //!
 //! **Cost.** The search is a phone loop without a phone LM, scoring the acoustic model on
-//! every other frame (`-ds 2`), and it rests in pauses: after
-//! [`RecogniserConfig::skip_pauses_after_s`] of quiet the utterance ends and nothing is
-//! decoded until the level rises (README, "Cost", for the figures).
+//! every frame with only each codebook's best Gaussian (`-ds 1 -topn 1`), in 50 ms steps, and
+//! it rests in pauses: after [`RecogniserConfig::skip_pauses_after_s`] of quiet the utterance
+//! ends and nothing is decoded until the level rises (README, "Cost", for the figures).
 //!
 //! **Model.** Debian `pocketsphinx-en-us` (`/usr/share/pocketsphinx/model/en-us`, BSD-2-Clause
 //! like the library): the acoustic model `en-us/` (6.4 MB), and the phone language model
@@ -62,10 +62,9 @@ pub struct RecogniserConfig {
     /// [`Self::phone_lm`] is on.
     pub model_dir: PathBuf,
     /// Score phone sequences with the model's phone trigram LM (`en-us-phone.lm.bin`). Off by
-    /// default: the unconstrained phone loop costs a third of the CPU (the LM's trie reads
-    /// were a third of the decoder thread) and scored as well on human dev speech (57.5 %
-    /// against 55.7 % agreement, with 7 points fewer pause frames at rest, which skipping
-    /// pauses gives back; README, "Cost").
+    /// default: the unconstrained phone loop is cheaper (the LM's trie reads were a third of
+    /// the decoder thread) and scores as well on human dev speech (with the other defaults,
+    /// 62.9 % agreement against 61.5 % with the LM at `-lw 1`, `-pbeam 1e-8`; README, "Cost").
     pub phone_lm: bool,
     /// The phone loop's insertion penalty (PocketSphinx's `-pip`, a probability, scaled by
     /// `phone_lm_weight`) when there is no phone LM: lower inserts fewer phones.
@@ -83,20 +82,23 @@ pub struct RecogniserConfig {
     /// exits within this beam times every successor, so a narrower one is cheaper.
     pub phone_beam: Option<f64>,
     /// Compute the acoustic scores of every `frame_downsampling`-th frame only and reuse them
-    /// in between (PocketSphinx's `-ds`): 2 (the default) halves the Gaussian evaluation,
-    /// which is most of the decoder's time once there is no phone LM.
+    /// in between (PocketSphinx's `-ds`): 1 (the default), every frame. 2 halves the Gaussian
+    /// evaluation, which is most of the decoder's time without a phone LM, but cost 10.8
+    /// points of agreement on human dev speech with the other defaults (README, "Cost").
     pub frame_downsampling: u32,
-    /// Gaussians per codebook scored in full (PocketSphinx's `-topn`, 4 by default): fewer is
-    /// cheaper.
+    /// Gaussians per codebook scored in full (PocketSphinx's `-topn`): 1 by default (the
+    /// library's is 4, which costs more and scored 1.2 points less on human dev speech).
     pub top_gaussians: u32,
     /// At most this many phone models active per frame (PocketSphinx's `-maxhmmpf`; the
     /// library's default is 30000, which the allphone search of a 42-phone set never reaches).
     pub max_hmms_per_frame: u32,
-    /// Audio decoded per step, seconds (the decoder thread's period).
+    /// Audio decoded per step, seconds (the decoder thread's period): 0.05 by default. Shorter
+    /// steps end an utterance sooner in a pause (the quiet is checked after each step).
     pub chunk_s: f64,
     /// Added to every recognised phone's start and end, seconds (a start before 0 becomes
-    /// 0): corrects a constant bias of the decoder's phone boundaries. 0 by default; from
-    /// -0.1 to 0.1.
+    /// 0): corrects a constant bias of the decoder's phone boundaries. 0 by default (on human
+    /// dev speech every shift from -30 to +30 ms scored less; README, "Cost"); from -0.1
+    /// to 0.1.
     pub phone_time_shift_s: f64,
     /// The declared output delay: sample this far behind the newest audio.
     pub output_delay_s: f64,
@@ -108,8 +110,9 @@ pub struct RecogniserConfig {
     /// Stop decoding in pauses: once the input has stayed quiet (every 10 ms frame within
     /// [`RecogniserConfig::quiet_margin_db`] of the noise floor) for this long, the utterance
     /// is ended and no frames are decoded until the level rises again; the next utterance
-    /// then starts with the last quiet chunk as its lead-in. 0.2 s by default (from `chunk_s`
-    /// to 10 s); `None`: decode everything.
+    /// then starts with the last quiet chunk as its lead-in. 0.12 s by default (from `chunk_s`
+    /// to 10 s); `None`: decode everything (on human dev speech 2.6 points more agreement but
+    /// 25 points fewer pause frames at rest; README, "Cost").
     pub skip_pauses_after_s: Option<f64>,
     /// A frame is quiet when its level is at most this far above the noise floor (the
     /// running minimum of the frame levels, rising 2 dB/s) or below -70 dBFS: 25 dB by default.
@@ -139,15 +142,15 @@ impl Default for RecogniserConfig {
             phone_lm_weight: 2.0,
             beam: 1e-20,
             phone_beam: None,
-            frame_downsampling: 2,
-            top_gaussians: 4,
+            frame_downsampling: 1,
+            top_gaussians: 1,
             max_hmms_per_frame: 30_000,
-            chunk_s: 0.1,
+            chunk_s: 0.05,
             phone_time_shift_s: 0.0,
             output_delay_s: 0.2,
             max_utterance_s: 10.0,
             pause_s: 0.3,
-            skip_pauses_after_s: Some(0.2),
+            skip_pauses_after_s: Some(0.12),
             quiet_margin_db: 25.0,
             classifier_gate: None,
             classifier_gate_frames: 500,

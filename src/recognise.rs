@@ -212,7 +212,8 @@ impl MicAudio {
 /// A phoneme-mode session whose phonemes come from the recogniser. The game thread's half.
 pub struct MicSession {
     decoded: DecodedSession,
-    config: RecogniserConfig,
+    /// Boxed: only `Debug` reads it, and it would make the session 200 bytes larger.
+    config: Box<RecogniserConfig>,
 }
 
 impl std::fmt::Debug for MicSession {
@@ -326,7 +327,7 @@ impl MicSession {
         Ok((
             MicSession {
                 decoded,
-                config: r.clone(),
+                config: Box::new(r.clone()),
             },
             MicAudio { inner: audio },
         ))

@@ -92,8 +92,10 @@ pub struct RecogniserConfig {
     /// At most this many phone models active per frame (PocketSphinx's `-maxhmmpf`; the
     /// library's default is 30000, which the allphone search of a 42-phone set never reaches).
     pub max_hmms_per_frame: u32,
-    /// Audio decoded per step, seconds (the decoder thread's period): 0.05 by default. Shorter
-    /// steps end an utterance sooner in a pause (the quiet is checked after each step).
+    /// Audio decoded per step, seconds (the decoder thread's period): 0.05 by default, from
+    /// 0.01 to 1, and at most [`Self::skip_pauses_after_s`] while pauses are skipped (the
+    /// error then names that field). Shorter steps end an utterance sooner in a pause (the
+    /// quiet is checked after each step).
     pub chunk_s: f64,
     /// Added to every recognised phone's start and end, seconds (a start before 0 becomes
     /// 0): corrects a constant bias of the decoder's phone boundaries. 0 by default (on human
@@ -110,7 +112,8 @@ pub struct RecogniserConfig {
     /// Stop decoding in pauses: once the input has stayed quiet (every 10 ms frame within
     /// [`RecogniserConfig::quiet_margin_db`] of the noise floor) for this long, the utterance
     /// is ended and no frames are decoded until the level rises again; the next utterance
-    /// then starts with the last quiet chunk as its lead-in. 0.12 s by default (from `chunk_s`
+    /// then starts with the last 100 ms of quiet (or the last step, if longer) as its lead-in,
+    /// so that weak onsets under the margin are decoded. 0.12 s by default (from `chunk_s`
     /// to 10 s); `None`: decode everything (on human dev speech 2.6 points more agreement but
     /// 25 points fewer pause frames at rest; README, "Cost").
     pub skip_pauses_after_s: Option<f64>,
@@ -467,6 +470,12 @@ struct DecoderThread {
 /// Samples per 10 ms frame at the decoder's rate.
 const FRAME_SAMPLES: usize = (DECODER_RATE / 100) as usize;
 
+/// Quiet audio decoded before an utterance that starts after a skipped pause, in 16 kHz
+/// samples: 100 ms, or the last step if that is longer. Weak onsets (/h/, /f/, /s/) under the
+/// quiet margin begin before the first frame that is heard; the lead-in is its own length so
+/// that a shorter step does not shorten it.
+const LEAD_IN_SAMPLES: usize = 10 * FRAME_SAMPLES;
+
 /// Tells pauses from speech by level: a 10 ms frame is quiet when it is within a margin of
 /// the noise floor, which follows the quietest frames (down at once, up 2 dB/s so that a
 /// louder room is learnt within seconds while speech, whose closures and gaps keep pulling
@@ -564,8 +573,9 @@ fn phones_of(segs: &[Segment], offset_s: f64, shift_s: f64, out: &mut Vec<Phone>
 impl DecoderLoop for DecoderThread {
     fn run(mut self, mut feed: Feed) {
         let mut pcm: Vec<i16> = Vec::with_capacity(self.chunk);
-        // The last quiet chunk while the search rests: the next utterance's lead-in.
-        let mut lead: Vec<i16> = Vec::with_capacity(self.chunk);
+        // The last LEAD_IN_SAMPLES of quiet (at least the last chunk) while the search rests:
+        // the next utterance's lead-in.
+        let mut lead: Vec<i16> = Vec::with_capacity(self.chunk.max(LEAD_IN_SAMPLES) + self.chunk);
         let mut lead_start: u64 = 0;
         let mut segs: Vec<Segment> = Vec::new();
         let mut current: Vec<Phone> = Vec::new();
@@ -602,9 +612,12 @@ impl DecoderLoop for DecoderThread {
             let heard = self.quiet.push(&pcm, self.config.quiet_margin_db);
             if !in_utt {
                 if skip_after.is_some() && !heard {
-                    // A pause: nothing to decode; keep the chunk as the next lead-in.
-                    std::mem::swap(&mut lead, &mut pcm);
-                    lead_start = before;
+                    // A pause: nothing to decode; keep the newest quiet audio as the next
+                    // lead-in (consecutive quiet chunks are contiguous).
+                    lead.extend_from_slice(&pcm);
+                    let excess = lead.len().saturating_sub(LEAD_IN_SAMPLES.max(pcm.len()));
+                    lead.drain(..excess);
+                    lead_start = before + pcm.len() as u64 - lead.len() as u64;
                     feed.step_done(started);
                     if let (Some(ticket), true) = (flush, flushing) {
                         lead.clear();

@@ -79,15 +79,18 @@ fn a_flush_decodes_the_last_partial_chunk() {
 fn waiting_after_a_flush_does_not_stall() {
     let rate = 16_000;
     let (mut m, mut a) = MicSession::new(&config(rate), &RecogniserConfig::default()).expect("session");
-    let tone: Vec<f32> = (0..1000).map(|i| (i as f32 * 0.05).sin() * 0.1).collect();
+    let chunk = (RecogniserConfig::default().chunk_s * f64::from(rate)) as usize;
+    // Five eighths of a chunk, flushed, then as much again: the decoder waits for a whole
+    // chunk past the flush, so it stays at the first part, under the step grid's first point
+    // (one chunk), and a wait for a grid point would never return.
+    let part = chunk * 5 / 8;
+    let tone: Vec<f32> = (0..part).map(|i| (i as f32 * 0.05).sin() * 0.1).collect();
     a.push_audio(&tone);
     assert!(m.flush_audio(), "the decoder did not finish the flush");
-    assert_eq!((m.decoded_s() * f64::from(rate)).round() as usize, 1000);
-    // 1000 more: the decoder waits for a whole chunk (800 samples at the default 50 ms) past
-    // 1000, and the audio pushed is all but that partial chunk decoded.
+    assert_eq!((m.decoded_s() * f64::from(rate)).round() as usize, part);
     a.push_audio(&tone);
     assert!(
-        m.wait_decoded(2000, Duration::from_secs(20)),
+        m.wait_decoded(2 * part as u64, Duration::from_secs(20)),
         "stalled at {} s",
         m.decoded_s()
     );
@@ -240,6 +243,31 @@ fn bad_settings_and_a_missing_model_are_refused() {
         MicSession::new(&c, &r),
         Err(RecogniserError::Config("chunk_s"))
     ));
+    // A step longer than the pause skip's wait (0.12 s by default) could never see it.
+    let mut r = RecogniserConfig::default();
+    r.chunk_s = 0.2;
+    assert!(matches!(
+        MicSession::new(&c, &r),
+        Err(RecogniserError::Config("skip_pauses_after_s"))
+    ));
+    r.skip_pauses_after_s = None;
+    assert!(MicSession::new(&c, &r).is_ok());
+    for beam in [0.0, 1.0, f64::NAN] {
+        let mut r = RecogniserConfig::default();
+        r.phone_beam = Some(beam);
+        assert!(matches!(
+            MicSession::new(&c, &r),
+            Err(RecogniserError::Config("phone_beam"))
+        ));
+    }
+    for shift in [0.2, -0.2, f64::NAN] {
+        let mut r = RecogniserConfig::default();
+        r.phone_time_shift_s = shift;
+        assert!(matches!(
+            MicSession::new(&c, &r),
+            Err(RecogniserError::Config("phone_time_shift_s"))
+        ));
+    }
     let mut r = RecogniserConfig::default();
     r.frame_downsampling = 0;
     assert!(matches!(

@@ -18,7 +18,7 @@
 //!
 //! Each clip is played through a live session in 256-frame blocks followed by 1 s of silence;
 //! frame t = k·10 ms is sampled once the audio clock has reached t + the delay. The recogniser
-//! decodes on its own thread in 100 ms chunks; here, faster than real time, the player waits
+//! decodes on its own thread in `chunk_s` steps (50 ms by default); here, faster than real time, the player waits
 //! before sampling until the decoder has taken every whole chunk pushed (live, it keeps up on
 //! its own), so the figures are what a real-time run gives.
 
@@ -344,11 +344,7 @@ fn print_table(title: &str, rows: &BTreeMap<(String, String), Tally>) {
 /// (columns), with each row's recall and each column's precision.
 fn print_confusion(set: &str, t: &Tally) {
     const NAMES: [&str; 5] = ["closed", "open", "rounded", "spread", "fricative"];
-    println!(
-        "
-{set}: reference class × shown class (speech frames; rest counts as closed)
-"
-    );
+    println!("\n{set}: reference class × shown class (speech frames; rest counts as closed)\n");
     println!("| reference \\ shown | {} | recall |", NAMES.join(" | "));
     println!("|---|---|---|---|---|---|---|");
     for (name, row) in NAMES.iter().zip(&t.confusion) {

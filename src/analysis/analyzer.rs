@@ -49,8 +49,9 @@ pub struct AnalyzerConfig {
     /// period is at most this (a little more is allowed while voicing continues).
     pub yin_threshold: f32,
     /// Strength threshold: voicing starts only where the normalised autocorrelation at the
-    /// period is at least this (a little less is enough while voicing continues), and the frame
-    /// is neither silent nor far below the loudest recent frame.
+    /// period is at least this (a little less is enough while voicing continues, and 0.05 less
+    /// right before a frame that starts voicing by itself), and the frame is neither silent nor
+    /// far below the loudest recent frame.
     pub voicing_threshold: f32,
     /// Frames quieter than this (dBFS RMS) are unvoiced.
     pub silence_db: f32,
@@ -627,6 +628,8 @@ impl Analyzer {
             // same span low-passed (and decimated; both are mean squares).
             if self.voicing.asks_low_band_share() {
                 let low_mean_sq = sum_squares(&self.segment) / self.segment.len().max(1) as f64;
+                // A silent window (only with `silence_db` under about -120) gives NaN, which
+                // fails the share test: unvoiced, and the share reaches no `Frame`.
                 low_share = (low_mean_sq / mean_sq) as f32;
             }
         }
@@ -747,7 +750,7 @@ mod tests {
 
     #[test]
     fn at_8_khz_a_voice_with_most_of_its_power_above_the_low_pass_is_voiced() {
-        // Partials at 150 Hz under 1.5 kHz, and three times their power at 2.4-3.6 kHz (the
+        // Partials at 150 Hz under 1.5 kHz, and about eight times their power at 2.4-3.6 kHz (the
         // upper formants, as the speech-like voices have them at 8 kHz): the band-share rule
         // is off under 16 kHz.
         let rate = 8_000.0f32;
@@ -803,7 +806,7 @@ mod tests {
             let inner = frames.get(10..90).unwrap_or_default();
             inner.iter().filter(|f| f.voiced).count() as f32 / inner.len().max(1) as f32
         };
-        // Under half the power above 2 kHz: voiced throughout…
+        // At most half the power above 2 kHz: voiced throughout…
         assert_eq!(voiced_share(0.0), 1.0);
         assert_eq!(voiced_share(1.0), 1.0);
         // …three quarters of it there (a share of 0.25 under the low-pass, under 0.35): not.

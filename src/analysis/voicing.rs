@@ -68,7 +68,10 @@ pub(crate) struct VoicingParams {
     /// resumes on the first clear one.
     pub resume_within_s: f32,
     /// A frame is voiced only where at least this share of its power lies under the
-    /// analyzer's low-pass corner (2 kHz), the band the period detector sees: in a sibilant or
+    /// analyzer's low-pass corner (2 kHz), the band the period detector sees (0.35; the
+    /// analyzer turns the rule off, 0, under 16 kHz input, where the band above holds a
+    /// voice's upper formants). A next frame under it is "nothing like voice", so the weak
+    /// last frame before a sibilant is not bridged into it. In a sibilant or
     /// a voiced fricative (/z/, /ʒ/) the band above carries most of the power, and Praat, which
     /// correlates the whole band, finds no voice there even where a weak voice bar under
     /// 2 kHz is periodic.
@@ -161,8 +164,9 @@ impl VoicingParams {
 /// resumes on the first clear frame without the test at twice the period, an onset just under
 /// the onset strength before a frame that starts voicing by itself leads it, and a weak
 /// continuing frame (or a lone onset) followed by a frame that is nothing like voice is not.
-/// A frame with most of its power above the analyzer's low-pass corner (a sibilant, a voiced
-/// fricative) is never voiced (`min_low_band_share`).
+/// A frame with less than `min_low_band_share` (0.35) of its power under the analyzer's
+/// low-pass corner (a sibilant, a voiced fricative) is never voiced; the rule is off under
+/// 16 kHz input.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct VoicingTracker {
     params: VoicingParams,
@@ -298,7 +302,8 @@ impl VoicingTracker {
     /// voicing broke off that lacks only the strength at twice the period
     /// (`resume_within_s`), and a frame followed by one that is nothing like voice is voiced
     /// only if it continues voicing with at least the onset strength (a tail of weak frames
-    /// into a pause, a one-frame blip).
+    /// into a pause, a one-frame blip); an onset up to `lead_strength_slack` under the onset
+    /// strength is voiced before a next frame that starts voicing by itself at a close F0.
     #[inline]
     pub(crate) fn decide(&mut self, frame: &Observation, next: Option<&Observation>) -> Option<f32> {
         let continuing = self.prev_f0_hz > 0.0;

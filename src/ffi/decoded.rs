@@ -420,7 +420,7 @@ pub unsafe extern "C" fn lipsync_session_clear_text_after(
 /// Seconds of audio the decoder thread of a recogniser or live text session has decoded and
 /// queued the phonemes of (0 for other sessions and for NULL). Live the decoder keeps up on
 /// its own; a tool or test that pushes audio faster than real time waits until this is within
-/// one step (50–100 ms) of what it pushed (the decoder takes whole steps, and a flush or a line's
+/// one step (50 ms by default) of what it pushed (the decoder takes whole steps, and a flush or a line's
 /// start may end one early; `lipsync_session_flush_audio` decodes the rest).
 /// Any thread, concurrently with everything but `free`; audio-thread safe (one atomic load).
 ///

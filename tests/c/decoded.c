@@ -113,7 +113,7 @@ int main(int argc, char **argv) {
     } else {
         CHECK(lipsync_session_new_recogniser(config, NULL, &s) == LIPSYNC_STATUS_OK);
         CHECK(lipsync_session_push_text(s, "hello", NULL) == LIPSYNC_STATUS_INVALID_ARGUMENT);
-        step_s = 0.1;
+        step_s = 0.05;
         CHECK(fabs(lipsync_session_output_delay_s(s) - 0.2) < 1e-12);
     }
     if (!s) return 1;

@@ -160,7 +160,7 @@ void capture_with(bool use) {
         }
         if (recogniser) {
             const double pushed = session.audio_clock_s();
-            // The decoder steps in whole 100 ms chunks: wait for those, at most 5 s.
+            // The decoder steps in whole steps (50 ms by default; 0.1 s of slack): wait, at most 5 s.
             for (int i = 0; i < 500 && session.decoded_s() + 0.1 < pushed; i++) std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
         ticks_ok = ticks_ok && player.tick(wall, w.data(), w.size()) == LIPSYNC_STATUS_OK;

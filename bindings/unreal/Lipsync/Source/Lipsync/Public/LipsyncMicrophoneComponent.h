@@ -52,7 +52,7 @@ public:
 
 	/** Use the phone recogniser when the native library has it and its model is found (else,
 	 *  and when off, the audio-only classifier). The recogniser suits human speech; the
-	 *  classifier is lighter (about 0.2 % of a core against the recogniser's 4-5 % at 48 kHz) and
+	 *  classifier is lighter (about 0.2 % of a core against the recogniser's 2-4 % at 48 kHz) and
 	 *  suits synthetic voices. */
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
 	bool bUseRecogniser = true;

@@ -96,6 +96,9 @@ pub(crate) struct PeriodDetector {
     /// 1 where lag `tau_min + i` is an interior peak of `nacf` (working space of
     /// [`Self::choose_lag`]).
     peak_flags: Vec<u32>,
+    /// How many calls in a row, up to the last, gave an F0 within a quarter octave of their
+    /// `prev_f0_hz` (0 after a call without one): the contour the next choice continues.
+    contour_run: u32,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -227,6 +230,7 @@ impl PeriodDetector {
             running_sum: 0.0,
             nacf: vec![0.0; tau_max + 2],
             peak_flags: vec![0; tau_max + 2],
+            contour_run: 0,
         }
     }
 
@@ -339,6 +343,7 @@ impl PeriodDetector {
             strength_at_double: 0.0,
             local_strength: 0.0,
         };
+        let run = std::mem::take(&mut self.contour_run);
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
         };
@@ -401,7 +406,7 @@ impl PeriodDetector {
         self.running_upto = 0;
         self.running_sum = 0.0;
 
-        let Some(chosen) = self.choose_lag(prev_f0_hz) else {
+        let Some(chosen) = self.choose_lag(prev_f0_hz, run) else {
             return unvoiced;
         };
         // The local minimum of the normalised difference next to the chosen peak.
@@ -443,8 +448,12 @@ impl PeriodDetector {
             .get(double - 1..=(double + 1).min(self.tau_max))
             .filter(|_| double < self.tau_max)
             .map_or(1.0, |near| near.iter().fold(-1.0f32, |m, &v| m.max(v)));
+        let f0_hz = self.rate / period;
+        if prev_f0_hz > 0.0 && (f0_hz / prev_f0_hz).log2().abs() <= NEAR_OCTAVES {
+            self.contour_run = run.saturating_add(1);
+        }
         PeriodEstimate {
-            f0_hz: self.rate / period,
+            f0_hz,
             aperiodicity: y0.clamp(0.0, 1.0),
             strength: strength.clamp(0.0, 1.0),
             strength_at_double: strength_at_double.clamp(0.0, 1.0),
@@ -500,8 +509,11 @@ impl PeriodDetector {
     /// dominates, scores lower). A peak at a half or a third of that lag within
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
     /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
-    /// that beats the winner by `continuity_margin` continues the contour there.
-    fn choose_lag(&mut self, prev_f0_hz: f32) -> Option<usize> {
+    /// that beats the winner by `continuity_margin` continues the contour there; after `run`
+    /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
+    /// winner beyond that range when its lag's odd multiples hold
+    /// ([`Self::odd_multiples_hold`]).
+    fn choose_lag(&mut self, prev_f0_hz: f32, run: u32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
         // The interior peaks at lags lo..hi: a flag per lag, then the highest peak's value, in
         // passes without branches (they vectorise; whether a lag is a peak is data, so a
@@ -576,11 +588,49 @@ impl PeriodDetector {
                 (prev_tau / spread).ceil() as usize,
                 (prev_tau * spread).floor() as usize,
             );
-            if let Some(t) = best_in(from, to).filter(|&t| value(t) >= value(tau) + p.continuity_margin) {
+            // On a steady contour, a jump to a multiple of the previous period costs
+            // `jump_cost` ([`LagParams::steady_frames`]).
+            let steady = run >= p.steady_frames && tau > to;
+            let margin = |t: usize| {
+                if steady && self.odd_multiples_hold(t, &best_in, &value) {
+                    -p.jump_cost
+                } else {
+                    p.continuity_margin
+                }
+            };
+            if let Some(t) = best_in(from, to).filter(|&t| value(t) >= value(tau) + margin(t)) {
                 return Some(t);
             }
         }
         Some(tau)
+    }
+
+    /// Whether lag `t`'s odd multiples from three (those within the lag range) correlate
+    /// about as well as the even multiples just below them: on average within
+    /// [`LagParams::odd_multiple_deficit`]. A true period's multiples all do (in breathy voice
+    /// aspiration lifts one or another, not every second); half a period's odd multiples are
+    /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are
+    /// [`Self::choose_lag`]'s: the highest peak within a range of lags, and a peak's value.
+    fn odd_multiples_hold(
+        &self,
+        t: usize,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> bool {
+        // The highest peak within 4 % of a lag (at least one lag), −1 where there is none.
+        let near = |centre: f32| {
+            let reach = (centre * 0.04).max(1.0);
+            best_in((centre - reach).floor() as usize, (centre + reach).ceil() as usize).map_or(-1.0, value)
+        };
+        let (mut deficit, mut count) = (0.0f32, 0u32);
+        let t = t as f32;
+        let mut m = 3.0f32;
+        while t * m * 1.04 < self.tau_max as f32 {
+            deficit += near(t * (m - 1.0)) - near(t * m);
+            count += 1;
+            m += 2.0;
+        }
+        count == 0 || deficit <= self.lag_params.odd_multiple_deficit * count as f32
     }
 }
 
@@ -607,6 +657,16 @@ pub(crate) struct LagParams {
     pub onset_double_margin: f32,
     /// How far the walk from twice or half the period may move it, as a fraction of it.
     pub octave_reach: f32,
+    /// After this many frames in a row, each within a quarter octave of the one before, a
+    /// choice at a multiple of the previous period (an octave-low jump: aspiration noise lifts
+    /// two or three periods of a breathy voice over the period itself) ...
+    pub steady_frames: u32,
+    /// ... loses to a peak near the previous F0 unless it beats that by this much, where the
+    /// odd multiples of that peak's lag hold ([`PeriodDetector::odd_multiples_hold`]).
+    pub jump_cost: f32,
+    /// How much lower, on average, the odd multiples of a lag may correlate than the even
+    /// ones just below them for it to be a period.
+    pub odd_multiple_deficit: f32,
 }
 
 impl LagParams {
@@ -624,6 +684,14 @@ impl LagParams {
         // Twice the refinement's: on a falling glide twice the half period that the full
         // window chose lay 9–10 % under the period (`voicing_eval`, fast glides).
         octave_reach: 0.16,
+        // `voicing_eval` (16 kHz seeds 1 and 2, 44.1 kHz): without the odd multiples' check a
+        // cost of 0.1 gained breathy voice only 0.003–0.008, and 0.2 locked a contour that
+        // had started an octave high in frication (fricatives −0.011, −0.015 at 44.1 kHz).
+        // With it (0.08; 0.1 cost the glide sentences 0.006 at 44.1 kHz), 0.2 gains breathy
+        // voice 0.005–0.013 less than 0.25.
+        steady_frames: 2,
+        jump_cost: 0.25,
+        odd_multiple_deficit: 0.08,
     };
 }
 

@@ -758,6 +758,67 @@ mod tests {
         }
     }
 
+    /// A detector at 8 kHz (lags 13–146) whose normalised autocorrelation has the given peaks
+    /// (each with neighbours 0.05 lower) and is 0 elsewhere.
+    fn with_peaks(params: LagParams, peaks: &[(usize, f32)]) -> PeriodDetector {
+        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, params);
+        det.nacf.fill(0.0);
+        for &(tau, v) in peaks {
+            det.nacf[tau] = v;
+            det.nacf[tau - 1] = v - 0.05;
+            det.nacf[tau + 1] = v - 0.05;
+        }
+        det
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_jump_an_octave_low_in_aspiration() {
+        // Breathy voice at 257 Hz (`voicing_eval`, breathy, 2.64 s): aspiration lifts two and
+        // four periods over the period; the odd multiple (three periods) holds.
+        let peaks = [(31, 0.820), (63, 0.923), (94, 0.846), (126, 0.878)];
+        let prev_f0 = 8000.0 / 31.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 2), Some(31), "steady contour");
+        // Not yet steady, or without the cost: two periods win.
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(63));
+        let mut free = with_peaks(
+            LagParams {
+                jump_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 2), Some(63));
+    }
+
+    #[test]
+    fn a_contour_an_octave_high_is_not_held_where_its_odd_multiples_are_low() {
+        // A 245 Hz voice whose contour started at 490 Hz in frication (`voicing_eval`,
+        // fricatives, 44.1 kHz, 8.74 s, decimated to 8.82 kHz): every multiple of the half
+        // period is a peak, the odd ones 0.10–0.11 under the even ones before them.
+        let peaks = [
+            (18, 0.890),
+            (36, 0.992),
+            (54, 0.879),
+            (71, 0.981),
+            (89, 0.882),
+            (107, 0.989),
+            (125, 0.884),
+            (143, 0.985),
+        ];
+        let prev_f0 = 8000.0 / 18.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 5), Some(36));
+        let mut unchecked = with_peaks(
+            LagParams {
+                odd_multiple_deficit: f32::INFINITY,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(unchecked.choose_lag(prev_f0, 5), Some(18));
+    }
+
     #[test]
     fn silence_is_aperiodic() {
         let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);

@@ -511,8 +511,9 @@ impl PeriodDetector {
     /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
     /// that beats the winner by `continuity_margin` continues the contour there; after `run`
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
-    /// winner beyond that range when its lag's odd multiples hold
-    /// ([`Self::odd_multiples_hold`]).
+    /// winner at a longer lag than that range when its own lag's odd multiples hold
+    /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
+    /// multiples do not.
     fn choose_lag(&mut self, prev_f0_hz: f32, run: u32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
         // The interior peaks at lags lo..hi: a flag per lag, then the highest peak's value, in
@@ -588,11 +589,17 @@ impl PeriodDetector {
                 (prev_tau / spread).ceil() as usize,
                 (prev_tau * spread).floor() as usize,
             );
-            // On a steady contour, a jump to a multiple of the previous period costs
-            // `jump_cost` ([`LagParams::steady_frames`]).
-            let steady = run >= p.steady_frames && tau > to;
+            // On a steady contour ([`LagParams::steady_frames`]), a jump an octave or more down
+            // costs `jump_cost` where the previous period's odd multiples hold, one up
+            // `rise_cost` where the choice's odd multiples do not (it is likely half the
+            // period, smeared less by a fast glide than the period itself).
+            let steady = run >= p.steady_frames;
+            let lower = steady && tau > to;
+            let higher = steady && tau < from && !self.odd_multiples_hold(tau, &best_in, &value);
             let margin = |t: usize| {
-                if steady && self.odd_multiples_hold(t, &best_in, &value) {
+                if higher {
+                    -p.rise_cost
+                } else if lower && self.odd_multiples_hold(t, &best_in, &value) {
                     -p.jump_cost
                 } else {
                     p.continuity_margin
@@ -620,7 +627,11 @@ impl PeriodDetector {
         // The highest peak within 4 % of a lag (at least one lag), −1 where there is none.
         let near = |centre: f32| {
             let reach = (centre * 0.04).max(1.0);
-            best_in((centre - reach).floor() as usize, (centre + reach).ceil() as usize).map_or(-1.0, value)
+            best_in(
+                (centre - reach).floor() as usize,
+                (centre + reach).ceil() as usize,
+            )
+            .map_or(-1.0, value)
         };
         let (mut deficit, mut count) = (0.0f32, 0u32);
         let t = t as f32;
@@ -664,6 +675,11 @@ pub(crate) struct LagParams {
     /// ... loses to a peak near the previous F0 unless it beats that by this much, where the
     /// odd multiples of that peak's lag hold ([`PeriodDetector::odd_multiples_hold`]).
     pub jump_cost: f32,
+    /// After the same steady frames, a choice at a shorter lag than a quarter octave under
+    /// the previous period whose odd multiples do not hold (likely half the period: on a fast
+    /// glide the full window smears the period's correlation more than half of it) loses to
+    /// a peak near the previous F0 unless it beats that by this much.
+    pub rise_cost: f32,
     /// How much lower, on average, the odd multiples of a lag may correlate than the even
     /// ones just below them for it to be a period.
     pub odd_multiple_deficit: f32,
@@ -692,6 +708,10 @@ impl LagParams {
         steady_frames: 2,
         jump_cost: 0.25,
         odd_multiple_deficit: 0.08,
+        // 0.05 and 0.1 measure alike on accuracy (fast glides at 44.1 kHz −0.005 with either,
+        // +0.008 to +0.011 on seed 2); 0.1 removes more of the octave-high frames (fast glides'
+        // gross 3.4 → 1.9 % against 2.4 % on seed 1); 0.25 cost fast glides 0.007 at 44.1 kHz.
+        rise_cost: 0.1,
     };
 }
 
@@ -817,6 +837,32 @@ mod tests {
             &peaks,
         );
         assert_eq!(unchecked.choose_lag(prev_f0, 5), Some(18));
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_jump_an_octave_high_on_a_half_period() {
+        // The period (36 lags) smeared by a fast glide, half of it (18) within the peak
+        // tolerance and winning; its odd multiples (54, 90) are troughs.
+        let peaks = [(18, 0.80), (36, 0.81), (72, 0.78)];
+        let prev_f0 = 8000.0 / 36.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 2), Some(36), "steady contour");
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(18));
+        let mut free = with_peaks(
+            LagParams {
+                rise_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 2), Some(18));
+        // Where the shorter lag's odd multiples hold (every multiple of 18 a peak about as
+        // high), it is a period, and the contour may rise to it.
+        let every: Vec<(usize, f32)> = (1..=8)
+            .map(|k| (18 * k, if k == 2 { 0.81 } else { 0.80 }))
+            .collect();
+        let mut held = with_peaks(LagParams::DEFAULT, &every);
+        assert_eq!(held.choose_lag(prev_f0, 2), Some(18));
     }
 
     #[test]

@@ -96,6 +96,9 @@ pub(crate) struct PeriodDetector {
     /// 1 where lag `tau_min + i` is an interior peak of `nacf` (working space of
     /// [`Self::choose_lag`]).
     peak_flags: Vec<u32>,
+    /// How many calls in a row, up to the last, gave an F0 within a quarter octave of their
+    /// `prev_f0_hz` (0 after a call without one): the contour the next choice continues.
+    contour_run: u32,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -227,6 +230,7 @@ impl PeriodDetector {
             running_sum: 0.0,
             nacf: vec![0.0; tau_max + 2],
             peak_flags: vec![0; tau_max + 2],
+            contour_run: 0,
         }
     }
 
@@ -339,6 +343,7 @@ impl PeriodDetector {
             strength_at_double: 0.0,
             local_strength: 0.0,
         };
+        let run = std::mem::take(&mut self.contour_run);
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
         };
@@ -401,7 +406,7 @@ impl PeriodDetector {
         self.running_upto = 0;
         self.running_sum = 0.0;
 
-        let Some(chosen) = self.choose_lag(prev_f0_hz) else {
+        let Some(chosen) = self.choose_lag(prev_f0_hz, run) else {
             return unvoiced;
         };
         // The local minimum of the normalised difference next to the chosen peak.
@@ -443,8 +448,12 @@ impl PeriodDetector {
             .get(double - 1..=(double + 1).min(self.tau_max))
             .filter(|_| double < self.tau_max)
             .map_or(1.0, |near| near.iter().fold(-1.0f32, |m, &v| m.max(v)));
+        let f0_hz = self.rate / period;
+        if prev_f0_hz > 0.0 && (f0_hz / prev_f0_hz).log2().abs() <= NEAR_OCTAVES {
+            self.contour_run = run.saturating_add(1);
+        }
         PeriodEstimate {
-            f0_hz: self.rate / period,
+            f0_hz,
             aperiodicity: y0.clamp(0.0, 1.0),
             strength: strength.clamp(0.0, 1.0),
             strength_at_double: strength_at_double.clamp(0.0, 1.0),
@@ -500,8 +509,12 @@ impl PeriodDetector {
     /// dominates, scores lower). A peak at a half or a third of that lag within
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
     /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
-    /// that beats the winner by `continuity_margin` continues the contour there.
-    fn choose_lag(&mut self, prev_f0_hz: f32) -> Option<usize> {
+    /// that beats the winner by `continuity_margin` continues the contour there; after `run`
+    /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
+    /// winner at a longer lag than that range when its own lag's odd multiples hold
+    /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
+    /// multiples do not.
+    fn choose_lag(&mut self, prev_f0_hz: f32, run: u32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
         // The interior peaks at lags lo..hi: a flag per lag, then the highest peak's value, in
         // passes without branches (they vectorise; whether a lag is a peak is data, so a
@@ -576,11 +589,59 @@ impl PeriodDetector {
                 (prev_tau / spread).ceil() as usize,
                 (prev_tau * spread).floor() as usize,
             );
-            if let Some(t) = best_in(from, to).filter(|&t| value(t) >= value(tau) + p.continuity_margin) {
+            // On a steady contour ([`LagParams::steady_frames`]), a jump an octave or more down
+            // costs `jump_cost` where the previous period's odd multiples hold, one up
+            // `rise_cost` where the choice's odd multiples do not (it is likely half the
+            // period, smeared less by a fast glide than the period itself).
+            let steady = run >= p.steady_frames;
+            let lower = steady && tau > to;
+            let higher = steady && tau < from && !self.odd_multiples_hold(tau, &best_in, &value);
+            let margin = |t: usize| {
+                if higher {
+                    -p.rise_cost
+                } else if lower && self.odd_multiples_hold(t, &best_in, &value) {
+                    -p.jump_cost
+                } else {
+                    p.continuity_margin
+                }
+            };
+            if let Some(t) = best_in(from, to).filter(|&t| value(t) >= value(tau) + margin(t)) {
                 return Some(t);
             }
         }
         Some(tau)
+    }
+
+    /// Whether lag `t`'s odd multiples from three (those within the lag range) correlate
+    /// about as well as the even multiples just below them: on average within
+    /// [`LagParams::odd_multiple_deficit`]. A true period's multiples all do (in breathy voice
+    /// aspiration lifts one or another, not every second); half a period's odd multiples are
+    /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are
+    /// [`Self::choose_lag`]'s: the highest peak within a range of lags, and a peak's value.
+    fn odd_multiples_hold(
+        &self,
+        t: usize,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> bool {
+        // The highest peak within 4 % of a lag (at least one lag), −1 where there is none.
+        let near = |centre: f32| {
+            let reach = (centre * 0.04).max(1.0);
+            best_in(
+                (centre - reach).floor() as usize,
+                (centre + reach).ceil() as usize,
+            )
+            .map_or(-1.0, value)
+        };
+        let (mut deficit, mut count) = (0.0f32, 0u32);
+        let t = t as f32;
+        let mut m = 3.0f32;
+        while t * m * 1.04 < self.tau_max as f32 {
+            deficit += near(t * (m - 1.0)) - near(t * m);
+            count += 1;
+            m += 2.0;
+        }
+        count == 0 || deficit <= self.lag_params.odd_multiple_deficit * count as f32
     }
 }
 
@@ -607,6 +668,21 @@ pub(crate) struct LagParams {
     pub onset_double_margin: f32,
     /// How far the walk from twice or half the period may move it, as a fraction of it.
     pub octave_reach: f32,
+    /// After this many frames in a row, each within a quarter octave of the one before, a
+    /// choice at a multiple of the previous period (an octave-low jump: aspiration noise lifts
+    /// two or three periods of a breathy voice over the period itself) ...
+    pub steady_frames: u32,
+    /// ... loses to a peak near the previous F0 unless it beats that by this much, where the
+    /// odd multiples of that peak's lag hold ([`PeriodDetector::odd_multiples_hold`]).
+    pub jump_cost: f32,
+    /// After the same steady frames, a choice at a shorter lag than a quarter octave under
+    /// the previous period whose odd multiples do not hold (likely half the period: on a fast
+    /// glide the full window smears the period's correlation more than half of it) loses to
+    /// a peak near the previous F0 unless it beats that by this much.
+    pub rise_cost: f32,
+    /// How much lower, on average, the odd multiples of a lag may correlate than the even
+    /// ones just below them for it to be a period.
+    pub odd_multiple_deficit: f32,
 }
 
 impl LagParams {
@@ -624,6 +700,18 @@ impl LagParams {
         // Twice the refinement's: on a falling glide twice the half period that the full
         // window chose lay 9–10 % under the period (`voicing_eval`, fast glides).
         octave_reach: 0.16,
+        // `voicing_eval` (16 kHz seeds 1 and 2, 44.1 kHz): without the odd multiples' check a
+        // cost of 0.1 gained breathy voice only 0.003–0.008, and 0.2 locked a contour that
+        // had started an octave high in frication (fricatives −0.011, −0.015 at 44.1 kHz).
+        // With it (0.08; 0.1 cost the glide sentences 0.006 at 44.1 kHz), 0.2 gains breathy
+        // voice 0.005–0.013 less than 0.25.
+        steady_frames: 2,
+        jump_cost: 0.25,
+        odd_multiple_deficit: 0.08,
+        // 0.05 and 0.1 measure alike on accuracy (fast glides at 44.1 kHz −0.005 with either,
+        // +0.008 to +0.011 on seed 2); 0.1 removes more of the octave-high frames (fast glides'
+        // gross 3.4 → 1.9 % against 2.4 % on seed 1); 0.25 cost fast glides 0.007 at 44.1 kHz.
+        rise_cost: 0.1,
     };
 }
 
@@ -688,6 +776,93 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A detector at 8 kHz (lags 13–146) whose normalised autocorrelation has the given peaks
+    /// (each with neighbours 0.05 lower) and is 0 elsewhere.
+    fn with_peaks(params: LagParams, peaks: &[(usize, f32)]) -> PeriodDetector {
+        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, params);
+        det.nacf.fill(0.0);
+        for &(tau, v) in peaks {
+            det.nacf[tau] = v;
+            det.nacf[tau - 1] = v - 0.05;
+            det.nacf[tau + 1] = v - 0.05;
+        }
+        det
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_jump_an_octave_low_in_aspiration() {
+        // Breathy voice at 257 Hz (`voicing_eval`, breathy, 2.64 s): aspiration lifts two and
+        // four periods over the period; the odd multiple (three periods) holds.
+        let peaks = [(31, 0.820), (63, 0.923), (94, 0.846), (126, 0.878)];
+        let prev_f0 = 8000.0 / 31.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 2), Some(31), "steady contour");
+        // Not yet steady, or without the cost: two periods win.
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(63));
+        let mut free = with_peaks(
+            LagParams {
+                jump_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 2), Some(63));
+    }
+
+    #[test]
+    fn a_contour_an_octave_high_is_not_held_where_its_odd_multiples_are_low() {
+        // A 245 Hz voice whose contour started at 490 Hz in frication (`voicing_eval`,
+        // fricatives, 44.1 kHz, 8.74 s, decimated to 8.82 kHz): every multiple of the half
+        // period is a peak, the odd ones 0.10–0.11 under the even ones before them.
+        let peaks = [
+            (18, 0.890),
+            (36, 0.992),
+            (54, 0.879),
+            (71, 0.981),
+            (89, 0.882),
+            (107, 0.989),
+            (125, 0.884),
+            (143, 0.985),
+        ];
+        let prev_f0 = 8000.0 / 18.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 5), Some(36));
+        let mut unchecked = with_peaks(
+            LagParams {
+                odd_multiple_deficit: f32::INFINITY,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(unchecked.choose_lag(prev_f0, 5), Some(18));
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_jump_an_octave_high_on_a_half_period() {
+        // The period (36 lags) smeared by a fast glide, half of it (18) within the peak
+        // tolerance and winning; its odd multiples (54, 90) are troughs.
+        let peaks = [(18, 0.80), (36, 0.81), (72, 0.78)];
+        let prev_f0 = 8000.0 / 36.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 2), Some(36), "steady contour");
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(18));
+        let mut free = with_peaks(
+            LagParams {
+                rise_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 2), Some(18));
+        // Where the shorter lag's odd multiples hold (every multiple of 18 a peak about as
+        // high), it is a period, and the contour may rise to it.
+        let every: Vec<(usize, f32)> = (1..=8)
+            .map(|k| (18 * k, if k == 2 { 0.81 } else { 0.80 }))
+            .collect();
+        let mut held = with_peaks(LagParams::DEFAULT, &every);
+        assert_eq!(held.choose_lag(prev_f0, 2), Some(18));
     }
 
     #[test]

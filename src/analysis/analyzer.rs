@@ -355,6 +355,7 @@ impl Analyzer {
         self.pitch_pos = 0;
         self.stats.reset();
         self.voicing.reset();
+        self.detector.reset();
         self.pending = None;
         self.flushed_until = None;
         // Pre-roll: half a window of silence before the first sample, so frame 0 is centred
@@ -367,7 +368,8 @@ impl Analyzer {
         }
     }
 
-    /// Copies `other`'s stream state (clock, filters, rings, statistics) into this analyzer,
+    /// Copies `other`'s stream state (clock, filters, rings, statistics, the voicing and the
+    /// period choice's contour) into this analyzer,
     /// which must have been made with the same configuration: a scratch copy that can be
     /// [`flush`](Analyzer::flush)ed to emit the frames up to the end of the input so far while
     /// `other` goes on with the stream. No allocation.
@@ -387,6 +389,7 @@ impl Analyzer {
         self.pitch_pos = other.pitch_pos;
         self.stats.copy_from(&other.stats);
         self.voicing = other.voicing;
+        self.detector.copy_state_from(&other.detector);
         self.pending = other.pending;
         self.flushed_until = other.flushed_until;
     }
@@ -713,6 +716,54 @@ mod tests {
         }
         a.flush(|f| out.push(*f));
         out
+    }
+
+    #[test]
+    fn a_scratch_copy_flushes_the_frames_the_analyzer_itself_would() {
+        // A steady 140 Hz contour (the period choice's jump costs depend on how long it has
+        // been steady) whose last 10-50 ms gain a 70 Hz component: the frames the flush decides
+        // must be the same from the analyzer and from a scratch copy of it (`Engine::flush`).
+        let cfg = AnalyzerConfig {
+            sample_rate: 16_000,
+            ..AnalyzerConfig::default()
+        };
+        let mut differed_without_the_contour = 0;
+        for tail_ms in [10usize, 20, 30, 40, 50] {
+            for w in [0.2f32, 0.3, 0.4, 0.5, 0.7] {
+                let n = 16_000;
+                let cut = n - tail_ms * 16;
+                let tau = 2.0 * std::f32::consts::PI;
+                let samples: Vec<f32> = (0..n)
+                    .map(|i| {
+                        let t = i as f32 / 16_000.0;
+                        let base: f32 = (1..6)
+                            .map(|h| (tau * 140.0 * h as f32 * t).sin() / h as f32)
+                            .sum();
+                        let low = if i >= cut {
+                            w * (tau * 70.0 * t).sin() + w * 0.5 * (tau * 210.0 * t).sin()
+                        } else {
+                            0.0
+                        };
+                        (base + low) * 0.2
+                    })
+                    .collect();
+                let mut a = Analyzer::new(cfg).expect("valid");
+                a.process(&samples, |_| {});
+                let mut scratch = Analyzer::new(cfg).expect("valid");
+                scratch.copy_state_from(&a);
+                let mut fresh = Analyzer::new(cfg).expect("valid");
+                fresh.copy_state_from(&a);
+                fresh.detector.reset();
+                let (mut own, mut copied, mut forgot) = (Vec::new(), Vec::new(), Vec::new());
+                a.flush(|f| own.push(*f));
+                scratch.flush(|f| copied.push(*f));
+                fresh.flush(|f| forgot.push(*f));
+                assert_eq!(own, copied, "tail {tail_ms} ms, weight {w}");
+                differed_without_the_contour += usize::from(own != forgot);
+            }
+        }
+        // The case matters: without the contour some of these endings come out otherwise.
+        assert!(differed_without_the_contour > 0);
     }
 
     #[test]

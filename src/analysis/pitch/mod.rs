@@ -234,6 +234,18 @@ impl PeriodDetector {
         }
     }
 
+    /// The state carried from one call to the next (the steady contour's run), copied from
+    /// `other`, a detector of the same configuration: a scratch analyzer's frames then match
+    /// the stream's.
+    pub(crate) fn copy_state_from(&mut self, other: &PeriodDetector) {
+        self.contour_run = other.contour_run;
+    }
+
+    /// Forgets the contour, as after [`Self::new`].
+    pub(crate) fn reset(&mut self) {
+        self.contour_run = 0;
+    }
+
     /// `4n · r(τ)` for `τ ≤ tau_max` into `autocorr`, where `r(τ) = Σ x[j]·x[j+τ]` over the
     /// segment. Two complex FFTs of `n/2` points and one fused pass between them.
     fn autocorrelate(&mut self, segment: &[f32]) {
@@ -589,8 +601,9 @@ impl PeriodDetector {
                 (prev_tau / spread).ceil() as usize,
                 (prev_tau * spread).floor() as usize,
             );
-            // On a steady contour ([`LagParams::steady_frames`]), a jump an octave or more down
-            // costs `jump_cost` where the previous period's odd multiples hold, one up
+            // On a steady contour ([`LagParams::steady_frames`]), a jump more than a quarter
+            // octave down (in practice an octave or more) costs `jump_cost` where the previous
+            // period's odd multiples hold, one up
             // `rise_cost` where the choice's odd multiples do not (it is likely half the
             // period, smeared less by a fast glide than the period itself).
             let steady = run >= p.steady_frames;
@@ -614,7 +627,10 @@ impl PeriodDetector {
 
     /// Whether lag `t`'s odd multiples from three (those within the lag range) correlate
     /// about as well as the even multiples just below them: on average within
-    /// [`LagParams::odd_multiple_deficit`]. A true period's multiples all do (in breathy voice
+    /// [`LagParams::odd_multiple_deficit`]. True where no odd multiple is in range (a lag over
+    /// a third of the longest, an F0 under about 3.1 times the floor): the octave-low cost
+    /// then applies unchecked, the rise cost not at all. A multiple with no peak near it
+    /// counts as −1. A true period's multiples all do (in breathy voice
     /// aspiration lifts one or another, not every second); half a period's odd multiples are
     /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are
     /// [`Self::choose_lag`]'s: the highest peak within a range of lags, and a peak's value.
@@ -669,7 +685,8 @@ pub(crate) struct LagParams {
     /// How far the walk from twice or half the period may move it, as a fraction of it.
     pub octave_reach: f32,
     /// After this many frames in a row, each within a quarter octave of the one before, a
-    /// choice at a multiple of the previous period (an octave-low jump: aspiration noise lifts
+    /// choice more than a quarter octave longer than the previous period (in practice a
+    /// multiple of it, an octave-low jump: aspiration noise lifts
     /// two or three periods of a breathy voice over the period itself) ...
     pub steady_frames: u32,
     /// ... loses to a peak near the previous F0 unless it beats that by this much, where the

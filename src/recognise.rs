@@ -112,9 +112,9 @@ pub struct RecogniserConfig {
     /// Stop decoding in pauses: once the input has stayed quiet (every 10 ms frame within
     /// [`RecogniserConfig::quiet_margin_db`] of the noise floor) for this long, the utterance
     /// is ended and no frames are decoded until the level rises again; the next utterance
-    /// then starts with the last 100 ms of quiet (or the last step, if longer) as its lead-in,
-    /// so that weak onsets under the margin are decoded. 0.12 s by default (from `chunk_s`
-    /// to 10 s); `None`: decode everything (on human dev speech 2.6 points more agreement but
+    /// then starts with the last 100 ms of the quiet heard since (or the last step, if longer)
+    /// as its lead-in, so that weak onsets under the margin are decoded. 0.12 s by default
+    /// (from `chunk_s` to 10 s); `None`: decode everything (on human dev speech 2.6 points more agreement but
     /// 25 points fewer pause frames at rest; README, "Cost").
     pub skip_pauses_after_s: Option<f64>,
     /// A frame is quiet when its level is at most this far above the noise floor (the
@@ -574,7 +574,8 @@ impl DecoderLoop for DecoderThread {
     fn run(mut self, mut feed: Feed) {
         let mut pcm: Vec<i16> = Vec::with_capacity(self.chunk);
         // The last LEAD_IN_SAMPLES of quiet (at least the last chunk) while the search rests:
-        // the next utterance's lead-in.
+        // the next utterance's lead-in. Sized roughly (`self.chunk` counts input frames, the
+        // lead 16 kHz samples): this is the decoder thread, which may grow it.
         let mut lead: Vec<i16> = Vec::with_capacity(self.chunk.max(LEAD_IN_SAMPLES) + self.chunk);
         let mut lead_start: u64 = 0;
         let mut segs: Vec<Segment> = Vec::new();

@@ -202,14 +202,14 @@ fn utterance_restarts_keep_the_clock() {
 }
 
 /// The same three copies with the decoder resting in the 0.5 s pauses between them (the
-/// utterance ends after 0.2 s of quiet, and the next starts with the last quiet chunk as its
-/// lead-in): the phones after each pause stay on the audio clock.
+/// utterance ends after 0.2 s of quiet, and the next starts with the last 100 ms of quiet as
+/// its lead-in): the phones after each pause stay on the audio clock.
 #[test]
 fn skipped_pauses_keep_the_clock() {
     let (whole, whole_est) = male_normal_through_the_recogniser(3, 100.0, None);
     let (skipped, skipped_est) = male_normal_through_the_recogniser(3, 100.0, Some(0.2));
-    // Measured: 0.390 without skipping, 0.432 with (0.360 and 0.456 with the earlier `-ds 2`,
-    // `-topn 4`, 100 ms steps, whose lead-in was twice as long).
+    // Measured with a one-step lead-in: 0.390 without skipping, 0.432 with (0.360 and 0.456
+    // with the earlier `-ds 2`, `-topn 4` and 100 ms steps).
     assert!(
         skipped >= whole - 0.1 && skipped >= 0.40,
         "agreement {skipped:.3} with pauses skipped against {whole:.3} without"

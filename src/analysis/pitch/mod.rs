@@ -760,6 +760,50 @@ mod tests {
     }
 
     #[test]
+    fn the_contour_run_counts_steady_calls_and_restarts_on_a_break() {
+        let rate = 8000.0;
+        let mut det = PeriodDetector::new(rate, 55.0, 600.0, LagParams::DEFAULT);
+        let tone = |f0: f32, len: usize| -> Vec<f32> {
+            (0..len)
+                .map(|i| {
+                    let t = i as f32 / rate;
+                    (1..6)
+                        .map(|h| (2.0 * std::f32::consts::PI * f0 * h as f32 * t).sin() / h as f32)
+                        .sum()
+                })
+                .collect()
+        };
+        let seg = tone(150.0, det.segment_len());
+        // A call without a previous F0 starts no run; each call near the previous F0 adds one.
+        det.estimate(&seg, 0.0);
+        assert_eq!(det.contour_run, 0);
+        for k in 1..=3 {
+            det.estimate(&seg, 151.0);
+            assert_eq!(det.contour_run, k);
+        }
+        // A previous F0 an octave away breaks the run, and so does a call without one.
+        det.estimate(&seg, 300.0);
+        assert_eq!(det.contour_run, 0);
+        det.estimate(&seg, 151.0);
+        det.estimate(&seg, 151.0);
+        assert_eq!(det.contour_run, 2);
+        det.estimate(&seg, 0.0);
+        assert_eq!(det.contour_run, 0);
+        // A segment too short to analyse returns early and breaks it too.
+        det.estimate(&seg, 151.0);
+        assert_eq!(det.contour_run, 1);
+        det.estimate(&seg[..10], 151.0);
+        assert_eq!(det.contour_run, 0);
+        // Copied into a scratch detector, and cleared by a reset.
+        det.estimate(&seg, 151.0);
+        let mut scratch = PeriodDetector::new(rate, 55.0, 600.0, LagParams::DEFAULT);
+        scratch.copy_state_from(&det);
+        assert_eq!(scratch.contour_run, 1);
+        scratch.reset();
+        assert_eq!(scratch.contour_run, 0);
+    }
+
+    #[test]
     fn packed_autocorrelation_equals_the_direct_sum() {
         // The two-for-one FFT path against Σ x[j]·x[j+τ] computed directly, on a segment
         // with an odd-harmonic tone, an offset and a deterministic pseudo-random part, at

@@ -629,7 +629,8 @@ impl PeriodDetector {
     /// about as well as the even multiples just below them: on average within
     /// [`LagParams::odd_multiple_deficit`]. True where no odd multiple is in range (a lag over
     /// a third of the longest, an F0 under about 3.1 times the floor): the octave-low cost
-    /// then applies unchecked, the rise cost not at all. A multiple with no peak near it
+    /// then applies unchecked, the rise cost not at all (turning the low cost off there instead
+    /// cost breathy voice 0.037 on one run; README, "The analyzer"). A multiple with no peak near it
     /// counts as −1. A true period's multiples all do (in breathy voice
     /// aspiration lifts one or another, not every second); half a period's odd multiples are
     /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are

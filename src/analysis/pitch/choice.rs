@@ -1,0 +1,316 @@
+//! The period choice: which peak of the normalised autocorrelation is the period
+//! ([`PeriodDetector::choose_lag`]), with the constants of the choice and of the short-window
+//! refinement ([`LagParams`]).
+
+use super::{PeriodDetector, NEAR_OCTAVES};
+
+impl PeriodDetector {
+    /// The lag of the period: a peak of the normalised autocorrelation, `None` when there is
+    /// none. The shortest peak within `peak_tolerance` of the highest wins (a multiple of the
+    /// period scores as high as the period itself; half of it, when the second harmonic
+    /// dominates, scores lower). A peak at a half or a third of that lag within
+    /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
+    /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
+    /// that beats the winner by `continuity_margin` continues the contour there; after `run`
+    /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
+    /// winner at a longer lag than that range when its own lag's odd multiples hold
+    /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
+    /// multiples do not.
+    pub(super) fn choose_lag(&mut self, prev_f0_hz: f32, run: u32) -> Option<usize> {
+        let (lo, hi) = (self.tau_min, self.tau_max);
+        // The interior peaks at lags lo..hi: a flag per lag, then the highest peak's value, in
+        // passes without branches (they vectorise; whether a lag is a peak is data, so a
+        // branch on it mispredicts often). The searches below read the flags: the first from
+        // the shortest lag on until it finds a peak within `peak_tolerance` of the highest, the
+        // others a few lags each.
+        let lags = hi - lo;
+        let mut highest = f32::NEG_INFINITY;
+        {
+            let (Some(before), Some(at), Some(after), Some(flags)) = (
+                self.nacf.get(lo - 1..hi - 1),
+                self.nacf.get(lo..hi),
+                self.nacf.get(lo + 1..=hi),
+                self.peak_flags.get_mut(..lags),
+            ) else {
+                return None;
+            };
+            // Indexed (over the zipped slices it does not vectorise).
+            let (before, at, after) = (&before[..lags], &at[..lags], &after[..lags]);
+            for i in 0..lags {
+                flags[i] = u32::from((at[i] >= before[i]) & (at[i] > after[i]));
+            }
+            // The highest in eight lanes, by comparison (one running maximum does not
+            // vectorise, nor does `f32::max`'s NaN rule; the values are never NaN, and the
+            // maximum does not depend on the order).
+            let mut lanes = [f32::NEG_INFINITY; 8];
+            let (values, marks) = (at.chunks_exact(8), flags.chunks_exact(8));
+            let larger = |m: f32, v: f32| if v > m { v } else { m };
+            for (&v, &f) in values.remainder().iter().zip(marks.remainder()) {
+                highest = larger(highest, if f != 0 { v } else { f32::NEG_INFINITY });
+            }
+            for (vs, fs) in values.zip(marks) {
+                for ((l, &v), &f) in lanes.iter_mut().zip(vs).zip(fs) {
+                    *l = larger(*l, if f != 0 { v } else { f32::NEG_INFINITY });
+                }
+            }
+            highest = lanes.iter().fold(highest, |m, &l| larger(m, l));
+        }
+        let flags = self.peak_flags.get(..lags).unwrap_or_default();
+        let nacf = self.nacf.as_slice();
+        let value = |tau: usize| nacf.get(tau).copied().unwrap_or(f32::NEG_INFINITY);
+        // The peaks within [from, to], shortest first.
+        let peaks_in = move |from: usize, to: usize| {
+            (from.max(lo)..=to.min(hi - 1)).filter(move |&tau| flags.get(tau - lo).is_some_and(|&f| f != 0))
+        };
+        // The highest peak within [from, to] (the longest of equals).
+        let best_in =
+            |from: usize, to: usize| peaks_in(from, to).max_by(|&a, &b| value(a).total_cmp(&value(b)));
+        let p = &self.lag_params;
+        let mut tau = peaks_in(lo, hi).find(|&tau| value(tau) >= highest - p.peak_tolerance)?;
+        'shorter: loop {
+            for k in [2.0f32, 3.0] {
+                let centre = tau as f32 / k;
+                let reach = (centre * 0.04).max(1.0);
+                let (from, to) = (
+                    (centre - reach).floor() as usize,
+                    (centre + reach).ceil() as usize,
+                );
+                if let Some(t) =
+                    best_in(from, to).filter(|&t| value(t) >= value(tau) - p.submultiple_tolerance)
+                {
+                    tau = t;
+                    continue 'shorter;
+                }
+            }
+            break;
+        }
+        if prev_f0_hz > 0.0 {
+            let prev_tau = self.rate / prev_f0_hz;
+            let spread = NEAR_OCTAVES.exp2();
+            let (from, to) = (
+                (prev_tau / spread).ceil() as usize,
+                (prev_tau * spread).floor() as usize,
+            );
+            // On a steady contour ([`LagParams::steady_frames`]), a jump more than a quarter
+            // octave down (in practice an octave or more) costs `jump_cost` where the previous
+            // period's odd multiples hold, one up
+            // `rise_cost` where the choice's odd multiples do not (it is likely half the
+            // period, smeared less by a fast glide than the period itself).
+            let steady = run >= p.steady_frames;
+            let lower = steady && tau > to;
+            let higher = steady && tau < from && !self.odd_multiples_hold(tau, &best_in, &value);
+            let margin = |t: usize| {
+                if higher {
+                    -p.rise_cost
+                } else if lower && self.odd_multiples_hold(t, &best_in, &value) {
+                    -p.jump_cost
+                } else {
+                    p.continuity_margin
+                }
+            };
+            if let Some(t) = best_in(from, to).filter(|&t| value(t) >= value(tau) + margin(t)) {
+                return Some(t);
+            }
+        }
+        Some(tau)
+    }
+
+    /// Whether lag `t`'s odd multiples from three (those within the lag range) correlate
+    /// about as well as the even multiples just below them: on average within
+    /// [`LagParams::odd_multiple_deficit`]. True where no odd multiple is in range (a lag over
+    /// a third of the longest, an F0 under about 3.1 times the floor): the octave-low cost
+    /// then applies unchecked, the rise cost not at all (turning the low cost off there instead
+    /// cost breathy voice 0.037 on one run; README, "The analyzer"). A multiple with no peak near it
+    /// counts as −1. A true period's multiples all do (in breathy voice
+    /// aspiration lifts one or another, not every second); half a period's odd multiples are
+    /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are
+    /// [`Self::choose_lag`]'s: the highest peak within a range of lags, and a peak's value.
+    fn odd_multiples_hold(
+        &self,
+        t: usize,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> bool {
+        // The highest peak within 4 % of a lag (at least one lag), −1 where there is none.
+        let near = |centre: f32| {
+            let reach = (centre * 0.04).max(1.0);
+            best_in(
+                (centre - reach).floor() as usize,
+                (centre + reach).ceil() as usize,
+            )
+            .map_or(-1.0, value)
+        };
+        let (mut deficit, mut count) = (0.0f32, 0u32);
+        let t = t as f32;
+        let mut m = 3.0f32;
+        while t * m * 1.04 < self.tau_max as f32 {
+            deficit += near(t * (m - 1.0)) - near(t * m);
+            count += 1;
+            m += 2.0;
+        }
+        count == 0 || deficit <= self.lag_params.odd_multiple_deficit * count as f32
+    }
+}
+
+/// The constants of the period choice ([`PeriodDetector::choose_lag`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct LagParams {
+    /// A peak of the normalised autocorrelation this close to the highest may be the period.
+    pub peak_tolerance: f32,
+    /// A peak at a half or a third of the chosen lag this close to it is the period.
+    pub submultiple_tolerance: f32,
+    /// A peak near the previous frame's F0 that beats the choice by this much continues the
+    /// contour (the choice is then likely half the period, a dominant second harmonic).
+    pub continuity_margin: f32,
+    /// The refinement's window, in periods of the chosen lag (the pairs' span is one period
+    /// more).
+    pub refine_periods: f32,
+    /// How far the refinement may move the period, as a fraction of it.
+    pub refine_reach: f32,
+    /// The short window's normalised autocorrelation needed to move to twice or half the
+    /// period near the previous frame's F0, or to twice it at an onset.
+    pub switch_strength: f32,
+    /// How much better twice the period must correlate on the short window at an onset (no
+    /// previous F0) to replace the period.
+    pub onset_double_margin: f32,
+    /// How far the walk from twice or half the period may move it, as a fraction of it.
+    pub octave_reach: f32,
+    /// After this many frames in a row, each within a quarter octave of the one before, a
+    /// choice more than a quarter octave longer than the previous period (in practice a
+    /// multiple of it, an octave-low jump: aspiration noise lifts
+    /// two or three periods of a breathy voice over the period itself) ...
+    pub steady_frames: u32,
+    /// ... loses to a peak near the previous F0 unless it beats that by this much, where the
+    /// odd multiples of that peak's lag hold ([`PeriodDetector::odd_multiples_hold`]).
+    pub jump_cost: f32,
+    /// After the same steady frames, a choice at a shorter lag than a quarter octave under
+    /// the previous period whose odd multiples do not hold (likely half the period: on a fast
+    /// glide the full window smears the period's correlation more than half of it) loses to
+    /// a peak near the previous F0 unless it beats that by this much.
+    pub rise_cost: f32,
+    /// How much lower, on average, the odd multiples of a lag may correlate than the even
+    /// ones just below them for it to be a period.
+    pub odd_multiple_deficit: f32,
+}
+
+impl LagParams {
+    pub(crate) const DEFAULT: LagParams = LagParams {
+        peak_tolerance: 0.04,
+        submultiple_tolerance: 0.1,
+        continuity_margin: 0.02,
+        refine_periods: 2.5,
+        refine_reach: 0.08,
+        switch_strength: 0.85,
+        // 0.02, 0.05 and 0.1 measure the same on the fast glides (16 and 44.1 kHz, seeds 1 and
+        // 2); at 0.02 the 590 Hz harmonic tone of `finds_the_period_of_a_harmonic_tone` (a
+        // period of 13.56 lags at 8 kHz) comes out an octave low.
+        onset_double_margin: 0.1,
+        // Twice the refinement's: on a falling glide twice the half period that the full
+        // window chose lay 9–10 % under the period (`voicing_eval`, fast glides).
+        octave_reach: 0.16,
+        // `voicing_eval` (16 kHz seeds 1 and 2, 44.1 kHz): without the odd multiples' check a
+        // cost of 0.1 gained breathy voice only 0.003–0.008, and 0.2 locked a contour that
+        // had started an octave high in frication (fricatives −0.011, −0.015 at 44.1 kHz).
+        // With it (0.08; 0.1 cost the glide sentences 0.006 at 44.1 kHz), 0.2 gains breathy
+        // voice 0.005–0.013 less than 0.25.
+        steady_frames: 2,
+        jump_cost: 0.25,
+        odd_multiple_deficit: 0.08,
+        // 0.05 and 0.1 measure alike on accuracy (fast glides at 44.1 kHz −0.005 with either,
+        // +0.008 to +0.011 on seed 2); 0.1 removes more of the octave-high frames (fast glides'
+        // gross 3.4 → 1.9 % against 2.4 % on seed 1); 0.25 cost fast glides 0.007 at 44.1 kHz.
+        rise_cost: 0.1,
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A detector at 8 kHz (lags 13–146) whose normalised autocorrelation has the given peaks
+    /// (each with neighbours 0.05 lower) and is 0 elsewhere.
+    fn with_peaks(params: LagParams, peaks: &[(usize, f32)]) -> PeriodDetector {
+        let mut det = PeriodDetector::new(8000.0, 55.0, 600.0, params);
+        det.nacf.fill(0.0);
+        for &(tau, v) in peaks {
+            det.nacf[tau] = v;
+            det.nacf[tau - 1] = v - 0.05;
+            det.nacf[tau + 1] = v - 0.05;
+        }
+        det
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_jump_an_octave_low_in_aspiration() {
+        // Breathy voice at 257 Hz (`voicing_eval`, breathy, 2.64 s): aspiration lifts two and
+        // four periods over the period; the odd multiple (three periods) holds.
+        let peaks = [(31, 0.820), (63, 0.923), (94, 0.846), (126, 0.878)];
+        let prev_f0 = 8000.0 / 31.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 2), Some(31), "steady contour");
+        // Not yet steady, or without the cost: two periods win.
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(63));
+        let mut free = with_peaks(
+            LagParams {
+                jump_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 2), Some(63));
+    }
+
+    #[test]
+    fn a_contour_an_octave_high_is_not_held_where_its_odd_multiples_are_low() {
+        // A 245 Hz voice whose contour started at 490 Hz in frication (`voicing_eval`,
+        // fricatives, 44.1 kHz, 8.74 s, decimated to 8.82 kHz): every multiple of the half
+        // period is a peak, the odd ones 0.10–0.11 under the even ones before them.
+        let peaks = [
+            (18, 0.890),
+            (36, 0.992),
+            (54, 0.879),
+            (71, 0.981),
+            (89, 0.882),
+            (107, 0.989),
+            (125, 0.884),
+            (143, 0.985),
+        ];
+        let prev_f0 = 8000.0 / 18.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 5), Some(36));
+        let mut unchecked = with_peaks(
+            LagParams {
+                odd_multiple_deficit: f32::INFINITY,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(unchecked.choose_lag(prev_f0, 5), Some(18));
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_jump_an_octave_high_on_a_half_period() {
+        // The period (36 lags) smeared by a fast glide, half of it (18) within the peak
+        // tolerance and winning; its odd multiples (54, 90) are troughs.
+        let peaks = [(18, 0.80), (36, 0.81), (72, 0.78)];
+        let prev_f0 = 8000.0 / 36.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 2), Some(36), "steady contour");
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(18));
+        let mut free = with_peaks(
+            LagParams {
+                rise_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 2), Some(18));
+        // Where the shorter lag's odd multiples hold (every multiple of 18 a peak about as
+        // high), it is a period, and the contour may rise to it.
+        let every: Vec<(usize, f32)> = (1..=8)
+            .map(|k| (18 * k, if k == 2 { 0.81 } else { 0.80 }))
+            .collect();
+        let mut held = with_peaks(LagParams::DEFAULT, &every);
+        assert_eq!(held.choose_lag(prev_f0, 2), Some(18));
+    }
+}

@@ -2,35 +2,29 @@
 //! [OUT.html]] [options]`, and batch mode `lipsync bake DIR|LIST.txt --out-dir OUT [--format
 //! csv|json] [--plot] [--html]`.
 
-use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lipsync::analysis::VoiceProfile;
 use lipsync::bake::{bake_streaming, BakeError, BakeOptions, BakeSummary, Baked, BakedFrame, StatsSource};
 use lipsync::coarticulation::{FastSpeech, Influence};
 use lipsync::formats::{parse_phoneme_file, Label, ParseOptions, PhonemeFormat, PhonemeTrack, WavStream};
 use lipsync::phoneme::{Alphabet, UnknownPolicy};
 use lipsync::rig::{Rig, SOURCE_COUNT};
-use lipsync_tools::html::preview_html;
-use lipsync_tools::plot::plot_visemes;
-use rayon::prelude::*;
 
-use crate::align::{batch_text, is_text_file, text_arg, track_for_text};
-use crate::files::{
-    load_rig, read_bounded, write_atomically, write_error, Inputs, MAX_HTML_WAV_BYTES, MAX_SMALL_FILE_BYTES,
-};
+use crate::align::{text_arg, track_for_text};
+use crate::files::{load_rig, write_atomically, Inputs, MAX_HTML_WAV_BYTES};
 use crate::CliError;
+
+mod batch;
+mod output;
+
+use batch::batch;
+use output::{write_html, write_plot, FrameWriter};
 
 /// Mono samples read from a WAV per block.
 const BLOCK: usize = 1 << 15;
-
-/// Phoneme files looked for beside each WAV in batch mode, in this order.
-const PHONEME_EXTENSIONS: [&str; 6] = ["TextGrid", "json", "tsv", "csv", "marks", "txt"];
 
 /// Arguments of `lipsync bake`.
 #[derive(Args, Debug)]
@@ -479,173 +473,6 @@ fn symbol_time(track: &PhonemeTrack, position: usize) -> String {
         .unwrap_or_default()
 }
 
-/// A weight as short text: `0` for zero, else 4 decimals without trailing zeros.
-fn push_weight(s: &mut String, w: f32) {
-    let w = if w.is_finite() { w } else { 0.0 };
-    if w == 0.0 {
-        s.push('0');
-        return;
-    }
-    let start = s.len();
-    let _ = write!(s, "{w:.4}");
-    let trimmed = s[start..].trim_end_matches('0').trim_end_matches('.').len();
-    s.truncate(start + trimmed);
-    if s.len() == start || &s[start..] == "-0" {
-        s.truncate(start);
-        s.push('0');
-    }
-}
-
-/// Writes baked frames as they come. CSV: `time_s,<channel>,…`, one row per frame, frame `i`
-/// at `i / fps`, channel names quoted as RFC 4180 asks (a custom rig may name a channel
-/// `jaw, open` or `say "ah"`). JSON: `{"fps": …, "channels": […], "frames": [[…], …]}`.
-enum FrameWriter<'w> {
-    Csv {
-        w: Box<csv::Writer<&'w mut std::io::BufWriter<std::fs::File>>>,
-        out: &'w Path,
-        field: String,
-    },
-    Json {
-        w: &'w mut std::io::BufWriter<std::fs::File>,
-        out: &'w Path,
-        line: String,
-    },
-}
-
-impl<'w> FrameWriter<'w> {
-    fn new(
-        w: &'w mut std::io::BufWriter<std::fs::File>,
-        out: &'w Path,
-        format: OutFormat,
-        rig: &Rig,
-        fps: f64,
-    ) -> Result<Self, CliError> {
-        match format {
-            OutFormat::Csv => {
-                let mut w = csv::Writer::from_writer(w);
-                w.write_record(std::iter::once("time_s").chain(rig.channels().iter().map(String::as_str)))
-                    .map_err(csv_error(out))?;
-                Ok(FrameWriter::Csv {
-                    w: Box::new(w),
-                    out,
-                    field: String::new(),
-                })
-            }
-            OutFormat::Json => {
-                let channels = serde_json::to_string(rig.channels())
-                    .map_err(|e| CliError::plain(format!("cannot encode JSON: {e}")))?;
-                write!(w, "{{\"fps\":{fps},\"channels\":{channels},\"frames\":[")
-                    .map_err(write_error(out))?;
-                Ok(FrameWriter::Json {
-                    w,
-                    out,
-                    line: String::new(),
-                })
-            }
-        }
-    }
-
-    fn frame(&mut self, frame: &BakedFrame<'_>) -> Result<(), CliError> {
-        match self {
-            FrameWriter::Csv { w, out, field } => {
-                field.clear();
-                let _ = write!(field, "{:.6}", frame.time_s);
-                w.write_field(&*field).map_err(csv_error(out))?;
-                for &weight in frame.weights {
-                    field.clear();
-                    push_weight(field, weight);
-                    w.write_field(&*field).map_err(csv_error(out))?;
-                }
-                w.write_record(None::<&[u8]>).map_err(csv_error(out))
-            }
-            FrameWriter::Json { w, out, line } => {
-                line.clear();
-                if frame.index > 0 {
-                    line.push(',');
-                }
-                line.push_str("\n[");
-                for (k, &weight) in frame.weights.iter().enumerate() {
-                    if k > 0 {
-                        line.push(',');
-                    }
-                    push_weight(line, weight);
-                }
-                line.push(']');
-                w.write_all(line.as_bytes()).map_err(write_error(out))
-            }
-        }
-    }
-
-    fn finish(self) -> Result<(), CliError> {
-        match self {
-            FrameWriter::Csv { mut w, out, .. } => w.flush().map_err(write_error(out)),
-            FrameWriter::Json { w, out, .. } => w.write_all(b"\n]}\n").map_err(write_error(out)),
-        }
-    }
-}
-
-fn csv_error(out: &Path) -> impl Fn(csv::Error) -> CliError + '_ {
-    move |e| CliError::at(out, format!("cannot write CSV: {e}"))
-}
-
-fn write_plot(baked: &Baked, png: &Path, wav: &Path) -> Result<(), CliError> {
-    let name = wav
-        .file_name()
-        .map_or_else(|| wav.display().to_string(), |n| n.to_string_lossy().into_owned());
-    plot_visemes(baked, png, &format!("{name}: viseme curves")).map_err(|e| CliError::at(png, e.to_string()))
-}
-
-/// The preview page of one baked WAV, with the WAV file's bytes embedded as its audio (at
-/// most [`MAX_HTML_WAV_BYTES`]).
-fn write_html(baked: &Baked, page: &Path, wav: &Path) -> Result<(), CliError> {
-    check_html_size(wav)?;
-    let bytes = read_bounded(wav, MAX_HTML_WAV_BYTES)?;
-    let name = wav
-        .file_name()
-        .map_or_else(|| wav.display().to_string(), |n| n.to_string_lossy().into_owned());
-    let text = preview_html(baked, &bytes, &name);
-    write_atomically(page, |w| w.write_all(text.as_bytes()).map_err(write_error(page)))
-}
-
-/// The WAV files of a directory (sorted) or of a list file.
-fn batch_inputs(input: &Path) -> Result<Vec<PathBuf>, CliError> {
-    if input.is_dir() {
-        let entries =
-            std::fs::read_dir(input).map_err(|e| CliError::at(input, format!("cannot read: {e}")))?;
-        let mut wavs: Vec<PathBuf> = entries
-            .filter_map(Result::ok)
-            .map(|e| e.path())
-            .filter(|p| p.is_file() && has_extension(p, "wav"))
-            .collect();
-        wavs.sort();
-        if wavs.is_empty() {
-            return Err(CliError::at(input, "no .wav files in this directory"));
-        }
-        return Ok(wavs);
-    }
-    let bytes = read_bounded(input, MAX_SMALL_FILE_BYTES)?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        CliError::at(
-            input,
-            format!(
-                "not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ),
-        )
-    })?;
-    let base = input.parent().unwrap_or(Path::new(""));
-    let wavs: Vec<PathBuf> = text
-        .lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty() && !l.starts_with('#'))
-        .map(|l| base.join(l))
-        .collect();
-    if wavs.is_empty() {
-        return Err(CliError::at(input, "the list names no WAV files"));
-    }
-    Ok(wavs)
-}
-
 /// What a bake takes its phonemes from: a timing file, or text to align to the WAV.
 enum Phonemes {
     File(PathBuf),
@@ -663,194 +490,5 @@ impl Phonemes {
             Phonemes::File(p) => p,
             Phonemes::Text { origin, .. } => origin,
         }
-    }
-}
-
-/// The phonemes of `X.wav` in batch mode: its phoneme file, or an `X.txt` of text to align.
-fn phonemes_for(wav: &Path) -> Result<Phonemes, CliError> {
-    let file = phoneme_file_for(wav)?;
-    if has_extension(&file, "txt") && is_text_file(&file) {
-        return Ok(Phonemes::Text {
-            text: batch_text(&file)?,
-            origin: file,
-        });
-    }
-    Ok(Phonemes::File(file))
-}
-
-/// `X.TextGrid`, `X.json`, `X.tsv`, `X.csv`, `X.marks` or `X.txt` beside `X.wav`.
-fn phoneme_file_for(wav: &Path) -> Result<PathBuf, CliError> {
-    PHONEME_EXTENSIONS
-        .iter()
-        .map(|ext| wav.with_extension(ext))
-        .find(|p| p.is_file())
-        .ok_or_else(|| {
-            CliError::at(
-                wav,
-                format!(
-                    "no phoneme file beside it (looked for {})",
-                    PHONEME_EXTENSIONS
-                        .iter()
-                        .map(|e| format!(".{e}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            )
-        })
-}
-
-fn batch(args: &BakeArgs, job: &Job) -> Result<ExitCode, CliError> {
-    if args.phonemes.is_some() || args.output.is_some() || args.text.is_some() || args.text_file.is_some() {
-        return Err(CliError::plain(
-            "batch mode finds each phoneme file by name and writes to --out-dir: \
-             drop --phonemes, --text, --text-file and -o",
-        ));
-    }
-    if let Some(Some(p)) = &args.plot {
-        return Err(CliError::at(
-            p,
-            "batch mode takes --plot without a path (it writes OUT/X.png)",
-        ));
-    }
-    if let Some(Some(p)) = &args.html {
-        return Err(CliError::at(
-            p,
-            "batch mode takes --html without a path (it writes OUT/X.html)",
-        ));
-    }
-    let out_dir = args
-        .out_dir
-        .as_ref()
-        .ok_or_else(|| CliError::plain("batch mode needs --out-dir OUT"))?;
-    let format = match args.format.as_deref() {
-        Some("json") => OutFormat::Json,
-        _ => OutFormat::Csv,
-    };
-    let wavs = batch_inputs(&args.input)?;
-    std::fs::create_dir_all(out_dir).map_err(|e| CliError::at(out_dir, format!("cannot create: {e}")))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| CliError::plain(format!("cannot start worker threads: {e}")))?;
-
-    // Two inputs with one stem would write one output: the later ones fail.
-    let mut seen = std::collections::HashMap::new();
-    let stems: Vec<Result<String, CliError>> = wavs
-        .iter()
-        .map(|w| {
-            let stem = w
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .ok_or_else(|| CliError::at(w, "no file name"))?;
-            match seen.insert(stem.clone(), w.clone()) {
-                Some(first) => Err(CliError::at(
-                    w,
-                    format!("same name as {}: both would write {stem}.*", first.display()),
-                )),
-                None => Ok(stem),
-            }
-        })
-        .collect();
-
-    // No output may be an input of the run (`--out-dir` the input folder, `a.csv` the
-    // phonemes of `a.wav`): refused before anything is written.
-    let mut inputs = Inputs::default();
-    if is_list(&args.input) {
-        inputs.add(&args.input);
-    }
-    if let Some(rig) = &job.rig_file {
-        inputs.add(rig);
-    }
-    for wav in &wavs {
-        inputs.add(wav);
-        if let Ok(p) = phoneme_file_for(wav) {
-            inputs.add(&p);
-        }
-    }
-    let ext = match format {
-        OutFormat::Csv => "csv",
-        OutFormat::Json => "json",
-    };
-    let plot = args.plot.is_some();
-    let html = args.html.is_some();
-    for stem in stems.iter().flatten() {
-        inputs.check_output(&out_dir.join(format!("{stem}.{ext}")))?;
-        if plot {
-            inputs.check_output(&out_dir.join(format!("{stem}.png")))?;
-        }
-        if html {
-            inputs.check_output(&out_dir.join(format!("{stem}.html")))?;
-        }
-    }
-
-    let bar = ProgressBar::with_draw_target(Some(wavs.len() as u64), ProgressDrawTarget::stderr());
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} files, {elapsed} (ETA {eta}) {wide_msg}")
-    {
-        bar.set_style(style);
-    }
-    let failed = AtomicUsize::new(0);
-    let results: Vec<Result<(), CliError>> = pool.install(|| {
-        wavs.par_iter()
-            .zip(stems.par_iter())
-            .map(|(wav, stem)| {
-                let result = stem.as_ref().map_err(clone_err).and_then(|stem| {
-                    let phonemes = phonemes_for(wav)?;
-                    let out = out_dir.join(format!("{stem}.{ext}"));
-                    let baked = bake_file(wav, &phonemes, job, Some((&out, format)), plot || html)?;
-                    if plot {
-                        write_plot(&baked, &out_dir.join(format!("{stem}.png")), wav)?;
-                    }
-                    if html {
-                        write_html(&baked, &out_dir.join(format!("{stem}.html")), wav)?;
-                    }
-                    Ok(())
-                });
-                if result.is_err() {
-                    failed.fetch_add(1, Ordering::Relaxed);
-                }
-                bar.set_message(
-                    wav.file_name()
-                        .map(|n| n.to_string_lossy().into_owned())
-                        .unwrap_or_default(),
-                );
-                bar.inc(1);
-                result
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    let failed = failed.into_inner();
-    eprintln!(
-        "baked {} of {} files ({failed} failed)",
-        wavs.len() - failed,
-        wavs.len()
-    );
-    for e in results.iter().filter_map(|r| r.as_ref().err()) {
-        eprintln!("lipsync: {}", e.to_string().replace('\n', " "));
-    }
-    Ok(if failed == 0 {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
-}
-
-fn clone_err(e: &CliError) -> CliError {
-    CliError::plain(e.to_string())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::push_weight;
-
-    #[test]
-    fn weights_are_short() {
-        let mut s = String::new();
-        for w in [0.0, 1.0, 0.5, 0.12345, 0.00001, -0.0, f32::NAN] {
-            push_weight(&mut s, w);
-            s.push(' ');
-        }
-        assert_eq!(s, "0 1 0.5 0.1235 0 0 0 ");
     }
 }

@@ -3,7 +3,7 @@
 use std::fmt;
 
 use super::filters::PitchFilters;
-use super::pitch::{LagParams, PeriodDetector};
+use super::pitch::{unconfirmed_jump, LagParams, PeriodDetector};
 use super::profile::ProfileError;
 use super::samples::{is_clean, sanitize, sum_squares};
 use super::stats::{RunningStats, StatsConfig, StatsSnapshot};
@@ -270,6 +270,10 @@ struct Pending {
     valid: bool,
     observation: Observation,
     provisional_f0_hz: f32,
+    /// The F0 of the detector's peak near the previous frame's F0 (0 when none): the
+    /// period this frame takes where its own jumped and the next frame does not follow
+    /// ([`unconfirmed_jump`]).
+    contour_f0_hz: f32,
 }
 
 impl fmt::Debug for Analyzer {
@@ -607,6 +611,7 @@ impl Analyzer {
 
         let mut confidence = 0.0;
         let mut est = None;
+        let mut contour_f0_hz = 0.0;
         let mut low_share = 1.0;
         // Frames that cannot be voiced (silent, invalid, or far below the recent speech) skip
         // the period detector.
@@ -620,11 +625,17 @@ impl Analyzer {
                 a.copy_from_slice(older);
                 b.copy_from_slice(newer);
             }
-            // The F0 the previous frame has so far (its final one unless it is pending).
-            let hint = self
-                .pending
-                .map_or(self.voicing.prev_f0_hz(), |p| p.provisional_f0_hz);
+            // The F0 the previous frame has so far (its final one unless it is pending), or
+            // where that jumped away from a steady contour, the one decided before it
+            // ([`PeriodDetector::continuity_hint`]; [`unconfirmed_jump`] then undoes the jump
+            // if this frame does not follow it).
+            let decided = self.voicing.prev_f0_hz();
+            let hint = match self.pending {
+                Some(p) => self.detector.continuity_hint(decided, p.provisional_f0_hz),
+                None => decided,
+            };
             let e = self.detector.estimate(&self.segment, hint);
+            contour_f0_hz = self.detector.contour_f0_hz();
             confidence = e.strength;
             est = Some(e);
             // The share of the window's power under the low-pass corner: the segment is the
@@ -636,11 +647,7 @@ impl Analyzer {
                 low_share = (low_mean_sq / mean_sq) as f32;
             }
         }
-        let in_range = est.is_some_and(|e| {
-            e.f0_hz.is_finite()
-                && e.f0_hz >= self.config.fmin_hz * 0.97
-                && e.f0_hz <= self.config.fmax_hz * 1.03
-        });
+        let in_range = est.is_some_and(|e| self.in_range(e.f0_hz));
         let observation = self.voicing.observe(est, rms_db, in_range, low_share);
         let this = Pending {
             index: self.next_frame,
@@ -649,6 +656,7 @@ impl Analyzer {
             valid,
             observation,
             provisional_f0_hz: 0.0,
+            contour_f0_hz,
         };
         match self.timing {
             Decision::Immediate => {
@@ -657,7 +665,15 @@ impl Analyzer {
             }
             Decision::NextFrame => {
                 let done = self.pending.map(|p| {
-                    let decided = self.voicing.decide(&p.observation, Some(&observation));
+                    // A jump of the period that the next frame does not follow is undone.
+                    let frame = unconfirmed_jump(
+                        self.voicing.prev_f0_hz(),
+                        p.observation.f0_hz(),
+                        p.contour_f0_hz,
+                        observation.f0_hz(),
+                    )
+                    .map_or(p.observation, |f0| p.observation.with_f0(f0, self.in_range(f0)));
+                    let decided = self.voicing.decide(&frame, Some(&observation));
                     self.finish(&p, decided)
                 });
                 self.pending = Some(Pending {
@@ -667,6 +683,11 @@ impl Analyzer {
                 done
             }
         }
+    }
+
+    /// Whether an estimated F0 lies in the configured range (3 % slack).
+    fn in_range(&self, f0_hz: f32) -> bool {
+        f0_hz.is_finite() && f0_hz >= self.config.fmin_hz * 0.97 && f0_hz <= self.config.fmax_hz * 1.03
     }
 
     /// Frame `p` with its voicing decision, which goes into the statistics.

@@ -420,6 +420,23 @@ pub(crate) struct Observation {
     level_ref_db: f32,
 }
 
+impl Observation {
+    /// The estimate's F0, 0 when the frame was not analysed.
+    pub(crate) fn f0_hz(&self) -> f32 {
+        self.est.map_or(0.0, |e| e.f0_hz)
+    }
+
+    /// The same frame with its estimate's F0 replaced (the period choice's with the next frame
+    /// known) and its range check redone; unchanged when the frame was not analysed.
+    pub(crate) fn with_f0(self, f0_hz: f32, in_range: bool) -> Self {
+        Self {
+            est: self.est.map(|e| PeriodEstimate { f0_hz, ..e }),
+            in_range,
+            ..self
+        }
+    }
+}
+
 /// Which loosened thresholds [`VoicingTracker::passes`] applies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Relax {

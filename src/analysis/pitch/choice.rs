@@ -98,9 +98,18 @@ impl PeriodDetector {
             // period, smeared less by a fast glide than the period itself).
             let steady = run >= p.steady_frames;
             let lower = steady && tau > to;
-            let higher = steady && tau < from && !self.odd_multiples_hold(tau, &best_in, &value);
+            // A rise of more than `far_rise_octaves` (a third of the period or less: a
+            // formant's ringing within each cycle where the voice correlates weakly at its
+            // period) costs `far_rise_cost` where the choice's multiples do not all hold.
+            let far_rise = steady
+                && (prev_tau / tau as f32).log2() >= p.far_rise_octaves
+                && !self.multiples_hold(tau, &best_in, &value);
+            let higher =
+                steady && tau < from && (far_rise || !self.odd_multiples_hold(tau, &best_in, &value));
             let margin = |t: usize| {
-                if higher {
+                if far_rise {
+                    -p.far_rise_cost
+                } else if higher {
                     -p.rise_cost
                 } else if lower && self.odd_multiples_hold(t, &best_in, &value) {
                     -p.jump_cost
@@ -108,11 +117,48 @@ impl PeriodDetector {
                     p.continuity_margin
                 }
             };
-            if let Some(t) = best_in(from, to).filter(|&t| value(t) >= value(tau) + margin(t)) {
-                return Some(t);
+            let near = best_in(from, to);
+            let kept = near.filter(|&t| value(t) >= value(tau) + margin(t));
+            // The contour's candidate, for the decision with the next frame
+            // ([`super::unconfirmed_jump`]).
+            self.near_prev_lag = near;
+            if kept.is_some() {
+                return kept;
             }
         }
         Some(tau)
+    }
+
+    /// Whether lag `t`'s multiples from two (those within the lag range) correlate on average
+    /// within [`LagParams::multiple_deficit`] of `t` itself: a period's do (each is a period
+    /// too), a formant's ringing within each cycle does not reach into the next cycles (at a
+    /// third of the period, two thirds of it is a trough). True where no multiple is in range.
+    /// A multiple with no peak near it counts as −1. `best_in` and `value` are
+    /// [`Self::choose_lag`]'s.
+    fn multiples_hold(
+        &self,
+        t: usize,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> bool {
+        let near = |centre: f32| {
+            let reach = (centre * 0.04).max(1.0);
+            best_in(
+                (centre - reach).floor() as usize,
+                (centre + reach).ceil() as usize,
+            )
+            .map_or(-1.0, value)
+        };
+        let (mut deficit, mut count) = (0.0f32, 0u32);
+        let v = value(t);
+        let t = t as f32;
+        let mut m = 2.0f32;
+        while t * m * 1.04 < self.tau_max as f32 {
+            deficit += v - near(t * m);
+            count += 1;
+            m += 1.0;
+        }
+        count == 0 || deficit <= self.lag_params.multiple_deficit * count as f32
     }
 
     /// Whether lag `t`'s odd multiples from three (those within the lag range) correlate
@@ -191,6 +237,20 @@ pub(crate) struct LagParams {
     /// How much lower, on average, the odd multiples of a lag may correlate than the even
     /// ones just below them for it to be a period.
     pub odd_multiple_deficit: f32,
+    /// After the same steady frames, a choice at least this many octaves over the previous F0
+    /// (a third of the period or less) whose multiples do not all hold
+    /// ([`PeriodDetector::multiples_hold`]) …
+    pub far_rise_octaves: f32,
+    /// … loses to a peak near the previous F0 unless it beats that by this much.
+    pub far_rise_cost: f32,
+    /// How much lower, on average, a lag's multiples may correlate than the lag itself for
+    /// [`PeriodDetector::multiples_hold`].
+    pub multiple_deficit: f32,
+    /// Where a frame's F0 jumped more than a quarter octave from the previous frame's, the
+    /// next frame is given the previous frame's F0 instead as its continuity hint, and the
+    /// contour's run as before the jump, when that contour had lasted at least this many
+    /// steady frames ([`PeriodDetector::continuity_hint`]).
+    pub resume_run: u32,
 }
 
 impl LagParams {
@@ -220,6 +280,18 @@ impl LagParams {
         // +0.008 to +0.011 on seed 2); 0.1 removes more of the octave-high frames (fast glides'
         // gross 3.4 → 1.9 % against 2.4 % on seed 1); 0.25 cost fast glides 0.007 at 44.1 kHz.
         rise_cost: 0.1,
+        // `voicing_eval` (16 kHz seeds 1 and 2, 44.1 kHz), with the next frame's check
+        // ([`super::unconfirmed_jump`]): 1.4 octaves and 0.2 take the male sentences' gross
+        // errors from 3.9 to 1.6 % on seed 2; without the multiples' check (0.1) the far rise
+        // cost also held breathy voice's onsets at three periods (seed 1 4.7 -> 6.5 % gross);
+        // 0.2 there 2.2 %, a cost of 0.3 1.6-2.2 % but fast glides -0.002.
+        far_rise_octaves: 1.4,
+        far_rise_cost: 0.2,
+        multiple_deficit: 0.1,
+        // 0 (and 2) cost the glide sentences 0.007 at 44.1 kHz (a contour that had started
+        // an octave high at an onset was held there: its recovery undone); 4 measures the
+        // same as 3 on accuracy, 5 loses breathy voice's gain (seed 1 -0.008).
+        resume_run: 3,
     };
 }
 
@@ -286,6 +358,34 @@ mod tests {
             &peaks,
         );
         assert_eq!(unchecked.choose_lag(prev_f0, 5), Some(18));
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_rise_to_a_third_of_its_period_on_a_formants_ringing() {
+        // A male voice at 89 Hz whose cycles alternate (`voicing_eval`, male sentences, seed
+        // 2, 1.23 s): the period correlates at 0.60, a formant ringing within each cycle at a
+        // third of it at 0.66. Two thirds of the period is no peak, so the ringing is no
+        // period; its odd multiple (three times it, the period) holds, so the rise cost does
+        // not apply.
+        let peaks = [(30, 0.66), (90, 0.60)];
+        let prev_f0 = 8000.0 / 90.0;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 2), Some(90), "steady contour");
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(30), "not yet steady");
+        let mut free = with_peaks(
+            LagParams {
+                far_rise_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 2), Some(30));
+        // Where every multiple of the shorter lag is a peak about as high, it is a period.
+        let every: Vec<(usize, f32)> = (1..=4)
+            .map(|k| (30 * k, if k == 3 { 0.60 } else { 0.66 }))
+            .collect();
+        let mut held = with_peaks(LagParams::DEFAULT, &every);
+        assert_eq!(held.choose_lag(prev_f0, 2), Some(30));
     }
 
     #[test]

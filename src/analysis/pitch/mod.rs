@@ -17,9 +17,11 @@ use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 
 mod choice;
+mod path;
 mod refine;
 
 pub(crate) use choice::LagParams;
+pub(crate) use path::unconfirmed_jump;
 
 /// The result for one segment.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +104,13 @@ pub(crate) struct PeriodDetector {
     /// How many calls in a row, up to the last, gave an F0 within a quarter octave of their
     /// `prev_f0_hz` (0 after a call without one): the contour the next choice continues.
     contour_run: u32,
+    /// The run the last call started from ([`Self::continuity_hint`]).
+    run_before: u32,
+    /// The highest peak of `nacf` within a quarter octave of the last call's `prev_f0_hz`
+    /// ([`Self::choose_lag`]'s working result; `None` without a previous F0 or a peak there).
+    near_prev_lag: Option<usize>,
+    /// Its F0, interpolated ([`Self::contour_f0_hz`]).
+    contour_f0_hz: f32,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -234,19 +243,25 @@ impl PeriodDetector {
             nacf: vec![0.0; tau_max + 2],
             peak_flags: vec![0; tau_max + 2],
             contour_run: 0,
+            run_before: 0,
+            near_prev_lag: None,
+            contour_f0_hz: 0.0,
         }
     }
 
-    /// The state carried from one call to the next (the steady contour's run), copied from
+    /// The state carried from one call to the next (the steady contour's run, and the one the
+    /// last call started from), copied from
     /// `other`, a detector of the same configuration: a scratch analyzer's frames then match
     /// the stream's.
     pub(crate) fn copy_state_from(&mut self, other: &PeriodDetector) {
         self.contour_run = other.contour_run;
+        self.run_before = other.run_before;
     }
 
     /// Forgets the contour, as after [`Self::new`].
     pub(crate) fn reset(&mut self) {
         self.contour_run = 0;
+        self.run_before = 0;
     }
 
     /// `4n · r(τ)` for `τ ≤ tau_max` into `autocorr`, where `r(τ) = Σ x[j]·x[j+τ]` over the
@@ -359,6 +374,9 @@ impl PeriodDetector {
             local_strength: 0.0,
         };
         let run = std::mem::take(&mut self.contour_run);
+        self.run_before = run;
+        self.near_prev_lag = None;
+        self.contour_f0_hz = 0.0;
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
         };
@@ -424,6 +442,9 @@ impl PeriodDetector {
         let Some(chosen) = self.choose_lag(prev_f0_hz, run) else {
             return unvoiced;
         };
+        if let Some(t) = self.near_prev_lag {
+            self.contour_f0_hz = self.rate / self.peak_lag(t);
+        }
         // The local minimum of the normalised difference next to the chosen peak.
         let mut best = chosen;
         while best > self.tau_min && self.cmndf(best - 1) < self.cmndf(best) {
@@ -474,6 +495,29 @@ impl PeriodDetector {
             strength_at_double: strength_at_double.clamp(0.0, 1.0),
             local_strength: local_strength.clamp(0.0, 1.0),
         }
+    }
+
+    /// The lag of the autocorrelation peak at integer lag `t`, interpolated by the parabola
+    /// through it and its neighbours (at most half a lag away).
+    fn peak_lag(&self, t: usize) -> f32 {
+        let at = |tau: usize| self.nacf.get(tau).copied().unwrap_or(0.0);
+        let (a, b, c) = (at(t - 1), at(t), at(t + 1));
+        let denom = a - 2.0 * b + c;
+        let shift = if denom < -1e-9 {
+            (0.5 * (a - c) / denom).clamp(-0.5, 0.5)
+        } else {
+            0.0
+        };
+        t as f32 + shift
+    }
+
+    /// The F0 of the highest autocorrelation peak within a quarter octave of the last call's
+    /// `prev_f0_hz` (its lag interpolated on the full window's autocorrelation), 0 when that
+    /// call had no previous F0 or found no peak there: the contour's candidate, which
+    /// [`unconfirmed_jump`] puts back where the chosen period jumped away and the next frame
+    /// does not follow.
+    pub(crate) fn contour_f0_hz(&self) -> f32 {
+        self.contour_f0_hz
     }
 
     /// YIN's cumulative-mean-normalised difference at lag `tau` (step 3): `d(τ)·τ / Σ_{k≤τ} d(k)`,
@@ -584,10 +628,13 @@ mod tests {
         // Copied into a scratch detector, and cleared by a reset.
         det.estimate(&seg, 151.0);
         let mut scratch = PeriodDetector::new(rate, 55.0, 600.0, LagParams::DEFAULT);
+        det.run_before = 4;
         scratch.copy_state_from(&det);
         assert_eq!(scratch.contour_run, 1);
+        assert_eq!(scratch.run_before, 4, "the run the last call started from");
         scratch.reset();
         assert_eq!(scratch.contour_run, 0);
+        assert_eq!(scratch.run_before, 0);
     }
 
     #[test]

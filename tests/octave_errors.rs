@@ -1,0 +1,66 @@
+//! The period choice with the next frame (README, "The analyzer", "The period with the next
+//! frame"): gross errors on the speech-like voices where the diagnosis found them, each
+//! ceiling under what the build before these rules measured (`cargo run --release --example
+//! voicing_eval -- --seconds 20`, `--seed 2`: the same voices, the same scoring).
+//!
+//! Run: `cargo test --release --test octave_errors -- --nocapture`
+
+use lipsync::analysis::{analyze_all, AnalyzerConfig};
+use lipsync_testkit::speechlike;
+
+/// The share of truly voiced frames more than 20 % off, default configuration.
+fn gross_errors(v: &speechlike::Voice) -> f64 {
+    let config = {
+        let mut c = AnalyzerConfig::default();
+        c.sample_rate = v.sample_rate;
+        c
+    };
+    let frames = analyze_all(&v.samples, config).expect("valid config");
+    let track: Vec<(f64, f32)> = frames.iter().map(|f| (f.time_s, f.f0_hz)).collect();
+    speechlike::score(v, &track).gross_errors
+}
+
+fn voice(mut voices: Vec<speechlike::Voice>, name: &str) -> speechlike::Voice {
+    let i = voices
+        .iter()
+        .position(|v| v.name == name)
+        .expect("a voice of that name");
+    voices.swap_remove(i)
+}
+
+#[test]
+fn breathy_voice_does_not_stay_an_octave_low_where_the_next_frame_returns() {
+    // Runs of two and three periods in the middle of a vowel: 6.7 % before the next frame
+    // was hinted with the contour from before a jump (7.0 % with the undo alone), 4.7 % with it.
+    let breathy = voice(speechlike::conditions(16_000, 1), "breathy");
+    let gross = gross_errors(&breathy);
+    println!("breathy, seed 1: gross {:.1} %", 100.0 * gross);
+    assert!(gross <= 0.055, "gross {gross}");
+}
+
+#[test]
+fn a_male_voice_does_not_rise_to_a_formants_ringing() {
+    // Picks at a third of the period or less (260–610 Hz for a voice of 75–110 Hz): 4.1 %
+    // before, 3.9 % without the far-rise cost, 1.6 % with it.
+    let male = voice(speechlike::speakers(16_000, 2, 20.0), "speech_male");
+    let gross = gross_errors(&male);
+    println!("male sentences, seed 2: gross {:.1} %", 100.0 * gross);
+    assert!(gross <= 0.025, "gross {gross}");
+}
+
+#[test]
+fn single_frames_off_the_contour_are_undone() {
+    // Single frames at 287–606 Hz between correct ones and short octave-low runs: female
+    // sentences 1.2 % before, 0.2 % after; low male sentences 1.1 % before (0.7 % with the
+    // undo alone), 0.7 % after.
+    let speakers = speechlike::speakers(16_000, 1, 20.0);
+    let female = gross_errors(&voice(speakers.clone(), "speech_female"));
+    let low = gross_errors(&voice(speakers, "speech_low_male"));
+    println!(
+        "seed 1: female sentences gross {:.1} %, low male {:.1} %",
+        100.0 * female,
+        100.0 * low
+    );
+    assert!(female <= 0.006, "female {female}");
+    assert!(low <= 0.009, "low male {low}");
+}

@@ -218,7 +218,9 @@ pub struct Frame {
 /// nothing later; the filters are causal, the period choice looks back at earlier frames (F0
 /// continuity), and the voicing decision at earlier frames (hysteresis, the loudest level of
 /// the last second) and, where that keeps the lookahead within 30 ms, at frame `k + 1`: frame
-/// `k` is then emitted when frame `k + 1`'s window completes.
+/// `k` is then emitted when frame `k + 1`'s window completes, and its F0 may take frame `k + 1`'s
+/// estimate into account too (a jump of the period that frame `k + 1` does not follow is
+/// undone).
 pub struct Analyzer {
     config: AnalyzerConfig,
     decimation: usize,

@@ -8,7 +8,9 @@ use std::time::Duration;
 
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::audio_only::CoarseClass;
-use lipsync::recognise::{MicSession, RecogniserConfig, RecogniserError};
+use lipsync::recognise::{
+    cepstral_mean_of, CepstralMean, MicSession, RecogniserConfig, RecogniserError, TTS_CEPSTRAL_MEAN,
+};
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
 use lipsync::viseme::Viseme;
@@ -175,8 +177,9 @@ fn male_normal_through_the_recogniser(
 fn recognised_phones_drive_the_phoneme_model() {
     let d = RecogniserConfig::default();
     let (agreement, est) = male_normal_through_the_recogniser(1, d.max_utterance_s, d.skip_pauses_after_s);
-    // Measured: 0.412 with the defaults (phone loop without the LM, every frame, `-topn 1`,
-    // 50 ms steps; 0.361 with the earlier `-ds 2`, `-topn 4`, 100 ms steps). espeak-ng is
+    // Measured: 0.534 with the defaults (phone loop without the LM, every frame, `-topn 1`,
+    // 50 ms steps, the adaptive cepstral mean; 0.412 with the library's mean, 0.361 with the
+    // earlier `-ds 2`, `-topn 4`, 100 ms steps). espeak-ng is
     // outside the acoustic model's training data, so this is a floor against a broken
     // pipeline (an all-closed mouth scores about 0.3).
     assert!(agreement >= 0.34, "agreement {agreement:.3}");
@@ -232,6 +235,91 @@ fn skipped_pauses_keep_the_clock() {
             "copy {k}: onset at frame {b} with pauses skipped, {a} without"
         );
     }
+}
+
+/// Agreement of the mouth classes over the reference's speech frames of the clip `name`
+/// through a fresh recogniser with `r`.
+fn agreement_of(name: &str, r: &RecogniserConfig) -> f64 {
+    let clip = clips::load(&speech_dir(), name);
+    let (mut m, mut a) = MicSession::new(&config(clip.rate), r).expect("recogniser");
+    let est = play(&mut m, &mut a, &clip.samples, clip.rate, clip.reference.len());
+    let (mut agree, mut n) = (0, 0);
+    for (r, e) in clip.reference.iter().zip(&est) {
+        let r = CoarseClass::of_sources(r, FLOOR);
+        if r != CoarseClass::Rest {
+            n += 1;
+            agree += usize::from(r.mouth() == CoarseClass::of_sources(e, FLOOR).mouth());
+        }
+    }
+    agree as f64 / n as f64
+}
+
+/// `-cmninit` of the en-us model's `feat.params`.
+const MODEL_CMNINIT: [f32; 13] = [
+    41.00, -5.29, -0.12, 5.09, 2.48, -4.07, -1.37, -1.78, -5.08, -2.05, -6.45, -1.42, 1.17,
+];
+
+/// The adaptive cepstral mean (the default) against the library's own, on an espeak-ng
+/// calibration clip (2.4 s of speech, one utterance): the library decodes a session's first
+/// utterance with the model's start (c0 41, where espeak-ng measures about 61), so the acoustic
+/// model hears the wrong spectrum throughout.
+#[test]
+fn the_cepstral_mean_adapts_within_the_first_utterance() {
+    let adaptive = agreement_of("female_slow", &RecogniserConfig::default());
+    let mut r = RecogniserConfig::default();
+    r.cepstral_mean = CepstralMean::Library;
+    let library = agreement_of("female_slow", &r);
+    // The model's own start (`feat.params`' `-cmninit`), moved after every step.
+    r.cepstral_mean = CepstralMean::Adaptive {
+        start: MODEL_CMNINIT,
+        prior_frames: 500,
+    };
+    let moved = agreement_of("female_slow", &r);
+    eprintln!(
+        "female_slow: {adaptive:.3} with the adaptive cepstral mean, {moved:.3} from the model's \
+         start, {library:.3} with the library's"
+    );
+    // Measured: 0.566, 0.470 and 0.377. Moving the mean after every step pays (without it, the
+    // model's start with any weight is the library's for a one-utterance clip), and so does
+    // starting from synthetic speech's mean.
+    assert!(
+        moved >= library + 0.05,
+        "the model's start moved every step {moved:.3}, the library's mean {library:.3}"
+    );
+    assert!(
+        adaptive >= moved + 0.05,
+        "adaptive cepstral mean {adaptive:.3}, from the model's start {moved:.3}"
+    );
+}
+
+/// `cepstral_mean_of` measures the clip: louder audio has a larger c0 (log energy) and the
+/// same spectral shape, and the mean is not the model's start.
+#[test]
+fn the_cepstral_mean_of_a_clip_follows_its_level() {
+    let clip = clips::load(&speech_dir(), "female_slow");
+    // To 16 kHz by taking the nearest sample (the spectrum's shape is what is compared).
+    let n = clip.samples.len() * 16_000 / clip.rate as usize;
+    let x: Vec<f32> = (0..n)
+        .map(|i| clip.samples[i * clip.rate as usize / 16_000])
+        .collect();
+    let quiet: Vec<f32> = x.iter().map(|v| 0.25 * v).collect();
+    let r = RecogniserConfig::default();
+    let loud = cepstral_mean_of(&x, &r).expect("mean");
+    let soft = cepstral_mean_of(&quiet, &r).expect("mean");
+    eprintln!("c0 {:.2} at full level, {:.2} at a quarter", loud[0], soft[0]);
+    assert!(loud[0] > soft[0] + 1.0, "c0 {} against {}", loud[0], soft[0]);
+    assert!(
+        (loud[0] - 41.0).abs() > 5.0,
+        "c0 {} is the model's start",
+        loud[0]
+    );
+    let shape: f32 = loud[1..].iter().zip(&soft[1..]).map(|(a, b)| (a - b).abs()).sum();
+    let spread: f32 = loud[1..]
+        .iter()
+        .zip(&TTS_CEPSTRAL_MEAN[1..])
+        .map(|(a, b)| (a - b).abs())
+        .sum();
+    assert!(shape < 0.5 * spread, "c1..c12 moved by {shape} with the level");
 }
 
 #[test]
@@ -298,6 +386,18 @@ fn bad_settings_and_a_missing_model_are_refused() {
         MicSession::new(&c, &r),
         Err(RecogniserError::Config("phone_insertion_penalty"))
     ));
+    for (start, prior_frames) in [
+        (TTS_CEPSTRAL_MEAN, 0),
+        (TTS_CEPSTRAL_MEAN, 501),
+        ([f32::NAN; 13], 500),
+    ] {
+        let mut r = RecogniserConfig::default();
+        r.cepstral_mean = CepstralMean::Adaptive { start, prior_frames };
+        assert!(matches!(
+            MicSession::new(&c, &r),
+            Err(RecogniserError::Config("cepstral_mean"))
+        ));
+    }
     let mut r = RecogniserConfig::default();
     r.model_dir = "/nonexistent".into();
     let err = MicSession::new(&c, &r).expect_err("a missing model was accepted");

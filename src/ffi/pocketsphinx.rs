@@ -54,7 +54,44 @@ extern "C" {
     fn ps_get_config(ps: *mut c_void) -> *mut c_void;
     fn cmd_ln_set_float_r(cmdln: *mut c_void, name: *const c_char, fv: f64);
     fn err_set_logfp(stream: *mut c_void);
+    fn ps_get_feat(ps: *mut c_void) -> *mut FeatPrefix;
+    fn cmn_live_update(cmn: *mut Cmn);
 }
+
+/// The leading fields of sphinxbase 5prealpha's `feat_t` (`sphinxbase/feat.h`), up to the
+/// cepstral-mean state: only `cmn_struct` is read.
+#[repr(C)]
+struct FeatPrefix {
+    refcount: c_int,
+    name: *mut c_char,
+    cepsize: i32,
+    n_stream: i32,
+    stream_len: *mut u32,
+    window_size: i32,
+    n_sv: i32,
+    sv_len: *mut u32,
+    subvecs: *mut *mut i32,
+    sv_buf: *mut f32,
+    sv_dim: i32,
+    cmn: c_int,
+    varnorm: i32,
+    agc: c_int,
+    compute_feat: *mut c_void,
+    cmn_struct: *mut Cmn,
+}
+
+/// sphinxbase's `cmn_t` (`sphinxbase/cmn.h`; `mfcc_t` is `float` in the Debian build).
+#[repr(C)]
+struct Cmn {
+    cmn_mean: *mut f32,
+    cmn_var: *mut f32,
+    sum: *mut f32,
+    nframe: i32,
+    veclen: i32,
+}
+
+/// Cepstra per frame of the en-us model (`-ncep`): the live mean's length.
+pub const CEPSTRA: usize = 13;
 
 /// Why the decoder could not be made or refused a call.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -322,6 +359,63 @@ impl Decoder {
             return Err(DecoderError::Call("ps_end_utt", r));
         }
         Ok(())
+    }
+
+    fn cmn(&mut self) -> Option<&mut Cmn> {
+        // SAFETY: live decoder; `ps_get_feat` returns the decoder's own feature computer (not
+        // a new reference), valid while the decoder lives; `FeatPrefix` mirrors the leading
+        // fields of the installed `feat_t`, so `cmn_struct` is read at its offset.
+        unsafe {
+            let feat = ps_get_feat(self.ps);
+            if feat.is_null() || (*feat).cmn_struct.is_null() {
+                return None;
+            }
+            let cmn = &mut *(*feat).cmn_struct;
+            (cmn.veclen as usize == CEPSTRA && !cmn.cmn_mean.is_null() && !cmn.sum.is_null()).then_some(cmn)
+        }
+    }
+
+    /// The live cepstral mean the front end subtracts now, and the frames its running sum
+    /// holds; `None` when the model's cepstra are not [`CEPSTRA`] long.
+    pub fn cepstral_mean(&mut self) -> Option<([f32; CEPSTRA], i32)> {
+        let cmn = self.cmn()?;
+        let mut mean = [0.0; CEPSTRA];
+        // SAFETY: `cmn_mean` holds `veclen` (= CEPSTRA) floats.
+        let live = unsafe { std::slice::from_raw_parts(cmn.cmn_mean, CEPSTRA) };
+        mean.copy_from_slice(live);
+        Some((mean, cmn.nframe))
+    }
+
+    /// Sets the live cepstral mean to `mean`, as if it were the mean of `frames` frames
+    /// heard (the library's own prior counts 500): later frames move it by their share.
+    /// Returns false when the mean cannot be reached ([`Decoder::cepstral_mean`]).
+    pub fn set_cepstral_mean(&mut self, mean: &[f32; CEPSTRA], frames: u32) -> bool {
+        let Some(cmn) = self.cmn() else {
+            return false;
+        };
+        let frames = frames.clamp(1, 500);
+        // SAFETY: `cmn_mean` and `sum` each hold `veclen` (= CEPSTRA) floats.
+        let (live, sum) = unsafe {
+            (
+                std::slice::from_raw_parts_mut(cmn.cmn_mean, CEPSTRA),
+                std::slice::from_raw_parts_mut(cmn.sum, CEPSTRA),
+            )
+        };
+        for ((l, s), m) in live.iter_mut().zip(sum.iter_mut()).zip(mean) {
+            *l = *m;
+            *s = *m * frames as f32;
+        }
+        cmn.nframe = frames as i32;
+        true
+    }
+
+    /// Moves the live cepstral mean to the running mean of what was heard (the library does
+    /// this at the end of each utterance; calling it between steps makes it adapt sooner).
+    pub fn update_cepstral_mean(&mut self) {
+        if let Some(cmn) = self.cmn() {
+            // SAFETY: `cmn` is the decoder's live CMN state.
+            unsafe { cmn_live_update(cmn) };
+        }
     }
 
     /// The current best segmentation of the utterance (partial while it is open), into `out`

@@ -57,6 +57,51 @@ use quiet::QuietGate;
 /// Where Debian's `pocketsphinx-en-us` installs the model.
 pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 
+pub use crate::ffi::pocketsphinx::CEPSTRA;
+
+/// The cepstral mean of synthetic training speech through the recogniser's front end: the
+/// mean of three per-synthesiser means (espeak-ng, 8 voices; flite, 5 voices; festival's HTS
+/// voice `cmu_us_slt_arctic_hts`; 8 sentences each, `scripts/make_tts_domain_clips.sh`, no
+/// evaluation clip), each clip's mean taken by [`cepstral_mean_of`] (`cargo run --release
+/// --features pocketsphinx --example cepstral_mean -- DIR/*.wav`). The model's own start,
+/// `feat.params`' `-cmninit` (c0 41.0), lies far below what these clips and the human dev clips
+/// measure (c0 48–61).
+pub const TTS_CEPSTRAL_MEAN: [f32; CEPSTRA] = [
+    53.17, 5.79, 1.73, 18.53, -7.19, 0.64, -2.73, -8.76, -0.43, -2.76, 3.51, -0.66, 1.84,
+];
+
+/// How the front end's cepstral mean (subtracted from every frame's cepstrum before the
+/// acoustic model scores it) is started and moved.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum CepstralMean {
+    /// The library's own live mean: it starts at the model's `feat.params` `-cmninit`
+    /// (counted as no frames) and moves only when an utterance ends (to the mean of every
+    /// frame heard since the session began) or after 8 s of frames, so a session's first
+    /// utterance, up to [`RecogniserConfig::max_utterance_s`] long, is decoded entirely with
+    /// the model's start.
+    Library,
+    /// Starts at `start`, counted as `prior_frames` frames (10 ms each, from 1 to 500: the
+    /// library's window is 500) already heard, and moves to the running mean after every
+    /// decoder step, so it adapts to a voice and a channel within the first utterance.
+    Adaptive {
+        /// The start (13 cepstra).
+        start: [f32; CEPSTRA],
+        /// The weight of `start`, in frames.
+        prior_frames: u32,
+    },
+}
+
+impl Default for CepstralMean {
+    /// [`CepstralMean::Adaptive`] from [`TTS_CEPSTRAL_MEAN`], weighted as 500 frames.
+    fn default() -> Self {
+        CepstralMean::Adaptive {
+            start: TTS_CEPSTRAL_MEAN,
+            prior_frames: 500,
+        }
+    }
+}
+
 /// Settings of the recogniser; the rest of the session is an ordinary [`SessionConfig`].
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
@@ -137,6 +182,11 @@ pub struct RecogniserConfig {
     /// recogniser has no p/b/m there, an `M` is put in. `None` (the default): off; on human
     /// speech it closes more p/b/m but closes the mouth in pauses and vowels too.
     pub classifier_closure_s: Option<f64>,
+    /// The front end's cepstral mean: [`CepstralMean::Adaptive`] from [`TTS_CEPSTRAL_MEAN`]
+    /// by default (on the espeak-ng calibration clips 58.5 % agreement at 200 ms against
+    /// 46.2 % with [`CepstralMean::Library`], on human dev speech 63.1 % both; README,
+    /// "The cepstral mean").
+    pub cepstral_mean: CepstralMean,
 }
 
 impl Default for RecogniserConfig {
@@ -161,6 +211,7 @@ impl Default for RecogniserConfig {
             classifier_gate: None,
             classifier_gate_frames: 500,
             classifier_closure_s: None,
+            cepstral_mean: CepstralMean::default(),
         }
     }
 }
@@ -296,6 +347,11 @@ impl MicSession {
         if r.classifier_closure_s.is_some_and(|s| !(s > 0.0 && s < 1.0)) {
             return Err(RecogniserError::Config("classifier_closure_s"));
         }
+        if let CepstralMean::Adaptive { start, prior_frames } = &r.cepstral_mean {
+            if !(start.iter().all(|x| x.is_finite()) && (1..=500).contains(prior_frames)) {
+                return Err(RecogniserError::Config("cepstral_mean"));
+            }
+        }
         let mut config = session.clone();
         config.mode = Mode::Phonemes;
         config.alphabet = Some(Alphabet::Arpabet);
@@ -310,6 +366,7 @@ impl MicSession {
                 .set_phone_loop_search("phones")
                 .map_err(RecogniserError::Decoder)?;
         }
+        start_cepstral_mean(&mut decoder, &r.cepstral_mean)?;
         // The classifier of the fusion hears what the decoder hears: the 16 kHz audio.
         let fusion = fusion_of(r, DECODER_RATE, config.audio_only_profiles.clone())?;
         let settings = DecodedSettings {
@@ -433,6 +490,59 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         ("-remove_silence", "no".into()),
     ]);
     args
+}
+
+/// Sets the decoder's live cepstral mean to the start `mean` asks for.
+fn start_cepstral_mean(decoder: &mut Decoder, mean: &CepstralMean) -> Result<(), RecogniserError> {
+    match mean {
+        CepstralMean::Library => Ok(()),
+        CepstralMean::Adaptive { start, prior_frames } => decoder
+            .set_cepstral_mean(start, *prior_frames)
+            .then_some(())
+            .ok_or(RecogniserError::Config("cepstral_mean")),
+    }
+}
+
+/// The mean cepstrum of `samples` (mono, at 16 kHz, in [-1, 1]) through the recogniser's
+/// front end (`config`'s model and arguments): the whole clip in one utterance, in 50 ms
+/// steps, frames the library skips (negative c0) left out, the model's start counted as one
+/// frame. What
+/// [`TTS_CEPSTRAL_MEAN`] was estimated with; a [`CepstralMean::Adaptive`] start for a known
+/// voice or channel. Allocates and loads the model: not for the audio thread.
+///
+/// # Errors
+/// [`RecogniserError`] when the decoder refuses its settings or the model is missing.
+pub fn cepstral_mean_of(
+    samples: &[f32],
+    config: &RecogniserConfig,
+) -> Result<[f32; CEPSTRA], RecogniserError> {
+    let args = decoder_args(config, DECODER_RATE);
+    let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    let mut decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;
+    if !config.phone_lm {
+        decoder
+            .set_phone_loop_search("phones")
+            .map_err(RecogniserError::Decoder)?;
+    }
+    let start = decoder
+        .cepstral_mean()
+        .ok_or(RecogniserError::Config("cepstral_mean"))?
+        .0;
+    decoder.set_cepstral_mean(&start, 1);
+    let mut pcm = Vec::with_capacity(samples.len());
+    to_pcm(samples, &mut pcm);
+    decoder.start_utt().map_err(RecogniserError::Decoder)?;
+    // In the decoder thread's steps (one call with a whole clip left some clips' mean at the
+    // start), the mean moved after each as there.
+    for step in pcm.chunks(5 * FRAME_SAMPLES) {
+        decoder.process(step).map_err(RecogniserError::Decoder)?;
+        decoder.update_cepstral_mean();
+    }
+    decoder.end_utt().map_err(RecogniserError::Decoder)?;
+    Ok(decoder
+        .cepstral_mean()
+        .ok_or(RecogniserError::Config("cepstral_mean"))?
+        .0)
 }
 
 /// The decoder thread's classifier ([`crate::audio_only::fusion`]), with the session's
@@ -578,6 +688,10 @@ impl DecoderLoop for DecoderThread {
             }
             if !pcm.is_empty() && self.decoder.process(&pcm).is_err() {
                 return feed.fail();
+            }
+            if matches!(self.config.cepstral_mean, CepstralMean::Adaptive { .. }) {
+                // The running mean of what was heard, including this step, for the next.
+                self.decoder.update_cepstral_mean();
             }
             let utt_s = (feed.frames_out() - utt_start) as f64 / rate;
             let pause = skip_after.is_some_and(|s| self.quiet.quiet_s() >= s);

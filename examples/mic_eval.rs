@@ -256,9 +256,20 @@ impl Live for Recognised {
 /// Plays `clip` (then 1 s of silence) into `live`, sampling each frame `delay` behind the
 /// audio clock; returns the sampled sources per frame.
 fn play(clip: &Clip, live: &mut dyn Live, delay: f64) -> Vec<[f32; SOURCE_COUNT]> {
+    play_after(clip, &[], live, delay)
+}
+
+/// As [`play`], with `prime` (audio at the clip's rate) and 1 s of silence played into the
+/// same session first (one voice heard before); the clip is scored on its own clock.
+fn play_after(clip: &Clip, prime: &[f32], live: &mut dyn Live, delay: f64) -> Vec<[f32; SOURCE_COUNT]> {
     let n = clip.reference.len();
     let rate = f64::from(clip.rate);
-    let mut audio = clip.samples.clone();
+    let mut audio = prime.to_vec();
+    if !prime.is_empty() {
+        audio.extend(std::iter::repeat_n(0.0, clip.rate as usize));
+    }
+    let offset = audio.len() as f64 / rate;
+    audio.extend_from_slice(&clip.samples);
     audio.extend(std::iter::repeat_n(0.0, clip.rate as usize));
     let mut est = Vec::with_capacity(n);
     let mut out = [0.0f32; SOURCE_COUNT];
@@ -271,7 +282,7 @@ fn play(clip: &Clip, live: &mut dyn Live, delay: f64) -> Vec<[f32; SOURCE_COUNT]
     for block in audio.chunks(BLOCK) {
         live.push(block);
         pushed += block.len() as u64;
-        let clock = pushed as f64 / rate;
+        let clock = pushed as f64 / rate - offset;
         let due = est.len() < n && est.len() as f64 * 0.01 + delay <= clock;
         if due || pushed - drained >= drain_every {
             live.settle(pushed);
@@ -279,14 +290,14 @@ fn play(clip: &Clip, live: &mut dyn Live, delay: f64) -> Vec<[f32; SOURCE_COUNT]
         }
         if due {
             while est.len() < n && est.len() as f64 * 0.01 + delay <= clock {
-                live.sample(est.len() as f64 * 0.01, &mut out);
+                live.sample(offset + est.len() as f64 * 0.01, &mut out);
                 est.push(out);
             }
         }
     }
     live.flush();
     while est.len() < n {
-        live.sample(est.len() as f64 * 0.01, &mut out);
+        live.sample(offset + est.len() as f64 * 0.01, &mut out);
         est.push(out);
     }
     est
@@ -482,7 +493,8 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
             };
             let (m, a) = MicSession::new(&config(clip.rate, Mode::Phonemes), &rc).expect("recogniser");
             let mut live = Recognised(m, a);
-            let est = play(clip, &mut live, delay);
+            let prime = prime_of(clip, clips);
+            let est = play_after(clip, &prime, &mut live, delay);
             busy += live.0.decoding_busy_s();
             decoder_cpu += decoder_thread_cpu_s().unwrap_or(f64::NAN);
             audio += clip.samples.len() as f64 / f64::from(clip.rate) + 1.0;
@@ -533,11 +545,39 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
     cost_at_48k(clips);
 }
 
+/// MIC_EVAL_PRIME: audio the session hears before the clip: `self` (the clip itself, an
+/// oracle), `speaker` (the other clips of the same speaker and rate in the sets run, each
+/// with 1 s of silence: one voice speaking many lines; held-out clips only with held-out
+/// ones, development clips only with development ones), or nothing.
+#[cfg(feature = "pocketsphinx")]
+fn prime_of(clip: &Clip, clips: &[(Clip, String)]) -> Vec<f32> {
+    match std::env::var("MIC_EVAL_PRIME").as_deref() {
+        Ok("self") => clip.samples.clone(),
+        Ok("speaker") => {
+            let mut out = Vec::new();
+            for (c, _) in clips {
+                if c.speaker == clip.speaker
+                    && c.rate == clip.rate
+                    && c.name != clip.name
+                    && (clip.set == "heldout") == (c.set == "heldout")
+                {
+                    if !out.is_empty() {
+                        out.extend(std::iter::repeat_n(0.0, c.rate as usize));
+                    }
+                    out.extend_from_slice(&c.samples);
+                }
+            }
+            out
+        }
+        _ => Vec::new(),
+    }
+}
+
 /// The recogniser's defaults with the tuning overrides of the environment (`MIC_EVAL_CHUNK`,
 /// `MIC_EVAL_PBEAM`, `MIC_EVAL_SHIFT`, `MIC_EVAL_MAX_UTT`,
 /// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_PHONE_LM`, `MIC_EVAL_PIP`,
 /// `MIC_EVAL_SKIP`, `MIC_EVAL_QUIET_DB`, `MIC_EVAL_LW`, `MIC_EVAL_GATE`,
-/// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`).
+/// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`, `MIC_EVAL_CMN`, `MIC_EVAL_CMN_FRAMES`).
 #[cfg(feature = "pocketsphinx")]
 fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
     fn var<T: std::str::FromStr>(k: &str) -> Option<T> {
@@ -592,6 +632,16 @@ fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
     }
     if let Some(n) = var("MIC_EVAL_GATE_FRAMES") {
         r.classifier_gate_frames = n;
+    }
+    // MIC_EVAL_CMN=library: the library's own cepstral mean (the model's start, moved at
+    // utterance ends); MIC_EVAL_CMN_FRAMES: the adaptive start's weight.
+    if std::env::var("MIC_EVAL_CMN").as_deref() == Ok("library") {
+        r.cepstral_mean = lipsync::recognise::CepstralMean::Library;
+    }
+    if let Some(w) = var("MIC_EVAL_CMN_FRAMES") {
+        if let lipsync::recognise::CepstralMean::Adaptive { prior_frames, .. } = &mut r.cepstral_mean {
+            *prior_frames = w;
+        }
     }
     if let Ok(c) = std::env::var("MIC_EVAL_CLOSURE") {
         r.classifier_closure_s = c.parse().ok();

@@ -221,6 +221,10 @@ pub(crate) struct LagParams {
     pub onset_double_margin: f32,
     /// How far the walk from twice or half the period may move it, as a fraction of it.
     pub octave_reach: f32,
+    /// With a previous F0, where neither twice nor half the period switches, the short window
+    /// also tries three times up to this many times the period and the same fractions of it
+    /// (2: none beyond the octave).
+    pub switch_multiples: u32,
     /// After this many frames in a row, each within a quarter octave of the one before, a
     /// choice more than a quarter octave longer than the previous period (in practice a
     /// multiple of it, an octave-low jump: aspiration noise lifts
@@ -268,6 +272,10 @@ impl LagParams {
         // Twice the refinement's: on a falling glide twice the half period that the full
         // window chose lay 9–10 % under the period (`voicing_eval`, fast glides).
         octave_reach: 0.16,
+        // `voicing_eval` (16 and 44.1 kHz, seeds 1-3): 4 against 2 gains the fast glides 0.011
+        // on seed 1 and creak 0.004 on seed 2, no voice lower; 8 adds 0.001 on the male
+        // sentences.
+        switch_multiples: 4,
         // `voicing_eval` (16 kHz seeds 1 and 2, 44.1 kHz): without the odd multiples' check a
         // cost of 0.1 gained breathy voice only 0.003–0.008, and 0.2 locked a contour that
         // had started an octave high in frication (fricatives −0.011, −0.015 at 44.1 kHz).

@@ -77,6 +77,13 @@ impl PeriodDetector {
     /// high F0 the nearest lag may be half a lag off the period and twice it less so, which
     /// alone lowers the difference there by more than the margin).
     ///
+    /// Where neither twice nor half the period switches, with a previous F0, three or four
+    /// times the period or a third or a quarter of it ([`LagParams::switch_multiples`]) may,
+    /// on the same terms compared between lags ([`Walked::nd_between`]), with a window of at
+    /// least 1.25 candidate periods: in creak the full window's choice often falls on a
+    /// formant's ringing (two cycles of F1, four or five times the F0), and a contour that
+    /// held the period a frame ago should not be left for it.
+    ///
     /// The candidate's walk reaches [`LagParams::octave_reach`]: twice a half period found on
     /// a glide lies further from the period than the refinement's reach; where the walk ends
     /// must still lie in the lag range (and near the previous F0).
@@ -84,6 +91,7 @@ impl PeriodDetector {
     /// [`LagParams::switch_strength`]: super::LagParams::switch_strength
     /// [`LagParams::onset_double_margin`]: super::LagParams::onset_double_margin
     /// [`LagParams::octave_reach`]: super::LagParams::octave_reach
+    /// [`LagParams::switch_multiples`]: super::LagParams::switch_multiples
     fn octave_switch(&self, segment: &[f32], base: Walked, prev_f0_hz: f32) -> Option<(f32, f32)> {
         let p = &self.lag_params;
         let period = base.period;
@@ -102,11 +110,34 @@ impl PeriodDetector {
                     .filter(|w| near(w.period) && w.nd <= base.nd && strong(w))
                     .map(|w| (w.period, 1.0 - w.nd))
             };
-            [2.0f32, 0.5]
+            // Beyond the octave, compared between lags (as at an onset): a multiple of the
+            // period lies on the lag grid more or less exactly than the period, which alone
+            // moves the difference at the nearest lag.
+            let base_between = base.nd_between;
+            let better_k = |k: f32| {
+                let candidate = period * k;
+                // The window at least 1.25 candidate periods long, as for twice the period.
+                let base = period.max(candidate / 2.0);
+                self.walk(segment, candidate, base, p.octave_reach)
+                    .filter(|w| {
+                        in_range(w.period)
+                            && near(w.period)
+                            && w.nd_between <= base_between
+                            && 1.0 - w.nd_between >= p.switch_strength
+                    })
+                    .map(|w| (w.period, 1.0 - w.nd))
+            };
+            let octave = [2.0f32, 0.5]
                 .into_iter()
                 .map(|k| period * k)
                 .filter(|&c| near(c) && in_range(c))
-                .find_map(better)
+                .find_map(better);
+            octave.or_else(|| {
+                (3..=p.switch_multiples)
+                    .flat_map(|k| [k as f32, 1.0 / k as f32])
+                    .filter(|&k| near(period * k) && in_range(period * k))
+                    .find_map(better_k)
+            })
         } else {
             Some(2.0 * period)
                 .filter(|&c| in_range(c))
@@ -324,6 +355,38 @@ mod tests {
             },
         );
         assert_eq!(short_reach.octave_switch(&seg, half, prev_f0), None);
+    }
+
+    #[test]
+    fn four_times_the_period_near_the_previous_f0_wins_beyond_the_octave() {
+        // Period 100 lags whose fourth harmonic dominates; the full window chose a quarter of
+        // the period (it correlates 0.9 there). The previous frame was at the period: neither
+        // twice nor half the choice lies near it, four times it does.
+        let det = PeriodDetector::new(8000.0, 55.0, 600.0, LagParams::DEFAULT);
+        let seg: Vec<f32> = (0..det.segment_len())
+            .map(|i| {
+                let p = 2.0 * std::f32::consts::PI * i as f32 / 100.0;
+                p.sin() + 3.0 * (4.0 * p).sin()
+            })
+            .collect();
+        let (period, local) = det.refine(&seg, 25.0, 80.0, 0.9);
+        assert!((period - 100.0).abs() < 1.0, "period {period}, local {local}");
+        assert!(local > 0.99, "{local}");
+        // Without the multiples the quarter period stays.
+        let octave_only = PeriodDetector::new(
+            8000.0,
+            55.0,
+            600.0,
+            LagParams {
+                switch_multiples: 2,
+                ..LagParams::DEFAULT
+            },
+        );
+        let (period, _) = octave_only.refine(&seg, 25.0, 80.0, 0.9);
+        assert!((period - 25.0).abs() < 1.0, "period {period}");
+        // Nor does the switch happen without a previous F0 near four times the choice.
+        let (period, _) = det.refine(&seg, 25.0, 120.0, 0.9);
+        assert!((period - 25.0).abs() < 1.0, "period {period}");
     }
 
     #[test]

@@ -132,11 +132,18 @@ impl PeriodDetector {
                 .map(|k| period * k)
                 .filter(|&c| near(c) && in_range(c))
                 .find_map(better);
+            // Most frames lie near the previous F0: no multiple from three on can be near it
+            // unless the two are at least three times a quarter octave's spread apart.
+            let apart = prev_tau.max(period) >= 3.0 / spread * prev_tau.min(period);
             octave.or_else(|| {
-                (3..=p.switch_multiples)
-                    .flat_map(|k| [k as f32, 1.0 / k as f32])
-                    .filter(|&k| near(period * k) && in_range(period * k))
-                    .find_map(better_k)
+                apart
+                    .then(|| {
+                        (3..=p.switch_multiples)
+                            .flat_map(|k| [k as f32, 1.0 / k as f32])
+                            .filter(|&k| near(period * k) && in_range(period * k))
+                            .find_map(better_k)
+                    })
+                    .flatten()
             })
         } else {
             Some(2.0 * period)

@@ -377,6 +377,19 @@ fn print_confusion(set: &str, t: &Tally) {
     println!("| precision | {} | |", precision.join(" | "));
 }
 
+/// A recogniser session, or exit with the reason (a `MIC_EVAL_*` lever out of range, a
+/// missing model).
+#[cfg(feature = "pocketsphinx")]
+fn recogniser_session(
+    rate: u32,
+    r: &lipsync::recognise::RecogniserConfig,
+) -> (lipsync::recognise::MicSession, lipsync::recognise::MicAudio) {
+    lipsync::recognise::MicSession::new(&config(rate, Mode::Phonemes), r).unwrap_or_else(|e| {
+        eprintln!("the recogniser refused its settings (check the MIC_EVAL_* variables): {e}");
+        std::process::exit(2)
+    })
+}
+
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = std::env::args()
@@ -468,7 +481,7 @@ fn main() {
 
 #[cfg(feature = "pocketsphinx")]
 fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, String)) {
-    use lipsync::recognise::{MicSession, RecogniserConfig};
+    use lipsync::recognise::RecogniserConfig;
     let declared = RecogniserConfig::default().output_delay_s;
     // MIC_EVAL_BEAM: the search beam (default: the recogniser's); MIC_EVAL_DELAYS=0.2,0.3.
     let beam = std::env::var("MIC_EVAL_BEAM").ok().and_then(|b| b.parse().ok());
@@ -491,7 +504,7 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
                 }
                 r
             };
-            let (m, a) = MicSession::new(&config(clip.rate, Mode::Phonemes), &rc).expect("recogniser");
+            let (m, a) = recogniser_session(clip.rate, &rc);
             let mut live = Recognised(m, a);
             let prime = prime_of(clip, clips);
             let est = play_after(clip, &prime, &mut live, delay);
@@ -678,7 +691,6 @@ fn this_thread_cpu_s() -> f64 {
 /// the game-thread time (drain, analysis, sampling at 100 fps) plus the decoder thread's.
 #[cfg(feature = "pocketsphinx")]
 fn cost_at_48k(clips: &[(Clip, String)]) {
-    use lipsync::recognise::MicSession;
     let Some((clip, _)) = clips
         .iter()
         .filter(|(c, _)| c.rate == 16_000)
@@ -696,8 +708,7 @@ fn cost_at_48k(clips: &[(Clip, String)]) {
     let rate = 48_000u32;
     let cpu0 = process_cpu_s();
     let load0 = this_thread_cpu_s();
-    let (mut m, mut a) =
-        MicSession::new(&config(rate, Mode::Phonemes), &recogniser_config()).expect("recogniser");
+    let (mut m, mut a) = recogniser_session(rate, &recogniser_config());
     let load_s = this_thread_cpu_s() - load0;
     let mut out = vec![0.0f32; m.channel_count()];
     let mut game = 0.0;

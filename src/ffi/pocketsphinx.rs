@@ -7,9 +7,13 @@
 //! `ps_start_utt`, `ps_process_raw`, `ps_end_utt`, `ps_seg_iter`/`_next`/`_word`/`_frames`,
 //! `ps_free`, `cmd_ln_parse_r`, `cmd_ln_free_r`, `err_set_logfp`; for [`crate::align`]'s
 //! forced alignment `ps_add_word`, `ps_set_jsgf_string`, `ps_set_search`, `ps_get_config`,
-//! `cmd_ln_set_float_r`) exist with the same
-//! signatures in 5prealpha; 5.x renamed the configuration calls (`ps_config_*`), so this
-//! binding targets the Debian library.
+//! `cmd_ln_set_float_r`; for the recogniser's cepstral mean `ps_get_feat` and
+//! `cmn_live_update`) exist with the same signatures in 5prealpha; 5.x renamed the
+//! configuration calls (`ps_config_*`), so this binding targets the Debian library. The
+//! cepstral mean is reached through two of sphinxbase's public structs, whose leading fields
+//! are mirrored here (`FeatPrefix`, `Cmn`: `feat.h` and `cmn.h` of 5prealpha), so the
+//! binding also depends on their layout; a feature computer whose cepstra are not
+//! [`CEPSTRA`] long is not touched.
 //!
 //! Every `unsafe` of the crate lives under `src/ffi/`; the rest of the crate sees only
 //! [`Decoder`].
@@ -18,7 +22,8 @@ use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::fmt;
 
 // The library's handles are opaque: `ps_decoder_t`, `cmd_ln_t`, `arg_t` and `ps_seg_t` are all
-// passed as `void` pointers here (no `repr(C)` types or aliases, which cbindgen would export).
+// passed as `void` pointers here. The two `repr(C)` mirrors below are private and named by no
+// export, so cbindgen does not put them into the header.
 
 #[link(name = "pocketsphinx")]
 #[link(name = "sphinxbase")]
@@ -367,7 +372,7 @@ impl Decoder {
         // fields of the installed `feat_t`, so `cmn_struct` is read at its offset.
         unsafe {
             let feat = ps_get_feat(self.ps);
-            if feat.is_null() || (*feat).cmn_struct.is_null() {
+            if feat.is_null() || (*feat).cepsize as usize != CEPSTRA || (*feat).cmn_struct.is_null() {
                 return None;
             }
             let cmn = &mut *(*feat).cmn_struct;
@@ -387,7 +392,8 @@ impl Decoder {
     }
 
     /// Sets the live cepstral mean to `mean`, as if it were the mean of `frames` frames
-    /// heard (the library's own prior counts 500): later frames move it by their share.
+    /// heard (1 to 500; the library's own start counts as none, and it scales its sum back to
+    /// 500 frames once it holds 800): later frames move it by their share.
     /// Returns false when the mean cannot be reached ([`Decoder::cepstral_mean`]).
     pub fn set_cepstral_mean(&mut self, mean: &[f32; CEPSTRA], frames: u32) -> bool {
         let Some(cmn) = self.cmn() else {

@@ -76,14 +76,15 @@ pub const TTS_CEPSTRAL_MEAN: [f32; CEPSTRA] = [
 #[non_exhaustive]
 pub enum CepstralMean {
     /// The library's own live mean: it starts at the model's `feat.params` `-cmninit`
-    /// (counted as no frames) and moves only when an utterance ends (to the mean of every
-    /// frame heard since the session began) or after 8 s of frames, so a session's first
-    /// utterance, up to [`RecogniserConfig::max_utterance_s`] long, is decoded entirely with
-    /// the model's start.
+    /// (counted as no frames) and moves only when an utterance ends (to the running mean of
+    /// the frames heard since the session began, which the library scales back to 500 frames
+    /// once it holds 800) or once 8 s of frames are held, so a session's first 8 s are decoded
+    /// with the model's start.
     Library,
     /// Starts at `start`, counted as `prior_frames` frames (10 ms each, from 1 to 500: the
     /// library's window is 500) already heard, and moves to the running mean after every
-    /// decoder step, so it adapts to a voice and a channel within the first utterance.
+    /// decoder step, so it adapts to a voice and a channel within the first utterance. A
+    /// model whose front end has no live mean of [`CEPSTRA`] cepstra keeps the library's.
     Adaptive {
         /// The start (13 cepstra).
         start: [f32; CEPSTRA],
@@ -366,7 +367,7 @@ impl MicSession {
                 .set_phone_loop_search("phones")
                 .map_err(RecogniserError::Decoder)?;
         }
-        start_cepstral_mean(&mut decoder, &r.cepstral_mean)?;
+        start_cepstral_mean(&mut decoder, &r.cepstral_mean);
         // The classifier of the fusion hears what the decoder hears: the 16 kHz audio.
         let fusion = fusion_of(r, DECODER_RATE, config.audio_only_profiles.clone())?;
         let settings = DecodedSettings {
@@ -492,21 +493,22 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
     args
 }
 
-/// Sets the decoder's live cepstral mean to the start `mean` asks for.
-fn start_cepstral_mean(decoder: &mut Decoder, mean: &CepstralMean) -> Result<(), RecogniserError> {
-    match mean {
-        CepstralMean::Library => Ok(()),
-        CepstralMean::Adaptive { start, prior_frames } => decoder
-            .set_cepstral_mean(start, *prior_frames)
-            .then_some(())
-            .ok_or(RecogniserError::Config("cepstral_mean")),
+/// Sets the decoder's live cepstral mean to the start `mean` asks for. A model whose front end
+/// has no live mean of [`CEPSTRA`] cepstra (another acoustic model, or one without cepstral
+/// mean normalisation) keeps the library's own, as with [`CepstralMean::Library`]: the
+/// per-step update is then a no-op too ([`Decoder::update_cepstral_mean`]), so such a model
+/// works as it did before the adaptive mean.
+fn start_cepstral_mean(decoder: &mut Decoder, mean: &CepstralMean) {
+    if let CepstralMean::Adaptive { start, prior_frames } = mean {
+        decoder.set_cepstral_mean(start, *prior_frames);
     }
 }
 
 /// The mean cepstrum of `samples` (mono, at 16 kHz, in [-1, 1]) through the recogniser's
 /// front end (`config`'s model and arguments): the whole clip in one utterance, in 50 ms
 /// steps, frames the library skips (negative c0) left out, the model's start counted as one
-/// frame. What
+/// frame; past 800 frames (8 s) the library scales its running sum back to 500 frames, so for
+/// a longer clip this is a mean that weights its later part more. What
 /// [`TTS_CEPSTRAL_MEAN`] was estimated with; a [`CepstralMean::Adaptive`] start for a known
 /// voice or channel. Allocates and loads the model: not for the audio thread.
 ///

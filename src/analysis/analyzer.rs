@@ -614,6 +614,7 @@ impl Analyzer {
         let mut confidence = 0.0;
         let mut est = None;
         let mut contour_f0_hz = 0.0;
+        let mut free = None;
         let mut low_share = 1.0;
         // Frames that cannot be voiced (silent, invalid, or far below the recent speech) skip
         // the period detector.
@@ -638,6 +639,7 @@ impl Analyzer {
             };
             let e = self.detector.estimate(&self.segment, hint);
             contour_f0_hz = self.detector.contour_f0_hz();
+            free = self.detector.free_estimate();
             confidence = e.strength;
             est = Some(e);
             // The share of the window's power under the low-pass corner: the segment is the
@@ -650,7 +652,10 @@ impl Analyzer {
             }
         }
         let in_range = est.is_some_and(|e| self.in_range(e.f0_hz));
-        let observation = self.voicing.observe(est, rms_db, in_range, low_share);
+        let observation = self
+            .voicing
+            .observe(est, rms_db, in_range, low_share)
+            .with_free(free);
         let this = Pending {
             index: self.next_frame,
             confidence,

@@ -281,6 +281,7 @@ impl VoicingTracker {
             in_range,
             low_band_share,
             level_ref_db: self.level_ref_db,
+            free: None,
         }
     }
 
@@ -335,9 +336,15 @@ impl VoicingTracker {
         // …or it is nothing like voice: not even a bridge's, or in a frame far under the
         // loudest recent one (an offset decaying into a pause), not a continuing frame's.
         let quiet = frame.rms_db < frame.level_ref_db - p.continue_within_db;
-        let nothing = next_est.is_none_or(|n| {
-            !self.passes(next, &n, true, Relax::Bridge) || (quiet && !self.passes(next, &n, true, Relax::Off))
-        });
+        // Either estimate of the next frame: the contour's choice, or the choice's own pick
+        // where the contour's step moved it (voice or not does not depend on the contour).
+        let like_voice = |n: &PeriodEstimate| {
+            n.f0_hz > 0.0
+                && self.passes(next, n, true, Relax::Bridge)
+                && !(quiet && !self.passes(next, n, true, Relax::Off))
+        };
+        let nothing =
+            !(next_est.is_some_and(|n| like_voice(&n)) || next.free.is_some_and(|n| like_voice(&n)));
         if self.passes(frame, e, continuing, Relax::Off) {
             return !nothing || (continuing && e.strength >= p.onset_strength);
         }
@@ -418,9 +425,18 @@ pub(crate) struct Observation {
     /// The share of the frame's power under the low-pass corner (1 when not analysed).
     low_band_share: f32,
     level_ref_db: f32,
+    /// The estimate at the period choice's own pick where the contour's step moved it
+    /// ([`super::pitch::PeriodDetector::free_estimate`]; `None` where it did not).
+    free: Option<PeriodEstimate>,
 }
 
 impl Observation {
+    /// The same frame with the estimate at the choice's own pick where the contour's step
+    /// moved it.
+    pub(crate) fn with_free(self, free: Option<PeriodEstimate>) -> Self {
+        Self { free, ..self }
+    }
+
     /// The estimate's F0, 0 when the frame was not analysed.
     pub(crate) fn f0_hz(&self) -> f32 {
         self.est.map_or(0.0, |e| e.f0_hz)

@@ -123,6 +123,7 @@ impl PeriodDetector {
             // ([`super::unconfirmed_jump`]).
             self.near_prev_lag = near;
             if kept.is_some() {
+                self.free_lag = Some(tau).filter(|&t| kept != Some(t));
                 return kept;
             }
         }
@@ -394,6 +395,27 @@ mod tests {
             .collect();
         let mut held = with_peaks(LagParams::DEFAULT, &every);
         assert_eq!(held.choose_lag(prev_f0, 2), Some(30));
+    }
+
+    #[test]
+    fn the_choice_before_the_contours_step_is_kept_where_the_step_moves_it() {
+        // `voicing_eval`, onsets and offsets, seed 1, 3.31 s: a formant's ringing at 365 Hz
+        // (lag 22, 0.301) over a steady contour at 79 Hz (lag 101, 0.184): the far-rise cost
+        // moves the choice to the contour's peak, and the lag it moved from is kept for the
+        // voicing decision ([`PeriodDetector::free_estimate`]).
+        let peaks = [(22, 0.301), (101, 0.184)];
+        let prev_f0 = 8000.0 / 101.4;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 21), Some(101));
+        assert_eq!(det.free_lag, Some(22));
+        // Not yet steady, the choice stands: no lag moved from (the estimate clears it per
+        // call; so does a step to the lag the choice had).
+        det.free_lag = None;
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(22));
+        assert_eq!(det.free_lag, None);
+        let mut near = with_peaks(LagParams::DEFAULT, &[(101, 0.9)]);
+        assert_eq!(near.choose_lag(prev_f0, 21), Some(101));
+        assert_eq!(near.free_lag, None);
     }
 
     #[test]

@@ -111,6 +111,11 @@ pub(crate) struct PeriodDetector {
     near_prev_lag: Option<usize>,
     /// Its F0, interpolated ([`Self::contour_f0_hz`]).
     contour_f0_hz: f32,
+    /// The lag the last call's choice had before the contour's step moved it (`None` where
+    /// the step kept it) ([`Self::choose_lag`]'s working result).
+    free_lag: Option<usize>,
+    /// That lag's estimate ([`Self::free_estimate`]).
+    free_estimate: Option<PeriodEstimate>,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -246,6 +251,8 @@ impl PeriodDetector {
             run_before: 0,
             near_prev_lag: None,
             contour_f0_hz: 0.0,
+            free_lag: None,
+            free_estimate: None,
         }
     }
 
@@ -377,6 +384,8 @@ impl PeriodDetector {
         self.run_before = run;
         self.near_prev_lag = None;
         self.contour_f0_hz = 0.0;
+        self.free_lag = None;
+        self.free_estimate = None;
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
         };
@@ -445,6 +454,9 @@ impl PeriodDetector {
         if let Some(t) = self.near_prev_lag {
             self.contour_f0_hz = self.rate / self.peak_lag(t);
         }
+        if let Some(t) = self.free_lag {
+            self.free_estimate = Some(self.lag_estimate(t));
+        }
         // The local minimum of the normalised difference next to the chosen peak.
         let mut best = chosen;
         while best > self.tau_min && self.cmndf(best - 1) < self.cmndf(best) {
@@ -495,6 +507,45 @@ impl PeriodDetector {
             strength_at_double: strength_at_double.clamp(0.0, 1.0),
             local_strength: local_strength.clamp(0.0, 1.0),
         }
+    }
+
+    /// The estimate of the full window's peak at lag `t` as it stands, without the refinement:
+    /// its F0, the normalised difference at the local minimum next to it, the strength at it
+    /// and at twice it (the short window's strength 0).
+    fn lag_estimate(&mut self, t: usize) -> PeriodEstimate {
+        let mut best = t;
+        while best > self.tau_min && self.cmndf(best - 1) < self.cmndf(best) {
+            best -= 1;
+        }
+        while best < self.tau_max && self.cmndf(best + 1) < self.cmndf(best) {
+            best += 1;
+        }
+        let aperiodicity = self.cmndf(best).clamp(0.0, 1.0);
+        let tau_max = self.tau_max;
+        let near = |nacf: &[f32], at: usize| {
+            nacf.get(at.saturating_sub(1)..=(at + 1).min(tau_max))
+                .map_or(0.0, |v| v.iter().fold(-1.0f32, |m, &x| m.max(x)))
+        };
+        let double = 2 * best;
+        PeriodEstimate {
+            f0_hz: self.rate / self.peak_lag(t),
+            aperiodicity,
+            strength: near(&self.nacf, best).clamp(0.0, 1.0),
+            strength_at_double: if double < self.tau_max {
+                near(&self.nacf, double).clamp(0.0, 1.0)
+            } else {
+                1.0
+            },
+            local_strength: 0.0,
+        }
+    }
+
+    /// The estimate the last call would have given at its choice before the contour's step
+    /// moved it to the peak near the previous F0 (the full window's, [`Self::lag_estimate`]),
+    /// `None` where the step kept the choice: whether the frame is anything like voice does
+    /// not depend on which period the contour prefers.
+    pub(crate) fn free_estimate(&self) -> Option<PeriodEstimate> {
+        self.free_estimate
     }
 
     /// The lag of the autocorrelation peak at integer lag `t`, interpolated by the parabola

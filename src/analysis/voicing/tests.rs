@@ -415,3 +415,50 @@ fn the_level_reference_forgets_a_louder_past_within_its_window() {
     );
     assert!(quiet[..forgotten].iter().all(|&r| r == -20.0));
 }
+
+#[test]
+fn a_next_frame_is_like_voice_at_the_period_choices_own_pick_where_the_contour_moved_it() {
+    let p = VoicingParams::DEFAULT;
+    // `voicing_eval`, onsets and offsets, seed 1, 3.30 s: a continuing frame at 78.9 Hz with
+    // strength 0.557 (under the onset's 0.6) before the vowel's last frame, whose period
+    // choice picked a formant's ringing at 365 Hz (strength 0.301, YIN's difference 0.738:
+    // a bridge's) and the far-rise cost moved to the contour's weak peak at 79.3 Hz (0.184).
+    let voice = PeriodEstimate { f0_hz: 79.5, ..CLEAR };
+    let fading = PeriodEstimate {
+        f0_hz: 78.9,
+        aperiodicity: 0.438,
+        ..with_strength(0.557)
+    };
+    let moved = PeriodEstimate {
+        f0_hz: 79.3,
+        aperiodicity: 0.75,
+        ..with_strength(0.184)
+    };
+    let own = PeriodEstimate {
+        f0_hz: 365.0,
+        aperiodicity: 0.738,
+        strength_at_double: 0.139,
+        ..with_strength(0.301)
+    };
+    assert!(own.strength >= p.bridge_strength && moved.strength < p.bridge_strength);
+    let decide = |free: Option<PeriodEstimate>| {
+        let mut t = VoicingTracker::new(p, 0.01);
+        for _ in 0..2 {
+            t.push_level(-22.0);
+            let o = t.observe(Some(voice), -22.0, true, 1.0);
+            t.decide(&o, None);
+        }
+        t.push_level(-25.8);
+        let frame = t.observe(Some(fading), -25.8, true, 1.0);
+        t.push_level(-27.5);
+        let next = t.observe(Some(moved), -27.5, true, 1.0).with_free(free);
+        t.decide(&frame, Some(&next))
+    };
+    // The next frame is like voice at the choice's own pick: the frame stays voiced…
+    assert_eq!(decide(Some(own)), Some(78.9));
+    // …where at the contour's peak alone it is nothing like voice, and the frame would need
+    // the onset's strength.
+    assert_eq!(decide(None), None);
+    // An own pick that is no voice either (under the bridge's strength) does not help.
+    assert_eq!(decide(Some(with_strength(0.2))), None);
+}

@@ -341,12 +341,11 @@ impl VoicingTracker {
         let like_voice = |n: &PeriodEstimate| {
             n.f0_hz > 0.0
                 && self.passes(next, n, true, Relax::Bridge)
-                && !(quiet && !self.passes(next, n, true, Relax::Off))
+                && (!quiet || self.passes(next, n, true, Relax::Off))
         };
-        let nothing =
-            !(next_est.is_some_and(|n| like_voice(&n)) || next.free.is_some_and(|n| like_voice(&n)));
+        let like = next_est.is_some_and(|n| like_voice(&n)) || next.free.is_some_and(|n| like_voice(&n));
         if self.passes(frame, e, continuing, Relax::Off) {
-            return !nothing || (continuing && e.strength >= p.onset_strength);
+            return like || (continuing && e.strength >= p.onset_strength);
         }
         if continuing {
             carried && close(e.f0_hz, self.prev_f0_hz) && self.passes(frame, e, true, Relax::Bridge)

@@ -32,6 +32,7 @@ fn voice(mut voices: Vec<speechlike::Voice>, name: &str) -> speechlike::Voice {
 fn breathy_voice_does_not_stay_an_octave_low_where_the_next_frame_returns() {
     // Runs of two and three periods in the middle of a vowel: 6.7 % before the next frame
     // was hinted with the contour from before a jump (7.0 % with the undo alone), 4.7 % with it.
+    // This ceiling holds the hint: without the undo (the hint kept) breathy measures 4.4 %.
     let breathy = voice(speechlike::conditions(16_000, 1), "breathy");
     let gross = gross_errors(&breathy);
     println!("breathy, seed 1: gross {:.1} %", 100.0 * gross);
@@ -41,7 +42,8 @@ fn breathy_voice_does_not_stay_an_octave_low_where_the_next_frame_returns() {
 #[test]
 fn a_male_voice_does_not_rise_to_a_formants_ringing() {
     // Picks at a third of the period or less (260–610 Hz for a voice of 75–110 Hz): 4.1 %
-    // before, 3.9 % without the far-rise cost, 1.6 % with it.
+    // before, 3.9 % without the far-rise cost, 1.6 % with it. This ceiling holds the far-rise
+    // cost and the hint (2.7 % without the hint).
     let male = voice(speechlike::speakers(16_000, 2, 20.0), "speech_male");
     let gross = gross_errors(&male);
     println!("male sentences, seed 2: gross {:.1} %", 100.0 * gross);
@@ -52,7 +54,8 @@ fn a_male_voice_does_not_rise_to_a_formants_ringing() {
 fn single_frames_off_the_contour_are_undone() {
     // Single frames at 287–606 Hz between correct ones and short octave-low runs: female
     // sentences 1.2 % before, 0.2 % after; low male sentences 1.1 % before (0.7 % with the
-    // undo alone), 0.7 % after.
+    // undo alone), 0.7 % after. The female ceiling holds the undo (0.8 % without it) and the
+    // hint (1.0 % without it); the low male one fails only with all three rules off (1.1 %).
     let speakers = speechlike::speakers(16_000, 1, 20.0);
     let female = gross_errors(&voice(speakers.clone(), "speech_female"));
     let low = gross_errors(&voice(speakers, "speech_low_male"));

@@ -196,7 +196,9 @@ pub struct Frame {
     /// Voicing confidence, 0–1: the normalised autocorrelation on the full analysis window at
     /// the lag the period detector chose there (0 when the frame was silent or invalid). Where
     /// the short-window refinement switched the octave, `f0_hz` is about half or twice that
-    /// lag's F0 and the confidence is not recomputed for it.
+    /// lag's F0 and the confidence is not recomputed for it; where the next frame undid a jump,
+    /// `f0_hz` is the full window's peak near the contour (parabolic interpolation only, no
+    /// short-window refinement) and the confidence stays the abandoned lag's.
     pub confidence: f32,
     /// Intensity: RMS of the window in dBFS, floored at −120.
     pub rms_db: f32,
@@ -272,7 +274,8 @@ struct Pending {
     valid: bool,
     observation: Observation,
     provisional_f0_hz: f32,
-    /// The F0 of the detector's peak near the previous frame's F0 (0 when none): the
+    /// The F0 of the detector's peak near the hint it was given (the previous frame's F0, or
+    /// after a jump the F0 decided before it; 0 when none): the
     /// period this frame takes where its own jumped and the next frame does not follow
     /// ([`unconfirmed_jump`]).
     contour_f0_hz: f32,

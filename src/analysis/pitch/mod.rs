@@ -103,10 +103,13 @@ pub(crate) struct PeriodDetector {
     peak_flags: Vec<u32>,
     /// How many calls in a row, up to the last, gave an F0 within a quarter octave of their
     /// `prev_f0_hz` (0 after a call without one): the contour the next choice continues.
+    /// [`Self::continuity_hint`] sets it back to [`Self::run_before`] where it resumes a
+    /// contour from before a jump.
     contour_run: u32,
     /// The run the last call started from ([`Self::continuity_hint`]).
     run_before: u32,
-    /// The highest peak of `nacf` within a quarter octave of the last call's `prev_f0_hz`
+    /// The highest peak of `nacf` within a quarter octave of the last call's `prev_f0_hz` (the
+    /// hint: the previous frame's F0, or after a jump the F0 decided before it)
     /// ([`Self::choose_lag`]'s working result; `None` without a previous F0 or a peak there).
     near_prev_lag: Option<usize>,
     /// Its F0, interpolated ([`Self::contour_f0_hz`]).

@@ -31,7 +31,11 @@ impl PeriodDetector {
     /// jumped more than a quarter octave from the F0 decided before it (`decided_f0_hz`) and
     /// that contour had lasted [`LagParams::resume_run`] steady frames, the decided F0, with
     /// the contour's run as it was before the jump (so the jump costs of
-    /// [`Self::choose_lag`] apply to the next frame as to the jump). Given the jump instead,
+    /// [`Self::choose_lag`] apply to the next frame as to the jump). The decided F0 is
+    /// whatever the frame before kept, itself a jump where no peak near its own previous F0
+    /// could undo it; resuming only from a decided F0 near the hint the pending frame was
+    /// given was measured and lost (the speech-like voices' gross errors 38.5 → 40.4 points
+    /// summed over three runs, breathy on seed 1 4.7 → 6.2 %). Given the jump instead,
     /// the next frame would follow it by continuity, and [`unconfirmed_jump`] would find it
     /// confirmed.
     ///

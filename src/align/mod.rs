@@ -581,3 +581,50 @@ fn assemble(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ffi::pocketsphinx::CEPSTRA;
+    use crate::formats::read_wav;
+
+    /// The model's `feat.params` says `-cmn batch` too, and a whole clip in one call
+    /// (`process_full`) is normalised by its own mean: whatever mean the decoder held before
+    /// (the model's start c0 41.0, or 90), the same alignment, and the mean it leaves is the
+    /// clip's (in block calls the library would use the live mean instead).
+    #[test]
+    fn each_clip_is_normalised_by_its_own_mean() {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/speech");
+        let audio = read_wav(dir.join("male_normal.wav")).expect("clip");
+        let words = std::fs::read_to_string(dir.join("male_normal.words.tsv")).expect("words");
+        let text = words
+            .lines()
+            .filter_map(|l| l.split('\t').nth(2))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let samples = audio.to_mono();
+        let mut aligner = Aligner::new(&AlignerConfig::default()).expect("Debian pocketsphinx-en-us");
+        // A fresh decoder's first clip differs from later ones by a 10 ms boundary whatever
+        // the mean (other front-end state carried over: the noise estimate), so one first.
+        aligner
+            .align(&samples, audio.sample_rate, &text)
+            .expect("alignment");
+        let mut runs = Vec::new();
+        for c0 in [41.0, 90.0] {
+            let mut start = [0.0; CEPSTRA];
+            start[0] = c0;
+            let d = aligner.decoder(audio.sample_rate).expect("decoder");
+            assert!(d.set_cepstral_mean(&start, 500));
+            let alignment = aligner
+                .align(&samples, audio.sample_rate, &text)
+                .expect("alignment");
+            let d = aligner.decoder(audio.sample_rate).expect("decoder");
+            let (mean, _) = d.cepstral_mean().expect("mean");
+            runs.push((alignment, mean));
+        }
+        assert_eq!(runs[0].0, runs[1].0, "the alignment depends on the mean before");
+        assert_eq!(runs[0].1, runs[1].1, "the mean left is not the clip's own");
+        let c0 = runs[0].1[0];
+        assert!((45.0..70.0).contains(&c0), "the clip's c0 {c0}");
+    }
+}

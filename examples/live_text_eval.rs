@@ -10,8 +10,12 @@
 //! cargo run --release --features pocketsphinx --example live_text_eval
 //! LIVE_RATES=22050 LIVE_DELAYS=0.15 cargo run --release --features pocketsphinx --example live_text_eval
 //! LIVE_SCORE_EVERY=1 LIVE_TOPN=2 LIVE_CHUNK_S=0.1 cargo run --release --features pocketsphinx --example live_text_eval
+//! LIVE_CMN=library cargo run --release --features pocketsphinx --example live_text_eval
 //! LIVE_MIC_COST=48000,22050 cargo run --release --features pocketsphinx --example live_text_eval
 //! ```
+//!
+//! `LIVE_CMN=library` keeps the library's own cepstral mean (`CepstralMean::Library`, the
+//! model's start held through each clip) instead of the default adaptive one.
 //!
 //! `LIVE_MIC_COST` measures the microphone recogniser (`lipsync::recognise::MicSession`, which
 //! shares the decoder thread and its resampling) instead: its decoder thread's CPU per second of
@@ -27,6 +31,7 @@ use std::time::{Duration, Instant};
 use lipsync::align::live::{LiveAlignerConfig, LiveLine, TextSession};
 use lipsync::align::{Aligner, AlignerConfig};
 use lipsync::bake::{bake, BakeOptions};
+use lipsync::recognise::CepstralMean;
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
 use lipsync_testkit::alignment::{boundary_errors, item_starts, percentile};
@@ -78,6 +83,9 @@ fn config(delay: f64) -> LiveAlignerConfig {
     }
     if let Some(v) = env("LIVE_FRAME_RATE") {
         c.frame_rate = v;
+    }
+    if std::env::var("LIVE_CMN").is_ok_and(|v| v == "library") {
+        c.cepstral_mean = CepstralMean::Library;
     }
     c
 }

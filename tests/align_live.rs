@@ -16,6 +16,7 @@ use std::time::Duration;
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::align::live::{LiveAlignError, LiveAlignerConfig, LiveLine, TextAudio, TextSession};
 use lipsync::audio_only::CoarseClass;
+use lipsync::recognise::CepstralMean;
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
 use lipsync_testkit::alignment::{boundary_errors, item_starts, percentile};
@@ -33,8 +34,8 @@ fn session_config(rate: u32) -> SessionConfig {
     c
 }
 
-fn new_session(rate: u32) -> (TextSession, TextAudio) {
-    TextSession::new(&session_config(rate), &LiveAlignerConfig::default()).expect("Debian pocketsphinx-en-us")
+fn new_session(rate: u32, aligner: &LiveAlignerConfig) -> (TextSession, TextAudio) {
+    TextSession::new(&session_config(rate), aligner).expect("Debian pocketsphinx-en-us")
 }
 
 /// Pushes `block` as the audio thread would and waits until the aligner has taken everything
@@ -62,7 +63,19 @@ struct Run {
 /// overrunning its ring); samples frame k·10 ms once the audio reaches it plus the declared
 /// delay, and flushes at the end.
 fn play(samples: &[f32], rate: u32, text: &str, block: usize, frames: usize) -> Run {
-    let (mut t, mut a) = new_session(rate);
+    play_with(&LiveAlignerConfig::default(), samples, rate, text, block, frames)
+}
+
+/// As [`play`], with `aligner`'s settings.
+fn play_with(
+    aligner: &LiveAlignerConfig,
+    samples: &[f32],
+    rate: u32,
+    text: &str,
+    block: usize,
+    frames: usize,
+) -> Run {
+    let (mut t, mut a) = new_session(rate, aligner);
     t.push_text_at(text, 0.0).expect("text");
     let delay = t.latency().output_delay_s;
     let mut audio = samples.to_vec();
@@ -220,6 +233,67 @@ fn the_wrong_text_does_worse() {
     assert!(r >= w + 0.1, "right text {r:.3}, wrong text {w:.3}");
 }
 
+/// The agreement over `names`, the boundary median and the share of boundaries within 50 ms,
+/// each clip a fresh session and one line, in 10 ms blocks.
+fn score(aligner: &LiveAlignerConfig, names: &[&str], gain: f32) -> (f64, f64, f64) {
+    let (mut agree, mut n) = (0, 0);
+    let mut errors = Vec::new();
+    for name in names {
+        let clip = clips::load(&speech_dir(), name);
+        let text = text_of(name).expect("words");
+        let samples: Vec<f32> = clip.samples.iter().map(|x| x * gain).collect();
+        let run = play_with(
+            aligner,
+            &samples,
+            clip.rate,
+            &text,
+            clip.rate as usize / 100,
+            clip.reference.len(),
+        );
+        let (a, m) = coarse_agreement(&clip.reference, &run.sources);
+        agree += a;
+        n += m;
+        let line = run.lines.first().expect("one line");
+        errors.extend(boundary_errors(
+            &exact_starts(name, 0.0).expect("tsv"),
+            &item_starts(&line.alignment.to_track()),
+        ));
+    }
+    let within = errors.iter().filter(|&&x| x <= 0.05).count() as f64 / errors.len() as f64;
+    (agree as f64 / n as f64, percentile(&errors, 0.5), within)
+}
+
+#[test]
+fn the_cepstral_mean_adapts_within_the_first_line() {
+    // A fresh session's first line: the library's mean holds the model's start (c0 41.0, far
+    // from speech through this front end) for the whole clip; the default starts from
+    // synthetic training speech and moves after every step.
+    // At the clips' level the start is most of the gain; 30 dB quieter the start is far off
+    // (c0 is the log energy) and only moving the mean every step recovers within the line.
+    let mut library = LiveAlignerConfig::default();
+    library.cepstral_mean = CepstralMean::Library;
+    for (gain, more, more_within) in [(1.0, 0.04, 0.04), (0.03, 0.08, -0.05)] {
+        let (da, dm, dw) = score(&LiveAlignerConfig::default(), &CLIPS, gain);
+        let (la, lm, lw) = score(&library, &CLIPS, gain);
+        eprintln!(
+            "gain {gain}: default mean: agreement {da:.3}, boundary median {:.1} ms, {:.1} % within \
+             50 ms; library mean: {la:.3}, {:.1} ms, {:.1} %",
+            1000.0 * dm,
+            100.0 * dw,
+            1000.0 * lm,
+            100.0 * lw
+        );
+        assert!(
+            da >= la + more,
+            "gain {gain}: agreement: default {da:.3}, library {la:.3}"
+        );
+        assert!(
+            dw >= lw + more_within,
+            "gain {gain}: within 50 ms: default {dw:.3}, library {lw:.3}"
+        );
+    }
+}
+
 #[test]
 fn the_block_size_does_not_change_the_phones() {
     let clip = clips::load(&speech_dir(), "female_normal");
@@ -242,7 +316,7 @@ fn two_lines(gap_s: f64, late_s: f64) -> (Vec<LiveLine>, u64, f64) {
     let a = clips::load(&speech_dir(), "male_normal");
     let b = clips::load(&speech_dir(), "kids_door");
     let rate = a.rate;
-    let (mut t, mut audio) = new_session(rate);
+    let (mut t, mut audio) = new_session(rate, &LiveAlignerConfig::default());
     t.push_text_at(TEXT, 0.0).expect("text");
     let second_start = a.samples.len() + (gap_s * f64::from(rate)) as usize;
     let offset = second_start as f64 / f64::from(rate);
@@ -336,7 +410,7 @@ fn a_line_given_late_cuts_the_one_in_progress_at_its_start() {
 fn a_line_starting_between_steps_does_not_stall_the_wait() {
     let a = clips::load(&speech_dir(), "male_normal");
     let rate = a.rate;
-    let (mut t, mut audio) = new_session(rate);
+    let (mut t, mut audio) = new_session(rate, &LiveAlignerConfig::default());
     let lead = (0.1234 * f64::from(rate)) as usize;
     t.push_text_at(TEXT, lead as f64 / f64::from(rate)).expect("text");
     let mut all = vec![0.0f32; lead];
@@ -353,7 +427,7 @@ fn a_line_starting_between_steps_does_not_stall_the_wait() {
 
 #[test]
 fn bad_input_is_refused() {
-    let (t, _a) = new_session(16_000);
+    let (t, _a) = new_session(16_000, &LiveAlignerConfig::default());
     assert!(matches!(t.push_text("?! ... —"), Err(LiveAlignError::NoWords)));
     assert!(matches!(
         t.push_text_at("hello", -1.0),

@@ -35,8 +35,9 @@
 //! model's three 10 ms states, stalls for up to 2 s before it is revised; at 200 a phone's
 //! times stop moving a median 70 ms after it ends), feature downsampling `-ds 2` (the acoustic
 //! scores of every other frame: half the cost, the same stability), a causal cepstral mean
-//! (`-cmn live`, carried from line to line, so the voice's own mean is learnt after the first
-//! line) and `-remove_silence no` (every frame keeps its time).
+//! started from synthetic speech and moved after every step, so the voice's own mean is learnt
+//! within the first line ([`LiveAlignerConfig::cepstral_mean`]; carried from line to line),
+//! and `-remove_silence no` (every frame keeps its time).
 //!
 //! **Delay.** A phone is known one chunk after its audio and stops changing a little later,
 //! so the output is sampled [`LiveAlignerConfig::output_delay_s`] behind the newest audio
@@ -55,7 +56,7 @@ use super::{grammar, phone_word, Alignment, SIL_WORD};
 use crate::ffi::pocketsphinx::{Decoder, DecoderError};
 use crate::g2p::{G2pError, Pronouncer, WordPronunciation, PHONES};
 use crate::phoneme::{Alphabet, UnknownPolicy};
-use crate::recognise::DEBIAN_MODEL_DIR;
+use crate::recognise::{CepstralMean, DEBIAN_MODEL_DIR, TTS_CEPSTRAL_MEAN};
 use crate::stream::decoded::{
     DecodedAudio, DecodedError, DecodedSession, DecodedSettings, DecoderStatus, DecoderThread, DECODER_RATE,
 };
@@ -92,6 +93,17 @@ pub struct LiveAlignerConfig {
     /// passed, so a line whose start is up to this far in the past is still aligned from its
     /// start.
     pub text_lag_s: f64,
+    /// The front end's cepstral mean, as the recogniser's
+    /// ([`crate::recognise::RecogniserConfig::cepstral_mean`]): by default
+    /// [`CepstralMean::Adaptive`] from [`TTS_CEPSTRAL_MEAN`] weighted as 100 frames (0.5 s at
+    /// 200 frames/s), moved after every step. [`CepstralMean::Library`] keeps the library's
+    /// own mean, which starts at the model's `-cmninit` (c0 41.0) and moves only at a line's
+    /// end or after 4 s of frames, so a session's first line is aligned with the model's
+    /// start (README, "Live: a line's text": 73.8 % agreement at 150 ms against 80.6 % with
+    /// the default on the espeak-ng clips at 16 kHz; the recogniser's weight of 500 frames
+    /// scores 81.6 % there, but on `tests/align_live.rs`' six clips 30 dB quieter 36.8 %,
+    /// where 100 frames keeps 68.0 % and the library's mean 52.4 %).
+    pub cepstral_mean: CepstralMean,
 }
 
 impl Default for LiveAlignerConfig {
@@ -108,6 +120,10 @@ impl Default for LiveAlignerConfig {
             end_pause_s: 0.3,
             max_line_s: 30.0,
             text_lag_s: 1.0,
+            cepstral_mean: CepstralMean::Adaptive {
+                start: TTS_CEPSTRAL_MEAN,
+                prior_frames: 100,
+            },
         }
     }
 }
@@ -359,6 +375,11 @@ impl TextSession {
         if !(a.text_lag_s >= 0.0 && a.text_lag_s <= 10.0) {
             return Err(LiveAlignError::Config("text_lag_s"));
         }
+        if let CepstralMean::Adaptive { start, prior_frames } = &a.cepstral_mean {
+            if !(start.iter().all(|x| x.is_finite()) && (1..=500).contains(prior_frames)) {
+                return Err(LiveAlignError::Config("cepstral_mean"));
+            }
+        }
         let dict = a
             .dictionary
             .clone()
@@ -380,6 +401,11 @@ impl TextSession {
         decoder
             .add_word(SIL_WORD, "SIL")
             .map_err(LiveAlignError::Decoder)?;
+        if let CepstralMean::Adaptive { start, prior_frames } = &a.cepstral_mean {
+            if !decoder.set_cepstral_mean(start, *prior_frames) {
+                return Err(LiveAlignError::Config("cepstral_mean"));
+            }
+        }
         let (control, lines) = crossbeam_channel::unbounded();
         let (done, finished) = crossbeam_channel::unbounded();
         let history_cap = (a.text_lag_s * f64::from(DECODER_RATE)) as usize;

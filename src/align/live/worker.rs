@@ -10,6 +10,7 @@ use super::path::{read_path, Phone};
 use super::{Control, Line, LiveAlignerConfig, LiveLine};
 use crate::align::{AlignedPhone, AlignedWord, Alignment};
 use crate::ffi::pocketsphinx::{Decoder, DecoderError, Segment};
+use crate::recognise::CepstralMean;
 use crate::stream::decoded::{to_pcm, DecoderLoop, Feed, DECODER_RATE};
 use crate::stream::PhonemeInput;
 
@@ -152,8 +153,18 @@ impl Worker {
             a.skip -= skip as u64;
             to_pcm(&block[skip..], pcm);
             if !pcm.is_empty() {
-                self.decoder.process(pcm)?;
+                self.decode(pcm)?;
             }
+        }
+        Ok(())
+    }
+
+    /// Searches `pcm`; with [`CepstralMean::Adaptive`] the cepstral mean then moves to the
+    /// running mean of what was heard, including it, for the next step.
+    fn decode(&mut self, pcm: &[i16]) -> Result<(), DecoderError> {
+        self.decoder.process(pcm)?;
+        if matches!(self.config.cepstral_mean, CepstralMean::Adaptive { .. }) {
+            self.decoder.update_cepstral_mean();
         }
         Ok(())
     }
@@ -181,7 +192,7 @@ impl Worker {
             let from = self.history.len() - back;
             self.history.make_contiguous();
             to_pcm(&self.history.as_slices().0[from..], pcm);
-            self.decoder.process(pcm)?;
+            self.decode(pcm)?;
         }
         let skip = start.saturating_sub(now);
         Ok(Active {

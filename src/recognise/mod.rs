@@ -93,6 +93,18 @@ pub enum CepstralMean {
     },
 }
 
+impl CepstralMean {
+    /// Whether the settings are in range: a finite start, weighted as 1 to 500 frames.
+    pub(crate) fn is_valid(&self) -> bool {
+        match self {
+            CepstralMean::Library => true,
+            CepstralMean::Adaptive { start, prior_frames } => {
+                start.iter().all(|x| x.is_finite()) && (1..=500).contains(prior_frames)
+            }
+        }
+    }
+}
+
 impl Default for CepstralMean {
     /// [`CepstralMean::Adaptive`] from [`TTS_CEPSTRAL_MEAN`], weighted as 500 frames.
     fn default() -> Self {
@@ -348,10 +360,8 @@ impl MicSession {
         if r.classifier_closure_s.is_some_and(|s| !(s > 0.0 && s < 1.0)) {
             return Err(RecogniserError::Config("classifier_closure_s"));
         }
-        if let CepstralMean::Adaptive { start, prior_frames } = &r.cepstral_mean {
-            if !(start.iter().all(|x| x.is_finite()) && (1..=500).contains(prior_frames)) {
-                return Err(RecogniserError::Config("cepstral_mean"));
-            }
+        if !r.cepstral_mean.is_valid() {
+            return Err(RecogniserError::Config("cepstral_mean"));
         }
         let mut config = session.clone();
         config.mode = Mode::Phonemes;
@@ -498,7 +508,7 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
 /// mean normalisation) keeps the library's own, as with [`CepstralMean::Library`]: the
 /// per-step update is then a no-op too ([`Decoder::update_cepstral_mean`]), so such a model
 /// works as it did before the adaptive mean.
-fn start_cepstral_mean(decoder: &mut Decoder, mean: &CepstralMean) {
+pub(crate) fn start_cepstral_mean(decoder: &mut Decoder, mean: &CepstralMean) {
     if let CepstralMean::Adaptive { start, prior_frames } = mean {
         decoder.set_cepstral_mean(start, *prior_frames);
     }

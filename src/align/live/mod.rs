@@ -56,7 +56,7 @@ use super::{grammar, phone_word, Alignment, SIL_WORD};
 use crate::ffi::pocketsphinx::{Decoder, DecoderError};
 use crate::g2p::{G2pError, Pronouncer, WordPronunciation, PHONES};
 use crate::phoneme::{Alphabet, UnknownPolicy};
-use crate::recognise::{CepstralMean, DEBIAN_MODEL_DIR, TTS_CEPSTRAL_MEAN};
+use crate::recognise::{start_cepstral_mean, CepstralMean, DEBIAN_MODEL_DIR, TTS_CEPSTRAL_MEAN};
 use crate::stream::decoded::{
     DecodedAudio, DecodedError, DecodedSession, DecodedSettings, DecoderStatus, DecoderThread, DECODER_RATE,
 };
@@ -375,10 +375,8 @@ impl TextSession {
         if !(a.text_lag_s >= 0.0 && a.text_lag_s <= 10.0) {
             return Err(LiveAlignError::Config("text_lag_s"));
         }
-        if let CepstralMean::Adaptive { start, prior_frames } = &a.cepstral_mean {
-            if !(start.iter().all(|x| x.is_finite()) && (1..=500).contains(prior_frames)) {
-                return Err(LiveAlignError::Config("cepstral_mean"));
-            }
+        if !a.cepstral_mean.is_valid() {
+            return Err(LiveAlignError::Config("cepstral_mean"));
         }
         let dict = a
             .dictionary
@@ -401,11 +399,8 @@ impl TextSession {
         decoder
             .add_word(SIL_WORD, "SIL")
             .map_err(LiveAlignError::Decoder)?;
-        if let CepstralMean::Adaptive { start, prior_frames } = &a.cepstral_mean {
-            if !decoder.set_cepstral_mean(start, *prior_frames) {
-                return Err(LiveAlignError::Config("cepstral_mean"));
-            }
-        }
+        // A model without a live mean of 13 cepstra keeps the library's, as in the recogniser.
+        start_cepstral_mean(&mut decoder, &a.cepstral_mean);
         let (control, lines) = crossbeam_channel::unbounded();
         let (done, finished) = crossbeam_channel::unbounded();
         let history_cap = (a.text_lag_s * f64::from(DECODER_RATE)) as usize;

@@ -142,14 +142,7 @@ impl PeriodDetector {
         best_in: &impl Fn(usize, usize) -> Option<usize>,
         value: &impl Fn(usize) -> f32,
     ) -> bool {
-        let near = |centre: f32| {
-            let reach = (centre * 0.04).max(1.0);
-            best_in(
-                (centre - reach).floor() as usize,
-                (centre + reach).ceil() as usize,
-            )
-            .map_or(-1.0, value)
-        };
+        let near = |centre: f32| peak_near(centre, best_in, value);
         let (mut deficit, mut count) = (0.0f32, 0u32);
         let v = value(t);
         let t = t as f32;
@@ -178,15 +171,7 @@ impl PeriodDetector {
         best_in: &impl Fn(usize, usize) -> Option<usize>,
         value: &impl Fn(usize) -> f32,
     ) -> bool {
-        // The highest peak within 4 % of a lag (at least one lag), −1 where there is none.
-        let near = |centre: f32| {
-            let reach = (centre * 0.04).max(1.0);
-            best_in(
-                (centre - reach).floor() as usize,
-                (centre + reach).ceil() as usize,
-            )
-            .map_or(-1.0, value)
-        };
+        let near = |centre: f32| peak_near(centre, best_in, value);
         let (mut deficit, mut count) = (0.0f32, 0u32);
         let t = t as f32;
         let mut m = 3.0f32;
@@ -302,6 +287,21 @@ impl LagParams {
         // same as 3 on accuracy, 5 loses breathy voice's gain (seed 1 -0.008).
         resume_run: 3,
     };
+}
+
+/// The highest peak within 4 % of lag `centre` (at least one lag), −1 where there is none
+/// (the multiples checks of [`PeriodDetector::choose_lag`]; `best_in` and `value` are its).
+fn peak_near(
+    centre: f32,
+    best_in: &impl Fn(usize, usize) -> Option<usize>,
+    value: &impl Fn(usize) -> f32,
+) -> f32 {
+    let reach = (centre * 0.04).max(1.0);
+    best_in(
+        (centre - reach).floor() as usize,
+        (centre + reach).ceil() as usize,
+    )
+    .map_or(-1.0, value)
 }
 
 #[cfg(test)]

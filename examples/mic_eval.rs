@@ -435,6 +435,16 @@ fn main() {
             clips.push((clip, "espeak-ng events".into()));
         }
     }
+    // MIC_EVAL_GAIN=0.03: every clip's audio scaled before the live paths hear it (the
+    // references stay the bakes of the clips as recorded): a quieter or louder microphone.
+    if let Some(gain) = std::env::var("MIC_EVAL_GAIN")
+        .ok()
+        .and_then(|g| g.parse::<f32>().ok())
+    {
+        for (clip, _) in &mut clips {
+            clip.samples.iter_mut().for_each(|x| *x *= gain);
+        }
+    }
     let total_s: f64 = clips
         .iter()
         .map(|(c, _)| c.samples.len() as f64 / f64::from(c.rate))
@@ -590,7 +600,8 @@ fn prime_of(clip: &Clip, clips: &[(Clip, String)]) -> Vec<f32> {
 /// `MIC_EVAL_PBEAM`, `MIC_EVAL_SHIFT`, `MIC_EVAL_MAX_UTT`,
 /// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_PHONE_LM`, `MIC_EVAL_PIP`,
 /// `MIC_EVAL_SKIP`, `MIC_EVAL_QUIET_DB`, `MIC_EVAL_LW`, `MIC_EVAL_GATE`,
-/// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`, `MIC_EVAL_CMN`, `MIC_EVAL_CMN_FRAMES`).
+/// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`, `MIC_EVAL_CMN`, `MIC_EVAL_CMN_FRAMES`; and
+/// `MIC_EVAL_GAIN`, read in `main`).
 #[cfg(feature = "pocketsphinx")]
 fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
     fn var<T: std::str::FromStr>(k: &str) -> Option<T> {

@@ -1,0 +1,109 @@
+//! The front end's cepstral mean: how it starts and moves ([`CepstralMean`]), the start
+//! measured on synthetic training speech ([`TTS_CEPSTRAL_MEAN`]), and the measurement itself
+//! ([`cepstral_mean_of`]). Shared by the recogniser and the live text aligner.
+
+use super::{new_decoder, to_pcm, RecogniserConfig, RecogniserError, FRAME_SAMPLES};
+use crate::ffi::pocketsphinx::{Decoder, CEPSTRA};
+
+/// The cepstral mean of synthetic training speech through the recogniser's front end: the
+/// mean of three per-synthesiser means (espeak-ng, 8 voices; flite, 5 voices; festival's HTS
+/// voice `cmu_us_slt_arctic_hts`; 8 sentences each, `scripts/make_tts_domain_clips.sh`, no
+/// evaluation clip), each clip's mean taken by [`cepstral_mean_of`] (`cargo run --release
+/// --features pocketsphinx --example cepstral_mean -- DIR/*.wav`). The model's own start,
+/// `feat.params`' `-cmninit` (c0 41.0), lies far below what these clips and the human dev clips
+/// measure (c0 48–61).
+pub const TTS_CEPSTRAL_MEAN: [f32; CEPSTRA] = [
+    53.17, 5.79, 1.73, 18.53, -7.19, 0.64, -2.73, -8.76, -0.43, -2.76, 3.51, -0.66, 1.84,
+];
+
+/// How the front end's cepstral mean (subtracted from every frame's cepstrum before the
+/// acoustic model scores it) is started and moved.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum CepstralMean {
+    /// The library's own live mean: it starts at the model's `feat.params` `-cmninit`
+    /// (counted as no frames) and moves only when an utterance ends (to the running mean of
+    /// the frames heard since the session began, which the library scales back to 500 frames
+    /// once it holds 800) or once 8 s of frames are held, so a session's first 8 s are decoded
+    /// with the model's start.
+    Library,
+    /// Starts at `start`, counted as `prior_frames` frames (10 ms each, from 1 to 500: the
+    /// library's window is 500) already heard, and moves to the running mean after every
+    /// decoder step, so it adapts to a voice and a channel within the first utterance. A
+    /// model whose front end has no live mean of [`CEPSTRA`] cepstra keeps the library's.
+    Adaptive {
+        /// The start (13 cepstra).
+        start: [f32; CEPSTRA],
+        /// The weight of `start`, in frames.
+        prior_frames: u32,
+    },
+}
+
+impl CepstralMean {
+    /// Whether the settings are in range: a finite start, weighted as 1 to 500 frames.
+    pub(crate) fn is_valid(&self) -> bool {
+        match self {
+            CepstralMean::Library => true,
+            CepstralMean::Adaptive { start, prior_frames } => {
+                start.iter().all(|x| x.is_finite()) && (1..=500).contains(prior_frames)
+            }
+        }
+    }
+}
+
+impl Default for CepstralMean {
+    /// [`CepstralMean::Adaptive`] from [`TTS_CEPSTRAL_MEAN`], weighted as 500 frames.
+    fn default() -> Self {
+        CepstralMean::Adaptive {
+            start: TTS_CEPSTRAL_MEAN,
+            prior_frames: 500,
+        }
+    }
+}
+
+/// Sets the decoder's live cepstral mean to the start `mean` asks for. A model whose front end
+/// has no live mean of [`CEPSTRA`] cepstra (another acoustic model, or one without cepstral
+/// mean normalisation) keeps the library's own, as with [`CepstralMean::Library`]: the
+/// per-step update is then a no-op too ([`Decoder::update_cepstral_mean`]), so such a model
+/// works as it did before the adaptive mean.
+pub(crate) fn start_cepstral_mean(decoder: &mut Decoder, mean: &CepstralMean) {
+    if let CepstralMean::Adaptive { start, prior_frames } = mean {
+        decoder.set_cepstral_mean(start, *prior_frames);
+    }
+}
+
+/// The mean cepstrum of `samples` (mono, at 16 kHz, in [-1, 1]) through the recogniser's
+/// front end (`config`'s model and arguments): the whole clip in one utterance, in 50 ms
+/// steps, frames the library skips (negative c0) left out, the model's start counted as one
+/// frame; past 800 frames (8 s) the library scales its running sum back to 500 frames, so for
+/// a longer clip this is a mean that weights its later part more. What
+/// [`TTS_CEPSTRAL_MEAN`] was estimated with; a [`CepstralMean::Adaptive`] start for a known
+/// voice or channel. Allocates and loads the model: not for the audio thread.
+///
+/// # Errors
+/// [`RecogniserError`] when the decoder refuses its settings or the model is missing.
+pub fn cepstral_mean_of(
+    samples: &[f32],
+    config: &RecogniserConfig,
+) -> Result<[f32; CEPSTRA], RecogniserError> {
+    let mut decoder = new_decoder(config)?;
+    let start = decoder
+        .cepstral_mean()
+        .ok_or(RecogniserError::Config("cepstral_mean"))?
+        .0;
+    decoder.set_cepstral_mean(&start, 1);
+    let mut pcm = Vec::with_capacity(samples.len());
+    to_pcm(samples, &mut pcm);
+    decoder.start_utt().map_err(RecogniserError::Decoder)?;
+    // In the decoder thread's steps (one call with a whole clip left some clips' mean at the
+    // start), the mean moved after each as there.
+    for step in pcm.chunks(5 * FRAME_SAMPLES) {
+        decoder.process(step).map_err(RecogniserError::Decoder)?;
+        decoder.update_cepstral_mean();
+    }
+    decoder.end_utt().map_err(RecogniserError::Decoder)?;
+    Ok(decoder
+        .cepstral_mean()
+        .ok_or(RecogniserError::Config("cepstral_mean"))?
+        .0)
+}

@@ -523,13 +523,13 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
             audio += clip.samples.len() as f64 / f64::from(clip.rate) + 1.0;
             rows.entry(key(clip, labels)).or_default().add(&score(clip, &est));
             if std::env::var("MIC_EVAL_CLIPS").is_ok() {
+                // With the counts, so that clips can be summed (a per-speaker oracle).
                 let t = score(clip, &est);
-                let (a, _, _) = t.agreement();
                 eprintln!(
                     "recogniser {delay} {} {}: {} of {} speech frames, p/b/m closed {}/{}, pause frames at rest {}/{}",
                     clip.set,
                     clip.name,
-                    pct(a),
+                    pct(t.agreement().0),
                     t.frames(),
                     t.closures.0,
                     t.closures.1,
@@ -677,26 +677,6 @@ fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
         if let lipsync::recognise::CepstralMean::Adaptive { prior_frames, .. } = &mut r.cepstral_mean {
             *prior_frames = w;
         }
-    }
-    // MIC_EVAL_WARP=PARAMS (TEMPORARY): the front end's frequency warp, of the type
-    // MIC_EVAL_WARP_TYPE (inverse_linear by default).
-    if let Ok(w) = std::env::var("MIC_EVAL_WARP") {
-        let kind = std::env::var("MIC_EVAL_WARP_TYPE").unwrap_or_else(|_| "inverse_linear".into());
-        r.frequency_warp = Some((kind, w));
-    }
-    // MIC_EVAL_FE_ARGS="-dither yes -seed 3" (TEMPORARY): more front-end arguments.
-    if let Ok(a) = std::env::var("MIC_EVAL_FE_ARGS") {
-        let words: Vec<&str> = a.split_whitespace().collect();
-        for kv in words.chunks(2) {
-            if let [k, v] = kv {
-                r.extra_args.push((String::leak(k.to_string()), v.to_string()));
-            }
-        }
-    }
-    // MIC_EVAL_RATE_WARP=0.9 (TEMPORARY): the front end is told 16 kHz × this.
-    if let Some(w) = var("MIC_EVAL_RATE_WARP") {
-        r.rate_warp = w;
-        r.rate_warp_keeps_frames = std::env::var("MIC_EVAL_RATE_WARP_FRAMES").is_ok();
     }
     if let Ok(c) = std::env::var("MIC_EVAL_CLOSURE") {
         r.classifier_closure_s = c.parse().ok();

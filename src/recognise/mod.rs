@@ -147,18 +147,6 @@ pub struct RecogniserConfig {
     /// 46.2 % with [`CepstralMean::Library`], on human dev speech 63.1 % both; README,
     /// "The cepstral mean").
     pub cepstral_mean: CepstralMean,
-    /// TEMPORARY (oracle experiment): the front end's frequency warp, `(-warp_type,
-    /// -warp_params)`.
-    pub frequency_warp: Option<(String, String)>,
-    /// TEMPORARY (oracle experiment): more front-end arguments.
-    pub extra_args: Vec<(&'static str, String)>,
-    /// TEMPORARY (oracle experiment): the rate declared to the front end is the model's
-    /// 16 kHz times this, so every frequency of the audio appears scaled by it (a linear
-    /// frequency warp) and every frame is shorter or longer by it.
-    pub rate_warp: f64,
-    /// TEMPORARY: with `rate_warp`, keep 10 ms frames and the window's real length (`-frate`
-    /// 100 × `rate_warp`, `-wlen` 0.025625 / `rate_warp`): only the spectrum scales.
-    pub rate_warp_keeps_frames: bool,
 }
 
 impl Default for RecogniserConfig {
@@ -184,10 +172,6 @@ impl Default for RecogniserConfig {
             classifier_gate_frames: 500,
             classifier_closure_s: None,
             cepstral_mean: CepstralMean::default(),
-            frequency_warp: None,
-            extra_args: Vec::new(),
-            rate_warp: 1.0,
-            rate_warp_keeps_frames: false,
         }
     }
 }
@@ -427,28 +411,8 @@ impl MicSession {
     }
 }
 
-/// The sampling rate the front end is told (TEMPORARY: `rate_warp`).
-fn declared_rate(r: &RecogniserConfig, rate: u32) -> u32 {
-    (f64::from(rate) * r.rate_warp).round() as u32
-}
-
-/// Seconds of audio per decoder frame: the front end's frame shift, in samples of the declared
-/// rate (`round(rate / 100)`), of the real rate.
-fn frame_s(r: &RecogniserConfig) -> f64 {
-    (f64::from(declared_rate(r, DECODER_RATE)) / f64::from(frame_rate(r))).round() / f64::from(DECODER_RATE)
-}
-
-/// The front end's frames per second of declared audio (TEMPORARY).
-fn frame_rate(r: &RecogniserConfig) -> u32 {
-    if r.rate_warp_keeps_frames {
-        (100.0 * r.rate_warp).round() as u32
-    } else {
-        100
-    }
-}
-
 fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> {
-    let nfft = (0.025625 * f64::from(declared_rate(r, rate))).ceil() as u32;
+    let nfft = (0.025625 * f64::from(rate)).ceil() as u32;
     let mut args = vec![("-hmm", r.model_dir.join("en-us").to_string_lossy().into_owned())];
     if r.phone_lm {
         let lm = r.model_dir.join("en-us-phone.lm.bin");
@@ -463,7 +427,7 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         // triphones, which cost about 2 s of CPU per second of audio here).
         ("-allphone_ci", "yes".into()),
         ("-lw", r.phone_lm_weight.to_string()),
-        ("-samprate", declared_rate(r, rate).to_string()),
+        ("-samprate", rate.to_string()),
         ("-nfft", nfft.next_power_of_two().to_string()),
         ("-beam", format!("{:e}", r.beam)),
         ("-pbeam", format!("{:e}", r.phone_beam.unwrap_or(r.beam))),
@@ -476,15 +440,6 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         // the silence dropped before it (the aligner measured up to 380 ms): keep every frame.
         ("-remove_silence", "no".into()),
     ]);
-    if let Some((kind, params)) = &r.frequency_warp {
-        args.push(("-warp_type", kind.clone()));
-        args.push(("-warp_params", params.clone()));
-    }
-    args.extend(r.extra_args.iter().cloned());
-    if r.rate_warp_keeps_frames {
-        args.push(("-frate", frame_rate(r).to_string()));
-        args.push(("-wlen", format!("{}", 0.025625 / r.rate_warp)));
-    }
     args
 }
 
@@ -553,13 +508,7 @@ const LEAD_IN_SAMPLES: usize = 10 * FRAME_SAMPLES;
 /// frame: Debian's 5prealpha allphone search does not restart its frame count with an
 /// utterance (the second utterance's first frame is numbered after the first's last), which
 /// put every phone after the first utterance restart late by the whole of the audio before it.
-#[cfg_attr(not(test), allow(dead_code))]
 fn phones_of(segs: &[Segment], offset_s: f64, shift_s: f64, out: &mut Vec<Phone>) {
-    phones_at(segs, offset_s, shift_s, 0.01, out);
-}
-
-/// As [`phones_of`], with frames of `frame_s` seconds.
-fn phones_at(segs: &[Segment], offset_s: f64, shift_s: f64, frame_s: f64, out: &mut Vec<Phone>) {
     out.clear();
     let first = segs.first().map_or(0, |s| s.start);
     for s in segs {
@@ -567,13 +516,13 @@ fn phones_at(segs: &[Segment], offset_s: f64, shift_s: f64, frame_s: f64, out: &
         if s.phone == "SIL" || s.phone.starts_with('+') || end < start {
             continue;
         }
-        let end_s = offset_s + shift_s + f64::from(end + 1) * frame_s;
+        let end_s = offset_s + shift_s + f64::from(end + 1) * 0.01;
         if end_s <= 0.0 {
             continue;
         }
         out.push(Phone {
             symbol: s.phone.clone(),
-            start_s: (offset_s + shift_s + f64::from(start) * frame_s).max(0.0),
+            start_s: (offset_s + shift_s + f64::from(start) * 0.01).max(0.0),
             end_s,
         });
     }
@@ -664,13 +613,7 @@ impl DecoderLoop for DecoderThread {
             }
             self.decoder.segments(&mut segs);
             let shift = self.config.phone_time_shift_s;
-            phones_at(
-                &segs,
-                utt_start as f64 / rate,
-                shift,
-                frame_s(&self.config),
-                &mut current,
-            );
+            phones_of(&segs, utt_start as f64 / rate, shift, &mut current);
             self.fusion.fuse(&mut current);
             self.publish(&current, &mut pushed);
             if end {

@@ -523,8 +523,19 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
             audio += clip.samples.len() as f64 / f64::from(clip.rate) + 1.0;
             rows.entry(key(clip, labels)).or_default().add(&score(clip, &est));
             if std::env::var("MIC_EVAL_CLIPS").is_ok() {
-                let (a, _, _) = score(clip, &est).agreement();
-                eprintln!("recogniser {delay} {} {}: {}", clip.set, clip.name, pct(a));
+                // With the counts, so that clips can be summed (a per-speaker oracle).
+                let t = score(clip, &est);
+                eprintln!(
+                    "recogniser {delay} {} {}: {} of {} speech frames, p/b/m closed {}/{}, pause frames at rest {}/{}",
+                    clip.set,
+                    clip.name,
+                    pct(t.agreement().0),
+                    t.frames(),
+                    t.closures.0,
+                    t.closures.1,
+                    t.pause_rest.0,
+                    t.pause_rest.1
+                );
                 // Long clips: agreement per 5 s window (a clock drift shows as a decline).
                 if clip.reference.len() > 1000 {
                     let windows: Vec<String> = (0..clip.reference.len())

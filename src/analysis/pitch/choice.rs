@@ -10,7 +10,8 @@ impl PeriodDetector {
     /// period scores as high as the period itself; half of it, when the second harmonic
     /// dominates, scores lower). A peak at a half or a third of that lag within
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
-    /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
+    /// multiples of the period), at an onset (no previous F0) half of it only where its odd
+    /// multiples hold ([`Self::odd_multiples_hold`]). Then a peak within a quarter octave of the previous frame's F0
     /// that beats the winner by `continuity_margin` continues the contour there; after `run`
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
@@ -75,9 +76,16 @@ impl PeriodDetector {
                     (centre - reach).floor() as usize,
                     (centre + reach).ceil() as usize,
                 );
-                if let Some(t) =
-                    best_in(from, to).filter(|&t| value(t) >= value(tau) - p.submultiple_tolerance)
-                {
+                // At an onset (no contour to hold), half the lag must be a period by its own
+                // odd multiples ([`Self::odd_multiples_hold`]): on a falling glide the full
+                // window smears the period's correlation and half of it comes within the
+                // tolerance, its odd multiples troughs or lower peaks; aspiration lifts every
+                // multiple of a breathy voice's period.
+                let onset_half = prev_f0_hz <= 0.0 && k == 2.0;
+                if let Some(t) = best_in(from, to).filter(|&t| {
+                    value(t) >= value(tau) - p.submultiple_tolerance
+                        && (!onset_half || self.odd_multiples_hold(t, &best_in, &value))
+                }) {
                     tau = t;
                     continue 'shorter;
                 }
@@ -319,6 +327,25 @@ mod tests {
             det.nacf[tau + 1] = v - 0.05;
         }
         det
+    }
+
+    #[test]
+    fn an_onset_does_not_take_half_the_period_whose_odd_multiples_are_low() {
+        // A falling glide's first voiced frame (`voicing_eval`, fast glides, seed 1, 1.23 s,
+        // 258 Hz): the full window smears the period (31 lags), and half of it comes within
+        // the submultiple tolerance; its odd multiples (46, 77) lie 0.2 under the even ones.
+        let peaks = [(15, 0.820), (31, 0.866), (46, 0.622), (62, 0.496), (77, 0.293)];
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(0.0, 0), Some(31), "onset");
+        // With a contour (here one at the half), the step is the contour's to judge.
+        assert_eq!(det.choose_lag(8000.0 / 15.0, 0), Some(15));
+        // Where every multiple of the half is a peak about as high (aspiration lifting the
+        // multiples of a breathy voice's period), the half is the period at an onset too.
+        let every: Vec<(usize, f32)> = (1..=9)
+            .map(|k| (15 * k + k / 2, if k == 2 { 0.866 } else { 0.820 }))
+            .collect();
+        let mut held = with_peaks(LagParams::DEFAULT, &every);
+        assert_eq!(held.choose_lag(0.0, 0), Some(15));
     }
 
     #[test]

@@ -67,3 +67,20 @@ fn single_frames_off_the_contour_are_undone() {
     assert!(female <= 0.006, "female {female}");
     assert!(low <= 0.009, "low male {low}");
 }
+
+#[test]
+fn a_glide_does_not_start_voicing_an_octave_high() {
+    // At an onset the full window smears a falling glide's period, and half of it came within
+    // the step to a half of the lag, its odd multiples troughs or lower peaks; the contour then
+    // followed the half for 3–6 frames. Fast glides 0.9 % before the half was asked to show
+    // odd multiples at an onset, 0.0 % after; glide sentences 2.3 % before, 1.4 % after.
+    let fast = gross_errors(&voice(speechlike::conditions(16_000, 1), "fast_glides"));
+    let sentences = gross_errors(&voice(speechlike::speakers(16_000, 1, 20.0), "speech_glides"));
+    println!(
+        "seed 1: fast glides gross {:.1} %, glide sentences {:.1} %",
+        100.0 * fast,
+        100.0 * sentences
+    );
+    assert!(fast <= 0.005, "fast glides {fast}");
+    assert!(sentences <= 0.018, "glide sentences {sentences}");
+}

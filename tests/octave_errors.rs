@@ -73,7 +73,8 @@ fn a_glide_does_not_start_voicing_an_octave_high() {
     // At an onset the full window smears a falling glide's period, and half of it came within
     // the step to a half of the lag, its odd multiples troughs or lower peaks; the contour then
     // followed the half for 3–6 frames. Fast glides 0.9 % before the half was asked to show
-    // odd multiples at an onset, 0.0 % after; glide sentences 2.3 % before, 1.4 % after.
+    // odd multiples at an onset, 0.0 % after; glide sentences 2.3 % before, 1.4 % after (1.5 %
+    // with the octave-low check of `breathy_voice_does_not_jump_an_octave_low_on_one_low_odd_multiple`).
     let fast = gross_errors(&voice(speechlike::conditions(16_000, 1), "fast_glides"));
     let sentences = gross_errors(&voice(speechlike::speakers(16_000, 1, 20.0), "speech_glides"));
     println!(
@@ -83,4 +84,16 @@ fn a_glide_does_not_start_voicing_an_octave_high() {
     );
     assert!(fast <= 0.005, "fast glides {fast}");
     assert!(sentences <= 0.018, "glide sentences {sentences}");
+}
+
+#[test]
+fn breathy_voice_does_not_jump_an_octave_low_on_one_low_odd_multiple() {
+    // Mid-vowel runs at two periods (seed 1, 2.70 s: eight frames at 126 Hz for 252 Hz) where
+    // the previous period's one odd multiple in range lay 0.08–0.11 under the even one below
+    // it, which turned the octave-low cost off: 4.7 % before the cost's check asked for two odd
+    // multiples, 2.3 % after.
+    let breathy = voice(speechlike::conditions(16_000, 1), "breathy");
+    let gross = gross_errors(&breathy);
+    println!("breathy, seed 1: gross {:.1} %", 100.0 * gross);
+    assert!(gross <= 0.035, "gross {gross}");
 }

@@ -84,7 +84,7 @@ impl PeriodDetector {
                 let onset_half = prev_f0_hz <= 0.0 && k == 2.0;
                 if let Some(t) = best_in(from, to).filter(|&t| {
                     value(t) >= value(tau) - p.submultiple_tolerance
-                        && (!onset_half || self.odd_multiples_hold(t, &best_in, &value))
+                        && (!onset_half || self.odd_multiples_hold(t, 1, &best_in, &value))
                 }) {
                     tau = t;
                     continue 'shorter;
@@ -113,13 +113,13 @@ impl PeriodDetector {
                 && (prev_tau / tau as f32).log2() >= p.far_rise_octaves
                 && !self.multiples_hold(tau, &best_in, &value);
             let higher =
-                steady && tau < from && (far_rise || !self.odd_multiples_hold(tau, &best_in, &value));
+                steady && tau < from && (far_rise || !self.odd_multiples_hold(tau, 1, &best_in, &value));
             let margin = |t: usize| {
                 if far_rise {
                     -p.far_rise_cost
                 } else if higher {
                     -p.rise_cost
-                } else if lower && self.odd_multiples_hold(t, &best_in, &value) {
+                } else if lower && self.odd_multiples_hold(t, p.jump_check_multiples, &best_in, &value) {
                     -p.jump_cost
                 } else {
                     p.continuity_margin
@@ -165,10 +165,11 @@ impl PeriodDetector {
 
     /// Whether lag `t`'s odd multiples from three (those within the lag range) correlate
     /// about as well as the even multiples just below them: on average within
-    /// [`LagParams::odd_multiple_deficit`]. True where no odd multiple is in range (a lag over
-    /// a third of the longest, an F0 under about 3.1 times the floor): the octave-low cost
-    /// then applies unchecked, the rise cost not at all (turning the low cost off there instead
-    /// cost breathy voice 0.037 on one run; README, "The analyzer"). A multiple with no peak near it
+    /// [`LagParams::odd_multiple_deficit`]. True where fewer than `min_count` odd multiples
+    /// are in range: with none (a lag over a third of the longest, an F0 under about 3.1 times
+    /// the floor) the octave-low cost then applies unchecked, the rise cost not at all (turning
+    /// the low cost off there instead cost breathy voice 0.037 on one run; README, "The
+    /// analyzer"); the octave-low cost asks for two ([`LagParams::jump_check_multiples`]). A multiple with no peak near it
     /// counts as −1. A true period's multiples all do (in breathy voice
     /// aspiration lifts one or another, not every second); half a period's odd multiples are
     /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are
@@ -176,6 +177,7 @@ impl PeriodDetector {
     fn odd_multiples_hold(
         &self,
         t: usize,
+        min_count: u32,
         best_in: &impl Fn(usize, usize) -> Option<usize>,
         value: &impl Fn(usize) -> f32,
     ) -> bool {
@@ -188,7 +190,7 @@ impl PeriodDetector {
             count += 1;
             m += 2.0;
         }
-        count == 0 || deficit <= self.lag_params.odd_multiple_deficit * count as f32
+        count < min_count || deficit <= self.lag_params.odd_multiple_deficit * count as f32
     }
 }
 
@@ -235,6 +237,12 @@ pub(crate) struct LagParams {
     /// How much lower, on average, the odd multiples of a lag may correlate than the even
     /// ones just below them for it to be a period.
     pub odd_multiple_deficit: f32,
+    /// The octave-low cost's check of the previous period's odd multiples
+    /// ([`PeriodDetector::odd_multiples_hold`]) passes where fewer than this many lie in the
+    /// lag range: one pair is no evidence of half a period (aspiration lifts one multiple or
+    /// another, and one odd multiple 0.1 under the even one below it is as likely a period's),
+    /// a deficit repeated at two or more is.
+    pub jump_check_multiples: u32,
     /// After the same steady frames, a choice at least this many octaves over the previous F0
     /// (a third of the period or less) whose multiples do not all hold
     /// ([`PeriodDetector::multiples_hold`]) …
@@ -278,6 +286,11 @@ impl LagParams {
         steady_frames: 2,
         jump_cost: 0.25,
         odd_multiple_deficit: 0.08,
+        // `voicing_eval` (16 kHz seeds 1 and 2, 44.1 kHz seeds 1 and 3): 2 against 1 takes
+        // breathy voice from 0.920 to 0.943 on seed 1 (0.808 to 0.862 on seed 3 at 44.1 kHz);
+        // a tolerance of 0.12 for all counts instead held contours an octave high in
+        // frication (fricatives -0.003 and -0.007).
+        jump_check_multiples: 2,
         // 0.05 and 0.1 measure alike on accuracy (fast glides at 44.1 kHz −0.005 with either,
         // +0.008 to +0.011 on seed 2); 0.1 removes more of the octave-high frames (fast glides'
         // gross 3.4 → 1.9 % against 2.4 % on seed 1); 0.25 cost fast glides 0.007 at 44.1 kHz.
@@ -366,6 +379,25 @@ mod tests {
             &peaks,
         );
         assert_eq!(free.choose_lag(prev_f0, 2), Some(63));
+    }
+
+    #[test]
+    fn one_low_odd_multiple_does_not_let_a_steady_contour_jump_an_octave_low() {
+        // Breathy voice at 252 Hz (`voicing_eval`, breathy, seed 1, 2.70 s, eight frames at
+        // 126 Hz before): two and four periods beat the period, and its one odd multiple in
+        // range (three periods, 95) lies 0.106 under the even one below it.
+        let peaks = [(32, 0.722), (63, 0.850), (95, 0.744), (127, 0.906)];
+        let prev_f0 = 8000.0 / 31.67;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 10), Some(32));
+        let mut one = with_peaks(
+            LagParams {
+                jump_check_multiples: 1,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(one.choose_lag(prev_f0, 10), Some(63));
     }
 
     #[test]

@@ -74,7 +74,7 @@ fn a_glide_does_not_start_voicing_an_octave_high() {
     // the step to a half of the lag, its odd multiples troughs or lower peaks; the contour then
     // followed the half for 3–6 frames. Fast glides 0.9 % before the half was asked to show
     // odd multiples at an onset, 0.0 % after; glide sentences 2.3 % before, 1.4 % after (1.5 %
-    // with the octave-low check of `breathy_voice_does_not_jump_an_octave_low_on_one_low_odd_multiple`).
+    // with the octave-low cost's check of two odd multiples, the test below).
     let fast = gross_errors(&voice(speechlike::conditions(16_000, 1), "fast_glides"));
     let sentences = gross_errors(&voice(speechlike::speakers(16_000, 1, 20.0), "speech_glides"));
     println!(

@@ -11,8 +11,9 @@ impl PeriodDetector {
     /// dominates, scores lower). A peak at a half or a third of that lag within
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
     /// multiples of the period), at an onset (no previous F0) half of it only where its odd
-    /// multiples hold ([`Self::odd_multiples_hold`]). Then a peak within a quarter octave of the previous frame's F0
-    /// that beats the winner by `continuity_margin` continues the contour there; after `run`
+    /// multiples hold ([`Self::odd_multiples_hold`]). Then a peak within a quarter octave of
+    /// the previous frame's F0 that beats the winner by `continuity_margin` continues the
+    /// contour there; after `run`
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
     /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
@@ -169,8 +170,8 @@ impl PeriodDetector {
     /// are in range: with none (a lag over a third of the longest, an F0 under about 3.1 times
     /// the floor) the octave-low cost then applies unchecked, the rise cost not at all (turning
     /// the low cost off there instead cost breathy voice 0.037 on one run; README, "The
-    /// analyzer"); the octave-low cost asks for two ([`LagParams::jump_check_multiples`]). A multiple with no peak near it
-    /// counts as −1. A true period's multiples all do (in breathy voice
+    /// analyzer"); the octave-low cost asks for two ([`LagParams::jump_check_multiples`]). A
+    /// multiple with no peak near it counts as −1. A true period's multiples all do (in breathy voice
     /// aspiration lifts one or another, not every second); half a period's odd multiples are
     /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are
     /// [`Self::choose_lag`]'s: the highest peak within a range of lags, and a peak's value.

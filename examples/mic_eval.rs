@@ -512,6 +512,7 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
                 if let Some(b) = beam {
                     r.beam = b;
                 }
+                calibrate(clip, clips, &mut r);
                 r
             };
             let (m, a) = recogniser_session(clip.rate, &rc);
@@ -605,6 +606,46 @@ fn prime_of(clip: &Clip, clips: &[(Clip, String)]) -> Vec<f32> {
         }
         _ => Vec::new(),
     }
+}
+
+/// MIC_EVAL_CALIBRATE=speaker: run-time calibration from the speaker's own other speech (a
+/// "say a sentence to set up your microphone" screen): the recogniser's cepstral mean starts at
+/// `cepstral_mean_at` over the same speaker's *other* clips of the same set kind (never the clip
+/// itself; held-out clips only with held-out ones; a clip with the same audio under other
+/// labels counts as the clip itself), back to back, weighted as `MIC_EVAL_CALIBRATE_FRAMES`
+/// frames (default 500). A speaker with no other clip keeps the default start. Nothing is
+/// tuned on it: the clip's own audio and labels are never used.
+#[cfg(feature = "pocketsphinx")]
+fn calibrate(clip: &Clip, clips: &[(Clip, String)], r: &mut lipsync::recognise::RecogniserConfig) {
+    if std::env::var("MIC_EVAL_CALIBRATE").as_deref() != Ok("speaker") {
+        return;
+    }
+    let frames = std::env::var("MIC_EVAL_CALIBRATE_FRAMES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(500);
+    let mut other = Vec::new();
+    for (c, _) in clips {
+        if c.speaker == clip.speaker
+            && c.rate == clip.rate
+            && c.name != clip.name
+            && c.samples != clip.samples
+            && (clip.set == "heldout") == (c.set == "heldout")
+        {
+            other.extend_from_slice(&c.samples);
+        }
+    }
+    if other.is_empty() {
+        return;
+    }
+    let start = lipsync::recognise::cepstral_mean_at(&other, clip.rate, r).unwrap_or_else(|e| {
+        eprintln!("cepstral_mean_at: {e}");
+        std::process::exit(2)
+    });
+    r.cepstral_mean = lipsync::recognise::CepstralMean::Adaptive {
+        start,
+        prior_frames: frames,
+    };
 }
 
 /// The recogniser's defaults with the tuning overrides of the environment (`MIC_EVAL_CHUNK`,

@@ -107,3 +107,25 @@ pub fn cepstral_mean_of(
         .ok_or(RecogniserError::Config("cepstral_mean"))?
         .0)
 }
+
+/// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):
+/// converted to 16 kHz as a live session converts them first. A start measured from a
+/// player's own voice and microphone (a calibration screen's sentence), for
+/// [`CepstralMean::Adaptive`]. Allocates and loads the model: not for the audio thread.
+///
+/// # Errors
+/// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz, and as
+/// [`cepstral_mean_of`].
+pub fn cepstral_mean_at(
+    samples: &[f32],
+    sample_rate: u32,
+    config: &RecogniserConfig,
+) -> Result<[f32; CEPSTRA], RecogniserError> {
+    if !crate::audio_only::SAMPLE_RATE_RANGE.contains(&sample_rate) {
+        return Err(RecogniserError::Config("sample_rate"));
+    }
+    cepstral_mean_of(
+        &crate::stream::decoded::to_decoder_rate(samples, sample_rate),
+        config,
+    )
+}

@@ -60,7 +60,7 @@ pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 
 pub use crate::ffi::pocketsphinx::CEPSTRA;
 pub(crate) use cepstral::start_cepstral_mean;
-pub use cepstral::{cepstral_mean_of, CepstralMean, TTS_CEPSTRAL_MEAN};
+pub use cepstral::{cepstral_mean_at, cepstral_mean_of, CepstralMean, TTS_CEPSTRAL_MEAN};
 
 /// Settings of the recogniser; the rest of the session is an ordinary [`SessionConfig`].
 #[derive(Clone, Debug, PartialEq)]

@@ -484,7 +484,11 @@ void lipsync_profiles_free(struct lipsync_profiles *profiles);
  * `alphabet` and `unknown_symbols` are set here). `recogniser_json` is NULL or `"{}"` for the
  * defaults, or an object with any of `"model_dir"` (holding the acoustic model `en-us/`;
  * default `/usr/share/pocketsphinx/model/en-us`, Debian
- * `pocketsphinx-en-us`) and `"output_delay_s"` (0–5; default 0.2).
+ * `pocketsphinx-en-us`), `"output_delay_s"` (0–5; default 0.2) and `"cepstral_mean"` (how the
+ * front end's mean cepstrum starts: `"adaptive"`, the default, from synthetic speech weighted
+ * as 500 frames and moved every step; `"library"`, PocketSphinx's own; or
+ * `{"start": [13 numbers], "prior_frames": 1–500}`, a start measured from the player's voice
+ * by `lipsync_recogniser_cepstral_mean`, passed back as it gave it).
  *
  * On success `*out` holds a new handle the caller owns and releases with
  * `lipsync_session_free` (which stops and joins the decoder thread); on failure `*out` is
@@ -513,8 +517,9 @@ lipsync_status lipsync_session_new_recogniser(const char *config_json,
  * `config_json` is as for `lipsync_session_new_recogniser`. `aligner_json` is NULL or `"{}"`
  * for the defaults, or an object with any of `"model_dir"` (holding `en-us/` and
  * `cmudict-en-us.dict`; default `/usr/share/pocketsphinx/model/en-us`), `"dictionary"` (a
- * CMU-format pronouncing dictionary; default `model_dir/cmudict-en-us.dict`) and
- * `"output_delay_s"` (0–5; default 0.15).
+ * CMU-format pronouncing dictionary; default `model_dir/cmudict-en-us.dict`),
+ * `"output_delay_s"` (0–5; default 0.15) and `"cepstral_mean"` (as for
+ * `lipsync_session_new_recogniser`; here `"adaptive"` weights its start as 100 frames).
  *
  * Ownership, errors and threads as for `lipsync_session_new_recogniser`; it also loads the
  * dictionary (about 0.3 s).
@@ -526,6 +531,46 @@ lipsync_status lipsync_session_new_recogniser(const char *config_json,
 lipsync_status lipsync_session_new_live_text(const char *config_json,
                                              const char *aligner_json,
                                              struct lipsync_session **out);
+
+/**
+ * Measures the recogniser's front-end start for one player's voice and microphone (a "say a
+ * sentence to set up your microphone" screen): the mean cepstrum of `samples` (mono, in
+ * [-1, 1], at `sample_rate`, 8000–192000 Hz, converted to 16 kHz as a session converts its
+ * input) through the acoustic model that `recogniser_json` (as for
+ * `lipsync_session_new_recogniser`; NULL for the defaults) names. A few seconds of the player
+ * speaking are enough; the development measurement used 6–22 s. On success `*out_json` holds
+ * `{"start": [13 numbers], "prior_frames": 500}`, a NUL-terminated UTF-8 string the caller
+ * owns and releases with `lipsync_string_free`: pass it back as the value of
+ * `"cepstral_mean"` in `recogniser_json` (or `aligner_json`), and save it for the player's next
+ * session. On failure `*out_json` is untouched.
+ *
+ * Errors: NULL `out_json`, or NULL `samples` with `sample_count > 0` →
+ * `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, or audio without a frame the
+ * front end keeps (silence, no samples) → `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad
+ * `recogniser_json`, a missing model, or a library built without the `pocketsphinx` feature →
+ * `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
+ *
+ * Any thread; loads the model (about 0.2 s) and decodes the audio (about 20 ms of CPU per s):
+ * a loading or worker thread, never the audio thread. Deterministic.
+ *
+ * # Safety
+ * `samples` is NULL or points to `sample_count` readable floats; `recogniser_json` is NULL or
+ * a NUL-terminated string; `out_json` is NULL or valid for writing one pointer.
+ */
+lipsync_status lipsync_recogniser_cepstral_mean(const float *samples,
+                                                size_t sample_count,
+                                                uint32_t sample_rate,
+                                                const char *recogniser_json,
+                                                char **out_json);
+
+/**
+ * Releases a string the library gave the caller to own (`lipsync_recogniser_cepstral_mean`'s
+ * `*out_json`). NULL is a no-op. Any thread.
+ *
+ * # Safety
+ * `string` is NULL or a string from `lipsync_recogniser_cepstral_mean` not freed before.
+ */
+void lipsync_string_free(char *string);
 
 /**
  * A line that starts now, at the audio pushed so far: give it when the TTS starts speaking

@@ -335,3 +335,56 @@ fn push_audio_and_sample_do_not_allocate_and_push_audio_failures_neither() {
     // SAFETY: a live handle, no other call running.
     unsafe { lipsync_session_free(session) };
 }
+
+/// `lipsync_recogniser_cepstral_mean` exists in every build: without the `pocketsphinx` feature
+/// it says so with `LIPSYNC_STATUS_INVALID_CONFIG` (as `lipsync_session_new_recogniser` does) and
+/// writes nothing; with it, a tone measures a start that a recogniser session takes back.
+#[test]
+fn recogniser_cepstral_mean_is_measured_or_refused_with_the_reason() {
+    let tone: Vec<f32> = (0..32_000).map(|i| (i as f32 * 0.07).sin() * 0.3).collect();
+    let mut json: *mut std::ffi::c_char = std::ptr::null_mut();
+    // SAFETY: 32000 readable floats, a NULL recogniser_json, a valid out-pointer.
+    let status = unsafe {
+        lipsync_recogniser_cepstral_mean(tone.as_ptr(), tone.len(), 16_000, std::ptr::null(), &mut json)
+    };
+    // SAFETY: lipsync_last_error is NUL-terminated.
+    let error = unsafe { std::ffi::CStr::from_ptr(lipsync_last_error()) }
+        .to_string_lossy()
+        .into_owned();
+    if cfg!(feature = "pocketsphinx") {
+        assert_eq!(status, lipsync_status::Ok, "{error}");
+        assert!(!json.is_null());
+        // SAFETY: a NUL-terminated string from the export.
+        let text = unsafe { std::ffi::CStr::from_ptr(json) }
+            .to_str()
+            .expect("UTF-8")
+            .to_owned();
+        // SAFETY: the export's string, freed once.
+        unsafe { lipsync_string_free(json) };
+        let value: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+        assert_eq!(value["start"].as_array().map(Vec::len), Some(13), "{text}");
+        let recogniser = std::ffi::CString::new(format!("{{\"cepstral_mean\": {text}}}")).expect("no NUL");
+        let mut session = std::ptr::null_mut();
+        // SAFETY: NUL-terminated strings and a valid out-pointer.
+        let status =
+            unsafe { lipsync_session_new_recogniser(std::ptr::null(), recogniser.as_ptr(), &mut session) };
+        assert_eq!(status, lipsync_status::Ok);
+        // SAFETY: a live handle, freed once.
+        unsafe { lipsync_session_free(session) };
+    } else {
+        assert_eq!(status, lipsync_status::InvalidConfig);
+        assert!(error.contains("pocketsphinx"), "{error}");
+        assert!(json.is_null());
+    }
+    // SAFETY: NULL out_json is refused before anything is read.
+    let status = unsafe {
+        lipsync_recogniser_cepstral_mean(
+            tone.as_ptr(),
+            tone.len(),
+            16_000,
+            std::ptr::null(),
+            std::ptr::null_mut(),
+        )
+    };
+    assert_eq!(status, lipsync_status::NullArgument);
+}

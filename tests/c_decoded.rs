@@ -120,6 +120,57 @@ fn c_live_text_session_gives_the_rust_text_sessions_weights() {
     assert_same(&read_out(&dir), &rust, "live text");
 }
 
+/// A start measured by `lipsync_recogniser_cepstral_mean` round-trips: passed back as
+/// `"cepstral_mean"`, the C session's weights are the Rust session's with that start (exactly the
+/// start `cepstral_mean_at` measures, weighted as 500 frames), and they differ from the
+/// default start's (so a key read and ignored would fail). The C program also checks that bad
+/// values are refused by both constructors.
+#[test]
+fn c_recogniser_session_with_a_measured_start_gives_the_rust_sessions_weights() {
+    use lipsync::recognise::{cepstral_mean_at, CepstralMean};
+    let dir = scratch("c_decoded", "calibrated");
+    let (samples, rate) = write_data(&dir);
+    let exe = compile(&dir, CBuild::Plain);
+    let out = run(
+        Command::new(&exe).arg(&dir).arg("calibrated"),
+        "decoded calibrated",
+    );
+    assert!(out.contains(": ok"), "{out}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("mean.json")).expect("mean.json"))
+            .expect("JSON");
+    let start = cepstral_mean_at(&samples, rate, &RecogniserConfig::default()).expect("mean");
+    let from_c: Vec<f32> = json["start"]
+        .as_array()
+        .expect("start")
+        .iter()
+        .map(|x| x.as_f64().expect("number") as f32)
+        .collect();
+    assert_eq!(
+        from_c,
+        start.to_vec(),
+        "the JSON's start is the measured one, exactly"
+    );
+    assert_eq!(json["prior_frames"], 500);
+    let mut r = RecogniserConfig::default();
+    r.cepstral_mean = CepstralMean::Adaptive {
+        start,
+        prior_frames: 500,
+    };
+    let (m, a) = MicSession::new(&session_config(rate), &r).expect("model");
+    let rust = play!(m, a, samples, rate);
+    let c = read_out(&dir);
+    assert_same(&c, &rust, "calibrated recogniser");
+    let (m, a) = MicSession::new(&session_config(rate), &RecogniserConfig::default()).expect("model");
+    let default = play!(m, a, samples, rate);
+    let differ = c
+        .iter()
+        .zip(&default)
+        .filter(|(x, y)| (*x - *y).abs() > 1e-3)
+        .count();
+    assert!(differ > 50, "the measured start changed only {differ} weights");
+}
+
 #[test]
 fn c_decoded_sessions_under_asan_and_ubsan() {
     let dir = scratch("c_decoded", "sanitized");
@@ -131,7 +182,7 @@ fn c_decoded_sessions_under_asan_and_ubsan() {
     // fails the run.
     let supp = dir.join("lsan.supp");
     std::fs::write(&supp, "leak:libsphinxbase.so\n").expect("suppressions");
-    for mode in ["recogniser", "text"] {
+    for mode in ["recogniser", "text", "calibrated"] {
         let mut cmd = Command::new(&exe);
         cmd.env("LD_LIBRARY_PATH", lib_dir())
             .env("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=1")

@@ -108,6 +108,7 @@ mod build {
     use super::{AudioHalf, Source};
     use crate::ffi::result::{lipsync_status, Failure};
     use crate::ffi::session::Handle;
+    use crate::recognise::{CepstralMean, RecogniserConfig, CEPSTRA};
     use crate::stream::SessionConfig;
 
     fn invalid(e: impl std::fmt::Display) -> Failure {
@@ -119,6 +120,7 @@ mod build {
     struct RecogniserDto {
         model_dir: Option<String>,
         output_delay_s: Option<f64>,
+        cepstral_mean: Option<serde_json::Value>,
     }
 
     #[derive(serde::Deserialize)]
@@ -127,11 +129,60 @@ mod build {
         model_dir: Option<String>,
         dictionary: Option<String>,
         output_delay_s: Option<f64>,
+        cepstral_mean: Option<serde_json::Value>,
     }
 
-    pub(super) fn recogniser(config_json: &str, recogniser_json: &str) -> Result<Handle, Failure> {
-        use crate::recognise::{MicSession, RecogniserConfig};
-        let session = SessionConfig::from_json(config_json).map_err(invalid)?;
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct AdaptiveDto {
+        start: Vec<f32>,
+        prior_frames: u32,
+    }
+
+    /// `"cepstral_mean"`: `"library"`, `"adaptive"` (`adaptive`, the config's default), or
+    /// `{"start": [13 numbers], "prior_frames": 1–500}`.
+    fn cepstral_mean(
+        what: &str,
+        value: serde_json::Value,
+        adaptive: CepstralMean,
+    ) -> Result<CepstralMean, Failure> {
+        const EXPECTED: &str = "expected \"library\", \"adaptive\" or {\"start\": [13 numbers], \"prior_frames\": 1-500} (as lipsync_recogniser_cepstral_mean gives)";
+        let mean = match &value {
+            serde_json::Value::String(s) if s == "library" => CepstralMean::Library,
+            serde_json::Value::String(s) if s == "adaptive" => adaptive,
+            serde_json::Value::Object(_) => {
+                let dto: AdaptiveDto = serde_json::from_value(value)
+                    .map_err(|e| invalid(format!("{what} config: cepstral_mean: {e}; {EXPECTED}")))?;
+                let start: [f32; CEPSTRA] = dto.start.as_slice().try_into().map_err(|_| {
+                    invalid(format!(
+                        "{what} config: cepstral_mean: start holds {} numbers, not {CEPSTRA}",
+                        dto.start.len()
+                    ))
+                })?;
+                CepstralMean::Adaptive {
+                    start,
+                    prior_frames: dto.prior_frames,
+                }
+            }
+            _ => return Err(invalid(format!("{what} config: cepstral_mean: {EXPECTED}"))),
+        };
+        if let CepstralMean::Adaptive { prior_frames, .. } = &mean {
+            if !(1..=500).contains(prior_frames) {
+                return Err(invalid(format!(
+                    "{what} config: cepstral_mean: prior_frames {prior_frames} is not within 1-500 (the library's window)"
+                )));
+            }
+        }
+        if !mean.is_valid() {
+            return Err(invalid(format!(
+                "{what} config: cepstral_mean: start holds a number that is not finite"
+            )));
+        }
+        Ok(mean)
+    }
+
+    /// The recogniser's settings from `recogniser_json`.
+    pub(super) fn recogniser_config(recogniser_json: &str) -> Result<RecogniserConfig, Failure> {
         let dto: RecogniserDto =
             serde_json::from_str(recogniser_json).map_err(|e| invalid(format!("recogniser config: {e}")))?;
         let mut r = RecogniserConfig::default();
@@ -141,6 +192,38 @@ mod build {
         if let Some(d) = dto.output_delay_s {
             r.output_delay_s = d;
         }
+        if let Some(c) = dto.cepstral_mean {
+            r.cepstral_mean = cepstral_mean("recogniser", c, RecogniserConfig::default().cepstral_mean)?;
+        }
+        Ok(r)
+    }
+
+    /// The JSON of `"cepstral_mean"` for a start measured from `samples`, weighted as
+    /// [`CALIBRATED_PRIOR_FRAMES`].
+    pub(super) fn measure_cepstral_mean(
+        samples: &[f32],
+        sample_rate: u32,
+        recogniser_json: &str,
+    ) -> Result<String, Failure> {
+        use crate::recognise::RecogniserError;
+        let r = recogniser_config(recogniser_json)?;
+        let start = crate::recognise::cepstral_mean_at(samples, sample_rate, &r).map_err(|e| match e {
+            RecogniserError::NoSpeech | RecogniserError::Config("sample_rate") => {
+                Failure::new(lipsync_status::InvalidArgument, e.to_string())
+            }
+            e => invalid(e),
+        })?;
+        Ok(serde_json::json!({ "start": start, "prior_frames": CALIBRATED_PRIOR_FRAMES }).to_string())
+    }
+
+    /// The weight of a measured start: the library's window, the best of 50–500 on the
+    /// development speech (README, "Calibrating to a player's voice").
+    const CALIBRATED_PRIOR_FRAMES: u32 = 500;
+
+    pub(super) fn recogniser(config_json: &str, recogniser_json: &str) -> Result<Handle, Failure> {
+        use crate::recognise::MicSession;
+        let session = SessionConfig::from_json(config_json).map_err(invalid)?;
+        let r = recogniser_config(recogniser_json)?;
         let (mic, audio) = MicSession::new(&session, &r).map_err(invalid)?;
         let (session, decoder) = mic.into_parts();
         Handle::new(
@@ -162,6 +245,9 @@ mod build {
         a.dictionary = dto.dictionary.map(Into::into);
         if let Some(d) = dto.output_delay_s {
             a.output_delay_s = d;
+        }
+        if let Some(c) = dto.cepstral_mean {
+            a.cepstral_mean = cepstral_mean("live text", c, LiveAlignerConfig::default().cepstral_mean)?;
         }
         let (text, audio) = TextSession::new(&session, &a).map_err(invalid)?;
         let (session, decoder, input) = text.into_parts();
@@ -190,6 +276,10 @@ mod build {
     pub(super) fn live_text(_: &str, _: &str) -> Result<Handle, Failure> {
         Err(WITHOUT)
     }
+
+    pub(super) fn measure_cepstral_mean(_: &[f32], _: u32, _: &str) -> Result<String, Failure> {
+        Err(WITHOUT)
+    }
 }
 
 /// Makes a session whose phonemes come from PocketSphinx's phone recogniser listening to the
@@ -202,7 +292,11 @@ mod build {
 /// `alphabet` and `unknown_symbols` are set here). `recogniser_json` is NULL or `"{}"` for the
 /// defaults, or an object with any of `"model_dir"` (holding the acoustic model `en-us/`;
 /// default `/usr/share/pocketsphinx/model/en-us`, Debian
-/// `pocketsphinx-en-us`) and `"output_delay_s"` (0–5; default 0.2).
+/// `pocketsphinx-en-us`), `"output_delay_s"` (0–5; default 0.2) and `"cepstral_mean"` (how the
+/// front end's mean cepstrum starts: `"adaptive"`, the default, from synthetic speech weighted
+/// as 500 frames and moved every step; `"library"`, PocketSphinx's own; or
+/// `{"start": [13 numbers], "prior_frames": 1–500}`, a start measured from the player's voice
+/// by `lipsync_recogniser_cepstral_mean`, passed back as it gave it).
 ///
 /// On success `*out` holds a new handle the caller owns and releases with
 /// `lipsync_session_free` (which stops and joins the decoder thread); on failure `*out` is
@@ -246,8 +340,9 @@ pub unsafe extern "C" fn lipsync_session_new_recogniser(
 /// `config_json` is as for `lipsync_session_new_recogniser`. `aligner_json` is NULL or `"{}"`
 /// for the defaults, or an object with any of `"model_dir"` (holding `en-us/` and
 /// `cmudict-en-us.dict`; default `/usr/share/pocketsphinx/model/en-us`), `"dictionary"` (a
-/// CMU-format pronouncing dictionary; default `model_dir/cmudict-en-us.dict`) and
-/// `"output_delay_s"` (0–5; default 0.15).
+/// CMU-format pronouncing dictionary; default `model_dir/cmudict-en-us.dict`),
+/// `"output_delay_s"` (0–5; default 0.15) and `"cepstral_mean"` (as for
+/// `lipsync_session_new_recogniser`; here `"adaptive"` weights its start as 100 frames).
 ///
 /// Ownership, errors and threads as for `lipsync_session_new_recogniser`; it also loads the
 /// dictionary (about 0.3 s).
@@ -274,6 +369,86 @@ pub unsafe extern "C" fn lipsync_session_new_live_text(
         unsafe { out.write(ptr) };
         Ok(())
     })
+}
+
+/// Measures the recogniser's front-end start for one player's voice and microphone (a "say a
+/// sentence to set up your microphone" screen): the mean cepstrum of `samples` (mono, in
+/// [-1, 1], at `sample_rate`, 8000–192000 Hz, converted to 16 kHz as a session converts its
+/// input) through the acoustic model that `recogniser_json` (as for
+/// `lipsync_session_new_recogniser`; NULL for the defaults) names. A few seconds of the player
+/// speaking are enough; the development measurement used 6–22 s. On success `*out_json` holds
+/// `{"start": [13 numbers], "prior_frames": 500}`, a NUL-terminated UTF-8 string the caller
+/// owns and releases with `lipsync_string_free`: pass it back as the value of
+/// `"cepstral_mean"` in `recogniser_json` (or `aligner_json`), and save it for the player's next
+/// session. On failure `*out_json` is untouched.
+///
+/// Errors: NULL `out_json`, or NULL `samples` with `sample_count > 0` →
+/// `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, or audio without a frame the
+/// front end keeps (silence, no samples) → `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad
+/// `recogniser_json`, a missing model, or a library built without the `pocketsphinx` feature →
+/// `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
+///
+/// Any thread; loads the model (about 0.2 s) and decodes the audio (about 20 ms of CPU per s):
+/// a loading or worker thread, never the audio thread. Deterministic.
+///
+/// # Safety
+/// `samples` is NULL or points to `sample_count` readable floats; `recogniser_json` is NULL or
+/// a NUL-terminated string; `out_json` is NULL or valid for writing one pointer.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_recogniser_cepstral_mean(
+    samples: *const f32,
+    sample_count: usize,
+    sample_rate: u32,
+    recogniser_json: *const c_char,
+    out_json: *mut *mut c_char,
+) -> lipsync_status {
+    ffi_guard!("lipsync_recogniser_cepstral_mean", {
+        try_non_null!(out_json, "lipsync_recogniser_cepstral_mean: out_json");
+        let samples: &[f32] = if sample_count == 0 {
+            &[]
+        } else {
+            try_non_null!(samples, "lipsync_recogniser_cepstral_mean: samples");
+            if sample_count > isize::MAX as usize / size_of::<f32>() {
+                return Err(Failure::new(
+                    lipsync_status::InvalidArgument,
+                    format!("sample_count {sample_count} is too large"),
+                ));
+            }
+            // SAFETY: non-NULL and pointing to `sample_count` floats by the caller's contract;
+            // the length fits in `isize` bytes (checked above).
+            unsafe { std::slice::from_raw_parts(samples, sample_count) }
+        };
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        let recogniser = unsafe { json_arg(recogniser_json, "recogniser_json", "{}")? };
+        let json = build::measure_cepstral_mean(samples, sample_rate, recogniser)?;
+        let json = std::ffi::CString::new(json).map_err(|_| {
+            Failure::fixed(
+                lipsync_status::Panic,
+                c"lipsync_recogniser_cepstral_mean: JSON with a NUL",
+            )
+        })?;
+        // SAFETY: `out_json` is non-NULL and valid for a write by the caller's contract;
+        // written only on success. The string is released by `lipsync_string_free`.
+        unsafe { out_json.write(json.into_raw()) };
+        Ok(())
+    })
+}
+
+/// Releases a string the library gave the caller to own (`lipsync_recogniser_cepstral_mean`'s
+/// `*out_json`). NULL is a no-op. Any thread.
+///
+/// # Safety
+/// `string` is NULL or a string from `lipsync_recogniser_cepstral_mean` not freed before.
+#[no_mangle]
+pub unsafe extern "C" fn lipsync_string_free(string: *mut c_char) {
+    let _status = ffi_guard!("lipsync_string_free", {
+        if !string.is_null() {
+            // SAFETY: by the caller's contract it came from `CString::into_raw` in
+            // `lipsync_recogniser_cepstral_mean` and is freed once.
+            drop(unsafe { std::ffi::CString::from_raw(string) });
+        }
+        Ok(())
+    });
 }
 
 /// The text session's input, or why there is none.

@@ -12,7 +12,9 @@
 //!   recogniser: the microphone on human speech) or [`lipsync_session_new_live_text`]
 //!   (phonemes from live alignment of pushed text), and released by [`lipsync_session_free`]
 //!   (which accepts NULL); every mode is driven by the same calls; and [`lipsync_profiles`] for an audio-only
-//!   calibration ([`lipsync_audio_only_calibrate`], [`lipsync_profiles_free`]).
+//!   calibration ([`lipsync_audio_only_calibrate`], [`lipsync_profiles_free`]). One string the
+//!   caller owns, from [`lipsync_recogniser_cepstral_mean`] (the recogniser calibrated to a
+//!   player's voice), released by [`lipsync_string_free`].
 //! - Every fallible call returns a [`lipsync_status`]; the values are never renumbered.
 //!   Outputs go in trailing out-parameters that are written only on success.
 //! - A NULL pointer argument gives [`lipsync_status::NullArgument`], never a crash.
@@ -72,8 +74,9 @@ pub use calibration::{
     lipsync_profiles_json,
 };
 pub use decoded::{
-    lipsync_session_clear_text_after, lipsync_session_decoded_s, lipsync_session_new_live_text,
-    lipsync_session_new_recogniser, lipsync_session_push_text, lipsync_session_push_text_at,
+    lipsync_recogniser_cepstral_mean, lipsync_session_clear_text_after, lipsync_session_decoded_s,
+    lipsync_session_new_live_text, lipsync_session_new_recogniser, lipsync_session_push_text,
+    lipsync_session_push_text_at, lipsync_string_free,
 };
 pub use result::{lipsync_last_error, lipsync_status, lipsync_status_str};
 pub use session::{

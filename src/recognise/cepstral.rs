@@ -86,6 +86,14 @@ pub fn cepstral_mean_of(
     samples: &[f32],
     config: &RecogniserConfig,
 ) -> Result<[f32; CEPSTRA], RecogniserError> {
+    mean_and_start(samples, config).map(|(mean, _)| mean)
+}
+
+/// [`cepstral_mean_of`], and the model's start it began from.
+fn mean_and_start(
+    samples: &[f32],
+    config: &RecogniserConfig,
+) -> Result<([f32; CEPSTRA], [f32; CEPSTRA]), RecogniserError> {
     let mut decoder = new_decoder(config)?;
     let start = decoder
         .cepstral_mean()
@@ -102,10 +110,11 @@ pub fn cepstral_mean_of(
         decoder.update_cepstral_mean();
     }
     decoder.end_utt().map_err(RecogniserError::Decoder)?;
-    Ok(decoder
+    let mean = decoder
         .cepstral_mean()
         .ok_or(RecogniserError::Config("cepstral_mean"))?
-        .0)
+        .0;
+    Ok((mean, start))
 }
 
 /// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):
@@ -114,7 +123,8 @@ pub fn cepstral_mean_of(
 /// [`CepstralMean::Adaptive`]. Allocates and loads the model: not for the audio thread.
 ///
 /// # Errors
-/// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz, and as
+/// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz,
+/// [`RecogniserError::NoSpeech`] when no frame was kept (silence, or no audio), and as
 /// [`cepstral_mean_of`].
 pub fn cepstral_mean_at(
     samples: &[f32],
@@ -124,8 +134,13 @@ pub fn cepstral_mean_at(
     if !crate::audio_only::SAMPLE_RATE_RANGE.contains(&sample_rate) {
         return Err(RecogniserError::Config("sample_rate"));
     }
-    cepstral_mean_of(
+    let (mean, model_start) = mean_and_start(
         &crate::stream::decoded::to_decoder_rate(samples, sample_rate),
         config,
-    )
+    )?;
+    // Every frame kept moves the mean off the model's start, which it keeps only when none was.
+    if mean == model_start {
+        return Err(RecogniserError::NoSpeech);
+    }
+    Ok(mean)
 }

@@ -186,6 +186,8 @@ pub enum RecogniserError {
     Decoder(DecoderError),
     /// A setting is out of range (named).
     Config(&'static str),
+    /// [`cepstral_mean_at`] heard no frame the front end keeps (silence, or no audio).
+    NoSpeech,
 }
 
 impl std::fmt::Display for RecogniserError {
@@ -194,6 +196,12 @@ impl std::fmt::Display for RecogniserError {
             RecogniserError::Session(e) => write!(f, "{e}"),
             RecogniserError::Decoder(e) => write!(f, "{e}"),
             RecogniserError::Config(k) => write!(f, "recogniser setting `{k}` is out of range"),
+            RecogniserError::NoSpeech => {
+                write!(
+                    f,
+                    "the audio holds no frame the recogniser's front end keeps (silence?)"
+                )
+            }
         }
     }
 }

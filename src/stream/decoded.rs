@@ -272,7 +272,6 @@ pub(crate) fn extend_pcm(samples: &[f32], out: &mut Vec<i16>) {
 /// `samples` (mono, at `rate`) at [`DECODER_RATE`], through the converter a live session uses
 /// for that rate (the resampler's last partial chunk, under 20 ms, is left out). Allocates:
 /// not for the audio thread.
-#[cfg_attr(not(feature = "pocketsphinx"), allow(dead_code))]
 pub(crate) fn to_decoder_rate(samples: &[f32], rate: u32) -> Vec<f32> {
     let mut out = Vec::with_capacity(samples.len() * DECODER_RATE as usize / rate.max(1) as usize + 1);
     Converter::for_rate(rate).process(samples, &mut out);

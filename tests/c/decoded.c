@@ -6,8 +6,10 @@
  * with DIR holding clip.f32 (mono float samples), rate.txt and, for MODE "text", text.txt; it
  * pushes the clip in 160-frame blocks (waiting for the decoder to keep up, as a live stream
  * would), flushes, samples every 10 ms and writes the weights to DIR/out.f32 for the test to
- * compare with the Rust MicSession / TextSession. Also checks the documented statuses.
- * Exit status 0 when every check passes.
+ * compare with the Rust MicSession / TextSession. MODE "calibrated" is the recogniser with its
+ * cepstral mean started from the clip itself: lipsync_recogniser_cepstral_mean's JSON passed
+ * back as "cepstral_mean" (the JSON also goes to DIR/mean.json). Also checks the documented
+ * statuses. Exit status 0 when every check passes.
  */
 #define _POSIX_C_SOURCE 199309L /* nanosleep under -std=c99 */
 #include <math.h>
@@ -84,9 +86,65 @@ static void statuses(void) {
     lipsync_session_free(text);
 }
 
+/* A recogniser_json with `mean` (a JSON value) as its "cepstral_mean". */
+static int recogniser_with(const char *mean, lipsync_session **out) {
+    char json[2048];
+    snprintf(json, sizeof json, "{\"cepstral_mean\": %s}", mean);
+    return lipsync_session_new_recogniser(NULL, json, out);
+}
+
+/* lipsync_recogniser_cepstral_mean's statuses, and "cepstral_mean" validated by both
+ * constructors. `clip` is speech at `rate`. */
+static void calibration_statuses(const float *clip, size_t count, unsigned rate) {
+    char *json = NULL;
+    CHECK(lipsync_recogniser_cepstral_mean(clip, count, rate, NULL, NULL) == LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(lipsync_recogniser_cepstral_mean(NULL, 10, rate, NULL, &json) == LIPSYNC_STATUS_NULL_ARGUMENT);
+    CHECK(lipsync_recogniser_cepstral_mean(clip, count, 1, NULL, &json) == LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("sample_rate"));
+    float silence[16000] = {0};
+    CHECK(lipsync_recogniser_cepstral_mean(silence, 16000, 16000, NULL, &json) == LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("no frame"));
+    CHECK(lipsync_recogniser_cepstral_mean(NULL, 0, 16000, NULL, &json) == LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(lipsync_recogniser_cepstral_mean(clip, count, rate, "{\"no_such_key\": 1}", &json) ==
+          LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(lipsync_recogniser_cepstral_mean(clip, count, rate, "{\"model_dir\": \"/nonexistent\"}", &json) ==
+          LIPSYNC_STATUS_INVALID_CONFIG);
+    CHECK(json == NULL);
+    lipsync_string_free(NULL);
+
+    lipsync_session *s = NULL;
+    const char *bad[] = {
+        "\"fixed\"",
+        "7",
+        "{\"start\": [1, 2, 3], \"prior_frames\": 500}",
+        "{\"start\": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13]}",
+        "{\"start\": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13], \"prior_frames\": 0}",
+        "{\"start\": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13], \"prior_frames\": 2000}",
+        "{\"start\": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13], \"prior_frames\": 500, \"x\": 1}",
+        "{\"start\": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, \"a\"], \"prior_frames\": 500}",
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        CHECK(recogniser_with(bad[i], &s) == LIPSYNC_STATUS_INVALID_CONFIG);
+        CHECK(error_mentions("cepstral_mean"));
+        char aligner[2048];
+        snprintf(aligner, sizeof aligner, "{\"cepstral_mean\": %s}", bad[i]);
+        CHECK(lipsync_session_new_live_text(NULL, aligner, &s) == LIPSYNC_STATUS_INVALID_CONFIG);
+        CHECK(error_mentions("cepstral_mean"));
+    }
+    CHECK(s == NULL);
+    CHECK(error_mentions("cepstral_mean"));
+    const char *good[] = {"\"library\"", "\"adaptive\"",
+                          "{\"prior_frames\": 1, \"start\": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13]}"};
+    for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+        CHECK(recogniser_with(good[i], &s) == LIPSYNC_STATUS_OK);
+        lipsync_session_free(s);
+        s = NULL;
+    }
+}
+
 int main(int argc, char **argv) {
     if (argc < 3) {
-        fprintf(stderr, "usage: decoded DIR recogniser|text\n");
+        fprintf(stderr, "usage: decoded DIR recogniser|text|calibrated\n");
         return 2;
     }
     statuses();
@@ -103,7 +161,29 @@ int main(int argc, char **argv) {
     int text_mode = strcmp(argv[2], "text") == 0;
     lipsync_session *s = NULL;
     double step_s;
-    if (text_mode) {
+    if (strcmp(argv[2], "calibrated") == 0) {
+        calibration_statuses(clip, count, rate);
+        char *mean = NULL;
+        CHECK(lipsync_recogniser_cepstral_mean(clip, count, rate, NULL, &mean) == LIPSYNC_STATUS_OK);
+        if (!mean) return 1;
+        CHECK(strstr(mean, "\"start\":[") != NULL && strstr(mean, "\"prior_frames\":500") != NULL);
+        snprintf(path, sizeof path, "%s/mean.json", argv[1]);
+        FILE *m = fopen(path, "wb");
+        CHECK(m != NULL);
+        if (m) {
+            fputs(mean, m);
+            fclose(m);
+        }
+        char recogniser[2048];
+        snprintf(recogniser, sizeof recogniser, "{\"cepstral_mean\": %s}", mean);
+        /* The live text aligner takes the same value. */
+        CHECK(lipsync_session_new_live_text(config, recogniser, &s) == LIPSYNC_STATUS_OK);
+        lipsync_session_free(s);
+        s = NULL;
+        CHECK(lipsync_session_new_recogniser(config, recogniser, &s) == LIPSYNC_STATUS_OK);
+        lipsync_string_free(mean);
+        step_s = 0.05;
+    } else if (text_mode) {
         CHECK(lipsync_session_new_live_text(config, NULL, &s) == LIPSYNC_STATUS_OK);
         snprintf(path, sizeof path, "%s/text.txt", argv[1]);
         read_text(path, text, sizeof text);

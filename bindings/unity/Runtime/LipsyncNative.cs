@@ -186,6 +186,15 @@ namespace Lipsync
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern LipsyncStatus lipsync_session_new_live_text(byte* configJson, byte* alignerJson, out LipsyncSessionHandle session);
 
+        // The recogniser calibrated to a player's voice and microphone: the JSON to pass back
+        // as "cepstral_mean", owned by the caller and released by lipsync_string_free. A
+        // loading thread (loads the model), never the audio thread.
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern LipsyncStatus lipsync_recogniser_cepstral_mean(float* samples, UIntPtr sampleCount, uint sampleRate, byte* recogniserJson, out IntPtr json);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern void lipsync_string_free(IntPtr str);
+
         // Live text sessions only; any thread but the audio thread (they pronounce and allocate).
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern LipsyncStatus lipsync_session_push_text(LipsyncSessionHandle session, byte* text, out ulong lineId);

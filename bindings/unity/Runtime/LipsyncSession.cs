@@ -164,7 +164,17 @@ namespace Lipsync
         /// any other failure.</summary>
         public static LipsyncSession TryRecogniser(string configJson, string modelDir, out string reason)
         {
-            string decoder = modelDir == null ? "{}" : "{\"model_dir\": " + JsonString(modelDir) + "}";
+            return TryRecogniser(configJson, modelDir, null, out reason);
+        }
+
+        /// <summary>TryRecogniser with the recogniser's cepstral mean started from the player's
+        /// voice: cepstralMeanJson is what TryMeasureCepstralMean returned (saved with the
+        /// player's settings), or "\"adaptive\"" / "\"library\"", or null for the default.
+        /// A value the library refuses gives null with the reason, like a missing
+        /// model.</summary>
+        public static LipsyncSession TryRecogniser(string configJson, string modelDir, string cepstralMeanJson, out string reason)
+        {
+            string decoder = RecogniserJson(modelDir, cepstralMeanJson);
             LipsyncStatus status;
             LipsyncSessionHandle h;
             byte[] config = NulTerminated(configJson ?? string.Empty);
@@ -183,6 +193,53 @@ namespace Lipsync
             }
             reason = null;
             return new LipsyncSession(h);
+        }
+
+        /// <summary>The recogniser_json for a model directory and a "cepstral_mean" value (either
+        /// null: the library's default).</summary>
+        static string RecogniserJson(string modelDir, string cepstralMeanJson)
+        {
+            var parts = new List<string>();
+            if (modelDir != null) parts.Add("\"model_dir\": " + JsonString(modelDir));
+            if (cepstralMeanJson != null) parts.Add("\"cepstral_mean\": " + cepstralMeanJson);
+            return "{" + string.Join(", ", parts.ToArray()) + "}";
+        }
+
+        /// <summary>Measures the recogniser's start from a player's voice and microphone (a
+        /// "say a sentence to set up your microphone" screen; lipsync_recogniser_cepstral_mean):
+        /// samples mono at sampleRate, a few seconds of the player speaking. Returns the JSON to
+        /// pass to TryRecogniser as cepstralMeanJson (and to save), or null with the reason when
+        /// the library was built without the recogniser, the model is missing, or the audio
+        /// holds no speech (LIPSYNC_STATUS_INVALID_CONFIG / _INVALID_ARGUMENT): keep the default
+        /// then. Loads the model (~0.2 s): a loading thread, never the audio thread. Throws for
+        /// any other failure.</summary>
+        public static string TryMeasureCepstralMean(float[] samples, int sampleRate, string modelDir, out string reason)
+        {
+            if (samples == null) throw new ArgumentNullException("samples");
+            if (sampleRate <= 0) throw new ArgumentOutOfRangeException("sampleRate");
+            byte[] rec = NulTerminated(RecogniserJson(modelDir, null));
+            LipsyncStatus status;
+            IntPtr json;
+            fixed (float* p = samples)
+            fixed (byte* r = rec)
+            {
+                status = LipsyncNative.lipsync_recogniser_cepstral_mean(p, (UIntPtr)(uint)samples.Length, (uint)sampleRate, r, out json);
+            }
+            if (status != LipsyncStatus.Ok)
+            {
+                reason = LipsyncNative.Utf8ToString(LipsyncNative.lipsync_last_error());
+                if (status == LipsyncStatus.InvalidConfig || status == LipsyncStatus.InvalidArgument) return null;
+                throw new LipsyncException(status, reason);
+            }
+            try
+            {
+                reason = null;
+                return LipsyncNative.Utf8ToString(json);
+            }
+            finally
+            {
+                LipsyncNative.lipsync_string_free(json);
+            }
         }
 
         /// <summary>A JSON string literal (quotes and backslashes escaped).</summary>

@@ -9,7 +9,8 @@ use std::time::Duration;
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::audio_only::CoarseClass;
 use lipsync::recognise::{
-    cepstral_mean_of, CepstralMean, MicSession, RecogniserConfig, RecogniserError, TTS_CEPSTRAL_MEAN,
+    cepstral_mean_at, cepstral_mean_of, CepstralMean, MicSession, RecogniserConfig, RecogniserError,
+    TTS_CEPSTRAL_MEAN,
 };
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
@@ -402,4 +403,56 @@ fn bad_settings_and_a_missing_model_are_refused() {
     r.model_dir = "/nonexistent".into();
     let err = MicSession::new(&c, &r).expect_err("a missing model was accepted");
     assert!(matches!(err, RecogniserError::Decoder(_)), "{err}");
+}
+
+/// `cepstral_mean_at` (a calibration screen's measurement) converts the rate as a session does:
+/// the clip taken to 48 kHz (the decimator) and to 44.1 kHz (the resampler) measures close to
+/// the clip itself, and far from the same samples misread as 16 kHz; at 16 kHz it is
+/// `cepstral_mean_of`. Silence and a rate out of range are refused.
+#[test]
+fn cepstral_mean_at_converts_the_rate_and_refuses_silence() {
+    let clip = clips::load(&speech_dir(), "female_slow");
+    assert_eq!(clip.rate, 16_000);
+    let r = RecogniserConfig::default();
+    let x = &clip.samples;
+    let at_16k = cepstral_mean_of(x, &r).expect("mean");
+    assert_eq!(cepstral_mean_at(x, 16_000, &r).expect("mean"), at_16k);
+    let distance = |a: &[f32; 13]| -> f32 { a.iter().zip(&at_16k).map(|(p, q)| (p - q).abs()).sum() };
+    for rate in [48_000u32, 44_100] {
+        // Linear interpolation to `rate`.
+        let n = x.len() * rate as usize / 16_000;
+        let up: Vec<f32> = (0..n)
+            .map(|k| {
+                let t = k as f64 * 16_000.0 / f64::from(rate);
+                let (i, f) = (t as usize, (t - t.floor()) as f32);
+                let b = x.get(i + 1).copied().unwrap_or(x[i]);
+                x[i] + (b - x[i]) * f
+            })
+            .collect();
+        let converted = cepstral_mean_at(&up, rate, &r).expect("mean");
+        let misread = cepstral_mean_of(&up, &r).expect("mean");
+        eprintln!(
+            "{rate} Hz: converted {:.2} from the clip's mean, misread {:.2}",
+            distance(&converted),
+            distance(&misread)
+        );
+        assert!(
+            distance(&converted) * 3.0 < distance(&misread),
+            "{rate} Hz: converted {} against misread {}",
+            distance(&converted),
+            distance(&misread)
+        );
+    }
+    assert!(matches!(
+        cepstral_mean_at(&vec![0.0; 32_000], 16_000, &r),
+        Err(RecogniserError::NoSpeech)
+    ));
+    assert!(matches!(
+        cepstral_mean_at(&[], 16_000, &r),
+        Err(RecogniserError::NoSpeech)
+    ));
+    assert!(matches!(
+        cepstral_mean_at(x, 1, &r),
+        Err(RecogniserError::Config("sample_rate"))
+    ));
 }

@@ -388,8 +388,8 @@ pub unsafe extern "C" fn lipsync_session_new_live_text(
 /// `recogniser_json`, a missing model, or a library built without the `pocketsphinx` feature →
 /// `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
 ///
-/// Any thread; loads the model (about 0.2 s) and decodes the audio (about 20 ms of CPU per s):
-/// a loading or worker thread, never the audio thread. Deterministic.
+/// Any thread; loads the model and decodes the audio (0.18 s of CPU for 7 s of speech,
+/// measured): a loading or worker thread, never the audio thread. Deterministic.
 ///
 /// # Safety
 /// `samples` is NULL or points to `sample_count` readable floats; `recogniser_json` is NULL or

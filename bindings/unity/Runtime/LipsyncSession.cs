@@ -6,6 +6,7 @@
 //   Sample, Update, Counters     one thread at a time: the main thread (LateUpdate)
 //   ChannelCount/Names, Latency  any thread
 //   CalibrateAudioOnly           any thread but the audio thread (a loading thread: ~50 ms for a few seconds of takes)
+//   TryMeasureCepstralMean       any thread but the audio thread (a loading thread: loads the model, decodes the takes)
 //   Dispose                      once no other call runs (the SafeHandle defers the free anyway)
 // Failures throw LipsyncException with lipsync_last_error's message, read on the failing thread;
 // the Try* forms return the status instead, for the audio thread, where throwing would allocate.
@@ -211,8 +212,8 @@ namespace Lipsync
         /// pass to TryRecogniser as cepstralMeanJson (and to save), or null with the reason when
         /// the library was built without the recogniser, the model is missing, or the audio
         /// holds no speech (LIPSYNC_STATUS_INVALID_CONFIG / _INVALID_ARGUMENT): keep the default
-        /// then. Loads the model (~0.2 s): a loading thread, never the audio thread. Throws for
-        /// any other failure.</summary>
+        /// then. Loads the model and decodes (0.18 s of CPU for 7 s of speech): a loading
+        /// thread, never the audio thread. Throws for any other failure.</summary>
         public static string TryMeasureCepstralMean(float[] samples, int sampleRate, string modelDir, out string reason)
         {
             if (samples == null) throw new ArgumentNullException("samples");

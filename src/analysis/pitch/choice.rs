@@ -10,7 +10,8 @@ impl PeriodDetector {
     /// period scores as high as the period itself; half of it, when the second harmonic
     /// dominates, scores lower). A peak at a half or a third of that lag within
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
-    /// multiples of the period). Then a peak within a quarter octave of the previous frame's F0
+    /// multiples of the period), unless its own odd multiples show it is no period
+    /// ([`Self::submultiple_is_period`]). Then a peak within a quarter octave of the previous frame's F0
     /// that beats the winner by `continuity_margin` continues the contour there; after `run`
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
@@ -75,9 +76,10 @@ impl PeriodDetector {
                     (centre - reach).floor() as usize,
                     (centre + reach).ceil() as usize,
                 );
-                if let Some(t) =
-                    best_in(from, to).filter(|&t| value(t) >= value(tau) - p.submultiple_tolerance)
-                {
+                if let Some(t) = best_in(from, to).filter(|&t| {
+                    value(t) >= value(tau) - p.submultiple_tolerance
+                        && self.submultiple_is_period(t, &best_in, &value)
+                }) {
                     tau = t;
                     continue 'shorter;
                 }
@@ -171,6 +173,39 @@ impl PeriodDetector {
         best_in: &impl Fn(usize, usize) -> Option<usize>,
         value: &impl Fn(usize) -> f32,
     ) -> bool {
+        let (deficit, count) = self.odd_multiples_deficit(t, best_in, value);
+        count == 0 || deficit <= self.lag_params.odd_multiple_deficit * count as f32
+    }
+
+    /// Whether a peak at a half or a third of the choice (lag `t`) may be taken as the period
+    /// in the choice's submultiple step: where its odd multiples hold
+    /// ([`Self::odd_multiples_hold`]), judged only where at least two of them lie in the lag
+    /// range. Before a vowel whose second harmonic sits on F1 (/h/ or frication through the
+    /// tract, 245 Hz under a 490 Hz F1: `voicing_eval`, fricatives, 8.71–8.74 s) half the
+    /// period correlates within the submultiple tolerance of the period, but its odd multiples
+    /// (one and a half, two and a half, … periods) lie 0.1 under the even ones. One odd
+    /// multiple against one even one says little: in breathy voice aspiration lifts one
+    /// multiple or another, and judging a lone pair cost breathy voice 0.005–0.024 on the four
+    /// runs (README, "The analyzer").
+    fn submultiple_is_period(
+        &self,
+        t: usize,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> bool {
+        let (deficit, count) = self.odd_multiples_deficit(t, best_in, value);
+        count < 2 || deficit <= self.lag_params.odd_multiple_deficit * count as f32
+    }
+
+    /// The summed deficit of lag `t`'s odd multiples from three (those within the lag range)
+    /// under the even multiples just below them, and how many there are
+    /// ([`Self::odd_multiples_hold`]).
+    fn odd_multiples_deficit(
+        &self,
+        t: usize,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> (f32, u32) {
         let near = |centre: f32| peak_near(centre, best_in, value);
         let (mut deficit, mut count) = (0.0f32, 0u32);
         let t = t as f32;
@@ -180,7 +215,7 @@ impl PeriodDetector {
             count += 1;
             m += 2.0;
         }
-        count == 0 || deficit <= self.lag_params.odd_multiple_deficit * count as f32
+        (deficit, count)
     }
 }
 
@@ -367,6 +402,44 @@ mod tests {
             &peaks,
         );
         assert_eq!(unchecked.choose_lag(prev_f0, 5), Some(18));
+    }
+
+    #[test]
+    fn half_the_period_is_no_period_where_its_odd_multiples_fall_short() {
+        // A 245 Hz vowel after /h/, its second harmonic on F1 (`voicing_eval`, fricatives,
+        // seed 1, 8.74 s): half the period (16 lags) correlates within the submultiple
+        // tolerance of the period (32), but its odd multiples (48, 80, 112) lie 0.10–0.12
+        // under the even ones. An onset, so no contour decides.
+        let peaks = [
+            (16, 0.888),
+            (32, 0.980),
+            (48, 0.878),
+            (64, 0.987),
+            (80, 0.879),
+            (96, 0.974),
+            (112, 0.857),
+            (128, 0.965),
+        ];
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(0.0, 0), Some(32));
+        let mut unchecked = with_peaks(
+            LagParams {
+                odd_multiple_deficit: f32::INFINITY,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(unchecked.choose_lag(0.0, 0), Some(16));
+        // A breathy voice at 250 Hz whose choice fell on two periods (`voicing_eval`,
+        // breathy, seed 1, 2.66 s): the period has one odd multiple in range (three
+        // periods), 0.096 under two periods. One pair does not judge it: the period is taken.
+        let breathy = [(32, 0.777), (63, 0.827), (96, 0.731)];
+        let mut det = with_peaks(LagParams::DEFAULT, &breathy);
+        assert_eq!(det.choose_lag(0.0, 0), Some(32));
+        assert!(
+            0.827 - 0.731 > LagParams::DEFAULT.odd_multiple_deficit,
+            "a lone pair would fail"
+        );
     }
 
     #[test]

@@ -79,7 +79,9 @@ pub(crate) struct VoicingParams {
     /// An onset right before a frame that passes the onset test itself (at an F0 within
     /// `bridge_octaves`) needs this much less strength: Praat's path search starts voicing
     /// on the weaker frame before a clear one where its correlation beats the unvoiced
-    /// candidate, which a causal onset test sees only with the next frame.
+    /// candidate, which a causal onset test sees only with the next frame. Such an onset
+    /// that reaches the onset strength itself needs no strength at twice the period (its
+    /// window's part before the voice holds most of that lag's overlap).
     pub lead_strength_slack: f32,
 }
 
@@ -162,7 +164,8 @@ impl VoicingParams {
 /// estimate exists ([`VoicingTracker::decide`] given `next`), which Praat's path search gets
 /// from the whole track: a weak frame between voiced ones is voiced, voicing that broke off
 /// resumes on the first clear frame without the test at twice the period, an onset just under
-/// the onset strength before a frame that starts voicing by itself leads it, and a weak
+/// the onset strength before a frame that starts voicing by itself leads it (and one that
+/// reaches the onset strength does without the test at twice the period), and a weak
 /// continuing frame (or a lone onset) followed by a frame that is nothing like voice is not.
 /// A frame with less than `min_low_band_share` (0.35) of its power under the analyzer's
 /// low-pass corner (a sibilant, a voiced fricative) is never voiced; the rule is off under
@@ -355,10 +358,14 @@ impl VoicingTracker {
                 && near_loudest
                 && self.since_voiced <= self.resume_frames
                 && self.passes(frame, e, false, Relax::Resume);
-            // The next frame starts voicing by itself: this one may lead it with less strength.
+            // The next frame starts voicing by itself: this one may lead it with less strength,
+            // or with the onset strength and no strength at twice the period (at an onset the
+            // window's part before the voice holds most of twice the period's overlap; the
+            // next frame's window shows the multiples).
             let leads = || {
                 next_est.is_some_and(|n| close(e.f0_hz, n.f0_hz) && self.passes(next, &n, false, Relax::Off))
-                    && self.passes(frame, e, false, Relax::Lead)
+                    && (self.passes(frame, e, false, Relax::Lead)
+                        || self.passes(frame, e, false, Relax::Resume))
             };
             resumed || leads()
         }
@@ -459,7 +466,8 @@ enum Relax {
     Off,
     /// `bridge_*` (after a voiced frame): a weak frame between voiced ones.
     Bridge,
-    /// `resume_within_s` (at an onset): no strength needed at twice the period.
+    /// No strength needed at twice the period (at an onset: `resume_within_s`, or a lead that
+    /// reaches the onset strength).
     Resume,
     /// `lead_strength_slack` (at an onset before a frame that passes the onset test).
     Lead,

@@ -238,10 +238,13 @@ fn voicing_resumes_shortly_after_a_break_without_the_double_period_test() {
         strength_at_double: 0.2,
         ..CLEAR
     };
+    // Then frames that continue voicing but would not start it (a next frame that starts
+    // voicing by itself is led without the double-period test anyway).
+    let carried = with_strength(0.55);
     let with_gap = |n: usize, db: f32| {
         let mut frames = loud(&[CLEAR, CLEAR]);
         frames.extend(std::iter::repeat_n((Some(gap), -20.0), n));
-        frames.extend([(Some(single), db), (Some(CLEAR), db), (Some(CLEAR), db)]);
+        frames.extend([(Some(single), db), (Some(carried), db), (Some(carried), db)]);
         frames
     };
     // Two frames after the break: voiced again…
@@ -259,7 +262,7 @@ fn voicing_resumes_shortly_after_a_break_without_the_double_period_test() {
     assert_eq!(delayed(p, &with_gap(30, -20.0))[32], None);
     assert_eq!(delayed(p, &with_gap(2, -45.0))[4], None);
     // Nor where nothing was voiced before.
-    let fresh = loud(&[gap, gap, single, CLEAR, CLEAR]);
+    let fresh = loud(&[gap, gap, single, carried, carried]);
     assert_eq!(delayed(p, &fresh)[2], None);
 }
 
@@ -367,6 +370,44 @@ fn an_onset_just_under_the_onset_strength_leads_a_frame_that_starts_voicing() {
     );
     let weaker = loud(&[gap(), gap(), with_strength(0.53), CLEAR, CLEAR, CLEAR]);
     assert_eq!(delayed(p, &weaker)[2], None);
+}
+
+#[test]
+fn a_clear_onset_before_a_frame_that_starts_voicing_needs_no_strength_at_twice_the_period() {
+    let p = VoicingParams::DEFAULT;
+    // A 111 Hz vowel after a fricative (`voicing_eval`, fricatives, seed 2, 4.71 s): its
+    // first frame reaches the onset strength (0.8 ≥ 0.6) but twice its period overlaps
+    // mostly the window's part before the voice (0.47 < 0.5).
+    let onset = PeriodEstimate {
+        strength: 0.8,
+        strength_at_double: 0.47,
+        ..with_strength(0.8)
+    };
+    let frames = |this: PeriodEstimate, next: PeriodEstimate| loud(&[gap(), gap(), this, next, CLEAR, CLEAR]);
+    let third = |this: PeriodEstimate, next: PeriodEstimate| delayed(p, &frames(this, next))[2];
+    // Before a frame that passes the whole onset test at the same F0 it is voiced…
+    assert_eq!(third(onset, CLEAR), Some(200.0));
+    // …which the past alone does not do.
+    assert_eq!(immediate(p, &frames(onset, CLEAR))[2], None);
+    // Not before a frame that would only continue voicing, nor under the onset strength
+    // (the lead's slack keeps the check at twice the period).
+    assert_eq!(third(onset, with_strength(0.55)), None);
+    let weaker = PeriodEstimate {
+        strength: 0.57,
+        ..onset
+    };
+    assert_eq!(third(weaker, CLEAR), None);
+    assert_eq!(
+        third(
+            PeriodEstimate {
+                strength_at_double: 0.9,
+                ..weaker
+            },
+            CLEAR
+        ),
+        Some(200.0),
+        "the lead as before"
+    );
 }
 
 #[test]

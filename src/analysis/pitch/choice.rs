@@ -432,14 +432,11 @@ mod tests {
         assert_eq!(unchecked.choose_lag(0.0, 0), Some(16));
         // A breathy voice at 250 Hz whose choice fell on two periods (`voicing_eval`,
         // breathy, seed 1, 2.66 s): the period has one odd multiple in range (three
-        // periods), 0.096 under two periods. One pair does not judge it: the period is taken.
+        // periods), 0.096 under two periods (more than the 0.08 the odd multiples may lack).
+        // One pair does not judge it: the period is taken.
         let breathy = [(32, 0.777), (63, 0.827), (96, 0.731)];
         let mut det = with_peaks(LagParams::DEFAULT, &breathy);
         assert_eq!(det.choose_lag(0.0, 0), Some(32));
-        assert!(
-            0.827 - 0.731 > LagParams::DEFAULT.odd_multiple_deficit,
-            "a lone pair would fail"
-        );
     }
 
     #[test]

@@ -157,7 +157,8 @@ impl VoicingParams {
 /// onset never uses it. Voicing does not start on a period at mains-hum frequency (45–66 Hz)
 /// in a frame under `hum_max_db` (−45 dBFS) that is within `hum_within_db` (15 dB) of the
 /// loudest recent frame, that is, where no louder speech was heard. Strength falls for noise
-/// but not when part of the window is silent; aperiodicity rejects narrow-band noise (/h/,
+/// but not when part of the window is silent (at an onset it falls with the window's rise in
+/// level, which [`PeriodEstimate::rising_strength`] divides out); aperiodicity rejects narrow-band noise (/h/,
 /// fricatives near the 2 kHz low-pass) whose autocorrelation alone looks periodic.
 ///
 /// Where the analyzer can wait one more hop, a frame is decided when the next frame's
@@ -403,8 +404,15 @@ impl VoicingTracker {
         let loud_enough = rms_db > level_ref_db - p.relative_silence_db - p.clear_extra_db * clear;
         // While voicing continues, a frame whose short centred window correlates clearly at
         // the period passes the strength test even where the full window's correlation has
-        // fallen (a fast glide smears it).
-        let strong = e.strength >= strength || (continuing && e.local_strength >= p.continue_local_strength);
+        // fallen (a fast glide smears it). At an onset, the strength with the window's rise in level divided out counts too
+        // (a voice's ramp lowers a low voice's correlation at its long lag), but only with the
+        // strength at twice the period, whichever rule waives that: a window whose later part
+        // alone holds a voice is no evidence of it without its multiples.
+        let strong = e.strength >= strength
+            || (continuing && e.local_strength >= p.continue_local_strength)
+            || (!continuing
+                && e.rising_strength >= strength
+                && e.strength_at_double >= p.onset_double_strength);
         // An onset on a quiet mains-hum period is hum, not voice.
         let hum = !continuing
             && rms_db < p.hum_max_db

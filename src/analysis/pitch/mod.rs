@@ -50,6 +50,15 @@ pub(crate) struct PeriodEstimate {
     /// `strength`; `f0_hz` is then the full window's, or its octave switch's). 0 when the walk found no minimum within
     /// its reach or the window did not fit.
     pub local_strength: f32,
+    /// At an onset, `strength` with the window's rise in level divided out: where no previous
+    /// F0 was given and the overlapping part after the lag carries at least [`ONSET_RISE`]
+    /// times the energy of the part before it (`Eb ≥ 4·Ea`, 6 dB), `strength·(Ea + Eb) /
+    /// (2·√(Ea·Eb))`, else 0. The normalised autocorrelation of a periodic signal whose level
+    /// differs by that ratio between the two parts is at most `2·√(Ea·Eb) / (Ea + Eb)`: a
+    /// voice's onset ramp holds a low voice's first frames under the onset strength (a 64 Hz
+    /// voice ramping up over 20 ms: 0.53, the two parts' energies 1 : 7.4), however periodic it is.
+    /// A level that falls (a ringing decaying, an offset) is not divided out.
+    pub rising_strength: f32,
 }
 
 /// Preallocated YIN state for segments of a fixed length.
@@ -382,6 +391,7 @@ impl PeriodDetector {
             strength: 0.0,
             strength_at_double: 0.0,
             local_strength: 0.0,
+            rising_strength: 0.0,
         };
         let run = std::mem::take(&mut self.contour_run);
         self.run_before = run;
@@ -485,6 +495,11 @@ impl PeriodDetector {
         let strength = self.nacf[best - 1..=(best + 1).min(self.tau_max)]
             .iter()
             .fold(-1.0f32, |m, &v| m.max(v));
+        let rising_strength = if prev_f0_hz > 0.0 {
+            0.0
+        } else {
+            rising_strength(segment, best, strength)
+        };
         let (period, local_strength) = self.refine(segment, period, prev_f0_hz, strength);
         // Twice the period the refinement settled on: after an octave switch, twice the full
         // window's lag would be the new period itself (or half of it).
@@ -509,6 +524,7 @@ impl PeriodDetector {
             strength: strength.clamp(0.0, 1.0),
             strength_at_double: strength_at_double.clamp(0.0, 1.0),
             local_strength: local_strength.clamp(0.0, 1.0),
+            rising_strength: rising_strength.clamp(0.0, 1.0),
         }
     }
 
@@ -540,6 +556,7 @@ impl PeriodDetector {
                 1.0
             },
             local_strength: 0.0,
+            rising_strength: 0.0,
         }
     }
 
@@ -620,6 +637,28 @@ impl PeriodDetector {
 /// "Near the previous F0": within this many octaves.
 const NEAR_OCTAVES: f32 = 0.25;
 
+/// How much more energy the part of the window after the lag must carry than the part before
+/// it for [`PeriodEstimate::rising_strength`] (4: 6 dB, twice the amplitude, an onset's ramp
+/// rather than the fluctuation of an ongoing sound). `voicing_eval` (16 and 44.1 kHz, seeds
+/// 1–3): 2 gains the same low male onsets but raised the low male sentences' false voiced
+/// 4.3 → 4.5 % (1: 4.9 %, formant ringings at 280–320 Hz that a 1.04–1.07 factor lifted over
+/// the onset strength); 8 lost one of the two low male onsets.
+const ONSET_RISE: f32 = 4.0;
+
+/// [`PeriodEstimate::rising_strength`] of `segment` at lag `lag`, given the `strength` there.
+fn rising_strength(segment: &[f32], lag: usize, strength: f32) -> f32 {
+    let len = segment.len();
+    let (Some(before), Some(after)) = (segment.get(..len.saturating_sub(lag)), segment.get(lag..)) else {
+        return 0.0;
+    };
+    let (ea, eb) = (refine::dot(before, before), refine::dot(after, after));
+    if ea > 0.0 && eb >= ONSET_RISE * ea {
+        strength * (ea + eb) / (2.0 * (ea * eb).sqrt())
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -689,6 +728,38 @@ mod tests {
         scratch.reset();
         assert_eq!(scratch.contour_run, 0);
         assert_eq!(scratch.run_before, 0);
+    }
+
+    #[test]
+    fn an_onsets_rise_in_level_is_divided_out_of_its_strength() {
+        // A 64 Hz voice starting 4 ms into the window, its amplitude rising as the square of a
+        // 25 ms ramp (as at `voicing_eval`'s low male onsets, seed 1, 8.74 s): periodic, but
+        // its level differs between the parts that its 125-lag period compares (0.43 as
+        // measured, 0.91 with the rise divided out).
+        let rate = 8000.0;
+        let mut det = PeriodDetector::new(rate, 55.0, 600.0, LagParams::DEFAULT);
+        let f0 = 64.0f32;
+        let ramp = |i: usize| ((i as f32 - 30.0) / 200.0).clamp(0.0, 1.0).powi(2);
+        let seg: Vec<f32> = (0..det.segment_len())
+            .map(|i| {
+                let t = i as f32 / rate;
+                let tone: f32 = (1..6)
+                    .map(|h| (2.0 * std::f32::consts::PI * f0 * h as f32 * t).sin() / h as f32)
+                    .sum();
+                ramp(i) * tone
+            })
+            .collect();
+        let est = det.estimate(&seg, 0.0);
+        assert!((1200.0 * (est.f0_hz / f0).log2()).abs() < 50.0, "{est:?}");
+        assert!(est.strength < 0.6, "{est:?}");
+        assert!(
+            est.rising_strength >= 0.6 && est.rising_strength > est.strength + 0.1,
+            "{est:?}"
+        );
+        // Not where a previous F0 was given (voicing continues), nor where the level falls.
+        assert_eq!(det.estimate(&seg, 64.0).rising_strength, 0.0);
+        let falling: Vec<f32> = seg.iter().rev().copied().collect();
+        assert_eq!(det.estimate(&falling, 0.0).rising_strength, 0.0);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 use super::{PeriodDetector, NEAR_OCTAVES};
 
 /// Σ x·y in eight f32 lanes (it vectorises).
-fn dot(x: &[f32], y: &[f32]) -> f32 {
+pub(super) fn dot(x: &[f32], y: &[f32]) -> f32 {
     let mut lanes = [0.0f32; 8];
     let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
     let tail: f32 = xc

@@ -15,6 +15,7 @@ fn weak_frame(local_strength: f32) -> PeriodEstimate {
         strength: 0.3,
         strength_at_double: 0.9,
         local_strength,
+        rising_strength: 0.0,
     }
 }
 
@@ -102,6 +103,7 @@ fn quiet_mains_hum_never_starts_voicing_but_a_voice_there_does() {
         strength: 1.0,
         strength_at_double: 1.0,
         local_strength: 1.0,
+        rising_strength: 0.0,
     };
     // An onset at `db` after one earlier frame at `ref_db`, decided `prev`.
     let decide_with = |p: VoicingParams, prev: PeriodEstimate, ref_db: f32, f0_hz: f32, db: f32| {
@@ -142,6 +144,7 @@ const CLEAR: PeriodEstimate = PeriodEstimate {
     strength: 0.95,
     strength_at_double: 0.9,
     local_strength: 0.95,
+    rising_strength: 0.0,
 };
 
 /// `CLEAR` with another strength (and no short-window help).
@@ -408,6 +411,51 @@ fn a_clear_onset_before_a_frame_that_starts_voicing_needs_no_strength_at_twice_t
         Some(200.0),
         "the lead as before"
     );
+}
+
+#[test]
+fn an_onset_counts_its_strength_with_the_rise_in_level_divided_out() {
+    let p = VoicingParams::DEFAULT;
+    // A low voice's first frame (`voicing_eval`, low male, seed 1, 8.74 s): 0.53 as
+    // measured, 0.82 with the window's rise in level divided out; twice its period lies
+    // beyond the longest lag (1).
+    let ramp = PeriodEstimate {
+        f0_hz: 64.0,
+        strength: 0.53,
+        rising_strength: 0.82,
+        strength_at_double: 1.0,
+        ..CLEAR
+    };
+    let onset = |est: PeriodEstimate| {
+        let frames = loud(&[gap(), gap(), est, CLEAR, CLEAR]);
+        (immediate(p, &frames)[2], delayed(p, &frames)[2])
+    };
+    assert_eq!(onset(ramp), (Some(64.0), Some(64.0)));
+    // Without the rise divided out it is no onset.
+    assert_eq!(
+        onset(PeriodEstimate {
+            rising_strength: 0.0,
+            ..ramp
+        }),
+        (None, None)
+    );
+    // Only with the strength at twice the period, which no lead or resumption waives here.
+    assert_eq!(
+        onset(PeriodEstimate {
+            strength_at_double: 0.3,
+            ..ramp
+        }),
+        (None, None)
+    );
+    // Continuing voicing has its own thresholds and does not use it.
+    let weak = PeriodEstimate {
+        strength: 0.3,
+        rising_strength: 0.9,
+        local_strength: 0.0,
+        ..ramp
+    };
+    let frames = loud(&[CLEAR, CLEAR, weak, gap(), gap()]);
+    assert_eq!(immediate(p, &frames)[2], None);
 }
 
 #[test]

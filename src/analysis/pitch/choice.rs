@@ -10,10 +10,10 @@ impl PeriodDetector {
     /// period scores as high as the period itself; half of it, when the second harmonic
     /// dominates, scores lower). A peak at a half or a third of that lag within
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
-    /// multiples of the period), at an onset (no previous F0) half of it only where its odd
-    /// multiples hold ([`Self::odd_multiples_hold`]). Then a peak within a quarter octave of
-    /// the previous frame's F0 that beats the winner by `continuity_margin` continues the
-    /// contour there; after `run`
+    /// multiples of the period), unless its own odd multiples show it is no period
+    /// ([`Self::odd_multiples_hold`], judged over two of them, or at an onset over one for
+    /// half the lag). Then a peak within a quarter octave of the previous frame's F0 that
+    /// beats the winner by `continuity_margin` continues the contour there; after `run`
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
     /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
@@ -77,15 +77,20 @@ impl PeriodDetector {
                     (centre - reach).floor() as usize,
                     (centre + reach).ceil() as usize,
                 );
-                // At an onset (no contour to hold), half the lag must be a period by its own
-                // odd multiples ([`Self::odd_multiples_hold`]): on a falling glide the full
-                // window smears the period's correlation and half of it comes within the
-                // tolerance, its odd multiples troughs or lower peaks; aspiration lifts every
-                // multiple of a breathy voice's period.
-                let onset_half = prev_f0_hz <= 0.0 && k == 2.0;
+                // Half or a third of the lag must be a period by its own odd multiples
+                // ([`Self::odd_multiples_hold`]). Judged where two of them lie in range: before
+                // a vowel whose second harmonic sits on F1 (/h/ or frication through the tract,
+                // 245 Hz under a 490 Hz F1: `voicing_eval`, fricatives, 8.71–8.74 s) half the
+                // period comes within the tolerance, its odd multiples 0.1 under the even ones;
+                // one odd multiple against one even one says little mid-voice (aspiration lifts
+                // one multiple or another: judging a lone pair cost breathy voice 0.005–0.024).
+                // At an onset (no contour to hold) half the lag is judged on one: on a falling
+                // glide the full window smears the period's correlation and half of it comes
+                // within the tolerance, its odd multiples troughs or lower peaks.
+                let min_count = if prev_f0_hz <= 0.0 && k == 2.0 { 1 } else { 2 };
                 if let Some(t) = best_in(from, to).filter(|&t| {
                     value(t) >= value(tau) - p.submultiple_tolerance
-                        && (!onset_half || self.odd_multiples_hold(t, 1, &best_in, &value))
+                        && self.odd_multiples_hold(t, min_count, &best_in, &value)
                 }) {
                     tau = t;
                     continue 'shorter;
@@ -351,8 +356,8 @@ mod tests {
         let peaks = [(15, 0.820), (31, 0.866), (46, 0.622), (62, 0.496), (77, 0.293)];
         let mut det = with_peaks(LagParams::DEFAULT, &peaks);
         assert_eq!(det.choose_lag(0.0, 0), Some(31), "onset");
-        // With a contour (here one at the half), the step is the contour's to judge.
-        assert_eq!(det.choose_lag(8000.0 / 15.0, 0), Some(15));
+        // Two odd multiples lie in range, so the half is no period mid-voice either.
+        assert_eq!(det.choose_lag(8000.0 / 15.0, 0), Some(31));
         // Where every multiple of the half is a peak about as high (aspiration lifting the
         // multiples of a breathy voice's period), the half is the period at an onset too.
         let every: Vec<(usize, f32)> = (1..=9)
@@ -427,6 +432,46 @@ mod tests {
             &peaks,
         );
         assert_eq!(unchecked.choose_lag(prev_f0, 5), Some(18));
+    }
+
+    #[test]
+    fn half_the_period_is_no_period_where_its_odd_multiples_fall_short() {
+        // A 245 Hz vowel after /h/, its second harmonic on F1 (`voicing_eval`, fricatives,
+        // seed 1, 8.74 s): half the period (16 lags) correlates within the submultiple
+        // tolerance of the period (32), but its odd multiples (48, 80, 112) lie 0.10–0.12
+        // under the even ones. An onset, so no contour decides.
+        let peaks = [
+            (16, 0.888),
+            (32, 0.980),
+            (48, 0.878),
+            (64, 0.987),
+            (80, 0.879),
+            (96, 0.974),
+            (112, 0.857),
+            (128, 0.965),
+        ];
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(0.0, 0), Some(32));
+        let mut unchecked = with_peaks(
+            LagParams {
+                odd_multiple_deficit: f32::INFINITY,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(unchecked.choose_lag(0.0, 0), Some(16));
+        // A breathy voice at 250 Hz whose choice fell on two periods (`voicing_eval`,
+        // breathy, seed 1, 2.66 s): the period has one odd multiple in range (three
+        // periods), 0.096 under two periods (more than the 0.08 the odd multiples may lack).
+        // Mid-voice one pair does not judge it: the period is taken. At an onset half the
+        // lag is judged on one pair (a falling glide's first frame,
+        // `an_onset_does_not_take_half_the_period_whose_odd_multiples_are_low`), and two
+        // periods stay: measured on the four runs, the two rules together score as the better
+        // of each alone on every voice (README, "The analyzer").
+        let breathy = [(32, 0.777), (63, 0.827), (96, 0.731)];
+        let mut det = with_peaks(LagParams::DEFAULT, &breathy);
+        assert_eq!(det.choose_lag(250.0, 0), Some(32), "mid-voice");
+        assert_eq!(det.choose_lag(0.0, 0), Some(63), "onset");
     }
 
     #[test]

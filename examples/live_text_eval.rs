@@ -17,6 +17,10 @@
 //! `LIVE_CMN=library` keeps the library's own cepstral mean (`CepstralMean::Library`, the
 //! model's start held through each clip) instead of the default adaptive one.
 //!
+//! `LIVE_GAIN=0.03` scales the audio before the aligner hears it (a quieter microphone; the
+//! references stay the clips'); `LIVE_LEVEL=off` turns the input level off
+//! (`LiveAlignerConfig::input_level = None`), `LIVE_LEVEL=-12` sets its target (dBFS).
+//!
 //! `LIVE_MIC_COST` measures the microphone recogniser (`lipsync::recognise::MicSession`, which
 //! shares the decoder thread and its resampling) instead: its decoder thread's CPU per second of
 //! audio on the same clips at each rate listed, and nothing else.
@@ -87,6 +91,15 @@ fn config(delay: f64) -> LiveAlignerConfig {
     if std::env::var("LIVE_CMN").is_ok_and(|v| v == "library") {
         c.cepstral_mean = CepstralMean::Library;
     }
+    // LIVE_LEVEL=off: the input as it comes, without the input level; a number: the level's
+    // target (dBFS).
+    if let Ok(v) = std::env::var("LIVE_LEVEL") {
+        c.input_level = v.parse().ok().and_then(|target_db| {
+            let mut level = c.input_level?;
+            level.target_db = target_db;
+            Some(level)
+        });
+    }
     c
 }
 
@@ -114,6 +127,11 @@ fn play(
     delay: f64,
 ) -> Result<Run, Box<dyn Error>> {
     let mut audio = resample(samples, rate, to_rate);
+    // LIVE_GAIN=0.03: the audio scaled before the aligner hears it (a quieter microphone; the
+    // references stay the clips').
+    if let Some(gain) = env::<f32>("LIVE_GAIN") {
+        audio.iter_mut().for_each(|x| *x *= gain);
+    }
     let rate = to_rate;
     audio.extend(std::iter::repeat_n(0.0, rate as usize));
     let mut c = SessionConfig::default();

@@ -667,6 +667,20 @@ fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
             *prior_frames = w;
         }
     }
+    // MIC_EVAL_LEVEL=off, or TARGET_DB,MAX_GAIN_DB,MAX_CUT_DB: the input level.
+    if let Ok(l) = std::env::var("MIC_EVAL_LEVEL") {
+        let v: Vec<f32> = l.split(',').filter_map(|x| x.parse().ok()).collect();
+        r.input_level = match v[..] {
+            [target_db, max_gain_db, max_cut_db] => {
+                let mut level = lipsync::recognise::InputLevel::default();
+                level.target_db = target_db;
+                level.max_gain_db = max_gain_db;
+                level.max_cut_db = max_cut_db;
+                Some(level)
+            }
+            _ => None,
+        };
+    }
     if let Ok(c) = std::env::var("MIC_EVAL_CLOSURE") {
         r.classifier_closure_s = c.parse().ok();
     }

@@ -270,10 +270,14 @@ fn the_cepstral_mean_adapts_within_the_first_line() {
     // synthetic training speech and moves after every step.
     // At the clips' level the start is most of the gain; 30 dB quieter the start is far off
     // (c0 is the log energy) and only moving the mean every step recovers within the line.
-    let mut library = LiveAlignerConfig::default();
+    // Both without the input level, which brings the quiet clips to a normal level first
+    // (`a_quiet_microphone_is_aligned_as_a_normal_one`).
+    let mut default = LiveAlignerConfig::default();
+    default.input_level = None;
+    let mut library = default.clone();
     library.cepstral_mean = CepstralMean::Library;
     for (gain, more, more_within) in [(1.0, 0.04, 0.04), (0.03, 0.08, -0.05)] {
-        let (da, dm, dw) = score(&LiveAlignerConfig::default(), &CLIPS, gain);
+        let (da, dm, dw) = score(&default, &CLIPS, gain);
         let (la, lm, lw) = score(&library, &CLIPS, gain);
         eprintln!(
             "gain {gain}: default mean: agreement {da:.3}, boundary median {:.1} ms, {:.1} % within \
@@ -292,6 +296,26 @@ fn the_cepstral_mean_adapts_within_the_first_line() {
             "gain {gain}: within 50 ms: default {dw:.3}, library {lw:.3}"
         );
     }
+}
+
+/// The input level (`LiveAlignerConfig::input_level`, the default): 40 dB quieter the six
+/// clips align about as at their own level. Without it the cepstral mean's start (c0 is the
+/// log energy) is far from such speech, and the 16-bit conversion leaves it a few bits.
+#[test]
+fn a_quiet_microphone_is_aligned_as_a_normal_one() {
+    let levelled = LiveAlignerConfig::default();
+    let mut raw = LiveAlignerConfig::default();
+    raw.input_level = None;
+    let (na, _, nw) = score(&levelled, &CLIPS, 1.0);
+    let (qa, _, qw) = score(&levelled, &CLIPS, 0.01);
+    let (ra, _, rw) = score(&raw, &CLIPS, 0.01);
+    eprintln!(
+        "agreement / within 50 ms: {na:.3} / {nw:.3} as recorded; x0.01 {qa:.3} / {qw:.3} \
+         levelled, {ra:.3} / {rw:.3} not"
+    );
+    assert!(qa >= na - 0.03, "x0.01: agreement {qa:.3} against {na:.3}");
+    assert!(qw >= nw - 0.05, "x0.01: within 50 ms {qw:.3} against {nw:.3}");
+    assert!(qa >= ra + 0.1, "x0.01: levelled {qa:.3}, not {ra:.3}");
 }
 
 #[test]

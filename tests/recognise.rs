@@ -9,7 +9,8 @@ use std::time::Duration;
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::audio_only::CoarseClass;
 use lipsync::recognise::{
-    cepstral_mean_of, CepstralMean, MicSession, RecogniserConfig, RecogniserError, TTS_CEPSTRAL_MEAN,
+    cepstral_mean_of, CepstralMean, InputLevel, MicSession, RecogniserConfig, RecogniserError,
+    TTS_CEPSTRAL_MEAN,
 };
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
@@ -240,9 +241,15 @@ fn skipped_pauses_keep_the_clock() {
 /// Agreement of the mouth classes over the reference's speech frames of the clip `name`
 /// through a fresh recogniser with `r`.
 fn agreement_of(name: &str, r: &RecogniserConfig) -> f64 {
+    agreement_at(name, r, 1.0)
+}
+
+/// [`agreement_of`] with the clip's audio scaled by `gain` (the reference stays the clip's).
+fn agreement_at(name: &str, r: &RecogniserConfig, gain: f32) -> f64 {
     let clip = clips::load(&speech_dir(), name);
+    let samples: Vec<f32> = clip.samples.iter().map(|x| x * gain).collect();
     let (mut m, mut a) = MicSession::new(&config(clip.rate), r).expect("recogniser");
-    let est = play(&mut m, &mut a, &clip.samples, clip.rate, clip.reference.len());
+    let est = play(&mut m, &mut a, &samples, clip.rate, clip.reference.len());
     let (mut agree, mut n) = (0, 0);
     for (r, e) in clip.reference.iter().zip(&est) {
         let r = CoarseClass::of_sources(r, FLOOR);
@@ -265,8 +272,12 @@ const MODEL_CMNINIT: [f32; 13] = [
 /// model hears the wrong spectrum throughout.
 #[test]
 fn the_cepstral_mean_adapts_within_the_first_utterance() {
-    let adaptive = agreement_of("female_slow", &RecogniserConfig::default());
-    let mut r = RecogniserConfig::default();
+    // All three without the input level, which moves the clip's level and so its c0
+    // (`a_quiet_or_a_loud_microphone_is_decoded_as_a_normal_one`).
+    let mut plain = RecogniserConfig::default();
+    plain.input_level = None;
+    let adaptive = agreement_of("female_slow", &plain);
+    let mut r = plain.clone();
     r.cepstral_mean = CepstralMean::Library;
     let library = agreement_of("female_slow", &r);
     // The model's own start (`feat.params`' `-cmninit`), moved after every step.
@@ -279,7 +290,8 @@ fn the_cepstral_mean_adapts_within_the_first_utterance() {
         "female_slow: {adaptive:.3} with the adaptive cepstral mean, {moved:.3} from the model's \
          start, {library:.3} with the library's"
     );
-    // Measured: 0.566, 0.470 and 0.377. Moving the mean after every step pays (without it, the
+    // Measured: 0.566, 0.470 and 0.377; 0.536, 0.445 and 0.391 since the pause detector's
+    // floor goes below -70 dBFS (this clip's pauses are near digital silence). Moving the mean after every step pays (without it, the
     // model's start with any weight is the library's for a one-utterance clip), and so does
     // starting from synthetic speech's mean.
     assert!(
@@ -320,6 +332,36 @@ fn the_cepstral_mean_of_a_clip_follows_its_level() {
         .map(|(a, b)| (a - b).abs())
         .sum();
     assert!(shape < 0.5 * spread, "c1..c12 moved by {shape} with the level");
+}
+
+/// The input level ([`InputLevel`], the default): a microphone 30 dB quieter or 10 dB louder
+/// than the clip is decoded about as the clip is. Without it the quiet clip's speech is far
+/// below the level of the speech the cepstral mean starts from (its c0 is the log energy), and
+/// the loud one is clipped by the 16-bit conversion.
+#[test]
+fn a_quiet_or_a_loud_microphone_is_decoded_as_a_normal_one() {
+    let levelled = RecogniserConfig::default();
+    let mut raw = RecogniserConfig::default();
+    raw.input_level = None;
+    let normal = agreement_at("female_slow", &levelled, 1.0);
+    let quiet = agreement_at("female_slow", &levelled, 0.03);
+    let loud = agreement_at("female_slow", &levelled, 3.0);
+    let quiet_raw = agreement_at("female_slow", &raw, 0.03);
+    let loud_raw = agreement_at("female_slow", &raw, 3.0);
+    eprintln!(
+        "female_slow: {normal:.3} as recorded; x0.03 {quiet:.3} levelled, {quiet_raw:.3} not; \
+         x3 {loud:.3} levelled, {loud_raw:.3} not"
+    );
+    assert!(quiet >= normal - 0.05, "x0.03 {quiet:.3} against {normal:.3}");
+    assert!(loud >= normal - 0.05, "x3 {loud:.3} against {normal:.3}");
+    assert!(
+        quiet >= quiet_raw + 0.05,
+        "x0.03: levelled {quiet:.3}, not {quiet_raw:.3}"
+    );
+    assert!(
+        loud >= loud_raw + 0.05,
+        "x3: levelled {loud:.3}, not {loud_raw:.3}"
+    );
 }
 
 #[test]
@@ -396,6 +438,21 @@ fn bad_settings_and_a_missing_model_are_refused() {
         assert!(matches!(
             MicSession::new(&c, &r),
             Err(RecogniserError::Config("cepstral_mean"))
+        ));
+    }
+    for bad in 0..4 {
+        let mut level = InputLevel::default();
+        match bad {
+            0 => level.target_db = f32::NAN,
+            1 => level.target_db = 3.0,
+            2 => level.max_gain_db = 70.0,
+            _ => level.max_cut_db = -1.0,
+        }
+        let mut r = RecogniserConfig::default();
+        r.input_level = Some(level);
+        assert!(matches!(
+            MicSession::new(&c, &r),
+            Err(RecogniserError::Config("input_level"))
         ));
     }
     let mut r = RecogniserConfig::default();

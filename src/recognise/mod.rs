@@ -52,7 +52,9 @@ use crate::stream::decoded::{
 use crate::stream::{Latency, Mode, PhonemeInput, SampleError, Session, SessionConfig, SessionError};
 
 mod cepstral;
+mod level;
 mod quiet;
+pub(crate) use level::Leveller;
 use quiet::QuietGate;
 
 /// Where Debian's `pocketsphinx-en-us` installs the model.
@@ -61,6 +63,7 @@ pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 pub use crate::ffi::pocketsphinx::CEPSTRA;
 pub(crate) use cepstral::start_cepstral_mean;
 pub use cepstral::{cepstral_mean_of, CepstralMean, TTS_CEPSTRAL_MEAN};
+pub use level::InputLevel;
 
 /// Settings of the recogniser; the rest of the session is an ordinary [`SessionConfig`].
 #[derive(Clone, Debug, PartialEq)]
@@ -126,7 +129,9 @@ pub struct RecogniserConfig {
     /// 25 points fewer pause frames at rest; README, "Cost").
     pub skip_pauses_after_s: Option<f64>,
     /// A frame is quiet when its level is at most this far above the noise floor (the
-    /// running minimum of the frame levels, rising 2 dB/s) or below -70 dBFS: 25 dB by default.
+    /// running minimum of the frame levels, rising 2 dB/s; digital silence, below -100 dBFS,
+    /// is quiet and leaves the floor alone): 25 dB by default. The same margin tells speech
+    /// frames for [`Self::input_level`].
     pub quiet_margin_db: f32,
     /// Fusion with the audio-only classifier, which then runs on the decoder thread on the
     /// same audio (about 0.2 % of a core): where its averaged confidence rises above `high`
@@ -147,6 +152,11 @@ pub struct RecogniserConfig {
     /// 46.2 % with [`CepstralMean::Library`], on human dev speech 63.1 % both; README,
     /// "The cepstral mean").
     pub cepstral_mean: CepstralMean,
+    /// A gain on the decoder thread that brings speech toward one level before the 16-bit
+    /// conversion and the acoustic model ([`InputLevel`], the default): on human dev speech
+    /// at 200 ms, 63.5–64.5 % agreement from 40 dB under the recordings' level to 10 dB over
+    /// it, against 20.8–64.4 % without (README, "Input level"). `None`: the input as it comes.
+    pub input_level: Option<InputLevel>,
 }
 
 impl Default for RecogniserConfig {
@@ -172,6 +182,7 @@ impl Default for RecogniserConfig {
             classifier_gate_frames: 500,
             classifier_closure_s: None,
             cepstral_mean: CepstralMean::default(),
+            input_level: Some(InputLevel::default()),
         }
     }
 }
@@ -310,6 +321,9 @@ impl MicSession {
         if !r.cepstral_mean.is_valid() {
             return Err(RecogniserError::Config("cepstral_mean"));
         }
+        if r.input_level.is_some_and(|l| !l.is_valid()) {
+            return Err(RecogniserError::Config("input_level"));
+        }
         let mut config = session.clone();
         config.mode = Mode::Phonemes;
         config.alphabet = Some(Alphabet::Arpabet);
@@ -333,6 +347,7 @@ impl MicSession {
             config: r.clone(),
             fusion,
             quiet: QuietGate::new(),
+            level: r.input_level.map(Leveller::new),
         })
         .map_err(|e| match e {
             DecodedError::Session(e) => RecogniserError::Session(e),
@@ -489,6 +504,7 @@ struct DecoderThread {
     config: RecogniserConfig,
     fusion: Fusion,
     quiet: QuietGate,
+    level: Option<Leveller>,
 }
 
 /// Samples per 10 ms frame at the decoder's rate.
@@ -556,7 +572,12 @@ impl DecoderLoop for DecoderThread {
             let in_before = feed.frames_in();
             let taken = feed.take(self.chunk);
             self.fusion.push_audio(taken);
-            to_pcm(taken, &mut pcm);
+            let margin = self.config.quiet_margin_db;
+            match self.level.as_mut() {
+                Some(l) => l.levelled_pcm(taken, margin, &mut pcm),
+                None => to_pcm(taken, &mut pcm),
+            }
+            let mut heard = self.quiet.push(taken, self.config.quiet_margin_db);
             // Everything pushed before the flush is in: this step took what was left (less
             // than a chunk), or nothing is left.
             let short = feed.frames_in() - in_before < self.chunk as u64;
@@ -566,9 +587,12 @@ impl DecoderLoop for DecoderThread {
                 // What the resampler still holds belongs to this utterance.
                 let rest = feed.drain();
                 self.fusion.push_audio(rest);
-                extend_pcm(rest, &mut pcm);
+                match self.level.as_mut() {
+                    Some(l) => l.extend_pcm(rest, margin, &mut pcm),
+                    None => extend_pcm(rest, &mut pcm),
+                }
+                heard |= self.quiet.push(rest, self.config.quiet_margin_db);
             }
-            let heard = self.quiet.push(&pcm, self.config.quiet_margin_db);
             if !in_utt {
                 if skip_after.is_some() && !heard {
                     // A pause: nothing to decode; keep the newest quiet audio as the next

@@ -2,57 +2,85 @@
 
 use super::FRAME_SAMPLES;
 
-/// Tells pauses from speech by level: a 10 ms frame is quiet when it is within a margin of
-/// the noise floor, which follows the quietest frames (down at once, up 2 dB/s so that a
-/// louder room is learnt within seconds while speech, whose closures and gaps keep pulling
-/// it down, is not taken for noise).
+/// Level of 10 ms frames (dBFS) and the noise floor under them: the floor follows the
+/// quietest frames (down at once, up 2 dB/s so that a louder room is learnt within seconds
+/// while speech, whose closures and gaps keep pulling it down, is not taken for noise).
+/// Frames below [`NoiseFloor::SILENT_DB`] (digital silence: zeros from a muted device, dropped
+/// frames, flush padding) leave the floor where it was: counted, they would pin it at −120 dB,
+/// and at 2 dB/s it would take the floor many seconds to climb back to a room's noise.
 #[derive(Debug)]
-pub(super) struct QuietGate {
+pub(super) struct NoiseFloor {
     noise_db: Option<f32>,
     /// Samples of the frame being summed, and their sum of squares.
     partial: usize,
     energy: f64,
+}
+
+impl NoiseFloor {
+    /// Below this a frame is digital silence: about the level of 16-bit PCM's last bit
+    /// (−90.3 dBFS for a frame of ±1), so that a microphone 40 dB quieter than a normal one,
+    /// whose room noise lies near −90 dBFS, still has a floor under its speech.
+    pub(super) const SILENT_DB: f32 = -100.0;
+    const RISE_DB_PER_FRAME: f32 = 0.02;
+
+    pub(super) fn new() -> NoiseFloor {
+        NoiseFloor {
+            noise_db: None,
+            partial: 0,
+            energy: 0.0,
+        }
+    }
+
+    /// Adds one sample (full scale 1); at the end of a frame returns its level and the floor
+    /// (`None` while no frame above digital silence has been heard).
+    #[inline]
+    pub(super) fn push(&mut self, x: f32) -> Option<(f32, Option<f32>)> {
+        let x = if x.is_finite() { f64::from(x) } else { 0.0 };
+        self.energy += x * x;
+        self.partial += 1;
+        if self.partial < FRAME_SAMPLES {
+            return None;
+        }
+        let db = (10.0 * (self.energy / FRAME_SAMPLES as f64 + 1e-12).log10()) as f32;
+        self.partial = 0;
+        self.energy = 0.0;
+        if db >= Self::SILENT_DB {
+            let noise = self
+                .noise_db
+                .map_or(db, |n| (n + Self::RISE_DB_PER_FRAME).min(db));
+            self.noise_db = Some(noise);
+        }
+        Some((db, self.noise_db))
+    }
+}
+
+/// Tells pauses from speech by level: a 10 ms frame is quiet when it is digital silence or
+/// within a margin of the noise floor ([`NoiseFloor`]).
+#[derive(Debug)]
+pub(super) struct QuietGate {
+    floor: NoiseFloor,
     /// Consecutive quiet frames so far.
     quiet_frames: u32,
 }
 
 impl QuietGate {
-    /// Below this every frame is quiet (digital silence, a muted microphone).
-    const SILENT_DB: f32 = -70.0;
-    const RISE_DB_PER_FRAME: f32 = 0.02;
-
     pub(super) fn new() -> QuietGate {
         QuietGate {
-            noise_db: None,
-            partial: 0,
-            energy: 0.0,
+            floor: NoiseFloor::new(),
             quiet_frames: 0,
         }
     }
 
-    /// Takes the next 16 kHz samples (16-bit scale) and returns whether any whole frame among
-    /// them was not quiet.
-    pub(super) fn push(&mut self, pcm: &[i16], margin_db: f32) -> bool {
+    /// Takes the next 16 kHz samples (full scale 1, as they come before the 16-bit
+    /// conversion, so that a quiet input keeps its resolution) and returns whether any whole
+    /// frame among them was not quiet.
+    pub(super) fn push(&mut self, samples: &[f32], margin_db: f32) -> bool {
         let mut heard = false;
-        for &x in pcm {
-            let x = f64::from(x) / 32768.0;
-            self.energy += x * x;
-            self.partial += 1;
-            if self.partial < FRAME_SAMPLES {
+        for &x in samples {
+            let Some((db, noise)) = self.floor.push(x) else {
                 continue;
-            }
-            let db = (10.0 * (self.energy / FRAME_SAMPLES as f64 + 1e-12).log10()) as f32;
-            self.partial = 0;
-            self.energy = 0.0;
-            // Digital silence (zeros from a muted device, dropped frames, flush padding) would
-            // pin the floor at −120 dB, and at 2 dB/s it would take the floor many seconds to
-            // climb back to a room's noise, decoding all of it: the floor stops at SILENT_DB.
-            let floor_db = db.max(Self::SILENT_DB);
-            let noise = self
-                .noise_db
-                .map_or(floor_db, |n| (n + Self::RISE_DB_PER_FRAME).min(floor_db));
-            self.noise_db = Some(noise);
-            if db < Self::SILENT_DB || db <= noise + margin_db {
+            };
+            if noise.is_none_or(|n| db < NoiseFloor::SILENT_DB || db <= n + margin_db) {
                 self.quiet_frames = self.quiet_frames.saturating_add(1);
             } else {
                 self.quiet_frames = 0;
@@ -72,15 +100,14 @@ impl QuietGate {
 mod tests {
     use super::*;
 
-    /// 16 kHz PCM of `n` samples: a tone of amplitude `amp` (of full scale) plus a small
+    /// `n` samples at 16 kHz: a tone of amplitude `amp` (of full scale) plus a small
     /// deterministic noise of amplitude `noise`.
-    fn pcm(n: usize, amp: f32, noise: f32, seed: &mut u32) -> Vec<i16> {
+    fn pcm(n: usize, amp: f32, noise: f32, seed: &mut u32) -> Vec<f32> {
         (0..n)
             .map(|i| {
                 *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
                 let r = (*seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0;
-                let x = amp * (i as f32 * 0.07).sin() + noise * r;
-                (x * 32767.0) as i16
+                amp * (i as f32 * 0.07).sin() + noise * r
             })
             .collect()
     }
@@ -126,12 +153,30 @@ mod tests {
     }
 
     #[test]
+    fn a_quiet_microphone_has_a_floor_under_its_speech() {
+        let mut seed = 5;
+        let mut g = QuietGate::new();
+        // A microphone 35 dB quieter than a normal one: its room at about -85 dBFS, its
+        // speech at about -50. A floor that stopped at -70 dBFS held such speech within the
+        // margin: never heard, never decoded.
+        assert!(!g.push(&pcm(16_000, 0.0, 0.0001, &mut seed), 25.0));
+        assert!(
+            g.push(&pcm(1600, 0.0045, 0.0001, &mut seed), 25.0),
+            "quiet speech not heard"
+        );
+        // Digital silence between its words is quiet and leaves the floor in place.
+        assert!(!g.push(&[0.0; 16_000], 25.0));
+        assert!(g.push(&pcm(1600, 0.0045, 0.0001, &mut seed), 25.0));
+        assert!(!g.push(&pcm(1600, 0.0, 0.0001, &mut seed), 25.0));
+    }
+
+    #[test]
     fn digital_silence_does_not_pin_the_floor_below_a_rooms_noise() {
         let mut seed = 3;
         let mut g = QuietGate::new();
         // Zeros (a muted device, dropped frames), then room noise at about -50 dBFS: quiet
         // within a second (at -120 dB the floor would take ~35 s to climb back).
-        g.push(&[0; 16_000], 25.0);
+        g.push(&[0.0; 16_000], 25.0);
         g.push(&pcm(16_000, 0.0, 0.005, &mut seed), 25.0);
         assert!(
             !g.push(&pcm(1600, 0.0, 0.005, &mut seed), 25.0),

@@ -56,7 +56,9 @@ use super::{grammar, phone_word, Alignment, SIL_WORD};
 use crate::ffi::pocketsphinx::{Decoder, DecoderError};
 use crate::g2p::{G2pError, Pronouncer, WordPronunciation, PHONES};
 use crate::phoneme::{Alphabet, UnknownPolicy};
-use crate::recognise::{start_cepstral_mean, CepstralMean, DEBIAN_MODEL_DIR, TTS_CEPSTRAL_MEAN};
+use crate::recognise::{
+    start_cepstral_mean, CepstralMean, InputLevel, Leveller, DEBIAN_MODEL_DIR, TTS_CEPSTRAL_MEAN,
+};
 use crate::stream::decoded::{
     DecodedAudio, DecodedError, DecodedSession, DecodedSettings, DecoderStatus, DecoderThread, DECODER_RATE,
 };
@@ -104,7 +106,22 @@ pub struct LiveAlignerConfig {
     /// scores 81.6 % there, but on `tests/align_live.rs`' six clips 30 dB quieter 36.8 %,
     /// where 100 frames keeps 68.0 % and the library's mean 52.4 %).
     pub cepstral_mean: CepstralMean,
+    /// A gain on the aligner thread that brings speech toward one level before the 16-bit
+    /// conversion and the acoustic model, as the recogniser's
+    /// ([`crate::recognise::RecogniserConfig::input_level`]), but with speech peaks brought
+    /// to −12 dBFS (the recogniser's −18 cost these clips 1.9 points at their own level; on
+    /// the espeak-ng clips at 150 ms, 80.5–81.4 % agreement from 40 dB under their level to
+    /// 10 dB over it, against 44.6–81.2 % without; README, "Live"). `None`: the input as it
+    /// comes.
+    pub input_level: Option<InputLevel>,
 }
+
+/// The live aligner's input level: the recogniser's, with speech peaks at −12 dBFS.
+const LIVE_INPUT_LEVEL: InputLevel = {
+    let mut level = InputLevel::DEFAULT;
+    level.target_db = -12.0;
+    level
+};
 
 impl Default for LiveAlignerConfig {
     fn default() -> Self {
@@ -124,6 +141,7 @@ impl Default for LiveAlignerConfig {
                 start: TTS_CEPSTRAL_MEAN,
                 prior_frames: 100,
             },
+            input_level: Some(LIVE_INPUT_LEVEL),
         }
     }
 }
@@ -378,6 +396,9 @@ impl TextSession {
         if !a.cepstral_mean.is_valid() {
             return Err(LiveAlignError::Config("cepstral_mean"));
         }
+        if a.input_level.is_some_and(|l| !l.is_valid()) {
+            return Err(LiveAlignError::Config("input_level"));
+        }
         let dict = a
             .dictionary
             .clone()
@@ -419,6 +440,7 @@ impl TextSession {
             chunk,
             history: VecDeque::with_capacity(history_cap + chunk),
             history_cap,
+            level: a.input_level.map(Leveller::new),
             config: a.clone(),
         })
         .map_err(|e| match e {

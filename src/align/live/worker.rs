@@ -10,7 +10,7 @@ use super::path::{read_path, Phone};
 use super::{Control, Line, LiveAlignerConfig, LiveLine};
 use crate::align::{AlignedPhone, AlignedWord, Alignment};
 use crate::ffi::pocketsphinx::{Decoder, DecoderError, Segment};
-use crate::recognise::CepstralMean;
+use crate::recognise::{CepstralMean, Leveller};
 use crate::stream::decoded::{to_pcm, DecoderLoop, Feed, DECODER_RATE};
 use crate::stream::PhonemeInput;
 
@@ -39,8 +39,14 @@ pub(super) struct Worker {
     /// after its start.
     pub history: VecDeque<f32>,
     pub history_cap: usize,
+    /// The input level (the recogniser's), which follows all the audio, searched or not.
+    pub level: Option<Leveller>,
     pub config: LiveAlignerConfig,
 }
+
+/// A 10 ms frame this far above the noise floor is speech, for the input level (the
+/// recogniser's default quiet margin).
+const SPEECH_MARGIN_DB: f32 = 25.0;
 
 const RATE: f64 = DECODER_RATE as f64;
 
@@ -151,10 +157,18 @@ impl Worker {
         if let Some(a) = active {
             let skip = (a.skip as usize).min(block.len());
             a.skip -= skip as u64;
-            to_pcm(&block[skip..], pcm);
+            match self.level.as_mut() {
+                Some(l) => {
+                    l.hear(&block[..skip], SPEECH_MARGIN_DB);
+                    l.levelled_pcm(&block[skip..], SPEECH_MARGIN_DB, pcm);
+                }
+                None => to_pcm(&block[skip..], pcm),
+            }
             if !pcm.is_empty() {
                 self.decode(pcm)?;
             }
+        } else if let Some(l) = self.level.as_mut() {
+            l.hear(block, SPEECH_MARGIN_DB);
         }
         Ok(())
     }
@@ -191,7 +205,12 @@ impl Worker {
         if back > 0 {
             let from = self.history.len() - back;
             self.history.make_contiguous();
-            to_pcm(&self.history.as_slices().0[from..], pcm);
+            let past = &self.history.as_slices().0[from..];
+            // Heard by the input level already: at the gain of now.
+            match self.level.as_ref() {
+                Some(l) => l.pcm_as_now(past, pcm),
+                None => to_pcm(past, pcm),
+            }
             self.decode(pcm)?;
         }
         let skip = start.saturating_sub(now);

@@ -154,8 +154,8 @@ pub struct RecogniserConfig {
     pub cepstral_mean: CepstralMean,
     /// A gain on the decoder thread that brings speech toward one level before the 16-bit
     /// conversion and the acoustic model ([`InputLevel`], the default): on human dev speech
-    /// at 200 ms, 63.5–64.5 % agreement from 40 dB under the recordings' level to 10 dB over
-    /// it, against 20.8–64.4 % without (README, "Input level"). `None`: the input as it comes.
+    /// at 200 ms, 63.6–64.7 % agreement from 40 dB under the recordings' level to 10 dB over
+    /// it, against 20.8–64.4 % before (README, "Input level"). `None`: the input as it comes.
     pub input_level: Option<InputLevel>,
 }
 

@@ -28,7 +28,10 @@ fn mean(vs: &[[f32; CEPSTRA]]) -> [f32; CEPSTRA] {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let config = RecogniserConfig::default();
+    // The clips as recorded, not levelled (`input_level`): TTS_CEPSTRAL_MEAN was measured so,
+    // before the recogniser levelled its input.
+    let mut config = RecogniserConfig::default();
+    config.input_level = None;
     let mut groups: BTreeMap<String, Vec<[f32; CEPSTRA]>> = BTreeMap::new();
     for path in std::env::args().skip(1) {
         let audio = lipsync::formats::read_wav(&path)?;

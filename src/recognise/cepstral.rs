@@ -2,14 +2,16 @@
 //! measured on synthetic training speech ([`TTS_CEPSTRAL_MEAN`]), and the measurement itself
 //! ([`cepstral_mean_of`]). Shared by the recogniser and the live text aligner.
 
+use super::level::Leveller;
 use super::{new_decoder, to_pcm, RecogniserConfig, RecogniserError, FRAME_SAMPLES};
 use crate::ffi::pocketsphinx::{Decoder, CEPSTRA};
 
 /// The cepstral mean of synthetic training speech through the recogniser's front end: the
 /// mean of three per-synthesiser means (espeak-ng, 8 voices; flite, 5 voices; festival's HTS
 /// voice `cmu_us_slt_arctic_hts`; 8 sentences each, `scripts/make_tts_domain_clips.sh`, no
-/// evaluation clip), each clip's mean taken by [`cepstral_mean_of`] (`cargo run --release
-/// --features pocketsphinx --example cepstral_mean -- DIR/*.wav`). The model's own start,
+/// evaluation clip), each clip's mean taken by [`cepstral_mean_of`] on the clips as recorded
+/// (`input_level: None`; `cargo run --release --features pocketsphinx --example cepstral_mean
+/// -- DIR/*.wav`). The model's own start,
 /// `feat.params`' `-cmninit` (c0 41.0), lies far below what these clips and the human dev clips
 /// measure (c0 48–61).
 pub const TTS_CEPSTRAL_MEAN: [f32; CEPSTRA] = [
@@ -100,8 +102,15 @@ fn mean_and_start(
         .ok_or(RecogniserError::Config("cepstral_mean"))?
         .0;
     decoder.set_cepstral_mean(&start, 1);
+    // Levelled as the decoder thread levels what it hears ([`RecogniserConfig::input_level`]),
+    // so that the mean measured is the one a session with the same settings would reach.
     let mut pcm = Vec::with_capacity(samples.len());
-    to_pcm(samples, &mut pcm);
+    match config.input_level {
+        Some(level) => {
+            Leveller::new(level).levelled_pcm(samples, config.quiet_margin_db, &mut pcm);
+        }
+        None => to_pcm(samples, &mut pcm),
+    }
     decoder.start_utt().map_err(RecogniserError::Decoder)?;
     // In the decoder thread's steps (one call with a whole clip left some clips' mean at the
     // start), the mean moved after each as there.

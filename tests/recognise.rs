@@ -1,7 +1,7 @@
 //! The recogniser path of the microphone mode (feature `pocketsphinx`; needs Debian
 //! `libpocketsphinx-dev` and `pocketsphinx-en-us`): the audio thread's push does not allocate,
 //! silence rests, recognised phones drive the phoneme-driven model (bilabials close), and bad
-//! settings are refused. `examples/mic_eval.rs` prints the human-speech tables.
+//! settings are refused. `examples/mic_eval/` prints the human-speech tables.
 #![cfg(feature = "pocketsphinx")]
 
 use std::time::Duration;

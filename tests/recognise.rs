@@ -479,7 +479,7 @@ fn bad_settings_and_a_missing_model_are_refused() {
 /// `cepstral_mean_at` (a calibration screen's measurement) converts the rate as a session does:
 /// the clip taken to 48 kHz (the decimator) and to 44.1 kHz (the resampler) measures close to
 /// the clip itself, and far from the same samples misread as 16 kHz; at 16 kHz it is
-/// `cepstral_mean_of`. Silence and a rate out of range are refused.
+/// `cepstral_mean_of`. Silence, a rate out of range and settings out of range are refused.
 #[test]
 fn cepstral_mean_at_converts_the_rate_and_refuses_silence() {
     let clip = clips::load(&speech_dir(), "female_slow");
@@ -525,5 +525,12 @@ fn cepstral_mean_at_converts_the_rate_and_refuses_silence() {
     assert!(matches!(
         cepstral_mean_at(x, 1, &r),
         Err(RecogniserError::Config("sample_rate"))
+    ));
+    // The settings a session would refuse are refused here too.
+    let mut bad = RecogniserConfig::default();
+    bad.output_delay_s = 99.0;
+    assert!(matches!(
+        cepstral_mean_of(x, &bad),
+        Err(RecogniserError::Config("output_delay_s"))
     ));
 }

@@ -96,6 +96,7 @@ fn mean_and_start(
     samples: &[f32],
     config: &RecogniserConfig,
 ) -> Result<([f32; CEPSTRA], [f32; CEPSTRA]), RecogniserError> {
+    config.validate()?;
     let mut decoder = new_decoder(config)?;
     let start = decoder
         .cepstral_mean()

@@ -11,8 +11,8 @@ use super::quiet::NoiseFloor;
 /// `max_cut_db`. So the gain falls at once for a voice louder than any before (nothing is
 /// clipped for more than a frame), rises by at most 2 dB per second of speech, and does not
 /// move in a pause (a silent room is not raised while nobody speaks). All of it on the
-/// decoder thread, before the pause detector's 16-bit input and the acoustic model; the
-/// pause detector itself measures the input as it comes.
+/// decoder thread, before the 16-bit conversion and the acoustic model; the pause detector
+/// measures the input as it comes, before the gain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct InputLevel {
@@ -137,8 +137,10 @@ impl Leveller {
                 self.speech_frame(db);
             } else if self.peak_db.is_none() {
                 // Before any speech, its peak is taken to be the least level that counts as
-                // speech (the room's noise and the margin).
-                self.set_gain(self.want_db(noise + margin_db));
+                // speech (the room's noise and the margin), and never cut: a session opened
+                // while someone speaks takes that speech for the room at first, and would
+                // otherwise decode it at the full cut until the first quieter frame.
+                self.set_gain(self.want_db(noise + margin_db).max(0.0));
             }
         }
     }
@@ -191,6 +193,23 @@ mod tests {
                 amp * (i as f32 * 0.07).sin() + noise * r
             })
             .collect()
+    }
+
+    #[test]
+    fn a_session_opened_mid_word_is_not_cut_before_its_first_speech_frame() {
+        // A −20 dBFS voice from the first sample: the floor starts on it, so until a quieter
+        // frame nothing counts as speech; the guess must not cut it by the full 20 dB.
+        let mut seed = 7;
+        let voice = signal(16_000, Some(-20.0), -80.0, &mut seed);
+        let mut level = Leveller::new(InputLevel::default());
+        let mut pcm = Vec::new();
+        level.levelled_pcm(&voice, MARGIN_DB, &mut pcm);
+        assert!(level.gain_db() >= 0.0, "gain {} dB", level.gain_db());
+        assert!(
+            level_db(&pcm[8_000..]) > -21.0,
+            "{} dBFS",
+            level_db(&pcm[8_000..])
+        );
     }
 
     /// The level of 16-bit PCM, dBFS.

@@ -159,6 +159,76 @@ pub struct RecogniserConfig {
     pub input_level: Option<InputLevel>,
 }
 
+impl RecogniserConfig {
+    /// Whether every setting is in range: the checks [`MicSession::new`] and
+    /// [`cepstral_mean_of`] make before they load the model.
+    ///
+    /// # Errors
+    /// [`RecogniserError::Config`] naming the first setting out of range.
+    pub(crate) fn validate(&self) -> Result<(), RecogniserError> {
+        let r = self;
+        if !(r.chunk_s >= 0.01 && r.chunk_s <= 1.0) {
+            return Err(RecogniserError::Config("chunk_s"));
+        }
+        if !(r.output_delay_s >= 0.0 && r.output_delay_s <= 5.0) {
+            return Err(RecogniserError::Config("output_delay_s"));
+        }
+        if !(r.phone_lm_weight.is_finite() && r.phone_lm_weight > 0.0) {
+            return Err(RecogniserError::Config("phone_lm_weight"));
+        }
+        if !(r.phone_insertion_penalty > 0.0 && r.phone_insertion_penalty <= 1.0) {
+            return Err(RecogniserError::Config("phone_insertion_penalty"));
+        }
+        if !(r.beam > 0.0 && r.beam < 1.0) {
+            return Err(RecogniserError::Config("beam"));
+        }
+        if r.phone_beam.is_some_and(|b| !(b > 0.0 && b < 1.0)) {
+            return Err(RecogniserError::Config("phone_beam"));
+        }
+        if !(r.phone_time_shift_s >= -0.1 && r.phone_time_shift_s <= 0.1) {
+            return Err(RecogniserError::Config("phone_time_shift_s"));
+        }
+        if !(r.max_utterance_s >= 1.0 && r.pause_s > 0.0) {
+            return Err(RecogniserError::Config("max_utterance_s"));
+        }
+        if !(1..=4).contains(&r.frame_downsampling) {
+            return Err(RecogniserError::Config("frame_downsampling"));
+        }
+        if !(1..=64).contains(&r.top_gaussians) {
+            return Err(RecogniserError::Config("top_gaussians"));
+        }
+        if r.max_hmms_per_frame < 10 {
+            return Err(RecogniserError::Config("max_hmms_per_frame"));
+        }
+        if r.classifier_gate
+            .is_some_and(|(low, high)| !(low.is_finite() && high.is_finite() && low <= high))
+        {
+            return Err(RecogniserError::Config("classifier_gate"));
+        }
+        if r.skip_pauses_after_s
+            .is_some_and(|s| !(s >= r.chunk_s && s <= 10.0))
+        {
+            return Err(RecogniserError::Config("skip_pauses_after_s"));
+        }
+        if !(r.quiet_margin_db.is_finite() && r.quiet_margin_db >= 0.0) {
+            return Err(RecogniserError::Config("quiet_margin_db"));
+        }
+        if r.classifier_gate_frames == 0 {
+            return Err(RecogniserError::Config("classifier_gate_frames"));
+        }
+        if r.classifier_closure_s.is_some_and(|s| !(s > 0.0 && s < 1.0)) {
+            return Err(RecogniserError::Config("classifier_closure_s"));
+        }
+        if !r.cepstral_mean.is_valid() {
+            return Err(RecogniserError::Config("cepstral_mean"));
+        }
+        if r.input_level.is_some_and(|l| !l.is_valid()) {
+            return Err(RecogniserError::Config("input_level"));
+        }
+        Ok(())
+    }
+}
+
 impl Default for RecogniserConfig {
     fn default() -> Self {
         Self {
@@ -274,64 +344,7 @@ impl MicSession {
         recogniser: &RecogniserConfig,
     ) -> Result<(MicSession, MicAudio), RecogniserError> {
         let r = recogniser;
-        if !(r.chunk_s >= 0.01 && r.chunk_s <= 1.0) {
-            return Err(RecogniserError::Config("chunk_s"));
-        }
-        if !(r.output_delay_s >= 0.0 && r.output_delay_s <= 5.0) {
-            return Err(RecogniserError::Config("output_delay_s"));
-        }
-        if !(r.phone_lm_weight.is_finite() && r.phone_lm_weight > 0.0) {
-            return Err(RecogniserError::Config("phone_lm_weight"));
-        }
-        if !(r.phone_insertion_penalty > 0.0 && r.phone_insertion_penalty <= 1.0) {
-            return Err(RecogniserError::Config("phone_insertion_penalty"));
-        }
-        if !(r.beam > 0.0 && r.beam < 1.0) {
-            return Err(RecogniserError::Config("beam"));
-        }
-        if r.phone_beam.is_some_and(|b| !(b > 0.0 && b < 1.0)) {
-            return Err(RecogniserError::Config("phone_beam"));
-        }
-        if !(r.phone_time_shift_s >= -0.1 && r.phone_time_shift_s <= 0.1) {
-            return Err(RecogniserError::Config("phone_time_shift_s"));
-        }
-        if !(r.max_utterance_s >= 1.0 && r.pause_s > 0.0) {
-            return Err(RecogniserError::Config("max_utterance_s"));
-        }
-        if !(1..=4).contains(&r.frame_downsampling) {
-            return Err(RecogniserError::Config("frame_downsampling"));
-        }
-        if !(1..=64).contains(&r.top_gaussians) {
-            return Err(RecogniserError::Config("top_gaussians"));
-        }
-        if r.max_hmms_per_frame < 10 {
-            return Err(RecogniserError::Config("max_hmms_per_frame"));
-        }
-        if r.classifier_gate
-            .is_some_and(|(low, high)| !(low.is_finite() && high.is_finite() && low <= high))
-        {
-            return Err(RecogniserError::Config("classifier_gate"));
-        }
-        if r.skip_pauses_after_s
-            .is_some_and(|s| !(s >= r.chunk_s && s <= 10.0))
-        {
-            return Err(RecogniserError::Config("skip_pauses_after_s"));
-        }
-        if !(r.quiet_margin_db.is_finite() && r.quiet_margin_db >= 0.0) {
-            return Err(RecogniserError::Config("quiet_margin_db"));
-        }
-        if r.classifier_gate_frames == 0 {
-            return Err(RecogniserError::Config("classifier_gate_frames"));
-        }
-        if r.classifier_closure_s.is_some_and(|s| !(s > 0.0 && s < 1.0)) {
-            return Err(RecogniserError::Config("classifier_closure_s"));
-        }
-        if !r.cepstral_mean.is_valid() {
-            return Err(RecogniserError::Config("cepstral_mean"));
-        }
-        if r.input_level.is_some_and(|l| !l.is_valid()) {
-            return Err(RecogniserError::Config("input_level"));
-        }
+        r.validate()?;
         let mut config = session.clone();
         config.mode = Mode::Phonemes;
         config.alphabet = Some(Alphabet::Arpabet);
@@ -340,7 +353,7 @@ impl MicSession {
         // The decoder thread converts the input to the model's 16 kHz.
         let mut decoder = new_decoder(r)?;
         start_cepstral_mean(&mut decoder, &r.cepstral_mean);
-        // The classifier of the fusion hears what the decoder hears: the 16 kHz audio.
+        // The classifier of the fusion hears the decoder's 16 kHz audio, before the gain.
         let fusion = fusion_of(r, DECODER_RATE, config.audio_only_profiles.clone())?;
         let settings = DecodedSettings {
             chunk_s: r.chunk_s,

@@ -22,6 +22,11 @@ impl NoiseFloor {
     /// whose room noise lies near −90 dBFS, still has a floor under its speech.
     pub(super) const SILENT_DB: f32 = -100.0;
     const RISE_DB_PER_FRAME: f32 = 0.02;
+    /// The floor of a stream that opens on digital silence (a muted device, a TTS's leading
+    /// zeros), until a frame above it is heard: without it the first such frame, speech, would
+    /// be the floor and the speech after it quiet. A room's noise lowers it at once; −70 dBFS
+    /// is where the floor stopped before 2026-12-18 (README, "The input level").
+    const SILENT_START_DB: f32 = -70.0;
 
     pub(super) fn new() -> NoiseFloor {
         NoiseFloor {
@@ -32,7 +37,7 @@ impl NoiseFloor {
     }
 
     /// Adds one sample (full scale 1); at the end of a frame returns its level and the floor
-    /// (`None` while no frame above digital silence has been heard).
+    /// (`None` before the first frame).
     #[inline]
     pub(super) fn push(&mut self, x: f32) -> Option<(f32, Option<f32>)> {
         let x = if x.is_finite() { f64::from(x) } else { 0.0 };
@@ -49,6 +54,8 @@ impl NoiseFloor {
                 .noise_db
                 .map_or(db, |n| (n + Self::RISE_DB_PER_FRAME).min(db));
             self.noise_db = Some(noise);
+        } else if self.noise_db.is_none() {
+            self.noise_db = Some(Self::SILENT_START_DB);
         }
         Some((db, self.noise_db))
     }
@@ -184,5 +191,19 @@ mod tests {
         );
         // Speech after it is still heard.
         assert!(g.push(&pcm(1600, 0.2, 0.005, &mut seed), 25.0));
+    }
+
+    #[test]
+    fn speech_right_after_digital_silence_is_heard() {
+        // A stream that opens on zeros and then speaks with no room noise at all (a TTS's
+        // leading silence, `scripts/check_package.sh`'s sweep): its first frame is not the floor.
+        let mut seed = 5;
+        let mut g = QuietGate::new();
+        g.push(&[0.0; 8_000], 25.0);
+        assert!(
+            g.push(&pcm(1600, 0.3, 0.0, &mut seed), 25.0),
+            "speech after zeros not heard"
+        );
+        assert!(g.push(&pcm(1600, 0.3, 0.0, &mut seed), 25.0));
     }
 }

@@ -79,9 +79,10 @@ pub(crate) struct VoicingParams {
     /// An onset right before a frame that passes the onset test itself (at an F0 within
     /// `bridge_octaves`) needs this much less strength: Praat's path search starts voicing
     /// on the weaker frame before a clear one where its correlation beats the unvoiced
-    /// candidate, which a causal onset test sees only with the next frame. Such an onset
-    /// that reaches the onset strength itself needs no strength at twice the period (its
-    /// window's part before the voice holds most of that lag's overlap).
+    /// candidate, which a causal onset test sees only with the next frame. (A leading onset
+    /// that reaches the full onset strength needs no strength at twice the period either: its
+    /// window's part before the voice holds most of that lag's overlap. That rule does not use
+    /// this slack.)
     pub lead_strength_slack: f32,
 }
 
@@ -308,7 +309,9 @@ impl VoicingTracker {
     /// (`resume_within_s`), and a frame followed by one that is nothing like voice is voiced
     /// only if it continues voicing with at least the onset strength (a tail of weak frames
     /// into a pause, a one-frame blip); an onset up to `lead_strength_slack` under the onset
-    /// strength is voiced before a next frame that starts voicing by itself at a close F0.
+    /// strength is voiced before a next frame that starts voicing by itself at a close F0, and
+    /// one that reaches the onset strength is voiced there without the strength at twice the
+    /// period.
     #[inline]
     pub(crate) fn decide(&mut self, frame: &Observation, next: Option<&Observation>) -> Option<f32> {
         let continuing = self.prev_f0_hz > 0.0;
@@ -407,7 +410,9 @@ impl VoicingTracker {
         // fallen (a fast glide smears it). At an onset, the strength with the window's rise in level divided out counts too
         // (a voice's ramp lowers a low voice's correlation at its long lag), but only with the
         // strength at twice the period, whichever rule waives that: a window whose later part
-        // alone holds a voice is no evidence of it without its multiples.
+        // alone holds a voice is no evidence of it without its multiples. (Where twice the
+        // period lies past the longest lag, an F0 under twice the floor, that strength is 1
+        // and the check passes: there the cap on the rise's factor is the guard.)
         let strong = e.strength >= strength
             || (continuing && e.local_strength >= p.continue_local_strength)
             || (!continuing

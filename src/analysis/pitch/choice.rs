@@ -358,6 +358,12 @@ mod tests {
         assert_eq!(det.choose_lag(0.0, 0), Some(31), "onset");
         // Two odd multiples lie in range, so the half is no period mid-voice either.
         assert_eq!(det.choose_lag(8000.0 / 15.0, 0), Some(31));
+        // A half with one odd multiple in range (an F0 of 3.1–5.2 times the floor: here 200 Hz
+        // over a 100 Hz period) is judged on that one at an onset, and on none mid-voice.
+        let one = [(40, 0.820), (80, 0.866), (120, 0.620)];
+        let mut det = with_peaks(LagParams::DEFAULT, &one);
+        assert_eq!(det.choose_lag(0.0, 0), Some(80), "onset, one odd multiple");
+        assert_eq!(det.choose_lag(200.0, 0), Some(40), "mid-voice, one odd multiple");
         // Where every multiple of the half is a peak about as high (aspiration lifting the
         // multiples of a breathy voice's period), the half is the period at an onset too.
         let every: Vec<(usize, f32)> = (1..=9)
@@ -466,8 +472,8 @@ mod tests {
         // Mid-voice one pair does not judge it: the period is taken. At an onset half the
         // lag is judged on one pair (a falling glide's first frame,
         // `an_onset_does_not_take_half_the_period_whose_odd_multiples_are_low`), and two
-        // periods stay: measured on the four runs, the two rules together score as the better
-        // of each alone on every voice (README, "The analyzer").
+        // periods stay: measured on the four runs, the two rules together score within 0.001
+        // of the better of each alone on every voice (README, "The analyzer").
         let breathy = [(32, 0.777), (63, 0.827), (96, 0.731)];
         let mut det = with_peaks(LagParams::DEFAULT, &breathy);
         assert_eq!(det.choose_lag(250.0, 0), Some(32), "mid-voice");

@@ -57,7 +57,8 @@ pub(crate) struct PeriodEstimate {
     /// differs by that ratio between the two parts is at most `2·√(Ea·Eb) / (Ea + Eb)`: a
     /// voice's onset ramp holds a low voice's first frames under the onset strength (a 64 Hz
     /// voice ramping up over 20 ms: 0.53, the two parts' energies 1 : 7.4), however periodic it is.
-    /// A level that falls (a ringing decaying, an offset) is not divided out.
+    /// The factor is capped at 1.6 (`MAX_RISE_FACTOR`). A level that falls (a ringing decaying,
+    /// an offset) is not divided out.
     pub rising_strength: f32,
 }
 
@@ -645,6 +646,12 @@ const NEAR_OCTAVES: f32 = 0.25;
 /// the onset strength); 8 lost one of the two low male onsets.
 const ONSET_RISE: f32 = 4.0;
 
+/// The most [`PeriodEstimate::rising_strength`] raises a strength: a window whose energy rises
+/// more steeply than a voice's ramp (1 : 7.4 measured, a factor of 1.54; 1.6 is reached at
+/// about 1 : 8.2) is a noise burst or a click's leading edge, not an onset whose correlation
+/// its ramp alone held down.
+const MAX_RISE_FACTOR: f32 = 1.6;
+
 /// [`PeriodEstimate::rising_strength`] of `segment` at lag `lag`, given the `strength` there.
 fn rising_strength(segment: &[f32], lag: usize, strength: f32) -> f32 {
     let len = segment.len();
@@ -653,7 +660,7 @@ fn rising_strength(segment: &[f32], lag: usize, strength: f32) -> f32 {
     };
     let (ea, eb) = (refine::dot(before, before), refine::dot(after, after));
     if ea > 0.0 && eb >= ONSET_RISE * ea {
-        strength * (ea + eb) / (2.0 * (ea * eb).sqrt())
+        strength * ((ea + eb) / (2.0 * (ea * eb).sqrt())).min(MAX_RISE_FACTOR)
     } else {
         0.0
     }

@@ -541,8 +541,11 @@ lipsync_status lipsync_session_new_live_text(const char *config_json,
  * speaking are enough; the development measurement used 6–22 s. On success `*out_json` holds
  * `{"start": [13 numbers], "prior_frames": 500}`, a NUL-terminated UTF-8 string the caller
  * owns and releases with `lipsync_string_free`: pass it back as the value of
- * `"cepstral_mean"` in `recogniser_json` (or `aligner_json`), and save it for the player's next
- * session. On failure `*out_json` is untouched.
+ * `"cepstral_mean"` in `recogniser_json`, and save it for the player's next session. The
+ * audio is levelled as that recogniser levels its input (its `input_level`, speech at
+ * −18 dBFS); the live text aligner levels to −12 dBFS, so a start measured here is about 6 dB
+ * low in c0 for `aligner_json` (accepted there, but not measured so). On failure `*out_json`
+ * is untouched.
  *
  * Errors: NULL `out_json`, or NULL `samples` with `sample_count > 0` →
  * `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, or audio without a frame the
@@ -568,7 +571,9 @@ lipsync_status lipsync_recogniser_cepstral_mean(const float *samples,
  * `*out_json`). NULL is a no-op. Any thread.
  *
  * # Safety
- * `string` is NULL or a string from `lipsync_recogniser_cepstral_mean` not freed before.
+ * `string` is NULL or a string from `lipsync_recogniser_cepstral_mean`, unmodified (its length
+ * is found again by its NUL: a NUL written into it frees the wrong size) and not freed
+ * before.
  */
 void lipsync_string_free(char *string);
 

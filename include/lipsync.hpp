@@ -103,7 +103,9 @@ public:
     /** A session whose phonemes come from the phone recogniser listening to the pushed audio
      *  (lipsync_session_new_recogniser: the microphone mode on human speech) into `out`, or
      *  `out` untouched. `recogniser_json`: NULL or "{}" for the defaults, or {"model_dir": ...,
-     *  "output_delay_s": ...}. LIPSYNC_STATUS_INVALID_CONFIG when the library was built without
+     *  "output_delay_s": ..., "cepstral_mean": ...} (the start a calibration measured with
+     *  lipsync_recogniser_cepstral_mean, which this wrapper does not wrap yet: call the C
+     *  function). LIPSYNC_STATUS_INVALID_CONFIG when the library was built without
      *  the `pocketsphinx` feature or the model is missing (last_error() says which): the cue to
      *  fall back to an "audio_only" session (lipsync_microphone.hpp does). Loads the model
      *  (~0.2 s) and starts the decoder thread: a loading thread, never the audio thread. */

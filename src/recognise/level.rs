@@ -186,13 +186,7 @@ mod tests {
         // A sine of amplitude a has a level of 20 log10(a / √2); uniform noise in ±b, of b / √3.
         let amp = tone_db.map_or(0.0, |db| 10f32.powf(db / 20.0) * std::f32::consts::SQRT_2);
         let noise = 10f32.powf(noise_db / 20.0) * 3f32.sqrt();
-        (0..n)
-            .map(|i| {
-                *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                let r = (*seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0;
-                amp * (i as f32 * 0.07).sin() + noise * r
-            })
-            .collect()
+        super::super::quiet::tone_over_noise(n, amp, noise, seed)
     }
 
     #[test]

@@ -103,21 +103,25 @@ impl QuietGate {
     }
 }
 
+/// `n` samples at 16 kHz: a tone of amplitude `amp` (of full scale) plus a small
+/// deterministic noise of amplitude `noise` (uniform in ±`noise`); for the tests of the pause
+/// detector and of the input level.
+#[cfg(test)]
+pub(super) fn tone_over_noise(n: usize, amp: f32, noise: f32, seed: &mut u32) -> Vec<f32> {
+    (0..n)
+        .map(|i| {
+            *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let r = (*seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0;
+            amp * (i as f32 * 0.07).sin() + noise * r
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// `n` samples at 16 kHz: a tone of amplitude `amp` (of full scale) plus a small
-    /// deterministic noise of amplitude `noise`.
-    fn pcm(n: usize, amp: f32, noise: f32, seed: &mut u32) -> Vec<f32> {
-        (0..n)
-            .map(|i| {
-                *seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-                let r = (*seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0;
-                amp * (i as f32 * 0.07).sin() + noise * r
-            })
-            .collect()
-    }
+    use super::tone_over_noise as pcm;
 
     #[test]
     fn the_quiet_gate_hears_speech_and_learns_the_noise_floor() {

@@ -65,6 +65,10 @@ pub(crate) use cepstral::start_cepstral_mean;
 pub use cepstral::{cepstral_mean_at, cepstral_mean_of, CepstralMean, TTS_CEPSTRAL_MEAN};
 pub use level::InputLevel;
 
+/// The default [`RecogniserConfig::quiet_margin_db`]: a 10 ms frame this far above the noise
+/// floor is speech (also the live text aligner's, for its input level).
+pub(crate) const QUIET_MARGIN_DB: f32 = 25.0;
+
 /// Settings of the recogniser; the rest of the session is an ordinary [`SessionConfig`].
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
@@ -247,7 +251,7 @@ impl Default for RecogniserConfig {
             max_utterance_s: 10.0,
             pause_s: 0.3,
             skip_pauses_after_s: Some(0.12),
-            quiet_margin_db: 25.0,
+            quiet_margin_db: QUIET_MARGIN_DB,
             classifier_gate: None,
             classifier_gate_frames: 500,
             classifier_closure_s: None,

@@ -44,9 +44,8 @@ pub(super) struct Worker {
     pub config: LiveAlignerConfig,
 }
 
-/// A 10 ms frame this far above the noise floor is speech, for the input level (the
-/// recogniser's default quiet margin).
-const SPEECH_MARGIN_DB: f32 = 25.0;
+/// A 10 ms frame this far above the noise floor is speech, for the input level.
+const SPEECH_MARGIN_DB: f32 = crate::recognise::QUIET_MARGIN_DB;
 
 const RATE: f64 = DECODER_RATE as f64;
 

@@ -1,5 +1,5 @@
 //! Per-clip features that might tell synthetic (TTS) speech from human speech, for a domain
-//! gate between the recogniser and the classifier (README, "Fusion with the classifier"). All
+//! gate between the recogniser and the classifier (docs/microphone.md, "Fusion with the classifier" and "A domain gate"). All
 //! causal and running; each clip's summary is printed as one tab-separated line.
 //!
 //! ```sh

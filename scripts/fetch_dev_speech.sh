@@ -5,7 +5,7 @@
 # mono) converted to WAV. Nothing is committed: the cache is gitignored.
 #
 # These recordings are the only real speech the analyzer's voicing may be tuned on; see the
-# README's "The analyzer" section for the held-out sets that are never tuned on.
+# README's "The analyzer" section and docs/analyzer.md for the held-out sets that are never tuned on.
 #
 # Usage: scripts/fetch_dev_speech.sh [CACHE_DIR]    (default: <repo>/.cache/dev_speech)
 # Prints the directory holding the WAVs (CACHE_DIR/wav) on the last line.

@@ -232,8 +232,8 @@ fn dialogue_punctuation_and_numbers_align() {
 #[test]
 fn the_aligned_bake_closes_the_lips_at_nearly_every_p_b_m() {
     // Checked at each p/b/m closure of the reference with espeak-ng's stops held over their
-    // closures (lipsync_testkit::alignment::hold_stops_over_closures; README "From a WAV and
-    // its text"): 46 of 48 here when written, `male_slow` (its "big maps" put in a pause by
+    // closures (lipsync_testkit::alignment::hold_stops_over_closures; docs/alignment.md, "Where a
+    // stop is measured"): 46 of 48 here when written, `male_slow` (its "big maps" put in a pause by
     // the search) missing two; at least 45 asserted (93 %), so one more miss fails.
     let mut a = aligner();
     let rig = Rig::preset("paper").unwrap();

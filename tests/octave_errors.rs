@@ -1,4 +1,4 @@
-//! The period choice with the next frame (README, "The analyzer", "The period with the next
+//! The period choice with the next frame (docs/analyzer.md, "The period with the next
 //! frame"): gross errors on the speech-like voices where the diagnosis found them, each
 //! ceiling under what the build before these rules measured (`cargo run --release --example
 //! voicing_eval -- --seconds 20`, `--seed 2`: the same voices, the same scoring).

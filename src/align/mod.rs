@@ -1,6 +1,6 @@
 //! Forced alignment (feature `pocketsphinx`): audio plus the text it speaks → the phonemes
 //! with their times, offline, for a loading or tool thread (never the audio thread: it
-//! allocates and decodes a whole clip; about 1/25 of real time on one core here, README "Cost").
+//! allocates and decodes a whole clip; about 1/25 of real time on one core here, docs/alignment.md "Cost").
 //!
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -62,13 +62,13 @@ pub struct AlignerConfig {
     /// lies inside the pause, a pause next to a p, b or m becomes its closure, a p or b whose audio is
     /// still silent at its aligned end is held to the release, and each p, b and m shorter
     /// than 60 ms is held on to 60 ms, so that the bake's closure covers the recording's.
-    /// Measured in the README ("From a WAV and its text").
+    /// Measured in docs/alignment.md.
     pub refine_closures: bool,
     /// Search again when the search put a pause over audio at speech level (its median 10 ms
     /// frame within 6 dB of the aligned phones'): with no pause allowed between the words
     /// inside the loud stretch around it (out to the nearest quiet run of 150 ms). On by
-    /// default; it costs that clip a second search. Measured in the README ("From a WAV and
-    /// its text").
+    /// default; it costs that clip a second search. Measured in docs/alignment.md
+    /// ("A pause over speech is not a pause").
     pub recheck_loud_pauses: bool,
 }
 
@@ -240,7 +240,7 @@ impl Beams {
     /// The first search's: 85 of the 92 evaluation clips (69 espeak-ng, 23 human) find a path
     /// with them at 100 frames/s, and the rest are searched again at [`Beams::WIDE`]. Beams
     /// wide enough for every clip at once (1e-150) cost each search about a fifth more, which
-    /// over the set outweighs the second searches (README, "Cost:").
+    /// over the set outweighs the second searches (docs/alignment.md, "Cost").
     const FIRST: Beams = Beams {
         hmm: 1e-80,
         word: 1e-60,

@@ -8,7 +8,7 @@
 //! half its length.
 //!
 //! Measured with `bash scripts/align_eval.sh` on espeak-ng speech and the human development
-//! set (README, "From a WAV and its text"): the p/b/m check on espeak-ng rose from 79 % to
+//! set (docs/alignment.md): the p/b/m check on espeak-ng rose from 79 % to
 //! 95 % with the boundary figures unchanged or better, and stayed at 100 % on the human set.
 //! Centred widening gave 92 % (80 ms: 96 %, but 88.5 % of boundaries within 50 ms); snapping
 //! each p/b/m boundary to the steepest energy fall or rise within 30 ms gave 57 % alone and

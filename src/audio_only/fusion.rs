@@ -3,7 +3,7 @@
 //!
 //! The two see different worlds: the recogniser's acoustic model was trained on human speech,
 //! the classifier on synthetic (espeak-ng) speech, and each is poor where the other is good
-//! (README, "Microphone mode on human speech"). Two mechanisms combine them, both turning the
+//! (docs/microphone.md). Two mechanisms combine them, both turning the
 //! classifier's frames into phones so that everything still goes through the one
 //! phoneme-driven pipeline:
 //!
@@ -55,7 +55,7 @@ const GATE_MIN_FRAMES: u64 = 100;
 /// boundaries, and pushing them unchanged into the same model delays the mouth a second time.
 /// Measured with the classifier forced from the first speech frame (a build without the
 /// 1 s wait, the classifier's frames shifted), at 200 ms, on the
-/// espeak-ng calibration clips (the choice; README, "Fusion with the classifier"): lead
+/// espeak-ng calibration clips (the choice; docs/microphone.md, "Fusion with the classifier"): lead
 /// 0 ms 68.1 %, 20 ms 72.4 %, 30 ms 74.2 %, 40 ms 74.6 %, 50 ms 74.3 %, 60 ms 73.7 %,
 /// 80 ms 71.8 %, 120 ms 54.4 %; a lag of 40 ms gives 52.0 %. The phones are still pushed
 /// only once their frames are classified: the lead moves them on the timeline, it needs no

@@ -30,7 +30,7 @@
 //! [`TextSession::flush_audio`], or after [`LiveAlignerConfig::max_line_s`]; its final search
 //! pass replaces the partial phones, and [`TextSession::finished_lines`] reports it.
 //!
-//! **Settings that mattered** (measured on the committed espeak-ng clips, README "Live text"):
+//! **Settings that mattered** (measured on the committed espeak-ng clips, docs/alignment.md, "Live"):
 //! 200 frames/s (at 100 the best partial path of fast speech, whose phones are shorter than the
 //! model's three 10 ms states, stalls for up to 2 s before it is revised; at 200 a phone's
 //! times stop moving a median 70 ms after it ends), feature downsampling `-ds 2` (the acoustic
@@ -101,7 +101,7 @@ pub struct LiveAlignerConfig {
     /// 200 frames/s), moved after every step. [`CepstralMean::Library`] keeps the library's
     /// own mean, which starts at the model's `-cmninit` (c0 41.0) and moves only at a line's
     /// end or after 4 s of frames, so a session's first line is aligned with the model's
-    /// start (README, "Live: a line's text": 73.8 % agreement at 150 ms against 80.6 % with
+    /// start (docs/alignment.md, "The cepstral mean" under "Live": 73.8 % agreement at 150 ms against 80.6 % with
     /// the default on the espeak-ng clips at 16 kHz; the recogniser's weight of 500 frames
     /// scores 81.6 % there, but on `tests/align_live.rs`' six clips 30 dB quieter 36.8 %,
     /// where 100 frames keeps 68.0 % and the library's mean 52.4 %).
@@ -111,7 +111,7 @@ pub struct LiveAlignerConfig {
     /// ([`crate::recognise::RecogniserConfig::input_level`]), but with speech peaks brought
     /// to −12 dBFS (the recogniser's −18 cost these clips 1.9 points at their own level; on
     /// the espeak-ng clips at 150 ms, 80.5–81.4 % agreement from 40 dB under their level to
-    /// 10 dB over it, against 44.6–81.2 % without; README, "Live"). `None`: the input as it
+    /// 10 dB over it, against 44.6–81.2 % without; docs/alignment.md, "The input level" under "Live"). `None`: the input as it
     /// comes.
     pub input_level: Option<InputLevel>,
 }

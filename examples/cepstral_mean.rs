@@ -1,8 +1,9 @@
-//! The recogniser front end's mean cepstrum of 16 kHz WAV files
-//! (`lipsync::recognise::cepstral_mean_of`): each file's, each group's (files whose names share
-//! the text before the first `_`, e.g. `espeak_…`, `flite_…`), and the mean of the group means,
-//! printed as a `CepstralMean::Adaptive` start. `TTS_CEPSTRAL_MEAN` is its last line on the
-//! clips of `scripts/make_tts_domain_clips.sh`:
+//! The recogniser front end's mean cepstrum of WAV files, as a session with the default
+//! settings hears them (`lipsync::recognise::cepstral_mean_at`: converted to 16 kHz and
+//! levelled by the default input level first): each file's, each group's (files whose names
+//! share the text before the first `_`, e.g. `espeak_…`, `flite_…`), and the mean of the group
+//! means, printed as a `CepstralMean::Adaptive` start. `TTS_CEPSTRAL_MEAN` is its last line on
+//! the clips of `scripts/make_tts_domain_clips.sh`:
 //!
 //! ```sh
 //! bash scripts/make_tts_domain_clips.sh /tmp/tts_domain
@@ -11,7 +12,7 @@
 
 use std::collections::BTreeMap;
 
-use lipsync::recognise::{cepstral_mean_of, RecogniserConfig, CEPSTRA};
+use lipsync::recognise::{cepstral_mean_at, RecogniserConfig, CEPSTRA};
 
 fn show(v: &[f32; CEPSTRA]) -> String {
     v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ")
@@ -28,17 +29,15 @@ fn mean(vs: &[[f32; CEPSTRA]]) -> [f32; CEPSTRA] {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // The clips as recorded, not levelled (`input_level`): TTS_CEPSTRAL_MEAN was measured so,
-    // before the recogniser levelled its input.
-    let mut config = RecogniserConfig::default();
-    config.input_level = None;
+    // The default settings, so the input level too: the mean measured is the one the front end
+    // reaches on these clips in a default session (before 2026-12-18 the constant was measured
+    // on the clips as recorded, before the recogniser levelled its input).
+    let config = RecogniserConfig::default();
     let mut groups: BTreeMap<String, Vec<[f32; CEPSTRA]>> = BTreeMap::new();
     for path in std::env::args().skip(1) {
         let audio = lipsync::formats::read_wav(&path)?;
-        if audio.sample_rate != 16_000 {
-            return Err(format!("{path}: {} Hz, not 16 kHz", audio.sample_rate).into());
-        }
-        let m = cepstral_mean_of(&audio.to_mono(), &config)?;
+        let m = cepstral_mean_at(&audio.to_mono(), audio.sample_rate, &config)
+            .map_err(|e| format!("{path}: {e}"))?;
         println!("{path}: {}", show(&m));
         let name = std::path::Path::new(&path)
             .file_name()

@@ -9,13 +9,14 @@ use crate::ffi::pocketsphinx::{Decoder, CEPSTRA};
 /// The cepstral mean of synthetic training speech through the recogniser's front end: the
 /// mean of three per-synthesiser means (espeak-ng, 8 voices; flite, 5 voices; festival's HTS
 /// voice `cmu_us_slt_arctic_hts`; 8 sentences each, `scripts/make_tts_domain_clips.sh`, no
-/// evaluation clip), each clip's mean taken by [`cepstral_mean_of`] on the clips as recorded
-/// (`input_level: None`; `cargo run --release --features pocketsphinx --example cepstral_mean
-/// -- DIR/*.wav`). The model's own start,
+/// evaluation clip), each clip's mean taken by [`cepstral_mean_at`] with the default settings,
+/// so levelled as a default session levels its input (`cargo run --release --features
+/// pocketsphinx --example cepstral_mean -- DIR/*.wav`; measured on the clips as recorded, before
+/// the input level, it was c0 53.17: README, "The cepstral mean"). The model's own start,
 /// `feat.params`' `-cmninit` (c0 41.0), lies far below what these clips and the human dev clips
 /// measure (c0 48–61).
 pub const TTS_CEPSTRAL_MEAN: [f32; CEPSTRA] = [
-    53.17, 5.79, 1.73, 18.53, -7.19, 0.64, -2.73, -8.76, -0.43, -2.76, 3.51, -0.66, 1.84,
+    52.39, 5.38, 1.73, 17.84, -7.07, 0.63, -2.77, -8.68, -0.46, -2.78, 3.42, -0.67, 1.75,
 ];
 
 /// How the front end's cepstral mean (subtracted from every frame's cepstrum before the

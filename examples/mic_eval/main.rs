@@ -15,6 +15,11 @@
 //! clips, for development).
 //!
 //! `MIC_EVAL_CONFUSION=1` adds each set's confusion matrix (reference class × shown class).
+//! `MIC_EVAL_FRAMES=SUBSTRING` prints every frame of the clips whose name holds it (both
+//! paths, on stderr: whether the reference is speech, both classes, the shown weight and
+//! `jaw`, the audio's level). Under each table, the share of pause frames at which the
+//! reference itself is at rest: the phoneme-driven model eases out of a phone and anticipates
+//! the next, so a pause of a few frames (a clip's edges) need not rest even there.
 //!
 //! Each clip is played through a live session in 256-frame blocks followed by 1 s of silence;
 //! frame t = k·10 ms is sampled once the audio clock has reached t + the delay. The recogniser
@@ -235,6 +240,7 @@ fn main() {
         let mut live = Classifier(s, a);
         let est = play(clip, &mut live, delay);
         rows.entry(key(clip, labels)).or_default().add(&score(clip, &est));
+        dump_frames("classifier", clip, &est);
         if std::env::var("MIC_EVAL_CLIPS").is_ok() {
             let (a, _, _) = score(clip, &est).agreement();
             eprintln!("classifier {} {}: {}", clip.set, clip.name, pct(a));
@@ -252,6 +258,42 @@ fn main() {
     recogniser(&clips, &key);
     #[cfg(not(feature = "pocketsphinx"))]
     println!("\n(the recogniser path needs `--features pocketsphinx`)");
+}
+
+/// MIC_EVAL_FRAMES=SUBSTRING: every frame of the clips whose name holds it, on stderr: time,
+/// whether the reference is speech there, the reference's class and the estimate's (`rest`
+/// below the floor), the estimate's strongest mouth weight and `jaw`, and the level of the
+/// clip's audio in that 10 ms (dBFS, as recorded).
+fn dump_frames(path: &str, clip: &Clip, est: &[[f32; SOURCE_COUNT]]) {
+    let Ok(only) = std::env::var("MIC_EVAL_FRAMES") else {
+        return;
+    };
+    if !clip.name.contains(&only) {
+        return;
+    }
+    const NAMES: [&str; 5] = ["closed", "open", "rounded", "spread", "fricative"];
+    let hop = clip.rate as usize / 100;
+    let jaw = lipsync::rig::Source::Jaw.index();
+    eprintln!(
+        "frames {path} {} {}: t speech reference estimate strongest jaw dBFS",
+        clip.set, clip.name
+    );
+    for (i, (r, e)) in clip.reference.iter().zip(est).enumerate() {
+        let frame = clip.samples.get(i * hop..(i + 1) * hop).unwrap_or(&[]);
+        let energy = frame.iter().map(|x| f64::from(*x) * f64::from(*x)).sum::<f64>();
+        let db = 10.0 * (energy / frame.len().max(1) as f64 + 1e-12).log10();
+        let (rc, rrest) = score::class_of(r);
+        let (ec, erest) = score::class_of(e);
+        let (_, strongest) = score::strongest(e);
+        eprintln!(
+            "  {:.2} {} {} {} {strongest:.3} {:.3} {db:.1}",
+            i as f64 * 0.01,
+            if clip.speech[i] { "speech" } else { "pause" },
+            if rrest { "rest" } else { NAMES[rc] },
+            if erest { "rest" } else { NAMES[ec] },
+            e[jaw]
+        );
+    }
 }
 
 #[cfg(feature = "pocketsphinx")]
@@ -288,6 +330,7 @@ fn recogniser(clips: &[(Clip, String)], key: &dyn Fn(&Clip, &str) -> (String, St
             decoder_cpu += decoder_thread_cpu_s().unwrap_or(f64::NAN);
             audio += clip.samples.len() as f64 / f64::from(clip.rate) + 1.0;
             rows.entry(key(clip, labels)).or_default().add(&score(clip, &est));
+            dump_frames(&format!("recogniser {delay}"), clip, &est);
             if std::env::var("MIC_EVAL_CLIPS").is_ok() {
                 // With the counts, so that clips can be summed (a per-speaker oracle).
                 let t = score(clip, &est);

@@ -14,6 +14,16 @@ const FLOOR: f32 = 0.15;
 /// The metric's class: 0 closed (and rest), 1 open, 2 rounded, 3 spread, 4 fricative; and
 /// whether it is rest (strongest weight below the floor).
 pub fn class_of(s: &[f32; SOURCE_COUNT]) -> (usize, bool) {
+    let (class, weight) = strongest(s);
+    if weight.is_nan() || weight < FLOOR {
+        (0, true)
+    } else {
+        (class, false)
+    }
+}
+
+/// The class of the strongest channel among the metric's, and its weight.
+pub fn strongest(s: &[f32; SOURCE_COUNT]) -> (usize, f32) {
     use Viseme::*;
     let groups: [(usize, &[Viseme]); 5] = [
         (0, &[Mmm]),
@@ -31,11 +41,7 @@ pub fn class_of(s: &[f32; SOURCE_COUNT]) -> (usize, bool) {
             }
         }
     }
-    if best.1.is_nan() || best.1 < FLOOR {
-        (0, true)
-    } else {
-        (best.0, false)
-    }
+    best
 }
 
 pub struct Clip {
@@ -104,6 +110,9 @@ pub struct Tally {
     pub confusion: [[usize; 5]; 5],
     pub closures: (usize, usize),
     pub pause_rest: (usize, usize),
+    /// Pause frames where the reference itself is at rest (the phoneme-driven model eases
+    /// out of a phone and anticipates the next, so a short pause need not rest).
+    pub pause_reference_rest: usize,
     pub pause_jaw: Vec<f32>,
     pub audio_s: f64,
 }
@@ -119,6 +128,7 @@ impl Tally {
         self.closures.1 += o.closures.1;
         self.pause_rest.0 += o.pause_rest.0;
         self.pause_rest.1 += o.pause_rest.1;
+        self.pause_reference_rest += o.pause_reference_rest;
         self.pause_jaw.extend_from_slice(&o.pause_jaw);
         self.audio_s += o.audio_s;
     }
@@ -167,6 +177,7 @@ pub fn score(clip: &Clip, est: &[[f32; SOURCE_COUNT]]) -> Tally {
         } else {
             t.pause_rest.1 += 1;
             t.pause_rest.0 += usize::from(erest);
+            t.pause_reference_rest += usize::from(class_of(r).1);
             t.pause_jaw.push(e[jaw]);
         }
     }
@@ -212,6 +223,18 @@ pub fn print_table(title: &str, rows: &BTreeMap<(String, String), Tally>) {
     for (set, t) in &sets {
         line(&format!("**{set}**"), "**all**", t);
     }
+    // The same share for the reference: what the phoneme-driven model of the labels shows.
+    let reference: Vec<String> = sets
+        .iter()
+        .map(|(set, t)| {
+            let (r, n) = (t.pause_reference_rest, t.pause_rest.1);
+            format!("{set} {} ({r}/{n})", pct(r as f64 / n.max(1) as f64))
+        })
+        .collect();
+    println!(
+        "\npause frames at which the reference itself is at rest: {}",
+        reference.join(", ")
+    );
     // MIC_EVAL_CONFUSION=1: each set's frames, reference class × shown class (rest is closed).
     if std::env::var("MIC_EVAL_CONFUSION").is_ok() {
         for (set, t) in &sets {

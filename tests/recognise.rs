@@ -9,8 +9,8 @@ use std::time::Duration;
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::audio_only::CoarseClass;
 use lipsync::recognise::{
-    cepstral_mean_at, cepstral_mean_of, CepstralMean, InputLevel, MicSession, RecogniserConfig,
-    RecogniserError, TTS_CEPSTRAL_MEAN,
+    calibration_speech_s, cepstral_mean_at, cepstral_mean_of, CepstralMean, InputLevel, MicSession,
+    RecogniserConfig, RecogniserError, MIN_CALIBRATION_SPEECH_S, TTS_CEPSTRAL_MEAN,
 };
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
@@ -532,5 +532,73 @@ fn cepstral_mean_at_converts_the_rate_and_refuses_silence() {
     assert!(matches!(
         cepstral_mean_of(x, &bad),
         Err(RecogniserError::Config("output_delay_s"))
+    ));
+}
+
+/// `n` samples of a 50 ms click (a loud deterministic noise burst) at `at` in `room`'s noise
+/// (uniform in ±`room`; 0: digital silence), at 16 kHz.
+fn click_in(n: usize, at: usize, room: f32) -> Vec<f32> {
+    let mut seed = 11u32;
+    let mut noise = move || {
+        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+    };
+    (0..n)
+        .map(|i| {
+            let r = noise();
+            if (at..at + 800).contains(&i) {
+                0.8 * r
+            } else {
+                room * r
+            }
+        })
+        .collect()
+}
+
+/// A calibration needs `MIN_CALIBRATION_SPEECH_S` of speech (README, "Calibrating to a player's
+/// voice"): a 50 ms click in 3 s of digital silence or of a quiet room's noise (−70 dBFS) gives a
+/// start from a few frames, and is refused with the speech heard and needed; a clip of speech
+/// (espeak-ng, 4.8 s) is accepted, and at 48 kHz too.
+#[test]
+fn a_click_does_not_calibrate_and_a_clip_of_speech_does() {
+    let r = RecogniserConfig::default();
+    for room in [0.0, 0.0005] {
+        let click = click_in(48_000, 16_000, room);
+        let heard = calibration_speech_s(&click, 16_000, &r).expect("speech");
+        let err = cepstral_mean_at(&click, 16_000, &r).expect_err("a click calibrated");
+        eprintln!("a click in a room of {room}: {err}");
+        match err {
+            RecogniserError::TooLittleSpeech { heard_s, needed_s } => {
+                assert!(
+                    heard_s <= 0.06 && heard_s == heard,
+                    "heard {heard_s} s of a 50 ms click"
+                );
+                assert_eq!(needed_s, MIN_CALIBRATION_SPEECH_S);
+            }
+            e => panic!("a click: {e}"),
+        }
+        assert!(
+            err.to_string().contains(&format!("{heard:.2} s of speech"))
+                && err.to_string().contains("at least 3.00 s"),
+            "the message says how much was heard and needed: {err}"
+        );
+    }
+    let clip = clips::load(&speech_dir(), "female_slow");
+    let heard = calibration_speech_s(&clip.samples, clip.rate, &r).expect("speech");
+    assert!(
+        heard >= MIN_CALIBRATION_SPEECH_S,
+        "female_slow holds {heard} s of speech"
+    );
+    assert!(cepstral_mean_at(&clip.samples, clip.rate, &r).is_ok());
+    let up: Vec<f32> = clip.samples.iter().flat_map(|&x| [x; 3]).collect();
+    let heard_48k = calibration_speech_s(&up, 48_000, &r).expect("speech");
+    assert!(
+        (heard_48k - heard).abs() <= 0.05,
+        "48 kHz: {heard_48k} s against {heard} s"
+    );
+    assert!(cepstral_mean_at(&up, 48_000, &r).is_ok());
+    assert!(matches!(
+        calibration_speech_s(&clip.samples, 1, &r),
+        Err(RecogniserError::Config("sample_rate"))
     ));
 }

@@ -208,7 +208,9 @@ mod build {
         use crate::recognise::RecogniserError;
         let r = recogniser_config(recogniser_json)?;
         let start = crate::recognise::cepstral_mean_at(samples, sample_rate, &r).map_err(|e| match e {
-            RecogniserError::NoSpeech | RecogniserError::Config("sample_rate") => {
+            RecogniserError::NoSpeech
+            | RecogniserError::TooLittleSpeech { .. }
+            | RecogniserError::Config("sample_rate") => {
                 Failure::new(lipsync_status::InvalidArgument, e.to_string())
             }
             e => invalid(e),
@@ -375,8 +377,10 @@ pub unsafe extern "C" fn lipsync_session_new_live_text(
 /// sentence to set up your microphone" screen): the mean cepstrum of `samples` (mono, in
 /// [-1, 1], at `sample_rate`, 8000–192000 Hz, converted to 16 kHz as a session converts its
 /// input) through the acoustic model that `recogniser_json` (as for
-/// `lipsync_session_new_recogniser`; NULL for the defaults) names. A few seconds of the player
-/// speaking are enough; the development measurement used 6–22 s. On success `*out_json` holds
+/// `lipsync_session_new_recogniser`; NULL for the defaults) names. It needs at least 3 s of
+/// loud speech (10 ms frames 25 dB above the room's noise: vowels and voiced consonants; on the
+/// development speech a recording of 5–6 s of reading), and more is better (the development
+/// calibration used 6–22 s). On success `*out_json` holds
 /// `{"start": [13 numbers], "prior_frames": 500}`, a NUL-terminated UTF-8 string the caller
 /// owns and releases with `lipsync_string_free`: pass it back as the value of
 /// `"cepstral_mean"` in `recogniser_json`, and save it for the player's next session. The
@@ -386,8 +390,10 @@ pub unsafe extern "C" fn lipsync_session_new_live_text(
 /// is untouched.
 ///
 /// Errors: NULL `out_json`, or NULL `samples` with `sample_count > 0` →
-/// `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, or audio without a frame the
-/// front end keeps (silence, no samples) → `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad
+/// `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, audio without a frame the
+/// front end keeps (silence, no samples), or less than 3 s of speech (a cough, a click, a
+/// word; `lipsync_last_error` says how much was heard and how much is needed) →
+/// `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad
 /// `recogniser_json`, a missing model, or a library built without the `pocketsphinx` feature →
 /// `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
 ///

@@ -3,7 +3,8 @@
 //! ([`cepstral_mean_of`]). Shared by the recogniser and the live text aligner.
 
 use super::level::Leveller;
-use super::{new_decoder, to_pcm, RecogniserConfig, RecogniserError, FRAME_SAMPLES};
+use super::quiet::QuietGate;
+use super::{new_decoder, to_pcm, RecogniserConfig, RecogniserError, DECODER_RATE, FRAME_SAMPLES};
 use crate::ffi::pocketsphinx::{Decoder, CEPSTRA};
 
 /// The cepstral mean of synthetic training speech through the recogniser's front end: the
@@ -89,14 +90,22 @@ pub fn cepstral_mean_of(
     samples: &[f32],
     config: &RecogniserConfig,
 ) -> Result<[f32; CEPSTRA], RecogniserError> {
-    mean_and_start(samples, config).map(|(mean, _)| mean)
+    mean_and_start(samples, config).map(|m| m.mean)
 }
 
-/// [`cepstral_mean_of`], and the model's start it began from.
-fn mean_and_start(
-    samples: &[f32],
-    config: &RecogniserConfig,
-) -> Result<([f32; CEPSTRA], [f32; CEPSTRA]), RecogniserError> {
+/// What [`mean_and_start`] measured.
+struct Measured {
+    /// The mean cepstrum.
+    mean: [f32; CEPSTRA],
+    /// The model's start it began from.
+    start: [f32; CEPSTRA],
+    /// Seconds of speech heard: 10 ms frames more than the quiet margin above the noise floor,
+    /// as the decoder thread's pause detector counts them (on the input before the gain).
+    speech_s: f64,
+}
+
+/// [`cepstral_mean_of`], the model's start it began from, and the speech it heard.
+fn mean_and_start(samples: &[f32], config: &RecogniserConfig) -> Result<Measured, RecogniserError> {
     config.validate()?;
     let mut decoder = new_decoder(config)?;
     let start = decoder
@@ -125,8 +134,61 @@ fn mean_and_start(
         .cepstral_mean()
         .ok_or(RecogniserError::Config("cepstral_mean"))?
         .0;
-    Ok((mean, start))
+    Ok(Measured {
+        mean,
+        start,
+        speech_s: speech_s_at_decoder_rate(samples, config.quiet_margin_db),
+    })
 }
+
+/// Seconds of speech in `samples` (16 kHz): 10 ms frames more than `margin_db` above the
+/// noise floor ([`QuietGate`]).
+fn speech_s_at_decoder_rate(samples: &[f32], margin_db: f32) -> f64 {
+    let mut gate = QuietGate::new();
+    let frames = samples
+        .chunks(FRAME_SAMPLES)
+        .filter(|frame| gate.push(frame, margin_db))
+        .count();
+    (frames * FRAME_SAMPLES) as f64 / f64::from(DECODER_RATE)
+}
+
+/// The seconds of speech [`cepstral_mean_at`] counts in `samples` (mono, in [-1, 1], at
+/// `sample_rate`, 8–192 kHz): 10 ms frames more than `config`'s quiet margin (25 dB by
+/// default) above the noise floor, as the decoder thread's pause detector tells speech from a
+/// pause, on the input before the gain. Loud speech: vowels and voiced consonants count, most
+/// closures and many weak fricatives do not (on the development speech a take of 4 s of
+/// labelled speech counts about 2–3 s). A calibration screen can record until this reaches
+/// [`MIN_CALIBRATION_SPEECH_S`]. No model, no decoding (a few ms for seconds of audio);
+/// allocates when converting the rate: not for the audio thread.
+///
+/// # Errors
+/// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz.
+pub fn calibration_speech_s(
+    samples: &[f32],
+    sample_rate: u32,
+    config: &RecogniserConfig,
+) -> Result<f64, RecogniserError> {
+    if !crate::audio_only::SAMPLE_RATE_RANGE.contains(&sample_rate) {
+        return Err(RecogniserError::Config("sample_rate"));
+    }
+    Ok(speech_s_at_decoder_rate(
+        &crate::stream::decoded::to_decoder_rate(samples, sample_rate),
+        config.quiet_margin_db,
+    ))
+}
+
+/// The least speech [`cepstral_mean_at`] takes a start from, seconds, as
+/// [`calibration_speech_s`] counts it (loud speech: 3 s of it is about 4.7 s of labelled speech,
+/// a recording of 5–6 s). Measured on the development speech (`cargo run --release --features
+/// pocketsphinx --example cepstral_mean_spread`; README, "Calibrating to a player's voice"):
+/// each speaker's clips cut into takes that start at a pause and hold N s of speech, a take's c0
+/// lies an RMS 6.6 (largest 11.9) from the speaker's whole speech at 0.25 s, 4.8 at 1 s, 3.3
+/// (largest 5.8) at 2 s and 1.9 (largest 3.5) at 3 s, where it is first nearer the speaker's than
+/// the default start is (2.8); all 13 cepstra are nearer from 0.5 s on (RMS 18.7, 11.6 at 3 s,
+/// against the default's 22.7), and the takes' c0 spread (SD within a speaker) falls from 3.6 at
+/// 0.25 s to 1.3 at 3 s. A cough, a click or a word is refused; more speech is better (4 s: c0
+/// 1.4).
+pub const MIN_CALIBRATION_SPEECH_S: f64 = 3.0;
 
 /// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):
 /// converted to 16 kHz as a live session converts them first. A start measured from a
@@ -135,8 +197,9 @@ fn mean_and_start(
 ///
 /// # Errors
 /// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz,
-/// [`RecogniserError::NoSpeech`] when no frame was kept (silence, or no audio), and as
-/// [`cepstral_mean_of`].
+/// [`RecogniserError::NoSpeech`] when no frame was kept (silence, or no audio),
+/// [`RecogniserError::TooLittleSpeech`] for less than [`MIN_CALIBRATION_SPEECH_S`] of speech
+/// (a cough, a click, one word), and as [`cepstral_mean_of`].
 pub fn cepstral_mean_at(
     samples: &[f32],
     sample_rate: u32,
@@ -145,13 +208,20 @@ pub fn cepstral_mean_at(
     if !crate::audio_only::SAMPLE_RATE_RANGE.contains(&sample_rate) {
         return Err(RecogniserError::Config("sample_rate"));
     }
-    let (mean, model_start) = mean_and_start(
+    let m = mean_and_start(
         &crate::stream::decoded::to_decoder_rate(samples, sample_rate),
         config,
     )?;
     // Every frame kept moves the mean off the model's start, which it keeps only when none was.
-    if mean == model_start {
+    if m.mean == m.start {
         return Err(RecogniserError::NoSpeech);
     }
-    Ok(mean)
+    // Compared in whole frames, so that exactly the minimum passes.
+    if (m.speech_s * 100.0).round() < MIN_CALIBRATION_SPEECH_S * 100.0 {
+        return Err(RecogniserError::TooLittleSpeech {
+            heard_s: m.speech_s,
+            needed_s: MIN_CALIBRATION_SPEECH_S,
+        });
+    }
+    Ok(m.mean)
 }

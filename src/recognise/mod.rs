@@ -62,7 +62,10 @@ pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 
 pub use crate::ffi::pocketsphinx::CEPSTRA;
 pub(crate) use cepstral::start_cepstral_mean;
-pub use cepstral::{cepstral_mean_at, cepstral_mean_of, CepstralMean, TTS_CEPSTRAL_MEAN};
+pub use cepstral::{
+    calibration_speech_s, cepstral_mean_at, cepstral_mean_of, CepstralMean, MIN_CALIBRATION_SPEECH_S,
+    TTS_CEPSTRAL_MEAN,
+};
 pub use level::InputLevel;
 
 /// The default [`RecogniserConfig::quiet_margin_db`]: a 10 ms frame this far above the noise
@@ -273,6 +276,14 @@ pub enum RecogniserError {
     Config(&'static str),
     /// [`cepstral_mean_at`] heard no frame the front end keeps (silence, or no audio).
     NoSpeech,
+    /// [`cepstral_mean_at`] heard less speech than a stable start needs (a cough, a click, a
+    /// word): `heard_s` seconds of it, and [`MIN_CALIBRATION_SPEECH_S`] needed.
+    TooLittleSpeech {
+        /// Seconds of speech heard (10 ms frames above the pause detector's margin).
+        heard_s: f64,
+        /// Seconds of speech needed.
+        needed_s: f64,
+    },
 }
 
 impl std::fmt::Display for RecogniserError {
@@ -287,6 +298,10 @@ impl std::fmt::Display for RecogniserError {
                     "the audio holds no frame the recogniser's front end keeps (silence?)"
                 )
             }
+            RecogniserError::TooLittleSpeech { heard_s, needed_s } => write!(
+                f,
+                "the audio holds {heard_s:.2} s of speech; a calibration needs at least {needed_s:.2} s (say a sentence or two)"
+            ),
         }
     }
 }

@@ -338,10 +338,20 @@ fn push_audio_and_sample_do_not_allocate_and_push_audio_failures_neither() {
 
 /// `lipsync_recogniser_cepstral_mean` exists in every build: without the `pocketsphinx` feature
 /// it says so with `LIPSYNC_STATUS_INVALID_CONFIG` (as `lipsync_session_new_recogniser` does) and
-/// writes nothing; with it, a tone measures a start that a recogniser session takes back.
+/// writes nothing; with it, a tone in syllables over a quiet room's noise (5 s, 0.3 s on and
+/// 0.1 s off: 3.8 s of speech, more than the 3 s a calibration needs) measures a start that a
+/// recogniser session takes back.
 #[test]
 fn recogniser_cepstral_mean_is_measured_or_refused_with_the_reason() {
-    let tone: Vec<f32> = (0..32_000).map(|i| (i as f32 * 0.07).sin() * 0.3).collect();
+    let mut seed = 5u32;
+    let tone: Vec<f32> = (0..80_000)
+        .map(|i| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let room = ((seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5) * 0.002;
+            let on = i % 6_400 < 4_800;
+            room + if on { (i as f32 * 0.07).sin() * 0.3 } else { 0.0 }
+        })
+        .collect();
     let mut json: *mut std::ffi::c_char = std::ptr::null_mut();
     // SAFETY: 32000 readable floats, a NULL recogniser_json, a valid out-pointer.
     let status = unsafe {

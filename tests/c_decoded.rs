@@ -23,7 +23,8 @@ use lipsync::stream::SessionConfig;
 use lipsync_testkit::clips::{self, speech_dir};
 use lipsync_testkit::harness::{compile_c, lib_dir, run, scratch, CBuild, POCKETSPHINX_LIBS};
 
-const CLIP: &str = "male_normal";
+/// 4.8 s: a calibration needs 3 s of speech (`MIN_CALIBRATION_SPEECH_S`; male_normal holds 2.7).
+const CLIP: &str = "male_slow";
 
 /// `tests/c/decoded.c` built as `build` says, with the system PocketSphinx.
 fn compile(dir: &Path, build: CBuild) -> PathBuf {

@@ -105,6 +105,10 @@ static void calibration_statuses(const float *clip, size_t count, unsigned rate)
     CHECK(lipsync_recogniser_cepstral_mean(silence, 16000, 16000, NULL, &json) == LIPSYNC_STATUS_INVALID_ARGUMENT);
     CHECK(error_mentions("no frame"));
     CHECK(lipsync_recogniser_cepstral_mean(NULL, 0, 16000, NULL, &json) == LIPSYNC_STATUS_INVALID_ARGUMENT);
+    /* The clip's first second: less speech than a calibration needs, and the message says so. */
+    CHECK(lipsync_recogniser_cepstral_mean(clip, count < rate ? count : rate, rate, NULL, &json) ==
+          LIPSYNC_STATUS_INVALID_ARGUMENT);
+    CHECK(error_mentions("s of speech; a calibration needs at least 3.00 s"));
     CHECK(lipsync_recogniser_cepstral_mean(clip, count, rate, "{\"no_such_key\": 1}", &json) ==
           LIPSYNC_STATUS_INVALID_CONFIG);
     CHECK(lipsync_recogniser_cepstral_mean(clip, count, rate, "{\"model_dir\": \"/nonexistent\"}", &json) ==

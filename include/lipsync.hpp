@@ -17,6 +17,9 @@
  *   audio-only classifier for a microphone.
  * - calibrate_audio_only adapts the audio-only mode to a speaker and returns the JSON for the
  *   config's "audio_only_profiles" (a loading thread: ~50 ms for a few seconds of takes).
+ * - try_measure_cepstral_mean measures the recogniser's start from a player's voice
+ *   (lipsync_recogniser_cepstral_mean) and returns the JSON for recogniser_json's
+ *   "cepstral_mean" (a loading thread: loads the model and decodes, ~0.2 s for 6 s).
  */
 #ifndef LIPSYNC_HPP
 #define LIPSYNC_HPP
@@ -104,8 +107,7 @@ public:
      *  (lipsync_session_new_recogniser: the microphone mode on human speech) into `out`, or
      *  `out` untouched. `recogniser_json`: NULL or "{}" for the defaults, or {"model_dir": ...,
      *  "output_delay_s": ..., "cepstral_mean": ...} (the start a calibration measured with
-     *  lipsync_recogniser_cepstral_mean, which this wrapper does not wrap yet: call the C
-     *  function). LIPSYNC_STATUS_INVALID_CONFIG when the library was built without
+     *  try_measure_cepstral_mean below). LIPSYNC_STATUS_INVALID_CONFIG when the library was built without
      *  the `pocketsphinx` feature or the model is missing (last_error() says which): the cue to
      *  fall back to an "audio_only" session (lipsync_microphone.hpp does). Loads the model
      *  (~0.2 s) and starts the decoder thread: a loading thread, never the audio thread. */
@@ -283,6 +285,34 @@ inline lipsync_status try_calibrate_audio_only(const lipsync_calibration_take *t
     if (status == LIPSYNC_STATUS_OK) {
         const std::unique_ptr<lipsync_profiles, ProfilesDeleter> owned(raw);
         json_out.assign(lipsync_profiles_json(owned.get()));
+    }
+    return status;
+}
+
+struct StringDeleter {
+    void operator()(char *string) const noexcept { lipsync_string_free(string); }
+};
+
+/**
+ * The recogniser's cepstral-mean start measured from a player's voice and microphone
+ * (lipsync_recogniser_cepstral_mean): `count` mono samples at `sample_rate` (8-192 kHz) of the
+ * player speaking, at least 3 s of speech (a recording of 5-6 s of reading); `recogniser_json`
+ * as for Session::try_create_recogniser (NULL: the defaults; its "model_dir" names the model).
+ * Writes {"start": [13 numbers], "prior_frames": 500} into `json_out` (untouched on failure):
+ * pass it back as "cepstral_mean" and save it with the player's settings. Statuses:
+ * LIPSYNC_STATUS_INVALID_ARGUMENT for too little speech (last_error() says how much was heard
+ * and how much is needed), silence or a rate out of range; LIPSYNC_STATUS_INVALID_CONFIG for bad
+ * JSON, a missing model or a library built without the `pocketsphinx` feature. A loading
+ * thread, never the audio thread (loads the model and decodes: ~0.2 s for 6 s). Not noexcept:
+ * copying into `json_out` can throw std::bad_alloc.
+ */
+inline lipsync_status try_measure_cepstral_mean(const float *samples, std::size_t count, std::uint32_t sample_rate,
+                                                const char *recogniser_json, std::string &json_out) {
+    char *raw = nullptr;
+    const lipsync_status status = lipsync_recogniser_cepstral_mean(samples, count, sample_rate, recogniser_json, &raw);
+    if (status == LIPSYNC_STATUS_OK) {
+        const std::unique_ptr<char, StringDeleter> owned(raw);
+        json_out.assign(owned.get());
     }
     return status;
 }

@@ -14,6 +14,12 @@
  * lipsync::CaptureInput (lipsync_playback.hpp) drive either, sampling at least the session's
  * output_delay_s behind the newest audio.
  *
+ * Calibration to a player's voice: record the player reading for 5-6 s (a CalibrationRecorder
+ * with one prompt, fed by CaptureInput as for the classifier's takes), measure the recogniser's
+ * start with measure_voice_calibration, save the JSON with the player's settings and give it as
+ * MicrophoneOptions::cepstral_mean. A saved start the library refuses (a damaged save) does not
+ * cost the player the recogniser: it runs with the default start, and the choice says why.
+ *
  * Threads: a loading or the game thread (the recogniser loads its model, ~0.2 s, and starts its
  * decoder thread); never the audio thread. Allocates.
  */
@@ -52,6 +58,10 @@ struct MicrophoneOptions {
     bool model_found = false;
     /** The recogniser's declared delay, seconds; negative: the library's default (0.2). */
     double recogniser_delay_s = -1.0;
+    /** The recogniser's cepstral-mean start: the JSON measure_voice_calibration gave (saved with
+     *  the player's settings), or "\"adaptive\"" / "\"library\""; empty: the default start
+     *  (Unreal: ULipsyncMicrophoneComponent::RecogniserCalibration). */
+    std::string cepstral_mean;
 };
 
 /** What create_microphone_session made. */
@@ -62,11 +72,19 @@ struct MicrophoneChoice {
     lipsync_status status = LIPSYNC_STATUS_OK;
     /** Why the classifier runs (empty when the recogniser does). */
     std::string reason;
+    /** Why options.cepstral_mean was not used (empty when it was, or none was given): the
+     *  library refused it, and the recogniser runs with the default start. */
+    std::string calibration_problem;
+    /** The recogniser runs from options.cepstral_mean. */
+    bool calibrated = false;
 
     bool ok() const noexcept { return status == LIPSYNC_STATUS_OK; }
-    /** One line for a log: "recogniser" or "classifier (<reason>)". */
+    /** One line for a log: "recogniser", "recogniser, calibrated", "recogniser (calibration
+     *  refused: <why>)" or "classifier (<reason>)". */
     std::string describe() const {
         std::string line = microphone_engine_name(engine);
+        if (calibrated) line += ", calibrated";
+        if (!calibration_problem.empty()) line += " (calibration refused: " + calibration_problem + ")";
         if (!reason.empty()) line += " (" + reason + ")";
         return line;
     }
@@ -91,9 +109,11 @@ inline std::string json_string(std::string_view text) {
     return out;
 }
 
-/** The recogniser_json of lipsync_session_new_recogniser for these options. */
-inline std::string recogniser_json(const MicrophoneOptions &options) {
+/** The recogniser_json of lipsync_session_new_recogniser for these options (with their
+ *  cepstral_mean when `calibrated` and it is not empty). */
+inline std::string recogniser_json(const MicrophoneOptions &options, bool calibrated = true) {
     std::string json = "{\"model_dir\": " + json_string(options.model_dir);
+    if (calibrated && !options.cepstral_mean.empty()) json += ", \"cepstral_mean\": " + options.cepstral_mean;
     if (options.recogniser_delay_s >= 0.0) {
         // Whole microseconds as integers: "%f" would write the locale's decimal separator (a
         // game that set a comma locale would get "0,200000", which is not JSON).
@@ -109,7 +129,9 @@ inline std::string recogniser_json(const MicrophoneOptions &options) {
  * Makes the microphone's session into `out`: see the file header. `config_json` is the session's
  * configuration in "mode": "audio_only" (rate, one channel, rig, voice, "audio_only_profiles");
  * the recogniser takes the same one (the library sets its mode and alphabet). A recogniser that
- * refuses for any reason falls back to the classifier, with the library's message as the reason.
+ * refuses options.cepstral_mean is made again with the default start (calibration_problem says
+ * why); one that refuses for any other reason falls back to the classifier, with the library's
+ * message as the reason.
  */
 inline MicrophoneChoice create_microphone_session(const char *config_json, const MicrophoneOptions &options,
                                                   Session &out) {
@@ -119,15 +141,52 @@ inline MicrophoneChoice create_microphone_session(const char *config_json, const
     } else if (!options.model_found) {
         choice.reason = "no recogniser model at " + options.model_dir;
     } else {
-        const std::string recogniser = recogniser_json(options);
+        const bool with_calibration = !options.cepstral_mean.empty();
+        std::string recogniser = recogniser_json(options, true);
         if (Session::try_create_recogniser(config_json, recogniser.c_str(), out) == LIPSYNC_STATUS_OK) {
             choice.engine = MicrophoneEngine::Recogniser;
+            choice.calibrated = with_calibration;
             return choice;
         }
         choice.reason = last_error();
+        if (with_calibration) {
+            // The start may be what was refused: try once more without it.
+            const std::string refused = choice.reason;
+            recogniser = recogniser_json(options, false);
+            if (Session::try_create_recogniser(config_json, recogniser.c_str(), out) == LIPSYNC_STATUS_OK) {
+                choice.engine = MicrophoneEngine::Recogniser;
+                choice.reason.clear();
+                choice.calibration_problem = refused;
+                return choice;
+            }
+            choice.reason = last_error();
+        }
     }
     choice.status = Session::try_create(config_json, out);
     return choice;
+}
+
+/**
+ * The recogniser's start measured from a take of the player speaking (try_measure_cepstral_mean
+ * with options' model directory): `count` mono samples at `sample_rate`, e.g. a
+ * CalibrationRecorder's take(0). Writes the JSON for MicrophoneOptions::cepstral_mean into
+ * `json_out` (untouched on failure) and returns the status; on failure `problem` gets the
+ * library's message (for too little speech: how much was heard and how much is needed, 3 s).
+ * A loading thread, or the game thread behind a calibration screen: it loads the model and
+ * decodes the take (~0.2 s for 6 s); never the audio thread. Allocates.
+ */
+inline lipsync_status measure_voice_calibration(const float *samples, std::size_t count, int sample_rate,
+                                                const MicrophoneOptions &options, std::string &json_out,
+                                                std::string &problem) {
+    if (!options.model_found) {
+        problem = "no recogniser model at " + options.model_dir;
+        return LIPSYNC_STATUS_INVALID_CONFIG;
+    }
+    const std::string recogniser = recogniser_json(options, false);
+    const lipsync_status status = try_measure_cepstral_mean(
+        samples, count, static_cast<std::uint32_t>(sample_rate > 0 ? sample_rate : 0), recogniser.c_str(), json_out);
+    if (status != LIPSYNC_STATUS_OK) problem = last_error();
+    return status;
 }
 
 }  // namespace lipsync

@@ -90,3 +90,20 @@ fn cpp_microphone_path_samples_the_chosen_sessions_declared_delay_behind_the_cap
         "one run per engine asked for:\n{out}"
     );
 }
+
+/// Calibration to a player's voice through the engine-free C++ the Unreal microphone component
+/// calls (`lipsync::measure_voice_calibration`, `MicrophoneOptions::cepstral_mean`): a take
+/// recorded through `CaptureInput` is measured, the start reaches the session (a start far from
+/// the default decodes the clip differently; the default twice alike), a second of speech, a
+/// damaged start and a missing model are refused with the reason; without the feature the
+/// reason names it.
+#[test]
+fn cpp_microphone_calibration_is_measured_from_a_take_and_reaches_the_recogniser() {
+    let out = cpp_microphone("calibrate");
+    let want = if cfg!(feature = "pocketsphinx") {
+        "calibrate: recogniser, calibrated;"
+    } else {
+        "calibrate: "
+    };
+    assert!(out.contains(want), "expected `{want}` in:\n{out}");
+}

@@ -5,7 +5,7 @@
 //
 //   g++ -std=c++17 -Iinclude tests/cpp/microphone.cpp target/release/liblipsync.a -lpthread -ldl -lm
 //       [-lpocketsphinx -lsphinxbase]
-//   ./microphone DIR CASE BUILD MODEL_DIR   CASE: choose capture   BUILD: with | without
+//   ./microphone DIR CASE BUILD MODEL_DIR   CASE: choose capture calibrate   BUILD: with | without
 //
 // BUILD says whether the library was built with the `pocketsphinx` feature (what the test expects);
 // MODEL_DIR holds the recogniser's acoustic model (en-us/). DIR holds clip.f32 (mono)
@@ -188,6 +188,121 @@ void capture() {
     capture_with(false);
 }
 
+// Decodes `x` through `s` as tests/c/decoded.c does (160-frame blocks, the decoder's whole 50 ms
+// steps waited for, a flush), then samples every 10 ms: deterministic for one start.
+std::vector<float> decode_and_sample(lipsync::Session &s, const std::vector<float> &x) {
+    const std::size_t step = static_cast<std::size_t>(0.05 * rate);
+    for (std::size_t pushed = 0; pushed < x.size();) {
+        const std::size_t n = std::min<std::size_t>(160, x.size() - pushed);
+        s.try_push_audio(x.data() + pushed, n);
+        pushed += n;
+        s.try_update();
+        const double want = pushed >= step ? static_cast<double>(pushed - step + 1) / rate : 0.0;
+        for (int spin = 0; s.decoded_s() < want - 1e-9 && spin < 60000; spin++) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    expect(s.try_flush_audio() == LIPSYNC_STATUS_OK, "flush");
+    const std::size_t channels = s.channel_count();
+    const std::size_t frames = static_cast<std::size_t>(static_cast<double>(x.size()) / rate * 100.0);
+    std::vector<float> out(frames * channels);
+    for (std::size_t k = 0; k < frames; k++) s.try_sample(static_cast<double>(k) * 0.01, out.data() + k * channels, channels);
+    return out;
+}
+
+double largest_difference(const std::vector<float> &a, const std::vector<float> &b) {
+    double worst = a.size() == b.size() ? 0.0 : 1e9;
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); i++) worst = std::max(worst, static_cast<double>(std::fabs(a[i] - b[i])));
+    return worst;
+}
+
+// Calibration to the player's voice, as the Unreal microphone component runs it: a take of the
+// player speaking recorded through CaptureInput into a one-prompt CalibrationRecorder (the clip
+// twice: 5.9 s), measured by measure_voice_calibration, given back as
+// MicrophoneOptions::cepstral_mean. The calibrated start reaches the session: a start far from
+// the default decodes the clip differently, the default twice decodes it the same. A take with
+// too little speech, a damaged saved start and a missing model are refused with the reason;
+// without the feature nothing is measured and the reason names it.
+void calibrate() {
+    const std::string cfg = config();
+    lipsync::Session session;
+    const lipsync::MicrophoneChoice c = lipsync::create_microphone_session(cfg.c_str(), options(true, model_dir), session);
+    expect(c.ok(), "a session");
+    if (!c.ok()) return;
+    lipsync::TapPlayer player(session);
+    lipsync::CaptureInput input(player, rate);
+    std::vector<float> twice(audio);
+    twice.insert(twice.end(), audio.begin(), audio.end());
+    const int callback = rate / 100;
+    const std::size_t whole = twice.size() / static_cast<std::size_t>(callback) * static_cast<std::size_t>(callback);
+    lipsync::CalibrationRecorder recorder({"Read the sentence on the screen"}, static_cast<double>(whole) / rate, rate);
+    input.set_recorder(&recorder);
+    recorder.begin();
+    for (std::size_t at = 0; at + static_cast<std::size_t>(callback) <= twice.size(); at += static_cast<std::size_t>(callback)) {
+        input.on_capture(twice.data() + at, static_cast<std::size_t>(callback), 1, static_cast<double>(at) / rate, false);
+    }
+    input.set_recorder(nullptr);
+    expect(recorder.complete(), "the take is recorded");
+    const std::vector<float> &take = recorder.take(0);
+    std::string json, problem;
+    const lipsync_status measured = lipsync::measure_voice_calibration(take.data(), take.size(), rate, options(true, model_dir), json, problem);
+    std::string short_json, short_problem;
+    const lipsync_status short_take = lipsync::measure_voice_calibration(take.data(), static_cast<std::size_t>(rate), rate,
+                                                                         options(true, model_dir), short_json, short_problem);
+    std::string none_json, none_problem;
+    const lipsync_status no_model = lipsync::measure_voice_calibration(take.data(), take.size(), rate,
+                                                                       options(true, "/nonexistent/lipsync-model"), none_json, none_problem);
+    expect(no_model == LIPSYNC_STATUS_INVALID_CONFIG && contains(none_problem, "no recogniser model") && none_json.empty(),
+           "no model: " + none_problem);
+    if (!with_feature) {
+        expect(measured == LIPSYNC_STATUS_INVALID_CONFIG && contains(problem, "pocketsphinx") && json.empty(),
+               "without the feature nothing is measured: " + problem);
+        lipsync::MicrophoneOptions o = options(true, model_dir);
+        o.cepstral_mean = "{\"start\": [1, 2], \"prior_frames\": 500}";
+        lipsync::Session s;
+        const lipsync::MicrophoneChoice fallback = lipsync::create_microphone_session(cfg.c_str(), o, s);
+        expect(fallback.ok() && s && fallback.engine == lipsync::MicrophoneEngine::Classifier && contains(fallback.reason, "pocketsphinx"),
+               "without the feature the classifier runs: " + fallback.describe());
+        std::printf("calibrate: %s; %s\n", problem.c_str(), fallback.describe().c_str());
+        return;
+    }
+    expect(measured == LIPSYNC_STATUS_OK && contains(json, "\"start\":[") && contains(json, "\"prior_frames\":500"),
+           "a measured start: " + json + " " + problem);
+    expect(short_take == LIPSYNC_STATUS_INVALID_ARGUMENT && short_json.empty() && contains(short_problem, "s of speech") &&
+               contains(short_problem, "at least 3.00 s"),
+           "a second of speech is refused with the figures: " + short_problem);
+
+    auto decoded_with = [&](const std::string &mean, lipsync::MicrophoneChoice &choice) {
+        lipsync::MicrophoneOptions o = options(true, model_dir);
+        o.cepstral_mean = mean;
+        lipsync::Session s;
+        choice = lipsync::create_microphone_session(cfg.c_str(), o, s);
+        return choice.engine == lipsync::MicrophoneEngine::Recogniser ? decode_and_sample(s, audio) : std::vector<float>();
+    };
+    lipsync::MicrophoneChoice plain, plain2, mine, far, damaged;
+    const std::vector<float> w_default = decoded_with("", plain);
+    const std::vector<float> w_default2 = decoded_with("", plain2);
+    const std::vector<float> w_mine = decoded_with(json, mine);
+    const std::string far_start = "{\"start\": [75, -18, -5, -3, -3, -6, -1, -7, -8, -3, -3, -2, -3], \"prior_frames\": 500}";
+    const std::vector<float> w_far = decoded_with(far_start, far);
+    const std::vector<float> w_damaged = decoded_with("{\"start\": [1, 2], \"prior_frames\": 500}", damaged);
+    expect(!plain.calibrated && plain.calibration_problem.empty(), "no calibration: " + plain.describe());
+    expect(mine.engine == lipsync::MicrophoneEngine::Recogniser && mine.calibrated && mine.calibration_problem.empty() &&
+               contains(mine.describe(), "recogniser, calibrated"),
+           "the measured start is taken: " + mine.describe());
+    expect(far.calibrated, "a far start is taken: " + far.describe());
+    expect(damaged.engine == lipsync::MicrophoneEngine::Recogniser && !damaged.calibrated &&
+               contains(damaged.calibration_problem, "cepstral_mean") && contains(damaged.describe(), "calibration refused"),
+           "a damaged start: the recogniser with the default start, and why: " + damaged.describe());
+    const double same = largest_difference(w_default, w_default2);
+    const double moved = largest_difference(w_default, w_far);
+    const double damaged_diff = largest_difference(w_default, w_damaged);
+    expect(!w_default.empty() && same < 1e-6, "the default start twice decodes alike (" + std::to_string(same) + ")");
+    expect(moved > 0.1, "a far start decodes differently (" + std::to_string(moved) + ")");
+    expect(damaged_diff < 1e-6, "a damaged start decodes as the default (" + std::to_string(damaged_diff) + ")");
+    std::printf("calibrate: %s; default twice %.2g, far start %.3f, measured start %.3f from the default; short take: %s; damaged: %s\n",
+                mine.describe().c_str(), same, moved, largest_difference(w_default, w_mine), short_problem.c_str(),
+                damaged.describe().c_str());
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -209,6 +324,7 @@ int main(int argc, char **argv) {
     expect(audio.size() > static_cast<std::size_t>(rate), "a clip of over a second");
     if (name == "choose") choose();
     else if (name == "capture") capture();
+    else if (name == "calibrate") calibrate();
     else {
         std::fprintf(stderr, "unknown case %s\n", name.c_str());
         return 2;

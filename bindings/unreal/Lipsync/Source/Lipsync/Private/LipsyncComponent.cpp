@@ -169,6 +169,7 @@ void ULipsyncComponent::CreateSession()
 		ExtraConfigJson.IsEmpty() ? TEXT("") : TEXT(", "), *ExtraConfigJson);
 	TUniquePtr<lipsync::Session> Fresh = MakeUnique<lipsync::Session>();
 	const std::string ConfigUtf8(TCHAR_TO_UTF8(*Config));
+	MicCalibrationProblem = FString();
 	if (bMicrophone)
 	{
 		// The engine-free choice (tests/cpp/microphone.cpp): the recogniser, or the classifier and why.
@@ -179,8 +180,14 @@ void ULipsyncComponent::CreateSession()
 			return;
 		}
 		MicEngine = Choice.engine;
+		MicCalibrationProblem = UTF8_TO_TCHAR(Choice.calibration_problem.c_str());
 		UE_LOG(LogLipsync, Log, TEXT("%s: microphone mouth from the %s, %.3f s behind the audio"), *GetNameSafe(GetOwner()),
 			UTF8_TO_TCHAR(Choice.describe().c_str()), Fresh->output_delay_s());
+		if (!MicCalibrationProblem.IsEmpty())
+		{
+			UE_LOG(LogLipsync, Warning, TEXT("%s: the saved voice calibration was refused, the recogniser uses its default start: %s"),
+				*GetNameSafe(GetOwner()), *MicCalibrationProblem);
+		}
 	}
 	else if (lipsync::Session::try_create(ConfigUtf8.c_str(), *Fresh) != LIPSYNC_STATUS_OK)
 	{
@@ -477,7 +484,8 @@ void ULipsyncComponent::SetMicrophoneInput(int32 InSampleRate, const lipsync::Mi
 	check(IsInGameThread());
 	const bool bChanged = Mode != ELipsyncMode::AudioOnly || (InSampleRate > 0 && InSampleRate != SampleRate) || !bMicrophone
 		|| Options.use_recogniser != MicOptions.use_recogniser || Options.model_found != MicOptions.model_found
-		|| Options.model_dir != MicOptions.model_dir || Options.recogniser_delay_s != MicOptions.recogniser_delay_s;
+		|| Options.model_dir != MicOptions.model_dir || Options.recogniser_delay_s != MicOptions.recogniser_delay_s
+		|| Options.cepstral_mean != MicOptions.cepstral_mean;
 	Mode = ELipsyncMode::AudioOnly;
 	bMicrophone = true;
 	MicOptions = Options;

@@ -126,6 +126,12 @@ bool ULipsyncMicrophoneComponent::OpenAndStart()
 	}
 	// The microphone's session at the device's rate, before the first callback can arrive: the
 	// recogniser's if it is wanted and its model found, else the classifier's.
+	Lips->SetMicrophoneInput(Capture.GetSampleRate(), MakeMicrophoneOptions());
+	return Capture.StartStream();
+}
+
+lipsync::MicrophoneOptions ULipsyncMicrophoneComponent::MakeMicrophoneOptions() const
+{
 	lipsync::MicrophoneOptions Options;
 	Options.use_recogniser = bUseRecogniser;
 	const FString ModelDir = GetRecogniserModelDir();
@@ -134,8 +140,63 @@ bool ULipsyncMicrophoneComponent::OpenAndStart()
 		: !RecogniserModelDir.IsEmpty() ? RecogniserModelDir
 		: FString(TEXT("the plugin's Resources/pocketsphinx/en-us or Content/Lipsync/pocketsphinx/en-us"));
 	Options.model_dir = std::string(TCHAR_TO_UTF8(*Named));
-	Lips->SetMicrophoneInput(Capture.GetSampleRate(), Options);
-	return Capture.StartStream();
+	Options.cepstral_mean = std::string(TCHAR_TO_UTF8(*RecogniserCalibration));
+	return Options;
+}
+
+void ULipsyncMicrophoneComponent::SetRecogniserCalibration(const FString& CalibrationJson)
+{
+	check(IsInGameThread());
+	RecogniserCalibration = CalibrationJson;
+	// SetMicrophoneInput re-creates the session only when an option changed.
+	if (Capture.IsStreamOpen() && Target.IsValid())
+	{
+		Target->SetMicrophoneInput(Capture.GetSampleRate(), MakeMicrophoneOptions());
+	}
+}
+
+FString ULipsyncMicrophoneComponent::GetRecogniserCalibrationProblem() const
+{
+	return Target.IsValid() ? Target->GetMicrophoneCalibrationProblem() : FString();
+}
+
+void ULipsyncMicrophoneComponent::BeginVoiceCalibration(const FString& Prompt, float TakeSeconds)
+{
+	TArray<FString> Prompts;
+	Prompts.Add(Prompt);
+	BeginCalibration(Prompts, TakeSeconds);
+	bVoiceCalibration = true;
+}
+
+bool ULipsyncMicrophoneComponent::FinishVoiceCalibration(FString& OutCalibrationJson, FString& OutProblem)
+{
+	check(IsInGameThread());
+	if (!Recorder || !bVoiceCalibration || !Recorder->complete())
+	{
+		OutProblem = TEXT("no complete take: call BeginVoiceCalibration, then RecordCalibrationTake, and wait for IsCalibrationComplete");
+		return false;
+	}
+	// The engine-free measurement (tests/cpp/microphone.cpp "calibrate") with the model the
+	// session uses.
+	const std::vector<float>& Take = Recorder->take(0);
+	const int32 Rate = Capture.IsStreamOpen() ? Capture.GetSampleRate() : 48000;
+	std::string Json;
+	std::string Problem;
+	if (lipsync::measure_voice_calibration(Take.data(), Take.size(), Rate, MakeMicrophoneOptions(), Json, Problem) != LIPSYNC_STATUS_OK)
+	{
+		OutProblem = UTF8_TO_TCHAR(Problem.c_str());
+		UE_LOG(LogLipsyncMicrophone, Warning, TEXT("%s: voice calibration: %s"), *GetNameSafe(GetOwner()), *OutProblem);
+		return false;
+	}
+	if (Target.IsValid())
+	{
+		Target->SetCalibrationRecorder(nullptr);
+	}
+	Recorder.Reset();
+	bVoiceCalibration = false;
+	OutCalibrationJson = UTF8_TO_TCHAR(Json.c_str());
+	SetRecogniserCalibration(OutCalibrationJson);
+	return true;
 }
 
 void ULipsyncMicrophoneComponent::StopCapture()
@@ -202,6 +263,7 @@ void ULipsyncMicrophoneComponent::BeginCalibration(const TArray<FString>& Viseme
 		Target->SetCalibrationRecorder(nullptr);   // the old recorder is not used once this returns
 	}
 	Recorder = MakeUnique<lipsync::CalibrationRecorder>(std::move(Names), TakeSeconds, Rate);
+	bVoiceCalibration = false;
 	if (Target.IsValid())
 	{
 		Target->SetCalibrationRecorder(Recorder.Get());
@@ -235,7 +297,7 @@ bool ULipsyncMicrophoneComponent::IsCalibrationComplete() const
 bool ULipsyncMicrophoneComponent::FinishCalibration(FString& OutProfilesJson)
 {
 	check(IsInGameThread());
-	if (!Recorder || !Recorder->complete())
+	if (!Recorder || bVoiceCalibration || !Recorder->complete())
 	{
 		return false;
 	}

@@ -193,12 +193,17 @@ public:
 	 *  component from now on: Mode becomes AudioOnly, the session takes that rate (the audio
 	 *  device's rate no longer applies) and is made by lipsync::create_microphone_session with
 	 *  Options: the recogniser's when it is wanted, built in and its model found, else the
-	 *  classifier's; the log says which and why. Re-created if any of these changed (loading the
-	 *  recogniser's model takes ~0.2 s). */
+	 *  classifier's; the log says which and why (and a refused Options.cepstral_mean, as a
+	 *  warning). Re-created if any of these changed (loading the recogniser's model takes
+	 *  ~0.2 s). */
 	void SetMicrophoneInput(int32 InSampleRate, const lipsync::MicrophoneOptions& Options);
 
 	/** True while the session is the microphone's recogniser (see SetMicrophoneInput). */
 	bool IsUsingRecogniser() const { return Session && MicEngine == lipsync::MicrophoneEngine::Recogniser; }
+
+	/** Why the session does not use SetMicrophoneInput's cepstral_mean (the library refused it;
+	 *  the recogniser runs with the default start), or empty. Game thread. */
+	FString GetMicrophoneCalibrationProblem() const { return MicCalibrationProblem; }
 
 	/** C++, the capture thread: one Audio::FAudioCapture callback. Wait-free; never touches
 	 *  UObjects. (ULipsyncMicrophoneComponent calls the sink itself, see GetAudioSink.) */
@@ -250,6 +255,7 @@ private:
 	bool bMicrophone = false;         // a microphone feeds it: create_microphone_session makes the session
 	lipsync::MicrophoneOptions MicOptions;
 	lipsync::MicrophoneEngine MicEngine = lipsync::MicrophoneEngine::Classifier;
+	FString MicCalibrationProblem;    // the current session's MicrophoneChoice::calibration_problem
 	double ClockOffsetSeconds = 0.0;  // the audio clock at the current session's start
 	TArray<float> Weights;
 	TArray<int32> ChannelToMorph;     // per channel: index into MorphNames, or INDEX_NONE

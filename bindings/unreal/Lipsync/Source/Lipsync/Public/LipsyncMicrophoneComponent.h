@@ -12,7 +12,11 @@
 // clock on the device's stream time across dropped buffers and lipsync::TapPlayer samples the
 // mouth at least the session's output_delay_s behind the newest audio. The calibration flow
 // (BeginCalibration, RecordCalibrationTake, FinishCalibration) records one take per prompted mouth
-// shape through lipsync::CalibrationRecorder ("calibration" in the same test).
+// shape through lipsync::CalibrationRecorder ("calibration" in the same test). The recogniser's
+// calibration (BeginVoiceCalibration, RecordCalibrationTake, FinishVoiceCalibration) records one
+// take of the player reading through the same recorder and measures the recogniser's start from
+// it with lipsync::measure_voice_calibration; RecogniserCalibration carries the saved start into
+// the session (MicrophoneOptions::cepstral_mean; tests/cpp/microphone.cpp "calibrate").
 //
 // Threads: the capture callback runs on the device's thread and only reaches the component's
 // wait-free sink; every UFUNCTION is the game thread.
@@ -25,6 +29,7 @@
 #include "Templates/UniquePtr.h"
 
 THIRD_PARTY_INCLUDES_START
+#include "lipsync_microphone.hpp"
 #include "lipsync_playback.hpp"
 THIRD_PARTY_INCLUDES_END
 
@@ -65,6 +70,14 @@ public:
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
 	FString RecogniserModelDir;
 
+	/** The recogniser's start measured from this player's voice and microphone: the JSON
+	 *  FinishVoiceCalibration returned, saved with the player's settings (empty: the default
+	 *  start). A value the library refuses (a damaged save) is logged and the recogniser runs
+	 *  with the default start (GetRecogniserCalibrationProblem says why). Set it before
+	 *  StartCapture, or with SetRecogniserCalibration. */
+	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
+	FString RecogniserCalibration;
+
 	/** Frames per capture callback the device is asked for (it may choose another). */
 	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone", meta = (ClampMin = "64"))
 	int32 FramesPerCallback = 480;
@@ -89,6 +102,33 @@ public:
 	 *  that exists (empty when none does). */
 	UFUNCTION(BlueprintPure, Category = "Lipsync|Microphone")
 	FString GetRecogniserModelDir() const;
+
+	/** Sets RecogniserCalibration (empty: the default start) and, while capturing, re-creates
+	 *  the recogniser's session with it (loads the model, ~0.2 s on the game thread). */
+	UFUNCTION(BlueprintCallable, Category = "Lipsync|Microphone")
+	void SetRecogniserCalibration(const FString& CalibrationJson);
+
+	/** Why RecogniserCalibration was not used by the running session (the library refused it;
+	 *  the recogniser runs with the default start), or empty. */
+	UFUNCTION(BlueprintPure, Category = "Lipsync|Microphone")
+	FString GetRecogniserCalibrationProblem() const;
+
+	/** Starts the recogniser's calibration: one take of TakeSeconds of the player reading aloud
+	 *  (Prompt: the text to show, e.g. a few sentences to read; at least 3 s of speech are
+	 *  needed, so give 5 s or more). Call RecordCalibrationTake when the player starts, then
+	 *  FinishVoiceCalibration once IsCalibrationComplete. Needs capture running. */
+	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
+	void BeginVoiceCalibration(const FString& Prompt, float TakeSeconds = 6.0f);
+
+	/** Measures the recogniser's start from the take (loads the model and decodes: ~0.2 s for
+	 *  6 s, on the game thread: call it behind the calibration screen), sets
+	 *  RecogniserCalibration, re-creates the session with it and returns the JSON in
+	 *  OutCalibrationJson (save it for the player's next session). False, with the reason in
+	 *  OutProblem (for too little speech, how much was heard and how much is needed), before the
+	 *  take is in, when the take holds less than 3 s of speech, or without the recogniser (the
+	 *  library built without it, no model). */
+	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
+	bool FinishVoiceCalibration(FString& OutCalibrationJson, FString& OutProblem);
 
 	/** Starts the calibration flow: one take of TakeSeconds per mouth shape in Visemes (e.g.
 	 *  AAA IEE UUU MMM; see lipsync_calibration_take). Show GetCalibrationPrompt, then call
@@ -125,11 +165,14 @@ protected:
 
 private:
 	bool OpenAndStart();
+	/** The microphone's engine options from the properties (resolves the model directory). */
+	lipsync::MicrophoneOptions MakeMicrophoneOptions() const;
 	void OnPermissionsGranted(const TArray<FString>& Permissions, const TArray<bool>& GrantResults);
 	ULipsyncComponent* FindLipsync() const;
 
 	Audio::FAudioCapture Capture;
 	TWeakObjectPtr<ULipsyncComponent> Target;
 	TUniquePtr<lipsync::CalibrationRecorder> Recorder;
+	bool bVoiceCalibration = false;   // Recorder holds the recogniser's take, not mouth shapes
 	bool bWanted = false;
 };

@@ -1058,10 +1058,17 @@ fn unreal_plugin_sources_compile_against_the_engine_stub_without_pch() {
 
 /// The microphone components' choice (`LipsyncSession.TryRecogniser`): a recogniser session
 /// when the library has the `pocketsphinx` feature and the model is found, else null with the
-/// reason, the cue for the classifier (`tests/csharp/DecodedTest.cs`).
+/// reason, the cue for the classifier; and the calibration to a player's voice as the Unity
+/// driver runs it (a take recorded through `LipsyncMicReader`, measured, reaching the session;
+/// too little speech and a damaged start refused with the reason) (`tests/csharp/DecodedTest.cs`).
 #[test]
 fn csharp_try_recogniser_gives_a_session_or_the_reason_to_fall_back() {
     let dir = scratch("bindings", "csharp_decoded");
+    // 4.8 s of speech: a calibration needs 3 s of it (`MIN_CALIBRATION_SPEECH_S`).
+    let clip = lipsync_testkit::clips::load(&lipsync_testkit::clips::speech_dir(), "male_slow");
+    assert_eq!(clip.rate, 16_000);
+    let bytes: Vec<u8> = clip.samples.iter().flat_map(|x| x.to_le_bytes()).collect();
+    std::fs::write(dir.join("voice.f32"), bytes).expect("voice");
     let mut sources = runtime_sources(ENGINE_FREE);
     sources.push(root().join("tests/csharp/DecodedTest.cs"));
     let exe = dir.join("DecodedTest.exe");
@@ -1072,6 +1079,7 @@ fn csharp_try_recogniser_gives_a_session_or_the_reason_to_fall_back() {
     } else {
         "without"
     };
-    let out = mono(&exe, &[Path::new(mode)]);
+    let out = mono(&exe, &[Path::new(mode), &dir]);
     assert_ok(&out, &format!("DecodedTest.exe {mode}"));
+    assert!(out.contains("voice calibration: "), "{out}");
 }

@@ -16,7 +16,10 @@
 //                    (lipsync_session_new_recogniser) when the native library has it and the
 //                    model directory is found, else it runs in "audio_only" mode (the
 //                    classifier); the engine-free LipsyncMicReader samples it OutputDelayS
-//                    behind the newest audio either way.
+//                    behind the newest audio either way. recogniserCalibration (the start
+//                    LipsyncMicCalibration.TryMeasureRecogniserStart measured from the player's
+//                    voice, saved with the player's settings) starts the recogniser's cepstral
+//                    mean; LipsyncMicRecogniser makes the session (engine-free, tested under Mono).
 // VRM 1.0 (UniVRM's com.vrmc.vrm package installed, which defines LIPSYNC_UNIVRM10 through the
 // asmdef's versionDefines): with a Vrm10Instance assigned and the VRM character, the five vowels
 // go to its expressions (Runtime.Expression.SetWeight(ExpressionKey.Aa, ...)) instead of blend
@@ -99,6 +102,8 @@ namespace Lipsync
         [SerializeField] bool useRecogniser = true;
         [Tooltip("The recogniser's model directory (holding en-us/, the acoustic model); empty: StreamingAssets/lipsync/pocketsphinx/en-us.")]
         [SerializeField] string recogniserModelDir = "";
+        [Tooltip("Microphone feed: the recogniser's start for this player's voice (the JSON LipsyncMicCalibration.TryMeasureRecogniserStart returns, filled from the player's saved settings); empty: the default start.")]
+        [SerializeField, TextArea] string recogniserCalibration = "";
 #if LIPSYNC_UNIVRM10
         [Header("VRM 1.0")]
         [Tooltip("VRM character: drive these expressions instead of blend shapes.")]
@@ -170,6 +175,39 @@ namespace Lipsync
         {
             audioOnlyProfilesJson = profilesJson ?? "";
             SwapSession(sampleRate);
+        }
+
+        /// <summary>The recogniser's model directory the Microphone feed uses: recogniserModelDir,
+        /// or StreamingAssets/lipsync/pocketsphinx/en-us (holding en-us/). Main thread.</summary>
+        public string RecogniserModelDir
+        {
+            get
+            {
+                return string.IsNullOrEmpty(recogniserModelDir)
+                    ? System.IO.Path.Combine(Application.streamingAssetsPath, "lipsync/pocketsphinx/en-us")
+                    : recogniserModelDir;
+            }
+        }
+
+        /// <summary>The recogniser's start for this player (see SetRecogniserCalibration).</summary>
+        public string RecogniserCalibration { get { return recogniserCalibration; } }
+
+        /// <summary>Why the running session does not use RecogniserCalibration (the library
+        /// refused it, so the recogniser runs with the default start), or null.</summary>
+        public string RecogniserCalibrationProblem { get; private set; }
+
+        /// <summary>True while the Microphone feed's session is the recogniser's (false: the
+        /// classifier's, or another feed).</summary>
+        public bool IsUsingRecogniser { get; private set; }
+
+        /// <summary>Starts the recogniser from this player's voice: calibrationJson is what
+        /// LipsyncMicCalibration.TryMeasureRecogniserStart returned (saved with the player's
+        /// settings, e.g. PlayerPrefs), null or "" for the default start. With the Microphone
+        /// feed it re-creates the session (loads the model, ~0.2 s). Main thread.</summary>
+        public void SetRecogniserCalibration(string calibrationJson)
+        {
+            recogniserCalibration = calibrationJson ?? "";
+            if (feed == AudioFeed.Microphone && session != null) SwapSession(sampleRate);   // enabled: it has a session
         }
 
         /// <summary>Audio blocks the session refused (wrong state, busy); counted, never thrown.</summary>
@@ -423,7 +461,9 @@ namespace Lipsync
                 AudioOnlyProfilesJson = string.IsNullOrEmpty(audioOnlyProfilesJson) ? null : audioOnlyProfilesJson,
                 Extra = extraConfigJson,
             };
+            RecogniserCalibrationProblem = null;
             LipsyncSession fresh = feed == AudioFeed.Microphone && useRecogniser ? TryRecogniser(config) : null;
+            IsUsingRecogniser = fresh != null;
             if (fresh == null) fresh = new LipsyncSession(config);
             weights = new float[fresh.ChannelCount];
             mappingDirty = true;
@@ -446,12 +486,11 @@ namespace Lipsync
         /// <summary>The microphone's recogniser session, or null (the classifier then runs): the
         /// model directory is missing (on Android StreamingAssets is inside the APK, so give an
         /// extracted path), or the native library was built without the recogniser. Loads the
-        /// model (~0.2 s) on the main thread.</summary>
+        /// model (~0.2 s) on the main thread. A refused recogniserCalibration is logged and
+        /// dropped (RecogniserCalibrationProblem): the recogniser runs with the default start.</summary>
         LipsyncSession TryRecogniser(LipsyncConfig audioOnly)
         {
-            string dir = string.IsNullOrEmpty(recogniserModelDir)
-                ? System.IO.Path.Combine(Application.streamingAssetsPath, "lipsync/pocketsphinx/en-us")
-                : recogniserModelDir;
+            string dir = RecogniserModelDir;
             if (!System.IO.Directory.Exists(System.IO.Path.Combine(dir, "en-us"))) return null;
             var config = new LipsyncConfig
             {
@@ -464,9 +503,12 @@ namespace Lipsync
                 Mode = "phonemes",
                 Extra = audioOnly.Extra,
             };
-            string reason;
-            LipsyncSession s = LipsyncSession.TryRecogniser(config.ToJson(), dir, out reason);
+            string reason, calibrationProblem;
+            LipsyncSession s = LipsyncMicRecogniser.TryCreate(config.ToJson(), dir, recogniserCalibration, out reason, out calibrationProblem);
+            RecogniserCalibrationProblem = calibrationProblem;
             if (s == null) Debug.LogWarning("lipsync: no recogniser (" + reason + "); the microphone uses the classifier", this);
+            else if (calibrationProblem != null)
+                Debug.LogWarning("lipsync: the saved voice calibration was refused (" + calibrationProblem + "); the recogniser uses its default start", this);
             return s;
         }
 

@@ -9,10 +9,14 @@
 //                          on the device's), pushes it into an "audio_only" session and samples
 //                          the mouth at least the session's OutputDelayS behind the newest audio
 //   LipsyncMicCalibration  the calibration flow: one take per prompted mouth shape, recorded from
-//                          the same reads, then LipsyncSession.CalibrateAudioOnly
+//                          the same reads, then LipsyncSession.CalibrateAudioOnly; or one take of
+//                          the player reading aloud, then TryMeasureRecogniserStart (the
+//                          recogniser's start for the player's voice and microphone)
+//   LipsyncMicRecogniser   the recogniser's session for a microphone, from a saved start (a
+//                          refused one is dropped with the reason: the recogniser still runs)
 //
-// Threads: the main thread (LateUpdate), except Calibrate (a loading thread). Tick and Append do
-// not allocate.
+// Threads: the main thread (LateUpdate), except Calibrate and TryMeasureRecogniserStart (a
+// loading thread, once the takes are in). Tick and Append do not allocate.
 using System;
 
 namespace Lipsync
@@ -259,6 +263,34 @@ namespace Lipsync
             return result;
         }
 
+        /// <summary>The recogniser's start measured from every take back to back
+        /// (LipsyncSession.TryMeasureCepstralMean): for a flow of one take of the player reading
+        /// aloud (the prompt: the text to read; 5 s or more, as at least 3 s of speech are
+        /// needed). modelDir: the recogniser's model directory (LipsyncDriver.RecogniserModelDir;
+        /// null: the library's default). Returns the JSON for LipsyncDriver.SetRecogniserCalibration
+        /// (save it with the player's settings), or null with the reason: before the take is in,
+        /// too little speech (how much was heard and how much is needed), no recogniser. Loads the
+        /// model and decodes (~0.2 s for 6 s): call it once IsComplete, from a loading thread (or
+        /// the main thread behind the calibration screen), never the audio thread.</summary>
+        public string TryMeasureRecogniserStart(string modelDir, out string reason)
+        {
+            if (!IsComplete)
+            {
+                reason = "the recogniser's calibration needs its take (" + current + " of " + visemes.Length + " in)";
+                return null;
+            }
+            int n = 0;
+            foreach (float[] t in takes) n += t.Length;
+            var all = new float[n];
+            int at = 0;
+            foreach (float[] t in takes)
+            {
+                Array.Copy(t, 0, all, at, t.Length);
+                at += t.Length;
+            }
+            return LipsyncSession.TryMeasureCepstralMean(all, SampleRate, modelDir, out reason);
+        }
+
         /// <summary>Calibrates from the takes (LipsyncSession.CalibrateAudioOnly): returns the
         /// profiles JSON for LipsyncConfig.AudioOnlyProfilesJson. Tens of milliseconds: call it
         /// from a loading thread. Throws when the flow is not complete or a take has no speech.</summary>
@@ -266,6 +298,32 @@ namespace Lipsync
         {
             if (!IsComplete) throw new InvalidOperationException("calibration needs every take (" + current + " of " + visemes.Length + ")");
             return LipsyncSession.CalibrateAudioOnly(Takes(), SampleRate, baseProfilesJson);
+        }
+    }
+
+    /// <summary>The recogniser's session for a microphone (what LipsyncDriver makes for its
+    /// Microphone feed).</summary>
+    public static class LipsyncMicRecogniser
+    {
+        /// <summary>A recogniser session (LipsyncSession.TryRecogniser) started from
+        /// calibrationJson, the start TryMeasureRecogniserStart measured for this player (null or
+        /// empty: the default start). A start the library refuses (a damaged save) is dropped:
+        /// the session is made with the default start and calibrationProblem says why (null
+        /// when the start was used or none was given). Null, with the reason, when there is no
+        /// recogniser (the library built without it, no model): run the classifier then. Loads
+        /// the model (~0.2 s): a loading or the main thread, never the audio thread.</summary>
+        public static LipsyncSession TryCreate(string configJson, string modelDir, string calibrationJson,
+            out string reason, out string calibrationProblem)
+        {
+            calibrationProblem = null;
+            bool calibrated = !string.IsNullOrEmpty(calibrationJson);
+            LipsyncSession s = LipsyncSession.TryRecogniser(configJson, modelDir, calibrated ? calibrationJson : null, out reason);
+            if (s != null || !calibrated) return s;
+            // The start may be what was refused: once more without it.
+            string refused = reason;
+            s = LipsyncSession.TryRecogniser(configJson, modelDir, null, out reason);
+            if (s != null) calibrationProblem = refused;
+            return s;
         }
     }
 }

@@ -7,6 +7,7 @@
 //   ChannelCount/Names, Latency  any thread
 //   CalibrateAudioOnly           any thread but the audio thread (a loading thread: ~50 ms for a few seconds of takes)
 //   TryMeasureCepstralMean       any thread but the audio thread (a loading thread: loads the model, decodes the takes)
+//   AudioClockS, DecodedS        any thread
 //   Dispose                      once no other call runs (the SafeHandle defers the free anyway)
 // Failures throw LipsyncException with lipsync_last_error's message, read on the failing thread;
 // the Try* forms return the status instead, for the audio thread, where throwing would allocate.
@@ -208,12 +209,14 @@ namespace Lipsync
 
         /// <summary>Measures the recogniser's start from a player's voice and microphone (a
         /// "say a sentence to set up your microphone" screen; lipsync_recogniser_cepstral_mean):
-        /// samples mono at sampleRate, a few seconds of the player speaking. Returns the JSON to
-        /// pass to TryRecogniser as cepstralMeanJson (and to save), or null with the reason when
-        /// the library was built without the recogniser, the model is missing, or the audio
-        /// holds no speech (LIPSYNC_STATUS_INVALID_CONFIG / _INVALID_ARGUMENT): keep the default
-        /// then. Loads the model and decodes (0.18 s of CPU for 7 s of speech): a loading
-        /// thread, never the audio thread. Throws for any other failure.</summary>
+        /// samples mono at sampleRate, the player reading aloud, at least 3 s of speech (a
+        /// recording of 5-6 s). Returns the JSON to pass to TryRecogniser as cepstralMeanJson
+        /// (and to save), or null with the reason when the library was built without the
+        /// recogniser, the model is missing, or the audio holds too little speech (the reason
+        /// says how much was heard and how much is needed: ask the player to read again) or none
+        /// (LIPSYNC_STATUS_INVALID_CONFIG / _INVALID_ARGUMENT): keep the default then. Loads the
+        /// model and decodes (0.18 s of CPU for 7 s of speech): a loading thread, never the audio
+        /// thread. Throws for any other failure.</summary>
         public static string TryMeasureCepstralMean(float[] samples, int sampleRate, string modelDir, out string reason)
         {
             if (samples == null) throw new ArgumentNullException("samples");
@@ -386,6 +389,10 @@ namespace Lipsync
 
         /// <summary>The audio clock: frames pushed so far / sample rate, seconds. Any thread.</summary>
         public double AudioClockS { get { return LipsyncNative.lipsync_session_audio_clock_s(handle); } }
+
+        /// <summary>Seconds of audio a recogniser session's decoder has decoded (0 for other
+        /// sessions; lipsync_session_decoded_s). Any thread.</summary>
+        public double DecodedS { get { return LipsyncNative.lipsync_session_decoded_s(handle); } }
 
         public LipsyncLatency Latency
         {

@@ -421,8 +421,10 @@ fn prime_of(clip: &Clip, clips: &[(Clip, String)]) -> Vec<f32> {
 /// `cepstral_mean_at` over the same speaker's *other* clips of the same set kind (never the clip
 /// itself; held-out clips only with held-out ones; a clip with the same audio under other
 /// labels counts as the clip itself), back to back, weighted as `MIC_EVAL_CALIBRATE_FRAMES`
-/// frames (default 500). A speaker with no other clip keeps the default start. Nothing is
-/// tuned on it: the clip's own audio and labels are never used.
+/// frames (default 500). A speaker with no other clip, or whose other clips hold less speech
+/// than a calibration takes (`MIN_CALIBRATION_SPEECH_S`), keeps the default start, as a game
+/// does when the measurement is refused. Nothing is tuned on it: the clip's own audio and labels
+/// are never used.
 #[cfg(feature = "pocketsphinx")]
 fn calibrate(clip: &Clip, clips: &[(Clip, String)], r: &mut lipsync::recognise::RecogniserConfig) {
     if std::env::var("MIC_EVAL_CALIBRATE").as_deref() != Ok("speaker") {
@@ -446,10 +448,17 @@ fn calibrate(clip: &Clip, clips: &[(Clip, String)], r: &mut lipsync::recognise::
     if other.is_empty() {
         return;
     }
-    let start = lipsync::recognise::cepstral_mean_at(&other, clip.rate, r).unwrap_or_else(|e| {
-        eprintln!("cepstral_mean_at: {e}");
-        std::process::exit(2)
-    });
+    let start = match lipsync::recognise::cepstral_mean_at(&other, clip.rate, r) {
+        Ok(start) => start,
+        Err(e @ lipsync::recognise::RecogniserError::TooLittleSpeech { .. }) => {
+            eprintln!("{}: the default start: {e}", clip.name);
+            return;
+        }
+        Err(e) => {
+            eprintln!("cepstral_mean_at: {e}");
+            std::process::exit(2)
+        }
+    };
     r.cepstral_mean = lipsync::recognise::CepstralMean::Adaptive {
         start,
         prior_frames: frames,

@@ -19,7 +19,7 @@
  *   config's "audio_only_profiles" (a loading thread: ~50 ms for a few seconds of takes).
  * - try_measure_cepstral_mean measures the recogniser's start from a player's voice
  *   (lipsync_recogniser_cepstral_mean) and returns the JSON for recogniser_json's
- *   "cepstral_mean" (a loading thread: loads the model and decodes, ~0.2 s for 6 s).
+ *   "cepstral_mean" (a loading thread: loads the model and decodes, ~0.2 s for 8 s).
  */
 #ifndef LIPSYNC_HPP
 #define LIPSYNC_HPP
@@ -296,14 +296,14 @@ struct StringDeleter {
 /**
  * The recogniser's cepstral-mean start measured from a player's voice and microphone
  * (lipsync_recogniser_cepstral_mean): `count` mono samples at `sample_rate` (8-192 kHz) of the
- * player speaking, at least 3 s of speech (a recording of 5-6 s of reading); `recogniser_json`
+ * player speaking, at least 3 s of speech (about 55 % of a reading's time counts: record 8 s); `recogniser_json`
  * as for Session::try_create_recogniser (NULL: the defaults; its "model_dir" names the model).
  * Writes {"start": [13 numbers], "prior_frames": 500} into `json_out` (untouched on failure):
  * pass it back as "cepstral_mean" and save it with the player's settings. Statuses:
  * LIPSYNC_STATUS_INVALID_ARGUMENT for too little speech (last_error() says how much was heard
  * and how much is needed), silence or a rate out of range; LIPSYNC_STATUS_INVALID_CONFIG for bad
  * JSON, a missing model or a library built without the `pocketsphinx` feature. A loading
- * thread, never the audio thread (loads the model and decodes: ~0.2 s for 6 s). Not noexcept:
+ * thread, never the audio thread (loads the model and decodes: ~0.2 s for 8 s). Not noexcept:
  * copying into `json_out` can throw std::bad_alloc.
  */
 inline lipsync_status try_measure_cepstral_mean(const float *samples, std::size_t count, std::uint32_t sample_rate,

@@ -14,7 +14,7 @@
  * lipsync::CaptureInput (lipsync_playback.hpp) drive either, sampling at least the session's
  * output_delay_s behind the newest audio.
  *
- * Calibration to a player's voice: record the player reading for 5-6 s (a CalibrationRecorder
+ * Calibration to a player's voice: record the player reading for 8 s (a CalibrationRecorder
  * with one prompt, fed by CaptureInput as for the classifier's takes), measure the recogniser's
  * start with measure_voice_calibration, save the JSON with the player's settings and give it as
  * MicrophoneOptions::cepstral_mean. A saved start the library refuses (a damaged save) does not
@@ -173,7 +173,7 @@ inline MicrophoneChoice create_microphone_session(const char *config_json, const
  * `json_out` (untouched on failure) and returns the status; on failure `problem` gets the
  * library's message (for too little speech: how much was heard and how much is needed, 3 s).
  * A loading thread, or the game thread behind a calibration screen: it loads the model and
- * decodes the take (~0.2 s for 6 s); never the audio thread. Allocates.
+ * decodes the take (~0.2 s for 8 s); never the audio thread. Allocates.
  */
 inline lipsync_status measure_voice_calibration(const float *samples, std::size_t count, int sample_rate,
                                                 const MicrophoneOptions &options, std::string &json_out,

@@ -178,8 +178,9 @@ pub fn calibration_speech_s(
 }
 
 /// The least speech [`cepstral_mean_at`] takes a start from, seconds, as
-/// [`calibration_speech_s`] counts it (loud speech: 3 s of it is about 4.7 s of labelled speech,
-/// a recording of 5–6 s). Measured on the development speech (`cargo run --release --features
+/// [`calibration_speech_s`] counts it (loud speech: 3 s of it is a median 4.7 s of labelled
+/// speech; over whole readings it counts 55 % of the time, cards 5.5 of 9.7 s and librivox 13.3
+/// of 24.7 s, so an 8 s take of reading holds about 4.4 s). Measured on the development speech (`cargo run --release --features
 /// pocketsphinx --example cepstral_mean_spread`; README, "Calibrating to a player's voice"):
 /// each speaker's clips cut into takes that start at a pause and hold N s of speech, a take's c0
 /// lies an RMS 6.6 (largest 11.9) from the speaker's whole speech at 0.25 s, 4.8 at 1 s, 3.3

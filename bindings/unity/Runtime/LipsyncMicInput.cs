@@ -265,12 +265,12 @@ namespace Lipsync
 
         /// <summary>The recogniser's start measured from every take back to back
         /// (LipsyncSession.TryMeasureCepstralMean): for a flow of one take of the player reading
-        /// aloud (the prompt: the text to read; 5 s or more, as at least 3 s of speech are
-        /// needed). modelDir: the recogniser's model directory (LipsyncDriver.RecogniserModelDir;
+        /// aloud (the prompt: the text to read; 8 s: at least 3 s of speech are needed, and
+        /// about 55 % of a reading's time counts). modelDir: the recogniser's model directory (LipsyncDriver.RecogniserModelDir;
         /// null: the library's default). Returns the JSON for LipsyncDriver.SetRecogniserCalibration
         /// (save it with the player's settings), or null with the reason: before the take is in,
         /// too little speech (how much was heard and how much is needed), no recogniser. Loads the
-        /// model and decodes (~0.2 s for 6 s): call it once IsComplete, from a loading thread (or
+        /// model and decodes (~0.2 s for 8 s): call it once IsComplete, from a loading thread (or
         /// the main thread behind the calibration screen), never the audio thread.</summary>
         public string TryMeasureRecogniserStart(string modelDir, out string reason)
         {

@@ -115,13 +115,13 @@ public:
 
 	/** Starts the recogniser's calibration: one take of TakeSeconds of the player reading aloud
 	 *  (Prompt: the text to show, e.g. a few sentences to read; at least 3 s of speech are
-	 *  needed, so give 5 s or more). Call RecordCalibrationTake when the player starts, then
+	 *  needed and about 55 % of a reading's time counts, so give 8 s). Call RecordCalibrationTake when the player starts, then
 	 *  FinishVoiceCalibration once IsCalibrationComplete. Needs capture running. */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
-	void BeginVoiceCalibration(const FString& Prompt, float TakeSeconds = 6.0f);
+	void BeginVoiceCalibration(const FString& Prompt, float TakeSeconds = 8.0f);
 
 	/** Measures the recogniser's start from the take (loads the model and decodes: ~0.2 s for
-	 *  6 s, on the game thread: call it behind the calibration screen), sets
+	 *  8 s, on the game thread: call it behind the calibration screen), sets
 	 *  RecogniserCalibration, re-creates the session with it and returns the JSON in
 	 *  OutCalibrationJson (save it for the player's next session). False, with the reason in
 	 *  OutProblem (for too little speech, how much was heard and how much is needed), before the

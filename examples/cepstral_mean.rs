@@ -1,6 +1,7 @@
 //! The recogniser front end's mean cepstrum of WAV files, as a session with the default
-//! settings hears them (`lipsync::recognise::cepstral_mean_at`: converted to 16 kHz and
-//! levelled by the default input level first): each file's, each group's (files whose names
+//! settings hears them (`lipsync::recognise::measure_cepstral_mean`, `cepstral_mean_at` without
+//! its minimum of speech, which one sentence may not hold: converted to 16 kHz and levelled by
+//! the default input level first): each file's, each group's (files whose names
 //! share the text before the first `_`, e.g. `espeak_…`, `flite_…`), and the mean of the group
 //! means, printed as a `CepstralMean::Adaptive` start. `TTS_CEPSTRAL_MEAN` is its last line on
 //! the clips of `scripts/make_tts_domain_clips.sh`:
@@ -12,7 +13,7 @@
 
 use std::collections::BTreeMap;
 
-use lipsync::recognise::{cepstral_mean_at, RecogniserConfig, CEPSTRA};
+use lipsync::recognise::{measure_cepstral_mean, RecogniserConfig, CEPSTRA};
 
 fn show(v: &[f32; CEPSTRA]) -> String {
     v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ")
@@ -36,8 +37,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut groups: BTreeMap<String, Vec<[f32; CEPSTRA]>> = BTreeMap::new();
     for path in std::env::args().skip(1) {
         let audio = lipsync::formats::read_wav(&path)?;
-        let m = cepstral_mean_at(&audio.to_mono(), audio.sample_rate, &config)
-            .map_err(|e| format!("{path}: {e}"))?;
+        let m = measure_cepstral_mean(&audio.to_mono(), audio.sample_rate, &config)
+            .map_err(|e| format!("{path}: {e}"))?
+            .mean;
         println!("{path}: {}", show(&m));
         let name = std::path::Path::new(&path)
             .file_name()

@@ -9,8 +9,8 @@ use std::time::Duration;
 use assert_no_alloc::{assert_no_alloc, reset_violation_count, violation_count, AllocDisabler};
 use lipsync::audio_only::CoarseClass;
 use lipsync::recognise::{
-    calibration_speech_s, cepstral_mean_at, cepstral_mean_of, CepstralMean, InputLevel, MicSession,
-    RecogniserConfig, RecogniserError, MIN_CALIBRATION_SPEECH_S, TTS_CEPSTRAL_MEAN,
+    calibration_speech_s, cepstral_mean_at, cepstral_mean_of, measure_cepstral_mean, CepstralMean,
+    InputLevel, MicSession, RecogniserConfig, RecogniserError, MIN_CALIBRATION_SPEECH_S, TTS_CEPSTRAL_MEAN,
 };
 use lipsync::rig::{Rig, SOURCE_COUNT};
 use lipsync::stream::SessionConfig;
@@ -555,16 +555,25 @@ fn click_in(n: usize, at: usize, room: f32) -> Vec<f32> {
         .collect()
 }
 
-/// A calibration needs `MIN_CALIBRATION_SPEECH_S` of speech (README, "Calibrating to a player's
-/// voice"): a 50 ms click in 3 s of digital silence or of a quiet room's noise (−70 dBFS) gives a
-/// start from a few frames, and is refused with the speech heard and needed; a clip of speech
-/// (espeak-ng, 4.8 s) is accepted, and at 48 kHz too.
+/// A calibration needs `MIN_CALIBRATION_SPEECH_S` of speech (`docs/microphone.md`,
+/// "Calibrating to a player's voice"): a 50 ms click in 3 s of digital silence or of a quiet
+/// room's noise (−70 dBFS) gives a start far from any voice's (`measure_cepstral_mean`, without
+/// the minimum: c0 75.1 and 28.9, against the dev voices' 48–61), and is refused with the speech heard and needed; a clip of speech
+/// (espeak-ng, 4.8 s) is accepted, at 48 kHz too, with the mean `measure_cepstral_mean` gives.
 #[test]
 fn a_click_does_not_calibrate_and_a_clip_of_speech_does() {
     let r = RecogniserConfig::default();
     for room in [0.0, 0.0005] {
         let click = click_in(48_000, 16_000, room);
         let heard = calibration_speech_s(&click, 16_000, &r).expect("speech");
+        let measured = measure_cepstral_mean(&click, 16_000, &r).expect("a click is measured");
+        assert_eq!(measured.speech_s, heard);
+        eprintln!("a click in a room of {room}: c0 {:.1}", measured.mean[0]);
+        assert!(
+            !(40.0..70.0).contains(&measured.mean[0]),
+            "a click's c0 {}",
+            measured.mean[0]
+        );
         let err = cepstral_mean_at(&click, 16_000, &r).expect_err("a click calibrated");
         eprintln!("a click in a room of {room}: {err}");
         match err {
@@ -589,7 +598,12 @@ fn a_click_does_not_calibrate_and_a_clip_of_speech_does() {
         heard >= MIN_CALIBRATION_SPEECH_S,
         "female_slow holds {heard} s of speech"
     );
-    assert!(cepstral_mean_at(&clip.samples, clip.rate, &r).is_ok());
+    let measured = measure_cepstral_mean(&clip.samples, clip.rate, &r).expect("measured");
+    assert_eq!(measured.speech_s, heard);
+    assert_eq!(
+        cepstral_mean_at(&clip.samples, clip.rate, &r).expect("accepted"),
+        measured.mean
+    );
     let up: Vec<f32> = clip.samples.iter().flat_map(|&x| [x; 3]).collect();
     let heard_48k = calibration_speech_s(&up, 48_000, &r).expect("speech");
     assert!(

@@ -10,7 +10,8 @@ use crate::ffi::pocketsphinx::{Decoder, CEPSTRA};
 /// The cepstral mean of synthetic training speech through the recogniser's front end: the
 /// mean of three per-synthesiser means (espeak-ng, 8 voices; flite, 5 voices; festival's HTS
 /// voice `cmu_us_slt_arctic_hts`; 8 sentences each, `scripts/make_tts_domain_clips.sh`, no
-/// evaluation clip), each clip's mean taken by [`cepstral_mean_at`] with the default settings,
+/// evaluation clip), each clip's mean taken by [`measure_cepstral_mean`] (as [`cepstral_mean_at`],
+/// without its minimum of speech: a sentence may hold less) with the default settings,
 /// so levelled as a default session levels its input (`cargo run --release --features
 /// pocketsphinx --example cepstral_mean -- DIR/*.wav`; measured on the clips as recorded, before
 /// the input level, it was c0 53.17: README, "The cepstral mean"). The model's own start,
@@ -181,7 +182,8 @@ pub fn calibration_speech_s(
 /// [`calibration_speech_s`] counts it (loud speech: 3 s of it is a median 4.7 s of labelled
 /// speech; over whole readings it counts 55 % of the time, cards 5.5 of 9.7 s and librivox 13.3
 /// of 24.7 s, so an 8 s take of reading holds about 4.4 s). Measured on the development speech (`cargo run --release --features
-/// pocketsphinx --example cepstral_mean_spread`; README, "Calibrating to a player's voice"):
+/// pocketsphinx --example cepstral_mean_spread`; `docs/microphone.md`, "Calibrating to a player's
+/// voice"):
 /// each speaker's clips cut into takes that start at a pause and hold N s of speech, a take's c0
 /// lies an RMS 6.6 (largest 11.9) from the speaker's whole speech at 0.25 s, 4.8 at 1 s, 3.3
 /// (largest 5.8) at 2 s and 1.9 (largest 3.5) at 3 s, where it is first nearer the speaker's than
@@ -206,6 +208,41 @@ pub fn cepstral_mean_at(
     sample_rate: u32,
     config: &RecogniserConfig,
 ) -> Result<[f32; CEPSTRA], RecogniserError> {
+    let m = measure_cepstral_mean(samples, sample_rate, config)?;
+    // Compared in whole frames, so that exactly the minimum passes.
+    if (m.speech_s * 100.0).round() < MIN_CALIBRATION_SPEECH_S * 100.0 {
+        return Err(RecogniserError::TooLittleSpeech {
+            heard_s: m.speech_s,
+            needed_s: MIN_CALIBRATION_SPEECH_S,
+        });
+    }
+    Ok(m.mean)
+}
+
+/// What [`measure_cepstral_mean`] measured.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct CepstralMeasurement {
+    /// The mean cepstrum ([`cepstral_mean_at`]'s result).
+    pub mean: [f32; CEPSTRA],
+    /// The seconds of speech heard ([`calibration_speech_s`]).
+    pub speech_s: f64,
+}
+
+/// [`cepstral_mean_at`] without its minimum of speech: the mean and the speech it was measured
+/// from. For means taken over many short clips, where no clip's mean is used alone
+/// ([`TTS_CEPSTRAL_MEAN`], a mean over 8 sentences from each of 14 synthetic voices;
+/// `examples/cepstral_mean`);
+/// a start for one player is [`cepstral_mean_at`]'s. Allocates and loads the model: not for the
+/// audio thread.
+///
+/// # Errors
+/// As [`cepstral_mean_at`], but never [`RecogniserError::TooLittleSpeech`].
+pub fn measure_cepstral_mean(
+    samples: &[f32],
+    sample_rate: u32,
+    config: &RecogniserConfig,
+) -> Result<CepstralMeasurement, RecogniserError> {
     if !crate::audio_only::SAMPLE_RATE_RANGE.contains(&sample_rate) {
         return Err(RecogniserError::Config("sample_rate"));
     }
@@ -217,12 +254,8 @@ pub fn cepstral_mean_at(
     if m.mean == m.start {
         return Err(RecogniserError::NoSpeech);
     }
-    // Compared in whole frames, so that exactly the minimum passes.
-    if (m.speech_s * 100.0).round() < MIN_CALIBRATION_SPEECH_S * 100.0 {
-        return Err(RecogniserError::TooLittleSpeech {
-            heard_s: m.speech_s,
-            needed_s: MIN_CALIBRATION_SPEECH_S,
-        });
-    }
-    Ok(m.mean)
+    Ok(CepstralMeasurement {
+        mean: m.mean,
+        speech_s: m.speech_s,
+    })
 }

@@ -63,8 +63,8 @@ pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us";
 pub use crate::ffi::pocketsphinx::CEPSTRA;
 pub(crate) use cepstral::start_cepstral_mean;
 pub use cepstral::{
-    calibration_speech_s, cepstral_mean_at, cepstral_mean_of, CepstralMean, MIN_CALIBRATION_SPEECH_S,
-    TTS_CEPSTRAL_MEAN,
+    calibration_speech_s, cepstral_mean_at, cepstral_mean_of, measure_cepstral_mean, CepstralMean,
+    CepstralMeasurement, MIN_CALIBRATION_SPEECH_S, TTS_CEPSTRAL_MEAN,
 };
 pub use level::InputLevel;
 

@@ -181,16 +181,15 @@ pub fn calibration_speech_s(
 /// The least speech [`cepstral_mean_at`] takes a start from, seconds, as
 /// [`calibration_speech_s`] counts it (loud speech: 3 s of it is a median 4.7 s of labelled
 /// speech; over whole readings it counts 55 % of the time, cards 5.5 of 9.7 s and librivox 13.3
-/// of 24.7 s, so an 8 s take of reading holds about 4.4 s). Measured on the development speech (`cargo run --release --features
-/// pocketsphinx --example cepstral_mean_spread`; `docs/microphone.md`, "Calibrating to a player's
-/// voice"):
-/// each speaker's clips cut into takes that start at a pause and hold N s of speech, a take's c0
-/// lies an RMS 6.6 (largest 11.9) from the speaker's whole speech at 0.25 s, 4.8 at 1 s, 3.3
-/// (largest 5.8) at 2 s and 1.9 (largest 3.5) at 3 s, where it is first nearer the speaker's than
-/// the default start is (2.8); all 13 cepstra are nearer from 0.5 s on (RMS 18.7, 11.6 at 3 s,
-/// against the default's 22.7), and the takes' c0 spread (SD within a speaker) falls from 3.6 at
-/// 0.25 s to 1.3 at 3 s. A cough, a click or a word is refused; more speech is better (4 s: c0
-/// 1.4).
+/// of 24.7 s, so an 8 s take of reading holds about 4.4 s). Measured on the development speech
+/// (`cargo run --release --features pocketsphinx --example cepstral_mean_spread`;
+/// `docs/microphone.md`, "Calibrating to a player's voice"): each speaker's clips cut into takes
+/// that start at a pause and hold N s of speech, a take's c0 lies an RMS 6.6 (largest 11.9) from
+/// the speaker's whole speech at 0.25 s, 4.8 at 1 s, 3.3 (largest 5.8) at 2 s and 1.9 (largest
+/// 3.5) at 3 s, where it is first nearer the speaker's than the default start is (2.2); all 13
+/// cepstra are nearer from 0.5 s on (RMS 18.7, 11.6 at 3 s, against the default's 22.1), and the
+/// takes' c0 spread (SD within a speaker) falls from 3.6 at 0.25 s to 1.3 at 3 s. A cough, a
+/// click or a word is refused; more speech is better (4 s: c0 1.4).
 pub const MIN_CALIBRATION_SPEECH_S: f64 = 3.0;
 
 /// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):

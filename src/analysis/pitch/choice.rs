@@ -17,7 +17,7 @@ impl PeriodDetector {
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
     /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
-    /// multiples do not.
+    /// multiples do not or that is no submultiple of its own lag.
     pub(super) fn choose_lag(&mut self, prev_f0_hz: f32, run: u32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
         // The interior peaks at lags lo..hi: a flag per lag, then the highest peak's value, in
@@ -109,7 +109,8 @@ impl PeriodDetector {
             // octave down (in practice an octave or more) costs `jump_cost` where the previous
             // period's odd multiples hold, one up
             // `rise_cost` where the choice's odd multiples do not (it is likely half the
-            // period, smeared less by a fast glide than the period itself).
+            // period, smeared less by a fast glide than the period itself) or where it is no
+            // submultiple of the contour's peak (below).
             let steady = run >= p.steady_frames;
             let lower = steady && tau > to;
             // A rise of more than `far_rise_octaves` (a third of the period or less: a
@@ -118,8 +119,14 @@ impl PeriodDetector {
             let far_rise = steady
                 && (prev_tau / tau as f32).log2() >= p.far_rise_octaves
                 && !self.multiples_hold(tau, &best_in, &value);
-            let higher =
-                steady && tau < from && (far_rise || !self.odd_multiples_hold(tau, 1, &best_in, &value));
+            let near = best_in(from, to);
+            // A rise to a lag that is no submultiple of the contour's peak (not within 4 % of a
+            // half, a third, …: not the same voice's period slipping to a harmonic) is another
+            // peak, not the voice: in creak, a lag between two cycles of alternating length.
+            let harmonic = near.is_none_or(|t| is_submultiple(tau, t));
+            let higher = steady
+                && tau < from
+                && (far_rise || !harmonic || !self.odd_multiples_hold(tau, 1, &best_in, &value));
             let margin = |t: usize| {
                 if far_rise {
                     -p.far_rise_cost
@@ -131,7 +138,6 @@ impl PeriodDetector {
                     p.continuity_margin
                 }
             };
-            let near = best_in(from, to);
             let kept = near.filter(|&t| value(t) >= value(tau) + margin(t));
             // The contour's candidate, for the decision with the next frame
             // ([`super::unconfirmed_jump`]).
@@ -237,8 +243,10 @@ pub(crate) struct LagParams {
     pub jump_cost: f32,
     /// After the same steady frames, a choice at a shorter lag than a quarter octave under
     /// the previous period whose odd multiples do not hold (likely half the period: on a fast
-    /// glide the full window smears the period's correlation more than half of it) loses to
-    /// a peak near the previous F0 unless it beats that by this much.
+    /// glide the full window smears the period's correlation more than half of it), or that
+    /// is no submultiple of the peak near the previous F0 (not within 4 % of a half, a third,
+    /// … of its lag: in creak, a lag between two cycles of alternating length), loses to that
+    /// peak unless it beats it by this much.
     pub rise_cost: f32,
     /// How much lower, on average, the odd multiples of a lag may correlate than the even
     /// ones just below them for it to be a period.
@@ -300,6 +308,11 @@ impl LagParams {
         // 0.05 and 0.1 measure alike on accuracy (fast glides at 44.1 kHz −0.005 with either,
         // +0.008 to +0.011 on seed 2); 0.1 removes more of the octave-high frames (fast glides'
         // gross 3.4 → 1.9 % against 2.4 % on seed 1); 0.25 cost fast glides 0.007 at 44.1 kHz.
+        // For a rise that is no submultiple (four runs, 16 and 44.1 kHz, seeds 1-3), 0.02 and
+        // 0.05 gain creak less (seed 3 at 44.1 kHz 0.438 and 0.439 against 0.441), 0.2 costs
+        // creak at 44.1 kHz 0.003 and fast glides on seed 1 0.002; without the submultiple
+        // exemption (a rise by an octave) 0.02 held the female sentences at 44.1 kHz an octave
+        // low (0.947 -> 0.936).
         rise_cost: 0.1,
         // `voicing_eval` (16 kHz seeds 1 and 2, 44.1 kHz), with the next frame's check
         // ([`super::unconfirmed_jump`]): 1.4 octaves and 0.2 take the male sentences' gross
@@ -314,6 +327,14 @@ impl LagParams {
         // same as 3 on accuracy, 5 loses breathy voice's gain (seed 1 -0.008).
         resume_run: 3,
     };
+}
+
+/// Whether lag `short` is within 4 % of a half, a third, … of lag `long` (a whole multiple of
+/// it, two or more times).
+fn is_submultiple(short: usize, long: usize) -> bool {
+    let ratio = long as f32 / short as f32;
+    let k = ratio.round();
+    k >= 2.0 && (ratio - k).abs() <= 0.04 * k
 }
 
 /// The highest peak within 4 % of lag `centre` (at least one lag), −1 where there is none
@@ -527,6 +548,40 @@ mod tests {
         let mut near = with_peaks(LagParams::DEFAULT, &[(101, 0.9)]);
         assert_eq!(near.choose_lag(prev_f0, 21), Some(101));
         assert_eq!(near.free_lag, None);
+    }
+
+    #[test]
+    fn a_steady_contour_does_not_rise_to_a_lag_that_is_no_submultiple_of_its_period() {
+        // Creak at 75 Hz whose cycles alternate in length (`voicing_eval`, creaky, seed 1,
+        // 10.49 s; 97.9 Hz before the rule): a peak at 82 lags, 0.27 octave over the contour,
+        // beats the period (104) by 0.04. 104 / 82 is no whole number, and 3 × 82 lies past
+        // the longest lag, so the odd multiples' test passes it.
+        let peaks = [
+            (22, 0.226),
+            (70, 0.157),
+            (82, 0.505),
+            (92, 0.405),
+            (104, 0.464),
+            (115, 0.180),
+        ];
+        let prev_f0 = 77.6;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(prev_f0, 7), Some(104), "steady contour");
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(82), "not yet steady");
+        let mut free = with_peaks(
+            LagParams {
+                rise_cost: -LagParams::DEFAULT.continuity_margin,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(prev_f0, 7), Some(82));
+        // A rise by an octave whose odd multiples hold is the voice's (`voicing_eval`, female
+        // sentences, 44.1 kHz, 18.70 s: a contour an octave low returns to the period).
+        let octave = [(43, 0.890), (86, 0.886), (129, 0.910)];
+        let mut det = with_peaks(LagParams::DEFAULT, &octave);
+        assert_eq!(det.choose_lag(8000.0 / 86.0, 3), Some(43));
+        assert!(is_submultiple(43, 86) && is_submultiple(41, 125) && !is_submultiple(82, 104));
     }
 
     #[test]

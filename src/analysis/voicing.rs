@@ -84,6 +84,12 @@ pub(crate) struct VoicingParams {
     /// window's part before the voice holds most of that lag's overlap. That rule does not use
     /// this slack.)
     pub lead_strength_slack: f32,
+    /// Right after a voiced frame, in a frame no more than this many dB under the loudest
+    /// recent one, a frame that fails the continuing test is voiced by the bridge's test also
+    /// when the next frame passes only the bridge's test (at an F0 within `bridge_octaves`),
+    /// not the continuing one: two weak frames in a row in the body of a loud vowel (creak)
+    /// are voice. Not on a quiet mains-hum period (`hum_band_hz`).
+    pub weak_pair_within_db: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -139,6 +145,13 @@ impl VoicingParams {
         // with Praat 0.08 points less on the development speech; letting the next frame pass
         // only the continuing test instead raises false voiced to 4.7-5.0 %.
         lead_strength_slack: 0.05,
+        // `voicing_eval` (16 and 44.1 kHz, seeds 1-3): 6 dB gains creak 0.003-0.009 and
+        // changes no frame of the development speech; 3 dB gains about half as much; 10 dB
+        // and 20 dB voice one and five more frames there than Praat (95.58 and 95.52 %
+        // agreement against 95.60 %), and 20 dB raised the low male sentences' false voiced
+        // 4.4 -> 4.8 % (seed 3, 44.1 kHz). Without the hum check a recording's opening hum
+        // held voicing six frames longer (95.51 %).
+        weak_pair_within_db: 6.0,
     };
 }
 
@@ -355,7 +368,21 @@ impl VoicingTracker {
             return like || (continuing && e.strength >= p.onset_strength);
         }
         if continuing {
-            carried && close(e.f0_hz, self.prev_f0_hz) && self.passes(frame, e, true, Relax::Bridge)
+            // In a loud frame (within `weak_pair_within_db` of the loudest recent one) a next
+            // frame that passes the bridge's test at a close F0 carries this one too: creak's
+            // alternating cycles hold its full-window correlation at 0.3-0.45 for two frames
+            // in a row in the body of a vowel, where an offset into a pause has fallen further.
+            // Not on a quiet mains-hum period, where no louder speech has been heard.
+            let loud = frame.rms_db >= frame.level_ref_db - p.weak_pair_within_db;
+            let weak_pair = || {
+                loud && !self.hum(frame, e)
+                    && next_est.is_some_and(|n| {
+                        close(e.f0_hz, n.f0_hz) && self.passes(next, &n, true, Relax::Bridge)
+                    })
+            };
+            (carried || weak_pair())
+                && close(e.f0_hz, self.prev_f0_hz)
+                && self.passes(frame, e, true, Relax::Bridge)
         } else {
             let near_loudest = frame.rms_db >= frame.level_ref_db - p.continue_within_db;
             let resumed = carried
@@ -419,11 +446,7 @@ impl VoicingTracker {
                 && e.rising_strength >= strength
                 && e.strength_at_double >= p.onset_double_strength);
         // An onset on a quiet mains-hum period is hum, not voice.
-        let hum = !continuing
-            && rms_db < p.hum_max_db
-            && rms_db > level_ref_db - p.hum_within_db
-            && e.f0_hz >= p.hum_band_hz.0
-            && e.f0_hz <= p.hum_band_hz.1;
+        let hum = !continuing && self.hum(frame, e);
         frame.in_range
             && frame.low_band_share >= p.min_low_band_share
             && !hum
@@ -431,6 +454,19 @@ impl VoicingTracker {
             && strong
             && e.aperiodicity <= aperiodicity
             && e.strength_at_double >= double
+    }
+}
+
+impl VoicingTracker {
+    /// Whether estimate `e` of `frame` lies on a mains-hum period where no louder speech has
+    /// been heard: `hum_band_hz`, in a frame under `hum_max_db` within `hum_within_db` of the
+    /// loudest recent frame.
+    fn hum(&self, frame: &Observation, e: &PeriodEstimate) -> bool {
+        let p = &self.params;
+        frame.rms_db < p.hum_max_db
+            && frame.rms_db > frame.level_ref_db - p.hum_within_db
+            && e.f0_hz >= p.hum_band_hz.0
+            && e.f0_hz <= p.hum_band_hz.1
     }
 }
 

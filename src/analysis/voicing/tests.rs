@@ -233,6 +233,55 @@ fn a_weak_frame_between_voiced_ones_is_bridged() {
 }
 
 #[test]
+fn two_weak_frames_in_a_row_in_a_loud_vowel_are_bridged() {
+    let p = VoicingParams::DEFAULT;
+    // Creak (`voicing_eval`, creaky, seed 1, 1.85-1.86 s): two frames under the continuing
+    // strength (0.45) and over the bridge's (0.3), at the loudest frame's level, then one that
+    // continues voicing.
+    let (dip, dip2, mid) = (with_strength(0.39), with_strength(0.4), with_strength(0.55));
+    let frames = loud(&[CLEAR, CLEAR, dip, dip2, mid, mid]);
+    assert_eq!(delayed(p, &frames), vec![Some(200.0); 5]);
+    // Without the rule the first weak frame ends voicing (the next one is no continuing
+    // frame), and the frames after it cannot start it again.
+    let without = VoicingParams {
+        weak_pair_within_db: f32::NEG_INFINITY,
+        ..p
+    };
+    assert_eq!(
+        delayed(without, &frames),
+        [Some(200.0), Some(200.0), None, None, None]
+    );
+    // Not in frames 10 dB under the loudest recent one (an offset decaying into a pause)…
+    let fading = [
+        (Some(CLEAR), -20.0),
+        (Some(CLEAR), -20.0),
+        (Some(dip), -30.0),
+        (Some(dip2), -30.0),
+        (Some(mid), -30.0),
+    ];
+    assert_eq!(delayed(p, &fading)[2], None);
+    // …nor on a quiet mains-hum period where no louder speech has been heard (a recording's
+    // opening hum that voicing entered at 67 Hz, just over the hum band).
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    let hum = [
+        (Some(at(67.0, CLEAR)), -52.0),
+        (Some(at(67.0, CLEAR)), -52.0),
+        (Some(at(60.0, dip)), -53.0),
+        (Some(at(61.0, dip2)), -53.0),
+        (Some(at(60.0, mid)), -53.0),
+    ];
+    assert_eq!(delayed(p, &hum)[..3], [Some(67.0), Some(67.0), None]);
+    let elsewhere = [
+        (Some(at(70.0, CLEAR)), -52.0),
+        (Some(at(70.0, CLEAR)), -52.0),
+        (Some(at(70.0, dip)), -53.0),
+        (Some(at(71.0, dip2)), -53.0),
+        (Some(at(70.0, mid)), -53.0),
+    ];
+    assert_eq!(delayed(p, &elsewhere)[2], Some(70.0));
+}
+
+#[test]
 fn voicing_resumes_shortly_after_a_break_without_the_double_period_test() {
     let p = VoicingParams::DEFAULT;
     let gap = with_strength(0.2);

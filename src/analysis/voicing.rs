@@ -90,6 +90,13 @@ pub(crate) struct VoicingParams {
     /// not the continuing one: two weak frames in a row in the body of a loud vowel (creak)
     /// are voice. Not on a quiet mains-hum period (`hum_band_hz`).
     pub weak_pair_within_db: f32,
+    /// Within `resume_within_s` of the last voiced frame, in a frame within
+    /// `weak_pair_within_db` of the loudest recent one, an onset that the next frame carries on
+    /// at an F0 within `bridge_octaves` of the last voiced frame's needs only the continuing
+    /// thresholds, where that frame ended a contour of at least this many voiced frames, each
+    /// within `bridge_octaves` of the one before: voicing that broke off for a frame or two in
+    /// the body of a loud vowel resumes the contour it left. Not on a quiet mains-hum period.
+    pub loud_resume_run: u32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -152,6 +159,13 @@ impl VoicingParams {
         // 4.4 -> 4.8 % (seed 3, 44.1 kHz). Without the hum check a recording's opening hum
         // held voicing six frames longer (95.51 %).
         weak_pair_within_db: 6.0,
+        // `voicing_eval` (16 and 44.1 kHz, seeds 1-3): 2, 3 and 5 measure the same on the
+        // speech-like voices (creak +0.003/+0.003/+0.005, breathy on seed 2 +0.015); 5 agrees
+        // with Praat on one frame of the development speech fewer. Without the contour (0 or 1)
+        // breathy voice on seed 1 resumed a run an octave low (gross 2.3 -> 3.1 %, Praat's
+        // frames too); without the F0 check as well, breathy and creak gained 0.003-0.019 more
+        // but 0.5-0.8 point more gross errors.
+        loud_resume_run: 3,
     };
 }
 
@@ -177,8 +191,10 @@ impl VoicingParams {
 ///
 /// Where the analyzer can wait one more hop, a frame is decided when the next frame's
 /// estimate exists ([`VoicingTracker::decide`] given `next`), which Praat's path search gets
-/// from the whole track: a weak frame between voiced ones is voiced, voicing that broke off
-/// resumes on the first clear frame without the test at twice the period, an onset just under
+/// from the whole track: a weak frame between voiced ones is voiced (in a frame within 6 dB
+/// of the loudest recent one, two in a row), voicing that broke off resumes on the first
+/// clear frame without the test at twice the period (in a loud frame, on the first frame that
+/// passes the continuing test at the steady contour's F0), an onset just under
 /// the onset strength before a frame that starts voicing by itself leads it (and one that
 /// reaches the onset strength does without the test at twice the period), and a weak
 /// continuing frame (or a lone onset) followed by a frame that is nothing like voice is not.
@@ -192,6 +208,11 @@ pub(crate) struct VoicingTracker {
     prev_f0_hz: f32,
     /// Frames decided since the last voiced frame (0: the previous frame was voiced).
     since_voiced: u32,
+    /// The F0 of the last voiced frame (0 before any).
+    last_voiced_f0_hz: f32,
+    /// Voiced frames in a row up to the last voiced one, each within `bridge_octaves` of the
+    /// one before (the contour that `loud_resume_run` asks of a resumption).
+    voiced_run: u32,
     /// `resume_within_s` in frames.
     resume_frames: u32,
     /// The loudest frame level of the last `level_window_s`, dBFS.
@@ -251,6 +272,8 @@ impl VoicingTracker {
             params,
             prev_f0_hz: 0.0,
             since_voiced: u32::MAX,
+            last_voiced_f0_hz: 0.0,
+            voiced_run: 0,
             resume_frames: (params.resume_within_s / hop_s).round() as u32,
             level: WindowMax::new(params.level_window_s / hop_s),
             level_ref_db: f32::NEG_INFINITY,
@@ -260,6 +283,8 @@ impl VoicingTracker {
     pub(crate) fn reset(&mut self) {
         self.prev_f0_hz = 0.0;
         self.since_voiced = u32::MAX;
+        self.last_voiced_f0_hz = 0.0;
+        self.voiced_run = 0;
         self.level_ref_db = f32::NEG_INFINITY;
         self.level = WindowMax::new(self.level.block_frames as f32 * (LEVEL_BLOCKS - 1) as f32);
     }
@@ -317,9 +342,12 @@ impl VoicingTracker {
     ///
     /// Without `next` the decision takes the past alone. With `next` (the following frame,
     /// observed since) it also asks whether the next frame carries the voicing on: a weak
-    /// frame between voiced ones is voiced (`bridge_*`), so is an onset shortly after
+    /// frame between voiced ones is voiced (`bridge_*`; in a loud frame also before a next
+    /// frame as weak, `weak_pair_within_db`), so is an onset shortly after
     /// voicing broke off that lacks only the strength at twice the period
-    /// (`resume_within_s`), and a frame followed by one that is nothing like voice is voiced
+    /// (`resume_within_s`), or in a loud frame one that resumes a steady contour at its F0
+    /// with only the continuing thresholds (`loud_resume_run`), and a frame followed by one
+    /// that is nothing like voice is voiced
     /// only if it continues voicing with at least the onset strength (a tail of weak frames
     /// into a pause, a one-frame blip); an onset up to `lead_strength_slack` under the onset
     /// strength is voiced before a next frame that starts voicing by itself at a close F0, and
@@ -335,6 +363,16 @@ impl VoicingTracker {
                 Some(next) => self.passes_with_next(frame, e, next),
             })
             .map(|e| e.f0_hz);
+        if let Some(f) = f0 {
+            let steady =
+                self.prev_f0_hz > 0.0 && (f / self.prev_f0_hz).log2().abs() <= self.params.bridge_octaves;
+            self.voiced_run = if steady {
+                self.voiced_run.saturating_add(1)
+            } else {
+                1
+            };
+            self.last_voiced_f0_hz = f;
+        }
         self.prev_f0_hz = f0.unwrap_or(0.0);
         self.since_voiced = if f0.is_some() {
             0
@@ -367,13 +405,14 @@ impl VoicingTracker {
         if self.passes(frame, e, continuing, Relax::Off) {
             return like || (continuing && e.strength >= p.onset_strength);
         }
+        // Within `weak_pair_within_db` of the loudest recent frame: the body of a vowel.
+        let loud = frame.rms_db >= frame.level_ref_db - p.weak_pair_within_db;
         if continuing {
-            // In a loud frame (within `weak_pair_within_db` of the loudest recent one) a next
-            // frame that passes the bridge's test at a close F0 carries this one too: creak's
-            // alternating cycles hold its full-window correlation at 0.3-0.45 for two frames
-            // in a row in the body of a vowel, where an offset into a pause has fallen further.
-            // Not on a quiet mains-hum period, where no louder speech has been heard.
-            let loud = frame.rms_db >= frame.level_ref_db - p.weak_pair_within_db;
+            // In a loud frame a next frame that passes the bridge's test at a close F0 carries
+            // this one too: creak's alternating cycles hold its full-window correlation at
+            // 0.3-0.45 for two frames in a row in the body of a vowel, where an offset into a
+            // pause has fallen further. Not on a quiet mains-hum period, where no louder speech
+            // has been heard.
             let weak_pair = || {
                 loud && !self.hum(frame, e)
                     && next_est.is_some_and(|n| {
@@ -389,6 +428,19 @@ impl VoicingTracker {
                 && near_loudest
                 && self.since_voiced <= self.resume_frames
                 && self.passes(frame, e, false, Relax::Resume);
+            // In a loud frame, voicing that broke off for a frame or two in the body of a
+            // vowel resumes its contour at the continuing thresholds: at an F0 within
+            // `bridge_octaves` of the last voiced frame's, where that frame ended a contour of
+            // `loud_resume_run` voiced frames (creak's weak frames, 0.45-0.55, between clear ones).
+            let loud_resumed = || {
+                carried
+                    && loud
+                    && !self.hum(frame, e)
+                    && self.since_voiced <= self.resume_frames
+                    && self.voiced_run >= p.loud_resume_run
+                    && close(e.f0_hz, self.last_voiced_f0_hz)
+                    && self.passes(frame, e, true, Relax::Off)
+            };
             // The next frame starts voicing by itself: this one may lead it with less strength,
             // or with the onset strength and no strength at twice the period (at an onset the
             // window's part before the voice holds most of twice the period's overlap; the
@@ -398,7 +450,7 @@ impl VoicingTracker {
                     && (self.passes(frame, e, false, Relax::Lead)
                         || self.passes(frame, e, false, Relax::Resume))
             };
-            resumed || leads()
+            resumed || loud_resumed() || leads()
         }
     }
 

@@ -282,6 +282,54 @@ fn two_weak_frames_in_a_row_in_a_loud_vowel_are_bridged() {
 }
 
 #[test]
+fn voicing_resumes_a_steady_contour_in_a_loud_vowel_at_the_continuing_strength() {
+    let p = VoicingParams::DEFAULT;
+    // Creak (`voicing_eval`, creaky): a frame that breaks a steady contour, then one between
+    // the continuing strength (0.45) and the onset's (0.6) at the contour's F0, carried on by
+    // the next frame.
+    let (gap, weak, mid) = (with_strength(0.2), with_strength(0.5), with_strength(0.55));
+    let frames = loud(&[CLEAR, CLEAR, CLEAR, gap, weak, mid, mid]);
+    let resumed = [
+        Some(200.0),
+        Some(200.0),
+        Some(200.0),
+        None,
+        Some(200.0),
+        Some(200.0),
+    ];
+    assert_eq!(delayed(p, &frames), resumed);
+    // Without the rule the weak frame is no onset, nor is the next one.
+    let without = VoicingParams {
+        loud_resume_run: u32::MAX,
+        ..p
+    };
+    assert_eq!(delayed(without, &frames)[3..], [None, None, None]);
+    // Not after a contour of two frames, nor at another F0, nor 10 dB under the loudest
+    // recent frame.
+    assert_eq!(
+        delayed(p, &loud(&[with_strength(0.2), CLEAR, CLEAR, gap, weak, mid, mid]))[4],
+        None
+    );
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    let elsewhere = loud(&[
+        CLEAR,
+        CLEAR,
+        CLEAR,
+        gap,
+        at(300.0, weak),
+        at(300.0, mid),
+        at(300.0, mid),
+    ]);
+    assert_eq!(delayed(p, &elsewhere)[4], None);
+    let quiet: Vec<_> = frames
+        .iter()
+        .enumerate()
+        .map(|(i, &(e, db))| (e, if i >= 3 { -30.0 } else { db }))
+        .collect();
+    assert_eq!(delayed(p, &quiet)[4], None);
+}
+
+#[test]
 fn voicing_resumes_shortly_after_a_break_without_the_double_period_test() {
     let p = VoicingParams::DEFAULT;
     let gap = with_strength(0.2);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The microphone mode on human speech, one command: fetches and labels the dev and held-out
-# recordings once (scripts/fetch_human_speech.sh, cached in .cache/), then prints the tables of
+# The microphone mode on human speech, one command: fetches and labels the dev, dev2 and
+# held-out recordings once (scripts/fetch_human_speech.sh, cached in .cache/ or in
+# $HUMAN_SPEECH_CACHE), then prints the tables of
 # examples/mic_eval/ for both paths (the classifier, and PocketSphinx's recogniser feeding the
 # phoneme-driven model) at each delay, and the cost at 48 kHz.
 # Needs Debian libpocketsphinx-dev and pocketsphinx-en-us (installed here if missing).

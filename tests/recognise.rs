@@ -178,9 +178,10 @@ fn male_normal_through_the_recogniser(
 fn recognised_phones_drive_the_phoneme_model() {
     let d = RecogniserConfig::default();
     let (agreement, est) = male_normal_through_the_recogniser(1, d.max_utterance_s, d.skip_pauses_after_s);
-    // Measured: 0.534 with the defaults (phone loop without the LM, every frame, `-topn 1`,
-    // 50 ms steps, the adaptive cepstral mean; 0.412 with the library's mean, 0.361 with the
-    // earlier `-ds 2`, `-topn 4`, 100 ms steps). espeak-ng is
+    // Measured: 0.524 with the defaults (phone loop without the LM, every frame, `-topn 2`,
+    // 50 ms steps, a 19 dB quiet margin, the adaptive cepstral mean; 0.534 with `-topn 1` and
+    // 25 dB, 0.412 then with the library's mean, 0.361 with the earlier `-ds 2`, `-topn 4`,
+    // 100 ms steps). espeak-ng is
     // outside the acoustic model's training data, so this is a floor against a broken
     // pipeline (an all-closed mouth scores about 0.3).
     assert!(agreement >= 0.34, "agreement {agreement:.3}");

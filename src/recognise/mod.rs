@@ -30,7 +30,7 @@
 //! behind the newest audio ([`MicSession::latency`]'s `output_delay_s`).
 //!
 //! **Cost.** The search is a phone loop without a phone LM, scoring the acoustic model on
-//! every frame with only each codebook's best Gaussian (`-ds 1 -topn 1`), in 50 ms steps, and
+//! every frame with each codebook's two best Gaussians (`-ds 1 -topn 2`), in 50 ms steps, and
 //! it rests in pauses: after [`RecogniserConfig::skip_pauses_after_s`] of quiet the utterance
 //! ends and nothing is decoded until the level rises (README, "Cost", for the figures).
 //!
@@ -65,9 +65,14 @@ pub(crate) use cepstral::start_cepstral_mean;
 pub use cepstral::{cepstral_mean_at, cepstral_mean_of, CepstralMean, TTS_CEPSTRAL_MEAN};
 pub use level::InputLevel;
 
-/// The default [`RecogniserConfig::quiet_margin_db`]: a 10 ms frame this far above the noise
-/// floor is speech (also the live text aligner's, for its input level).
+/// The live text aligner's speech margin for its input level: a 10 ms frame this far above the
+/// noise floor is speech. It was also [`RecogniserConfig::quiet_margin_db`]'s default until
+/// that was chosen again on dev ∪ dev2 (19 dB, [`RECOGNISER_QUIET_MARGIN_DB`]); the aligner's
+/// has not been measured at 19 dB.
 pub(crate) const QUIET_MARGIN_DB: f32 = 25.0;
+
+/// The default [`RecogniserConfig::quiet_margin_db`] (README, "A second development set").
+pub(crate) const RECOGNISER_QUIET_MARGIN_DB: f32 = 19.0;
 
 /// Settings of the recogniser; the rest of the session is an ordinary [`SessionConfig`].
 #[derive(Clone, Debug, PartialEq)]
@@ -101,8 +106,10 @@ pub struct RecogniserConfig {
     /// evaluation, which is most of the decoder's time without a phone LM, but cost 10.8
     /// points of agreement on human dev speech with the other defaults (README, "Cost").
     pub frame_downsampling: u32,
-    /// Gaussians per codebook scored in full (PocketSphinx's `-topn`): 1 by default (the
-    /// library's is 4, which costs more and scored 1.2 points less on human dev speech).
+    /// Gaussians per codebook scored in full (PocketSphinx's `-topn`): 2 by default (the
+    /// library's is 4). Chosen on human dev ∪ dev2 speech with the 19 dB quiet margin: 53.7 %
+    /// agreement against 52.7 % with 1; 3 and 4 score no better (54.0 %, 53.4 % at 20 dB)
+    /// and cost over the 4.5 % budget of a core at 48 kHz (README, "A second development set").
     pub top_gaussians: u32,
     /// At most this many phone models active per frame (PocketSphinx's `-maxhmmpf`; the
     /// library's default is 30000, which the allphone search of a 42-phone set never reaches).
@@ -134,8 +141,11 @@ pub struct RecogniserConfig {
     pub skip_pauses_after_s: Option<f64>,
     /// A frame is quiet when its level is at most this far above the noise floor (the
     /// running minimum of the frame levels, rising 2 dB/s; digital silence, below -100 dBFS,
-    /// is quiet and leaves the floor alone): 25 dB by default. The same margin tells speech
-    /// frames for [`Self::input_level`].
+    /// is quiet and leaves the floor alone): 19 dB by default. The same margin tells speech
+    /// frames for [`Self::input_level`]. Chosen on human dev ∪ dev2 speech (README, "A second
+    /// development set"): at 25 dB (the old default) the speech of a room whose noise floor
+    /// is 15–20 dB under it was taken for a pause and not decoded (dev2 46.1 % against
+    /// 50.3 %); lower margins leave fewer pause frames at rest (81 % at 19 dB, 76 % at 15 dB).
     pub quiet_margin_db: f32,
     /// Fusion with the audio-only classifier, which then runs on the decoder thread on the
     /// same audio (about 0.2 % of a core): where its averaged confidence rises above `high`
@@ -243,7 +253,7 @@ impl Default for RecogniserConfig {
             beam: 1e-20,
             phone_beam: None,
             frame_downsampling: 1,
-            top_gaussians: 1,
+            top_gaussians: 2,
             max_hmms_per_frame: 30_000,
             chunk_s: 0.05,
             phone_time_shift_s: 0.0,
@@ -251,7 +261,7 @@ impl Default for RecogniserConfig {
             max_utterance_s: 10.0,
             pause_s: 0.3,
             skip_pauses_after_s: Some(0.12),
-            quiet_margin_db: QUIET_MARGIN_DB,
+            quiet_margin_db: RECOGNISER_QUIET_MARGIN_DB,
             classifier_gate: None,
             classifier_gate_frames: 500,
             classifier_closure_s: None,

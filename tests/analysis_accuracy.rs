@@ -111,7 +111,7 @@ fn speechlike_score(v: &speechlike::Voice) -> speechlike::Score {
 /// Per-voice floors: (name, raw pitch accuracy at least, gross errors at most, false voiced at
 /// most), a few points below what the analyzer measures on seeds 1–4 at 8, 16 and 44.1 kHz.
 /// They guard against regressions; the targets (accuracy at least Praat's, gross
-/// ≤ 1 %, false voiced ≤ 5 %) are not all met: see the README's "The analyzer".
+/// ≤ 1 %, false voiced ≤ 5 %) are not all met: see the README's "The analyzer" and docs/analyzer.md.
 const SPEECHLIKE_FLOORS: [(&str, f64, f64, f64); 12] = [
     ("onsets_offsets", 0.97, 0.01, 0.05),
     ("breathy", 0.72, 0.20, 0.075),

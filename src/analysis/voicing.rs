@@ -125,7 +125,7 @@ impl VoicingParams {
         // lower gain) is lost to the running statistics too, which then see only the loudest
         // frames of the quieter speech: forgetting at 1 dB/s lost them for 10 s after a 20 dB
         // drop. One second still spans most pauses within a phrase (on the development
-        // speech, 2 s agrees with Praat 0.3 points more; see the README).
+        // speech, 2 s agrees with Praat 0.3 points more; see docs/analyzer.md, "Voicing").
         level_window_s: 1.0,
         onset_double_strength: 0.5,
         continue_local_strength: 0.8,

@@ -219,7 +219,7 @@ mod build {
     }
 
     /// The weight of a measured start: the library's window, the best of 50–500 on the
-    /// development speech (README, "Calibrating to a player's voice").
+    /// development speech (docs/microphone.md, "Calibrating to a player's voice").
     const CALIBRATED_PRIOR_FRAMES: u32 = 500;
 
     pub(super) fn recogniser(config_json: &str, recogniser_json: &str) -> Result<Handle, Failure> {

@@ -180,8 +180,8 @@ impl PeriodDetector {
     /// [`LagParams::odd_multiple_deficit`]. True where fewer than `min_count` odd multiples
     /// are in range: with none (a lag over a third of the longest, an F0 under about 3.1 times
     /// the floor) the octave-low cost then applies unchecked, the rise cost not at all (turning
-    /// the low cost off there instead cost breathy voice 0.037 on one run; README, "The
-    /// analyzer"); the octave-low cost asks for two ([`LagParams::jump_check_multiples`]). A
+    /// the low cost off there instead cost breathy voice 0.037 on one run; docs/analyzer.md,
+    /// "Period"); the octave-low cost asks for two ([`LagParams::jump_check_multiples`]). A
     /// multiple with no peak near it counts as −1. A true period's multiples all do (in breathy voice
     /// aspiration lifts one or another, not every second); half a period's odd multiples are
     /// troughs, or lower peaks where the second harmonic dominates. `best_in` and `value` are
@@ -494,7 +494,8 @@ mod tests {
         // lag is judged on one pair (a falling glide's first frame,
         // `an_onset_does_not_take_half_the_period_whose_odd_multiples_are_low`), and two
         // periods stay: measured on the four runs, the two rules together score within 0.001
-        // of the better of each alone on every voice (README, "The analyzer").
+        // of the better of each alone on every voice (docs/analyzer.md, "Half a period at an
+        // onset, and one odd multiple").
         let breathy = [(32, 0.777), (63, 0.827), (96, 0.731)];
         let mut det = with_peaks(LagParams::DEFAULT, &breathy);
         assert_eq!(det.choose_lag(250.0, 0), Some(32), "mid-voice");

@@ -129,7 +129,8 @@ def read_pcm(path, tar=None):
     """(rate, mono 16-bit bytes) of a WAV, a FLAC or a 16 kHz headerless .raw."""
     if path.endswith(".flac"):
         rate = int(subprocess.run(["soxi", "-r", path], capture_output=True, check=True).stdout)
-        pcm = subprocess.run(["sox", path, "-t", "raw", "-e", "signed", "-b", "16", "-c", "1", "-"],
+        # -D: no dither, so the labels are the same on every machine and every run.
+        pcm = subprocess.run(["sox", "-D", path, "-t", "raw", "-e", "signed", "-b", "16", "-c", "1", "-"],
                              capture_output=True, check=True).stdout
         return rate, pcm
     if tar is not None:
@@ -151,7 +152,9 @@ def read_pcm(path, tar=None):
 def to_16k(rate, pcm):
     if rate == 16000:
         return pcm
-    p = subprocess.run(["sox", "-t", "raw", "-r", str(rate), "-e", "signed", "-b", "16", "-c", "1",
+    # -D: sox dithers a resampled 16-bit output by default (random TPDF noise), which moved
+    # the forced alignment of the 48 kHz clips by up to 10 ms from one labelling to the next.
+    p = subprocess.run(["sox", "-D", "-t", "raw", "-r", str(rate), "-e", "signed", "-b", "16", "-c", "1",
                         "-", "-t", "raw", "-r", "16000", "-"], input=pcm, capture_output=True,
                        check=True)
     return p.stdout

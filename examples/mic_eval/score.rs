@@ -223,6 +223,13 @@ pub fn print_table(title: &str, rows: &BTreeMap<(String, String), Tally>) {
     for (set, t) in &sets {
         line(&format!("**{set}**"), "**all**", t);
     }
+    // Every set run, pooled (frame-weighted): the figure a choice on dev ∪ dev2 is made on.
+    if sets.len() > 1 {
+        let mut pooled = Tally::default();
+        sets.values().for_each(|t| pooled.add(t));
+        let names: Vec<&str> = sets.keys().map(String::as_str).collect();
+        line(&format!("**{}**", names.join(" ∪ ")), "**pooled**", &pooled);
+    }
     // The same share for the reference: what the phoneme-driven model of the labels shows.
     let reference: Vec<String> = sets
         .iter()

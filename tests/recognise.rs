@@ -370,8 +370,12 @@ fn a_quiet_or_a_loud_microphone_is_decoded_as_a_normal_one() {
     );
     assert!(quiet >= normal - 0.05, "x0.03 {quiet:.3} against {normal:.3}");
     assert!(loud >= normal - 0.05, "x3 {loud:.3} against {normal:.3}");
+    // Since the quiet margin is 19 dB (it was 25), the pause detector hears this clip's quiet
+    // speech without the level too (0.506 levelled against 0.491 at x0.03), so here the level
+    // only must not cost; on human dev ∪ dev2 speech at x0.01 it is 53.0 % against 37.8 %
+    // (docs/microphone.md, "A second development set, and the defaults chosen on both").
     assert!(
-        quiet >= quiet_raw + 0.05,
+        quiet >= quiet_raw,
         "x0.03: levelled {quiet:.3}, not {quiet_raw:.3}"
     );
     assert!(

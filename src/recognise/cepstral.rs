@@ -12,13 +12,14 @@ use crate::ffi::pocketsphinx::{Decoder, CEPSTRA};
 /// voice `cmu_us_slt_arctic_hts`; 8 sentences each, `scripts/make_tts_domain_clips.sh`, no
 /// evaluation clip), each clip's mean taken by [`measure_cepstral_mean`] (as [`cepstral_mean_at`],
 /// without its minimum of speech: a sentence may hold less) with the default settings,
-/// so levelled as a default session levels its input (`cargo run --release --features
-/// pocketsphinx --example cepstral_mean -- DIR/*.wav`; measured on the clips as recorded, before
-/// the input level, it was c0 53.17: README, "The cepstral mean"). The model's own start,
-/// `feat.params`' `-cmninit` (c0 41.0), lies far below what these clips and the human dev clips
-/// measure (c0 48–61).
+/// so levelled as a default session levels its input, at the default 19 dB quiet margin
+/// (`cargo run --release --features pocketsphinx --example cepstral_mean -- DIR/*.wav`;
+/// measured on the clips as recorded, before the input level, it was c0 53.17, and levelled
+/// at the old 25 dB margin 52.39: docs/microphone.md, "The cepstral mean" and "The start
+/// measured as the session hears it"). The model's own start, `feat.params`' `-cmninit`
+/// (c0 41.0), lies far below what these clips and the human dev clips measure (c0 48–61).
 pub const TTS_CEPSTRAL_MEAN: [f32; CEPSTRA] = [
-    52.39, 5.38, 1.73, 17.84, -7.07, 0.63, -2.77, -8.68, -0.46, -2.78, 3.42, -0.67, 1.75,
+    52.49, 5.39, 1.71, 17.83, -7.08, 0.63, -2.78, -8.69, -0.47, -2.77, 3.42, -0.67, 1.76,
 ];
 
 /// How the front end's cepstral mean (subtracted from every frame's cepstrum before the

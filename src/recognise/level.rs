@@ -47,7 +47,7 @@ impl InputLevel {
 
 impl Default for InputLevel {
     /// Speech peaks at −18 dBFS, at most 40 dB louder (a microphone 40 dB quieter than the
-    /// dev recordings is still brought up) and 20 dB quieter (README, "Input level").
+    /// dev recordings is still brought up) and 20 dB quieter (docs/microphone.md, "Input level").
     fn default() -> Self {
         InputLevel::DEFAULT
     }

@@ -32,7 +32,7 @@
 //! **Cost.** The search is a phone loop without a phone LM, scoring the acoustic model on
 //! every frame with each codebook's two best Gaussians (`-ds 1 -topn 2`), in 50 ms steps, and
 //! it rests in pauses: after [`RecogniserConfig::skip_pauses_after_s`] of quiet the utterance
-//! ends and nothing is decoded until the level rises (README, "Cost", for the figures).
+//! ends and nothing is decoded until the level rises (docs/microphone.md, "Cost", for the figures).
 //!
 //! **Model.** Debian `pocketsphinx-en-us` (`/usr/share/pocketsphinx/model/en-us`, BSD-2-Clause
 //! like the library): the acoustic model `en-us/` (6.4 MB), and the phone language model
@@ -68,13 +68,8 @@ pub use cepstral::{
 };
 pub use level::InputLevel;
 
-/// The live text aligner's speech margin for its input level: a 10 ms frame this far above the
-/// noise floor is speech. It was also [`RecogniserConfig::quiet_margin_db`]'s default until
-/// that was chosen again on dev ∪ dev2 (19 dB, [`RECOGNISER_QUIET_MARGIN_DB`]); the aligner's
-/// has not been measured at 19 dB.
-pub(crate) const QUIET_MARGIN_DB: f32 = 25.0;
-
-/// The default [`RecogniserConfig::quiet_margin_db`] (README, "A second development set").
+/// The default [`RecogniserConfig::quiet_margin_db`] (docs/microphone.md, "A second development
+/// set, and the defaults chosen on both").
 pub(crate) const RECOGNISER_QUIET_MARGIN_DB: f32 = 19.0;
 
 /// Settings of the recogniser; the rest of the session is an ordinary [`SessionConfig`].
@@ -87,7 +82,7 @@ pub struct RecogniserConfig {
     /// Score phone sequences with the model's phone trigram LM (`en-us-phone.lm.bin`). Off by
     /// default: the unconstrained phone loop is cheaper (the LM's trie reads were a third of
     /// the decoder thread) and scores as well on human dev speech (with the other defaults,
-    /// 62.9 % agreement against 61.5 % with the LM at `-lw 1`, `-pbeam 1e-8`; README, "Cost").
+    /// 62.9 % agreement against 61.5 % with the LM at `-lw 1`, `-pbeam 1e-8`; docs/microphone.md, "Cost").
     pub phone_lm: bool,
     /// The phone loop's insertion penalty (PocketSphinx's `-pip`, a probability, scaled by
     /// `phone_lm_weight`) when there is no phone LM: lower inserts fewer phones.
@@ -107,12 +102,14 @@ pub struct RecogniserConfig {
     /// Compute the acoustic scores of every `frame_downsampling`-th frame only and reuse them
     /// in between (PocketSphinx's `-ds`): 1 (the default), every frame. 2 halves the Gaussian
     /// evaluation, which is most of the decoder's time without a phone LM, but cost 10.8
-    /// points of agreement on human dev speech with the other defaults (README, "Cost").
+    /// points of agreement on human dev speech with the other defaults (docs/microphone.md,
+    /// "Cost"; on dev ∪ dev2 with today's defaults 47.2 % against 49.8 %).
     pub frame_downsampling: u32,
     /// Gaussians per codebook scored in full (PocketSphinx's `-topn`): 2 by default (the
     /// library's is 4). Chosen on human dev ∪ dev2 speech with the 19 dB quiet margin: 53.7 %
-    /// agreement against 52.7 % with 1; 3 and 4 score no better (54.0 %, 53.4 % at 20 dB)
-    /// and cost over the 4.5 % budget of a core at 48 kHz (README, "A second development set").
+    /// agreement against 52.7 % with 1; 3 scores 54.0 % but costs 5.27 % of a core at 48 kHz,
+    /// over the 4.5 % budget, and 4 at 20 dB 53.4 % (docs/microphone.md, "A second
+    /// development set, and the defaults chosen on both").
     pub top_gaussians: u32,
     /// At most this many phone models active per frame (PocketSphinx's `-maxhmmpf`; the
     /// library's default is 30000, which the allphone search of a 42-phone set never reaches).
@@ -124,8 +121,8 @@ pub struct RecogniserConfig {
     pub chunk_s: f64,
     /// Added to every recognised phone's start and end, seconds (a start before 0 becomes
     /// 0): corrects a constant bias of the decoder's phone boundaries. 0 by default (on human
-    /// dev speech every shift from -30 to +30 ms scored less; README, "Cost"); from -0.1
-    /// to 0.1.
+    /// dev speech every shift from -30 to +30 ms scored less; docs/microphone.md, "Cost");
+    /// from -0.1 to 0.1.
     pub phone_time_shift_s: f64,
     /// The declared output delay: sample this far behind the newest audio.
     pub output_delay_s: f64,
@@ -139,23 +136,24 @@ pub struct RecogniserConfig {
     /// is ended and no frames are decoded until the level rises again; the next utterance
     /// then starts with the last 100 ms of the quiet heard since (or the last step, if longer)
     /// as its lead-in, so that weak onsets under the margin are decoded. 0.12 s by default
-    /// (from `chunk_s` to 10 s); `None`: decode everything (on human dev speech 2.6 points more agreement but
-    /// 25 points fewer pause frames at rest; README, "Cost").
+    /// (from `chunk_s` to 10 s); `None`: decode everything (on human dev speech 2.6 points
+    /// more agreement but 25 points fewer pause frames at rest; docs/microphone.md, "Cost").
     pub skip_pauses_after_s: Option<f64>,
     /// A frame is quiet when its level is at most this far above the noise floor (the
     /// running minimum of the frame levels, rising 2 dB/s; digital silence, below -100 dBFS,
     /// is quiet and leaves the floor alone): 19 dB by default. The same margin tells speech
-    /// frames for [`Self::input_level`]. Chosen on human dev ∪ dev2 speech (README, "A second
-    /// development set"): at 25 dB (the old default) the speech of a room whose noise floor
-    /// is 15–20 dB under it was taken for a pause and not decoded (dev2 46.1 % against
-    /// 50.3 %); lower margins leave fewer pause frames at rest (81 % at 19 dB, 76 % at 15 dB).
+    /// frames for [`Self::input_level`]. Chosen on human dev ∪ dev2 speech (docs/microphone.md,
+    /// "A second development set, and the defaults chosen on both"): at 25 dB (the old
+    /// default) the speech of a room whose noise floor is 15–20 dB under it was taken for a
+    /// pause and not decoded (dev2 46.1 % with the old defaults against 50.3 % with `-topn 2`
+    /// and 19 dB); lower margins leave fewer pause frames at rest (81 % at 19 dB, 76 % at 15 dB).
     pub quiet_margin_db: f32,
     /// Fusion with the audio-only classifier, which then runs on the decoder thread on the
     /// same audio (about 0.2 % of a core): where its averaged confidence rises above `high`
     /// its visemes, as phones, replace the recogniser's phones until it falls below `low`
     /// (`(low, high)`). The classifier was trained on synthetic speech and is surer on speech
     /// like it. `None` (the default): the recogniser's phones only, because on human speech
-    /// the gate sometimes picks the classifier and costs agreement and pauses (README,
+    /// the gate sometimes picks the classifier and costs agreement and pauses (docs/microphone.md,
     /// "Fusion with the classifier"; `Some((0.50, 0.61))` is the setting measured there).
     pub classifier_gate: Option<(f32, f32)>,
     /// Speech frames (10 ms each) the gate's confidence is averaged over.
@@ -166,13 +164,13 @@ pub struct RecogniserConfig {
     pub classifier_closure_s: Option<f64>,
     /// The front end's cepstral mean: [`CepstralMean::Adaptive`] from [`TTS_CEPSTRAL_MEAN`]
     /// by default (on the espeak-ng calibration clips 58.5 % agreement at 200 ms against
-    /// 46.2 % with [`CepstralMean::Library`], on human dev speech 63.1 % both; README,
+    /// 46.2 % with [`CepstralMean::Library`], on human dev speech 63.1 % both; docs/microphone.md,
     /// "The cepstral mean").
     pub cepstral_mean: CepstralMean,
     /// A gain on the decoder thread that brings speech toward one level before the 16-bit
     /// conversion and the acoustic model ([`InputLevel`], the default): on human dev speech
     /// at 200 ms, 63.6–64.7 % agreement from 40 dB under the recordings' level to 10 dB over
-    /// it, against 20.8–64.4 % before (README, "Input level"). `None`: the input as it comes.
+    /// it, against 20.8–64.4 % before (docs/microphone.md, "Input level"). `None`: the input as it comes.
     pub input_level: Option<InputLevel>,
 }
 
@@ -310,7 +308,7 @@ impl std::fmt::Display for RecogniserError {
             }
             RecogniserError::TooLittleSpeech { heard_s, needed_s } => write!(
                 f,
-                "the audio holds {heard_s:.2} s of speech; a calibration needs at least {needed_s:.2} s (say a sentence or two)"
+                "the audio holds {heard_s:.2} s of speech; a calibration needs at least {needed_s:.2} s (read aloud for about 8 s)"
             ),
         }
     }

@@ -25,7 +25,7 @@ impl NoiseFloor {
     /// The floor of a stream that opens on digital silence (a muted device, a TTS's leading
     /// zeros), until a frame above it is heard: without it the first such frame, speech, would
     /// be the floor and the speech after it quiet. A room's noise lowers it at once; −70 dBFS
-    /// is where the floor stopped before 2026-12-18 (README, "The input level").
+    /// is where the floor stopped before 2026-12-18 (docs/microphone.md, "The input level").
     const SILENT_START_DB: f32 = -70.0;
 
     pub(super) fn new() -> NoiseFloor {

@@ -111,12 +111,13 @@ pub struct LiveAlignerConfig {
     /// ([`crate::recognise::RecogniserConfig::input_level`]), but with speech peaks brought
     /// to −12 dBFS (the recogniser's −18 cost these clips 1.9 points at their own level; on
     /// the espeak-ng clips at 150 ms, 80.5–81.4 % agreement from 40 dB under their level to
-    /// 10 dB over it, against 44.6–81.2 % without; docs/alignment.md, "The input level" under "Live"). `None`: the input as it
-    /// comes.
+    /// 10 dB over it, against 44.6–81.2 % without; docs/alignment.md, "The input level" under
+    /// "Live"). `None`: the input as it comes.
     pub input_level: Option<InputLevel>,
 }
 
-/// The live aligner's input level: the recogniser's, with speech peaks at −12 dBFS.
+/// The live aligner's input level: the recogniser's, with speech peaks at −12 dBFS (and its
+/// own 25 dB speech margin, where the recogniser's pause detector now uses 19 dB).
 const LIVE_INPUT_LEVEL: InputLevel = {
     let mut level = InputLevel::DEFAULT;
     level.target_db = -12.0;

@@ -44,8 +44,11 @@ pub(super) struct Worker {
     pub config: LiveAlignerConfig,
 }
 
-/// A 10 ms frame this far above the noise floor is speech, for the input level.
-const SPEECH_MARGIN_DB: f32 = crate::recognise::QUIET_MARGIN_DB;
+/// A 10 ms frame this far above the noise floor is speech, for the input level. The
+/// recogniser's pause detector used 25 dB too until its margin was chosen again on dev ∪ dev2
+/// (19 dB, `RecogniserConfig::quiet_margin_db`); the aligner's has not been measured at 19 dB,
+/// so it keeps 25 (docs/alignment.md, "The input level" under "Live").
+const SPEECH_MARGIN_DB: f32 = 25.0;
 
 const RATE: f64 = DECODER_RATE as f64;
 

@@ -42,7 +42,8 @@ pub(crate) struct VoicingParams {
     /// `hum_max_db` and within `hum_within_db` of the loudest frame of the last
     /// `level_window_s`: mains hum (50 or 60 Hz, ±10 %) is periodic enough to pass every other
     /// test, and where no speech has been heard (before the first speech of a stream, after a
-    /// long pause) the loudness reference is the hum itself. Continuing voicing is not affected.
+    /// long pause) the loudness reference is the hum itself. Continuing voicing is not affected,
+    /// except that the weak pair (`weak_pair_within_db`) does not hold voicing on such a period.
     pub hum_band_hz: (f32, f32),
     /// See `hum_band_hz`, dBFS.
     pub hum_max_db: f32,
@@ -87,8 +88,10 @@ pub(crate) struct VoicingParams {
     /// Right after a voiced frame, in a frame no more than this many dB under the loudest
     /// recent one, a frame that fails the continuing test is voiced by the bridge's test also
     /// when the next frame passes only the bridge's test (at an F0 within `bridge_octaves`),
-    /// not the continuing one: two weak frames in a row in the body of a loud vowel (creak)
-    /// are voice. Not on a quiet mains-hum period (`hum_band_hz`).
+    /// not the continuing one: weak frames in the body of a loud vowel (creak) are voice. The
+    /// rule chains: each weak frame is judged with the next, so a run of weak loud frames
+    /// stays voiced until a frame fails even the bridge's test. Not on a quiet mains-hum
+    /// period (`hum_band_hz`).
     pub weak_pair_within_db: f32,
     /// Within `resume_within_s` of the last voiced frame, in a frame within
     /// `weak_pair_within_db` of the loudest recent one, an onset that the next frame carries on
@@ -182,7 +185,8 @@ impl VoicingParams {
 /// detector's short centred window correlates at the period at least `continue_local_strength`
 /// ([`PeriodEstimate::local_strength`]): on a fast glide the full window smears the correlation
 /// below the continuing threshold while a window of a few periods still sees the voice; an
-/// onset never uses it. Voicing does not start on a period at mains-hum frequency (45–66 Hz)
+/// onset never uses it, except the loud resumption (`loud_resume_run`), which asks the
+/// continuing test of a frame the next one carries on. Voicing does not start on a period at mains-hum frequency (45–66 Hz)
 /// in a frame under `hum_max_db` (−45 dBFS) that is within `hum_within_db` (15 dB) of the
 /// loudest recent frame, that is, where no louder speech was heard. Strength falls for noise
 /// but not when part of the window is silent (at an onset it falls with the window's rise in
@@ -192,7 +196,7 @@ impl VoicingParams {
 /// Where the analyzer can wait one more hop, a frame is decided when the next frame's
 /// estimate exists ([`VoicingTracker::decide`] given `next`), which Praat's path search gets
 /// from the whole track: a weak frame between voiced ones is voiced (in a frame within 6 dB
-/// of the loudest recent one, two in a row), voicing that broke off resumes on the first
+/// of the loudest recent one, a run of them), voicing that broke off resumes on the first
 /// clear frame without the test at twice the period (in a loud frame, on the first frame that
 /// passes the continuing test at the steady contour's F0), an onset just under
 /// the onset strength before a frame that starts voicing by itself leads it (and one that

@@ -17,7 +17,7 @@ impl PeriodDetector {
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
     /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
-    /// multiples do not or that is no submultiple of its own lag.
+    /// multiples do not or that is no submultiple of the lag of the peak near the previous F0.
     pub(super) fn choose_lag(&mut self, prev_f0_hz: f32, run: u32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);
         // The interior peaks at lags lo..hi: a flag per lag, then the highest peak's value, in
@@ -330,11 +330,12 @@ impl LagParams {
 }
 
 /// Whether lag `short` is within 4 % of a half, a third, … of lag `long` (a whole multiple of
-/// it, two or more times).
+/// it, two or more times), or within one lag of it: integer lags round a short period by up to
+/// one lag, more than 4 % of it at an F0 ceiling over about 650 Hz at 16 kHz.
 fn is_submultiple(short: usize, long: usize) -> bool {
-    let ratio = long as f32 / short as f32;
-    let k = ratio.round();
-    k >= 2.0 && (ratio - k).abs() <= 0.04 * k
+    let k = (long as f32 / short as f32).round();
+    let off = (long as f32 - k * short as f32).abs();
+    k >= 2.0 && off <= (0.04 * k * short as f32).max(1.0)
 }
 
 /// The highest peak within 4 % of lag `centre` (at least one lag), −1 where there is none
@@ -355,6 +356,14 @@ fn peak_near(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_submultiple_is_judged_within_one_lag_at_short_lags() {
+        // Lag 11 is twice 5 within one lag, 10 % of it: a true octave at a high F0 ceiling.
+        assert!(is_submultiple(5, 11), "one lag off");
+        assert!(is_submultiple(32, 64) && is_submultiple(32, 97));
+        assert!(!is_submultiple(32, 80) && !is_submultiple(32, 40));
+    }
 
     /// A detector at 8 kHz (lags 13–146) whose normalised autocorrelation has the given peaks
     /// (each with neighbours 0.05 lower) and is 0 elsewhere.

@@ -561,7 +561,7 @@ fn click_in(n: usize, at: usize, room: f32) -> Vec<f32> {
 }
 
 /// A calibration needs `MIN_CALIBRATION_SPEECH_S` of speech (`docs/microphone.md`,
-/// "Calibrating to a player's voice"): a 50 ms click in 3 s of digital silence or of a quiet
+/// "How much speech a calibration needs"): a 50 ms click in 3 s of digital silence or of a quiet
 /// room's noise (−70 dBFS) gives a start far from any voice's (`measure_cepstral_mean`, without
 /// the minimum: c0 75.1 and 28.9, against the dev voices' 48–61), and is refused with the speech heard and needed; a clip of speech
 /// (espeak-ng, 4.8 s) is accepted, at 48 kHz too, with the mean `measure_cepstral_mean` gives.

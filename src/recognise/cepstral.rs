@@ -155,11 +155,11 @@ fn speech_s_at_decoder_rate(samples: &[f32], margin_db: f32) -> f64 {
 }
 
 /// The seconds of speech [`cepstral_mean_at`] counts in `samples` (mono, in [-1, 1], at
-/// `sample_rate`, 8–192 kHz): 10 ms frames more than `config`'s quiet margin (25 dB by
+/// `sample_rate`, 8–192 kHz): 10 ms frames more than `config`'s quiet margin (19 dB by
 /// default) above the noise floor, as the decoder thread's pause detector tells speech from a
 /// pause, on the input before the gain. Loud speech: vowels and voiced consonants count, most
-/// closures and many weak fricatives do not (on the development speech a take of 4 s of
-/// labelled speech counts about 2–3 s). A calibration screen can record until this reaches
+/// closures and many weak fricatives do not (on the development speech a reading counts 61–73 %
+/// of its time). A calibration screen can record until this reaches
 /// [`MIN_CALIBRATION_SPEECH_S`]. No model, no decoding (a few ms for seconds of audio);
 /// allocates when converting the rate: not for the audio thread.
 ///
@@ -180,17 +180,16 @@ pub fn calibration_speech_s(
 }
 
 /// The least speech [`cepstral_mean_at`] takes a start from, seconds, as
-/// [`calibration_speech_s`] counts it (loud speech: 3 s of it is a median 4.7 s of labelled
-/// speech; over whole readings it counts 55 % of the time, cards 5.5 of 9.7 s and librivox 13.3
-/// of 24.7 s, so an 8 s take of reading holds about 4.4 s). Measured on the development speech
-/// (`cargo run --release --features pocketsphinx --example cepstral_mean_spread`;
-/// `docs/microphone.md`, "Calibrating to a player's voice"): each speaker's clips cut into takes
-/// that start at a pause and hold N s of speech, a take's c0 lies an RMS 6.6 (largest 11.9) from
-/// the speaker's whole speech at 0.25 s, 4.8 at 1 s, 3.3 (largest 5.8) at 2 s and 1.9 (largest
-/// 3.5) at 3 s, where it is first nearer the speaker's than the default start is (2.2); all 13
-/// cepstra are nearer from 0.5 s on (RMS 18.7, 11.6 at 3 s, against the default's 22.1), and the
-/// takes' c0 spread (SD within a speaker) falls from 3.6 at 0.25 s to 1.3 at 3 s. A cough, a
-/// click or a word is refused; more speech is better (4 s: c0 1.4).
+/// [`calibration_speech_s`] counts it: a cough, a click or a word is refused. Measured on the
+/// development speech (`cargo run --release --features pocketsphinx --example
+/// cepstral_mean_spread`; docs/microphone.md, "How much speech a calibration needs" and "The
+/// minimum at the 19 dB margin"): each speaker's clips cut into takes that start at a pause and
+/// hold N s of speech. Chosen at the old 25 dB margin, where a take's c0 lay nearer the
+/// speaker's whole speech than the default start from 3 s on; at the 19 dB default that no
+/// longer holds for c0 alone (3 s: RMS 2.49 against the default's 1.41; 4 s: 1.41), while all
+/// 13 cepstra are nearer from 1 s on (3 s: 12.39 against 22.07) and the takes' c0 spread
+/// falls with speech (SD 3.04 at 0.25 s, 1.73 at 3 s, 1.02 at 4 s). More speech is better; the
+/// engines record 8 s of reading.
 pub const MIN_CALIBRATION_SPEECH_S: f64 = 3.0;
 
 /// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):

@@ -538,9 +538,11 @@ lipsync_status lipsync_session_new_live_text(const char *config_json,
  * [-1, 1], at `sample_rate`, 8000–192000 Hz, converted to 16 kHz as a session converts its
  * input) through the acoustic model that `recogniser_json` (as for
  * `lipsync_session_new_recogniser`; NULL for the defaults) names. It needs at least 3 s of
- * loud speech (10 ms frames 25 dB above the room's noise: vowels and voiced consonants, about
- * 55 % of a reading's time on the development speech: record 8 s of reading), and more is better (the development
- * calibration used 6–22 s). On success `*out_json` holds
+ * loud speech (10 ms frames more than the recogniser's quiet margin, 19 dB by default, above
+ * the room's noise: vowels and voiced consonants, 61–73 % of a reading's time on the
+ * development speech: record 8 s of reading), and more is better (the development calibration
+ * used 6–22 s). Whether a calibrated start beats the default for a game's players is not
+ * settled (README, "Calibrating to a player's voice and microphone"). On success `*out_json` holds
  * `{"start": [13 numbers], "prior_frames": 500}`, a NUL-terminated UTF-8 string the caller
  * owns and releases with `lipsync_string_free`: pass it back as the value of
  * `"cepstral_mean"` in `recogniser_json`, and save it for the player's next session. The

@@ -331,6 +331,18 @@ public:
         recording_.store(true, std::memory_order_release);
     }
 
+    /** begin(), noting the rate the take is fed at (the capture device's, now): sample_rate()
+     *  gives it back after the device is closed. A rate of 0 or less: unknown. Game thread. */
+    void begin(int fed_sample_rate) noexcept {
+        if (complete() || recording()) return;
+        fed_rate_ = fed_sample_rate > 0 ? fed_sample_rate : 0;
+        begin();
+    }
+
+    /** The rate the last take was begun at with begin(int), or 0 when it is unknown (begun with
+     *  begin(), or never begun). */
+    int sample_rate() const noexcept { return fed_rate_; }
+
     /** Starts over. Game thread, while not recording. */
     void restart() noexcept {
         if (!recording()) current_.store(0, std::memory_order_release);
@@ -371,6 +383,7 @@ public:
 private:
     std::vector<std::string> visemes_;
     int rate_;
+    int fed_rate_ = 0;
     std::vector<std::vector<float>> takes_;
     std::atomic<std::size_t> current_{0};
     std::atomic<bool> recording_{false};

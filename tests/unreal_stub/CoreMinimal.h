@@ -1,6 +1,6 @@
 // The stub's CoreMinimal: the Core headers the engine's CoreMinimal.h includes, of those the
 // plugin uses (types, assertions, math, memory, strings, names, containers, smart pointers,
-// TFunction, string conversion, CoreGlobals, logging). Not HAL/PlatformProcess.h or
+// TFunction, string conversion, CoreGlobals, logging, delegates). Not HAL/PlatformProcess.h or
 // HAL/PlatformTime.h, which the engine's does not include either.
 #pragma once
 #include "CoreTypes.h"
@@ -18,3 +18,4 @@
 #include "Containers/StringConv.h"
 #include "CoreGlobals.h"
 #include "Logging/LogMacros.h"
+#include "Delegates/Delegate.h"

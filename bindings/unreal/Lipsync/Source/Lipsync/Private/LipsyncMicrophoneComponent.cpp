@@ -1,5 +1,6 @@
 #include "LipsyncMicrophoneComponent.h"
 
+#include "Async/Async.h"
 #include "GameFramework/Actor.h"
 #include "Interfaces/IPluginManager.h"
 #include "LipsyncAudioSink.h"
@@ -168,25 +169,65 @@ void ULipsyncMicrophoneComponent::BeginVoiceCalibration(const FString& Prompt, f
 	bVoiceCalibration = true;
 }
 
-bool ULipsyncMicrophoneComponent::FinishVoiceCalibration(FString& OutCalibrationJson, FString& OutProblem)
+bool ULipsyncMicrophoneComponent::FinishVoiceCalibration(FString& OutProblem)
 {
 	check(IsInGameThread());
+	if (bMeasuringVoice)
+	{
+		OutProblem = TEXT("the take is being measured: wait for OnVoiceCalibrationFinished");
+		return false;
+	}
 	if (!Recorder || !bVoiceCalibration || !Recorder->complete())
 	{
 		OutProblem = TEXT("no complete take: call BeginVoiceCalibration, then RecordCalibrationTake, and wait for IsCalibrationComplete");
 		return false;
 	}
-	// The engine-free measurement (tests/cpp/microphone.cpp "calibrate") with the model the
-	// session uses.
-	const std::vector<float>& Take = Recorder->take(0);
-	const int32 Rate = Capture.IsStreamOpen() ? Capture.GetSampleRate() : 48000;
-	std::string Json;
-	std::string Problem;
-	if (lipsync::measure_voice_calibration(Take.data(), Take.size(), Rate, MakeMicrophoneOptions(), Json, Problem) != LIPSYNC_STATUS_OK)
+	// The rate the take was fed at (RecordCalibrationTake notes the device's), not the device's
+	// now: after StopCapture there is none, and another device may have been opened since.
+	const int Rate = Recorder->sample_rate();
+	if (Rate <= 0)
 	{
-		OutProblem = UTF8_TO_TCHAR(Problem.c_str());
-		UE_LOG(LogLipsyncMicrophone, Warning, TEXT("%s: voice calibration: %s"), *GetNameSafe(GetOwner()), *OutProblem);
+		OutProblem = TEXT("the take's sample rate is unknown (it was not recorded while capturing): record it again while capturing");
 		return false;
+	}
+	// The engine-free measurement (tests/cpp/microphone.cpp "calibrate") with the model the
+	// session uses, on a worker: it holds copies of the take, its rate and the options (resolved
+	// here: the model directory's lookup is the game thread's), never the component, which comes
+	// back through the weak pointer on the game thread (gone by then: the result is dropped).
+	bMeasuringVoice = true;
+	std::vector<float> Take = Recorder->take(0);
+	lipsync::MicrophoneOptions Options = MakeMicrophoneOptions();
+	TWeakObjectPtr<ULipsyncMicrophoneComponent> Self(this);
+	Async(EAsyncExecution::ThreadPool, [Self, Take = std::move(Take), Rate, Options = std::move(Options)]()
+	{
+		std::string Json;
+		std::string Problem;
+		const lipsync_status Status = lipsync::measure_voice_calibration(Take.data(), Take.size(), Rate, Options, Json, Problem);
+		const FString JsonText = UTF8_TO_TCHAR(Json.c_str());
+		const FString ProblemText = UTF8_TO_TCHAR(Problem.c_str());
+		AsyncTask(ENamedThreads::GameThread, [Self, Status, JsonText, ProblemText]()
+		{
+			if (ULipsyncMicrophoneComponent* Component = Self.Get())
+			{
+				Component->OnVoiceCalibrationMeasured(static_cast<int32>(Status), JsonText, ProblemText);
+			}
+		});
+	});
+	return true;
+}
+
+void ULipsyncMicrophoneComponent::OnVoiceCalibrationMeasured(int32 Status, const FString& CalibrationJson, const FString& Problem)
+{
+	check(IsInGameThread());
+	bMeasuringVoice = false;
+	if (Status != LIPSYNC_STATUS_OK)
+	{
+		// Too little speech (INVALID_ARGUMENT) is the take's: another can succeed. Anything else
+		// (INVALID_CONFIG: the library built without the recogniser, no model) is not.
+		const bool bRetryCanHelp = Status == LIPSYNC_STATUS_INVALID_ARGUMENT;
+		UE_LOG(LogLipsyncMicrophone, Warning, TEXT("%s: voice calibration: %s"), *GetNameSafe(GetOwner()), *Problem);
+		OnVoiceCalibrationFinished.Broadcast(false, FString(), Problem, bRetryCanHelp);
+		return;
 	}
 	if (Target.IsValid())
 	{
@@ -194,9 +235,15 @@ bool ULipsyncMicrophoneComponent::FinishVoiceCalibration(FString& OutCalibration
 	}
 	Recorder.Reset();
 	bVoiceCalibration = false;
-	OutCalibrationJson = UTF8_TO_TCHAR(Json.c_str());
-	SetRecogniserCalibration(OutCalibrationJson);
-	return true;
+	// Re-creates the recogniser's session with the start while capturing: ~0.2 s on the game
+	// thread (the model loads again).
+	SetRecogniserCalibration(CalibrationJson);
+	OnVoiceCalibrationFinished.Broadcast(true, CalibrationJson, FString(), false);
+}
+
+bool ULipsyncMicrophoneComponent::IsMeasuringVoiceCalibration() const
+{
+	return bMeasuringVoice;
 }
 
 void ULipsyncMicrophoneComponent::StopCapture()
@@ -252,6 +299,12 @@ FString ULipsyncMicrophoneComponent::GetRecogniserModelDir() const
 void ULipsyncMicrophoneComponent::BeginCalibration(const TArray<FString>& Visemes, float TakeSeconds)
 {
 	check(IsInGameThread());
+	if (bMeasuringVoice)
+	{
+		// The measurement's result drops the recorder it finishes: wait for it.
+		UE_LOG(LogLipsyncMicrophone, Warning, TEXT("%s: a voice calibration is being measured: begin again after OnVoiceCalibrationFinished"), *GetNameSafe(GetOwner()));
+		return;
+	}
 	std::vector<std::string> Names;
 	for (const FString& V : Visemes)
 	{
@@ -274,7 +327,8 @@ void ULipsyncMicrophoneComponent::RecordCalibrationTake()
 {
 	if (Recorder)
 	{
-		Recorder->begin();
+		// The rate the take is fed at, kept for FinishVoiceCalibration (0: not capturing, unknown).
+		Recorder->begin(Capture.IsStreamOpen() ? static_cast<int>(Capture.GetSampleRate()) : 0);
 	}
 }
 

@@ -15,11 +15,15 @@
 // shape through lipsync::CalibrationRecorder ("calibration" in the same test). The recogniser's
 // calibration (BeginVoiceCalibration, RecordCalibrationTake, FinishVoiceCalibration) records one
 // take of the player reading through the same recorder and measures the recogniser's start from
-// it with lipsync::measure_voice_calibration; RecogniserCalibration carries the saved start into
-// the session (MicrophoneOptions::cepstral_mean; tests/cpp/microphone.cpp "calibrate").
+// it with lipsync::measure_voice_calibration on a thread-pool worker (the result comes back on
+// the game thread through OnVoiceCalibrationFinished); RecogniserCalibration carries the saved
+// start into the session (MicrophoneOptions::cepstral_mean; tests/cpp/microphone.cpp
+// "calibrate").
 //
 // Threads: the capture callback runs on the device's thread and only reaches the component's
-// wait-free sink; every UFUNCTION is the game thread.
+// wait-free sink; the voice calibration's measurement runs on a thread-pool worker holding
+// copies (the take, its rate, the options), never the component; every UFUNCTION and
+// OnVoiceCalibrationFinished is the game thread.
 #pragma once
 
 #include "AudioCaptureCore.h"
@@ -36,6 +40,13 @@ THIRD_PARTY_INCLUDES_END
 #include "LipsyncMicrophoneComponent.generated.h"
 
 class ULipsyncComponent;
+
+/** FinishVoiceCalibration's result, on the game thread: bCalibrated with the JSON to save (the
+ *  start is applied already), else the Problem and whether a new take can help (bRetryCanHelp:
+ *  too little speech was heard, so call BeginVoiceCalibration again; false: no recogniser, the
+ *  library built without it, no model, or the take's rate unknown, which another take of the
+ *  same kind does not fix). */
+DECLARE_DYNAMIC_MULTICAST_DELEGATE_FourParams(FLipsyncVoiceCalibrationFinished, bool, bCalibrated, const FString&, CalibrationJson, const FString&, Problem, bool, bRetryCanHelp);
 
 UCLASS(ClassGroup = (Animation), meta = (BlueprintSpawnableComponent))
 class LIPSYNC_API ULipsyncMicrophoneComponent : public UActorComponent
@@ -74,8 +85,8 @@ public:
 	 *  FinishVoiceCalibration returned, saved with the player's settings (empty: the default
 	 *  start). A value the library refuses (a damaged save) is logged and the recogniser runs
 	 *  with the default start (GetRecogniserCalibrationProblem says why). Set it before
-	 *  StartCapture, or with SetRecogniserCalibration. */
-	UPROPERTY(EditAnywhere, BlueprintReadWrite, Category = "Lipsync|Microphone")
+	 *  StartCapture, or with SetRecogniserCalibration (a Blueprint's Set goes through it). */
+	UPROPERTY(EditAnywhere, BlueprintReadWrite, BlueprintSetter = SetRecogniserCalibration, Category = "Lipsync|Microphone")
 	FString RecogniserCalibration;
 
 	/** Frames per capture callback the device is asked for (it may choose another). */
@@ -120,15 +131,26 @@ public:
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
 	void BeginVoiceCalibration(const FString& Prompt, float TakeSeconds = 8.0f);
 
-	/** Measures the recogniser's start from the take (loads the model and decodes: ~0.2 s for
-	 *  8 s, on the game thread: call it behind the calibration screen), sets
-	 *  RecogniserCalibration, re-creates the session with it and returns the JSON in
-	 *  OutCalibrationJson (save it for the player's next session). False, with the reason in
-	 *  OutProblem (for too little speech, how much was heard and how much is needed), before the
-	 *  take is in, when the take holds less than 3 s of speech, or without the recogniser (the
-	 *  library built without it, no model). */
+	/** Starts measuring the recogniser's start from the take on a thread-pool worker (it loads
+	 *  the model and decodes: ~0.2 s for 8 s of take, off the game thread) and returns at once;
+	 *  OnVoiceCalibrationFinished brings the result to the game thread. On success it sets
+	 *  RecogniserCalibration (SetRecogniserCalibration), which while capturing re-creates the
+	 *  recogniser's session with the start: that still loads the model on the game thread
+	 *  (~0.2 s), so keep the calibration screen up until the event. On failure the Problem (for
+	 *  too little speech: how much was heard and how much is needed) and bRetryCanHelp (true:
+	 *  too little speech, call BeginVoiceCalibration again for a new take). False, with the
+	 *  reason in OutProblem and no event, before the take is in, while a measurement is running,
+	 *  or when the take's rate is unknown (it was not recorded while capturing). */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
-	bool FinishVoiceCalibration(FString& OutCalibrationJson, FString& OutProblem);
+	bool FinishVoiceCalibration(FString& OutProblem);
+
+	/** FinishVoiceCalibration's result, on the game thread (see FLipsyncVoiceCalibrationFinished). */
+	UPROPERTY(BlueprintAssignable, Category = "Lipsync|Calibration")
+	FLipsyncVoiceCalibrationFinished OnVoiceCalibrationFinished;
+
+	/** True from FinishVoiceCalibration's start until OnVoiceCalibrationFinished. */
+	UFUNCTION(BlueprintPure, Category = "Lipsync|Calibration")
+	bool IsMeasuringVoiceCalibration() const;
 
 	/** Starts the calibration flow: one take of TakeSeconds per mouth shape in Visemes (e.g.
 	 *  AAA IEE UUU MMM; see lipsync_calibration_take). Show GetCalibrationPrompt, then call
@@ -136,7 +158,8 @@ public:
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
 	void BeginCalibration(const TArray<FString>& Visemes, float TakeSeconds = 1.5f);
 
-	/** Records the prompted take from now on (it stops by itself when full). */
+	/** Records the prompted take from now on (it stops by itself when full), noting the
+	 *  device's rate the take is fed at. Needs capture running (else nothing is recorded). */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")
 	void RecordCalibrationTake();
 
@@ -169,10 +192,13 @@ private:
 	lipsync::MicrophoneOptions MakeMicrophoneOptions() const;
 	void OnPermissionsGranted(const TArray<FString>& Permissions, const TArray<bool>& GrantResults);
 	ULipsyncComponent* FindLipsync() const;
+	/** FinishVoiceCalibration's worker result, back on the game thread. */
+	void OnVoiceCalibrationMeasured(int32 Status, const FString& CalibrationJson, const FString& Problem);
 
 	Audio::FAudioCapture Capture;
 	TWeakObjectPtr<ULipsyncComponent> Target;
 	TUniquePtr<lipsync::CalibrationRecorder> Recorder;
 	bool bVoiceCalibration = false;   // Recorder holds the recogniser's take, not mouth shapes
+	bool bMeasuringVoice = false;     // FinishVoiceCalibration's worker has not reported yet
 	bool bWanted = false;
 };

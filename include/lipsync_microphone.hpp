@@ -75,7 +75,8 @@ struct MicrophoneChoice {
     /** Why options.cepstral_mean was not used (empty when it was, or none was given): the
      *  library refused it, and the recogniser runs with the default start. */
     std::string calibration_problem;
-    /** The recogniser runs from options.cepstral_mean. */
+    /** The recogniser runs from a measured start: options.cepstral_mean is a {"start": ...}
+     *  object the library took (not "adaptive", "library" or null, which are no calibration). */
     bool calibrated = false;
 
     bool ok() const noexcept { return status == LIPSYNC_STATUS_OK; }
@@ -109,6 +110,14 @@ inline std::string json_string(std::string_view text) {
     return out;
 }
 
+/** True when `cepstral_mean` is a measured start, a JSON object with "start" (what
+ *  measure_voice_calibration gives), not "\"adaptive\"", "\"library\"" or null. Whether the
+ *  library takes it is the library's to say. */
+inline bool is_measured_start(std::string_view cepstral_mean) noexcept {
+    const std::size_t at = cepstral_mean.find_first_not_of(" \t\r\n");
+    return at != std::string_view::npos && cepstral_mean[at] == '{' && cepstral_mean.find("\"start\"") != std::string_view::npos;
+}
+
 /** The recogniser_json of lipsync_session_new_recogniser for these options (with their
  *  cepstral_mean when `calibrated` and it is not empty). */
 inline std::string recogniser_json(const MicrophoneOptions &options, bool calibrated = true) {
@@ -129,8 +138,9 @@ inline std::string recogniser_json(const MicrophoneOptions &options, bool calibr
  * Makes the microphone's session into `out`: see the file header. `config_json` is the session's
  * configuration in "mode": "audio_only" (rate, one channel, rig, voice, "audio_only_profiles");
  * the recogniser takes the same one (the library sets its mode and alphabet). A recogniser that
- * refuses options.cepstral_mean is made again with the default start (calibration_problem says
- * why); one that refuses for any other reason falls back to the classifier, with the library's
+ * refuses options.cepstral_mean (its message names cepstral_mean) is made again with the default
+ * start (calibration_problem says why); one that refuses for any other reason (no model, the
+ * library built without the recogniser) falls back to the classifier at once, with the library's
  * message as the reason.
  */
 inline MicrophoneChoice create_microphone_session(const char *config_json, const MicrophoneOptions &options,
@@ -145,12 +155,12 @@ inline MicrophoneChoice create_microphone_session(const char *config_json, const
         std::string recogniser = recogniser_json(options, true);
         if (Session::try_create_recogniser(config_json, recogniser.c_str(), out) == LIPSYNC_STATUS_OK) {
             choice.engine = MicrophoneEngine::Recogniser;
-            choice.calibrated = with_calibration;
+            choice.calibrated = with_calibration && is_measured_start(options.cepstral_mean);
             return choice;
         }
         choice.reason = last_error();
-        if (with_calibration) {
-            // The start may be what was refused: try once more without it.
+        if (with_calibration && choice.reason.find("cepstral_mean") != std::string::npos) {
+            // The start is what was refused: try once more without it.
             const std::string refused = choice.reason;
             recogniser = recogniser_json(options, false);
             if (Session::try_create_recogniser(config_json, recogniser.c_str(), out) == LIPSYNC_STATUS_OK) {

@@ -10,6 +10,7 @@
 // BUILD says whether the library was built with the `pocketsphinx` feature (what the test expects);
 // MODEL_DIR holds the recogniser's acoustic model (en-us/). DIR holds clip.f32 (mono)
 // and rate.txt.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -235,13 +236,22 @@ void calibrate() {
     const std::size_t whole = twice.size() / static_cast<std::size_t>(callback) * static_cast<std::size_t>(callback);
     lipsync::CalibrationRecorder recorder({"Read the sentence on the screen"}, static_cast<double>(whole) / rate, rate);
     input.set_recorder(&recorder);
-    recorder.begin();
+    expect(recorder.sample_rate() == 0, "a take not begun has no rate");
+    recorder.begin(rate);
     for (std::size_t at = 0; at + static_cast<std::size_t>(callback) <= twice.size(); at += static_cast<std::size_t>(callback)) {
         input.on_capture(twice.data() + at, static_cast<std::size_t>(callback), 1, static_cast<double>(at) / rate, false);
     }
     input.set_recorder(nullptr);
     expect(recorder.complete(), "the take is recorded");
+    // The rate the take was begun at outlives the device (the Unreal component's
+    // FinishVoiceCalibration reads it after StopCapture); a take begun without one has none.
+    expect(recorder.sample_rate() == rate, "the take's rate: " + std::to_string(recorder.sample_rate()));
+    lipsync::CalibrationRecorder unknown({"Read"}, 1.0, rate);
+    unknown.begin();
+    expect(unknown.sample_rate() == 0, "a take begun without a rate has none");
     const std::vector<float> &take = recorder.take(0);
+    // The take is the voice fed, sample for sample (mono: no mixing).
+    expect(take.size() == whole && std::equal(take.begin(), take.end(), twice.begin()), "the take is the voice fed");
     std::string json, problem;
     const lipsync_status measured = lipsync::measure_voice_calibration(take.data(), take.size(), rate, options(true, model_dir), json, problem);
     std::string short_json, short_problem;
@@ -292,6 +302,15 @@ void calibrate() {
     expect(damaged.engine == lipsync::MicrophoneEngine::Recogniser && !damaged.calibrated &&
                contains(damaged.calibration_problem, "cepstral_mean") && contains(damaged.describe(), "calibration refused"),
            "a damaged start: the recogniser with the default start, and why: " + damaged.describe());
+    // "adaptive", "library" and null are taken but are no measured start: not "calibrated".
+    for (const char *mean : {"\"adaptive\"", "\"library\"", "null"}) {
+        lipsync::MicrophoneOptions o = options(true, model_dir);
+        o.cepstral_mean = mean;
+        lipsync::Session s;
+        const lipsync::MicrophoneChoice choice = lipsync::create_microphone_session(cfg.c_str(), o, s);
+        expect(choice.engine == lipsync::MicrophoneEngine::Recogniser && !choice.calibrated && choice.calibration_problem.empty(),
+               std::string(mean) + " is taken and is no calibration: " + choice.describe());
+    }
     const double same = largest_difference(w_default, w_default2);
     const double moved = largest_difference(w_default, w_far);
     const double damaged_diff = largest_difference(w_default, w_damaged);

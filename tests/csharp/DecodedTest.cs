@@ -143,18 +143,27 @@ static class DecodedTest
     {
         LipsyncMicCalibration cal = RecordTake(voice, voice.Length / (double)Rate);
         Check(cal.IsComplete, "the take is recorded");
+        // The take is the voice fed, sample for sample (mono: nothing mixed).
+        float[] recorded = cal.Takes()[0].Samples;
+        bool fed = recorded.Length == voice.Length;
+        for (int i = 0; fed && i < recorded.Length; i++) fed = recorded[i] == voice[i];
+        Check(fed, "the take is the voice fed (" + recorded.Length + " of " + voice.Length + " samples)");
         string reason;
-        string mean = cal.TryMeasureRecogniserStart(null, out reason);
+        LipsyncStatus status;
+        string mean = cal.TryMeasureRecogniserStart(null, out reason, out status);
         LipsyncMicCalibration second = RecordTake(voice, 1.0);
         string shortReason;
-        string shortMean = second.TryMeasureRecogniserStart(null, out shortReason);
+        LipsyncStatus shortStatus;
+        string shortMean = second.TryMeasureRecogniserStart(null, out shortReason, out shortStatus);
         string notYetReason;
+        LipsyncStatus notYetStatus;
         var pending = new LipsyncMicCalibration(new[] { "read" }, 5.0, Rate);
-        Check(pending.TryMeasureRecogniserStart(null, out notYetReason) == null && notYetReason.Contains("take"),
-            "no take yet: null and a reason: " + notYetReason);
+        Check(pending.TryMeasureRecogniserStart(null, out notYetReason, out notYetStatus) == null && notYetReason.Contains("take") &&
+            notYetStatus == LipsyncStatus.InvalidArgument, "no take yet: null, a reason, and a retry can help: " + notYetStatus + " " + notYetReason);
         if (!with)
         {
             Check(mean == null && reason != null && reason.Contains("pocketsphinx"), "without the feature no start: " + reason);
+            Check(status == LipsyncStatus.InvalidConfig, "without the feature a retry cannot help: " + status);
             string problem;
             LipsyncSession none = LipsyncMicRecogniser.TryCreate(config, null, "{\"start\": [1]}", out reason, out problem);
             Check(none == null && reason != null && reason.Contains("pocketsphinx") && problem == null,
@@ -163,8 +172,14 @@ static class DecodedTest
             return;
         }
         Check(mean != null && mean.Contains("\"start\"") && mean.Contains("\"prior_frames\":500"), "a measured start: " + mean + " (" + reason + ")");
+        Check(status == LipsyncStatus.Ok, "measured: " + status);
         Check(shortMean == null && shortReason != null && shortReason.Contains("s of speech") && shortReason.Contains("at least 3.00 s"),
             "a second of speech is refused with the figures: " + shortReason);
+        Check(shortStatus == LipsyncStatus.InvalidArgument, "too little speech: a retry can help: " + shortStatus);
+        string missingReason;
+        LipsyncStatus missingStatus;
+        Check(cal.TryMeasureRecogniserStart("/nonexistent/lipsync-model", out missingReason, out missingStatus) == null &&
+            missingStatus == LipsyncStatus.InvalidConfig, "no model: a retry cannot help: " + missingStatus + " " + missingReason);
         string p1, p2, p3, p4, p5;
         float[] plain = Decoded(config, voice, null, out p1);
         float[] plain2 = Decoded(config, voice, "", out p2);

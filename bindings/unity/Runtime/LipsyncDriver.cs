@@ -203,11 +203,16 @@ namespace Lipsync
         /// <summary>Starts the recogniser from this player's voice: calibrationJson is what
         /// LipsyncMicCalibration.TryMeasureRecogniserStart returned (saved with the player's
         /// settings, e.g. PlayerPrefs), null or "" for the default start. With the Microphone
-        /// feed it re-creates the session (loads the model, ~0.2 s). Main thread.</summary>
+        /// feed and the recogniser on it re-creates the session (loads the model, ~0.2 s on the
+        /// main thread); the same value again, or the recogniser off (it is stored for when it
+        /// is on), re-creates nothing. Main thread.</summary>
         public void SetRecogniserCalibration(string calibrationJson)
         {
-            recogniserCalibration = calibrationJson ?? "";
-            if (feed == AudioFeed.Microphone && session != null) SwapSession(sampleRate);   // enabled: it has a session
+            string value = calibrationJson ?? "";
+            if (value == recogniserCalibration) return;
+            recogniserCalibration = value;
+            // Enabled: it has a session. The classifier's session does not use the start.
+            if (feed == AudioFeed.Microphone && useRecogniser && session != null) SwapSession(sampleRate);
         }
 
         /// <summary>Audio blocks the session refused (wrong state, busy); counted, never thrown.</summary>

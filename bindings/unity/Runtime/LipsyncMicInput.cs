@@ -188,9 +188,14 @@ namespace Lipsync
         }
     }
 
-    /// <summary>The audio-only calibration flow: prompts one mouth shape at a time (Prompt),
-    /// records TakeS seconds of it from the microphone reads once Begin is called, and calibrates
-    /// from the takes. Begin and Append: main thread, no allocation; Calibrate: a loading thread.</summary>
+    /// <summary>The calibration flows, recorded from the microphone reads (LipsyncMicReader calls
+    /// Append) once Begin is called. The classifier's: one mouth shape at a time (Prompt), TakeS
+    /// seconds each, then Calibrate. The recogniser's (the voice): one take of the player reading
+    /// aloud (the prompt: the text; 8 s), then TryMeasureRecogniserStart and
+    /// LipsyncDriver.SetRecogniserCalibration; when it reports too little speech
+    /// (LipsyncStatus.InvalidArgument), Restart and Begin for a new take. Threads: Begin, Restart
+    /// and Append the main thread, no allocation; Calibrate and TryMeasureRecogniserStart a
+    /// worker (a Task: they take tens of milliseconds and ~0.2 s), never the audio thread.</summary>
     public sealed class LipsyncMicCalibration
     {
         readonly string[] visemes;
@@ -269,14 +274,27 @@ namespace Lipsync
         /// about 55 % of a reading's time counts). modelDir: the recogniser's model directory (LipsyncDriver.RecogniserModelDir;
         /// null: the library's default). Returns the JSON for LipsyncDriver.SetRecogniserCalibration
         /// (save it with the player's settings), or null with the reason: before the take is in,
-        /// too little speech (how much was heard and how much is needed), no recogniser. Loads the
-        /// model and decodes (~0.2 s for 8 s): call it once IsComplete, from a loading thread (or
-        /// the main thread behind the calibration screen), never the audio thread.</summary>
+        /// too little speech (how much was heard and how much is needed), no recogniser (the
+        /// overload with the status tells which). Loads the model and decodes (~0.2 s for 8 s):
+        /// on the main thread that stalls a frame by ~0.2 s, so call it once IsComplete from a
+        /// Task (Task.Run, as bindings/README.md shows) and apply the result on the main thread;
+        /// never the audio thread.</summary>
         public string TryMeasureRecogniserStart(string modelDir, out string reason)
+        {
+            LipsyncStatus status;
+            return TryMeasureRecogniserStart(modelDir, out reason, out status);
+        }
+
+        /// <summary>TryMeasureRecogniserStart with the status: LipsyncStatus.InvalidArgument
+        /// when a new take can help (too little speech, or the take not in yet: Restart, then
+        /// Begin), LipsyncStatus.InvalidConfig when it cannot (no recogniser: keep the default
+        /// start), LipsyncStatus.Ok with the JSON.</summary>
+        public string TryMeasureRecogniserStart(string modelDir, out string reason, out LipsyncStatus status)
         {
             if (!IsComplete)
             {
                 reason = "the recogniser's calibration needs its take (" + current + " of " + visemes.Length + " in)";
+                status = LipsyncStatus.InvalidArgument;
                 return null;
             }
             int n = 0;
@@ -288,7 +306,7 @@ namespace Lipsync
                 Array.Copy(t, 0, all, at, t.Length);
                 at += t.Length;
             }
-            return LipsyncSession.TryMeasureCepstralMean(all, SampleRate, modelDir, out reason);
+            return LipsyncSession.TryMeasureCepstralMean(all, SampleRate, modelDir, out reason, out status);
         }
 
         /// <summary>Calibrates from the takes (LipsyncSession.CalibrateAudioOnly): returns the
@@ -318,8 +336,10 @@ namespace Lipsync
             calibrationProblem = null;
             bool calibrated = !string.IsNullOrEmpty(calibrationJson);
             LipsyncSession s = LipsyncSession.TryRecogniser(configJson, modelDir, calibrated ? calibrationJson : null, out reason);
-            if (s != null || !calibrated) return s;
-            // The start may be what was refused: once more without it.
+            // Only a refusal of the start (its message names cepstral_mean) is retried without it;
+            // no recogniser (no model, the library built without it) fails alike without it.
+            if (s != null || !calibrated || reason == null || reason.IndexOf("cepstral_mean", StringComparison.Ordinal) < 0) return s;
+            // The start is what was refused: once more without it.
             string refused = reason;
             s = LipsyncSession.TryRecogniser(configJson, modelDir, null, out reason);
             if (s != null) calibrationProblem = refused;

@@ -219,10 +219,21 @@ namespace Lipsync
         /// thread. Throws for any other failure.</summary>
         public static string TryMeasureCepstralMean(float[] samples, int sampleRate, string modelDir, out string reason)
         {
+            LipsyncStatus status;
+            return TryMeasureCepstralMean(samples, sampleRate, modelDir, out reason, out status);
+        }
+
+        /// <summary>TryMeasureCepstralMean, also giving the status, to tell a failure a new
+        /// recording can fix from one it cannot: LipsyncStatus.InvalidArgument, too little speech
+        /// (ask the player to read again); LipsyncStatus.InvalidConfig, no recogniser (the
+        /// library built without it, no model: another recording fails alike, keep the default
+        /// start); LipsyncStatus.Ok with the JSON.</summary>
+        public static string TryMeasureCepstralMean(float[] samples, int sampleRate, string modelDir, out string reason,
+            out LipsyncStatus status)
+        {
             if (samples == null) throw new ArgumentNullException("samples");
             if (sampleRate <= 0) throw new ArgumentOutOfRangeException("sampleRate");
             byte[] rec = NulTerminated(RecogniserJson(modelDir, null));
-            LipsyncStatus status;
             IntPtr json;
             fixed (float* p = samples)
             fixed (byte* r = rec)

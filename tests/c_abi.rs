@@ -353,7 +353,7 @@ fn recogniser_cepstral_mean_is_measured_or_refused_with_the_reason() {
         })
         .collect();
     let mut json: *mut std::ffi::c_char = std::ptr::null_mut();
-    // SAFETY: 32000 readable floats, a NULL recogniser_json, a valid out-pointer.
+    // SAFETY: tone.len() (80 000) readable floats, a NULL recogniser_json, a valid out-pointer.
     let status = unsafe {
         lipsync_recogniser_cepstral_mean(tone.as_ptr(), tone.len(), 16_000, std::ptr::null(), &mut json)
     };

@@ -1,4 +1,5 @@
-// ENamedThreads (Async/TaskGraphInterfaces.h): the named threads AsyncTask runs a function on.
+// ENamedThreads (Async/TaskGraphInterfaces.h): the named threads AsyncTask runs a function on (the
+// two the plugin names; the values are not the engine's).
 #pragma once
 namespace ENamedThreads
 {

@@ -170,13 +170,19 @@ pub fn calibration_speech_s(
     sample_rate: u32,
     config: &RecogniserConfig,
 ) -> Result<f64, RecogniserError> {
+    Ok(speech_s_at_decoder_rate(
+        &at_decoder_rate(samples, sample_rate)?,
+        config.quiet_margin_db,
+    ))
+}
+
+/// `samples` at `sample_rate` converted to 16 kHz as a live session converts its input, or
+/// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz.
+fn at_decoder_rate(samples: &[f32], sample_rate: u32) -> Result<Vec<f32>, RecogniserError> {
     if !crate::audio_only::SAMPLE_RATE_RANGE.contains(&sample_rate) {
         return Err(RecogniserError::Config("sample_rate"));
     }
-    Ok(speech_s_at_decoder_rate(
-        &crate::stream::decoded::to_decoder_rate(samples, sample_rate),
-        config.quiet_margin_db,
-    ))
+    Ok(crate::stream::decoded::to_decoder_rate(samples, sample_rate))
 }
 
 /// The least speech [`cepstral_mean_at`] takes a start from, seconds, as
@@ -242,13 +248,7 @@ pub fn measure_cepstral_mean(
     sample_rate: u32,
     config: &RecogniserConfig,
 ) -> Result<CepstralMeasurement, RecogniserError> {
-    if !crate::audio_only::SAMPLE_RATE_RANGE.contains(&sample_rate) {
-        return Err(RecogniserError::Config("sample_rate"));
-    }
-    let m = mean_and_start(
-        &crate::stream::decoded::to_decoder_rate(samples, sample_rate),
-        config,
-    )?;
+    let m = mean_and_start(&at_decoder_rate(samples, sample_rate)?, config)?;
     // Every frame kept moves the mean off the model's start, which it keeps only when none was.
     if m.mean == m.start {
         return Err(RecogniserError::NoSpeech);

@@ -286,6 +286,19 @@ fn the_c_abi_gives_the_rust_alignment() {
             lipsync_status::NullArgument
         );
         assert!(out.is_null(), "no output on failure");
+        assert_eq!(
+            lipsync_aligner_align(
+                aligner,
+                std::ptr::null(),
+                c.samples.len(),
+                c.rate,
+                text.as_ptr(),
+                &mut out
+            ),
+            lipsync_status::NullArgument,
+            "samples NULL with a frame count"
+        );
+        assert!(out.is_null(), "no output on failure");
         let status = lipsync_aligner_align(
             aligner,
             c.samples.as_ptr(),

@@ -398,3 +398,65 @@ fn recogniser_cepstral_mean_is_measured_or_refused_with_the_reason() {
     };
     assert_eq!(status, lipsync_status::NullArgument);
 }
+
+/// The exports that take a clip as a pointer and a count check both before they read: a NULL
+/// pointer with samples to read is `NullArgument` naming the argument, a count whose bytes
+/// overflow is `InvalidArgument`, and a count of 0 reads nothing, so its pointer may be NULL.
+#[test]
+fn a_clip_given_as_a_pointer_and_a_count_is_checked_before_it_is_read() {
+    let error = || {
+        // SAFETY: lipsync_last_error is NUL-terminated.
+        unsafe { std::ffi::CStr::from_ptr(lipsync_last_error()) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    let never_read = std::ptr::NonNull::<f32>::dangling().as_ptr();
+    let too_many = isize::MAX as usize / 2;
+    let mut json: *mut std::ffi::c_char = std::ptr::null_mut();
+    // SAFETY: each call is refused before it reads `samples`; `json` is a valid out-pointer.
+    unsafe {
+        let status =
+            lipsync_recogniser_cepstral_mean(std::ptr::null(), 16_000, 16_000, std::ptr::null(), &mut json);
+        assert_eq!(status, lipsync_status::NullArgument);
+        assert!(
+            error().contains("lipsync_recogniser_cepstral_mean: samples is NULL"),
+            "{}",
+            error()
+        );
+        let status =
+            lipsync_recogniser_cepstral_mean(never_read, too_many, 16_000, std::ptr::null(), &mut json);
+        assert_eq!(status, lipsync_status::InvalidArgument);
+        assert!(error().contains("too large"), "{}", error());
+        let status =
+            lipsync_recogniser_cepstral_mean(std::ptr::null(), 0, 16_000, std::ptr::null(), &mut json);
+        assert_ne!(status, lipsync_status::NullArgument, "{}", error());
+    }
+    assert!(json.is_null(), "nothing written on failure");
+
+    let viseme = c"MMM";
+    let mut profiles = std::ptr::null_mut();
+    let calibrate = |samples: *const f32, sample_count: usize, profiles: &mut *mut lipsync_profiles| {
+        let take = lipsync_calibration_take {
+            viseme: viseme.as_ptr(),
+            samples,
+            sample_count,
+        };
+        // SAFETY: one take whose samples are refused before they are read, a valid out-pointer.
+        unsafe { lipsync_audio_only_calibrate(std::ptr::null(), &take, 1, 16_000, profiles) }
+    };
+    assert_eq!(
+        calibrate(std::ptr::null(), 100, &mut profiles),
+        lipsync_status::NullArgument
+    );
+    assert!(error().contains("take 0's samples is NULL"), "{}", error());
+    assert_eq!(
+        calibrate(never_read, too_many, &mut profiles),
+        lipsync_status::InvalidArgument
+    );
+    assert!(
+        error().contains("take 0's samples") && error().contains("too large"),
+        "{}",
+        error()
+    );
+    assert!(profiles.is_null(), "nothing written on failure");
+}

@@ -7,7 +7,7 @@ use std::ffi::{c_char, CString};
 
 use super::cast::{BoxCastPtr, Castable};
 use super::result::{lipsync_status, Failure};
-use super::session::{lipsync_phoneme, utf8};
+use super::session::{lipsync_phoneme, sample_slice, utf8};
 
 /// A forced aligner: the pronouncing dictionary and a PocketSphinx decoder. Made by
 /// `lipsync_aligner_new`, released by `lipsync_aligner_free`. One alignment at a time: a second
@@ -163,20 +163,8 @@ pub unsafe extern "C" fn lipsync_aligner_align(
         ))?;
         // SAFETY: non-NULL, and NUL-terminated by the caller's contract.
         let text = unsafe { utf8(text, "text")? };
-        let samples: &[f32] = if frame_count == 0 {
-            &[]
-        } else {
-            try_non_null!(samples, "lipsync_aligner_align: samples");
-            if frame_count > isize::MAX as usize / size_of::<f32>() {
-                return Err(Failure::fixed(
-                    lipsync_status::InvalidArgument,
-                    c"lipsync_aligner_align: frame_count is too large",
-                ));
-            }
-            // SAFETY: non-NULL and pointing to `frame_count` floats by the caller's contract;
-            // the length fits in `isize` bytes (checked above).
-            unsafe { std::slice::from_raw_parts(samples, frame_count) }
-        };
+        // SAFETY: NULL only with a count of 0, else `frame_count` floats, by the caller's contract.
+        let samples = unsafe { sample_slice(samples, frame_count, "lipsync_aligner_align: samples")? };
         let result = align(handle, samples, sample_rate, text)?;
         let ptr = lipsync_alignment::to_mut_ptr(result);
         // SAFETY: `out` is non-NULL and valid for a write; written only on success.

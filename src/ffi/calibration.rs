@@ -6,7 +6,7 @@ use std::ffi::{c_char, CString};
 
 use super::cast::{BoxCastPtr, Castable};
 use super::result::{lipsync_status, Failure};
-use super::session::utf8;
+use super::session::{sample_slice, utf8};
 use crate::audio_only::{AudioOnlyError, Profiles, PROFILED};
 use crate::viseme::Viseme;
 
@@ -111,19 +111,14 @@ pub unsafe extern "C" fn lipsync_audio_only_calibrate(
                         ),
                     )
                 })?;
-            let samples: &[f32] = if take.sample_count == 0 {
-                &[]
-            } else {
-                try_non_null!(take.samples, "lipsync_audio_only_calibrate: a take's samples");
-                if take.sample_count > isize::MAX as usize / size_of::<f32>() {
-                    return Err(Failure::new(
-                        lipsync_status::InvalidArgument,
-                        format!("take {i}: sample_count {} is too large", take.sample_count),
-                    ));
-                }
-                // SAFETY: non-NULL and pointing to `sample_count` floats by the caller's
-                // contract; the length fits in `isize` bytes (checked above).
-                unsafe { std::slice::from_raw_parts(take.samples, take.sample_count) }
+            // SAFETY: NULL only with a count of 0, else `sample_count` floats, by the caller's
+            // contract.
+            let samples = unsafe {
+                sample_slice(
+                    take.samples,
+                    take.sample_count,
+                    &format!("lipsync_audio_only_calibrate: take {i}'s samples"),
+                )?
             };
             parsed.push((viseme, samples));
         }

@@ -16,7 +16,7 @@ use super::cast::BoxCastPtr;
 use super::result::{lipsync_status, Failure};
 #[cfg(feature = "pocketsphinx")]
 use super::session::Handle;
-use super::session::{handle, lipsync_session, utf8};
+use super::session::{handle, lipsync_session, sample_slice, utf8};
 use crate::stream::AudioInput;
 
 /// The audio half of a handle: the session's own ring, or that plus the decoder's.
@@ -415,20 +415,9 @@ pub unsafe extern "C" fn lipsync_recogniser_cepstral_mean(
 ) -> lipsync_status {
     ffi_guard!("lipsync_recogniser_cepstral_mean", {
         try_non_null!(out_json, "lipsync_recogniser_cepstral_mean: out_json");
-        let samples: &[f32] = if sample_count == 0 {
-            &[]
-        } else {
-            try_non_null!(samples, "lipsync_recogniser_cepstral_mean: samples");
-            if sample_count > isize::MAX as usize / size_of::<f32>() {
-                return Err(Failure::new(
-                    lipsync_status::InvalidArgument,
-                    format!("sample_count {sample_count} is too large"),
-                ));
-            }
-            // SAFETY: non-NULL and pointing to `sample_count` floats by the caller's contract;
-            // the length fits in `isize` bytes (checked above).
-            unsafe { std::slice::from_raw_parts(samples, sample_count) }
-        };
+        // SAFETY: NULL only with a count of 0, else `sample_count` floats, by the caller's contract.
+        let samples =
+            unsafe { sample_slice(samples, sample_count, "lipsync_recogniser_cepstral_mean: samples")? };
         // SAFETY: NULL or NUL-terminated by the caller's contract.
         let recogniser = unsafe { json_arg(recogniser_json, "recogniser_json", "{}")? };
         let json = build::measure_cepstral_mean(samples, sample_rate, recogniser)?;

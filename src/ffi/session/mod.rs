@@ -227,6 +227,39 @@ pub(crate) unsafe fn utf8<'a>(ptr: *const c_char, what: &str) -> Result<&'a str,
     })
 }
 
+/// The `count` samples at `ptr`, for the exports that take a clip as a pointer and a count:
+/// empty for a count of 0 (the pointer may then be NULL), else `NullArgument` for a NULL
+/// pointer and `InvalidArgument` for a count whose bytes overflow `isize`. `what` names the
+/// argument in the error, e.g. `"lipsync_aligner_align: samples"`. Allocates only for an error,
+/// so it is not for the audio thread.
+///
+/// # Safety
+/// A non-NULL `ptr` points to `count` initialised floats that stay unchanged for `'a`.
+pub(crate) unsafe fn sample_slice<'a>(
+    ptr: *const f32,
+    count: usize,
+    what: &str,
+) -> Result<&'a [f32], Failure> {
+    if count == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(Failure::new(
+            lipsync_status::NullArgument,
+            format!("{what} is NULL"),
+        ));
+    }
+    if count > isize::MAX as usize / size_of::<f32>() {
+        return Err(Failure::new(
+            lipsync_status::InvalidArgument,
+            format!("{what}: a count of {count} samples is too large"),
+        ));
+    }
+    // SAFETY: non-NULL and pointing to `count` floats by the caller's contract; the length
+    // fits in `isize` bytes (checked above).
+    Ok(unsafe { std::slice::from_raw_parts(ptr, count) })
+}
+
 pub(super) fn push_failure(e: PushError) -> Failure {
     let status = match e {
         PushError::Phoneme(_) => lipsync_status::UnknownPhoneme,

@@ -596,6 +596,16 @@ fn a_click_does_not_calibrate_and_a_clip_of_speech_does() {
                 && err.to_string().contains("at least 3.00 s"),
             "the message says how much was heard and needed: {err}"
         );
+        // Refused before the model is loaded: a model that is not there is never reached.
+        let mut no_model = RecogniserConfig::default();
+        no_model.model_dir = "/nonexistent/lipsync-model".into();
+        assert!(
+            matches!(
+                cepstral_mean_at(&click, 16_000, &no_model),
+                Err(RecogniserError::TooLittleSpeech { .. })
+            ),
+            "a click is refused before the model is loaded"
+        );
     }
     let clip = clips::load(&speech_dir(), "female_slow");
     let heard = calibration_speech_s(&clip.samples, clip.rate, &r).expect("speech");

@@ -201,27 +201,35 @@ pub const MIN_CALIBRATION_SPEECH_S: f64 = 3.0;
 /// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):
 /// converted to 16 kHz as a live session converts them first. A start measured from a
 /// player's own voice and microphone (a calibration screen's sentence), for
-/// [`CepstralMean::Adaptive`]. Allocates and loads the model: not for the audio thread.
+/// [`CepstralMean::Adaptive`]. The speech is counted first, so a take that is refused is
+/// refused before the model is loaded and the take decoded (about 0.2 s of CPU). Allocates and
+/// loads the model: not for the audio thread.
 ///
 /// # Errors
-/// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz,
-/// [`RecogniserError::NoSpeech`] when no frame was kept (silence, or no audio),
+/// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz, or for settings a
+/// session would refuse; [`RecogniserError::NoSpeech`] when no frame counts as speech
+/// ([`calibration_speech_s`] is 0: silence, a steady noise, or no audio) or none was kept;
 /// [`RecogniserError::TooLittleSpeech`] for less than [`MIN_CALIBRATION_SPEECH_S`] of speech
-/// (a cough, a click, one word), and as [`cepstral_mean_of`].
+/// (a cough, a click, one word); and as [`cepstral_mean_of`].
 pub fn cepstral_mean_at(
     samples: &[f32],
     sample_rate: u32,
     config: &RecogniserConfig,
 ) -> Result<[f32; CEPSTRA], RecogniserError> {
-    let m = measure_cepstral_mean(samples, sample_rate, config)?;
+    let samples = at_decoder_rate(samples, sample_rate)?;
+    config.validate()?;
+    let speech_s = speech_s_at_decoder_rate(&samples, config.quiet_margin_db);
+    if speech_s == 0.0 {
+        return Err(RecogniserError::NoSpeech);
+    }
     // Compared in whole frames, so that exactly the minimum passes.
-    if (m.speech_s * 100.0).round() < MIN_CALIBRATION_SPEECH_S * 100.0 {
+    if (speech_s * 100.0).round() < MIN_CALIBRATION_SPEECH_S * 100.0 {
         return Err(RecogniserError::TooLittleSpeech {
-            heard_s: m.speech_s,
+            heard_s: speech_s,
             needed_s: MIN_CALIBRATION_SPEECH_S,
         });
     }
-    Ok(m.mean)
+    Ok(measured_at_decoder_rate(&samples, config)?.mean)
 }
 
 /// What [`measure_cepstral_mean`] measured.
@@ -248,7 +256,15 @@ pub fn measure_cepstral_mean(
     sample_rate: u32,
     config: &RecogniserConfig,
 ) -> Result<CepstralMeasurement, RecogniserError> {
-    let m = mean_and_start(&at_decoder_rate(samples, sample_rate)?, config)?;
+    measured_at_decoder_rate(&at_decoder_rate(samples, sample_rate)?, config)
+}
+
+/// [`measure_cepstral_mean`] for samples already at 16 kHz.
+fn measured_at_decoder_rate(
+    samples: &[f32],
+    config: &RecogniserConfig,
+) -> Result<CepstralMeasurement, RecogniserError> {
+    let m = mean_and_start(samples, config)?;
     // Every frame kept moves the mean off the model's start, which it keeps only when none was.
     if m.mean == m.start {
         return Err(RecogniserError::NoSpeech);

@@ -311,7 +311,7 @@ class CalibrationRecorder {
 public:
     /** visemes: e.g. {"AAA", "IEE", "UUU", "MMM"} (see lipsync_calibration_take). Allocates. */
     CalibrationRecorder(std::vector<std::string> visemes, double take_s, int sample_rate)
-        : visemes_(std::move(visemes)), rate_(sample_rate > 0 ? sample_rate : 1) {
+        : visemes_(std::move(visemes)), rate_(sample_rate > 0 ? sample_rate : 1), take_rates_(visemes_.size(), 0) {
         const auto n = static_cast<std::size_t>(std::llround(std::max(0.0, take_s) * rate_));
         takes_.assign(visemes_.size(), std::vector<float>(std::max<std::size_t>(n, 1)));
     }
@@ -325,19 +325,12 @@ public:
     bool recording() const noexcept { return recording_.load(std::memory_order_acquire); }
 
     /** Starts recording the current take (the player holds the prompted shape). Game thread. */
-    void begin() noexcept {
-        if (complete() || recording()) return;
-        filled_ = 0;
-        recording_.store(true, std::memory_order_release);
-    }
+    void begin() noexcept { start(0); }
 
     /** begin(), noting the rate the take is fed at (the capture device's, now): sample_rate()
-     *  gives it back after the device is closed. A rate of 0 or less: unknown. Game thread. */
-    void begin(int fed_sample_rate) noexcept {
-        if (complete() || recording()) return;
-        fed_rate_ = fed_sample_rate > 0 ? fed_sample_rate : 0;
-        begin();
-    }
+     *  gives it back after the device is closed, and calibrate() measures the take at it. A rate
+     *  of 0 or less: unknown. Game thread. */
+    void begin(int fed_sample_rate) noexcept { start(fed_sample_rate > 0 ? fed_sample_rate : 0); }
 
     /** The rate the last take was begun at with begin(int), or 0 when it is unknown (begun with
      *  begin(), or never begun). */
@@ -367,22 +360,40 @@ public:
     const std::string &viseme(std::size_t i) const noexcept { return visemes_[i]; }
 
     /** Calibrates from the takes into json_out: LIPSYNC_STATUS_INVALID_ARGUMENT before every take
-     *  is in, else try_calibrate_audio_only's status. A loading thread (tens of ms). */
+     *  is in or when begin(int) noted two different rates for them, else try_calibrate_audio_only's
+     *  status. The takes are measured at the rate begin(int) noted (a recorder made before the
+     *  device was opened guessed its rate), else at the constructor's. A loading thread (tens of
+     *  ms). */
     lipsync_status calibrate(std::string &json_out, const char *base_profiles_json = nullptr) const {
         if (!complete()) return LIPSYNC_STATUS_INVALID_ARGUMENT;
+        int rate = 0;
+        for (const int fed : take_rates_) {
+            if (fed > 0 && rate > 0 && fed != rate) return LIPSYNC_STATUS_INVALID_ARGUMENT;
+            if (fed > 0) rate = fed;
+        }
+        if (rate == 0) rate = rate_;
         std::vector<lipsync_calibration_take> items(visemes_.size());
         for (std::size_t i = 0; i < items.size(); i++) {
             items[i].viseme = visemes_[i].c_str();
             items[i].samples = takes_[i].data();
             items[i].sample_count = takes_[i].size();
         }
-        return try_calibrate_audio_only(items.data(), items.size(), static_cast<std::uint32_t>(rate_), json_out,
+        return try_calibrate_audio_only(items.data(), items.size(), static_cast<std::uint32_t>(rate), json_out,
                                         base_profiles_json);
     }
 
 private:
+    void start(int fed_sample_rate) noexcept {
+        if (complete() || recording()) return;
+        fed_rate_ = fed_sample_rate;
+        take_rates_[current()] = fed_sample_rate;
+        filled_ = 0;
+        recording_.store(true, std::memory_order_release);
+    }
+
     std::vector<std::string> visemes_;
     int rate_;
+    std::vector<int> take_rates_;  // each take's rate from begin(int); 0: unknown
     int fed_rate_ = 0;
     std::vector<std::vector<float>> takes_;
     std::atomic<std::size_t> current_{0};

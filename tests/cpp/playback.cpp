@@ -519,6 +519,40 @@ void calibration() {
     expect(lipsync::Session::try_create(config.c_str(), calibrated) == LIPSYNC_STATUS_OK, "a session takes the calibrated profiles");
     std::printf("calibration: %zu takes of %zu frames, %ld differ, profiles %zu bytes\n", recorder.count(), recorder.take(0).size(), wrong,
                 json.size());
+
+    // A recorder made before the device was opened guesses its rate (Unreal's BeginCalibration:
+    // 48 kHz); takes begun with begin(rate) are measured at the rate noted, so they calibrate as
+    // the same takes given at that rate do. Takes noted at two rates are refused.
+    lipsync::CalibrationRecorder guessed({"AAA", "IEE"}, 1.0, 48000);
+    input.set_recorder(&guessed);
+    while (!guessed.complete()) {
+        guessed.begin(kRate);
+        const std::size_t at = guessed.current();
+        while (guessed.current() == at) callback();
+    }
+    input.set_recorder(nullptr);
+    std::string noted;
+    expect(guessed.calibrate(noted) == LIPSYNC_STATUS_OK, std::string("calibrate at the noted rate: ") + lipsync::last_error());
+    std::vector<lipsync_calibration_take> items(guessed.count());
+    for (std::size_t i = 0; i < items.size(); i++) {
+        items[i].viseme = guessed.viseme(i).c_str();
+        items[i].samples = guessed.take(i).data();
+        items[i].sample_count = guessed.take(i).size();
+    }
+    std::string direct;
+    expect(lipsync::try_calibrate_audio_only(items.data(), items.size(), kRate, direct) == LIPSYNC_STATUS_OK, "calibrate directly");
+    expect(noted == direct, "takes begun at a noted rate are measured at it, not at the constructor's guess");
+    lipsync::CalibrationRecorder mixed({"AAA", "IEE"}, 0.01, kRate);
+    input.set_recorder(&mixed);
+    for (const int rate : {kRate, 2 * kRate}) {
+        mixed.begin(rate);
+        while (mixed.recording()) callback();
+    }
+    input.set_recorder(nullptr);
+    std::string refused;
+    expect(mixed.complete() && mixed.calibrate(refused) == LIPSYNC_STATUS_INVALID_ARGUMENT, "takes noted at two rates are refused");
+    std::printf("calibration: takes noted at %d Hz in a recorder made for 48000 Hz measured at %d Hz; two rates refused\n", kRate,
+                kRate);
 }
 
 // The aligner TSV reader Unreal's PlayLine uses: comments, a header, CRLF, commas, a stress

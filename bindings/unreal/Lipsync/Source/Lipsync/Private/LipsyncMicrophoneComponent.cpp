@@ -310,6 +310,8 @@ void ULipsyncMicrophoneComponent::BeginCalibration(const TArray<FString>& Viseme
 	{
 		Names.push_back(std::string(TCHAR_TO_UTF8(*V)));
 	}
+	// Sizes the takes only: with capture closed the rate is a guess, and the takes are measured
+	// at the rate RecordCalibrationTake notes (CalibrationRecorder::calibrate).
 	const int32 Rate = Capture.IsStreamOpen() ? Capture.GetSampleRate() : 48000;
 	if (Target.IsValid())
 	{

@@ -596,15 +596,16 @@ fn a_click_does_not_calibrate_and_a_clip_of_speech_does() {
                 && err.to_string().contains("at least 3.00 s"),
             "the message says how much was heard and needed: {err}"
         );
-        // Refused before the model is loaded: a model that is not there is never reached.
+        // The speech is counted after the model loads: a missing model is reported first,
+        // since a new take cannot help then.
         let mut no_model = RecogniserConfig::default();
         no_model.model_dir = "/nonexistent/lipsync-model".into();
         assert!(
             matches!(
                 cepstral_mean_at(&click, 16_000, &no_model),
-                Err(RecogniserError::TooLittleSpeech { .. })
+                Err(RecogniserError::Decoder(_))
             ),
-            "a click is refused before the model is loaded"
+            "a missing model is reported before too little speech"
         );
     }
     let clip = clips::load(&speech_dir(), "female_slow");

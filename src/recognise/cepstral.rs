@@ -109,7 +109,15 @@ struct Measured {
 /// [`cepstral_mean_of`], the model's start it began from, and the speech it heard.
 fn mean_and_start(samples: &[f32], config: &RecogniserConfig) -> Result<Measured, RecogniserError> {
     config.validate()?;
-    let mut decoder = new_decoder(config)?;
+    decoded_mean(new_decoder(config)?, samples, config)
+}
+
+/// [`mean_and_start`] with a decoder made for `config`.
+fn decoded_mean(
+    mut decoder: Decoder,
+    samples: &[f32],
+    config: &RecogniserConfig,
+) -> Result<Measured, RecogniserError> {
     let start = decoder
         .cepstral_mean()
         .ok_or(RecogniserError::Config("cepstral_mean"))?
@@ -201,16 +209,17 @@ pub const MIN_CALIBRATION_SPEECH_S: f64 = 3.0;
 /// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):
 /// converted to 16 kHz as a live session converts them first. A start measured from a
 /// player's own voice and microphone (a calibration screen's sentence), for
-/// [`CepstralMean::Adaptive`]. The speech is counted first, so a take that is refused is
-/// refused before the model is loaded and the take decoded (about 0.2 s of CPU). Allocates and
+/// [`CepstralMean::Adaptive`]. The speech is counted once the model is loaded (about 12 ms)
+/// and before the take is decoded (about 0.2 s of CPU for 7 s of speech), so a take that is
+/// refused for its speech is not decoded, and a missing model is reported first. Allocates and
 /// loads the model: not for the audio thread.
 ///
 /// # Errors
 /// [`RecogniserError::Config`] (`"sample_rate"`) for a rate outside 8–192 kHz, or for settings a
-/// session would refuse; [`RecogniserError::NoSpeech`] when no frame counts as speech
-/// ([`calibration_speech_s`] is 0: silence, a steady noise, or no audio) or none was kept;
-/// [`RecogniserError::TooLittleSpeech`] for less than [`MIN_CALIBRATION_SPEECH_S`] of speech
-/// (a cough, a click, one word); and as [`cepstral_mean_of`].
+/// session would refuse; [`RecogniserError::Decoder`] when the model does not load;
+/// [`RecogniserError::NoSpeech`] when no frame counts as speech ([`calibration_speech_s`] is 0:
+/// silence, a steady noise, or no audio) or none was kept; [`RecogniserError::TooLittleSpeech`]
+/// for less than [`MIN_CALIBRATION_SPEECH_S`] of speech (a cough, a click, one word).
 pub fn cepstral_mean_at(
     samples: &[f32],
     sample_rate: u32,
@@ -218,6 +227,7 @@ pub fn cepstral_mean_at(
 ) -> Result<[f32; CEPSTRA], RecogniserError> {
     let samples = at_decoder_rate(samples, sample_rate)?;
     config.validate()?;
+    let decoder = new_decoder(config)?;
     let speech_s = speech_s_at_decoder_rate(&samples, config.quiet_margin_db);
     if speech_s == 0.0 {
         return Err(RecogniserError::NoSpeech);
@@ -229,7 +239,12 @@ pub fn cepstral_mean_at(
             needed_s: MIN_CALIBRATION_SPEECH_S,
         });
     }
-    Ok(measured_at_decoder_rate(&samples, config)?.mean)
+    let m = decoded_mean(decoder, &samples, config)?;
+    // Every frame kept moves the mean off the model's start, which it keeps only when none was.
+    if m.mean == m.start {
+        return Err(RecogniserError::NoSpeech);
+    }
+    Ok(m.mean)
 }
 
 /// What [`measure_cepstral_mean`] measured.
@@ -250,21 +265,14 @@ pub struct CepstralMeasurement {
 /// audio thread.
 ///
 /// # Errors
-/// As [`cepstral_mean_at`], but never [`RecogniserError::TooLittleSpeech`].
+/// As [`cepstral_mean_at`], but never [`RecogniserError::TooLittleSpeech`], and
+/// [`RecogniserError::NoSpeech`] only when no frame was kept.
 pub fn measure_cepstral_mean(
     samples: &[f32],
     sample_rate: u32,
     config: &RecogniserConfig,
 ) -> Result<CepstralMeasurement, RecogniserError> {
-    measured_at_decoder_rate(&at_decoder_rate(samples, sample_rate)?, config)
-}
-
-/// [`measure_cepstral_mean`] for samples already at 16 kHz.
-fn measured_at_decoder_rate(
-    samples: &[f32],
-    config: &RecogniserConfig,
-) -> Result<CepstralMeasurement, RecogniserError> {
-    let m = mean_and_start(samples, config)?;
+    let m = mean_and_start(&at_decoder_rate(samples, sample_rate)?, config)?;
     // Every frame kept moves the mean off the model's start, which it keeps only when none was.
     if m.mean == m.start {
         return Err(RecogniserError::NoSpeech);

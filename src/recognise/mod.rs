@@ -81,7 +81,7 @@ pub struct RecogniserConfig {
     pub model_dir: PathBuf,
     /// Score phone sequences with the model's phone trigram LM (`en-us-phone.lm.bin`). Off by
     /// default: the unconstrained phone loop is cheaper (the LM's trie reads were a third of
-    /// the decoder thread) and scores as well on human dev speech (with the other defaults,
+    /// the decoder thread) and scores as well on human dev speech (with the defaults of 2026-12-17,
     /// 62.9 % agreement against 61.5 % with the LM at `-lw 1`, `-pbeam 1e-8`; docs/microphone.md, "Cost").
     pub phone_lm: bool,
     /// The phone loop's insertion penalty (PocketSphinx's `-pip`, a probability, scaled by
@@ -102,7 +102,7 @@ pub struct RecogniserConfig {
     /// Compute the acoustic scores of every `frame_downsampling`-th frame only and reuse them
     /// in between (PocketSphinx's `-ds`): 1 (the default), every frame. 2 halves the Gaussian
     /// evaluation, which is most of the decoder's time without a phone LM, but cost 10.8
-    /// points of agreement on human dev speech with the other defaults (docs/microphone.md,
+    /// points of agreement on human dev speech with the defaults of 2026-12-17 (docs/microphone.md,
     /// "Cost"; on dev ∪ dev2 with today's defaults 47.2 % against 49.8 %).
     pub frame_downsampling: u32,
     /// Gaussians per codebook scored in full (PocketSphinx's `-topn`): 2 by default (the

@@ -169,9 +169,9 @@ pub struct RecogniserConfig {
     pub cepstral_mean: CepstralMean,
     /// A gain on the decoder thread that brings speech toward one level before the 16-bit
     /// conversion and the acoustic model ([`InputLevel`], the default): on human dev ∪ dev2
-    /// speech at 200 ms with today's defaults, 53.0 % agreement 40 dB under the recordings'
-    /// level against 37.8 % without it, 53.6 % 9.5 dB over it against 52.0 % (but fewer pause
-    /// frames at rest there, 72.5 % against 90.6 %); README, "Calibrating to a player's voice
+    /// speech at 200 ms with today's defaults, 53.1 % agreement 40 dB under the recordings'
+    /// level against 37.8 % without it, 53.5 % 9.5 dB over it against 52.0 % (but fewer pause
+    /// frames at rest there, 72.6 % against 90.6 %); README, "Calibrating to a player's voice
     /// and microphone" ("Input level"). `None`: the input as it comes.
     pub input_level: Option<InputLevel>,
 }

@@ -648,3 +648,125 @@ fn a_next_frame_is_like_voice_at_the_period_choices_own_pick_where_the_contour_m
     // An own pick that is no voice either (under the bridge's strength) does not help.
     assert_eq!(decide(Some(with_strength(0.2))), None);
 }
+
+#[test]
+fn a_loud_resumption_never_starts_voicing_on_a_quiet_mains_hum_period() {
+    let p = VoicingParams::DEFAULT;
+    // A quiet low voice that started at 67 Hz (just over the hum band) and fell into it, then
+    // broke off: a contour of three voiced frames at -52 dBFS, where no louder speech has been
+    // heard, one frame under the bridge's strength, then a frame between the continuing
+    // strength and the onset's carried on by the next.
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    let frames = |f0_hz: f32| {
+        [
+            (Some(at(67.0, CLEAR)), -52.0),
+            (Some(at(f0_hz + 1.0, CLEAR)), -52.0),
+            (Some(at(f0_hz + 1.0, CLEAR)), -52.0),
+            (Some(at(f0_hz, gap())), -52.0),
+            (Some(at(f0_hz, with_strength(0.5))), -52.0),
+            (Some(at(f0_hz, with_strength(0.55))), -52.0),
+            (Some(at(f0_hz, with_strength(0.55))), -52.0),
+        ]
+    };
+    // Over the hum band (70 Hz) the contour resumes at the continuing strength…
+    let voice = delayed(p, &frames(70.0));
+    assert_eq!(voice[..3], [Some(67.0), Some(71.0), Some(71.0)]);
+    assert_eq!(voice[3..5], [None, Some(70.0)]);
+    // …at 60 Hz, voiced only while it continued, it does not resume: a quiet periodic frame
+    // there is hum (the onset test says so too; this resumption asks no onset test).
+    let hum = delayed(p, &frames(60.0));
+    assert_eq!(hum[..3], [Some(67.0), Some(61.0), Some(61.0)]);
+    assert_eq!(hum[3..], [None, None, None]);
+    // Louder than the hum's -45 dBFS, the same frames at 60 Hz are a low voice and resume.
+    let loud_low: Vec<_> = frames(60.0).iter().map(|&(e, _)| (e, -30.0)).collect();
+    assert_eq!(delayed(p, &loud_low)[4], Some(60.0));
+}
+
+#[test]
+fn a_loud_resumption_comes_within_resume_within_s_of_the_last_voiced_frame() {
+    let p = VoicingParams::DEFAULT;
+    // A steady contour of three clear frames, `n` loud unvoiced frames, then a frame between
+    // the continuing strength (0.45) and the onset's (0.6) at the contour's F0, carried on by
+    // the next (0.55: continues voicing, would not start it).
+    let with_gap = |n: usize| {
+        let mut frames = loud(&[CLEAR, CLEAR, CLEAR]);
+        frames.extend(std::iter::repeat_n((Some(gap()), -20.0), n));
+        frames.extend(loud(&[
+            with_strength(0.5),
+            with_strength(0.55),
+            with_strength(0.55),
+        ]));
+        frames
+    };
+    // Two frames after the break it resumes, and 0.2 s after it still does…
+    assert_eq!(delayed(p, &with_gap(2))[5], Some(200.0));
+    assert_eq!(delayed(p, &with_gap(19))[22], Some(200.0));
+    // …0.3 s after it, the contour is another vowel's and the weak frame no onset.
+    assert_eq!(delayed(p, &with_gap(30))[33..], [None, None]);
+    // (The time is `resume_within_s`: with 0.5 s the same frame resumes.)
+    let longer = VoicingParams {
+        resume_within_s: 0.5,
+        ..p
+    };
+    assert_eq!(delayed(longer, &with_gap(30))[33], Some(200.0));
+}
+
+#[test]
+fn two_weak_frames_are_bridged_only_at_one_f0() {
+    let p = VoicingParams::DEFAULT;
+    // Two frames under the continuing strength (0.45) and over the bridge's (0.3) in the body of
+    // a loud vowel, the second `f0_hz`, then frames that continue voicing at the first's F0.
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    let frames = |f0_hz: f32| {
+        loud(&[
+            CLEAR,
+            CLEAR,
+            with_strength(0.39),
+            at(f0_hz, with_strength(0.4)),
+            with_strength(0.55),
+            with_strength(0.55),
+        ])
+    };
+    // At the same F0 (and 10 % off, within a quarter octave) the first weak frame is voiced…
+    assert_eq!(delayed(p, &frames(200.0))[2], Some(200.0));
+    assert_eq!(delayed(p, &frames(220.0))[2], Some(200.0));
+    // …before a weak frame half an octave away (a formant's ringing, another voice), it is not:
+    // nothing carries it, and voicing ends there.
+    assert_eq!(delayed(p, &frames(283.0))[2..4], [None, None]);
+}
+
+#[test]
+fn a_resumed_contour_counts_only_voiced_frames_in_a_row_at_one_f0() {
+    let p = VoicingParams::DEFAULT;
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    // After `lead`, two clear frames at 200 Hz, a break, then a frame between the continuing
+    // strength (0.45) and the onset's (0.6) carried on by the next (0.55).
+    let frames = |lead: &[PeriodEstimate]| {
+        let mut es = lead.to_vec();
+        es.extend([
+            CLEAR,
+            CLEAR,
+            gap(),
+            with_strength(0.5),
+            with_strength(0.55),
+            with_strength(0.55),
+        ]);
+        loud(&es)
+    };
+    let weak_at = |lead: &[PeriodEstimate]| delayed(p, &frames(lead))[lead.len() + 3];
+    // Three steady frames before the break: it resumes.
+    assert_eq!(weak_at(&[CLEAR]), Some(200.0));
+    // Two frames at 300 Hz before them (a jump of 0.58 octave): the contour is two frames long,
+    // and it does not…
+    let high = at(300.0, CLEAR);
+    let voiced = delayed(p, &frames(&[high, high]));
+    assert_eq!(voiced[..4], [Some(300.0), Some(300.0), Some(200.0), Some(200.0)]);
+    assert_eq!(weak_at(&[high, high]), None);
+    // …nor after two frames before a break of their own.
+    let voiced = delayed(p, &frames(&[CLEAR, CLEAR, gap()]));
+    assert_eq!(
+        voiced[..5],
+        [Some(200.0), Some(200.0), None, Some(200.0), Some(200.0)]
+    );
+    assert_eq!(weak_at(&[CLEAR, CLEAR, gap()]), None);
+}

@@ -100,6 +100,15 @@ pub(crate) struct VoicingParams {
     /// within `bridge_octaves` of the one before: voicing that broke off for a frame or two in
     /// the body of a loud vowel resumes the contour it left. Not on a quiet mains-hum period.
     pub loud_resume_run: u32,
+    /// A frame whose F0 lies more than this many octaves over the previous frame's continues
+    /// voicing only where its strength at twice the period reaches `onset_double_strength` (as
+    /// an onset's must) or its short centred window correlates at `continue_local_strength`:
+    /// where a formant's ringing takes the period choice off the contour (F1 at 2.2-2.5 or
+    /// 4-5 times the F0 as a nasal runs into a vowel or a vowel turns creaky), it correlates
+    /// at one lag, a voice at every multiple of its period. Not for a rise to within 4 % of
+    /// two or three times the previous F0: that is the period choice coming back from two or
+    /// three periods (aspiration lifts those multiples), which the previous frames held.
+    pub rise_double_octaves: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -169,6 +178,13 @@ impl VoicingParams {
         // frames too); without the F0 check as well, breathy and creak gained 0.003-0.019 more
         // but 0.5-0.8 point more gross errors.
         loud_resume_run: 3,
+        // `voicing_eval` (16 and 44.1 kHz, seeds 1-3): the male sentences' gross errors 0.8 /
+        // 1.6 / 1.8 / 2.1 -> 0.2 / 0.0 / 1.2 / 0.5 %, no voice's accuracy lower by more than
+        // 0.001. Without the short window's exemption the glide sentences lost 0.006 (a new
+        // syllable 0.55 octave up on a fast fall), without the return from two or three
+        // periods breathy voice 0.002-0.003; counting four periods too keeps creaky ringings
+        // at 4.1 times the F0 (the male sentences on seed 3 at 44.1 kHz 1.9 % gross).
+        rise_double_octaves: 0.25,
     };
 }
 
@@ -366,6 +382,7 @@ impl VoicingTracker {
                 None => self.passes(frame, e, continuing, Relax::Off),
                 Some(next) => self.passes_with_next(frame, e, next),
             })
+            .filter(|e| !self.rose_off_contour(e))
             .map(|e| e.f0_hz);
         if let Some(f) = f0 {
             let steady =
@@ -514,6 +531,23 @@ impl VoicingTracker {
 }
 
 impl VoicingTracker {
+    /// Whether `e` continues voicing at an F0 more than `rise_double_octaves` over the previous
+    /// frame's, no return from two or three periods, without the strength at twice its period
+    /// that an onset needs or a clear short window.
+    fn rose_off_contour(&self, e: &PeriodEstimate) -> bool {
+        let p = &self.params;
+        if self.prev_f0_hz <= 0.0 {
+            return false;
+        }
+        let ratio = e.f0_hz / self.prev_f0_hz;
+        let k = ratio.round();
+        let back_from_multiple = (2.0..=3.0).contains(&k) && (ratio - k).abs() <= 0.04 * k;
+        ratio.log2() > p.rise_double_octaves
+            && !back_from_multiple
+            && e.strength_at_double < p.onset_double_strength
+            && e.local_strength < p.continue_local_strength
+    }
+
     /// Whether estimate `e` of `frame` lies on a mains-hum period where no louder speech has
     /// been heard: `hum_band_hz`, in a frame under `hum_max_db` within `hum_within_db` of the
     /// loudest recent frame.

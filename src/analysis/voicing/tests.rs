@@ -770,3 +770,55 @@ fn a_resumed_contour_counts_only_voiced_frames_in_a_row_at_one_f0() {
     );
     assert_eq!(weak_at(&[CLEAR, CLEAR, gap()]), None);
 }
+
+#[test]
+fn voicing_does_not_continue_onto_a_rise_that_correlates_at_one_lag_only() {
+    let p = VoicingParams::DEFAULT;
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    // `voicing_eval`, the male sentences, seed 2, 7.29 s: a 113 Hz voice whose nasal runs into a
+    // creaky /i/; the window's choice is F1's ringing at 272 Hz (2.4 times the F0, strength
+    // 0.59), which correlates at twice its lag at 0.27 and on the short window not at all.
+    let ringing = PeriodEstimate {
+        f0_hz: 272.0,
+        strength: 0.59,
+        aperiodicity: 0.42,
+        strength_at_double: 0.27,
+        local_strength: 0.0,
+        rising_strength: 0.0,
+    };
+    let frames = |e: PeriodEstimate| {
+        let voice = at(113.0, CLEAR);
+        loud(&[voice, voice, voice, e, e, e])
+    };
+    // It ends the voicing, and the frames after it (onsets now) are not voiced either…
+    assert_eq!(delayed(p, &frames(ringing))[3..], [None, None]);
+    // …which they are without the rule.
+    let without = VoicingParams {
+        rise_double_octaves: f32::INFINITY,
+        ..p
+    };
+    assert_eq!(delayed(without, &frames(ringing))[3], Some(272.0));
+    // A rise that correlates at twice its lag as an onset must (0.5), or on the short window as
+    // a continuing frame may (0.8), is voice: a new syllable, a fast glide.
+    let double = PeriodEstimate {
+        strength_at_double: 0.6,
+        ..ringing
+    };
+    assert_eq!(delayed(p, &frames(double))[3], Some(272.0));
+    let local = PeriodEstimate {
+        local_strength: 0.85,
+        ..ringing
+    };
+    assert_eq!(delayed(p, &frames(local))[3], Some(272.0));
+    // So is a rise of under a quarter octave, and one to two or three times the previous F0 (the
+    // period choice coming back from two or three periods, which aspiration lifts).
+    for f0_hz in [130.0, 226.0, 339.0] {
+        assert_eq!(
+            delayed(p, &frames(at(f0_hz, ringing)))[3],
+            Some(f0_hz),
+            "{f0_hz} Hz"
+        );
+    }
+    // A fall is not judged so (the double-period strength of a long lag says little).
+    assert_eq!(delayed(p, &frames(at(50.0, ringing)))[3], Some(50.0));
+}

@@ -97,3 +97,21 @@ fn breathy_voice_does_not_jump_an_octave_low_on_one_low_odd_multiple() {
     println!("breathy, seed 1: gross {:.1} %", 100.0 * gross);
     assert!(gross <= 0.035, "gross {gross}");
 }
+
+#[test]
+fn voicing_does_not_continue_onto_a_formants_ringing_off_the_contour() {
+    // Where a nasal runs into a vowel or a vowel turns creaky, the window's choice leaves the
+    // contour for F1's ringing (2.2–2.5 or 4–5 times the F0), which continued voicing on the
+    // relaxed test though it correlates at twice its lag at 0.2–0.4 (`VoicingParams::
+    // rise_double_octaves`): male sentences on seed 2 1.6 % before, 0.0 % after; low male
+    // sentences on seed 1 0.7 % before, 0.0 % after.
+    let male = gross_errors(&voice(speechlike::speakers(16_000, 2, 20.0), "speech_male"));
+    let low = gross_errors(&voice(speechlike::speakers(16_000, 1, 20.0), "speech_low_male"));
+    println!(
+        "male sentences, seed 2: gross {:.1} %; low male sentences, seed 1: {:.1} %",
+        100.0 * male,
+        100.0 * low
+    );
+    assert!(male <= 0.005, "male sentences {male}");
+    assert!(low <= 0.003, "low male sentences {low}");
+}

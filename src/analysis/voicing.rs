@@ -536,16 +536,17 @@ impl VoicingTracker {
     /// that an onset needs or a clear short window.
     fn rose_off_contour(&self, e: &PeriodEstimate) -> bool {
         let p = &self.params;
-        if self.prev_f0_hz <= 0.0 {
+        // The cheap tests first: most voiced frames correlate at twice their period.
+        if self.prev_f0_hz <= 0.0
+            || e.strength_at_double >= p.onset_double_strength
+            || e.local_strength >= p.continue_local_strength
+        {
             return false;
         }
         let ratio = e.f0_hz / self.prev_f0_hz;
         let k = ratio.round();
         let back_from_multiple = (2.0..=3.0).contains(&k) && (ratio - k).abs() <= 0.04 * k;
-        ratio.log2() > p.rise_double_octaves
-            && !back_from_multiple
-            && e.strength_at_double < p.onset_double_strength
-            && e.local_strength < p.continue_local_strength
+        ratio.log2() > p.rise_double_octaves && !back_from_multiple
     }
 
     /// Whether estimate `e` of `frame` lies on a mains-hum period where no louder speech has

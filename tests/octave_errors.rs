@@ -115,3 +115,14 @@ fn voicing_does_not_continue_onto_a_formants_ringing_off_the_contour() {
     assert!(male <= 0.005, "male sentences {male}");
     assert!(low <= 0.003, "low male sentences {low}");
 }
+
+#[test]
+fn creak_does_not_continue_onto_f1s_ringing_on_a_short_window_within_one_cycle() {
+    // Runs of 1–2 frames at 6–8 times the F0 mid-contour, whose short window (2.5 of the
+    // ringing's periods, under two thirds of one cycle of the voice) correlates at 0.8 and
+    // more: 1.3 % before the short window's exemption from the rise's check stopped at two
+    // octaves (`VoicingParams::rise_short_window_octaves`), 0.3 % after.
+    let creak = gross_errors(&voice(speechlike::conditions(16_000, 2), "creaky"));
+    println!("creak, seed 2: gross {:.1} %", 100.0 * creak);
+    assert!(creak <= 0.008, "creak {creak}");
+}

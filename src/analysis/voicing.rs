@@ -102,13 +102,19 @@ pub(crate) struct VoicingParams {
     pub loud_resume_run: u32,
     /// A frame whose F0 lies more than this many octaves over the previous frame's continues
     /// voicing only where its strength at twice the period reaches `onset_double_strength` (as
-    /// an onset's must) or its short centred window correlates at `continue_local_strength`:
+    /// an onset's must) or its short centred window correlates at `continue_local_strength`
+    /// (for a rise under `rise_short_window_octaves`):
     /// where a formant's ringing takes the period choice off the contour (F1 at 2.2-2.5 or
     /// 4-5 times the F0 as a nasal runs into a vowel or a vowel turns creaky), it correlates
     /// at one lag, a voice at every multiple of its period. Not for a rise to within 4 % of
     /// two or three times the previous F0: that is the period choice coming back from two or
     /// three periods (aspiration lifts those multiples), which the previous frames held.
     pub rise_double_octaves: f32,
+    /// The short window's exemption from `rise_double_octaves` holds only for a rise of less
+    /// than this many octaves: at four times the previous F0 or more, the short window's 2.5
+    /// periods span under two thirds of one cycle of the voice, where a formant's ringing
+    /// correlates (creak's F1 at 6-8 times the F0).
+    pub rise_short_window_octaves: f32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -185,6 +191,11 @@ impl VoicingParams {
         // periods breathy voice 0.002-0.003; counting four periods too keeps creaky ringings
         // at 4.1 times the F0 (the male sentences on seed 3 at 44.1 kHz 1.9 % gross).
         rise_double_octaves: 0.25,
+        // `voicing_eval`: creak's gross errors on seed 2 and on seed 3 at 44.1 kHz 1.3 -> 0.3 %
+        // and 2.1 -> 1.0 %, nothing lower; 1.4 (a third of the previous period) and 1.0 the same
+        // but the glide sentences 0.002 lower on seed 2 (an alternating octave run after which
+        // the correct frames no longer continued voicing).
+        rise_short_window_octaves: 2.0,
     };
 }
 
@@ -533,20 +544,20 @@ impl VoicingTracker {
 impl VoicingTracker {
     /// Whether `e` continues voicing at an F0 more than `rise_double_octaves` over the previous
     /// frame's, no return from two or three periods, without the strength at twice its period
-    /// that an onset needs or a clear short window.
+    /// that an onset needs or (under `rise_short_window_octaves`) a clear short window.
     fn rose_off_contour(&self, e: &PeriodEstimate) -> bool {
         let p = &self.params;
         // The cheap tests first: most voiced frames correlate at twice their period.
-        if self.prev_f0_hz <= 0.0
-            || e.strength_at_double >= p.onset_double_strength
-            || e.local_strength >= p.continue_local_strength
-        {
+        if self.prev_f0_hz <= 0.0 || e.strength_at_double >= p.onset_double_strength {
             return false;
         }
         let ratio = e.f0_hz / self.prev_f0_hz;
+        let octaves = ratio.log2();
+        let clear_short =
+            e.local_strength >= p.continue_local_strength && octaves < p.rise_short_window_octaves;
         let k = ratio.round();
         let back_from_multiple = (2.0..=3.0).contains(&k) && (ratio - k).abs() <= 0.04 * k;
-        ratio.log2() > p.rise_double_octaves && !back_from_multiple
+        octaves > p.rise_double_octaves && !back_from_multiple && !clear_short
     }
 
     /// Whether estimate `e` of `frame` lies on a mains-hum period where no louder speech has

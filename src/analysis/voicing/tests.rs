@@ -810,6 +810,25 @@ fn voicing_does_not_continue_onto_a_rise_that_correlates_at_one_lag_only() {
         ..ringing
     };
     assert_eq!(delayed(p, &frames(local))[3], Some(272.0));
+    // Not at four times the previous F0 or more, where the short window lies within one cycle of
+    // the voice (creaky, seed 2, 0.43 s: F1's ringing at 585 Hz for 77 Hz, 0.80 on the short
+    // window)…
+    let far = PeriodEstimate {
+        f0_hz: 585.0,
+        local_strength: 0.85,
+        ..ringing
+    };
+    let creak = |p: VoicingParams| {
+        let voice = at(77.0, CLEAR);
+        delayed(p, &loud(&[voice, voice, voice, far, far, far]))[3]
+    };
+    assert_eq!(creak(p), None);
+    // …which the short window's exemption alone would voice.
+    let exempt = VoicingParams {
+        rise_short_window_octaves: f32::INFINITY,
+        ..p
+    };
+    assert_eq!(creak(exempt), Some(585.0));
     // So is a rise of under a quarter octave, and one to two or three times the previous F0 (the
     // period choice coming back from two or three periods, which aspiration lifts).
     for f0_hz in [130.0, 226.0, 339.0] {

@@ -621,3 +621,59 @@ fn a_click_does_not_calibrate_and_a_clip_of_speech_does() {
         Err(RecogniserError::Config("sample_rate"))
     ));
 }
+
+/// An MLLR transform of `scale` × identity on every stream, no shift, variances unscaled, in
+/// sphinxtrain's `mllr_solve` format for the en-us model (3 streams of 13).
+fn mllr_file(name: &str, scale: f32) -> std::path::PathBuf {
+    let mut t = String::from("1\n3\n");
+    for _ in 0..3 {
+        t += "13\n";
+        for i in 0..13 {
+            for j in 0..13 {
+                t += &format!("{} ", if i == j { scale } else { 0.0 });
+            }
+            t += "\n";
+        }
+        t += &"0.0 ".repeat(13);
+        t += "\n";
+        t += &"1.0 ".repeat(13);
+        t += "\n";
+    }
+    let path = std::env::temp_dir().join(format!("lipsync-test-{}-{name}.mllr", std::process::id()));
+    std::fs::write(&path, t).expect("write the transform");
+    path
+}
+
+/// `RecogniserConfig::mllr` is applied at load: the identity decodes as the model does, a
+/// transform that shrinks every mean decodes otherwise. A missing file, and one made for
+/// another model's streams, are refused with `RecogniserError::Mllr` before the model loads.
+#[test]
+fn an_mllr_transform_loads_and_a_bad_one_is_refused() {
+    let name = "male_normal";
+    let plain = agreement_of(name, &RecogniserConfig::default());
+    let mut r = RecogniserConfig::default();
+    let identity = mllr_file("identity", 1.0);
+    r.mllr = Some(identity.clone());
+    assert_eq!(agreement_of(name, &r), plain, "the identity changed the decoding");
+    let shrunk = mllr_file("shrunk", 0.5);
+    r.mllr = Some(shrunk.clone());
+    let changed = agreement_of(name, &r);
+    assert!(changed != plain, "the transform was not applied ({changed} both)");
+    let c = config(16_000);
+    r.mllr = Some("/nonexistent/mllr_matrix".into());
+    let err = MicSession::new(&c, &r).expect_err("a missing transform was accepted");
+    assert!(matches!(err, RecogniserError::Mllr { .. }), "{err}");
+    assert!(err.to_string().contains("/nonexistent/mllr_matrix"), "{err}");
+    let text = std::fs::read_to_string(&identity).expect("read");
+    let other = std::env::temp_dir().join(format!("lipsync-test-{}-39.mllr", std::process::id()));
+    std::fs::write(&other, text.replacen("1\n3\n13\n", "1\n1\n39\n", 1)).expect("write");
+    r.mllr = Some(other.clone());
+    let err = MicSession::new(&c, &r).expect_err("a transform for another model was accepted");
+    assert!(
+        matches!(&err, RecogniserError::Mllr { reason, .. } if reason.contains("1 streams")),
+        "{err}"
+    );
+    for p in [identity, shrunk, other] {
+        let _ = std::fs::remove_file(p);
+    }
+}

@@ -472,7 +472,7 @@ fn calibrate(clip: &Clip, clips: &[(Clip, String)], r: &mut lipsync::recognise::
 /// `MIC_EVAL_DS`, `MIC_EVAL_TOPN`, `MIC_EVAL_MAXHMMPF`, `MIC_EVAL_PHONE_LM`, `MIC_EVAL_PIP`,
 /// `MIC_EVAL_SKIP`, `MIC_EVAL_QUIET_DB`, `MIC_EVAL_LW`, `MIC_EVAL_GATE`,
 /// `MIC_EVAL_GATE_FRAMES`, `MIC_EVAL_CLOSURE`, `MIC_EVAL_CMN`, `MIC_EVAL_CMN_FRAMES`,
-/// `MIC_EVAL_MLLR`, `MIC_EVAL_MODEL_DIR`; and
+/// `MIC_EVAL_MODEL_DIR`; and
 /// `MIC_EVAL_GAIN`, read in `main`).
 #[cfg(feature = "pocketsphinx")]
 fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
@@ -556,12 +556,8 @@ fn recogniser_config() -> lipsync::recognise::RecogniserConfig {
     if let Ok(c) = std::env::var("MIC_EVAL_CLOSURE") {
         r.classifier_closure_s = c.parse().ok();
     }
-    // MIC_EVAL_MLLR=FILE: an MLLR transform of the model's means (`mllr_matrix` of
-    // scripts/train_mllr.sh); MIC_EVAL_MODEL_DIR=DIR: another model directory (holding
-    // `en-us/`), e.g. one whose means or mixture weights scripts/train_mllr.sh adapted.
-    if let Ok(m) = std::env::var("MIC_EVAL_MLLR") {
-        r.mllr = Some(m.into());
-    }
+    // MIC_EVAL_MODEL_DIR=DIR: another model directory (holding `en-us/`), e.g. one whose means
+    // or mixture weights scripts/train_mllr.sh adapted.
     if let Ok(d) = std::env::var("MIC_EVAL_MODEL_DIR") {
         r.model_dir = d.into();
     }

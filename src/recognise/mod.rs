@@ -53,7 +53,6 @@ use crate::stream::{Latency, Mode, PhonemeInput, SampleError, Session, SessionCo
 
 mod cepstral;
 mod level;
-mod mllr;
 mod quiet;
 pub(crate) use level::Leveller;
 use quiet::QuietGate;
@@ -175,13 +174,6 @@ pub struct RecogniserConfig {
     /// frames at rest there, 72.5 % against 90.6 %); README, "Calibrating to a player's voice
     /// and microphone" ("Input level"). `None`: the input as it comes.
     pub input_level: Option<InputLevel>,
-    /// An MLLR transform of the acoustic model's means (one regression class, sphinxtrain's
-    /// `mllr_solve` text format; PocketSphinx's `-mllr`), applied when the model loads.
-    /// `None` (the default): the model as it ships. A file that cannot be read, or whose
-    /// classes, streams or stream lengths do not fit the model's means, is refused with
-    /// [`RecogniserError::Mllr`] before the model loads (the library would index past its
-    /// arrays); docs/microphone.md, "Adapting the acoustic model".
-    pub mllr: Option<PathBuf>,
 }
 
 impl RecogniserConfig {
@@ -278,7 +270,6 @@ impl Default for RecogniserConfig {
             classifier_closure_s: None,
             cepstral_mean: CepstralMean::default(),
             input_level: Some(InputLevel::default()),
-            mllr: None,
         }
     }
 }
@@ -303,13 +294,6 @@ pub enum RecogniserError {
         /// Seconds of speech needed.
         needed_s: f64,
     },
-    /// [`RecogniserConfig::mllr`] could not be read or does not fit the model.
-    Mllr {
-        /// The transform's path.
-        path: PathBuf,
-        /// What is wrong with it.
-        reason: String,
-    },
 }
 
 impl std::fmt::Display for RecogniserError {
@@ -323,9 +307,6 @@ impl std::fmt::Display for RecogniserError {
                     f,
                     "the audio holds no frame the recogniser's front end keeps (silence?)"
                 )
-            }
-            RecogniserError::Mllr { path, reason } => {
-                write!(f, "MLLR transform {}: {reason}", path.display())
             }
             RecogniserError::TooLittleSpeech { heard_s, needed_s } => write!(
                 f,
@@ -524,22 +505,11 @@ fn decoder_args(r: &RecogniserConfig, rate: u32) -> Vec<(&'static str, String)> 
         // the silence dropped before it (the aligner measured up to 380 ms): keep every frame.
         ("-remove_silence", "no".into()),
     ]);
-    if let Some(m) = &r.mllr {
-        args.push(("-mllr", m.to_string_lossy().into_owned()));
-    }
     args
 }
 
 /// A decoder with `r`'s settings at the model's 16 kHz, its phone search set up.
 fn new_decoder(r: &RecogniserConfig) -> Result<Decoder, RecogniserError> {
-    if let Some(path) = &r.mllr {
-        mllr::check(path, &r.model_dir.join("en-us").join("means")).map_err(|reason| {
-            RecogniserError::Mllr {
-                path: path.clone(),
-                reason,
-            }
-        })?;
-    }
     let args = decoder_args(r, DECODER_RATE);
     let borrowed: Vec<(&str, &str)> = args.iter().map(|(k, v)| (*k, v.as_str())).collect();
     let mut decoder = Decoder::new(&borrowed).map_err(RecogniserError::Decoder)?;

@@ -10,17 +10,21 @@
 #
 # Usage: scripts/train_mllr.sh [WORK_DIR [VARIANT...]]   (default /tmp/lipsync-mllr, all variants)
 # Each variant writes WORK_DIR/VARIANT/{A,B}/model/en-us/ (the model with adapted means or
-# weights); with MLLR_EVAL=1 it then scores fold A's model on dev and fold B's on dev2 at the
-# declared 200 ms (`mic_eval` with MIC_EVAL_MODEL_DIR) and prints their frame-weighted pool.
-# Needs Debian sphinxtrain, sphinxbase-utils (sphinx_fe), sox, pocketsphinx-en-us, the labelled
-# cache of scripts/fetch_human_speech.sh (HUMAN_SPEECH_CACHE moves it), and for the variants
+# weights; `none`: as it ships, the baseline). With MLLR_EVAL=1 it then scores fold A's model
+# on dev and fold B's on dev2 at the declared 200 ms (`mic_eval` with MIC_EVAL_MODEL_DIR) and
+# prints their frame-weighted pool; with MLLR_ALL=1 it also trains on dev ∪ dev2
+# (WORK_DIR/VARIANT/all) and, with MLLR_EVAL=1, scores the espeak-ng test clips. All variants
+# with MLLR_EVAL=1: about 30 minutes here.
+# Needs Debian sphinxtrain, sphinxbase-utils (sphinx_fe), sox, pocketsphinx-en-us, Python's
+# pocketsphinx 5.1.1 (scripts/label_human_speech.py's import), the labelled cache of
+# scripts/fetch_human_speech.sh (HUMAN_SPEECH_CACHE moves it), and for the variants
 # with synthetic clips espeak-ng, flite, festival, festvox-us-slt-hts
 # (scripts/make_tts_domain_clips.sh writes them into WORK_DIR/tts).
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 work=$(mkdir -p "${1:-/tmp/lipsync-mllr}" && cd "${1:-/tmp/lipsync-mllr}" && pwd)
 shift || true
-ALL="mllr mllr_tts mllr_rt mllr_rt_tts bias bias_rt map_bayes map_tau30 map_tau100 map_tau300
+ALL="none mllr mllr_tts mllr_rt mllr_rt_tts bias bias_rt map_bayes map_tau30 map_tau100 map_tau300
 map_rt_tau100 map_mixw_tau100 ci_mixw_tau1 ci_mixw_tau10 ci_mixw_tau100 ci_map_tau100"
 variants=${*:-$ALL}
 cache=${HUMAN_SPEECH_CACHE:-"$repo/.cache/human_speech"}
@@ -142,6 +146,10 @@ train() { # VARIANT FOLD TRAIN_SETS...
     local kind=batch mdef=full
     [[ $v == *_rt* ]] && kind=rt
     [[ $v == ci_* ]] && mdef=ci
+    if [[ $v == none ]]; then # the model as it ships: the baseline of the same pool
+        model_dir "$out"
+        return
+    fi
     stats "$out" "$kind" "$mdef" "$@"
     case $v in
         mllr | mllr_tts | mllr_rt | mllr_rt_tts) mllr "$out" ;;
@@ -156,7 +164,7 @@ train() { # VARIANT FOLD TRAIN_SETS...
 }
 
 if [[ ${MLLR_EVAL:-} == 1 ]]; then
-    (cd "$repo" && cargo build --release --features pocketsphinx --example mic_eval >&2)
+    (cd "$repo" && nice -n 10 cargo build --release --features pocketsphinx --example mic_eval >&2)
 fi
 for v in $variants; do
     tts=""
@@ -170,5 +178,15 @@ for v in $variants; do
                 "$repo/target/release/examples/mic_eval" "$labelled" >"$work/$v/${f%%:*}/eval.txt" 2>&1
         done
         prep pool "$v" "$work/$v/A/eval.txt" dev "$work/$v/B/eval.txt" dev2
+    fi
+    # MLLR_ALL=1: also the model that would ship, trained on dev ∪ dev2 (+ the synthetic
+    # clips), scored (with MLLR_EVAL=1) on the espeak-ng test clips, which no variant trains on.
+    if [[ ${MLLR_ALL:-} == 1 ]]; then
+        train "$v" all dev dev2 $tts
+        if [[ ${MLLR_EVAL:-} == 1 ]]; then
+            MIC_EVAL_MODEL_DIR="$work/$v/all/model" MIC_EVAL_SETS=espeak-ng MIC_EVAL_DELAYS=0.2 \
+                "$repo/target/release/examples/mic_eval" "$labelled" >"$work/$v/all/eval.txt" 2>&1
+            echo "$v, trained on dev ∪ dev2 $tts: $(sed -n '/^recogniser/,$p' "$work/$v/all/eval.txt" | grep '^| \*\*espeak-ng\*\* | \*\*all')"
+        fi
     fi
 done

@@ -4,7 +4,8 @@
 # training sentences, and five of the espeak-ng voices, +m1 +f2 +m4 +f4 +klatt, are among its
 # training voices) by eight espeak-ng voices, five flite voices and festival's HTS voice
 # cmu_us_slt_arctic_hts, each resampled to 16 kHz mono 16-bit by sox (exact digital silence
-# stays zero through the conversion), into a gitignored cache.
+# stays zero through the conversion; no dither, so every run writes the same clips), into a
+# gitignored cache.
 # Needs Debian espeak-ng, flite, festival, festvox-us-slt-hts, sox. Every synthesis is checked to
 # have written audio: flite and espeak-ng fall back to another voice for a name they do not
 # know, and text2wave exits 0 without writing when the festival voice is not installed.
@@ -26,7 +27,7 @@ sentences=(
     "The box was thrown beside the parked truck, and nobody moved it for weeks."
     "Four hours of steady work faced us, so we started early in the morning."
 )
-to16k() { sox -q "$1" -r 16000 -c 1 -b 16 "$2"; }
+to16k() { sox -D -q "$1" -r 16000 -c 1 -b 16 "$2"; }  # -D: no dither, so a clip is the same on every run
 fail() { echo "make_tts_domain_clips.sh: $*" >&2; exit 1; }
 # The voices, up front (the fallbacks would otherwise give another voice under this name).
 flite_voices=$(flite -lv)

@@ -552,9 +552,9 @@ lipsync_status lipsync_session_new_live_text(const char *config_json,
  * is untouched.
  *
  * Errors: NULL `out_json`, or NULL `samples` with `sample_count > 0` →
- * `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, audio without a frame the
- * front end keeps (silence, no samples), or less than 3 s of speech (a cough, a click, a
- * word; `lipsync_last_error` says how much was heard and how much is needed) →
+ * `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, audio without speech (silence,
+ * a steady noise, no samples), or less than 3 s of speech (a cough, a click, a word;
+ * `lipsync_last_error` says how much was heard and how much is needed) →
  * `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad
  * `recogniser_json`, a missing model, or a library built without the `pocketsphinx` feature →
  * `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.

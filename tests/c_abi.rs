@@ -400,8 +400,9 @@ fn recogniser_cepstral_mean_is_measured_or_refused_with_the_reason() {
 }
 
 /// The exports that take a clip as a pointer and a count check both before they read: a NULL
-/// pointer with samples to read is `NullArgument` naming the argument, a count whose bytes
-/// overflow is `InvalidArgument`, and a count of 0 reads nothing, so its pointer may be NULL.
+/// pointer with samples to read is `NullArgument` naming the argument once, after the export, a
+/// count whose bytes overflow `isize` (the first such count) is `InvalidArgument`, and a count
+/// of 0 reads nothing, so its pointer may be NULL.
 #[test]
 fn a_clip_given_as_a_pointer_and_a_count_is_checked_before_it_is_read() {
     let error = || {
@@ -411,22 +412,25 @@ fn a_clip_given_as_a_pointer_and_a_count_is_checked_before_it_is_read() {
             .into_owned()
     };
     let never_read = std::ptr::NonNull::<f32>::dangling().as_ptr();
-    let too_many = isize::MAX as usize / 2;
+    let too_many = isize::MAX as usize / size_of::<f32>() + 1;
+    let too_large = |export: &str, what: &str| {
+        let e = error();
+        assert!(
+            e == format!("{export}: {what}: a count of {too_many} samples is too large"),
+            "{e}"
+        );
+    };
     let mut json: *mut std::ffi::c_char = std::ptr::null_mut();
     // SAFETY: each call is refused before it reads `samples`; `json` is a valid out-pointer.
     unsafe {
         let status =
             lipsync_recogniser_cepstral_mean(std::ptr::null(), 16_000, 16_000, std::ptr::null(), &mut json);
         assert_eq!(status, lipsync_status::NullArgument);
-        assert!(
-            error().contains("lipsync_recogniser_cepstral_mean: samples is NULL"),
-            "{}",
-            error()
-        );
+        assert_eq!(error(), "lipsync_recogniser_cepstral_mean: samples is NULL");
         let status =
             lipsync_recogniser_cepstral_mean(never_read, too_many, 16_000, std::ptr::null(), &mut json);
         assert_eq!(status, lipsync_status::InvalidArgument);
-        assert!(error().contains("too large"), "{}", error());
+        too_large("lipsync_recogniser_cepstral_mean", "samples");
         let status =
             lipsync_recogniser_cepstral_mean(std::ptr::null(), 0, 16_000, std::ptr::null(), &mut json);
         assert_ne!(status, lipsync_status::NullArgument, "{}", error());
@@ -448,13 +452,16 @@ fn a_clip_given_as_a_pointer_and_a_count_is_checked_before_it_is_read() {
         calibrate(std::ptr::null(), 100, &mut profiles),
         lipsync_status::NullArgument
     );
-    assert!(error().contains("take 0's samples is NULL"), "{}", error());
+    assert_eq!(error(), "lipsync_audio_only_calibrate: take 0's samples is NULL");
     assert_eq!(
         calibrate(never_read, too_many, &mut profiles),
         lipsync_status::InvalidArgument
     );
-    assert!(
-        error().contains("take 0's samples") && error().contains("too large"),
+    too_large("lipsync_audio_only_calibrate", "take 0's samples");
+    // An empty take is read as no audio (and refused for holding no speech), not as NULL.
+    assert_ne!(
+        calibrate(std::ptr::null(), 0, &mut profiles),
+        lipsync_status::NullArgument,
         "{}",
         error()
     );

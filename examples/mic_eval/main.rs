@@ -452,7 +452,10 @@ fn calibrate(clip: &Clip, clips: &[(Clip, String)], r: &mut lipsync::recognise::
     }
     let start = match lipsync::recognise::cepstral_mean_at(&other, clip.rate, r) {
         Ok(start) => start,
-        Err(e @ lipsync::recognise::RecogniserError::TooLittleSpeech { .. }) => {
+        Err(
+            e @ (lipsync::recognise::RecogniserError::TooLittleSpeech { .. }
+            | lipsync::recognise::RecogniserError::NoSpeech),
+        ) => {
             eprintln!("{}: the default start: {e}", clip.name);
             return;
         }

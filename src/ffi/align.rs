@@ -163,8 +163,8 @@ pub unsafe extern "C" fn lipsync_aligner_align(
         ))?;
         // SAFETY: non-NULL, and NUL-terminated by the caller's contract.
         let text = unsafe { utf8(text, "text")? };
-        // SAFETY: NULL only with a count of 0, else `frame_count` floats, by the caller's contract.
-        let samples = unsafe { sample_slice(samples, frame_count, "lipsync_aligner_align: samples")? };
+        // SAFETY: NULL or pointing to `frame_count` floats by the caller's contract.
+        let samples = unsafe { sample_slice(samples, frame_count, "samples")? };
         let result = align(handle, samples, sample_rate, text)?;
         let ptr = lipsync_alignment::to_mut_ptr(result);
         // SAFETY: `out` is non-NULL and valid for a write; written only on success.

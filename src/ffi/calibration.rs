@@ -111,13 +111,12 @@ pub unsafe extern "C" fn lipsync_audio_only_calibrate(
                         ),
                     )
                 })?;
-            // SAFETY: NULL only with a count of 0, else `sample_count` floats, by the caller's
-            // contract.
+            // SAFETY: NULL or pointing to `sample_count` floats by the caller's contract.
             let samples = unsafe {
                 sample_slice(
                     take.samples,
                     take.sample_count,
-                    &format!("lipsync_audio_only_calibrate: take {i}'s samples"),
+                    format_args!("take {i}'s samples"),
                 )?
             };
             parsed.push((viseme, samples));

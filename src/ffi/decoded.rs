@@ -392,9 +392,9 @@ pub unsafe extern "C" fn lipsync_session_new_live_text(
 /// is untouched.
 ///
 /// Errors: NULL `out_json`, or NULL `samples` with `sample_count > 0` →
-/// `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, audio without a frame the
-/// front end keeps (silence, no samples), or less than 3 s of speech (a cough, a click, a
-/// word; `lipsync_last_error` says how much was heard and how much is needed) →
+/// `LIPSYNC_STATUS_NULL_ARGUMENT`; a sample rate out of range, audio without speech (silence,
+/// a steady noise, no samples), or less than 3 s of speech (a cough, a click, a word;
+/// `lipsync_last_error` says how much was heard and how much is needed) →
 /// `LIPSYNC_STATUS_INVALID_ARGUMENT`; bad
 /// `recogniser_json`, a missing model, or a library built without the `pocketsphinx` feature →
 /// `LIPSYNC_STATUS_INVALID_CONFIG`. `lipsync_last_error` says which.
@@ -415,9 +415,8 @@ pub unsafe extern "C" fn lipsync_recogniser_cepstral_mean(
 ) -> lipsync_status {
     ffi_guard!("lipsync_recogniser_cepstral_mean", {
         try_non_null!(out_json, "lipsync_recogniser_cepstral_mean: out_json");
-        // SAFETY: NULL only with a count of 0, else `sample_count` floats, by the caller's contract.
-        let samples =
-            unsafe { sample_slice(samples, sample_count, "lipsync_recogniser_cepstral_mean: samples")? };
+        // SAFETY: NULL or pointing to `sample_count` floats by the caller's contract.
+        let samples = unsafe { sample_slice(samples, sample_count, "samples")? };
         // SAFETY: NULL or NUL-terminated by the caller's contract.
         let recogniser = unsafe { json_arg(recogniser_json, "recogniser_json", "{}")? };
         let json = build::measure_cepstral_mean(samples, sample_rate, recogniser)?;

@@ -240,7 +240,9 @@ pub fn cepstral_mean_at(
         });
     }
     let m = decoded_mean(decoder, &samples, config)?;
-    // Every frame kept moves the mean off the model's start, which it keeps only when none was.
+    // Every frame kept moves the mean off the model's start, which it keeps only when none was
+    // (after 3 s of counted speech not expected, but a start equal to the model's is no
+    // measurement).
     if m.mean == m.start {
         return Err(RecogniserError::NoSpeech);
     }

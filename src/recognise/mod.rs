@@ -284,7 +284,8 @@ pub enum RecogniserError {
     Decoder(DecoderError),
     /// A setting is out of range (named).
     Config(&'static str),
-    /// [`cepstral_mean_at`] heard no frame the front end keeps (silence, or no audio).
+    /// [`cepstral_mean_at`] heard no speech: no frame above the pause detector's margin
+    /// (silence, a steady noise, or no audio), or no frame the front end keeps.
     NoSpeech,
     /// [`cepstral_mean_at`] heard less speech than a stable start needs (a cough, a click, a
     /// word): `heard_s` seconds of it, and [`MIN_CALIBRATION_SPEECH_S`] needed.
@@ -305,7 +306,7 @@ impl std::fmt::Display for RecogniserError {
             RecogniserError::NoSpeech => {
                 write!(
                     f,
-                    "the audio holds no frame the recogniser's front end keeps (silence?)"
+                    "the audio holds no speech (silence, or a steady noise; read aloud for about 8 s)"
                 )
             }
             RecogniserError::TooLittleSpeech { heard_s, needed_s } => write!(

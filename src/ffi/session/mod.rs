@@ -230,15 +230,16 @@ pub(crate) unsafe fn utf8<'a>(ptr: *const c_char, what: &str) -> Result<&'a str,
 /// The `count` samples at `ptr`, for the exports that take a clip as a pointer and a count:
 /// empty for a count of 0 (the pointer may then be NULL), else `NullArgument` for a NULL
 /// pointer and `InvalidArgument` for a count whose bytes overflow `isize`. `what` names the
-/// argument in the error, e.g. `"lipsync_aligner_align: samples"`. Allocates only for an error,
-/// so it is not for the audio thread.
+/// argument in the error, e.g. `"samples"` or `format_args!("take {i}'s samples")` (the
+/// export's name is put before it when the error is recorded). Allocates only for an error,
+/// and is not for the audio thread.
 ///
 /// # Safety
-/// A non-NULL `ptr` points to `count` initialised floats that stay unchanged for `'a`.
+/// `ptr` is NULL or points to `count` initialised floats that stay unchanged for `'a`.
 pub(crate) unsafe fn sample_slice<'a>(
     ptr: *const f32,
     count: usize,
-    what: &str,
+    what: impl std::fmt::Display,
 ) -> Result<&'a [f32], Failure> {
     if count == 0 {
         return Ok(&[]);
@@ -255,7 +256,7 @@ pub(crate) unsafe fn sample_slice<'a>(
             format!("{what}: a count of {count} samples is too large"),
         ));
     }
-    // SAFETY: non-NULL and pointing to `count` floats by the caller's contract; the length
+    // SAFETY: non-NULL, so pointing to `count` floats by the caller's contract; the length
     // fits in `isize` bytes (checked above).
     Ok(unsafe { std::slice::from_raw_parts(ptr, count) })
 }

@@ -296,7 +296,7 @@ struct StringDeleter {
 /**
  * The recogniser's cepstral-mean start measured from a player's voice and microphone
  * (lipsync_recogniser_cepstral_mean): `count` mono samples at `sample_rate` (8-192 kHz) of the
- * player speaking, at least 3 s of speech (about 55 % of a reading's time counts: record 8 s); `recogniser_json`
+ * player speaking, at least 3 s of speech (61–73 % of a reading's time counts: record 8 s); `recogniser_json`
  * as for Session::try_create_recogniser (NULL: the defaults; its "model_dir" names the model).
  * Writes {"start": [13 numbers], "prior_frames": 500} into `json_out` (untouched on failure):
  * pass it back as "cepstral_mean" and save it with the player's settings. Statuses:

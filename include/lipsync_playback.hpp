@@ -359,19 +359,24 @@ public:
     const std::vector<float> &take(std::size_t i) const noexcept { return takes_[i]; }
     const std::string &viseme(std::size_t i) const noexcept { return visemes_[i]; }
 
-    /** Calibrates from the takes into json_out: LIPSYNC_STATUS_INVALID_ARGUMENT before every take
-     *  is in or when begin(int) noted two different rates for them, else try_calibrate_audio_only's
-     *  status. The takes are measured at the rate begin(int) noted (a recorder made before the
-     *  device was opened guessed its rate), else at the constructor's. A loading thread (tens of
-     *  ms). */
+    /** Why calibrate() would refuse without calling the library (lipsync::last_error() is then
+     *  not set): not every take is in, or begin(int) noted two different rates for the takes (the
+     *  device changed between them: record them again). nullptr when it would not. */
+    const char *refusal() const noexcept {
+        if (!complete()) return "not every take is in";
+        return fed_rate() < 0 ? "the takes were recorded at two sample rates (the device changed): record them again"
+                              : nullptr;
+    }
+
+    /** Calibrates from the takes into json_out: LIPSYNC_STATUS_INVALID_ARGUMENT when refusal()
+     *  says why, else try_calibrate_audio_only's status. The takes are measured at the rate
+     *  begin(int) noted for them (a take begun with begin() at the others'), else at the
+     *  constructor's: a recorder made before the device was opened guessed its rate. The takes'
+     *  length in samples is still the constructor's rate times take_s, so a take fed at another
+     *  rate lasts longer or shorter in seconds. A loading thread (tens of ms). */
     lipsync_status calibrate(std::string &json_out, const char *base_profiles_json = nullptr) const {
-        if (!complete()) return LIPSYNC_STATUS_INVALID_ARGUMENT;
-        int rate = 0;
-        for (const int fed : take_rates_) {
-            if (fed > 0 && rate > 0 && fed != rate) return LIPSYNC_STATUS_INVALID_ARGUMENT;
-            if (fed > 0) rate = fed;
-        }
-        if (rate == 0) rate = rate_;
+        if (refusal() != nullptr) return LIPSYNC_STATUS_INVALID_ARGUMENT;
+        const int rate = fed_rate() > 0 ? fed_rate() : rate_;
         std::vector<lipsync_calibration_take> items(visemes_.size());
         for (std::size_t i = 0; i < items.size(); i++) {
             items[i].viseme = visemes_[i].c_str();
@@ -383,6 +388,16 @@ public:
     }
 
 private:
+    /** The one rate begin(int) noted for the takes; 0: none noted; -1: two different ones. */
+    int fed_rate() const noexcept {
+        int rate = 0;
+        for (const int fed : take_rates_) {
+            if (fed > 0 && rate > 0 && fed != rate) return -1;
+            if (fed > 0) rate = fed;
+        }
+        return rate;
+    }
+
     void start(int fed_sample_rate) noexcept {
         if (complete() || recording()) return;
         fed_rate_ = fed_sample_rate;

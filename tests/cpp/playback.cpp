@@ -542,15 +542,25 @@ void calibration() {
     std::string direct;
     expect(lipsync::try_calibrate_audio_only(items.data(), items.size(), kRate, direct) == LIPSYNC_STATUS_OK, "calibrate directly");
     expect(noted == direct, "takes begun at a noted rate are measured at it, not at the constructor's guess");
-    lipsync::CalibrationRecorder mixed({"AAA", "IEE"}, 0.01, kRate);
-    input.set_recorder(&mixed);
-    for (const int rate : {kRate, 2 * kRate}) {
-        mixed.begin(rate);
-        while (mixed.recording()) callback();
+    // The same 1 s takes, begun at one rate, calibrate; begun at two, they are refused, and
+    // refusal() says why (the library is not called, so last_error() would not).
+    for (const int second : {kRate, 2 * kRate}) {
+        lipsync::CalibrationRecorder takes({"AAA", "IEE"}, 1.0, kRate);
+        input.set_recorder(&takes);
+        for (const int rate : {kRate, second}) {
+            takes.begin(rate);
+            while (takes.recording()) callback();
+        }
+        input.set_recorder(nullptr);
+        std::string out;
+        const lipsync_status st = takes.calibrate(out);
+        if (second == kRate) {
+            expect(st == LIPSYNC_STATUS_OK && takes.refusal() == nullptr, std::string("takes at one rate calibrate: ") + lipsync::last_error());
+        } else {
+            expect(takes.complete() && st == LIPSYNC_STATUS_INVALID_ARGUMENT && takes.refusal() != nullptr,
+                   "takes noted at two rates are refused, with the reason");
+        }
     }
-    input.set_recorder(nullptr);
-    std::string refused;
-    expect(mixed.complete() && mixed.calibrate(refused) == LIPSYNC_STATUS_INVALID_ARGUMENT, "takes noted at two rates are refused");
     std::printf("calibration: takes noted at %d Hz in a recorder made for 48000 Hz measured at %d Hz; two rates refused\n", kRate,
                 kRate);
 }

@@ -271,7 +271,7 @@ namespace Lipsync
         /// <summary>The recogniser's start measured from every take back to back
         /// (LipsyncSession.TryMeasureCepstralMean): for a flow of one take of the player reading
         /// aloud (the prompt: the text to read; 8 s: at least 3 s of speech are needed, and
-        /// about 55 % of a reading's time counts). modelDir: the recogniser's model directory (LipsyncDriver.RecogniserModelDir;
+        /// 61–73 % of a reading's time counts). modelDir: the recogniser's model directory (LipsyncDriver.RecogniserModelDir;
         /// null: the library's default). Returns the JSON for LipsyncDriver.SetRecogniserCalibration
         /// (save it with the player's settings), or null with the reason: before the take is in,
         /// too little speech (how much was heard and how much is needed), no recogniser (the

@@ -210,7 +210,7 @@ namespace Lipsync
         /// <summary>Measures the recogniser's start from a player's voice and microphone (a
         /// "say a sentence to set up your microphone" screen; lipsync_recogniser_cepstral_mean):
         /// samples mono at sampleRate, the player reading aloud, at least 3 s of speech (a
-        /// recording of 8 s: about 55 % of a reading's time counts). Returns the JSON to pass to TryRecogniser as cepstralMeanJson
+        /// recording of 8 s: 61–73 % of a reading's time counts). Returns the JSON to pass to TryRecogniser as cepstralMeanJson
         /// (and to save), or null with the reason when the library was built without the
         /// recogniser, the model is missing, or the audio holds too little speech (the reason
         /// says how much was heard and how much is needed: ask the player to read again) or none

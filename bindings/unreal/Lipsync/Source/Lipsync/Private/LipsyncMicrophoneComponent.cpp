@@ -360,7 +360,9 @@ bool ULipsyncMicrophoneComponent::FinishCalibration(FString& OutProfilesJson)
 	std::string Json;
 	if (Recorder->calibrate(Json) != LIPSYNC_STATUS_OK)
 	{
-		UE_LOG(LogLipsyncMicrophone, Warning, TEXT("calibration: %s"), UTF8_TO_TCHAR(lipsync::last_error()));
+		// A refusal before the library is called (takes at two rates) leaves last_error unset.
+		const char* Refusal = Recorder->refusal();
+		UE_LOG(LogLipsyncMicrophone, Warning, TEXT("calibration: %s"), UTF8_TO_TCHAR(Refusal != nullptr ? Refusal : lipsync::last_error()));
 		return false;
 	}
 	OutProfilesJson = UTF8_TO_TCHAR(Json.c_str());

@@ -175,8 +175,9 @@ public:
 
 	/** Calibrates from the takes (tens of milliseconds, on the game thread: call it behind a
 	 *  loading screen), applies the profiles to the Lipsync component and returns their JSON in
-	 *  OutProfilesJson (save it for the player's next session). False before every take is in or
-	 *  when a take holds no speech. The profiles are the classifier's: a recogniser session
+	 *  OutProfilesJson (save it for the player's next session). False before every take is in,
+	 *  when a take holds no speech, or when the takes were recorded at two sample rates (the
+	 *  capture device changed between them: record them again); the log says which. The profiles are the classifier's: a recogniser session
 	 *  keeps running unchanged, holding them for when the classifier runs (turn bUseRecogniser
 	 *  off to use them). */
 	UFUNCTION(BlueprintCallable, Category = "Lipsync|Calibration")

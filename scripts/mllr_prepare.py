@@ -5,7 +5,7 @@
   mllr_prepare.py mixw SENDUMP OUT             mixture_weights (s3 float32) from the model's 8-bit sendump
   mllr_prepare.py sendump-check SENDUMP MIXW   the mixw, quantised again as PocketSphinx does, equals the sendump
   mllr_prepare.py mdef BINARY_MDEF OUT         the binary mdef as text (libpocketsphinx's bin_mdef_write_text)
-  mllr_prepare.py human SDIST SRC LABELLED SET OUT_DIR [EXCLUDE]
+  mllr_prepare.py human SDIST SRC LABELLED SET OUT_DIR
                                                16 kHz WAVs + NAME.transcription/fileids of a labelled set
   mllr_prepare.py tts DIR OUT_DIR              the same for scripts/make_tts_domain_clips.sh's clips
   mllr_prepare.py ci-model MDEF_TXT MIXW OUT_MDEF OUT_MIXW

@@ -27,6 +27,9 @@ shift || true
 ALL="none mllr mllr_tts mllr_rt mllr_rt_tts bias bias_rt map_bayes map_tau30 map_tau100 map_tau300
 map_rt_tau100 map_mixw_tau100 ci_mixw_tau1 ci_mixw_tau10 ci_mixw_tau100 ci_map_tau100"
 variants=${*:-$ALL}
+for v in $variants; do   # every name checked before the first (long) training run
+    [[ " ${ALL//$'\n'/ } " == *" $v "* ]] || { echo "train_mllr.sh: unknown variant $v (known: $ALL)" >&2; exit 1; }
+done
 cache=${HUMAN_SPEECH_CACHE:-"$repo/.cache/human_speech"}
 labelled="$cache/labelled"
 sdist="$repo/.cache/dev_speech/pocketsphinx-5.1.1.tar.gz"
@@ -175,7 +178,8 @@ for v in $variants; do
     if [[ ${MLLR_EVAL:-} == 1 ]]; then
         for f in A:dev B:dev2; do
             MIC_EVAL_MODEL_DIR="$work/$v/${f%%:*}/model" MIC_EVAL_SETS=${f#*:} MIC_EVAL_DELAYS=0.2 \
-                "$repo/target/release/examples/mic_eval" "$labelled" >"$work/$v/${f%%:*}/eval.txt" 2>&1
+                "$repo/target/release/examples/mic_eval" "$labelled" >"$work/$v/${f%%:*}/eval.txt" 2>&1 \
+                || { echo "train_mllr.sh: mic_eval failed on $v ${f%%:*}:" >&2; tail -5 "$work/$v/${f%%:*}/eval.txt" >&2; exit 1; }
         done
         prep pool "$v" "$work/$v/A/eval.txt" dev "$work/$v/B/eval.txt" dev2
     fi
@@ -185,7 +189,8 @@ for v in $variants; do
         train "$v" all dev dev2 $tts
         if [[ ${MLLR_EVAL:-} == 1 ]]; then
             MIC_EVAL_MODEL_DIR="$work/$v/all/model" MIC_EVAL_SETS=espeak-ng MIC_EVAL_DELAYS=0.2 \
-                "$repo/target/release/examples/mic_eval" "$labelled" >"$work/$v/all/eval.txt" 2>&1
+                "$repo/target/release/examples/mic_eval" "$labelled" >"$work/$v/all/eval.txt" 2>&1 \
+                || { echo "train_mllr.sh: mic_eval failed on $v all:" >&2; tail -5 "$work/$v/all/eval.txt" >&2; exit 1; }
             echo "$v, trained on dev ∪ dev2 $tts: $(sed -n '/^recogniser/,$p' "$work/$v/all/eval.txt" | grep '^| \*\*espeak-ng\*\* | \*\*all')"
         fi
     fi

@@ -831,12 +831,17 @@ fn voicing_does_not_continue_onto_a_rise_that_correlates_at_one_lag_only() {
     assert_eq!(creak(exempt), Some(585.0));
     // So is a rise of under a quarter octave, and one to two or three times the previous F0 (the
     // period choice coming back from two or three periods, which aspiration lifts).
-    for f0_hz in [130.0, 226.0, 339.0] {
+    // Within 4 % of those multiples too (2.07 times), but not further off (2.15 times) nor at
+    // four times, which is no return from a period the choice takes.
+    for f0_hz in [130.0, 226.0, 339.0, 234.0] {
         assert_eq!(
             delayed(p, &frames(at(f0_hz, ringing)))[3],
             Some(f0_hz),
             "{f0_hz} Hz"
         );
+    }
+    for f0_hz in [243.0, 452.0] {
+        assert_eq!(delayed(p, &frames(at(f0_hz, ringing)))[3], None, "{f0_hz} Hz");
     }
     // A fall is not judged so (the double-period strength of a long lag says little).
     assert_eq!(delayed(p, &frames(at(50.0, ringing)))[3], Some(50.0));

@@ -115,6 +115,13 @@ pub(crate) struct VoicingParams {
     /// periods span under two thirds of one cycle of the voice, where a formant's ringing
     /// correlates (creak's F1 at 6-8 times the F0).
     pub rise_short_window_octaves: f32,
+    /// The return from two or three periods exempts a rise from `rise_double_octaves` only
+    /// where the contour it leaves is at most this many voiced frames long: the period choice
+    /// takes two or three periods at an onset (aspiration lifts those multiples) and comes
+    /// back within the first few frames, while a contour held longer is the voice's own F0,
+    /// and a jump from it to twice that F0 is a formant's ringing (a nasal running into a
+    /// vowel).
+    pub return_run_max: u32,
 }
 
 /// Strength from which a frame may be quieter than `relative_silence_db` and still be voiced.
@@ -196,6 +203,15 @@ impl VoicingParams {
         // but the glide sentences 0.002 lower on seed 2 (an alternating octave run after which
         // the correct frames no longer continued voicing).
         rise_short_window_octaves: 2.0,
+        // `voicing_eval` (16 and 44.1 kHz, seeds 1-3): the returns that were right came after
+        // contours of 1-5 frames (breathy voice's onsets at two or three periods), every one
+        // after 6 or more was wrong (nasal-to-vowel ringings, offsets into a pause); the glide
+        // sentences' gross errors 1.4 -> 1.0 % (seed 2) and 1.1 -> 0.8 % (seed 3, 44.1 kHz),
+        // the male sentences' at 44.1 kHz 1.2 -> 0.9 %, false voiced 0.1-0.7 point lower on 17
+        // voice-runs, the glide sentences 0.001-0.002 lower (a syllable at twice the F0,
+        // frames at an offset that had continued from the ringing). 3 and 4 cost breathy voice
+        // 0.002 (seed 1); 6 and 8 keep the false-voiced gains but not the glide sentences'.
+        return_run_max: 5,
     };
 }
 
@@ -543,7 +559,8 @@ impl VoicingTracker {
 
 impl VoicingTracker {
     /// Whether `e` continues voicing at an F0 more than `rise_double_octaves` over the previous
-    /// frame's, no return from two or three periods, without the strength at twice its period
+    /// frame's, no return from two or three periods (after a contour of at most
+    /// `return_run_max` frames), without the strength at twice its period
     /// that an onset needs or (under `rise_short_window_octaves`) a clear short window.
     fn rose_off_contour(&self, e: &PeriodEstimate) -> bool {
         let p = &self.params;
@@ -556,7 +573,8 @@ impl VoicingTracker {
         let clear_short =
             e.local_strength >= p.continue_local_strength && octaves < p.rise_short_window_octaves;
         let k = ratio.round();
-        let back_from_multiple = (2.0..=3.0).contains(&k) && (ratio - k).abs() <= 0.04 * k;
+        let back_from_multiple =
+            (2.0..=3.0).contains(&k) && (ratio - k).abs() <= 0.04 * k && self.voiced_run <= p.return_run_max;
         octaves > p.rise_double_octaves && !back_from_multiple && !clear_short
     }
 

@@ -841,3 +841,41 @@ fn voicing_does_not_continue_onto_a_rise_that_correlates_at_one_lag_only() {
     // A fall is not judged so (the double-period strength of a long lag says little).
     assert_eq!(delayed(p, &frames(at(50.0, ringing)))[3], Some(50.0));
 }
+
+#[test]
+fn a_return_from_two_periods_comes_only_after_a_short_contour() {
+    let p = VoicingParams::DEFAULT;
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    // `voicing_eval`, the glide sentences, seed 2, 4.97 s: a 113 Hz voice whose nasal runs into
+    // a vowel (the level up 9 dB); the window's choice is a ringing at 235 Hz, 2.07 times the
+    // previous F0, which correlates at twice its lag at 0.34 and on the short window at 0.62.
+    let ringing = PeriodEstimate {
+        f0_hz: 235.0,
+        strength: 0.54,
+        aperiodicity: 0.46,
+        strength_at_double: 0.34,
+        local_strength: 0.62,
+        rising_strength: 0.0,
+    };
+    let after = |p: VoicingParams, contour: usize| {
+        let mut es = vec![at(113.5, CLEAR); contour];
+        es.extend([ringing; 3]);
+        delayed(p, &loud(&es))[contour..].to_vec()
+    };
+    // After a contour of six voiced frames (60 ms) it ends the voicing, and the frames after it
+    // (onsets now) are not voiced either…
+    assert_eq!(after(p, 6), [None, None]);
+    assert_eq!(after(p, 20), [None, None]);
+    // …which they are without the limit, as a return from two periods.
+    let without = VoicingParams {
+        return_run_max: u32::MAX,
+        ..p
+    };
+    assert_eq!(after(without, 6), [Some(235.0), Some(235.0)]);
+    // After a contour of up to five frames it is the period choice coming back from the two
+    // periods it took at an onset (breathy voice, seed 1, 3.72 s: back from three periods after
+    // five frames), and voicing continues at the voice's F0.
+    for contour in 1..=5 {
+        assert_eq!(after(p, contour)[0], Some(235.0), "{contour} frames");
+    }
+}

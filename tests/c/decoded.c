@@ -103,7 +103,7 @@ static void calibration_statuses(const float *clip, size_t count, unsigned rate)
     CHECK(error_mentions("sample_rate"));
     float silence[16000] = {0};
     CHECK(lipsync_recogniser_cepstral_mean(silence, 16000, 16000, NULL, &json) == LIPSYNC_STATUS_INVALID_ARGUMENT);
-    CHECK(error_mentions("no frame"));
+    CHECK(error_mentions("no speech"));
     CHECK(lipsync_recogniser_cepstral_mean(NULL, 0, 16000, NULL, &json) == LIPSYNC_STATUS_INVALID_ARGUMENT);
     /* The clip's first second: less speech than a calibration needs, and the message says so. */
     CHECK(lipsync_recogniser_cepstral_mean(clip, count < rate ? count : rate, rate, NULL, &json) ==

@@ -238,7 +238,7 @@ static class DecodedTest
             LipsyncSession refused = LipsyncSession.TryRecogniser(config, null, "\"fixed\"", out reason);
             Check(refused == null && reason != null && reason.Contains("cepstral_mean"), "a bad cepstral_mean gives null and a reason: " + reason);
             string none = LipsyncSession.TryMeasureCepstralMean(new float[16000], 16000, null, out reason);
-            Check(none == null && reason != null && reason.Contains("no frame"), "silence gives null and a reason: " + reason);
+            Check(none == null && reason != null && reason.Contains("no speech"), "silence gives null and a reason: " + reason);
         }
         else
         {

@@ -110,7 +110,7 @@ public:
      *  try_measure_cepstral_mean below). LIPSYNC_STATUS_INVALID_CONFIG when the library was built without
      *  the `pocketsphinx` feature or the model is missing (last_error() says which): the cue to
      *  fall back to an "audio_only" session (lipsync_microphone.hpp does). Loads the model
-     *  (~0.2 s) and starts the decoder thread: a loading thread, never the audio thread. */
+     *  (~10–20 ms) and starts the decoder thread: a loading thread, never the audio thread. */
     static lipsync_status try_create_recogniser(const char *config_json, const char *recogniser_json,
                                                 Session &out) noexcept {
         lipsync_session *raw = nullptr;

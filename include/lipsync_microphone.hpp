@@ -20,7 +20,7 @@
  * MicrophoneOptions::cepstral_mean. A saved start the library refuses (a damaged save) does not
  * cost the player the recogniser: it runs with the default start, and the choice says why.
  *
- * Threads: a loading or the game thread (the recogniser loads its model, ~0.2 s, and starts its
+ * Threads: a loading or the game thread (the recogniser loads its model, ~10–20 ms, and starts its
  * decoder thread); never the audio thread. Allocates.
  */
 #ifndef LIPSYNC_MICROPHONE_HPP

@@ -306,8 +306,8 @@ mod build {
 /// setting out of range, a missing model, or a library built without the `pocketsphinx`
 /// feature → `LIPSYNC_STATUS_INVALID_CONFIG` (`lipsync_last_error` says which).
 ///
-/// Any thread; loads the model (about 0.2 s) and spawns the decoder thread: a loading thread,
-/// never the audio thread.
+/// Any thread; loads the model (about 10–20 ms) and spawns the decoder thread: a loading
+/// thread, never the audio thread.
 ///
 /// # Safety
 /// `config_json` and `recogniser_json` are NULL or NUL-terminated strings; `out` is NULL or

@@ -364,7 +364,8 @@ impl std::fmt::Debug for MicSession {
 impl MicSession {
     /// A phoneme-mode session built from `session` (its mode and alphabet are set here:
     /// phonemes, ARPAbet) and a decoder thread loaded with the model. Allocates everything
-    /// and spawns the thread; loading the model takes about 0.2 s.
+    /// and spawns the thread; at 48 kHz this takes about 9 ms with the model files cached
+    /// (median of 7; 19 ms the first time).
     ///
     /// # Errors
     /// [`RecogniserError`] when the session or the decoder refuses its settings or the

@@ -203,7 +203,7 @@ namespace Lipsync
         /// <summary>Starts the recogniser from this player's voice: calibrationJson is what
         /// LipsyncMicCalibration.TryMeasureRecogniserStart returned (saved with the player's
         /// settings, e.g. PlayerPrefs), null or "" for the default start. With the Microphone
-        /// feed and the recogniser on it re-creates the session (loads the model, ~0.2 s on the
+        /// feed and the recogniser on it re-creates the session (loads the model, ~10–20 ms on the
         /// main thread); the same value again, or the recogniser off (it is stored for when it
         /// is on), re-creates nothing. Main thread.</summary>
         public void SetRecogniserCalibration(string calibrationJson)
@@ -491,7 +491,7 @@ namespace Lipsync
         /// <summary>The microphone's recogniser session, or null (the classifier then runs): the
         /// model directory is missing (on Android StreamingAssets is inside the APK, so give an
         /// extracted path), or the native library was built without the recogniser. Loads the
-        /// model (~0.2 s) on the main thread. A refused recogniserCalibration is logged and
+        /// model (~10–20 ms) on the main thread. A refused recogniserCalibration is logged and
         /// dropped (RecogniserCalibrationProblem): the recogniser runs with the default start.</summary>
         LipsyncSession TryRecogniser(LipsyncConfig audioOnly)
         {

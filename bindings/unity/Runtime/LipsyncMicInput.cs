@@ -329,7 +329,7 @@ namespace Lipsync
         /// the session is made with the default start and calibrationProblem says why (null
         /// when the start was used or none was given). Null, with the reason, when there is no
         /// recogniser (the library built without it, no model): run the classifier then. Loads
-        /// the model (~0.2 s): a loading or the main thread, never the audio thread.</summary>
+        /// the model (~10–20 ms): a loading or the main thread, never the audio thread.</summary>
         public static LipsyncSession TryCreate(string configJson, string modelDir, string calibrationJson,
             out string reason, out string calibrationProblem)
         {

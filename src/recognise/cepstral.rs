@@ -101,12 +101,20 @@ struct Measured {
     mean: [f32; CEPSTRA],
     /// The model's start it began from.
     start: [f32; CEPSTRA],
-    /// Seconds of speech heard: 10 ms frames more than the quiet margin above the noise floor,
-    /// as the decoder thread's pause detector counts them (on the input before the gain).
-    speech_s: f64,
 }
 
-/// [`cepstral_mean_of`], the model's start it began from, and the speech it heard.
+impl Measured {
+    /// The mean, or [`RecogniserError::NoSpeech`] when it is still the model's start: every
+    /// frame kept moves the mean off it, so none was.
+    fn kept(self) -> Result<[f32; CEPSTRA], RecogniserError> {
+        if self.mean == self.start {
+            return Err(RecogniserError::NoSpeech);
+        }
+        Ok(self.mean)
+    }
+}
+
+/// [`cepstral_mean_of`] and the model's start it began from.
 fn mean_and_start(samples: &[f32], config: &RecogniserConfig) -> Result<Measured, RecogniserError> {
     config.validate()?;
     decoded_mean(new_decoder(config)?, samples, config)
@@ -144,11 +152,7 @@ fn decoded_mean(
         .cepstral_mean()
         .ok_or(RecogniserError::Config("cepstral_mean"))?
         .0;
-    Ok(Measured {
-        mean,
-        start,
-        speech_s: speech_s_at_decoder_rate(samples, config.quiet_margin_db),
-    })
+    Ok(Measured { mean, start })
 }
 
 /// Seconds of speech in `samples` (16 kHz): 10 ms frames more than `margin_db` above the
@@ -209,7 +213,7 @@ pub const MIN_CALIBRATION_SPEECH_S: f64 = 3.0;
 /// [`cepstral_mean_of`] for `samples` (mono, in [-1, 1]) at any session rate (8–192 kHz):
 /// converted to 16 kHz as a live session converts them first. A start measured from a
 /// player's own voice and microphone (a calibration screen's sentence), for
-/// [`CepstralMean::Adaptive`]. The speech is counted once the model is loaded (about 12 ms)
+/// [`CepstralMean::Adaptive`]. The speech is counted once the model is loaded (about 10 ms)
 /// and before the take is decoded (about 0.2 s of CPU for 7 s of speech), so a take that is
 /// refused for its speech is not decoded, and a missing model is reported first. Allocates and
 /// loads the model: not for the audio thread.
@@ -239,14 +243,9 @@ pub fn cepstral_mean_at(
             needed_s: MIN_CALIBRATION_SPEECH_S,
         });
     }
-    let m = decoded_mean(decoder, &samples, config)?;
-    // Every frame kept moves the mean off the model's start, which it keeps only when none was
-    // (after 3 s of counted speech not expected, but a start equal to the model's is no
-    // measurement).
-    if m.mean == m.start {
-        return Err(RecogniserError::NoSpeech);
-    }
-    Ok(m.mean)
+    // After 3 s of counted speech a mean still at the start is not expected, but it is no
+    // measurement.
+    decoded_mean(decoder, &samples, config)?.kept()
 }
 
 /// What [`measure_cepstral_mean`] measured.
@@ -274,13 +273,9 @@ pub fn measure_cepstral_mean(
     sample_rate: u32,
     config: &RecogniserConfig,
 ) -> Result<CepstralMeasurement, RecogniserError> {
-    let m = mean_and_start(&at_decoder_rate(samples, sample_rate)?, config)?;
-    // Every frame kept moves the mean off the model's start, which it keeps only when none was.
-    if m.mean == m.start {
-        return Err(RecogniserError::NoSpeech);
-    }
+    let samples = at_decoder_rate(samples, sample_rate)?;
     Ok(CepstralMeasurement {
-        mean: m.mean,
-        speech_s: m.speech_s,
+        mean: mean_and_start(&samples, config)?.kept()?,
+        speech_s: speech_s_at_decoder_rate(&samples, config.quiet_margin_db),
     })
 }

@@ -1,0 +1,119 @@
+//! The rise off the contour: a frame whose F0 rises more than `rise_double_octaves` over the
+//! previous frame's continues voicing only on an onset's strength at twice its period, a clear
+//! short window, or a return from two or three periods after a short contour.
+
+use super::*;
+
+#[test]
+fn voicing_does_not_continue_onto_a_rise_that_correlates_at_one_lag_only() {
+    let p = VoicingParams::DEFAULT;
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    // `voicing_eval`, the male sentences, seed 2, 7.29 s: a 113 Hz voice whose nasal runs into a
+    // creaky /i/; the window's choice is F1's ringing at 272 Hz (2.4 times the F0, strength
+    // 0.59), which correlates at twice its lag at 0.27 and on the short window not at all.
+    let ringing = PeriodEstimate {
+        f0_hz: 272.0,
+        strength: 0.59,
+        aperiodicity: 0.42,
+        strength_at_double: 0.27,
+        local_strength: 0.0,
+        rising_strength: 0.0,
+    };
+    let frames = |e: PeriodEstimate| {
+        let voice = at(113.0, CLEAR);
+        loud(&[voice, voice, voice, e, e, e])
+    };
+    // It ends the voicing, and the frames after it (onsets now) are not voiced either…
+    assert_eq!(delayed(p, &frames(ringing))[3..], [None, None]);
+    // …which they are without the rule.
+    let without = VoicingParams {
+        rise_double_octaves: f32::INFINITY,
+        ..p
+    };
+    assert_eq!(delayed(without, &frames(ringing))[3], Some(272.0));
+    // A rise that correlates at twice its lag as an onset must (0.5), or on the short window as
+    // a continuing frame may (0.8), is voice: a new syllable, a fast glide.
+    let double = PeriodEstimate {
+        strength_at_double: 0.6,
+        ..ringing
+    };
+    assert_eq!(delayed(p, &frames(double))[3], Some(272.0));
+    let local = PeriodEstimate {
+        local_strength: 0.85,
+        ..ringing
+    };
+    assert_eq!(delayed(p, &frames(local))[3], Some(272.0));
+    // Not at four times the previous F0 or more, where the short window lies within one cycle of
+    // the voice (creaky, seed 2, 0.43 s: F1's ringing at 585 Hz for 77 Hz, 0.80 on the short
+    // window)…
+    let far = PeriodEstimate {
+        f0_hz: 585.0,
+        local_strength: 0.85,
+        ..ringing
+    };
+    let creak = |p: VoicingParams| {
+        let voice = at(77.0, CLEAR);
+        delayed(p, &loud(&[voice, voice, voice, far, far, far]))[3]
+    };
+    assert_eq!(creak(p), None);
+    // …which the short window's exemption alone would voice.
+    let exempt = VoicingParams {
+        rise_short_window_octaves: f32::INFINITY,
+        ..p
+    };
+    assert_eq!(creak(exempt), Some(585.0));
+    // So is a rise of under a quarter octave, and one to two or three times the previous F0 (the
+    // period choice coming back from two or three periods, which aspiration lifts).
+    // Within 4 % of those multiples too (2.07 times), but not further off (2.15 times) nor at
+    // four times, which is no return from a period the choice takes.
+    for f0_hz in [130.0, 226.0, 339.0, 234.0] {
+        assert_eq!(
+            delayed(p, &frames(at(f0_hz, ringing)))[3],
+            Some(f0_hz),
+            "{f0_hz} Hz"
+        );
+    }
+    for f0_hz in [243.0, 452.0] {
+        assert_eq!(delayed(p, &frames(at(f0_hz, ringing)))[3], None, "{f0_hz} Hz");
+    }
+    // A fall is not judged so (the double-period strength of a long lag says little).
+    assert_eq!(delayed(p, &frames(at(50.0, ringing)))[3], Some(50.0));
+}
+
+#[test]
+fn a_return_from_two_periods_comes_only_after_a_short_contour() {
+    let p = VoicingParams::DEFAULT;
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    // `voicing_eval`, the glide sentences, seed 2, 4.97 s: a 113 Hz voice whose nasal runs into
+    // a vowel (the level up 9 dB); the window's choice is a ringing at 235 Hz, 2.07 times the
+    // previous F0, which correlates at twice its lag at 0.34 and on the short window at 0.62.
+    let ringing = PeriodEstimate {
+        f0_hz: 235.0,
+        strength: 0.54,
+        aperiodicity: 0.46,
+        strength_at_double: 0.34,
+        local_strength: 0.62,
+        rising_strength: 0.0,
+    };
+    let after = |p: VoicingParams, contour: usize| {
+        let mut es = vec![at(113.5, CLEAR); contour];
+        es.extend([ringing; 3]);
+        delayed(p, &loud(&es))[contour..].to_vec()
+    };
+    // After a contour of six voiced frames (60 ms) it ends the voicing, and the frames after it
+    // (onsets now) are not voiced either…
+    assert_eq!(after(p, 6), [None, None]);
+    assert_eq!(after(p, 20), [None, None]);
+    // …which they are without the limit, as a return from two periods.
+    let without = VoicingParams {
+        return_run_max: u32::MAX,
+        ..p
+    };
+    assert_eq!(after(without, 6), [Some(235.0), Some(235.0)]);
+    // After a contour of up to five frames it is the period choice coming back from the two
+    // periods it took at an onset (breathy voice, seed 1, 3.72 s: back from three periods after
+    // five frames), and voicing continues at the voice's F0.
+    for contour in 1..=5 {
+        assert_eq!(after(p, contour)[0], Some(235.0), "{contour} frames");
+    }
+}

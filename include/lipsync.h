@@ -341,7 +341,7 @@ const char *lipsync_version(void);
  * model or dictionary, or a library built without the `pocketsphinx` feature give
  * `LIPSYNC_STATUS_INVALID_CONFIG` (`lipsync_last_error` says which).
  *
- * Any thread; loads the 3 MB dictionary (about 0.5 s): a loading thread, never the audio
+ * Any thread; loads the 3 MB dictionary (about 0.1 s): a loading thread, never the audio
  * thread.
  *
  * # Safety
@@ -522,7 +522,7 @@ lipsync_status lipsync_session_new_recogniser(const char *config_json,
  * `lipsync_session_new_recogniser`; here `"adaptive"` weights its start as 100 frames).
  *
  * Ownership, errors and threads as for `lipsync_session_new_recogniser`; it also loads the
- * dictionary (about 0.3 s).
+ * dictionary (about 0.1 s; the whole call about 0.1–0.25 s).
  *
  * # Safety
  * `config_json` and `aligner_json` are NULL or NUL-terminated strings; `out` is NULL or valid

@@ -269,7 +269,8 @@ pub(crate) fn phone_word(phone: &str) -> String {
 
 impl Aligner {
     /// Loads the dictionary (about 0.1 s) and checks the model directory; the decoder itself
-    /// loads on the first [`Aligner::align`] (about 0.2 s).
+    /// loads on the first [`Aligner::align`] (about 10–20 ms, more when the model's files are
+    /// not yet in the OS's cache).
     ///
     /// # Errors
     /// [`AlignError::Dictionary`] when the dictionary cannot be read,

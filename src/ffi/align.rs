@@ -95,7 +95,7 @@ fn make_aligner(_json: &str) -> Result<AlignerHandle, Failure> {
 /// model or dictionary, or a library built without the `pocketsphinx` feature give
 /// `LIPSYNC_STATUS_INVALID_CONFIG` (`lipsync_last_error` says which).
 ///
-/// Any thread; loads the 3 MB dictionary (about 0.5 s): a loading thread, never the audio
+/// Any thread; loads the 3 MB dictionary (about 0.1 s): a loading thread, never the audio
 /// thread.
 ///
 /// # Safety

@@ -347,7 +347,7 @@ pub unsafe extern "C" fn lipsync_session_new_recogniser(
 /// `lipsync_session_new_recogniser`; here `"adaptive"` weights its start as 100 frames).
 ///
 /// Ownership, errors and threads as for `lipsync_session_new_recogniser`; it also loads the
-/// dictionary (about 0.3 s).
+/// dictionary (about 0.1 s; the whole call about 0.1–0.25 s).
 ///
 /// # Safety
 /// `config_json` and `aligner_json` are NULL or NUL-terminated strings; `out` is NULL or valid

@@ -32,7 +32,7 @@
 //! | `push_phoneme`, `push_phonemes`, `push_timing`, `clear_after` | any thread | each other and every call but `free` | no (parse, allocate on failure, the channel may lock) |
 //! | `sample`, `update`, `counters`, `flush_audio`, `analysed_s` | one thread at a time (the game thread) | `push_*`, `clear_after`, the getters | no lock, no allocation on success; not meant for the audio thread (`flush_audio` in worker mode waits for the worker's next poll) |
 //! | `push_text`, `push_text_at`, `clear_text_after` (live text sessions) | any thread | each other and every call but `free` | no (pronounce, allocate) |
-//! | `new_recogniser`, `new_live_text` | any thread (a loading thread: the recogniser ~10–20 ms, the live text aligner ~0.2–0.5 s) | everything | no (load the model, spawn the decoder thread) |
+//! | `new_recogniser`, `new_live_text` | any thread (a loading thread: the recogniser ~10–20 ms, the live text aligner ~0.1–0.25 s, most of it the dictionary) | everything | no (load the model, spawn the decoder thread) |
 //! | `decoded_s` | any thread | everything but `free` | yes |
 //! | `start_worker` | the game thread, once | `push_*`, `clear_after`, the getters | no (spawns a thread) |
 //! | `channel_count`, `channel_name`, `latency` | any thread | everything but `free` | yes |

@@ -179,7 +179,8 @@ namespace Lipsync
         // feature; without it the constructors return LIPSYNC_STATUS_INVALID_CONFIG, the cue to
         // fall back to the audio-only classifier). The handle is an ordinary session: push_audio,
         // sample, update, flush_audio, output_delay_s and free work on it unchanged. The
-        // constructors load the model (~0.2-0.5 s): a loading thread, never the audio thread.
+        // constructors load the model (the recogniser ~10-20 ms; the live text aligner ~0.1-0.25 s,
+        // most of it the dictionary): a loading thread, never the audio thread.
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern LipsyncStatus lipsync_session_new_recogniser(byte* configJson, byte* recogniserJson, out LipsyncSessionHandle session);
 

@@ -360,7 +360,8 @@ impl fmt::Debug for TextSession {
 impl TextSession {
     /// A phoneme-mode session built from `session` (its mode and alphabet are set here:
     /// phonemes, ARPAbet) and an aligner thread loaded with the model. Allocates everything,
-    /// loads the dictionary (about 0.3 s) and the model (about 0.2 s) and spawns the thread.
+    /// loads the dictionary (about 0.1 s) and the model (about 10–20 ms) and spawns the thread: about
+    /// 0.1–0.25 s in all.
     ///
     /// # Errors
     /// [`LiveAlignError`] when the session or the decoder refuses its settings, or the model

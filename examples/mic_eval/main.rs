@@ -620,6 +620,7 @@ fn cost_at_48k(clips: &[(Clip, String)]) {
     let mut pushed = 0u64;
     let mut next_frame = 0.0;
     let delay = m.latency().output_delay_s;
+    let main0 = this_thread_cpu_s();
     for block in up.chunks(BLOCK) {
         a.push_audio(block);
         pushed += block.len() as u64;
@@ -633,18 +634,22 @@ fn cost_at_48k(clips: &[(Clip, String)]) {
         }
         game += started.elapsed().as_secs_f64();
     }
+    // This thread also spins in `wait_decoded` (a harness need: it runs faster than real time;
+    // a game never waits): its CPU beyond the game thread's work is the harness's, not the mode's.
+    let waiting = (this_thread_cpu_s() - main0 - game).max(0.0);
     let audio_s = up.len() as f64 / f64::from(rate);
     let decoder = m.decoding_busy_s();
     let decoder_cpu = decoder_thread_cpu_s().unwrap_or(f64::NAN);
     drop((m, a));
     let cpu = process_cpu_s() - cpu0;
     println!(
-        "\ncost at 48 kHz ({} upsampled, {audio_s:.1} s): decoder thread CPU {:.2} % of one core (after the model load); game thread (drain, analysis, 100 fps sampling) {:.2} % (wall time busy); model load {:.0} ms CPU; process CPU, all threads, load included, {:.2} %; decoder wall time busy {:.2} %",
+        "\ncost at 48 kHz ({} upsampled, {audio_s:.1} s): decoder thread CPU {:.2} % of one core (after the model load); game thread (drain, analysis, 100 fps sampling) {:.2} % (wall time busy); model load {:.0} ms CPU; process CPU, all threads, load included, {:.2} %, of which this harness's waiting for the decoder {:.2} %; decoder wall time busy {:.2} %",
         clip.name,
         100.0 * decoder_cpu / audio_s,
         100.0 * game / audio_s,
         1e3 * load_s,
         100.0 * cpu / audio_s,
+        100.0 * waiting / audio_s,
         100.0 * decoder / audio_s,
     );
 }

@@ -65,6 +65,9 @@ MFA_WORDS = {"aligner": "a liner", "yknow": "you know", "'er": "er", "<vocnoise>
 # The "montreal forced aligner" clips left out: voice qualities no user speaks to a lip-sync
 # microphone in (named so in MFA's tests), disfluency markup (<cutoff-…>, <hes-…>, <unk>,
 # [laughter]) the transcript cannot spell, and made-up words outside CMUdict.
+# mfa_kmg stays: MFA's tests list it among their `register_utterances`, with michael and the
+# styles above, so it is likely the same speaker in a higher register (F0 mean 191 Hz, the other
+# mfa clips 91–151 Hz), a voice a player might use; it is scored with them (`mfa_clips`).
 MFA_STYLES = ("falsetto", "whisper", "exaggerated", "breathy", "creaky", "affectation",
               "registershift", "breaths", "laughter")
 MFA_NONWORDS = ("poofy", "pooty", "puddy")

@@ -376,12 +376,14 @@ impl VoicingTracker {
     }
 
     /// The F0 that `frame` gets from the past alone (the previous decision), without
-    /// deciding it: `Some(f0)` when it passes.
+    /// deciding it: `Some(f0)` when it passes, and does not rise off the contour
+    /// ([`Self::rose_off_contour`], as in [`Self::decide`]; a ringing that the decision
+    /// will not voice is no contour for the next frame's period choice to follow).
     pub(crate) fn provisional(&self, frame: &Observation) -> Option<f32> {
         let continuing = self.prev_f0_hz > 0.0;
         frame
             .est
-            .filter(|e| self.passes(frame, e, continuing, Relax::Off))
+            .filter(|e| self.passes(frame, e, continuing, Relax::Off) && !self.rose_off_contour(e))
             .map(|e| e.f0_hz)
     }
 

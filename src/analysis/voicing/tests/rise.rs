@@ -117,3 +117,62 @@ fn a_return_from_two_periods_comes_only_after_a_short_contour() {
         assert_eq!(after(p, contour)[0], Some(235.0), "{contour} frames");
     }
 }
+
+#[test]
+fn a_rise_off_the_contour_gives_the_next_frame_no_hint() {
+    // The next frame's period choice is hinted with this frame's F0 from the past alone
+    // ([`VoicingTracker::provisional`]); a rise that the decision will not voice (the ringing
+    // of the first test: 272 Hz after a 113 Hz contour, 0.27 at twice its lag) gives it none.
+    let ringing = PeriodEstimate {
+        f0_hz: 272.0,
+        strength: 0.59,
+        aperiodicity: 0.42,
+        strength_at_double: 0.27,
+        local_strength: 0.0,
+        rising_strength: 0.0,
+    };
+    let hint = |p: VoicingParams, e: PeriodEstimate| {
+        let mut t = VoicingTracker::new(p, 0.01);
+        for _ in 0..3 {
+            t.push_level(-20.0);
+            let o = t.observe(
+                Some(PeriodEstimate {
+                    f0_hz: 113.0,
+                    ..CLEAR
+                }),
+                -20.0,
+                true,
+                1.0,
+            );
+            t.decide(&o, None);
+        }
+        t.push_level(-20.0);
+        let o = t.observe(Some(e), -20.0, true, 1.0);
+        t.provisional(&o)
+    };
+    let p = VoicingParams::DEFAULT;
+    assert_eq!(hint(p, ringing), None);
+    // Without the rule it passes the continuing test and hints the next frame.
+    let without = VoicingParams {
+        rise_double_octaves: f32::INFINITY,
+        ..p
+    };
+    assert_eq!(hint(without, ringing), Some(272.0));
+    // A rise that correlates at twice its lag is a hint as before, and so is a frame on the
+    // contour.
+    let double = PeriodEstimate {
+        strength_at_double: 0.6,
+        ..ringing
+    };
+    assert_eq!(hint(p, double), Some(272.0));
+    assert_eq!(
+        hint(
+            p,
+            PeriodEstimate {
+                f0_hz: 118.0,
+                ..ringing
+            }
+        ),
+        Some(118.0)
+    );
+}

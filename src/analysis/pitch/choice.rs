@@ -12,8 +12,12 @@ impl PeriodDetector {
     /// `submultiple_tolerance` of it wins next (breathy voice: aspiration noise lifts the
     /// multiples of the period), unless its own odd multiples show it is no period
     /// ([`Self::odd_multiples_hold`], judged over two of them, or at an onset over one for
-    /// half the lag). Then a peak within a quarter octave of the previous frame's F0 that
-    /// beats the winner by `continuity_margin` continues the contour there; after `run`
+    /// half the lag); at an onset half the lag wins within `onset_half_tolerance`, and where it
+    /// does so beyond `submultiple_tolerance` with an odd multiple in range to confirm it, the
+    /// strength of the peak it halved is kept for the voicing decision (`halved_strength`, see
+    /// [`super::PeriodEstimate::strength`]). Then a peak within a quarter octave of the
+    /// previous frame's F0 that beats the winner by `continuity_margin` continues the contour
+    /// there; after `run`
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
     /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
@@ -87,11 +91,29 @@ impl PeriodDetector {
                 // At an onset (no contour to hold) half the lag is judged on one: on a falling
                 // glide the full window smears the period's correlation and half of it comes
                 // within the tolerance, its odd multiples troughs or lower peaks.
-                let min_count = if prev_f0_hz <= 0.0 && k == 2.0 { 1 } else { 2 };
+                // At an onset half the lag may lie further under it (`onset_half_tolerance`):
+                // a breathy onset has no contour to hold, and aspiration lifts two periods
+                // 0.11–0.19 over the period (`voicing_eval`, breathy: seed 1 3.80 s, seed 2
+                // 5.94 s, seed 3 at 44.1 kHz 4.37 s, where three halves correlate within
+                // 0.03–0.05 of two).
+                let onset_half = prev_f0_hz <= 0.0 && k == 2.0;
+                let min_count = if onset_half { 1 } else { 2 };
+                let tolerance = if onset_half {
+                    p.onset_half_tolerance
+                } else {
+                    p.submultiple_tolerance
+                };
                 if let Some(t) = best_in(from, to).filter(|&t| {
-                    value(t) >= value(tau) - p.submultiple_tolerance
+                    value(t) >= value(tau) - tolerance
                         && self.odd_multiples_hold(t, min_count, &best_in, &value)
                 }) {
+                    // Taken beyond the ordinary tolerance, the half keeps the strength of the
+                    // peak it halved where an odd multiple in range confirms it: the window
+                    // correlates at twice the period, and the half's own peak is no measure of
+                    // the voice's periodicity where aspiration lifts the multiples.
+                    if value(t) < value(tau) - p.submultiple_tolerance && self.odd_multiple_in_range(t) {
+                        self.halved_strength = Some(value(tau));
+                    }
                     tau = t;
                     continue 'shorter;
                 }
@@ -175,6 +197,12 @@ impl PeriodDetector {
         count == 0 || deficit <= self.lag_params.multiple_deficit * count as f32
     }
 
+    /// Whether three times lag `t` (its first odd multiple) lies in the lag range, as
+    /// [`Self::odd_multiples_hold`] counts it.
+    fn odd_multiple_in_range(&self, t: usize) -> bool {
+        t as f32 * 3.0 * 1.04 < self.tau_max as f32
+    }
+
     /// Whether lag `t`'s odd multiples from three (those within the lag range) correlate
     /// about as well as the even multiples just below them: on average within
     /// [`LagParams::odd_multiple_deficit`]. True where fewer than `min_count` odd multiples
@@ -213,6 +241,9 @@ pub(crate) struct LagParams {
     pub peak_tolerance: f32,
     /// A peak at a half or a third of the chosen lag this close to it is the period.
     pub submultiple_tolerance: f32,
+    /// At an onset (no previous F0), a peak at half the chosen lag this close to it is the
+    /// period (with its odd multiples' check as for `submultiple_tolerance`).
+    pub onset_half_tolerance: f32,
     /// A peak near the previous frame's F0 that beats the choice by this much continues the
     /// contour (the choice is then likely half the period, a dominant second harmonic).
     pub continuity_margin: f32,
@@ -277,6 +308,12 @@ impl LagParams {
     pub(crate) const DEFAULT: LagParams = LagParams {
         peak_tolerance: 0.04,
         submultiple_tolerance: 0.1,
+        // `voicing_eval` (16 and 44.1 kHz, seeds 1-3): breathy voice's gross errors 2.3 / 1.6
+        // / 3.6 / 4.9 -> 2.1 / 1.1 / 3.1 / 4.7 %, no voice's accuracy lower; 0.21-0.23 measure
+        // the same, 0.2 keeps 0.3 point more on 44.1 kHz, 0.24-0.25 cost the low male
+        // sentences on seed 2 0.001, 0.3 creak 0.001-0.005. Thirds judged so too cost breathy
+        // voice 0.021 at 44.1 kHz.
+        onset_half_tolerance: 0.22,
         continuity_margin: 0.02,
         refine_periods: 2.5,
         refine_reach: 0.08,
@@ -401,6 +438,69 @@ mod tests {
             .collect();
         let mut held = with_peaks(LagParams::DEFAULT, &every);
         assert_eq!(held.choose_lag(0.0, 0), Some(15));
+    }
+
+    #[test]
+    fn a_breathy_onset_takes_half_the_lag_further_under_it_and_keeps_its_strength() {
+        // A breathy onset at 174 Hz (`voicing_eval`, breathy, seed 1, 3.80 s): aspiration lifts
+        // two periods (92) 0.18 over the period (46), whose odd multiple (three periods, 138)
+        // correlates within 0.03 of two.
+        let peaks = [
+            (22, 0.37),
+            (34, 0.19),
+            (46, 0.49),
+            (57, 0.24),
+            (69, 0.18),
+            (79, 0.27),
+            (92, 0.67),
+            (101, 0.28),
+            (116, 0.33),
+            (129, 0.19),
+            (138, 0.64),
+        ];
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(0.0, 0), Some(46));
+        // The voicing decision sees the strength of the two periods, which the window holds.
+        assert_eq!(det.voicing_strength(0.49), 0.67);
+        // With the ordinary tolerance (0.1) two periods win, with their own strength.
+        let mut ordinary = with_peaks(
+            LagParams {
+                onset_half_tolerance: LagParams::DEFAULT.submultiple_tolerance,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(ordinary.choose_lag(0.0, 0), Some(92));
+        assert_eq!(ordinary.voicing_strength(0.67), 0.67);
+        // Mid-voice (here a previous F0 near none of these peaks) the tolerance stays the
+        // ordinary one.
+        let mut mid = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(mid.choose_lag(8000.0 / 60.0, 0), Some(92));
+        // A half whose odd multiples fall short is no period (three halves 0.3 under two).
+        let low: Vec<(usize, f32)> = peaks
+            .iter()
+            .map(|&(t, v)| (t, if t == 138 { 0.37 } else { v }))
+            .collect();
+        let mut det = with_peaks(LagParams::DEFAULT, &low);
+        assert_eq!(det.choose_lag(0.0, 0), Some(92));
+        // Where no odd multiple lies in range (seed 2, 5.94 s, 155 Hz: three halves at 155 lags)
+        // the half wins, but keeps its own strength.
+        let none = [
+            (18, 0.35),
+            (26, 0.32),
+            (52, 0.47),
+            (78, 0.16),
+            (103, 0.58),
+            (129, 0.28),
+        ];
+        let mut det = with_peaks(LagParams::DEFAULT, &none);
+        assert_eq!(det.choose_lag(0.0, 0), Some(52));
+        assert_eq!(det.voicing_strength(0.47), 0.47);
+        // Within the ordinary tolerance the half keeps its own strength too.
+        let close = [(46, 0.60), (92, 0.67), (138, 0.64)];
+        let mut det = with_peaks(LagParams::DEFAULT, &close);
+        assert_eq!(det.choose_lag(0.0, 0), Some(46));
+        assert_eq!(det.voicing_strength(0.60), 0.60);
     }
 
     #[test]

@@ -37,7 +37,9 @@ pub(crate) struct PeriodEstimate {
     /// The normalised autocorrelation at the chosen lag, `2·Σ x[j]·x[j+τ] / (Σ x[j]² + Σ x[j+τ]²)`
     /// over the overlapping parts: 1 for a perfectly periodic segment, about 0 for noise. Unlike
     /// `aperiodicity` it does not fall when part of the segment is silent, nor with a change of
-    /// amplitude (onsets, offsets, shimmer).
+    /// amplitude (onsets, offsets, shimmer). At an onset whose choice took half of a higher
+    /// peak beyond the ordinary submultiple tolerance, confirmed by an odd multiple, that
+    /// peak's (the window correlates at twice the period; [`LagParams::onset_half_tolerance`]).
     pub strength: f32,
     /// The same at twice the chosen lag (twice the switched period after an octave switch; 1
     /// when that lies beyond the longest lag): a periodic
@@ -129,6 +131,9 @@ pub(crate) struct PeriodDetector {
     free_lag: Option<usize>,
     /// That lag's estimate ([`Self::free_estimate`]).
     free_estimate: Option<PeriodEstimate>,
+    /// The strength of the peak that the last call's choice halved at an onset beyond the
+    /// ordinary submultiple tolerance ([`Self::choose_lag`]), `None` where it did not.
+    halved_strength: Option<f32>,
 }
 
 /// Smallest multiple of 16 of the form 2^a·3^b·5^c that is ≥ n: realfft transforms these
@@ -266,6 +271,7 @@ impl PeriodDetector {
             contour_f0_hz: 0.0,
             free_lag: None,
             free_estimate: None,
+            halved_strength: None,
         }
     }
 
@@ -400,6 +406,7 @@ impl PeriodDetector {
         self.contour_f0_hz = 0.0;
         self.free_lag = None;
         self.free_estimate = None;
+        self.halved_strength = None;
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
         };
@@ -515,6 +522,7 @@ impl PeriodDetector {
             .get(double - 1..=(double + 1).min(self.tau_max))
             .filter(|_| double < self.tau_max)
             .map_or(1.0, |near| near.iter().fold(-1.0f32, |m, &v| m.max(v)));
+        let strength = self.voicing_strength(strength);
         let f0_hz = self.rate / period;
         if prev_f0_hz > 0.0 && (f0_hz / prev_f0_hz).log2().abs() <= NEAR_OCTAVES {
             self.contour_run = run.saturating_add(1);
@@ -527,6 +535,15 @@ impl PeriodDetector {
             local_strength: local_strength.clamp(0.0, 1.0),
             rising_strength: rising_strength.clamp(0.0, 1.0),
         }
+    }
+
+    /// The strength the last call reports for the period whose own peak correlates at
+    /// `strength`: at an onset whose choice halved a higher peak beyond the ordinary
+    /// submultiple tolerance, with an odd multiple to confirm the half
+    /// ([`LagParams::onset_half_tolerance`]), that peak's (the window correlates at twice the
+    /// period, where aspiration lifts it over the period itself).
+    fn voicing_strength(&self, strength: f32) -> f32 {
+        self.halved_strength.map_or(strength, |h| strength.max(h))
     }
 
     /// The estimate of the full window's peak at lag `t` as it stands, without the refinement:

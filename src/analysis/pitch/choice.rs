@@ -133,7 +133,10 @@ impl PeriodDetector {
             // `rise_cost` where the choice's odd multiples do not (it is likely half the
             // period, smeared less by a fast glide than the period itself) or where it is no
             // submultiple of the contour's peak (below).
-            let steady = run >= p.steady_frames;
+            // The frame after an onset whose choice halved a higher peak (`halved_before`)
+            // counts as steady: its window holds the same aspiration (`voicing_eval`, breathy,
+            // seed 1, 3.81 s: 57 Hz for 174 Hz after the onset's 172 Hz).
+            let steady = run >= p.steady_frames || self.after_half;
             let lower = steady && tau > to;
             // A rise of more than `far_rise_octaves` (a third of the period or less: a
             // formant's ringing within each cycle where the voice correlates weakly at its
@@ -501,6 +504,33 @@ mod tests {
         let mut det = with_peaks(LagParams::DEFAULT, &close);
         assert_eq!(det.choose_lag(0.0, 0), Some(46));
         assert_eq!(det.voicing_strength(0.60), 0.60);
+    }
+
+    #[test]
+    fn the_frame_after_a_halved_onset_holds_its_contour_against_an_octave_low_jump() {
+        // The frame after the breathy onset of the test above (`voicing_eval`, breathy, seed 1,
+        // 3.81 s, hinted with the onset's 172 Hz): three periods (139) beat the period (47) by
+        // 0.20, within the jump cost (0.25) of a steady contour.
+        let peaks = [
+            (23, 0.25),
+            (35, 0.26),
+            (47, 0.52),
+            (58, 0.29),
+            (70, 0.20),
+            (82, 0.28),
+            (92, 0.65),
+            (104, 0.14),
+            (116, 0.17),
+            (127, 0.27),
+            (139, 0.72),
+        ];
+        let prev_f0 = 8000.0 / 46.4;
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        det.after_half = true;
+        assert_eq!(det.choose_lag(prev_f0, 0), Some(47));
+        // After any other onset the contour is one frame old, no steady contour: three periods.
+        det.after_half = false;
+        assert_eq!(det.choose_lag(prev_f0, 0), Some(139));
     }
 
     #[test]

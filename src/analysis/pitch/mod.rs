@@ -120,6 +120,13 @@ pub(crate) struct PeriodDetector {
     contour_run: u32,
     /// The run the last call started from ([`Self::continuity_hint`]).
     run_before: u32,
+    /// Whether the last call's choice halved a higher peak at an onset, confirmed by an odd
+    /// multiple (`halved_strength`): the next call's choice then counts as on a steady contour
+    /// (the jump costs of [`Self::choose_lag`] apply), as the same aspiration lifts the
+    /// multiples of the frame after the onset.
+    halved_before: bool,
+    /// `halved_before` as the current call found it ([`Self::choose_lag`] reads it).
+    after_half: bool,
     /// The highest peak of `nacf` within a quarter octave of the last call's `prev_f0_hz` (the
     /// hint: the previous frame's F0, or after a jump the F0 decided before it)
     /// ([`Self::choose_lag`]'s working result; `None` without a previous F0 or a peak there).
@@ -267,6 +274,8 @@ impl PeriodDetector {
             peak_flags: vec![0; tau_max + 2],
             contour_run: 0,
             run_before: 0,
+            halved_before: false,
+            after_half: false,
             near_prev_lag: None,
             contour_f0_hz: 0.0,
             free_lag: None,
@@ -282,12 +291,14 @@ impl PeriodDetector {
     pub(crate) fn copy_state_from(&mut self, other: &PeriodDetector) {
         self.contour_run = other.contour_run;
         self.run_before = other.run_before;
+        self.halved_before = other.halved_before;
     }
 
     /// Forgets the contour, as after [`Self::new`].
     pub(crate) fn reset(&mut self) {
         self.contour_run = 0;
         self.run_before = 0;
+        self.halved_before = false;
     }
 
     /// `4n · r(τ)` for `τ ≤ tau_max` into `autocorr`, where `r(τ) = Σ x[j]·x[j+τ]` over the
@@ -407,6 +418,7 @@ impl PeriodDetector {
         self.free_lag = None;
         self.free_estimate = None;
         self.halved_strength = None;
+        self.after_half = std::mem::take(&mut self.halved_before);
         let Some(segment) = segment.get(..len) else {
             return unvoiced;
         };
@@ -527,6 +539,7 @@ impl PeriodDetector {
         if prev_f0_hz > 0.0 && (f0_hz / prev_f0_hz).log2().abs() <= NEAR_OCTAVES {
             self.contour_run = run.saturating_add(1);
         }
+        self.halved_before = self.halved_strength.is_some();
         PeriodEstimate {
             f0_hz,
             aperiodicity: y0.clamp(0.0, 1.0),

@@ -160,3 +160,31 @@ fn fft_sizes_are_smooth() {
     assert_eq!(fft_friendly(720), 720);
     assert_eq!(fft_friendly(721), 768);
 }
+
+#[test]
+fn a_halved_onset_marks_the_next_call_only_and_is_carried_with_the_state() {
+    let rate = 8000.0;
+    let mut det = PeriodDetector::new(rate, 55.0, 600.0, LagParams::DEFAULT);
+    let seg: Vec<f32> = (0..det.segment_len())
+        .map(|i| (2.0 * std::f32::consts::PI * 150.0 * i as f32 / rate).sin())
+        .collect();
+    // The mark the last call left (`halved_before`) is what the next call's choice reads…
+    det.halved_before = true;
+    det.estimate(&seg, 150.0);
+    assert!(det.after_half);
+    // …for that call only: a tone's choice halves nothing, so the call after reads none.
+    assert!(!det.halved_before);
+    det.estimate(&seg, 150.0);
+    assert!(!det.after_half);
+    // A call that returns early (silence) clears it too.
+    det.halved_before = true;
+    det.estimate(&vec![0.0; det.segment_len()], 150.0);
+    assert!(!det.halved_before);
+    // A scratch detector takes it over with the rest of the state, and a reset forgets it.
+    det.halved_before = true;
+    let mut scratch = PeriodDetector::new(rate, 55.0, 600.0, LagParams::DEFAULT);
+    scratch.copy_state_from(&det);
+    assert!(scratch.halved_before);
+    det.reset();
+    assert!(!det.halved_before);
+}

@@ -17,15 +17,21 @@ fn run(samples: &[f32], block: usize) -> Vec<Frame> {
 #[test]
 fn a_scratch_copy_flushes_the_frames_the_analyzer_itself_would() {
     // A steady 140 Hz contour (the period choice's jump costs depend on how long it has
-    // been steady) whose last 10-50 ms gain a 70 Hz component: the frames the flush decides
-    // must be the same from the analyzer and from a scratch copy of it (`Engine::flush`).
+    // been steady) whose last 10-50 ms gain a 70 Hz or a 56 Hz component: the frames the
+    // flush decides must be the same from the analyzer and from a scratch copy of it
+    // (`Engine::flush`). (At 70 Hz the octave-low cost holds the 140 Hz peak off a steady
+    // contour too, so only 56 Hz, two and a half periods, tells a copy that forgot the
+    // contour.)
     let cfg = AnalyzerConfig {
         sample_rate: 16_000,
         ..AnalyzerConfig::default()
     };
     let mut differed_without_the_contour = 0;
-    for tail_ms in [10usize, 20, 30, 40, 50] {
-        for w in [0.2f32, 0.3, 0.4, 0.5, 0.7] {
+    for (tail_ms, low_hz) in [10usize, 20, 30, 40, 50]
+        .into_iter()
+        .flat_map(|ms| [(ms, 70.0f32), (ms, 56.0)])
+    {
+        for w in [0.2f32, 0.3, 0.4, 0.5, 0.7, 1.0] {
             let n = 16_000;
             let cut = n - tail_ms * 16;
             let tau = 2.0 * std::f32::consts::PI;
@@ -36,7 +42,7 @@ fn a_scratch_copy_flushes_the_frames_the_analyzer_itself_would() {
                         .map(|h| (tau * 140.0 * h as f32 * t).sin() / h as f32)
                         .sum();
                     let low = if i >= cut {
-                        w * (tau * 70.0 * t).sin() + w * 0.5 * (tau * 210.0 * t).sin()
+                        w * (tau * low_hz * t).sin() + w * 0.5 * (tau * 3.0 * low_hz * t).sin()
                     } else {
                         0.0
                     };
@@ -54,7 +60,7 @@ fn a_scratch_copy_flushes_the_frames_the_analyzer_itself_would() {
             a.flush(|f| own.push(*f));
             scratch.flush(|f| copied.push(*f));
             fresh.flush(|f| forgot.push(*f));
-            assert_eq!(own, copied, "tail {tail_ms} ms, weight {w}");
+            assert_eq!(own, copied, "tail {tail_ms} ms at {low_hz} Hz, weight {w}");
             differed_without_the_contour += usize::from(own != forgot);
         }
     }

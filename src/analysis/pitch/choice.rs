@@ -136,8 +136,11 @@ impl PeriodDetector {
             // The frame after an onset whose choice halved a higher peak (`halved_before`)
             // counts as steady: its window holds the same aspiration (`voicing_eval`, breathy,
             // seed 1, 3.81 s: 57 Hz for 174 Hz after the onset's 172 Hz).
+            // Off a steady contour the octave-low cost holds only a contour's peak that is a
+            // period by all its multiples against a choice at about twice its lag
+            // ([`Self::holds_off_contour`]).
             let steady = run >= p.steady_frames || self.after_half;
-            let lower = steady && tau > to;
+            let lower = tau > to;
             // A rise of more than `far_rise_octaves` (a third of the period or less: a
             // formant's ringing within each cycle where the voice correlates weakly at its
             // period) costs `far_rise_cost` where the choice's multiples do not all hold.
@@ -157,7 +160,10 @@ impl PeriodDetector {
                     -p.far_rise_cost
                 } else if higher {
                     -p.rise_cost
-                } else if lower && self.odd_multiples_hold(t, p.jump_check_multiples, &best_in, &value) {
+                } else if lower
+                    && self.odd_multiples_hold(t, p.jump_check_multiples, &best_in, &value)
+                    && (steady || self.holds_off_contour(t, tau, &best_in, &value))
+                {
                     -p.jump_cost
                 } else {
                     p.continuity_margin
@@ -200,6 +206,30 @@ impl PeriodDetector {
         count == 0 || deficit <= self.lag_params.multiple_deficit * count as f32
     }
 
+    /// Whether the peak near the previous F0, at lag `t`, holds against a choice at `tau`
+    /// octave-low off a steady contour (a contour of one frame, or at an onset's next frame):
+    /// `tau` is under [`LagParams::off_contour_jump_ratio`] times `t` (about an octave, not
+    /// three periods), `t`'s multiples hold ([`Self::multiples_hold`]) and its odd multiples
+    /// correlate within [`LagParams::off_contour_odd_deficit`] of the even ones below them,
+    /// judged on one. A breathy onset whose next frame falls to two periods as aspiration
+    /// lifts them passes (`voicing_eval`, breathy, seed 2 5.96 s: 51 lags at 0.49, 103 at
+    /// 0.66); F1's ringing at two or three times a male voice's F0, which an onset took and
+    /// the next frame leaves for the period, does not (the male sentences at 44.1 kHz,
+    /// 13.09 s: its odd multiple 0.27 under the period; 4.34 s: the period three times its
+    /// lag, every multiple of the ringing a peak).
+    fn holds_off_contour(
+        &self,
+        t: usize,
+        tau: usize,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> bool {
+        let p = &self.lag_params;
+        (tau as f32) < p.off_contour_jump_ratio * t as f32
+            && self.odd_multiples_within(t, 1, p.off_contour_odd_deficit, best_in, value)
+            && self.multiples_hold(t, best_in, value)
+    }
+
     /// Whether three times lag `t` (its first odd multiple) lies in the lag range, as
     /// [`Self::odd_multiples_hold`] counts it.
     fn odd_multiple_in_range(&self, t: usize) -> bool {
@@ -224,6 +254,18 @@ impl PeriodDetector {
         best_in: &impl Fn(usize, usize) -> Option<usize>,
         value: &impl Fn(usize) -> f32,
     ) -> bool {
+        self.odd_multiples_within(t, min_count, self.lag_params.odd_multiple_deficit, best_in, value)
+    }
+
+    /// [`Self::odd_multiples_hold`] with the average deficit allowed `max_deficit`.
+    fn odd_multiples_within(
+        &self,
+        t: usize,
+        min_count: u32,
+        max_deficit: f32,
+        best_in: &impl Fn(usize, usize) -> Option<usize>,
+        value: &impl Fn(usize) -> f32,
+    ) -> bool {
         let near = |centre: f32| peak_near(centre, best_in, value);
         let (mut deficit, mut count) = (0.0f32, 0u32);
         let t = t as f32;
@@ -233,7 +275,7 @@ impl PeriodDetector {
             count += 1;
             m += 2.0;
         }
-        count < min_count || deficit <= self.lag_params.odd_multiple_deficit * count as f32
+        count < min_count || deficit <= max_deficit * count as f32
     }
 }
 
@@ -291,6 +333,12 @@ pub(crate) struct LagParams {
     /// another, and one odd multiple 0.1 under the even one below it is as likely a period's),
     /// a deficit repeated at two or more is.
     pub jump_check_multiples: u32,
+    /// Off a steady contour the octave-low cost applies only to a choice under this many
+    /// times the lag of the peak near the previous F0 ([`PeriodDetector::holds_off_contour`]).
+    pub off_contour_jump_ratio: f32,
+    /// … and where that peak's odd multiples correlate on average within this much of the
+    /// even ones below them (judged on one).
+    pub off_contour_odd_deficit: f32,
     /// After the same steady frames, a choice at least this many octaves over the previous F0
     /// (a third of the period or less) whose multiples do not all hold
     /// ([`PeriodDetector::multiples_hold`]) …
@@ -345,6 +393,15 @@ impl LagParams {
         // a tolerance of 0.12 for all counts instead held contours an octave high in
         // frication (fricatives -0.003 and -0.007).
         jump_check_multiples: 2,
+        // `voicing_eval` (16 and 44.1 kHz, seeds 1-3): breathy voice 0.953 / 0.953 / 0.863 /
+        // 0.868 -> 0.953 / 0.961 / 0.870 / 0.896, no voice lower. The cost off a steady contour
+        // unchecked cost the male sentences at 44.1 kHz 0.003 (gross 0.9 -> 2.4 %); a ratio of
+        // 3.5 (three periods too) 0.002 there (gross 2.2 %); a deficit of 0.1-0.12 loses
+        // breathy voice's gain at 44.1 kHz (0.13 on its odd multiple), 0.25 also takes the
+        // female sentences' gross on seed 3 at 44.1 kHz 2.2 -> 1.8 % (0.25 on the odd multiple,
+        // the ringing's 0.26-0.27), 0.3 costs the male sentences at 44.1 kHz 0.001.
+        off_contour_jump_ratio: 2.5,
+        off_contour_odd_deficit: 0.2,
         // 0.05 and 0.1 measure alike on accuracy (fast glides at 44.1 kHz −0.005 with either,
         // +0.008 to +0.011 on seed 2); 0.1 removes more of the octave-high frames (fast glides'
         // gross 3.4 → 1.9 % against 2.4 % on seed 1); 0.25 cost fast glides 0.007 at 44.1 kHz.
@@ -534,6 +591,65 @@ mod tests {
     }
 
     #[test]
+    fn off_a_steady_contour_only_a_period_by_its_multiples_holds_against_an_octave_low_jump() {
+        // The frame after a breathy onset at 157 Hz (`voicing_eval`, breathy, seed 2, 5.96 s;
+        // the onset took the period without halving): aspiration lifts two periods (103) 0.17
+        // over the period (51), which has no odd multiple in range.
+        let peaks = [
+            (18, 0.23),
+            (43, 0.29),
+            (51, 0.49),
+            (60, 0.26),
+            (68, 0.15),
+            (85, 0.19),
+            (93, 0.25),
+            (103, 0.66),
+            (111, 0.44),
+            (121, 0.20),
+        ];
+        let mut det = with_peaks(LagParams::DEFAULT, &peaks);
+        assert_eq!(det.choose_lag(157.2, 0), Some(51));
+        assert_eq!(det.choose_lag(157.2, 1), Some(51));
+        // Without the rule (a ratio that no jump is under) two periods win.
+        let mut free = with_peaks(
+            LagParams {
+                off_contour_jump_ratio: 0.0,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(free.choose_lag(157.2, 0), Some(103));
+        // F1's ringing at twice a male voice's F0, which the onset took (the male sentences at
+        // 44.1 kHz, 13.09 s, decimated to 8.82 kHz): its odd multiple lies 0.27 under the
+        // period, so the period wins.
+        let ringing = [
+            (17, 0.59),
+            (34, 0.61),
+            (51, 0.54),
+            (68, 0.75),
+            (103, 0.48),
+            (137, 0.59),
+        ];
+        let mut det = with_peaks(LagParams::DEFAULT, &ringing);
+        assert_eq!(det.choose_lag(8000.0 / 34.0, 0), Some(68));
+        // On a steady contour the jump cost holds it (one odd multiple judges nothing there).
+        assert_eq!(det.choose_lag(8000.0 / 34.0, 2), Some(34));
+        // The ringing at three times the F0, every multiple a peak (4.34 s): the period's lag
+        // is three times the ringing's, past the ratio.
+        let third = [(33, 0.71), (65, 0.64), (98, 0.83), (131, 0.59)];
+        let mut det = with_peaks(LagParams::DEFAULT, &third);
+        assert_eq!(det.choose_lag(8000.0 / 33.0, 0), Some(98));
+        let mut wide = with_peaks(
+            LagParams {
+                off_contour_jump_ratio: 3.5,
+                ..LagParams::DEFAULT
+            },
+            &third,
+        );
+        assert_eq!(wide.choose_lag(8000.0 / 33.0, 0), Some(33));
+    }
+
+    #[test]
     fn a_steady_contour_does_not_jump_an_octave_low_in_aspiration() {
         // Breathy voice at 257 Hz (`voicing_eval`, breathy, 2.64 s): aspiration lifts two and
         // four periods over the period; the odd multiple (three periods) holds.
@@ -541,8 +657,18 @@ mod tests {
         let prev_f0 = 8000.0 / 31.0;
         let mut det = with_peaks(LagParams::DEFAULT, &peaks);
         assert_eq!(det.choose_lag(prev_f0, 2), Some(31), "steady contour");
-        // Not yet steady, or without the cost: two periods win.
-        assert_eq!(det.choose_lag(prev_f0, 1), Some(63));
+        // Not yet steady the period holds too, its multiples all a period's
+        // ([`PeriodDetector::holds_off_contour`]); without that rule, or without the cost, two
+        // periods win.
+        assert_eq!(det.choose_lag(prev_f0, 1), Some(31));
+        let mut unsteady = with_peaks(
+            LagParams {
+                off_contour_jump_ratio: 0.0,
+                ..LagParams::DEFAULT
+            },
+            &peaks,
+        );
+        assert_eq!(unsteady.choose_lag(prev_f0, 1), Some(63));
         let mut free = with_peaks(
             LagParams {
                 jump_cost: -LagParams::DEFAULT.continuity_margin,

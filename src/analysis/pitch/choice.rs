@@ -20,7 +20,8 @@ impl PeriodDetector {
     /// there; after `run`
     /// ([`LagParams::steady_frames`]) steady frames it need only come within `jump_cost` of a
     /// winner at a longer lag than that range when its own lag's odd multiples hold
-    /// ([`Self::odd_multiples_hold`]), within `rise_cost` of one at a shorter lag whose odd
+    /// ([`Self::odd_multiples_hold`]; off a steady contour only as
+    /// [`Self::holds_off_contour`] allows), within `rise_cost` of one at a shorter lag whose odd
     /// multiples do not or that is no submultiple of the lag of the peak near the previous F0.
     pub(super) fn choose_lag(&mut self, prev_f0_hz: f32, run: u32) -> Option<usize> {
         let (lo, hi) = (self.tau_min, self.tau_max);

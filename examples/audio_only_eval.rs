@@ -4,7 +4,12 @@
 //! ```sh
 //! cargo run --release --example audio_only_eval                 # the table (committed clips only)
 //! cargo run --release --example audio_only_eval -- --fit DIR... # refit src/audio_only/default_profiles.json
+//! AO_FIT_OUT=FILE cargo run --release --example audio_only_eval -- --fit DIR... # write FILE instead
 //! ```
+//!
+//! A `DIR@K` argument counts DIR's clips K times in the fit (weighted; the copies of a clip
+//! share its hold-out group, so none is trained on while another is held out for early
+//! stopping).
 //!
 //! Each `DIR` holds training clips from `scripts/make_audio_only_clips.sh --train DIR`,
 //! `--train-extra DIR`, `--train-more DIR` (voices and texts disjoint from every test clip) or
@@ -44,7 +49,13 @@ fn pct(a: usize, n: usize) -> f64 {
 
 fn fit(dirs: &[String]) -> Profiles {
     let mut clips: Vec<Clip> = Vec::new();
-    for dir in dirs {
+    let mut repeats: Vec<usize> = Vec::new();
+    for arg in dirs {
+        // DIR@K: DIR's clips count K times (the copies share a hold-out group).
+        let (dir, k) = arg
+            .rsplit_once('@')
+            .and_then(|(d, k)| Some((d, k.parse::<usize>().ok().filter(|&k| k > 0)?)))
+            .unwrap_or((arg.as_str(), 1));
         let dir = Path::new(dir);
         let mut names: Vec<String> = std::fs::read_dir(dir)
             .expect("dir")
@@ -55,15 +66,31 @@ fn fit(dirs: &[String]) -> Profiles {
             .collect();
         names.sort();
         clips.extend(names.iter().map(|n| load(dir, n)));
+        repeats.extend(std::iter::repeat_n(k, names.len()));
     }
     let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
-    let recs: Vec<LabelledRecording<'_>> = clips.iter().zip(&labs).map(|(c, l)| c.recording(l)).collect();
+    let mut recs: Vec<LabelledRecording<'_>> = Vec::new();
+    let mut groups: Vec<u32> = Vec::new();
+    for (g, ((c, l), k)) in clips.iter().zip(&labs).zip(&repeats).enumerate() {
+        for _ in 0..*k {
+            recs.push(c.recording(l));
+            groups.push(g as u32);
+        }
+    }
     let started = std::time::Instant::now();
-    let p = lipsync_tools::train::fit(&recs).expect("fit");
-    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/audio_only/default_profiles.json");
+    let p = lipsync_tools::train::fit_grouped(&recs, &groups).expect("fit");
+    let out = std::env::var_os("AO_FIT_OUT").map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src/audio_only/default_profiles.json"),
+        PathBuf::from,
+    );
     std::fs::write(&out, p.to_json() + "\n").expect("write");
     eprintln!("fit took {:.0} s", started.elapsed().as_secs_f64());
-    println!("fitted {} clips -> {}", clips.len(), out.display());
+    println!(
+        "fitted {} clips ({} with repeats) -> {}",
+        clips.len(),
+        recs.len(),
+        out.display()
+    );
     p
 }
 

@@ -49,6 +49,22 @@ pub const PATIENCE: usize = 8;
 /// [`AudioOnlyError::Calibration`] when no speech or too few labelled speech frames were
 /// found.
 pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyError> {
+    let groups: Vec<u32> = (0..recordings.len() as u32).collect();
+    fit_grouped(recordings, &groups)
+}
+
+/// As [`fit`], with `groups[i]` the hold-out group of `recordings[i]`: recordings of one group
+/// are held out for early stopping together (group ≡ 0 mod [`HOLD_OUT_EVERY`], when there are
+/// at least that many groups), so a recording listed several times (weighted) is never both
+/// trained on and held out. [`fit`] is every recording its own group.
+///
+/// # Errors
+/// As [`fit`].
+///
+/// # Panics
+/// When `groups` and `recordings` differ in length.
+pub fn fit_grouped(recordings: &[LabelledRecording<'_>], groups: &[u32]) -> Result<Profiles, AudioOnlyError> {
+    assert_eq!(groups.len(), recordings.len(), "one group per recording");
     let mut prior = [0.0f64; FRAME_FEATURES];
     let mut level = 0.0f64;
     let mut n_prior = 0usize;
@@ -80,7 +96,7 @@ pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyEr
     let level_db = (level / n_prior as f64) as f32;
     let mut sums = [[0.0f64; FRAME_FEATURES]; PROFILE_COUNT];
     let mut counts = [0usize; PROFILE_COUNT];
-    let samples = labelled_frames(
+    let mut samples = labelled_frames(
         recordings,
         &cepstral_mean,
         level_db,
@@ -92,6 +108,9 @@ pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyEr
             }
         },
     )?;
+    for s in &mut samples {
+        s.group = groups[s.group as usize];
+    }
     if samples.len() < FEATURES * 4 {
         return Err(AudioOnlyError::Calibration(CalibrationProblem::TooFewFrames {
             found: samples.len(),
@@ -112,7 +131,13 @@ pub fn fit(recordings: &[LabelledRecording<'_>]) -> Result<Profiles, AudioOnlyEr
             };
         }
     }
-    let hold_out = (recordings.len() >= HOLD_OUT_EVERY as usize).then_some(HOLD_OUT_EVERY);
+    let distinct = {
+        let mut g = groups.to_vec();
+        g.sort_unstable();
+        g.dedup();
+        g.len()
+    };
+    let hold_out = (distinct >= HOLD_OUT_EVERY as usize).then_some(HOLD_OUT_EVERY);
     let options = TrainOptions {
         max_epochs: if hold_out.is_some() { FIT.max_epochs } else { 20 },
         ..FIT

@@ -3,7 +3,7 @@
 
 use lipsync::audio_only::{AudioOnlyConfig, AudioOnlyError, Label, LabelledRecording, Profiles};
 use lipsync_testkit::clips::{labels, load, score, speech_dir, Clip};
-use lipsync_tools::train::fit;
+use lipsync_tools::train::{fit, fit_grouped};
 
 fn clip(name: &str) -> Clip {
     load(&speech_dir(), name)
@@ -44,4 +44,35 @@ fn fit_is_deterministic_and_learns_its_training_speech() {
         labels: &labs[0],
     }];
     assert!(matches!(fit(&bad_rate), Err(AudioOnlyError::SampleRate(1))));
+}
+
+#[test]
+fn copies_of_a_recording_in_one_group_are_held_out_together() {
+    // Ten clips, each listed twice (a weighted fit): as their own groups (plain `fit`), the
+    // trainer holds recordings 0 and 10 out for early stopping while their copies, 1 and 11,
+    // are trained on; with one group per clip, both copies of clip 0 are held out instead.
+    let names = [
+        "male_slow",
+        "female_slow",
+        "ao_m3_cal",
+        "ao_f5_cal",
+        "male_fast",
+        "female_fast",
+        "kids_door",
+        "quickstart",
+        "sweep_1",
+        "sweep_2",
+    ];
+    let clips: Vec<Clip> = names.iter().map(|n| clip(n)).collect();
+    let labs: Vec<Vec<Label>> = clips.iter().map(labels).collect();
+    let recs: Vec<LabelledRecording<'_>> = clips
+        .iter()
+        .zip(&labs)
+        .flat_map(|(c, l)| [c.recording(l), c.recording(l)])
+        .collect();
+    let own: Vec<u32> = (0..recs.len() as u32).collect();
+    let by_clip: Vec<u32> = (0..recs.len() as u32).map(|i| i / 2).collect();
+    let plain = fit(&recs).expect("fit");
+    assert_eq!(fit_grouped(&recs, &own).expect("fit, own groups"), plain);
+    assert_ne!(fit_grouped(&recs, &by_clip).expect("fit, by clip"), plain);
 }

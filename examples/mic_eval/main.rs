@@ -16,6 +16,10 @@
 //! (`MIC_EVAL_SETS=dev,espeak-ng-dev`), `espeak-ng-dev` (the same voices' calibration clips,
 //! for development).
 //!
+//! `MIC_EVAL_PROFILES=FILE`: the audio-only profiles from FILE (as `audio_only_eval --fit`
+//! writes them, e.g. with `AO_FIT_OUT=FILE`) instead of the built-in ones, in every session:
+//! the classifier path on every set, and the recogniser's fusion with the classifier.
+//!
 //! `MIC_EVAL_CONFUSION=1` adds each set's confusion matrix (reference class × shown class).
 //! `MIC_EVAL_FRAMES=SUBSTRING` prints every frame of the clips whose name holds it (both
 //! paths, on stderr: whether the reference is speech, both classes, the shown weight and
@@ -146,7 +150,27 @@ fn config(rate: u32, mode: Mode) -> SessionConfig {
     c.sample_rate = rate;
     c.rig = Rig::preset("paper").expect("rig");
     c.mode = mode;
+    c.audio_only_profiles = profiles().clone();
     c
+}
+
+/// MIC_EVAL_PROFILES=FILE: the audio-only profiles (JSON, as `Profiles::to_json` writes them)
+/// every session uses instead of the built-in ones, read once; exits when they do not load.
+fn profiles() -> &'static Option<lipsync::audio_only::Profiles> {
+    static PROFILES: std::sync::OnceLock<Option<lipsync::audio_only::Profiles>> = std::sync::OnceLock::new();
+    PROFILES.get_or_init(|| {
+        let path = std::env::var_os("MIC_EVAL_PROFILES")?;
+        let json = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+            eprintln!("MIC_EVAL_PROFILES: {}: {e}", PathBuf::from(&path).display());
+            std::process::exit(2)
+        });
+        Some(
+            lipsync::audio_only::Profiles::from_json(&json).unwrap_or_else(|e| {
+                eprintln!("MIC_EVAL_PROFILES: {}: {e}", PathBuf::from(&path).display());
+                std::process::exit(2)
+            }),
+        )
+    })
 }
 
 /// A recogniser session, or exit with the reason (a `MIC_EVAL_*` lever out of range, a

@@ -4,21 +4,23 @@
 
 use super::*;
 
+/// `voicing_eval`, the male sentences, seed 2, 7.29 s: a 113 Hz voice whose nasal runs into a
+/// creaky /i/; the window's choice is F1's ringing at 272 Hz (2.4 times the F0, strength 0.59),
+/// which correlates at twice its lag at 0.27 and on the short window not at all.
+const RINGING: PeriodEstimate = PeriodEstimate {
+    f0_hz: 272.0,
+    strength: 0.59,
+    aperiodicity: 0.42,
+    strength_at_double: 0.27,
+    local_strength: 0.0,
+    rising_strength: 0.0,
+};
+
 #[test]
 fn voicing_does_not_continue_onto_a_rise_that_correlates_at_one_lag_only() {
     let p = VoicingParams::DEFAULT;
     let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
-    // `voicing_eval`, the male sentences, seed 2, 7.29 s: a 113 Hz voice whose nasal runs into a
-    // creaky /i/; the window's choice is F1's ringing at 272 Hz (2.4 times the F0, strength
-    // 0.59), which correlates at twice its lag at 0.27 and on the short window not at all.
-    let ringing = PeriodEstimate {
-        f0_hz: 272.0,
-        strength: 0.59,
-        aperiodicity: 0.42,
-        strength_at_double: 0.27,
-        local_strength: 0.0,
-        rising_strength: 0.0,
-    };
+    let ringing = RINGING;
     let frames = |e: PeriodEstimate| {
         let voice = at(113.0, CLEAR);
         loud(&[voice, voice, voice, e, e, e])
@@ -122,15 +124,8 @@ fn a_return_from_two_periods_comes_only_after_a_short_contour() {
 fn a_rise_off_the_contour_gives_the_next_frame_no_hint() {
     // The next frame's period choice is hinted with this frame's F0 from the past alone
     // ([`VoicingTracker::provisional`]); a rise that the decision will not voice (the ringing
-    // of the first test: 272 Hz after a 113 Hz contour, 0.27 at twice its lag) gives it none.
-    let ringing = PeriodEstimate {
-        f0_hz: 272.0,
-        strength: 0.59,
-        aperiodicity: 0.42,
-        strength_at_double: 0.27,
-        local_strength: 0.0,
-        rising_strength: 0.0,
-    };
+    // of [`RINGING`]: 272 Hz after a 113 Hz contour, 0.27 at twice its lag) gives it none.
+    let ringing = RINGING;
     let hint = |p: VoicingParams, e: PeriodEstimate| {
         let mut t = VoicingTracker::new(p, 0.01);
         for _ in 0..3 {

@@ -257,6 +257,10 @@ pub(crate) struct VoicingTracker {
     since_voiced: u32,
     /// The F0 of the last voiced frame (0 before any).
     last_voiced_f0_hz: f32,
+    /// The F0 of the last frame the rise off the contour ([`Self::rose_off_contour`]) left
+    /// unvoiced, followed by the unvoiced frames since at a close F0 as weak at twice their
+    /// period (0 when none: voiced since, or voicing broke off otherwise).
+    refused_rise_f0_hz: f32,
     /// Voiced frames in a row up to the last voiced one, each within `bridge_octaves` of the
     /// one before (the contour that `loud_resume_run` asks of a resumption).
     voiced_run: u32,
@@ -320,6 +324,7 @@ impl VoicingTracker {
             prev_f0_hz: 0.0,
             since_voiced: u32::MAX,
             last_voiced_f0_hz: 0.0,
+            refused_rise_f0_hz: 0.0,
             voiced_run: 0,
             resume_frames: (params.resume_within_s / hop_s).round() as u32,
             level: WindowMax::new(params.level_window_s / hop_s),
@@ -331,6 +336,7 @@ impl VoicingTracker {
         self.prev_f0_hz = 0.0;
         self.since_voiced = u32::MAX;
         self.last_voiced_f0_hz = 0.0;
+        self.refused_rise_f0_hz = 0.0;
         self.voiced_run = 0;
         self.level_ref_db = f32::NEG_INFINITY;
         self.level = WindowMax::new(self.level.block_frames as f32 * (LEVEL_BLOCKS - 1) as f32);
@@ -413,6 +419,12 @@ impl VoicingTracker {
             })
             .filter(|e| !self.rose_off_contour(e))
             .map(|e| e.f0_hz);
+        // The rise the rule refused, and the unvoiced frames that continue it (read before
+        // `prev_f0_hz` moves on).
+        self.refused_rise_f0_hz = match (f0, frame.est) {
+            (None, Some(e)) if self.rose_off_contour(&e) || self.along_refused_rise(&e) => e.f0_hz,
+            _ => 0.0,
+        };
         if let Some(f) = f0 {
             let steady =
                 self.prev_f0_hz > 0.0 && (f / self.prev_f0_hz).log2().abs() <= self.params.bridge_octaves;
@@ -474,9 +486,14 @@ impl VoicingTracker {
                 && self.passes(frame, e, true, Relax::Bridge)
         } else {
             let near_loudest = frame.rms_db >= frame.level_ref_db - p.continue_within_db;
+            // Not along a rise the rule off the contour just refused for want of the strength at
+            // twice its period, which the resumption waives: F1's ringing at twice a fast glide's
+            // F0 (`voicing_eval`, fast glides, seed 2, 6.49-6.51 s: 366, 370, 401 Hz after a
+            // 161 Hz contour, 0.44-0.49 at twice the lag).
             let resumed = carried
                 && near_loudest
                 && self.since_voiced <= self.resume_frames
+                && !self.along_refused_rise(e)
                 && self.passes(frame, e, false, Relax::Resume);
             // In a loud frame, voicing that broke off for a frame or two in the body of a
             // vowel resumes its contour at the continuing thresholds: at an F0 within
@@ -578,6 +595,16 @@ impl VoicingTracker {
         let back_from_multiple =
             (2.0..=3.0).contains(&k) && (ratio - k).abs() <= 0.04 * k && self.voiced_run <= p.return_run_max;
         octaves > p.rise_double_octaves && !back_from_multiple && !clear_short
+    }
+
+    /// Whether `e`, an onset, continues the rise last refused (`refused_rise_f0_hz`): within
+    /// `bridge_octaves` of its F0, without an onset's strength at twice its period.
+    fn along_refused_rise(&self, e: &PeriodEstimate) -> bool {
+        let p = &self.params;
+        self.prev_f0_hz <= 0.0
+            && self.refused_rise_f0_hz > 0.0
+            && e.strength_at_double < p.onset_double_strength
+            && (e.f0_hz / self.refused_rise_f0_hz).log2().abs() <= p.bridge_octaves
     }
 
     /// Whether estimate `e` of `frame` lies on a mains-hum period where no louder speech has

@@ -176,3 +176,43 @@ fn a_rise_off_the_contour_gives_the_next_frame_no_hint() {
         Some(118.0)
     );
 }
+
+#[test]
+fn no_resumption_along_a_rise_the_rule_refused() {
+    // `voicing_eval`, fast glides, seed 2, 6.49-6.51 s: after a 161 Hz contour the choice takes
+    // F1's ringing at 366, 370, 401 Hz, 0.44-0.49 at twice its lag. The rise off the contour
+    // leaves the first unvoiced; the resumption (which waives the strength at twice the period)
+    // must not voice the next ones along the same rise.
+    let p = VoicingParams::DEFAULT;
+    let at = |f0_hz: f32, e: PeriodEstimate| PeriodEstimate { f0_hz, ..e };
+    let ringing = |f0_hz: f32, strength: f32, strength_at_double: f32| PeriodEstimate {
+        f0_hz,
+        strength,
+        aperiodicity: 0.3,
+        strength_at_double,
+        local_strength: 0.0,
+        rising_strength: 0.0,
+    };
+    let voice = at(161.5, CLEAR);
+    let frames = loud(&[
+        voice,
+        voice,
+        voice,
+        ringing(366.0, 0.64, 0.44),
+        ringing(370.0, 0.63, 0.47),
+        ringing(401.0, 0.72, 0.49),
+        ringing(405.0, 0.72, 0.49),
+    ]);
+    assert_eq!(delayed(p, &frames)[3..], [None, None, None]);
+    // A weak frame back at the contour's F0 after the refused rise still resumes it.
+    let back = loud(&[
+        voice,
+        voice,
+        voice,
+        ringing(366.0, 0.64, 0.44),
+        ringing(165.0, 0.63, 0.44),
+        at(166.0, CLEAR),
+        at(166.0, CLEAR),
+    ]);
+    assert_eq!(delayed(p, &back)[3..], [None, Some(165.0), Some(166.0)]);
+}
